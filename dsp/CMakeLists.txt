@@ -1,0 +1,31 @@
+# mocapi_dsp: the per-frame fixed-point core. Depends on nothing in the tree.
+# Portable sources: src/*.cpp except the instruction-set files (*_sse41, *_avx2, *_neon),
+# which get their own flags and are chosen once at start-up.
+file(GLOB MOCAPI_DSP_ALL CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(MOCAPI_DSP_PORTABLE ${MOCAPI_DSP_ALL})
+list(FILTER MOCAPI_DSP_PORTABLE EXCLUDE REGEX "_(sse41|avx2|neon)\\.cpp$")
+set(MOCAPI_DSP_SIMD ${MOCAPI_DSP_ALL})
+list(FILTER MOCAPI_DSP_SIMD INCLUDE REGEX "_(sse41|avx2|neon)\\.cpp$")
+
+add_library(mocapi_dsp STATIC ${MOCAPI_DSP_PORTABLE})
+target_include_directories(mocapi_dsp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mocapi_dsp PRIVATE mocapi_warnings)
+target_compile_options(mocapi_dsp PRIVATE -fno-exceptions -fno-rtti -Wconversion -Wsign-conversion
+  ${MOCAPI_BOARD_CPU_FLAGS})
+
+# Integer-only by construction where the compiler allows it: no FP/SIMD registers at all.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|aarch64|arm64)$")
+  set_source_files_properties(${MOCAPI_DSP_PORTABLE} PROPERTIES COMPILE_OPTIONS "-mgeneral-regs-only")
+endif()
+
+foreach(src IN LISTS MOCAPI_DSP_SIMD)
+  if(src MATCHES "_sse41\\.cpp$" AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+    target_sources(mocapi_dsp PRIVATE ${src})
+    set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-msse4.1")
+  elseif(src MATCHES "_avx2\\.cpp$" AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+    target_sources(mocapi_dsp PRIVATE ${src})
+    set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-mavx2")
+  elseif(src MATCHES "_neon\\.cpp$" AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|arm.*)$")
+    target_sources(mocapi_dsp PRIVATE ${src})
+  endif()
+endforeach()

@@ -1,0 +1,71 @@
+#pragma once
+// Fixed-point conventions for all of dsp/.
+//
+// Format names: qI_F is a two's-complement (or unsigned, where the type says so)
+// integer holding a value scaled by 2^F, with I integer bits and F fraction bits,
+// the sign bit excluded. q15 alone means q0_15 (int16_t), q30 means q1_30 (int32_t)
+// and q16_16 means q15_16 in an int32_t (15 integer bits + sign) unless stated.
+//
+// Rules of the house:
+//  - No floating point in dsp/: the portable sources compile with -mgeneral-regs-only.
+//    Constants are written as integers next to their derivation, e.g.
+//    `constexpr int32_t kHalfQ16 = 32768; // round(0.5 * 2^16)`.
+//  - Every kernel states its scaling and overflow bounds in a comment.
+//  - Right shifts of negative values are arithmetic (C++20 guarantees it).
+//  - Rounding is round-half-away-from-zero unless a function says otherwise.
+#include <cstdint>
+
+namespace mocapi::dsp {
+
+inline constexpr int kQ16 = 16;  // fraction bits of q16_16
+inline constexpr int kQ30 = 30;  // fraction bits of q1_30
+inline constexpr int32_t kOneQ16 = 1 << kQ16;
+inline constexpr int32_t kOneQ30 = 1 << kQ30;
+
+// Rounding right shift of a signed 64-bit value by s (1 <= s <= 62), half away from zero.
+[[nodiscard]] constexpr int64_t roundShift(int64_t v, int s) {
+	const int64_t half = int64_t{1} << (s - 1);
+	return v >= 0 ? (v + half) >> s : -((-v + half) >> s);
+}
+
+// Rounding signed division, half away from zero. d != 0; |n| + |d|/2 must fit int64.
+[[nodiscard]] constexpr int64_t roundDiv(int64_t n, int64_t d) {
+	const bool neg = (n < 0) != (d < 0);
+	const uint64_t un = n < 0 ? uint64_t(-n) : uint64_t(n);
+	const uint64_t ud = d < 0 ? uint64_t(-d) : uint64_t(d);
+	const uint64_t q = (un + ud / 2) / ud;
+	return neg ? -int64_t(q) : int64_t(q);
+}
+
+// Product of two qX_F values in q(F) with rounding: (a * b) >> F.
+// Overflow: the 64-bit product must fit, i.e. |a*b| < 2^63.
+[[nodiscard]] constexpr int64_t mulQ(int64_t a, int64_t b, int fracBits) {
+	return roundShift(a * b, fracBits);
+}
+
+// floor(sqrt(v)) for any uint64_t, integer only (bit-by-bit, 32 iterations).
+[[nodiscard]] constexpr uint32_t isqrt64(uint64_t v) {
+	uint64_t res = 0;
+	uint64_t bit = uint64_t{1} << 62;
+	while (bit > v)
+		bit >>= 2;
+	while (bit != 0) {
+		if (v >= res + bit) {
+			v -= res + bit;
+			res = (res >> 1) + bit;
+		} else {
+			res >>= 1;
+		}
+		bit >>= 2;
+	}
+	return static_cast<uint32_t>(res);
+}
+
+// Three-vector of int32 in a stated q format (the name of the variable or type says which).
+struct Vec3i {
+	int32_t x = 0;
+	int32_t y = 0;
+	int32_t z = 0;
+};
+
+} // namespace mocapi::dsp

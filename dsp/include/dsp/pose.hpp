@@ -1,0 +1,57 @@
+#pragma once
+// The per-frame output of the pipeline: six markers and four joints, each with a status.
+// Order and names are part of the poses CSV contract; do not reorder.
+#include <cstdint>
+
+#include "dsp/fixed.hpp"
+
+namespace mocapi::dsp {
+
+enum class Marker : uint8_t { kLShoulder, kLElbow, kLHand, kRShoulder, kRElbow, kRHand };
+inline constexpr int kNumMarkers = 6;
+inline constexpr const char *kMarkerNames[kNumMarkers] = {"l_shoulder", "l_elbow", "l_hand",
+							   "r_shoulder", "r_elbow", "r_hand"};
+
+enum class Joint : uint8_t { kLUpper, kLFore, kRUpper, kRFore };
+inline constexpr int kNumJoints = 4;
+inline constexpr const char *kJointNames[kNumJoints] = {"l_upper", "l_fore", "r_upper", "r_fore"};
+
+// Detection colour classes, in config order [marker.shoulder], [marker.elbow], [marker.hand].
+enum class MarkerColour : uint8_t { kShoulder, kElbow, kHand };
+inline constexpr int kNumColours = 3;
+
+// How a value was obtained this frame.
+enum class TrackStatus : uint8_t {
+	kMissing = 0,     // no estimate
+	kPredicted = 1,   // seen by neither camera; extrapolated for a short time
+	kSingleView = 2,  // one camera's ray against the bone-length sphere
+	kMeasured = 3,    // triangulated from both views
+};
+
+// Unit quaternion (w, x, y, z), Hamilton convention, q1_30.
+struct QuatQ30 {
+	int32_t w = kOneQ30;
+	int32_t x = 0;
+	int32_t y = 0;
+	int32_t z = 0;
+};
+
+struct MarkerEstimate {
+	Vec3i posMmQ16;                 // world mm, q15_16
+	TrackStatus status = TrackStatus::kMissing;
+	int32_t reprojErrPxQ16 = 0;     // mean reprojection error of a measured marker, px q15_16
+};
+
+struct JointEstimate {
+	QuatQ30 q;
+	TrackStatus status = TrackStatus::kMissing;  // the weaker status of the joint's two markers
+};
+
+struct PoseFrame {
+	uint32_t frame = 0;
+	uint64_t tUs = 0;
+	MarkerEstimate markers[kNumMarkers];
+	JointEstimate joints[kNumJoints];
+};
+
+} // namespace mocapi::dsp

@@ -1,0 +1,11 @@
+// Compile-time checks of the fixed-point helpers (no code is generated here).
+#include "dsp/fixed.hpp"
+
+namespace mocapi::dsp {
+
+static_assert(roundShift(3, 1) == 2 && roundShift(-3, 1) == -2, "half away from zero");
+static_assert(roundDiv(7, 2) == 4 && roundDiv(-7, 2) == -4 && roundDiv(7, -2) == -4);
+static_assert(isqrt64(0) == 0 && isqrt64(15) == 3 && isqrt64(16) == 4);
+static_assert(isqrt64(~uint64_t{0}) == 0xFFFFFFFFu);
+
+} // namespace mocapi::dsp
