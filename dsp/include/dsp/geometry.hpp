@@ -22,8 +22,13 @@
 namespace mocapi::dsp {
 
 // A calibrated camera as precomputed fixed-point matrices (made once at load time
-// from calib.txt by firmware; see firmware/src/calib/).
-struct CameraQ;
+// from calib.txt by firmware: fw::makeCameraQ in firmware/src/calib/camera_q.hpp).
+// Field layout belongs to the geometry code; users treat it as opaque.
+struct CameraQ {
+	int32_t width = 0;
+	int32_t height = 0;
+	// (fields are added by the geometry implementation)
+};
 
 // A back-projected pixel: origin at the camera centre, unit direction.
 struct RayQ {
@@ -36,5 +41,21 @@ struct TriangulationQ {
 	int32_t gapMmQ16 = 0;   // closest distance between the two rays, mm q15_16
 	bool valid = false;     // false when the rays are (near) parallel
 };
+
+// Observed (distorted) pixel -> undistorted pixel, both q15_16. False if it does not converge.
+[[nodiscard]] bool undistortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16,
+				  int32_t *outUQ16, int32_t *outVQ16);
+// Undistorted pixel -> observed pixel, both q15_16.
+void distortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16, int32_t *outUQ16, int32_t *outVQ16);
+// Observed pixel -> world ray through the camera centre (undistorts first).
+[[nodiscard]] RayQ pixelRay(const CameraQ &cam, int32_t uQ16, int32_t vQ16);
+// The point closest to both rays (linear least squares) and the rays' gap.
+[[nodiscard]] TriangulationQ triangulate(const RayQ &a, const RayQ &b);
+// World point -> observed pixel (distorts). False when behind the camera or out of range.
+[[nodiscard]] bool projectPoint(const CameraQ &cam, const Vec3i &pMmQ16, int32_t *uQ16, int32_t *vQ16);
+// Apparent radius in pixels (q15_16) of a sphere of radiusMmQ16 centred at pMmQ16.
+[[nodiscard]] int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3i &pMmQ16, int32_t radiusMmQ16);
+// Intersections of a ray with a sphere; returns 0, 1 or 2 points, nearest the camera first.
+[[nodiscard]] int raySphere(const RayQ &ray, const Vec3i &centreMmQ16, int32_t radiusMmQ16, Vec3i out[2]);
 
 } // namespace mocapi::dsp
