@@ -1,9 +1,20 @@
 # mocapi_fw wires dsp and hal together; mocapi is the board program.
 file(GLOB_RECURSE MOCAPI_FW_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER MOCAPI_FW_SRC EXCLUDE REGEX "/main\\.cpp$")
+
+# Overlay pictures need libpng (host: Debian libpng-dev; cross: the sysroot's).
+find_package(PNG QUIET)
+if(NOT PNG_FOUND)
+  list(FILTER MOCAPI_FW_SRC EXCLUDE REGEX "/pictures/overlay\\.cpp$")
+endif()
+
 add_library(mocapi_fw STATIC ${MOCAPI_FW_SRC})
 target_include_directories(mocapi_fw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(mocapi_fw PUBLIC mocapi_dsp mocapi_hal PRIVATE mocapi_warnings)
+if(PNG_FOUND)
+  target_link_libraries(mocapi_fw PUBLIC PNG::PNG)
+  target_compile_definitions(mocapi_fw PUBLIC MOCAPI_HAVE_PNG=1)
+endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(mocapi ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
