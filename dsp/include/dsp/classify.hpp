@@ -1,0 +1,98 @@
+#pragma once
+// Colour classification: every pixel is converted to HSV (hsv.hpp), tested against
+// up to kMaxClasses HSV boxes and, if a background model is given, dropped when it
+// matches the background (background.hpp). The result is one bit plane per class.
+//
+// Classes may overlap: a pixel inside two boxes is set in both planes.
+//
+// Human units (ColourBoxDeg): hue in integer degrees 0..360, both ends inclusive;
+// hueLoDeg > hueHiDeg wraps through red (350..10 = 350..360 and 0..10); 0..360 is
+// every hue. Saturation and value in percent 0..100, inclusive, lo <= hi.
+// makeClassTable() converts once to the internal scale (ClassTableQ):
+//   hueLo = round(hueLoDeg * 1536 / 360), hueHi likewise (360 -> 1535),
+//   sat/val = round(pct * 255 / 100).
+// Grey pixels have hue 0 (red); give a class satLoPct > 0 to keep greys out.
+#include <cstdint>
+
+#include "dsp/background.hpp"
+#include "dsp/bitplane.hpp"
+#include "dsp/detect.hpp"
+#include "dsp/hsv.hpp"
+#include "dsp/image.hpp"
+
+namespace mocapi::dsp {
+
+struct ColourBoxDeg {
+	int hueLoDeg = 0, hueHiDeg = 360;
+	int satLoPct = 0, satHiPct = 100;
+	int valLoPct = 0, valHiPct = 100;
+};
+
+// One box in the internal HSV scale, every bound inclusive. hueLo > hueHi wraps.
+struct HsvBoxQ {
+	uint16_t hueLo = 0, hueHi = kHueSteps - 1;
+	uint8_t satLo = 0, satHi = 255;
+	uint8_t valLo = 0, valHi = 255;
+};
+
+// The converted table. The three masks are derived from box[] by makeClassTable:
+// bit c of hueMask[h] & satMask[s] & valMask[v] is set iff (h, s, v) is in box[c];
+// bits >= count are zero. About 2.1 KB; plain data, copy freely.
+struct ClassTableQ {
+	int32_t count = 0;
+	YuvRange range = YuvRange::kLimited;
+	HsvBoxQ box[kMaxClasses];
+	uint8_t hueMask[kHueSteps] = {};
+	uint8_t satMask[256] = {};
+	uint8_t valMask[256] = {};
+};
+
+enum class ClassTableStatus : uint8_t {
+	kOk,
+	kBadCount,  // count < 0 or > kMaxClasses, or boxes == nullptr with count > 0
+	kBadHue,    // a hue bound outside 0..360
+	kBadSat,    // a saturation bound outside 0..100, or lo > hi
+	kBadVal,    // a value bound outside 0..100, or lo > hi
+};
+
+// Converts count boxes (human units) into *out. On failure *out is left empty
+// (count 0) so a misconfigured detector classifies nothing.
+[[nodiscard]] ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count,
+					      YuvRange range, ClassTableQ *out);
+
+// Direct box test (the reference path uses this, the fast path the masks).
+[[nodiscard]] constexpr bool inBox(const HsvBoxQ &b, Hsv p) {
+	const bool hueOk = b.hueLo <= b.hueHi ? (p.h >= b.hueLo && p.h <= b.hueHi)
+					      : (p.h >= b.hueLo || p.h <= b.hueHi);
+	return hueOk && p.s >= b.satLo && p.s <= b.satHi && p.v >= b.valLo && p.v <= b.valHi;
+}
+
+// Class bits of one HSV value from the masks (bit c = class c).
+[[nodiscard]] inline uint8_t classBits(const ClassTableQ &t, Hsv p) {
+	return static_cast<uint8_t>(t.hueMask[p.h] & t.satMask[p.s] & t.valMask[p.v]);
+}
+
+// Fills rows [row0, row1) (clamped to [0, src.height)) of planes[0 .. table.count):
+// bit set = pixel in that class and not background. Whole rows are written (the
+// words of a row up to wordsPerRow(src.width)), so bits past width stay zero.
+// Each plane must be at least src.width x src.height. bg may be nullptr (no
+// background drop); a bg that is not ready() or has another size drops nothing.
+// Rows are independent, so callers may split a frame into bands across threads.
+// Works on every PixelFormat, odd sizes, padded or negative strides, in place.
+void classifyRows(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
+		  const BitPlane *planes, int32_t row0, int32_t row1);
+
+// Slow obvious per-pixel path (inBox per class, BitPlane::set); classifyRows is
+// bit-exact with it.
+void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
+			   const BitPlane *planes, int32_t row0, int32_t row1);
+
+// Y, U, V of pixel (col, row) of any view (the chroma sample rule of image.hpp).
+struct Yuv8 {
+	uint8_t y = 0;
+	uint8_t u = 0;
+	uint8_t v = 0;
+};
+[[nodiscard]] Yuv8 sampleYuv(const ImageView &src, int32_t col, int32_t row);
+
+} // namespace mocapi::dsp

@@ -1,0 +1,164 @@
+#pragma once
+// YUV -> RGB -> HSV in integer arithmetic, one pixel at a time (inline; the
+// classification kernel in classify.hpp calls it per pixel).
+//
+// Input: 8-bit BT.601 Y'CbCr. YuvRange::kLimited (the default, what cameras send):
+// Y 16..235, Cb/Cr 16..240 centred on 128; kFull: all three 0..255 (JPEG/JFIF).
+// Out-of-range codes are accepted; the RGB they map to is clamped to 0..255.
+//
+// Internal scales:
+//   R, G, B   0..255 integers: round(real-number RGB), then clamped. The matrix
+//             coefficients are q1_16 (value * 2^16), so every term fits int32.
+//   H (hue)   0..1535 = 256 steps per 60-degree sextant (1 step = 0.234375 deg);
+//             0 = red, 512 = green, 1024 = blue. Hue is 0 for greys (max == min).
+//   S         0..255 = round(255 * (max - min) / max), 0 when max == 0.
+//   V         0..255 = max(R, G, B).
+// The two divisions use 256-entry reciprocal tables (kHueRecipQ15, kSatRecipQ16).
+//
+// Measured worst-case error against the real-number reference (unclamped-precision
+// YUV->RGB, clamp to [0, 255], textbook HSV on the real RGB) over all 2^24 (Y, U, V)
+// triples, both ranges (tests/dsp/test_hsv.cpp asserts these bounds):
+//   V: |dV| <= 0.5 units (round-to-nearest of the max channel).
+//   S: |dS| <= 0.5 + 128 / Vref units  (dominated by the rounding of dark pixels;
+//      e.g. <= 1.0 unit for Vref >= 255 ... <= 2.5 units for Vref >= 64).
+//   H: |dH| <= 44 / Dref degrees, Dref = real-number max - min of RGB (0..255),
+//      for Dref >= 1: i.e. <= 0.18 deg at full chroma, <= 1.4 deg for Dref >= 32.
+//      Hue means nothing for Dref -> 0 (greys); classes gate on S anyway.
+// (The exact measured constants are printed by the test and quoted in dsp/README.md
+// by the integrator; the bounds above are what the test asserts.)
+#include <cstdint>
+
+namespace mocapi::dsp {
+
+enum class YuvRange : uint8_t { kLimited, kFull };
+
+inline constexpr int32_t kHuePerSextant = 256;
+inline constexpr int32_t kHueSteps = 6 * kHuePerSextant;  // 1536 = 360 degrees
+
+struct Hsv {
+	uint16_t h = 0;  // 0..1535
+	uint8_t s = 0;   // 0..255
+	uint8_t v = 0;   // 0..255
+};
+
+struct Rgb8 {
+	uint8_t r = 0;
+	uint8_t g = 0;
+	uint8_t b = 0;
+};
+
+// BT.601 matrix in q1_16 (Kr = 0.299, Kb = 0.114). Limited range scales luma by
+// 255/219 and chroma by 255/224.
+struct YuvMatrixQ16 {
+	int32_t yOffset;  // 16 (limited) or 0 (full)
+	int32_t cy;       // luma gain
+	int32_t crv;      // R from Cr
+	int32_t cgu;      // G from Cb (subtracted)
+	int32_t cgv;      // G from Cr (subtracted)
+	int32_t cbu;      // B from Cb
+};
+
+inline constexpr YuvMatrixQ16 kYuvLimitedQ16{
+	16,
+	76309,   // round(255/219 * 2^16)
+	104597,  // round(2 * (1 - 0.299) * 255/224 * 2^16)
+	25675,   // round(2 * (1 - 0.114) * 0.114 / 0.587 * 255/224 * 2^16)
+	53279,   // round(2 * (1 - 0.299) * 0.299 / 0.587 * 255/224 * 2^16)
+	132201,  // round(2 * (1 - 0.114) * 255/224 * 2^16)
+};
+inline constexpr YuvMatrixQ16 kYuvFullQ16{
+	0,
+	65536,   // 1 * 2^16
+	91881,   // round(1.402 * 2^16)
+	22553,   // round(2 * (1 - 0.114) * 0.114 / 0.587 * 2^16)
+	46802,   // round(2 * (1 - 0.299) * 0.299 / 0.587 * 2^16)
+	116130,  // round(1.772 * 2^16)
+};
+
+[[nodiscard]] constexpr const YuvMatrixQ16 &yuvMatrix(YuvRange range) {
+	return range == YuvRange::kFull ? kYuvFullQ16 : kYuvLimitedQ16;
+}
+
+namespace detail {
+
+struct RecipTable {
+	uint32_t v[256];
+};
+
+// kHueRecipQ15[d] = round(256 * 2^15 / d) = round(2^23 / d); [0] = 0 (greys).
+constexpr RecipTable makeHueRecip() {
+	RecipTable t{};
+	for (uint32_t d = 1; d < 256; ++d)
+		t.v[d] = ((uint32_t{1} << 23) + d / 2) / d;
+	return t;
+}
+// kSatRecipQ16[m] = round(255 * 2^16 / m); [0] = 0 (black).
+constexpr RecipTable makeSatRecip() {
+	RecipTable t{};
+	for (uint32_t m = 1; m < 256; ++m)
+		t.v[m] = ((uint32_t{255} << 16) + m / 2) / m;
+	return t;
+}
+
+constexpr int32_t clamp255(int32_t x) { return x < 0 ? 0 : (x > 255 ? 255 : x); }
+
+} // namespace detail
+
+inline constexpr detail::RecipTable kHueRecipQ15 = detail::makeHueRecip();
+inline constexpr detail::RecipTable kSatRecipQ16 = detail::makeSatRecip();
+
+// Scaling and overflow: y, u, v are 0..255; terms are q1_16 products:
+// |cy * (y - 16)| <= 76309 * 239 < 2^25 and |cbu * (u - 128)| <= 132201 * 128 < 2^25,
+// so every sum stays below 2^26. Rounded with + 2^15 then >> 16 (arithmetic, i.e.
+// round half up), then clamped to 0..255.
+[[nodiscard]] constexpr Rgb8 rgbFromYuv(int32_t y, int32_t u, int32_t v, const YuvMatrixQ16 &m) {
+	const int32_t yt = m.cy * (y - m.yOffset) + (1 << 15);
+	const int32_t du = u - 128;
+	const int32_t dv = v - 128;
+	const int32_t r = (yt + m.crv * dv) >> 16;
+	const int32_t g = (yt - m.cgu * du - m.cgv * dv) >> 16;
+	const int32_t b = (yt + m.cbu * du) >> 16;
+	return Rgb8{static_cast<uint8_t>(detail::clamp255(r)), static_cast<uint8_t>(detail::clamp255(g)),
+		    static_cast<uint8_t>(detail::clamp255(b))};
+}
+
+// Scaling and overflow: r, g, b 0..255. Hue: |diff| <= 255 and kHueRecipQ15 <= 2^23,
+// so diff * recip fits int32 (|.| <= 2^31 - 2^23); the sextant fraction rounds to
+// -256..256 (+ 2^14 then >> 15), giving h in [0, 1536) after the wrap of the red
+// sextant. Saturation: delta <= 255, kSatRecipQ16 <= 255 * 2^16, product < 2^32 unsigned.
+[[nodiscard]] constexpr Hsv hsvFromRgb(int32_t r, int32_t g, int32_t b) {
+	const int32_t mx = r > g ? (r > b ? r : b) : (g > b ? g : b);
+	const int32_t mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+	const int32_t delta = mx - mn;
+	int32_t base;
+	int32_t diff;
+	if (mx == r) {
+		base = 0;
+		diff = g - b;
+	} else if (mx == g) {
+		base = 2 * kHuePerSextant;
+		diff = b - r;
+	} else {
+		base = 4 * kHuePerSextant;
+		diff = r - g;
+	}
+	const int32_t recip = static_cast<int32_t>(kHueRecipQ15.v[delta]);
+	int32_t h = base + ((diff * recip + (1 << 14)) >> 15);
+	if (h < 0)
+		h += kHueSteps;
+	const uint32_t s = (static_cast<uint32_t>(delta) * kSatRecipQ16.v[mx] + (1u << 15)) >> 16;
+	return Hsv{static_cast<uint16_t>(h), static_cast<uint8_t>(s), static_cast<uint8_t>(mx)};
+}
+
+// The per-pixel function: 8-bit Y'CbCr to the internal HSV scale above.
+[[nodiscard]] constexpr Hsv hsvFromYuv(uint8_t y, uint8_t u, uint8_t v,
+				       YuvRange range = YuvRange::kLimited) {
+	const Rgb8 c = rgbFromYuv(y, u, v, yuvMatrix(range));
+	return hsvFromRgb(c.r, c.g, c.b);
+}
+
+// Degrees (integer, 0..360) to internal hue steps: round(deg * 1536 / 360) =
+// round(deg * 64 / 15); 360 maps to 1536 (callers wrap or clamp).
+[[nodiscard]] constexpr int32_t hueFromDeg(int32_t deg) { return (deg * 64 + 7) / 15; }
+
+} // namespace mocapi::dsp

@@ -1,0 +1,277 @@
+// Colour classification kernel: YUV -> HSV -> class bits -> background drop -> bit planes.
+#include "dsp/classify.hpp"
+
+namespace mocapi::dsp {
+
+namespace {
+
+constexpr bool pctOk(int lo, int hi) { return lo >= 0 && hi <= 100 && lo <= hi; }
+constexpr uint8_t pctTo255(int pct) { return static_cast<uint8_t>((pct * 255 + 50) / 100); }  // round(pct * 255 / 100)
+
+inline const uint8_t *rowPtr(const uint8_t *plane, int32_t stride, int32_t row) {
+	return plane + int64_t{row} * stride;
+}
+
+// Chroma row of luma row r: 4:2:0 formats halve it.
+constexpr bool verticallySubsampled(PixelFormat f) {
+	return f == PixelFormat::kNv12 || f == PixelFormat::kNv21 || f == PixelFormat::kI420;
+}
+
+constexpr int kChunk = 64;  // pixels per chunk = one bit-plane word
+
+// Loads pixels [x0, x0 + n) of row r, n <= kChunk: y[i] for i < n (y[n] = 0 when n
+// is odd), u[p], v[p] for the ceil(n / 2) chroma pairs. x0 is even. Never reads past
+// pixel x0 + n - 1 (or its chroma sample).
+template <PixelFormat F>
+inline void loadChunk(const ImageView &s, int32_t r, int32_t x0, int32_t n, uint8_t *y, uint8_t *u,
+		      uint8_t *v) {
+	const int32_t pairs = (n + 1) >> 1;
+	const int32_t full = n >> 1;
+	if constexpr (F == PixelFormat::kYuyv || F == PixelFormat::kUyvy) {
+		// Y0 U Y1 V  /  U Y0 V Y1
+		constexpr int kY = F == PixelFormat::kYuyv ? 0 : 1;
+		constexpr int kC = F == PixelFormat::kYuyv ? 1 : 0;
+		const uint8_t *p = rowPtr(s.plane0, s.stride0, r) + int64_t{x0} * 2;
+		for (int32_t i = 0; i < full; ++i) {
+			y[2 * i] = p[4 * i + kY];
+			y[2 * i + 1] = p[4 * i + kY + 2];
+			u[i] = p[4 * i + kC];
+			v[i] = p[4 * i + kC + 2];
+		}
+		if (n & 1) {
+			y[n - 1] = p[4 * full + kY];
+			y[n] = 0;
+			u[full] = p[4 * full + kC];
+			v[full] = p[4 * full + kC + 2];
+		}
+	} else {
+		const uint8_t *py = rowPtr(s.plane0, s.stride0, r) + x0;
+		for (int32_t i = 0; i < n; ++i)
+			y[i] = py[i];
+		if (n & 1)
+			y[n] = 0;
+		const int32_t cr = verticallySubsampled(F) ? r >> 1 : r;
+		if constexpr (F == PixelFormat::kNv12 || F == PixelFormat::kNv21) {
+			constexpr int kU = F == PixelFormat::kNv12 ? 0 : 1;
+			const uint8_t *pc = rowPtr(s.plane1, s.stride1, cr) + x0;
+			for (int32_t i = 0; i < pairs; ++i) {
+				u[i] = pc[2 * i + kU];
+				v[i] = pc[2 * i + 1 - kU];
+			}
+		} else {
+			const uint8_t *pu = rowPtr(s.plane1, s.stride1, cr) + (x0 >> 1);
+			const uint8_t *pv = rowPtr(s.plane2, s.stride2, cr) + (x0 >> 1);
+			for (int32_t i = 0; i < pairs; ++i) {
+				u[i] = pu[i];
+				v[i] = pv[i];
+			}
+		}
+	}
+}
+
+// Transposes an 8x8 bit matrix held as 8 bytes (byte i = row i, bit j = column j).
+constexpr uint64_t transpose8x8(uint64_t x) {
+	uint64_t t = (x ^ (x >> 7)) & 0x00AA00AA00AA00AAull;
+	x = x ^ t ^ (t << 7);
+	t = (x ^ (x >> 14)) & 0x0000CCCC0000CCCCull;
+	x = x ^ t ^ (t << 14);
+	t = (x ^ (x >> 28)) & 0x00000000F0F0F0F0ull;
+	x = x ^ t ^ (t << 28);
+	return x;
+}
+static_assert(transpose8x8(0x0000000000000002ull) == 0x0000000000000100ull);  // (row 0, col 1) -> (row 1, col 0)
+static_assert(transpose8x8(0x8000000000000000ull) == 0x8000000000000000ull);
+
+// Scaling and overflow: per pixel as hsvFromYuv (hsv.hpp); the chroma terms of a
+// pair are computed once, the sums are the same integers so the result is
+// bit-exact with hsvFromYuv. Background distance <= 765 (background.hpp).
+// Masks: one byte per pixel (bit c = class c), transposed 8 pixels at a time into
+// per-class bytes and OR-ed into the class words; padding pixels are 0.
+template <PixelFormat F>
+void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &t,
+		   const BitPlane *planes, int32_t row0, int32_t row1) {
+	const YuvMatrixQ16 &m = yuvMatrix(t.range);
+	const int32_t w = src.width;
+	const int32_t count = t.count;
+	const int32_t lw = bg != nullptr ? bg->config().lumaWeightQ8 : 0;
+	uint8_t y[kChunk + 1];
+	uint8_t u[kChunk / 2];
+	uint8_t v[kChunk / 2];
+	uint8_t mask[kChunk];
+	for (int32_t r = row0; r < row1; ++r) {
+		const BackgroundPixel *bgRow = bg != nullptr ? bg->row(r) : nullptr;
+		for (int32_t x0 = 0, word = 0; x0 < w; x0 += kChunk, ++word) {
+			const int32_t n = w - x0 < kChunk ? w - x0 : kChunk;
+			loadChunk<F>(src, r, x0, n, y, u, v);
+			const int32_t pairs = (n + 1) >> 1;
+			for (int32_t p = 0; p < pairs; ++p) {
+				const int32_t du = u[p] - 128;
+				const int32_t dv = v[p] - 128;
+				const int32_t rt = m.crv * dv + (1 << 15);
+				const int32_t gt = (1 << 15) - m.cgu * du - m.cgv * dv;
+				const int32_t bt = m.cbu * du + (1 << 15);
+				for (int k = 0; k < 2; ++k) {
+					const int32_t i = 2 * p + k;
+					const int32_t yt = m.cy * (y[i] - m.yOffset);
+					const Hsv h = hsvFromRgb(detail::clamp255((yt + rt) >> 16),
+								 detail::clamp255((yt + gt) >> 16),
+								 detail::clamp255((yt + bt) >> 16));
+					uint8_t bits = classBits(t, h);
+					if (bgRow != nullptr) {
+						const bool fg = backgroundDistance(bgRow[x0 + i], lw, y[i], u[p], v[p]) >
+								bgRow[x0 + i].tol;
+						bits = static_cast<uint8_t>(bits & -static_cast<uint8_t>(fg));
+					}
+					mask[i] = bits;
+				}
+			}
+			// Bytes past n: zero (also overwrites the odd padding pixel).
+			for (int32_t i = n; i < kChunk; ++i)
+				mask[i] = 0;
+			uint64_t out[kMaxClasses] = {};
+			const int32_t groups = (n + 7) >> 3;
+			for (int32_t g = 0; g < groups; ++g) {
+				uint64_t x = 0;
+				for (int b = 0; b < 8; ++b)
+					x |= uint64_t{mask[8 * g + b]} << (8 * b);
+				x = transpose8x8(x);
+				for (int32_t c = 0; c < count; ++c)
+					out[c] |= ((x >> (8 * c)) & 0xFFu) << (8 * g);
+			}
+			for (int32_t c = 0; c < count; ++c)
+				planes[c].row(r)[word] = out[c];
+		}
+	}
+}
+
+} // namespace
+
+ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count, YuvRange range,
+				ClassTableQ *out) {
+	if (out == nullptr)
+		return ClassTableStatus::kBadCount;
+	*out = ClassTableQ{};
+	out->range = range;
+	if (count < 0 || count > kMaxClasses || (count > 0 && boxes == nullptr))
+		return ClassTableStatus::kBadCount;
+	HsvBoxQ q[kMaxClasses];
+	for (int32_t c = 0; c < count; ++c) {
+		const ColourBoxDeg &b = boxes[c];
+		if (b.hueLoDeg < 0 || b.hueLoDeg > 360 || b.hueHiDeg < 0 || b.hueHiDeg > 360)
+			return ClassTableStatus::kBadHue;
+		if (!pctOk(b.satLoPct, b.satHiPct))
+			return ClassTableStatus::kBadSat;
+		if (!pctOk(b.valLoPct, b.valHiPct))
+			return ClassTableStatus::kBadVal;
+		int32_t lo = hueFromDeg(b.hueLoDeg);
+		int32_t hi = hueFromDeg(b.hueHiDeg);
+		lo = lo >= kHueSteps ? lo - kHueSteps : lo;  // 360 starts at red
+		hi = hi >= kHueSteps ? kHueSteps - 1 : hi;   // 360 ends just before red
+		q[c] = HsvBoxQ{static_cast<uint16_t>(lo), static_cast<uint16_t>(hi), pctTo255(b.satLoPct),
+			       pctTo255(b.satHiPct), pctTo255(b.valLoPct), pctTo255(b.valHiPct)};
+	}
+	for (int32_t c = 0; c < count; ++c) {
+		const HsvBoxQ &b = q[c];
+		out->box[c] = b;
+		const uint8_t bit = static_cast<uint8_t>(1u << c);
+		for (int32_t h = 0; h < kHueSteps; ++h) {
+			const bool in = b.hueLo <= b.hueHi ? (h >= b.hueLo && h <= b.hueHi)
+							   : (h >= b.hueLo || h <= b.hueHi);
+			if (in)
+				out->hueMask[h] = static_cast<uint8_t>(out->hueMask[h] | bit);
+		}
+		for (int32_t s = b.satLo; s <= b.satHi; ++s)
+			out->satMask[s] = static_cast<uint8_t>(out->satMask[s] | bit);
+		for (int32_t s = b.valLo; s <= b.valHi; ++s)
+			out->valMask[s] = static_cast<uint8_t>(out->valMask[s] | bit);
+	}
+	out->count = count;
+	return ClassTableStatus::kOk;
+}
+
+Yuv8 sampleYuv(const ImageView &s, int32_t col, int32_t row) {
+	switch (s.format) {
+	case PixelFormat::kYuyv: {
+		const uint8_t *p = rowPtr(s.plane0, s.stride0, row) + int64_t{col >> 1} * 4;
+		return Yuv8{p[(col & 1) * 2], p[1], p[3]};
+	}
+	case PixelFormat::kUyvy: {
+		const uint8_t *p = rowPtr(s.plane0, s.stride0, row) + int64_t{col >> 1} * 4;
+		return Yuv8{p[1 + (col & 1) * 2], p[0], p[2]};
+	}
+	case PixelFormat::kNv12:
+	case PixelFormat::kNv21: {
+		const uint8_t *c = rowPtr(s.plane1, s.stride1, row >> 1) + int64_t{col >> 1} * 2;
+		const uint8_t y = rowPtr(s.plane0, s.stride0, row)[col];
+		return s.format == PixelFormat::kNv12 ? Yuv8{y, c[0], c[1]} : Yuv8{y, c[1], c[0]};
+	}
+	case PixelFormat::kI420:
+	case PixelFormat::kI422: {
+		const int32_t cr = s.format == PixelFormat::kI420 ? row >> 1 : row;
+		return Yuv8{rowPtr(s.plane0, s.stride0, row)[col], rowPtr(s.plane1, s.stride1, cr)[col >> 1],
+			    rowPtr(s.plane2, s.stride2, cr)[col >> 1]};
+	}
+	}
+	return Yuv8{};
+}
+
+namespace {
+
+// Rows clamped to the image; the background is used only when it fits the view.
+bool clampRows(const ImageView &src, int32_t &row0, int32_t &row1) {
+	row0 = row0 < 0 ? 0 : row0;
+	row1 = row1 > src.height ? src.height : row1;
+	return row0 < row1 && src.width > 0;
+}
+
+const BackgroundModel *usableBackground(const ImageView &src, const BackgroundModel *bg) {
+	if (bg == nullptr || !bg->ready() || bg->width() != src.width || bg->height() != src.height)
+		return nullptr;
+	return bg;
+}
+
+} // namespace
+
+void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
+			   const BitPlane *planes, int32_t row0, int32_t row1) {
+	if (!clampRows(src, row0, row1))
+		return;
+	bg = usableBackground(src, bg);
+	for (int32_t r = row0; r < row1; ++r) {
+		for (int32_t c = 0; c < table.count; ++c) {
+			uint64_t *words = planes[c].row(r);
+			for (int32_t i = 0; i < wordsPerRow(src.width); ++i)
+				words[i] = 0;
+		}
+		for (int32_t x = 0; x < src.width; ++x) {
+			const Yuv8 p = sampleYuv(src, x, r);
+			const Hsv h = hsvFromYuv(p.y, p.u, p.v, table.range);
+			const bool fg = bg == nullptr || bg->isForeground(x, r, p.y, p.u, p.v);
+			for (int32_t c = 0; c < table.count; ++c)
+				planes[c].set(x, r, fg && inBox(table.box[c], h));
+		}
+	}
+}
+
+void classifyRows(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
+		  const BitPlane *planes, int32_t row0, int32_t row1) {
+	if (!clampRows(src, row0, row1) || table.count <= 0)
+		return;
+	bg = usableBackground(src, bg);
+	switch (src.format) {
+	case PixelFormat::kYuyv:
+		return classifyRowsT<PixelFormat::kYuyv>(src, bg, table, planes, row0, row1);
+	case PixelFormat::kUyvy:
+		return classifyRowsT<PixelFormat::kUyvy>(src, bg, table, planes, row0, row1);
+	case PixelFormat::kNv12:
+		return classifyRowsT<PixelFormat::kNv12>(src, bg, table, planes, row0, row1);
+	case PixelFormat::kNv21:
+		return classifyRowsT<PixelFormat::kNv21>(src, bg, table, planes, row0, row1);
+	case PixelFormat::kI420:
+		return classifyRowsT<PixelFormat::kI420>(src, bg, table, planes, row0, row1);
+	case PixelFormat::kI422:
+		return classifyRowsT<PixelFormat::kI422>(src, bg, table, planes, row0, row1);
+	}
+}
+
+} // namespace mocapi::dsp
