@@ -20,3 +20,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(mocapi ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   target_link_libraries(mocapi PRIVATE mocapi_fw mocapi_warnings)
 endif()
+
+# Eigen (header-only) for the host-side calibration fit in src/calib (private: no Eigen in headers).
+if(TARGET mocapi::eigen)
+  target_link_libraries(mocapi_fw PRIVATE mocapi::eigen)
+else()
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  target_link_libraries(mocapi_fw PRIVATE Eigen3::Eigen)
+endif()

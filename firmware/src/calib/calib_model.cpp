@@ -48,4 +48,64 @@ bool project(const CalibCamera &c, const double X[3], Pixel *out)
 	return true;
 }
 
+namespace {
+
+// Solves the 3x3 system M x = b by Cramer's rule; false when (near) singular.
+bool solve3(const double M[3][3], const double b[3], double x[3])
+{
+	const double det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+			   M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+			   M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+	double scale = 0;
+	for (int i = 0; i < 3; ++i)
+		for (int j = 0; j < 3; ++j)
+			scale = std::fmax(scale, std::fabs(M[i][j]));
+	if (!(std::fabs(det) > 1e-14 * scale * scale * scale))
+		return false;
+	for (int k = 0; k < 3; ++k) {
+		double A[3][3];
+		for (int i = 0; i < 3; ++i)
+			for (int j = 0; j < 3; ++j)
+				A[i][j] = j == k ? b[i] : M[i][j];
+		x[k] = (A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+			A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+			A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0])) / det;
+	}
+	return true;
+}
+
+} // namespace
+
+bool cameraCentre(const CalibCamera &c, double C[3])
+{
+	const auto &L = c.dlt;
+	const double M[3][3] = {{L[0], L[1], L[2]}, {L[4], L[5], L[6]}, {L[8], L[9], L[10]}};
+	const double b[3] = {-L[3], -L[7], -1.0};
+	return solve3(M, b, C);
+}
+
+bool triangulate(const Calibration &cal, Pixel left, Pixel right, double X[3])
+{
+	// Each view gives two equations (L1 - u L9) X + (L2 - u L10) Y + (L3 - u L11) Z = u - L4
+	// (and likewise for v); accumulate the 3x3 normal equations.
+	double N[3][3] = {}, r[3] = {};
+	const Pixel obs[2] = {left, right};
+	for (int k = 0; k < 2; ++k) {
+		const auto &L = cal.cam[k].dlt;
+		const Pixel p = undistort(cal.cam[k], obs[k]);
+		const double rows[2][4] = {
+			{L[0] - p.u * L[8], L[1] - p.u * L[9], L[2] - p.u * L[10], p.u - L[3]},
+			{L[4] - p.v * L[8], L[5] - p.v * L[9], L[6] - p.v * L[10], p.v - L[7]},
+		};
+		for (const auto &a : rows) {
+			for (int i = 0; i < 3; ++i) {
+				for (int j = 0; j < 3; ++j)
+					N[i][j] += a[i] * a[j];
+				r[i] += a[i] * a[3];
+			}
+		}
+	}
+	return solve3(N, r, X);
+}
+
 } // namespace mocapi::fw

@@ -22,6 +22,8 @@ struct CalibCamera {
 	std::array<double, 11> dlt{};  // L1..L11
 	double cx = 0, cy = 0, scale = 1, k1 = 0, k2 = 0;
 	double rmsPx = 0;              // RMS reprojection residual at calibration, pixels
+	double looRmsPx = 0;           // leave-one-out RMS residual at calibration, pixels (0: unknown)
+	int points = 0;                // calibration points used
 };
 
 struct Calibration {
@@ -42,5 +44,12 @@ struct Pixel {
 [[nodiscard]] Pixel undistort(const CalibCamera &c, Pixel d);
 // World point -> observed pixel.
 [[nodiscard]] bool project(const CalibCamera &c, const double X[3], Pixel *out);
+
+// Camera centre (mm) of the DLT: the point where all three DLT rows vanish. False when
+// the 3x3 part is singular.
+[[nodiscard]] bool cameraCentre(const CalibCamera &c, double C[3]);
+// Linear two-view triangulation from observed (distorted) pixels: undistorts, then solves
+// the four DLT equations in least squares. False when the system is singular.
+[[nodiscard]] bool triangulate(const Calibration &cal, Pixel left, Pixel right, double X[3]);
 
 } // namespace mocapi::fw

@@ -1,0 +1,114 @@
+#include "calib/calibrate_cmd.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "calib/calib_file.hpp"
+#include "calib/calibrate.hpp"
+#include "calib/observations.hpp"
+#include "calib/refine.hpp"
+
+namespace mocapi::fw {
+
+namespace {
+
+int refineTake(const CalibrateOptions &opt)
+{
+	namespace fs = std::filesystem;
+	const std::string outPath = opt.output.empty() ? (fs::path(opt.takeDir) / "calib.txt").string() : opt.output;
+	std::string err, log;
+	Calibration cal;
+	std::vector<CalibPoint> pts;
+	std::error_code ec;
+	if (fs::exists(outPath, ec)) {
+		if (!loadCalibration(outPath, &cal, &err)) {
+			std::cerr << "mocapi calibrate: " << err << "\n";
+			return 1;
+		}
+		if (!loadCalibPoints((fs::path(opt.takeDir) / "calib_points.csv").string(), &pts, &err)) {
+			std::cerr << "mocapi calibrate: " << err << "\n";
+			return 1;
+		}
+		std::cout << "refining " << outPath << "\n";
+	} else {
+		if (!calibrateTake(opt, &cal, &pts, &log, &err)) {
+			std::cerr << "mocapi calibrate: " << err << "\n";
+			return 1;
+		}
+		std::cout << log << "refining the fresh calibration\n";
+	}
+	std::vector<MarkerObservationFrame> frames;
+	if (!collectObservations(opt.takeDir, cal, &frames, &err)) {
+		std::cerr << "mocapi calibrate: collecting marker observations: " << err << "\n";
+		return 1;
+	}
+	Calibration refined;
+	RefineReport rep;
+	RefineOptions ro;
+	ro.refineDistortion = opt.distortion;
+	const bool ok = refineCalibration(cal, pts, frames, &refined, &rep, ro);
+	if (!ok) {
+		std::cerr << "mocapi calibrate --refine: " << rep.reason << "\n";
+		return 1;
+	}
+	std::cout << formatRefineReport(rep);
+	if (rep.accepted) {
+		if (!saveCalibration(outPath, refined, &err)) {
+			std::cerr << "mocapi calibrate: " << err << "\n";
+			return 1;
+		}
+		std::cout << "wrote " << outPath << "\n";
+	} else {
+		std::cout << outPath << " left unchanged\n";
+	}
+	return 0;
+}
+
+} // namespace
+
+int runCalibrate(int argc, char **argv)
+{
+	CLI::App app{"Calibrate the stereo pair of a take from TAKE/calib_points.csv", "mocapi calibrate"};
+	CalibrateOptions opt;
+	std::string size;
+	bool noDistortion = false, refine = false;
+	app.add_option("TAKE", opt.takeDir, "take directory (calib_points.csv, left.y4m, ...)")->required();
+	app.add_option("--size", size, "image size WxH when TAKE/left.y4m is absent");
+	app.add_flag("--no-distortion", noDistortion, "fit the DLT only (k1 = k2 = 0)");
+	app.add_flag("--refine", refine,
+		     "refine TAKE/calib.txt from the actor's markers over the take (constant bone lengths)");
+	app.add_option("-o,--output", opt.output, "calibration file to write (default TAKE/calib.txt)");
+	try {
+		app.parse(argc, argv);
+	} catch (const CLI::ParseError &e) {
+		return app.exit(e);
+	}
+	if (!size.empty()) {
+		std::string err;
+		if (!parseSize(size, &opt.width, &opt.height, &err)) {
+			std::cerr << "mocapi calibrate: --size: " << err << "\n";
+			return 2;
+		}
+	}
+	opt.distortion = !noDistortion;
+	std::error_code ec;
+	if (!std::filesystem::is_directory(opt.takeDir, ec)) {
+		std::cerr << "mocapi calibrate: " << opt.takeDir << ": not a directory\n";
+		return 1;
+	}
+	if (refine)
+		return refineTake(opt);
+	Calibration cal;
+	std::vector<CalibPoint> pts;
+	std::string log, err;
+	if (!calibrateTake(opt, &cal, &pts, &log, &err)) {
+		std::cerr << "mocapi calibrate: " << err << "\n";
+		return 1;
+	}
+	std::cout << log;
+	return 0;
+}
+
+} // namespace mocapi::fw

@@ -1,0 +1,487 @@
+#include "calib/dlt_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "calib/lm.hpp"
+
+namespace mocapi::fw {
+
+namespace {
+
+const char *kViewName[2] = {"left", "right"};
+
+std::string pointName(const CalibPoint &p, size_t i)
+{
+	if (p.line > 0)
+		return "point " + std::to_string(i + 1) + " (line " + std::to_string(p.line) + ")";
+	return "point " + std::to_string(i + 1);
+}
+
+std::string fmt(const char *f, double v)
+{
+	char buf[64];
+	std::snprintf(buf, sizeof(buf), f, v);
+	return buf;
+}
+
+double cross(const Pixel &o, const Pixel &a, const Pixel &b)
+{
+	return (a.u - o.u) * (b.v - o.v) - (a.v - o.v) * (b.u - o.u);
+}
+
+// Area of the convex hull (Andrew's monotone chain).
+double hullArea(std::vector<Pixel> p)
+{
+	if (p.size() < 3)
+		return 0;
+	std::sort(p.begin(), p.end(), [](const Pixel &a, const Pixel &b) {
+		return a.u < b.u || (a.u == b.u && a.v < b.v);
+	});
+	std::vector<Pixel> h(2 * p.size());
+	size_t k = 0;
+	for (size_t i = 0; i < p.size(); ++i) {
+		while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0)
+			--k;
+		h[k++] = p[i];
+	}
+	for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+		while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0)
+			--k;
+		h[k++] = p[i];
+	}
+	h.resize(k - 1);
+	double a = 0;
+	for (size_t i = 0; i < h.size(); ++i) {
+		const Pixel &q = h[i], &r = h[(i + 1) % h.size()];
+		a += q.u * r.v - r.u * q.v;
+	}
+	return std::fabs(a) / 2;
+}
+
+Eigen::VectorXd pack(const CalibCamera &c, bool distortion)
+{
+	Eigen::VectorXd x(distortion ? 13 : 11);
+	for (int i = 0; i < 11; ++i)
+		x(i) = c.dlt[i];
+	if (distortion) {
+		x(11) = c.k1;
+		x(12) = c.k2;
+	}
+	return x;
+}
+
+void unpack(const Eigen::VectorXd &x, CalibCamera *c)
+{
+	for (int i = 0; i < 11; ++i)
+		c->dlt[i] = x(i);
+	if (x.size() == 13) {
+		c->k1 = x(11);
+		c->k2 = x(12);
+	}
+}
+
+double residualDistance(const CalibCamera &c, const CalibPoint &p, int view)
+{
+	double r[2];
+	if (!pointResidual(c, p.X, p.obs[view], r, nullptr))
+		return std::numeric_limits<double>::infinity();
+	return std::hypot(r[0], r[1]);
+}
+
+} // namespace
+
+bool checkPointSet(const std::vector<CalibPoint> &pts, std::string *err)
+{
+	if (pts.size() < static_cast<size_t>(kMinCalibPoints)) {
+		*err = "need at least " + std::to_string(kMinCalibPoints) +
+		       " calibration points for the 11-parameter DLT, got " + std::to_string(pts.size());
+		return false;
+	}
+	for (size_t i = 0; i < pts.size(); ++i) {
+		for (size_t j = i + 1; j < pts.size(); ++j) {
+			const double d = std::hypot(pts[i].X[0] - pts[j].X[0], pts[i].X[1] - pts[j].X[1],
+						    pts[i].X[2] - pts[j].X[2]);
+			if (d < 0.01) {
+				*err = "duplicated point: " + pointName(pts[i], i) + " and " +
+				       pointName(pts[j], j) +
+				       " have the same world position; remove one of them";
+				return false;
+			}
+		}
+	}
+	Eigen::MatrixXd C(pts.size(), 3);
+	for (size_t i = 0; i < pts.size(); ++i)
+		C.row(i) << pts[i].X[0], pts[i].X[1], pts[i].X[2];
+	C.rowwise() -= C.colwise().mean();
+	const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::MatrixXd>(C).singularValues();
+	const double ratio = sv(0) > 0 ? sv(2) / sv(0) : 0;
+	if (ratio < 0.01) {
+		*err = "calibration points are (nearly) coplanar: smallest/largest singular value of the "
+		       "centred 3D points is " + fmt("%.2g", ratio) +
+		       " (< 0.01); the DLT needs points spread in depth, not on one plane";
+		return false;
+	}
+	return true;
+}
+
+bool fitDltLinear(const std::vector<CalibPoint> &pts, int view, std::array<double, 11> *dlt,
+		  std::string *err)
+{
+	const std::string cam = std::string("camera ") + kViewName[view];
+	const int n = static_cast<int>(pts.size());
+	if (n < kMinCalibPoints) {
+		*err = cam + ": need at least 6 points, got " + std::to_string(n);
+		return false;
+	}
+	// Hartley conditioning.
+	Eigen::Vector3d m3 = Eigen::Vector3d::Zero();
+	Eigen::Vector2d m2 = Eigen::Vector2d::Zero();
+	for (const auto &p : pts) {
+		m3 += Eigen::Vector3d(p.X[0], p.X[1], p.X[2]);
+		m2 += Eigen::Vector2d(p.obs[view].u, p.obs[view].v);
+	}
+	m3 /= n;
+	m2 /= n;
+	double d3 = 0, d2 = 0;
+	for (const auto &p : pts) {
+		d3 += (Eigen::Vector3d(p.X[0], p.X[1], p.X[2]) - m3).norm();
+		d2 += (Eigen::Vector2d(p.obs[view].u, p.obs[view].v) - m2).norm();
+	}
+	d3 /= n;
+	d2 /= n;
+	if (!(d3 > 0) || !(d2 > 0)) {
+		*err = cam + ": all points coincide (in the world or in the image)";
+		return false;
+	}
+	const double s3 = std::sqrt(3.0) / d3, s2 = std::sqrt(2.0) / d2;
+	Eigen::Matrix4d T3 = Eigen::Matrix4d::Identity();
+	T3.topLeftCorner<3, 3>() *= s3;
+	T3.block<3, 1>(0, 3) = -s3 * m3;
+	Eigen::Matrix3d T2inv = Eigen::Matrix3d::Identity();
+	T2inv.topLeftCorner<2, 2>() /= s2;
+	T2inv.block<2, 1>(0, 2) = m2;
+
+	Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 12);
+	for (int i = 0; i < n; ++i) {
+		const auto &p = pts[i];
+		Eigen::Vector4d X(s3 * (p.X[0] - m3(0)), s3 * (p.X[1] - m3(1)), s3 * (p.X[2] - m3(2)), 1);
+		const double u = s2 * (p.obs[view].u - m2(0)), v = s2 * (p.obs[view].v - m2(1));
+		A.block<1, 4>(2 * i, 0) = X.transpose();
+		A.block<1, 4>(2 * i, 8) = -u * X.transpose();
+		A.block<1, 4>(2 * i + 1, 4) = X.transpose();
+		A.block<1, 4>(2 * i + 1, 8) = -v * X.transpose();
+	}
+	Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+	const auto &sv = svd.singularValues();
+	const double cond = sv(10) / sv(0);
+	if (!(cond > 1e-7)) {
+		*err = cam + ": near-singular DLT system (second-smallest/largest singular value " +
+		       fmt("%.2g", cond) +
+		       "); the points do not determine the camera: add points spread in 3D";
+		return false;
+	}
+	const Eigen::VectorXd p = svd.matrixV().col(11);
+	Eigen::Matrix<double, 3, 4> Pn;
+	Pn << p(0), p(1), p(2), p(3), p(4), p(5), p(6), p(7), p(8), p(9), p(10), p(11);
+	Eigen::Matrix<double, 3, 4> P = T2inv * Pn * T3;
+	// L12 = 1 requires the world origin off the principal plane (denominator at X = 0).
+	const double typical = P.block<1, 3>(2, 0).norm() * (m3.norm() + d3);
+	if (!(std::fabs(P(2, 3)) > 1e-6 * typical)) {
+		*err = cam + ": the world origin lies on the camera's principal plane; the 11-parameter "
+		       "DLT (L12 = 1) cannot represent it: move the world origin into the view";
+		return false;
+	}
+	P /= P(2, 3);
+	int behind = 0;
+	size_t firstBehind = 0;
+	for (size_t i = 0; i < pts.size(); ++i) {
+		const double w = P(2, 0) * pts[i].X[0] + P(2, 1) * pts[i].X[1] + P(2, 2) * pts[i].X[2] + 1;
+		if (!(w > 0)) {
+			if (behind++ == 0)
+				firstBehind = i;
+		}
+	}
+	if (behind * 2 > n) {
+		*err = cam + ": the world origin is behind the camera; with L12 = 1 points in front must "
+		       "have a positive denominator: move the world origin in front of both cameras";
+		return false;
+	}
+	if (behind > 0) {
+		*err = cam + ": " + pointName(pts[firstBehind], firstBehind) +
+		       " is behind the camera after the fit" +
+		       (behind > 1 ? " (and " + std::to_string(behind - 1) + " more)" : std::string()) +
+		       "; check its world coordinates and pixel positions";
+		return false;
+	}
+	for (int i = 0; i < 11; ++i)
+		(*dlt)[i] = P(i / 4, i % 4);
+	return true;
+}
+
+bool pointResidual(const CalibCamera &c, const double X[3], Pixel obs, double r[2], double J[2][13])
+{
+	const auto &L = c.dlt;
+	const double w = L[8] * X[0] + L[9] * X[1] + L[10] * X[2] + 1.0;
+	if (!(w > 1e-12))
+		return false;
+	const double uu = (L[0] * X[0] + L[1] * X[1] + L[2] * X[2] + L[3]) / w;
+	const double vu = (L[4] * X[0] + L[5] * X[1] + L[6] * X[2] + L[7]) / w;
+	const double du = uu - c.cx, dv = vu - c.cy;
+	const double is2 = 1.0 / (c.scale * c.scale);
+	const double r2 = (du * du + dv * dv) * is2;
+	const double f = 1.0 + c.k1 * r2 + c.k2 * r2 * r2;
+	r[0] = c.cx + du * f - obs.u;
+	r[1] = c.cy + dv * f - obs.v;
+	if (!J)
+		return true;
+	// d(observed)/d(undistorted), then the DLT derivatives of the undistorted pixel.
+	const double fp = c.k1 + 2 * c.k2 * r2;  // df/dr2
+	const double a = f + du * fp * 2 * du * is2, b = du * fp * 2 * dv * is2;
+	const double cc = dv * fp * 2 * du * is2, d = f + dv * fp * 2 * dv * is2;
+	const double Xh[4] = {X[0], X[1], X[2], 1.0};
+	double duu[11] = {}, dvu[11] = {};
+	for (int k = 0; k < 4; ++k) {
+		duu[k] = Xh[k] / w;
+		dvu[4 + k] = Xh[k] / w;
+	}
+	for (int k = 0; k < 3; ++k) {
+		duu[8 + k] = -uu * X[k] / w;
+		dvu[8 + k] = -vu * X[k] / w;
+	}
+	for (int k = 0; k < 11; ++k) {
+		J[0][k] = a * duu[k] + b * dvu[k];
+		J[1][k] = cc * duu[k] + d * dvu[k];
+	}
+	J[0][11] = du * r2;
+	J[1][11] = dv * r2;
+	J[0][12] = du * r2 * r2;
+	J[1][12] = dv * r2 * r2;
+	return true;
+}
+
+bool refineCamera(const std::vector<CalibPoint> &pts, int view, bool distortion, CalibCamera *c)
+{
+	const int np = distortion ? 13 : 11;
+	const int n = static_cast<int>(pts.size());
+	CalibCamera work = *c;
+	lm::Function fn = [&](const Eigen::VectorXd &x, Eigen::VectorXd *r, Eigen::MatrixXd *J) {
+		unpack(x, &work);
+		r->resize(2 * n);
+		if (J)
+			J->resize(2 * n, np);
+		double rr[2], jj[2][13];
+		for (int i = 0; i < n; ++i) {
+			if (!pointResidual(work, pts[i].X, pts[i].obs[view], rr, J ? jj : nullptr))
+				return false;
+			(*r)(2 * i) = rr[0];
+			(*r)(2 * i + 1) = rr[1];
+			if (J) {
+				for (int k = 0; k < np; ++k) {
+					(*J)(2 * i, k) = jj[0][k];
+					(*J)(2 * i + 1, k) = jj[1][k];
+				}
+			}
+		}
+		return true;
+	};
+	Eigen::VectorXd x = pack(*c, distortion);
+	const lm::Result res = lm::minimise(fn, &x, 200);
+	if (!res.ok)
+		return false;
+	unpack(x, c);
+	return true;
+}
+
+bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int height, bool distortion,
+	       CalibCamera *c, std::string *err)
+{
+	c->name = kViewName[view];
+	c->width = width;
+	c->height = height;
+	c->cx = (width - 1) / 2.0;
+	c->cy = (height - 1) / 2.0;
+	c->scale = width / 2.0;
+	c->k1 = c->k2 = 0;
+	if (!fitDltLinear(pts, view, &c->dlt, err))
+		return false;
+	if (!refineCamera(pts, view, distortion, c)) {
+		*err = std::string("camera ") + kViewName[view] + ": non-linear refinement failed";
+		return false;
+	}
+	double ss = 0;
+	for (const auto &p : pts) {
+		const double d = residualDistance(*c, p, view);
+		if (!std::isfinite(d)) {
+			*err = std::string("camera ") + kViewName[view] +
+			       ": a point ended behind the camera during refinement";
+			return false;
+		}
+		ss += d * d;
+	}
+	c->rmsPx = std::sqrt(ss / pts.size());
+	c->points = static_cast<int>(pts.size());
+	return true;
+}
+
+double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width, int height,
+		      bool distortion)
+{
+	const int n = static_cast<int>(pts.size());
+	const int params = distortion ? 13 : 11;
+	if (n - 1 < kMinCalibPoints || 2 * (n - 1) < params + 1)
+		return -1;
+	double ss = 0;
+	std::vector<CalibPoint> sub;
+	for (int i = 0; i < n; ++i) {
+		sub.clear();
+		for (int j = 0; j < n; ++j)
+			if (j != i)
+				sub.push_back(pts[j]);
+		CalibCamera c;
+		std::string err;
+		if (!fitCamera(sub, view, width, height, distortion, &c, &err))
+			return std::numeric_limits<double>::infinity();
+		const double d = residualDistance(c, pts[i], view);
+		ss += d * d;
+	}
+	return std::sqrt(ss / n);
+}
+
+bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height, const FitOptions &opt,
+		     Calibration *cal, StereoFitReport *rep, std::string *err)
+{
+	if (width <= 0 || height <= 0) {
+		*err = "image size unknown or invalid";
+		return false;
+	}
+	if (!checkPointSet(pts, err))
+		return false;
+	*rep = StereoFitReport{};
+	// Spread in 3D.
+	Eigen::MatrixXd C(pts.size(), 3);
+	for (size_t i = 0; i < pts.size(); ++i)
+		C.row(i) << pts[i].X[0], pts[i].X[1], pts[i].X[2];
+	for (int k = 0; k < 3; ++k)
+		rep->extentMm[k] = C.col(k).maxCoeff() - C.col(k).minCoeff();
+	C.rowwise() -= C.colwise().mean();
+	const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::MatrixXd>(C).singularValues();
+	rep->flatness = sv(2) / sv(0);
+	if (rep->flatness < 0.1)
+		rep->advice.push_back("the points are nearly planar (flatness " + fmt("%.3f", rep->flatness) +
+				      "): add points at other depths for a stable DLT");
+	if (pts.size() < 12)
+		rep->advice.push_back("only " + std::to_string(pts.size()) +
+				      " points: 12 or more spread through the working volume give "
+				      "a stabler calibration and allow lens distortion to be fitted");
+
+	for (int view = 0; view < 2; ++view) {
+		CameraFitReport &cr = rep->cam[view];
+		CalibCamera &c = cal->cam[view];
+		if (!fitCamera(pts, view, width, height, false, &c, err))
+			return false;
+		std::vector<Pixel> obs;
+		double umin = 1e30, umax = -1e30, vmin = 1e30, vmax = -1e30;
+		for (const auto &p : pts) {
+			const Pixel q = p.obs[view];
+			obs.push_back(q);
+			umin = std::min(umin, q.u);
+			umax = std::max(umax, q.u);
+			vmin = std::min(vmin, q.v);
+			vmax = std::max(vmax, q.v);
+			if (q.u < -0.5 || q.v < -0.5 || q.u > width - 0.5 || q.v > height - 0.5)
+				++cr.outsideImage;
+		}
+		const double area = double(width) * height;
+		cr.bboxShare = (umax - umin) * (vmax - vmin) / area;
+		cr.hullShare = hullArea(obs) / area;
+		const std::string cam = std::string("camera ") + kViewName[view];
+		if (cr.outsideImage > 0)
+			rep->advice.push_back(cam + ": " + std::to_string(cr.outsideImage) +
+					      " observation(s) outside the image: check the size and the pixel columns");
+		if (cr.hullShare < 0.3)
+			rep->advice.push_back(cam + ": the points cover only " + fmt("%.0f", 100 * cr.hullShare) +
+					      " % of the image (convex hull); spread them across the field of view, "
+					      "especially towards the corners where distortion is largest");
+
+		if (opt.tryDistortion) {
+			cr.distortionTried = true;
+			cr.looRmsNoDistortionPx = leaveOneOutRms(pts, view, width, height, false);
+			cr.looRmsDistortionPx = leaveOneOutRms(pts, view, width, height, true);
+			if (cr.looRmsNoDistortionPx < 0 || cr.looRmsDistortionPx < 0) {
+				cr.decision = "distortion rejected: too few points for a leave-one-out test";
+			} else if (cr.looRmsDistortionPx < cr.looRmsNoDistortionPx) {
+				CalibCamera cd = c;
+				std::string e2;
+				if (fitCamera(pts, view, width, height, true, &cd, &e2)) {
+					c = cd;
+					cr.distortionKept = true;
+					cr.decision = "distortion kept: leave-one-out RMS " +
+						      fmt("%.3f", cr.looRmsDistortionPx) + " px with vs " +
+						      fmt("%.3f", cr.looRmsNoDistortionPx) + " px without";
+				} else {
+					cr.decision = "distortion rejected: the fit with distortion failed (" + e2 + ")";
+				}
+			} else {
+				cr.decision = "distortion rejected (overfits): leave-one-out RMS " +
+					      fmt("%.3f", cr.looRmsDistortionPx) + " px with vs " +
+					      fmt("%.3f", cr.looRmsNoDistortionPx) + " px without";
+			}
+		} else {
+			cr.decision = "distortion not fitted (--no-distortion)";
+			if (opt.leaveOneOut)
+				cr.looRmsNoDistortionPx = leaveOneOutRms(pts, view, width, height, false);
+		}
+		c.looRmsPx = cr.distortionKept ? cr.looRmsDistortionPx : std::max(0.0, cr.looRmsNoDistortionPx);
+		for (const auto &p : pts)
+			cr.residualPx.push_back(residualDistance(c, p, view));
+		cr.rmsPx = c.rmsPx;
+	}
+	return true;
+}
+
+std::string formatReport(const std::vector<CalibPoint> &pts, const Calibration &cal,
+			 const StereoFitReport &rep)
+{
+	std::string s;
+	char buf[256];
+	std::snprintf(buf, sizeof(buf), "%zu calibration points, extent %.0f x %.0f x %.0f mm, flatness %.3f\n",
+		      pts.size(), rep.extentMm[0], rep.extentMm[1], rep.extentMm[2], rep.flatness);
+	s += buf;
+	s += "point  line   left_px  right_px\n";
+	for (size_t i = 0; i < pts.size(); ++i) {
+		std::snprintf(buf, sizeof(buf), "%5zu %5d %9.3f %9.3f\n", i + 1, pts[i].line,
+			      rep.cam[0].residualPx[i], rep.cam[1].residualPx[i]);
+		s += buf;
+	}
+	for (int v = 0; v < 2; ++v) {
+		const auto &c = cal.cam[v];
+		const auto &r = rep.cam[v];
+		std::snprintf(buf, sizeof(buf),
+			      "camera %s: rms %.3f px, image cover %.0f %% (hull) %.0f %% (box), k1 %.5g k2 %.5g\n",
+			      c.name.c_str(), c.rmsPx, 100 * r.hullShare, 100 * r.bboxShare, c.k1, c.k2);
+		s += buf;
+		if (r.looRmsNoDistortionPx >= 0) {
+			std::snprintf(buf, sizeof(buf), "  leave-one-out rms: %.3f px without distortion", r.looRmsNoDistortionPx);
+			s += buf;
+			if (r.looRmsDistortionPx >= 0) {
+				std::snprintf(buf, sizeof(buf), ", %.3f px with distortion", r.looRmsDistortionPx);
+				s += buf;
+			}
+			s += "\n";
+		}
+		s += "  " + r.decision + "\n";
+		double C[3];
+		if (cameraCentre(c, C)) {
+			std::snprintf(buf, sizeof(buf), "  camera centre %.1f %.1f %.1f mm\n", C[0], C[1], C[2]);
+			s += buf;
+		}
+	}
+	for (const auto &a : rep.advice)
+		s += "advice: " + a + "\n";
+	return s;
+}
+
+} // namespace mocapi::fw

@@ -1,0 +1,86 @@
+#pragma once
+// Fitting the camera model of calib_model.hpp to calibration points (host side, double).
+//
+//  1. Checks of the point set: at least 6 points, no duplicated world positions, not
+//     (nearly) coplanar.
+//  2. Linear DLT per camera with Hartley conditioning (3D points centred and scaled to
+//     mean distance sqrt(3), 2D to sqrt(2)), solved by SVD and de-normalised to L1..L11
+//     with L12 = 1; refuses near-singular systems and points behind the camera.
+//  3. Levenberg-Marquardt on observed-pixel residuals: 11 DLT parameters without
+//     distortion, 13 (DLT + k1, k2 about the image centre, s = W/2) with distortion.
+//  4. Leave-one-out (refit without point i, residual of point i) with and without
+//     distortion; distortion is kept only when it lowers the LOO RMS.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "calib/calib_model.hpp"
+#include "calib/calib_points.hpp"
+
+namespace mocapi::fw {
+
+inline constexpr int kMinCalibPoints = 6;
+
+struct CameraFitReport {
+	std::vector<double> residualPx;  // per point, |observed - projected|, pixels
+	double rmsPx = 0;
+	double looRmsNoDistortionPx = -1;  // < 0: not computed (too few points)
+	double looRmsDistortionPx = -1;
+	bool distortionTried = false;
+	bool distortionKept = false;
+	std::string decision;            // one line explaining the distortion decision
+	double bboxShare = 0;            // bounding box of the observations / image area
+	double hullShare = 0;            // convex hull of the observations / image area
+	int outsideImage = 0;            // observations outside [−0.5, W−0.5] x [−0.5, H−0.5]
+};
+
+struct StereoFitReport {
+	CameraFitReport cam[2];
+	double extentMm[3] = {};         // bounding box of the world points
+	double flatness = 0;             // smallest / largest singular value of the centred cloud
+	std::vector<std::string> advice; // warnings about the point set (spread, flatness, ...)
+};
+
+struct FitOptions {
+	bool tryDistortion = true;
+	bool leaveOneOut = true;         // needed for the distortion decision
+};
+
+// Point-set checks (count, duplicates, coplanarity). False with *err on a degenerate set.
+[[nodiscard]] bool checkPointSet(const std::vector<CalibPoint> &pts, std::string *err);
+
+// Linear normalised DLT for view `view` (0 left, 1 right). False with *err when the
+// system is near-singular, the world origin is on/behind the camera's principal plane,
+// or a point lies behind the camera.
+[[nodiscard]] bool fitDltLinear(const std::vector<CalibPoint> &pts, int view,
+				std::array<double, 11> *dlt, std::string *err);
+
+// Levenberg-Marquardt on observed-pixel residuals from c's current dlt/k1/k2 (cx, cy,
+// scale must be set). With distortion false, k1 and k2 stay as they are.
+[[nodiscard]] bool refineCamera(const std::vector<CalibPoint> &pts, int view, bool distortion,
+				CalibCamera *c);
+
+// Observed-pixel residual of one world point and its Jacobian with respect to the 13
+// parameters (L1..L11, k1, k2); J may be null. False when behind the camera.
+[[nodiscard]] bool pointResidual(const CalibCamera &c, const double X[3], Pixel obs, double r[2],
+				 double J[2][13]);
+
+// Linear DLT + LM (with or without distortion) for one view, image size w x h.
+[[nodiscard]] bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int height,
+			     bool distortion, CalibCamera *c, std::string *err);
+
+// Leave-one-out RMS (pixels) of fitCamera; -1 when N - 1 points cannot determine the
+// model (fewer than 6, or fewer residuals than parameters with distortion).
+[[nodiscard]] double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width,
+				    int height, bool distortion);
+
+// The whole calibration of both views. False with *err on any error.
+[[nodiscard]] bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height,
+				   const FitOptions &opt, Calibration *cal, StereoFitReport *rep,
+				   std::string *err);
+
+// Human-readable report: per-point residuals, RMS, LOO figures and decisions, spread, advice.
+[[nodiscard]] std::string formatReport(const std::vector<CalibPoint> &pts, const Calibration &cal,
+				       const StereoFitReport &rep);
+
+} // namespace mocapi::fw
