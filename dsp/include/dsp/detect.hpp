@@ -4,45 +4,116 @@
 // per class with sub-pixel centroids.
 //
 // Memory: the caller owns it. detectorBytes(config) gives the size (formula
-// below); init() carves it up once; detect() allocates nothing.
-// (The owner of this header documents the exact formula beside detectorBytes.)
+// beside it, below); init() carves it up once; detect() allocates nothing and
+// copies no frame (strided views are read in place).
+//
+// Blob, ClassBlobs, kBlobsPerClass and the DetectStatusBits are defined in
+// label.hpp (their producer) and come with this header.
 #include <cstddef>
 #include <cstdint>
 
+#include "dsp/background.hpp"
+#include "dsp/bitplane.hpp"
 #include "dsp/image.hpp"
+#include "dsp/label.hpp"
+#include "dsp/morphology.hpp"
 
 namespace mocapi::dsp {
 
 inline constexpr int kMaxClasses = 8;
-inline constexpr int kBlobsPerClass = 2;  // the paper's rule: keep the two largest
-
-// A connected component of one colour class.
-struct Blob {
-	int32_t cxQ16 = 0;  // centroid x, pixels, q15_16 (pixel centres at integers)
-	int32_t cyQ16 = 0;  // centroid y, pixels, q15_16
-	uint32_t area = 0;  // pixels
-	int16_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive
-};
-
-struct ClassBlobs {
-	Blob blob[kBlobsPerClass];  // largest first; ties broken by lower (y0, x0)
-	uint8_t count = 0;          // 0..2 blobs kept
-	uint32_t components = 0;    // components found before keeping the largest
-};
-
-// Frame status, bit flags: kOk (0) means every stage ran within capacity.
-enum DetectStatusBits : uint32_t {
-	kDetectOk = 0,
-	kDetectBadInput = 1u << 0,       // view does not match the configured size/format
-	kDetectRunOverflow = 1u << 1,    // more runs than capacity: result is partial
-	kDetectLabelOverflow = 1u << 2,  // more provisional labels than capacity: partial
-	kDetectNoBackground = 1u << 3,   // background requested but not learned yet
-};
 
 struct DetectResult {
 	ClassBlobs cls[kMaxClasses];
 	uint8_t numClasses = 0;
 	uint32_t status = kDetectOk;
+};
+
+struct ClassTableQ;  // classify.hpp (which includes this header)
+
+inline constexpr int32_t kMaxMorphIterations = 16;
+
+// Everything fixed at start-up. Plain data.
+struct DetectConfig {
+	int32_t width = 0;   // 1..32767
+	int32_t height = 0;  // 1..32767
+	PixelFormat format = PixelFormat::kI420;
+	// Classes 0 .. table->count - 1 (makeClassTable in classify.hpp). Copied into
+	// the detector's memory by init(); need not outlive it.
+	const ClassTableQ *table = nullptr;
+	bool useBackground = false;      // drop pixels matching the learned empty scene
+	BackgroundConfig background{};   // its tolerances (background.hpp)
+	int32_t openIterations = 1;      // 0..kMaxMorphIterations
+	int32_t closeIterations = 1;     // 0..kMaxMorphIterations
+	uint32_t minBlobArea = 4;        // pixels; smaller components are specks, ignored
+	int32_t maxLabels = 4096;        // provisional labels per class plane (label.hpp)
+	int32_t maxRuns = 65536;         // runs per class plane, a work bound (label.hpp)
+};
+
+// Memory (caller-owned, any alignment), with
+//   N = table->count, P = 8 * wordsPerRow(width) * height   (one bit plane),
+//   L = labellerBytes({width, height, maxLabels, maxRuns})  (label.hpp),
+//   T = sizeof(ClassTableQ) rounded up to a multiple of 8:
+//   detectorBytes = 8                                        alignment slack
+//                 + T                                        copy of the class table
+//                 + (N + 1) * P                              class planes + morphology scratch
+//                 + L rounded up to a multiple of 8          labeller (shared by the classes)
+//                 + (useBackground ? backgroundBytes(width, height) : 0)   (16 * w * h)
+// e.g. 640x480, 3 classes, background on, default capacities:
+//   8 + T + 4 * 38400 + 155144 + 4915200 = 5223952 + T bytes (T is about 2.1 KB).
+// Returns 0 for an invalid config (see Detector::init).
+[[nodiscard]] size_t detectorBytes(const DetectConfig &config);
+
+// The per-camera detector. Usage:
+//   Detector d;
+//   if (!d.init(cfg, mem, detectorBytes(cfg))) ...;
+//   // with cfg.useBackground: a few frames of the empty scene, then finish()
+//   (void)d.background().accumulate(frame); ...; (void)d.background().finish();
+//   uint32_t status = d.detect(frame, &result);   // once per frame, no allocation
+// Not thread-safe; one Detector per camera (detectors share nothing).
+class Detector {
+public:
+	// Validates the config and carves `mem`. False on an invalid config (size
+	// outside 1..32767, table null or its count outside 0..kMaxClasses,
+	// iterations outside 0..kMaxMorphIterations, capacities < 1) or a null or
+	// short buffer. May be called again to reconfigure.
+	[[nodiscard]] bool init(const DetectConfig &config, uint8_t *mem, size_t bytes);
+
+	// The background model (initialised by init() when useBackground; otherwise
+	// an uninitialised model whose accumulate() returns false).
+	[[nodiscard]] BackgroundModel &background() { return background_; }
+
+	// Runs classify -> open/close -> label for every class into *out and returns
+	// the status bits (also stored in out->status):
+	//   kDetectBadInput      view size/format differs from the config, a needed
+	//                        plane pointer is null, or init() did not succeed:
+	//                        *out is empty, nothing else ran.
+	//   kDetectNoBackground  useBackground but the model is not finished: the
+	//                        frame is classified without background drop.
+	//   kDetectRunOverflow, kDetectLabelOverflow   some class hit a labeller
+	//                        capacity; that class's blobs are partial (label.hpp).
+	[[nodiscard]] uint32_t detect(const ImageView &frame, DetectResult *out);
+
+	// The stages of detect(), for benchmarks and debugging overlays; detect() is
+	// exactly classifyStage(), then morphologyStage(c) and labelStage(c) per class.
+	// They assume a frame that detect() would accept (no checks).
+	uint32_t classifyStage(const ImageView &frame);
+	void morphologyStage(int32_t c);
+	[[nodiscard]] uint32_t labelStage(int32_t c, ClassBlobs *out);
+
+	// Class plane c (after the last stage that ran on it).
+	[[nodiscard]] const BitPlane &plane(int32_t c) const { return planes_[c]; }
+	[[nodiscard]] int32_t numClasses() const { return numClasses_; }
+	[[nodiscard]] const DetectConfig &config() const { return config_; }
+
+private:
+	DetectConfig config_{};
+	const ClassTableQ *table_ = nullptr;  // the copy inside the caller's memory
+	int32_t numClasses_ = 0;
+	BitPlane planes_[kMaxClasses]{};
+	BitPlane scratch_{};
+	Labeller labeller_{};
+	BackgroundModel background_{};
+	bool ready_ = false;
 };
 
 } // namespace mocapi::dsp

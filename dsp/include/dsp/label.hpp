@@ -13,7 +13,7 @@
 // moments are accumulated per provisional label as runs arrive and folded into
 // the roots at the end; only two rows of runs are kept.
 //
-// Output per plane (ClassBlobs in detect.hpp): components with area >= minArea
+// Output per plane (ClassBlobs below): components with area >= minArea
 // are counted in `components`; the two largest are kept, largest first, ties
 // broken by lower (y0, x0) and then by raster order of the first pixel.
 // Centroid: cxQ16 = round(sumX * 2^16 / area), same for y (pixel centres at
@@ -42,9 +42,37 @@
 #include <cstdint>
 
 #include "dsp/bitplane.hpp"
-#include "dsp/detect.hpp"
 
 namespace mocapi::dsp {
+
+// The per-plane result types live here, with their producer, and reach every
+// user through detect.hpp (which includes this header). classify.hpp includes
+// detect.hpp, so keeping these here breaks what would otherwise be an include cycle.
+
+inline constexpr int kBlobsPerClass = 2;  // the paper's rule: keep the two largest
+
+// A connected component of one colour class.
+struct Blob {
+	int32_t cxQ16 = 0;  // centroid x, pixels, q15_16 (pixel centres at integers)
+	int32_t cyQ16 = 0;  // centroid y, pixels, q15_16
+	uint32_t area = 0;  // pixels
+	int16_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive
+};
+
+struct ClassBlobs {
+	Blob blob[kBlobsPerClass];  // largest first; ties broken by lower (y0, x0)
+	uint8_t count = 0;          // 0..2 blobs kept
+	uint32_t components = 0;    // components found before keeping the largest
+};
+
+// Frame status, bit flags: kOk (0) means every stage ran within capacity.
+enum DetectStatusBits : uint32_t {
+	kDetectOk = 0,
+	kDetectBadInput = 1u << 0,       // view does not match the configured size/format
+	kDetectRunOverflow = 1u << 1,    // more runs than capacity: result is partial
+	kDetectLabelOverflow = 1u << 2,  // more provisional labels than capacity: partial
+	kDetectNoBackground = 1u << 3,   // background requested but not learned yet
+};
 
 struct LabelConfig {
 	int32_t width = 0;

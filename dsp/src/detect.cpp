@@ -1,0 +1,167 @@
+// The per-frame detection chain: classify -> open/close -> label, per class.
+//
+// Scaling and overflow: no arithmetic beyond sizes; byte counts are size_t
+// (width, height <= 32767, so one plane is < 2^27 bytes). The stages state
+// their own bounds (classify.hpp, morphology.hpp, label.hpp).
+#include "dsp/detect.hpp"
+
+#include <cstring>
+
+#include "dsp/classify.hpp"
+
+namespace mocapi::dsp {
+
+namespace {
+
+constexpr int32_t kMaxSide = 32767;  // blob boxes are int16
+
+constexpr size_t alignUp8(size_t n) { return (n + 7) & ~size_t{7}; }
+
+bool configValid(const DetectConfig &c)
+{
+	return c.width >= 1 && c.height >= 1 && c.width <= kMaxSide && c.height <= kMaxSide &&
+	       c.table != nullptr && c.table->count >= 0 && c.table->count <= kMaxClasses &&
+	       c.openIterations >= 0 && c.openIterations <= kMaxMorphIterations &&
+	       c.closeIterations >= 0 && c.closeIterations <= kMaxMorphIterations &&
+	       c.maxLabels >= 1 && c.maxRuns >= 1;
+}
+
+LabelConfig labelConfig(const DetectConfig &c)
+{
+	LabelConfig lc;
+	lc.width = c.width;
+	lc.height = c.height;
+	lc.maxLabels = c.maxLabels;
+	lc.maxRuns = c.maxRuns;
+	lc.minArea = c.minBlobArea;
+	return lc;
+}
+
+size_t planeBytes(const DetectConfig &c)
+{
+	return 8 * size_t(wordsPerRow(c.width)) * size_t(c.height);
+}
+
+// The planes a format reads: 1 (packed), 2 (semi-planar) or 3 (planar).
+int32_t planesOf(PixelFormat f)
+{
+	switch (f) {
+	case PixelFormat::kYuyv:
+	case PixelFormat::kUyvy:
+		return 1;
+	case PixelFormat::kNv12:
+	case PixelFormat::kNv21:
+		return 2;
+	case PixelFormat::kI420:
+	case PixelFormat::kI422:
+		return 3;
+	}
+	return 3;
+}
+
+} // namespace
+
+size_t detectorBytes(const DetectConfig &config)
+{
+	if (!configValid(config))
+		return 0;
+	const size_t table = alignUp8(sizeof(ClassTableQ));
+	const size_t planes = size_t(config.table->count + 1) * planeBytes(config);
+	const size_t lab = alignUp8(labellerBytes(labelConfig(config)));
+	const size_t bg = config.useBackground ? backgroundBytes(config.width, config.height) : 0;
+	return 8 + table + planes + lab + bg;
+}
+
+bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
+{
+	ready_ = false;
+	background_ = BackgroundModel{};
+	const size_t need = detectorBytes(config);
+	if (need == 0 || mem == nullptr || bytes < need)
+		return false;
+	config_ = config;
+	numClasses_ = config.table->count;
+
+	// Carve, 8-byte aligned: table, planes, scratch, labeller, background.
+	uint8_t *p = mem + ((8 - (reinterpret_cast<uintptr_t>(mem) & 7u)) & 7u);
+	std::memcpy(p, config.table, sizeof(ClassTableQ));
+	table_ = reinterpret_cast<const ClassTableQ *>(p);
+	config_.table = table_;
+	p += alignUp8(sizeof(ClassTableQ));
+
+	const size_t plane = planeBytes(config);
+	auto carvePlane = [&](BitPlane &bp) {
+		bp.words = reinterpret_cast<uint64_t *>(p);
+		bp.strideWords = wordsPerRow(config.width);
+		bp.width = config.width;
+		bp.height = config.height;
+		std::memset(p, 0, plane);
+		p += plane;
+	};
+	for (int32_t c = 0; c < kMaxClasses; c++)
+		planes_[c] = BitPlane{};
+	for (int32_t c = 0; c < numClasses_; c++)
+		carvePlane(planes_[c]);
+	carvePlane(scratch_);
+
+	const LabelConfig lc = labelConfig(config);
+	const size_t lab = alignUp8(labellerBytes(lc));
+	if (!labeller_.init(lc, p, lab))
+		return false;
+	p += lab;
+
+	if (config.useBackground) {
+		if (!background_.init(p, backgroundBytes(config.width, config.height), config.width,
+				      config.height, config.background))
+			return false;
+	}
+	ready_ = true;
+	return true;
+}
+
+uint32_t Detector::classifyStage(const ImageView &frame)
+{
+	const BackgroundModel *bg = nullptr;
+	uint32_t status = kDetectOk;
+	if (config_.useBackground) {
+		if (background_.ready())
+			bg = &background_;
+		else
+			status |= kDetectNoBackground;
+	}
+	if (numClasses_ > 0)
+		classifyRows(frame, bg, *table_, planes_, 0, frame.height);
+	return status;
+}
+
+void Detector::morphologyStage(int32_t c)
+{
+	openClose(planes_[c], scratch_, config_.openIterations, config_.closeIterations);
+}
+
+uint32_t Detector::labelStage(int32_t c, ClassBlobs *out)
+{
+	return labeller_.label(planes_[c], out);
+}
+
+uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
+{
+	*out = DetectResult{};
+	const int32_t np = planesOf(frame.format);
+	if (!ready_ || frame.width != config_.width || frame.height != config_.height ||
+	    frame.format != config_.format || frame.plane0 == nullptr ||
+	    (np >= 2 && frame.plane1 == nullptr) || (np >= 3 && frame.plane2 == nullptr)) {
+		out->status = kDetectBadInput;
+		return out->status;
+	}
+	uint32_t status = classifyStage(frame);
+	for (int32_t c = 0; c < numClasses_; c++) {
+		morphologyStage(c);
+		status |= labelStage(c, &out->cls[c]);
+	}
+	out->numClasses = uint8_t(numClasses_);
+	out->status = status;
+	return status;
+}
+
+} // namespace mocapi::dsp
