@@ -128,7 +128,7 @@ void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassT
 			// Bytes past n: zero (also overwrites the odd padding pixel).
 			for (int32_t i = n; i < kChunk; ++i)
 				mask[i] = 0;
-			uint64_t out[kMaxClasses] = {};
+			uint64_t out[kClassTableCapacity] = {};
 			const int32_t groups = (n + 7) >> 3;
 			for (int32_t g = 0; g < groups; ++g) {
 				uint64_t x = 0;
@@ -152,9 +152,9 @@ ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count, YuvRan
 		return ClassTableStatus::kBadCount;
 	*out = ClassTableQ{};
 	out->range = range;
-	if (count < 0 || count > kMaxClasses || (count > 0 && boxes == nullptr))
+	if (count < 0 || count > kClassTableCapacity || (count > 0 && boxes == nullptr))
 		return ClassTableStatus::kBadCount;
-	HsvBoxQ q[kMaxClasses];
+	HsvBoxQ q[kClassTableCapacity];
 	for (int32_t c = 0; c < count; ++c) {
 		const ColourBoxDeg &b = boxes[c];
 		if (b.hueLoDeg < 0 || b.hueLoDeg > 360 || b.hueHiDeg < 0 || b.hueHiDeg > 360)

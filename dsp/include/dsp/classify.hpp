@@ -1,7 +1,8 @@
 #pragma once
 // Colour classification: every pixel is converted to HSV (hsv.hpp), tested against
-// up to kMaxClasses HSV boxes and, if a background model is given, dropped when it
-// matches the background (background.hpp). The result is one bit plane per class.
+// up to kClassTableCapacity (= kMaxClasses) HSV boxes and, if a background model is
+// given, dropped when it matches the background (background.hpp). The result is
+// one bit plane per class.
 //
 // Classes may overlap: a pixel inside two boxes is set in both planes.
 //
@@ -16,11 +17,14 @@
 
 #include "dsp/background.hpp"
 #include "dsp/bitplane.hpp"
-#include "dsp/detect.hpp"
 #include "dsp/hsv.hpp"
 #include "dsp/image.hpp"
 
 namespace mocapi::dsp {
+
+// Capacity of a class table; equals kMaxClasses of detect.hpp (static_assert in
+// tests/dsp/test_classify.cpp). Defined here so that detect.hpp may include this header without a cycle.
+inline constexpr int kClassTableCapacity = 8;
 
 struct ColourBoxDeg {
 	int hueLoDeg = 0, hueHiDeg = 360;
@@ -41,7 +45,7 @@ struct HsvBoxQ {
 struct ClassTableQ {
 	int32_t count = 0;
 	YuvRange range = YuvRange::kLimited;
-	HsvBoxQ box[kMaxClasses];
+	HsvBoxQ box[kClassTableCapacity];
 	uint8_t hueMask[kHueSteps] = {};
 	uint8_t satMask[256] = {};
 	uint8_t valMask[256] = {};
@@ -49,7 +53,7 @@ struct ClassTableQ {
 
 enum class ClassTableStatus : uint8_t {
 	kOk,
-	kBadCount,  // count < 0 or > kMaxClasses, or boxes == nullptr with count > 0
+	kBadCount,  // count < 0 or > kClassTableCapacity, or boxes == nullptr with count > 0
 	kBadHue,    // a hue bound outside 0..360
 	kBadSat,    // a saturation bound outside 0..100, or lo > hi
 	kBadVal,    // a value bound outside 0..100, or lo > hi

@@ -15,17 +15,19 @@
 //   V         0..255 = max(R, G, B).
 // The two divisions use 256-entry reciprocal tables (kHueRecipQ15, kSatRecipQ16).
 //
-// Measured worst-case error against the real-number reference (unclamped-precision
-// YUV->RGB, clamp to [0, 255], textbook HSV on the real RGB) over all 2^24 (Y, U, V)
-// triples, both ranges (tests/dsp/test_hsv.cpp asserts these bounds):
-//   V: |dV| <= 0.5 units (round-to-nearest of the max channel).
-//   S: |dS| <= 0.5 + 128 / Vref units  (dominated by the rounding of dark pixels;
-//      e.g. <= 1.0 unit for Vref >= 255 ... <= 2.5 units for Vref >= 64).
-//   H: |dH| <= 44 / Dref degrees, Dref = real-number max - min of RGB (0..255),
-//      for Dref >= 1: i.e. <= 0.18 deg at full chroma, <= 1.4 deg for Dref >= 32.
-//      Hue means nothing for Dref -> 0 (greys); classes gate on S anyway.
-// (The exact measured constants are printed by the test and quoted in dsp/README.md
-// by the integrator; the bounds above are what the test asserts.)
+// Measured worst-case error against the real-number reference (real-valued BT.601
+// YUV->RGB, each channel clamped to [0, 255], textbook HSV on that real RGB) over
+// all 2^24 (Y, U, V) triples, both ranges; tests/dsp/test_hsv.cpp asserts the bounds
+// on the right (Vref, Dref = real-number max and max - min of RGB, 0..255):
+//   V: |dV| <= 0.502 units                          bound 0.51
+//   S: |dS| <= 0.51 + 241 / Vref units              bound as stated
+//      measured: 0.50 (Vref = 255), 2.25 (>= 128), 3.6 (>= 64), 6.5 (>= 32);
+//      S of very dark pixels is meaningless (255 * 1 / 2 jumps), gate on V.
+//   H: |dH| <= 85 / Dref degrees for Dref >= 1      bound as stated
+//      measured: 0.54 deg (Dref >= 128), 0.97 (>= 64), 1.8 (>= 32), 6.7 (>= 8);
+//      hue has no meaning as Dref -> 0 (greys), classes gate on S and V anyway.
+// The error is the rounding of R, G, B to integers (+-0.5 each); more precision
+// would need wider division tables and is not needed for marker classes 20+ deg wide.
 #include <cstdint>
 
 namespace mocapi::dsp {
