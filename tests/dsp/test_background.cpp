@@ -1,0 +1,281 @@
+// Background model: means, tolerances, shadows versus markers, every pixel format,
+// the caller-owned memory contract and the failure modes.
+#include "dsp/background.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <random>
+#include <vector>
+
+namespace mocapi::dsp {
+namespace {
+
+// A frame described plane by plane: Y is w x h, U and V are cw x ch (the chroma grid
+// of the format). pack() writes it in any PixelFormat with padded strides.
+struct Logical {
+	int32_t w = 0, h = 0, cw = 0, ch = 0;
+	std::vector<uint8_t> y, u, v;
+	uint8_t Y(int32_t c, int32_t r) const { return y[size_t(r) * size_t(w) + size_t(c)]; }
+	uint8_t U(int32_t c, int32_t r, int ys) const { return u[size_t(r >> ys) * size_t(cw) + size_t(c >> 1)]; }
+	uint8_t V(int32_t c, int32_t r, int ys) const { return v[size_t(r >> ys) * size_t(cw) + size_t(c >> 1)]; }
+};
+
+bool is420(PixelFormat f) { return f == PixelFormat::kNv12 || f == PixelFormat::kNv21 || f == PixelFormat::kI420; }
+
+Logical makeLogical(int32_t w, int32_t h, bool v420) {
+	Logical l;
+	l.w = w;
+	l.h = h;
+	l.cw = (w + 1) / 2;
+	l.ch = v420 ? (h + 1) / 2 : h;
+	l.y.assign(size_t(w) * size_t(h), 0);
+	l.u.assign(size_t(l.cw) * size_t(l.ch), 128);
+	l.v.assign(size_t(l.cw) * size_t(l.ch), 128);
+	return l;
+}
+
+struct Frame {
+	std::vector<uint8_t> b0, b1, b2;
+	ImageView view;
+};
+
+Frame pack(const Logical &l, PixelFormat f, int32_t pad, std::mt19937 &rng) {
+	Frame fr;
+	auto fill = [&](std::vector<uint8_t> &b, size_t n) {
+		b.resize(n);
+		for (auto &x : b)
+			x = uint8_t(rng());
+	};
+	const int32_t w = l.w, h = l.h;
+	if (f == PixelFormat::kYuyv || f == PixelFormat::kUyvy) {
+		const int32_t stride = l.cw * 4 + pad;
+		fill(fr.b0, size_t(stride) * size_t(h));
+		const int yo = f == PixelFormat::kYuyv ? 0 : 1, co = 1 - yo;
+		for (int32_t r = 0; r < h; ++r)
+			for (int32_t c = 0; c < w; ++c) {
+				uint8_t *p = &fr.b0[size_t(r) * size_t(stride) + size_t(c / 2) * 4];
+				p[yo + 2 * (c & 1)] = l.Y(c, r);
+				p[co] = l.U(c, r, 0);
+				p[co + 2] = l.V(c, r, 0);
+			}
+		fr.view = ImageView::packed(f, fr.b0.data(), stride, w, h);
+		return fr;
+	}
+	const int32_t strideY = w + pad;
+	fill(fr.b0, size_t(strideY) * size_t(h));
+	for (int32_t r = 0; r < h; ++r)
+		for (int32_t c = 0; c < w; ++c)
+			fr.b0[size_t(r) * size_t(strideY) + size_t(c)] = l.Y(c, r);
+	if (f == PixelFormat::kNv12 || f == PixelFormat::kNv21) {
+		const int32_t stride = l.cw * 2 + pad;
+		fill(fr.b1, size_t(stride) * size_t(l.ch));
+		const int uo = f == PixelFormat::kNv12 ? 0 : 1;
+		for (int32_t r = 0; r < l.ch; ++r)
+			for (int32_t c = 0; c < l.cw; ++c) {
+				fr.b1[size_t(r) * size_t(stride) + size_t(2 * c + uo)] = l.u[size_t(r) * size_t(l.cw) + size_t(c)];
+				fr.b1[size_t(r) * size_t(stride) + size_t(2 * c + 1 - uo)] = l.v[size_t(r) * size_t(l.cw) + size_t(c)];
+			}
+		fr.view = ImageView::semiPlanar(f, fr.b0.data(), strideY, fr.b1.data(), stride, w, h);
+		return fr;
+	}
+	const int32_t stride = l.cw + pad;
+	fill(fr.b1, size_t(stride) * size_t(l.ch));
+	fill(fr.b2, size_t(stride) * size_t(l.ch));
+	for (int32_t r = 0; r < l.ch; ++r)
+		for (int32_t c = 0; c < l.cw; ++c) {
+			fr.b1[size_t(r) * size_t(stride) + size_t(c)] = l.u[size_t(r) * size_t(l.cw) + size_t(c)];
+			fr.b2[size_t(r) * size_t(stride) + size_t(c)] = l.v[size_t(r) * size_t(l.cw) + size_t(c)];
+		}
+	fr.view = ImageView::planar(f, fr.b0.data(), strideY, fr.b1.data(), stride, fr.b2.data(), stride, w, h);
+	return fr;
+}
+
+Logical uniform(int32_t w, int32_t h, bool v420, uint8_t y, uint8_t u, uint8_t v) {
+	Logical l = makeLogical(w, h, v420);
+	std::fill(l.y.begin(), l.y.end(), y);
+	std::fill(l.u.begin(), l.u.end(), u);
+	std::fill(l.v.begin(), l.v.end(), v);
+	return l;
+}
+
+// Caller-owned, 8-byte aligned memory for a model.
+struct Mem {
+	std::vector<uint64_t> words;
+	explicit Mem(size_t bytes) : words((bytes + 7) / 8) {}
+	uint8_t *data() { return reinterpret_cast<uint8_t *>(words.data()); }
+	size_t size() const { return words.size() * 8; }
+};
+
+constexpr PixelFormat kFormats[] = {PixelFormat::kYuyv, PixelFormat::kUyvy, PixelFormat::kNv12,
+				    PixelFormat::kNv21, PixelFormat::kI420, PixelFormat::kI422};
+
+TEST(Background, BytesFormula) {
+	EXPECT_EQ(backgroundBytes(640, 480), size_t{16} * 640 * 480);
+	EXPECT_EQ(backgroundBytes(1, 1), 16u);
+	EXPECT_EQ(backgroundBytes(0, 10), 0u);
+	EXPECT_EQ(backgroundBytes(-3, 10), 0u);
+}
+
+TEST(Background, InitRejectsBadMemoryAndConfig) {
+	Mem mem(backgroundBytes(8, 4) + 8);
+	BackgroundModel m;
+	EXPECT_FALSE(m.init(nullptr, mem.size(), 8, 4));
+	EXPECT_FALSE(m.init(mem.data(), backgroundBytes(8, 4) - 1, 8, 4));
+	EXPECT_FALSE(m.init(mem.data() + 1, mem.size() - 8, 8, 4));  // misaligned
+	EXPECT_FALSE(m.init(mem.data(), mem.size(), 0, 4));
+	BackgroundConfig bad;
+	bad.lumaWeightQ8 = 300;
+	EXPECT_FALSE(m.init(mem.data(), mem.size(), 8, 4, bad));
+	bad = BackgroundConfig{};
+	bad.threshold = -1;
+	EXPECT_FALSE(m.init(mem.data(), mem.size(), 8, 4, bad));
+	EXPECT_TRUE(m.init(mem.data(), mem.size(), 8, 4));
+	EXPECT_FALSE(m.ready());
+	EXPECT_FALSE(m.finish());  // no frames yet
+	// Not ready: nothing is background.
+	EXPECT_TRUE(m.isForeground(0, 0, 0, 128, 128));
+}
+
+TEST(Background, SingleFrameIsItsOwnBackgroundInEveryFormat) {
+	std::mt19937 rng(12345);
+	for (PixelFormat f : kFormats) {
+		for (int32_t w : {1, 3, 64, 65}) {
+			const int32_t h = 5;
+			Logical l = makeLogical(w, h, is420(f));
+			for (auto &x : l.y)
+				x = uint8_t(rng());
+			for (auto &x : l.u)
+				x = uint8_t(rng());
+			for (auto &x : l.v)
+				x = uint8_t(rng());
+			const Frame fr = pack(l, f, 5, rng);
+			Mem mem(backgroundBytes(w, h));
+			BackgroundModel m;
+			ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
+			ASSERT_TRUE(m.accumulate(fr.view));
+			ASSERT_TRUE(m.finish());
+			ASSERT_TRUE(m.ready());
+			EXPECT_EQ(m.frames(), 1);
+			const int ys = is420(f) ? 1 : 0;
+			int bad = 0;
+			for (int32_t r = 0; r < h; ++r)
+				for (int32_t c = 0; c < w; ++c) {
+					const BackgroundPixel p = m.row(r)[c];
+					bad += p.y != l.Y(c, r) || p.u != l.U(c, r, ys) || p.v != l.V(c, r, ys) ||
+					       p.tol != BackgroundConfig{}.threshold;
+					bad += m.isForeground(c, r, l.Y(c, r), l.U(c, r, ys), l.V(c, r, ys));
+					// A strong chroma change is foreground everywhere.
+					bad += !m.isForeground(c, r, l.Y(c, r), uint8_t(l.U(c, r, ys) ^ 0x80), l.V(c, r, ys));
+				}
+			EXPECT_EQ(bad, 0) << "format " << int(f) << " width " << w;
+		}
+	}
+}
+
+TEST(Background, MeanAndNoiseWidenedTolerance) {
+	const int32_t w = 6, h = 3;
+	std::mt19937 rng(7);
+	Mem mem(backgroundBytes(w, h));
+	BackgroundModel m;
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
+	const uint8_t ys[4] = {100, 102, 101, 103};
+	const uint8_t us[4] = {120, 124, 122, 121};
+	for (int i = 0; i < 4; ++i) {
+		Logical l = uniform(w, h, false, ys[i], us[i], 200);
+		// Pixel (4, 1) (chroma pair 2) is much noisier in luma: 40 .. 200.
+		l.y[size_t(1 * w + 4)] = uint8_t(40 + 160 * (i & 1));
+		ASSERT_TRUE(m.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
+	}
+	ASSERT_TRUE(m.finish());
+	const BackgroundConfig cfg{};
+	const BackgroundPixel p = m.row(0)[0];
+	EXPECT_EQ(p.y, 102);  // (406 + 2) / 4
+	EXPECT_EQ(p.u, 122);  // (487 + 2) / 4
+	EXPECT_EQ(p.v, 200);
+	// spread = (64 * 3 >> 8) + 4 + 0 = 4; tol = 20 + (32 * 4 >> 4) = 28
+	EXPECT_EQ(p.tol, cfg.threshold + ((cfg.noiseGainQ4 * 4) >> 4));
+	const BackgroundPixel q = m.row(1)[4];
+	EXPECT_EQ(q.y, 120);  // (40 + 200 + 40 + 200) / 4
+	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 88 = 108
+	EXPECT_EQ(q.tol, 108);
+	// The same luma step (Y 120 -> 240, distance 30 + 0) is background only at the noisy pixel.
+	EXPECT_FALSE(m.isForeground(4, 1, 240, 122, 200));
+	EXPECT_TRUE(m.isForeground(3, 1, 240, 122, 200));
+	// Distance > tol is the rule, exactly.
+	EXPECT_FALSE(m.isForeground(0, 0, 102, uint8_t(122 + 28), 200));
+	EXPECT_TRUE(m.isForeground(0, 0, 102, uint8_t(122 + 29), 200));
+	// More frames refine; reset() forgets.
+	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view));
+	ASSERT_TRUE(m.finish());
+	EXPECT_EQ(m.frames(), 5);
+	m.reset();
+	EXPECT_FALSE(m.ready());
+	EXPECT_EQ(m.frames(), 0);
+	EXPECT_TRUE(m.isForeground(0, 0, 102, 122, 200));
+}
+
+TEST(Background, ShadowsStayBackgroundMarkersDoNot) {
+	const int32_t w = 4, h = 2;
+	std::mt19937 rng(99);
+	Mem mem(backgroundBytes(w, h));
+	BackgroundModel m;
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
+	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, true, 160, 128, 128), PixelFormat::kNv12, 3, rng).view));
+	ASSERT_TRUE(m.finish());
+	// A deep shadow on the grey wall: luma -60, chroma unchanged.
+	EXPECT_FALSE(m.isForeground(1, 1, 100, 128, 128));
+	// Highlights likewise.
+	EXPECT_FALSE(m.isForeground(1, 1, 235, 128, 128));
+	// Markers: light blue, pink, yellow (limited range, roughly).
+	EXPECT_TRUE(m.isForeground(1, 1, 170, 160, 100));
+	EXPECT_TRUE(m.isForeground(1, 1, 140, 150, 190));
+	EXPECT_TRUE(m.isForeground(1, 1, 190, 40, 140));
+	// Even a weakly coloured object at the wall's luma.
+	EXPECT_TRUE(m.isForeground(1, 1, 160, 140, 140));
+}
+
+TEST(Background, AccumulateRejectsMismatchAndOverflow) {
+	const int32_t w = 3, h = 3;
+	std::mt19937 rng(5);
+	Mem mem(backgroundBytes(w, h));
+	BackgroundModel m;
+	const Frame other = pack(uniform(4, 3, true, 50, 128, 128), PixelFormat::kI420, 0, rng);
+	EXPECT_FALSE(m.accumulate(other.view));  // not initialised
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
+	EXPECT_FALSE(m.accumulate(other.view));  // size mismatch
+	const Frame fr = pack(uniform(w, h, true, 235, 240, 240), PixelFormat::kI420, 0, rng);
+	for (int i = 0; i < kMaxBackgroundFrames; ++i)
+		ASSERT_TRUE(m.accumulate(fr.view)) << i;
+	EXPECT_FALSE(m.accumulate(fr.view));
+	ASSERT_TRUE(m.finish());
+	// 255 frames of the largest codes: the uint16 sums did not wrap.
+	EXPECT_EQ(m.row(2)[2].y, 235);
+	EXPECT_EQ(m.row(2)[2].u, 240);
+	EXPECT_EQ(m.row(2)[2].v, 240);
+}
+
+TEST(Background, NegativeStrideReadsBottomUp) {
+	const int32_t w = 5, h = 4;
+	std::mt19937 rng(3);
+	Logical l = makeLogical(w, h, false);
+	for (int32_t r = 0; r < h; ++r)
+		for (int32_t c = 0; c < w; ++c)
+			l.y[size_t(r * w + c)] = uint8_t(10 * r + c);
+	Frame fr = pack(l, PixelFormat::kYuyv, 2, rng);
+	// Present the same buffer bottom-up: row 0 of the view is the buffer's last row.
+	ImageView flipped = fr.view;
+	flipped.plane0 = fr.b0.data() + int64_t{fr.view.stride0} * (h - 1);
+	flipped.stride0 = -fr.view.stride0;
+	Mem mem(backgroundBytes(w, h));
+	BackgroundModel m;
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
+	ASSERT_TRUE(m.accumulate(flipped));
+	ASSERT_TRUE(m.finish());
+	for (int32_t r = 0; r < h; ++r)
+		for (int32_t c = 0; c < w; ++c)
+			EXPECT_EQ(m.row(r)[c].y, 10 * (h - 1 - r) + c);
+}
+
+} // namespace
+} // namespace mocapi::dsp
