@@ -1,0 +1,216 @@
+#pragma once
+// From per-camera blobs to six identified 3D markers and four joint rotations.
+//
+// One Tracker per stereo pair. Per frame: back-project every blob, form every stereo
+// pairing of same-colour blobs (gated by ray gap, reprojection error, working volume and
+// the blob's expected image size at the triangulated depth), add single-view candidates
+// (a good blob's ray against the bone-length sphere around its parent marker), then pick
+// the jointly cheapest assignment of candidates to the six markers (both arms, all three
+// colours at once, branch and bound). The cost mixes distance to the constant-velocity
+// prediction, bone-length consistency, the ray gap and status penalties; identity rules
+// (shoulders by side of the body midline, elbow/hand by kinematic chain) apply when a
+// marker has no prediction. Unseen markers are predicted (damped) for a short time, then
+// missing. Measured and single-view positions go through a One Euro filter.
+//
+// Memory: everything lives inside the Tracker object (fixed arrays, no heap):
+//   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
+//                     + 6 (sizeof(OneEuro3) + 64) + 5 (4 kBoneSamplesMax + 12) + ~2.5 KiB scratch
+// about 5 KiB on 64-bit targets (static_assert'ed below as <= kTrackerMaxBytes).
+// The per-frame stack use is under 512 bytes.
+//
+// Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
+// distances are taken in int64 with each component clamped to +-2^30 (16384 mm), so
+// squared norms stay below 2^62. Costs are mm q15_16 summed in int64.
+#include <cstddef>
+#include <cstdint>
+
+#include "dsp/detect.hpp"
+#include "dsp/fixed.hpp"
+#include "dsp/geometry.hpp"
+#include "dsp/one_euro.hpp"
+#include "dsp/pose.hpp"
+
+namespace mocapi::dsp {
+
+// ---- Documented defaults (all lengths mm, q15_16 unless named otherwise) ----
+inline constexpr int32_t kTrackShoulderRadiusMmQ16 = 20 << 16;   // 40 mm ball
+inline constexpr int32_t kTrackElbowRadiusMmQ16 = 20 << 16;      // 40 mm ball
+inline constexpr int32_t kTrackHandRadiusMmQ16 = 35 << 16;       // glove, seen as a ~70 mm blob
+inline constexpr int32_t kTrackMaxRayGapMmQ16 = 15 << 16;        // two rays of one marker pass within this
+inline constexpr int32_t kTrackMaxReprojPxQ16 = 3 << 16;         // mean reprojection error gate, px
+inline constexpr int32_t kTrackOcclusionRatioQ16 = 39322;        // round(0.6 * 2^16): area/expected below -> occluded
+inline constexpr int32_t kTrackMergedRatioQ16 = 111411;          // round(1.7 * 2^16): area/expected above -> merged
+inline constexpr int32_t kTrackMaxElongationQ16 = 98304;         // round(1.5 * 2^16): bbox long/short side
+inline constexpr uint32_t kTrackPredictUs = 150000;              // predicted this long after the last sighting
+inline constexpr uint32_t kTrackDampUs = 100000;                 // prediction damping time constant
+inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from the prediction -> not this marker
+inline constexpr int kTrackBoneLearnFrames = 30;                 // confidently measured samples per bone
+inline constexpr int kBoneSamplesMax = 64;                       // upper bound of boneLearnFrames
+inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
+inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
+inline constexpr int32_t kTrackMinBoneMmQ16 = 100 << 16;         // plausible bones before learning
+inline constexpr int32_t kTrackMaxBoneMmQ16 = 600 << 16;
+inline constexpr int32_t kTrackMinWidthMmQ16 = 150 << 16;        // plausible shoulder width before learning
+inline constexpr int32_t kTrackMaxWidthMmQ16 = 700 << 16;
+inline constexpr int32_t kTrackSinglePenaltyMmQ16 = 25 << 16;    // cost of a single-view explanation
+inline constexpr int32_t kTrackMissPenaltyMmQ16 = 150 << 16;     // cost of leaving a marker unexplained
+inline constexpr int32_t kTrackSphereSlackMmQ16 = 30 << 16;      // ray may miss the bone sphere by this much
+// One Euro defaults: gentle (little lag at arm speeds, sub-mm jitter removed).
+inline constexpr int32_t kTrackEuroMinCutoffHzQ16 = 3 << 16;     // 3 Hz
+inline constexpr int32_t kTrackEuroBetaQ16 = 328;                // round(0.005 * 2^16) Hz per mm/s
+inline constexpr int32_t kTrackEuroDCutoffHzQ16 = 1 << 16;       // 1 Hz
+
+struct TrackerConfig {
+	int8_t leftSign = 1;                         // +1: the actor's left arm is on the +x side
+	Vec3i restQ30 = {0, -kOneQ30, 0};            // rest direction of every bone, unit q1_30
+	int32_t midlineXMmQ16 = 0;                   // body midline x until both shoulders are seen
+	int32_t markerRadiusMmQ16[kNumColours] = {kTrackShoulderRadiusMmQ16, kTrackElbowRadiusMmQ16,
+						  kTrackHandRadiusMmQ16};
+	Vec3i volumeMinMmQ16 = {-1500 << 16, -1000 << 16, -1500 << 16};  // working volume (set from the rig)
+	Vec3i volumeMaxMmQ16 = {1500 << 16, 2000 << 16, 1500 << 16};
+	int32_t maxRayGapMmQ16 = kTrackMaxRayGapMmQ16;
+	int32_t maxReprojPxQ16 = kTrackMaxReprojPxQ16;
+	int32_t occlusionRatioQ16 = kTrackOcclusionRatioQ16;
+	int32_t mergedRatioQ16 = kTrackMergedRatioQ16;
+	int32_t maxElongationQ16 = kTrackMaxElongationQ16;
+	uint32_t predictUs = kTrackPredictUs;
+	uint32_t dampUs = kTrackDampUs;
+	int32_t predGateMmQ16 = kTrackPredGateMmQ16;
+	int boneLearnFrames = kTrackBoneLearnFrames;  // clamped to 1..kBoneSamplesMax
+	int32_t boneTolRatioQ16 = kTrackBoneTolRatioQ16;
+	int32_t boneTolMinMmQ16 = kTrackBoneTolMinMmQ16;
+	int32_t singlePenaltyMmQ16 = kTrackSinglePenaltyMmQ16;
+	int32_t missPenaltyMmQ16 = kTrackMissPenaltyMmQ16;
+	int32_t sphereSlackMmQ16 = kTrackSphereSlackMmQ16;
+	OneEuroParamsQ oneEuro = {kTrackEuroMinCutoffHzQ16, kTrackEuroBetaQ16, kTrackEuroDCutoffHzQ16, true};
+};
+
+// Per-blob verdicts (bit flags), judged at the depth of the candidate that used the blob.
+enum TrackBlobBits : uint8_t {
+	kBlobOk = 0,
+	kBlobSmall = 1u << 0,      // area well below pi r^2: partly occluded, centroid biased
+	kBlobLarge = 1u << 1,      // area or bbox well above: two markers merged (or a ghost depth)
+	kBlobElongated = 1u << 2,  // bbox aspect too far from a disc
+	kBlobBorder = 1u << 3,     // touches the image border: clipped
+	kBlobUsed = 1u << 7,       // used by the chosen assignment
+};
+
+// Why a stereo pairing (left blob i, right blob j) of one colour was not a candidate.
+enum class PairVerdict : uint8_t {
+	kAbsent = 0,   // one of the blobs does not exist
+	kOk,           // a candidate
+	kParallel,     // rays (near) parallel
+	kGap,          // ray gap above the gate
+	kVolume,       // outside the working volume
+	kBlobShape,    // a blob is occluded/merged/elongated/clipped at this depth
+	kReproj,       // reprojection error above the gate (or not projectable)
+};
+
+struct TrackerDebug {
+	int8_t blob[2][kNumMarkers];                         // [view][marker] blob index used, -1 none
+	uint8_t blobBits[2][kNumColours][kBlobsPerClass];    // TrackBlobBits per view/colour/blob
+	int32_t areaRatioQ16[2][kNumColours][kBlobsPerClass];// area / (pi r^2) at the last judged depth
+	PairVerdict pair[kNumColours][kBlobsPerClass][kBlobsPerClass];  // [colour][left i][right j]
+	int32_t pairGapMmQ16[kNumColours][kBlobsPerClass][kBlobsPerClass];
+	int64_t bestCostQ16;                                 // cost of the chosen assignment, mm q16
+	uint32_t evaluated;                                  // full assignments evaluated this frame
+	bool bonesLearned;                                   // all five lengths learned
+};
+
+// Bones (learned lengths): per arm upper (shoulder-elbow) and fore (elbow-hand), plus width.
+enum TrackBone : uint8_t { kBoneLUpper, kBoneLFore, kBoneRUpper, kBoneRFore, kBoneWidth };
+inline constexpr int kNumBones = 5;
+
+class Tracker {
+public:
+	void init(const CameraQ &left, const CameraQ &right, const TrackerConfig &config);
+	// Forget tracks, filters and learned bones (configuration and cameras stay).
+	void reset();
+	// One stereo frame. Views with a non-zero DetectResult status are ignored (no blobs).
+	void update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out);
+
+	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
+	[[nodiscard]] bool boneLearned(int bone) const { return bones_[bone].learned; }
+	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return bones_[bone].lengthMmQ16; }
+
+	static constexpr int kMaxObs = 1 + kBlobsPerClass * kBlobsPerClass + 2 * kBlobsPerClass;  // 9
+	static constexpr int kMaxHyps = kMaxObs * kMaxObs;                                          // 81
+
+private:
+	struct Obs {
+		uint8_t kind = 0;      // kObsNone, kObsStereo, kObsSingle
+		uint8_t view = 0;      // single: the view it came from
+		int8_t blob[2] = {-1, -1};
+		Vec3i pMmQ16;          // stereo point
+		int32_t gapMmQ16 = 0;
+		int32_t reprojPxQ16 = 0;
+		int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
+	};
+	struct Hyp {
+		uint8_t a = 0, b = 0;  // obs index for the left-arm and right-arm marker
+		int32_t lbQ16 = 0;
+	};
+	struct Cand {
+		Vec3i pMmQ16;
+		TrackStatus status = TrackStatus::kMissing;
+		int32_t reprojPxQ16 = 0;
+	};
+	struct Track {
+		bool alive = false;          // seen within predictUs
+		Vec3i posMmQ16;              // last measured/single-view position (raw)
+		Vec3i velMmPerSQ16;          // mm/s q15_16
+		uint64_t seenUs = 0;         // time of posMmQ16
+		bool hasVel = false;
+		TrackStatus last = TrackStatus::kMissing;
+	};
+	struct Bone {
+		int32_t samples[kBoneSamplesMax] = {};
+		int count = 0;
+		bool learned = false;
+		int32_t lengthMmQ16 = 0;
+	};
+
+	void prepareView(int view, const DetectResult &det);
+	void buildObs(int colour);
+	void buildHyps(int colour);
+	void search();
+	// Cost of explaining marker m with obs o; false when the explanation is impossible.
+	[[nodiscard]] bool evalMarker(int m, const Obs &o, const Cand *parent, const Cand *peer,
+				      Cand *out, int64_t *cost);
+	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
+	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
+	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
+				       Vec3i *out) const;
+	[[nodiscard]] bool inVolume(const Vec3i &p) const;
+	[[nodiscard]] int32_t boneTol(int bone) const;
+	void learnBones();
+	void addBoneSample(int bone, int32_t lenMmQ16);
+	void commit(uint64_t tUs, PoseFrame *out);
+
+	CameraQ cam_[2];
+	TrackerConfig cfg_;
+	TrackerDebug debug_ = {};
+	Track track_[kNumMarkers];
+	OneEuro3 euro_[kNumMarkers];
+	Bone bones_[kNumBones];
+	int32_t midlineXMmQ16_ = 0;
+	uint32_t frame_ = 0;
+
+	// Per-frame scratch.
+	const Blob *blobs_[2][kNumColours][kBlobsPerClass] = {};
+	RayQ rays_[2][kNumColours][kBlobsPerClass];
+	uint8_t shapeBits_[2][kNumColours][kBlobsPerClass] = {};
+	Vec3i pred_[kNumMarkers];
+	bool hasPred_[kNumMarkers] = {};
+	Obs obs_[kNumColours][kMaxObs];
+	int numObs_[kNumColours] = {};
+	Hyp hyps_[kNumColours][kMaxHyps];
+	int numHyps_[kNumColours] = {};
+	Cand best_[kNumMarkers];
+	uint8_t bestObs_[kNumMarkers] = {};
+	uint64_t nowUs_ = 0;
+};
+
+inline constexpr std::size_t kTrackerMaxBytes = 8192 + 2 * sizeof(CameraQ);
+
+} // namespace mocapi::dsp

@@ -1,0 +1,652 @@
+#include "dsp/tracker.hpp"
+
+#include "dsp/quat.hpp"
+
+// Scaling and overflow (whole file): positions mm q15_16 in int32; every difference is
+// taken in int64 and clamped to +-2^30 before squaring, so a squared 3D norm is below
+// 3 * 2^60 < 2^62. Velocities are mm/s q15_16 (|v| < 32768 mm/s); v * dt with dt below
+// 2^32 us fits int64. Costs are mm q15_16 summed in int64 (a few thousand mm at most).
+
+namespace mocapi::dsp {
+
+namespace {
+
+enum ObsKind : uint8_t { kObsNone = 0, kObsStereo = 1, kObsSingle = 2 };
+
+constexpr int64_t kPiQ16 = 205887;         // round(pi * 2^16)
+constexpr int64_t kBboxSlackQ16 = 183501;  // round(2.8 * 2^16): a disc's bbox side is <= 2r, allow 1.4x
+constexpr int64_t kUsPerS = 1000000;
+constexpr int64_t kHugeCost = int64_t{1} << 60;
+
+int64_t clampDiff(int64_t d)
+{
+	constexpr int64_t lim = int64_t{1} << 30;
+	return d > lim ? lim : (d < -lim ? -lim : d);
+}
+
+// |a - b| in the inputs' format (mm q15_16).
+int32_t dist3(const Vec3i &a, const Vec3i &b)
+{
+	const int64_t dx = clampDiff(int64_t{a.x} - b.x);
+	const int64_t dy = clampDiff(int64_t{a.y} - b.y);
+	const int64_t dz = clampDiff(int64_t{a.z} - b.z);
+	return static_cast<int32_t>(isqrt64(static_cast<uint64_t>(dx * dx + dy * dy + dz * dz)));
+}
+
+int32_t sat32(int64_t v)
+{
+	return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<int32_t>(v));
+}
+
+int64_t absI(int64_t v) { return v < 0 ? -v : v; }
+
+// Point of the ray closest to p (never behind the origin). Ray direction q1_30, points q15_16:
+// the dot product (2^31 * 2^30 * 3) fits int64, t is mm q15_16.
+Vec3i closestOnRay(const RayQ &r, const Vec3i &p)
+{
+	const int64_t dx = clampDiff(int64_t{p.x} - r.originMmQ16.x);
+	const int64_t dy = clampDiff(int64_t{p.y} - r.originMmQ16.y);
+	const int64_t dz = clampDiff(int64_t{p.z} - r.originMmQ16.z);
+	int64_t t = roundShift(dx * r.dirQ30.x + dy * r.dirQ30.y + dz * r.dirQ30.z, kQ30);
+	if (t < 0)
+		t = 0;
+	return {sat32(r.originMmQ16.x + roundShift(t * r.dirQ30.x, kQ30)),
+		sat32(r.originMmQ16.y + roundShift(t * r.dirQ30.y, kQ30)),
+		sat32(r.originMmQ16.z + roundShift(t * r.dirQ30.z, kQ30))};
+}
+
+TrackStatus weaker(TrackStatus a, TrackStatus b) { return a < b ? a : b; }
+
+int32_t median(const int32_t *v, int n)
+{
+	int32_t tmp[kBoneSamplesMax];
+	for (int i = 0; i < n; ++i) {
+		int32_t x = v[i];
+		int j = i;
+		for (; j > 0 && tmp[j - 1] > x; --j)
+			tmp[j] = tmp[j - 1];
+		tmp[j] = x;
+	}
+	return (n & 1) ? tmp[n / 2] : static_cast<int32_t>((int64_t{tmp[n / 2 - 1]} + tmp[n / 2]) / 2);
+}
+
+int boneOf(int m) { return (m / 3) * 2 + (m % 3) - 1; }  // colour 1 -> upper, 2 -> fore
+
+} // namespace
+
+void Tracker::init(const CameraQ &left, const CameraQ &right, const TrackerConfig &config)
+{
+	cam_[0] = left;
+	cam_[1] = right;
+	cfg_ = config;
+	if (cfg_.boneLearnFrames < 1)
+		cfg_.boneLearnFrames = 1;
+	if (cfg_.boneLearnFrames > kBoneSamplesMax)
+		cfg_.boneLearnFrames = kBoneSamplesMax;
+	cfg_.leftSign = cfg_.leftSign < 0 ? int8_t{-1} : int8_t{1};
+	reset();
+}
+
+void Tracker::reset()
+{
+	for (int m = 0; m < kNumMarkers; ++m) {
+		track_[m] = Track{};
+		euro_[m].configure(cfg_.oneEuro);
+		euro_[m].reset();
+	}
+	for (Bone &b : bones_)
+		b = Bone{};
+	midlineXMmQ16_ = cfg_.midlineXMmQ16;
+	frame_ = 0;
+	debug_ = TrackerDebug{};
+}
+
+bool Tracker::inVolume(const Vec3i &p) const
+{
+	const Vec3i &a = cfg_.volumeMinMmQ16;
+	const Vec3i &b = cfg_.volumeMaxMmQ16;
+	return p.x >= a.x && p.x <= b.x && p.y >= a.y && p.y <= b.y && p.z >= a.z && p.z <= b.z;
+}
+
+int32_t Tracker::boneTol(int bone) const
+{
+	const int32_t t = static_cast<int32_t>(mulQ(bones_[bone].lengthMmQ16, cfg_.boneTolRatioQ16, kQ16));
+	return t > cfg_.boneTolMinMmQ16 ? t : cfg_.boneTolMinMmQ16;
+}
+
+void Tracker::prepareView(int v, const DetectResult &det)
+{
+	const CameraQ &cam = cam_[v];
+	for (int c = 0; c < kNumColours; ++c) {
+		for (int b = 0; b < kBlobsPerClass; ++b) {
+			const bool present = det.status == kDetectOk && c < det.numClasses &&
+					     b < det.cls[c].count && det.cls[c].blob[b].area > 0;
+			blobs_[v][c][b] = present ? &det.cls[c].blob[b] : nullptr;
+			shapeBits_[v][c][b] = 0;
+			debug_.blobBits[v][c][b] = 0;
+			debug_.areaRatioQ16[v][c][b] = 0;
+			if (!present)
+				continue;
+			const Blob &bl = det.cls[c].blob[b];
+			rays_[v][c][b] = pixelRay(cam, bl.cxQ16, bl.cyQ16);
+			const int w = bl.x1 - bl.x0 + 1;
+			const int h = bl.y1 - bl.y0 + 1;
+			const int lo = w < h ? w : h;
+			const int hi = w < h ? h : w;
+			uint8_t bits = 0;
+			// Below 4 px the bbox aspect is pixel noise.
+			if (lo >= 4 && (int64_t{hi} << kQ16) > int64_t{lo} * cfg_.maxElongationQ16)
+				bits |= kBlobElongated;
+			if (bl.x0 <= 0 || bl.y0 <= 0 || bl.x1 >= cam.width - 1 || bl.y1 >= cam.height - 1)
+				bits |= kBlobBorder;
+			shapeBits_[v][c][b] = bits;
+			debug_.blobBits[v][c][b] = bits;
+		}
+	}
+}
+
+// Scaling: r px q15_16 (< 2^24 for any sane radius), r^2 >> 16 < 2^32, times pi q16 < 2^50.
+// The ratio numerator area << 32 < 2^51.
+uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ16) const
+{
+	const Blob &bl = *blobs_[v][c][b];
+	uint8_t bits = shapeBits_[v][c][b];
+	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
+	if (r <= 0) {
+		*ratioQ16 = 0;
+		return static_cast<uint8_t>(bits | kBlobSmall);
+	}
+	int64_t expQ16 = roundShift(roundShift(int64_t{r} * r, kQ16) * kPiQ16, kQ16);
+	if (expQ16 < (1 << 14))
+		expQ16 = 1 << 14;
+	const int64_t ratio = (int64_t{bl.area} << 32) / expQ16;
+	*ratioQ16 = sat32(ratio);
+	if (ratio < cfg_.occlusionRatioQ16)
+		bits |= kBlobSmall;
+	if (ratio > cfg_.mergedRatioQ16)
+		bits |= kBlobLarge;
+	const int w = bl.x1 - bl.x0 + 1;
+	const int h = bl.y1 - bl.y0 + 1;
+	const int64_t hi = w < h ? h : w;
+	if ((hi << kQ16) > roundShift(int64_t{r} * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
+		bits |= kBlobLarge;
+	return bits;
+}
+
+void Tracker::buildObs(int c)
+{
+	Obs *obs = obs_[c];
+	int n = 0;
+	obs[n++] = Obs{kObsNone, 0, {-1, -1}, {}, 0, 0, cfg_.missPenaltyMmQ16};
+	for (int i = 0; i < kBlobsPerClass; ++i) {
+		for (int j = 0; j < kBlobsPerClass; ++j) {
+			PairVerdict &verdict = debug_.pair[c][i][j];
+			debug_.pairGapMmQ16[c][i][j] = 0;
+			verdict = PairVerdict::kAbsent;
+			if (!blobs_[0][c][i] || !blobs_[1][c][j])
+				continue;
+			const TriangulationQ t = triangulate(rays_[0][c][i], rays_[1][c][j]);
+			debug_.pairGapMmQ16[c][i][j] = t.gapMmQ16;
+			if (!t.valid) {
+				verdict = PairVerdict::kParallel;
+				continue;
+			}
+			if (t.gapMmQ16 > cfg_.maxRayGapMmQ16) {
+				verdict = PairVerdict::kGap;
+				continue;
+			}
+			if (!inVolume(t.pointMmQ16)) {
+				verdict = PairVerdict::kVolume;
+				continue;
+			}
+			int32_t ra = 0, rb = 0;
+			const uint8_t ba = judgeBlob(0, c, i, t.pointMmQ16, &ra);
+			const uint8_t bb = judgeBlob(1, c, j, t.pointMmQ16, &rb);
+			debug_.areaRatioQ16[0][c][i] = ra;
+			debug_.areaRatioQ16[1][c][j] = rb;
+			debug_.blobBits[0][c][i] |= ba;
+			debug_.blobBits[1][c][j] |= bb;
+			if (ba || bb) {
+				verdict = PairVerdict::kBlobShape;
+				continue;
+			}
+			int64_t err = 0;
+			bool ok = true;
+			for (int v = 0; v < 2 && ok; ++v) {
+				const Blob &bl = *blobs_[v][c][v == 0 ? i : j];
+				int32_t u = 0, w = 0;
+				ok = projectPoint(cam_[v], t.pointMmQ16, &u, &w);
+				const int64_t du = clampDiff(int64_t{u} - bl.cxQ16);
+				const int64_t dv = clampDiff(int64_t{w} - bl.cyQ16);
+				err += isqrt64(static_cast<uint64_t>(du * du + dv * dv));
+			}
+			err /= 2;
+			if (!ok || err > cfg_.maxReprojPxQ16) {
+				verdict = PairVerdict::kReproj;
+				continue;
+			}
+			verdict = PairVerdict::kOk;
+			Obs &o = obs[n++];
+			o.kind = kObsStereo;
+			o.view = 0;
+			o.blob[0] = static_cast<int8_t>(i);
+			o.blob[1] = static_cast<int8_t>(j);
+			o.pMmQ16 = t.pointMmQ16;
+			o.gapMmQ16 = t.gapMmQ16;
+			o.reprojPxQ16 = static_cast<int32_t>(err);
+			o.lbQ16 = t.gapMmQ16;
+		}
+	}
+	for (int v = 0; v < 2; ++v) {
+		for (int b = 0; b < kBlobsPerClass; ++b) {
+			if (!blobs_[v][c][b] || shapeBits_[v][c][b])
+				continue;
+			Obs &o = obs[n++];
+			o = Obs{};
+			o.kind = kObsSingle;
+			o.view = static_cast<uint8_t>(v);
+			o.blob[v] = static_cast<int8_t>(b);
+			o.lbQ16 = cfg_.singlePenaltyMmQ16;
+		}
+	}
+	numObs_[c] = n;
+}
+
+void Tracker::buildHyps(int c)
+{
+	const Obs *obs = obs_[c];
+	Hyp *hyps = hyps_[c];
+	int n = 0;
+	for (int a = 0; a < numObs_[c]; ++a) {
+		for (int b = 0; b < numObs_[c]; ++b) {
+			if (a == b && a != 0)
+				continue;
+			bool clash = false;
+			for (int v = 0; v < 2; ++v)
+				clash |= obs[a].blob[v] >= 0 && obs[a].blob[v] == obs[b].blob[v];
+			if (clash)
+				continue;
+			const int32_t lb = obs[a].lbQ16 + obs[b].lbQ16;
+			int k = n++;
+			for (; k > 0 && hyps[k - 1].lbQ16 > lb; --k)
+				hyps[k] = hyps[k - 1];
+			hyps[k] = Hyp{static_cast<uint8_t>(a), static_cast<uint8_t>(b), lb};
+		}
+	}
+	numHyps_[c] = n;
+}
+
+bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out) const
+{
+	if (centre) {
+		Vec3i pts[2];
+		const int n = raySphere(ray, centre->pMmQ16, radiusMmQ16, pts);
+		if (n == 1) {
+			*out = pts[0];
+			return true;
+		}
+		if (n == 2) {
+			if (!hasPred_[m])
+				return false;  // two depths and nothing to choose by
+			*out = dist3(pts[0], pred_[m]) <= dist3(pts[1], pred_[m]) ? pts[0] : pts[1];
+			return true;
+		}
+		// The ray misses the sphere: accept the nearest ray point when it misses only slightly.
+		const Vec3i q = closestOnRay(ray, centre->pMmQ16);
+		if (absI(int64_t{dist3(q, centre->pMmQ16)} - radiusMmQ16) > cfg_.sphereSlackMmQ16)
+			return false;
+		*out = q;
+		return true;
+	}
+	if (!hasPred_[m])
+		return false;
+	*out = closestOnRay(ray, pred_[m]);
+	return true;
+}
+
+bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *peer, Cand *out, int64_t *cost)
+{
+	const int c = m % 3;
+	const int arm = m / 3;
+	if (o.kind == kObsNone) {
+		out->status = TrackStatus::kMissing;
+		out->pMmQ16 = {};
+		out->reprojPxQ16 = 0;
+		*cost = cfg_.missPenaltyMmQ16;
+		return true;
+	}
+	const bool parentOk = parent && parent->status != TrackStatus::kMissing;
+	int64_t k = 0;
+	if (o.kind == kObsStereo) {
+		out->pMmQ16 = o.pMmQ16;
+		out->status = TrackStatus::kMeasured;
+		out->reprojPxQ16 = o.reprojPxQ16;
+		k = o.gapMmQ16;
+	} else {
+		const int b = o.blob[o.view];
+		const Cand *centre = nullptr;
+		int32_t radius = 0;
+		if (c > 0 && parentOk && bones_[boneOf(m)].learned) {
+			centre = parent;
+			radius = bones_[boneOf(m)].lengthMmQ16;
+		} else if (c == 0 && peer && peer->status != TrackStatus::kMissing && bones_[kBoneWidth].learned) {
+			centre = peer;
+			radius = bones_[kBoneWidth].lengthMmQ16;
+		}
+		if (!singlePoint(m, rays_[o.view][c][b], centre, radius, &out->pMmQ16))
+			return false;
+		int32_t ratio = 0;
+		if (judgeBlob(o.view, c, b, out->pMmQ16, &ratio))
+			return false;
+		out->status = TrackStatus::kSingleView;
+		out->reprojPxQ16 = 0;  // on the blob's ray by construction
+		k = cfg_.singlePenaltyMmQ16;
+	}
+	const Vec3i &p = out->pMmQ16;
+	if (!inVolume(p))
+		return false;
+	if (hasPred_[m]) {
+		const int32_t d = dist3(p, pred_[m]);
+		if (d > cfg_.predGateMmQ16)
+			return false;
+		k += d / 2;
+	}
+	if (c > 0 && parentOk) {
+		const int32_t len = dist3(p, parent->pMmQ16);
+		const Bone &bone = bones_[boneOf(m)];
+		if (bone.learned) {
+			const int64_t dev = absI(int64_t{len} - bone.lengthMmQ16);
+			if (dev > boneTol(boneOf(m)))
+				return false;
+			k += 2 * dev;
+		} else {
+			if (len < kTrackMinBoneMmQ16 || len > kTrackMaxBoneMmQ16)
+				return false;
+			if (!hasPred_[m])
+				k += len / 2;  // unknown identity: prefer the shorter chain
+		}
+	} else if (c > 0 && !hasPred_[m]) {
+		// No chain and no history: side of the body midline decides.
+		const int64_t side = (int64_t{p.x} - midlineXMmQ16_) * cfg_.leftSign;
+		if ((arm == 0) != (side > 0))
+			return false;
+	}
+	*cost = k;
+	return true;
+}
+
+bool Tracker::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost)
+{
+	const Obs &oa = obs_[c][h.a];
+	const Obs &ob = obs_[c][h.b];
+	int64_t ka = 0, kb = 0;
+	if (c > 0) {
+		if (!evalMarker(c, oa, &parents[0], nullptr, &out[0], &ka))
+			return false;
+		if (!evalMarker(3 + c, ob, &parents[1], nullptr, &out[1], &kb))
+			return false;
+		*cost = ka + kb;
+		return true;
+	}
+	// Shoulders: a single-view shoulder may lean on the other shoulder (learned width).
+	if (oa.kind == kObsSingle && ob.kind != kObsSingle) {
+		if (!evalMarker(3, ob, nullptr, nullptr, &out[1], &kb) ||
+		    !evalMarker(0, oa, nullptr, &out[1], &out[0], &ka))
+			return false;
+	} else {
+		if (!evalMarker(0, oa, nullptr, nullptr, &out[0], &ka) ||
+		    !evalMarker(3, ob, nullptr, &out[0], &out[1], &kb))
+			return false;
+	}
+	int64_t k = ka + kb;
+	const bool pa = out[0].status != TrackStatus::kMissing;
+	const bool pb = out[1].status != TrackStatus::kMissing;
+	if (pa && pb) {
+		const int32_t w = dist3(out[0].pMmQ16, out[1].pMmQ16);
+		const Bone &bone = bones_[kBoneWidth];
+		if (bone.learned) {
+			const int64_t dev = absI(int64_t{w} - bone.lengthMmQ16);
+			if (dev > boneTol(kBoneWidth))
+				return false;
+			k += 2 * dev;
+		} else if (w < kTrackMinWidthMmQ16 || w > kTrackMaxWidthMmQ16) {
+			return false;
+		}
+	}
+	if (!hasPred_[0] && !hasPred_[3]) {
+		// Identity from the config: the left shoulder is on the leftSign side.
+		if (pa && pb) {
+			if ((int64_t{out[0].pMmQ16.x} - out[1].pMmQ16.x) * cfg_.leftSign <= 0)
+				return false;
+		} else if (pa || pb) {
+			const Cand &one = pa ? out[0] : out[1];
+			const int64_t side = (int64_t{one.pMmQ16.x} - midlineXMmQ16_) * cfg_.leftSign;
+			if (pa != (side > 0))
+				return false;
+		}
+	}
+	*cost = k;
+	return true;
+}
+
+void Tracker::search()
+{
+	int64_t best = kHugeCost;
+	uint32_t evaluated = 0;
+	const int64_t min1 = hyps_[1][0].lbQ16;
+	const int64_t min2 = hyps_[2][0].lbQ16;
+	Cand s[2], e[2], h[2];
+	for (int i0 = 0; i0 < numHyps_[0]; ++i0) {
+		const Hyp &h0 = hyps_[0][i0];
+		if (h0.lbQ16 + min1 + min2 >= best)
+			break;
+		int64_t cs = 0;
+		if (!evalColour(0, h0, nullptr, s, &cs) || cs + min1 + min2 >= best)
+			continue;
+		for (int i1 = 0; i1 < numHyps_[1]; ++i1) {
+			const Hyp &h1 = hyps_[1][i1];
+			if (cs + h1.lbQ16 + min2 >= best)
+				break;
+			int64_t ce = 0;
+			if (!evalColour(1, h1, s, e, &ce) || cs + ce + min2 >= best)
+				continue;
+			for (int i2 = 0; i2 < numHyps_[2]; ++i2) {
+				const Hyp &h2 = hyps_[2][i2];
+				if (cs + ce + h2.lbQ16 >= best)
+					break;
+				int64_t ch = 0;
+				++evaluated;
+				if (!evalColour(2, h2, e, h, &ch) || cs + ce + ch >= best)
+					continue;
+				best = cs + ce + ch;
+				const Hyp *hs[3] = {&h0, &h1, &h2};
+				const Cand *cs3[3] = {s, e, h};
+				for (int c = 0; c < 3; ++c) {
+					best_[c] = cs3[c][0];
+					best_[3 + c] = cs3[c][1];
+					bestObs_[c] = hs[c]->a;
+					bestObs_[3 + c] = hs[c]->b;
+				}
+			}
+		}
+	}
+	debug_.bestCostQ16 = best;
+	debug_.evaluated = evaluated;
+}
+
+void Tracker::addBoneSample(int bone, int32_t len)
+{
+	Bone &b = bones_[bone];
+	if (!b.learned) {
+		b.samples[b.count++] = len;
+		if (b.count >= cfg_.boneLearnFrames) {
+			b.lengthMmQ16 = median(b.samples, b.count);
+			b.learned = true;
+		}
+		return;
+	}
+	// Slow tracking afterwards; samples far from the learned length are outliers.
+	const int64_t dev = int64_t{len} - b.lengthMmQ16;
+	if (absI(dev) * 2 <= boneTol(bone))
+		b.lengthMmQ16 = static_cast<int32_t>(b.lengthMmQ16 + roundShift(dev, 6));  // 1/64 per sample
+}
+
+void Tracker::learnBones()
+{
+	auto confident = [&](int m) {
+		return best_[m].status == TrackStatus::kMeasured &&
+		       obs_[m % 3][bestObs_[m]].gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
+	};
+	for (int arm = 0; arm < 2; ++arm) {
+		for (int c = 1; c < 3; ++c) {
+			const int m = arm * 3 + c;
+			if (confident(m) && confident(m - 1))
+				addBoneSample(boneOf(m), dist3(best_[m].pMmQ16, best_[m - 1].pMmQ16));
+		}
+	}
+	if (confident(0) && confident(3)) {
+		addBoneSample(kBoneWidth, dist3(best_[0].pMmQ16, best_[3].pMmQ16));
+		midlineXMmQ16_ = static_cast<int32_t>((int64_t{best_[0].pMmQ16.x} + best_[3].pMmQ16.x) / 2);
+	}
+	bool all = true;
+	for (const Bone &b : bones_)
+		all &= b.learned;
+	debug_.bonesLearned = all;
+}
+
+void Tracker::commit(uint64_t tUs, PoseFrame *out)
+{
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const Cand &cd = best_[m];
+		const Obs &o = obs_[m % 3][bestObs_[m]];
+		for (int v = 0; v < 2; ++v) {
+			debug_.blob[v][m] = -1;
+			if (cd.status == TrackStatus::kMissing || o.blob[v] < 0)
+				continue;
+			if (o.kind == kObsSingle && o.view != v)
+				continue;
+			debug_.blob[v][m] = o.blob[v];
+			int32_t ratio = 0;
+			debug_.blobBits[v][m % 3][o.blob[v]] = static_cast<uint8_t>(
+				judgeBlob(v, m % 3, o.blob[v], cd.pMmQ16, &ratio) | kBlobUsed);
+			debug_.areaRatioQ16[v][m % 3][o.blob[v]] = ratio;
+		}
+	}
+	learnBones();
+
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const Cand &cd = best_[m];
+		Track &tr = track_[m];
+		MarkerEstimate &me = out->markers[m];
+		if (cd.status != TrackStatus::kMissing) {
+			if (tr.alive && tUs > tr.seenUs) {
+				const int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
+				const Vec3i vn = {
+					sat32(clampDiff(int64_t{cd.pMmQ16.x} - tr.posMmQ16.x) * kUsPerS / dt),
+					sat32(clampDiff(int64_t{cd.pMmQ16.y} - tr.posMmQ16.y) * kUsPerS / dt),
+					sat32(clampDiff(int64_t{cd.pMmQ16.z} - tr.posMmQ16.z) * kUsPerS / dt)};
+				if (tr.hasVel) {
+					tr.velMmPerSQ16 = {sat32((int64_t{tr.velMmPerSQ16.x} + vn.x) / 2),
+							   sat32((int64_t{tr.velMmPerSQ16.y} + vn.y) / 2),
+							   sat32((int64_t{tr.velMmPerSQ16.z} + vn.z) / 2)};
+				} else {
+					tr.velMmPerSQ16 = vn;
+				}
+				tr.hasVel = true;
+			} else if (!tr.alive) {
+				tr.hasVel = false;
+				tr.velMmPerSQ16 = {};
+				euro_[m].reset();  // re-acquired after missing
+			}
+			tr.alive = true;
+			tr.posMmQ16 = cd.pMmQ16;
+			tr.seenUs = tUs;
+			me.posMmQ16 = euro_[m].filter(cd.pMmQ16, tUs);
+			me.status = cd.status;
+			me.reprojErrPxQ16 = cd.reprojPxQ16;
+		} else if (hasPred_[m]) {
+			me.posMmQ16 = pred_[m];
+			me.status = TrackStatus::kPredicted;
+			me.reprojErrPxQ16 = 0;
+		} else {
+			tr.alive = false;
+			me.posMmQ16 = {};
+			me.status = TrackStatus::kMissing;
+			me.reprojErrPxQ16 = 0;
+		}
+		tr.last = me.status;
+	}
+
+	// Joints: upper from shoulder->elbow, fore from elbow->hand relative to upper.
+	for (int arm = 0; arm < 2; ++arm) {
+		const MarkerEstimate &s = out->markers[arm * 3];
+		const MarkerEstimate &e = out->markers[arm * 3 + 1];
+		const MarkerEstimate &h = out->markers[arm * 3 + 2];
+		JointEstimate &up = out->joints[arm * 2];
+		JointEstimate &fo = out->joints[arm * 2 + 1];
+		up = JointEstimate{};
+		fo = JointEstimate{};
+		if (e.status == TrackStatus::kMissing)
+			continue;
+		up.status = weaker(s.status, e.status);
+		fo.status = weaker(e.status, h.status);
+		Vec3i sp = s.posMmQ16;
+		Vec3i hp = h.posMmQ16;
+		if (s.status == TrackStatus::kMissing) {
+			// Stand-in shoulder at rest above the elbow, so fore is the world forearm rotation.
+			const Bone &b = bones_[arm * 2];
+			const int64_t len = b.learned ? b.lengthMmQ16 : int64_t{300} << kQ16;
+			sp = {sat32(e.posMmQ16.x - roundShift(len * cfg_.restQ30.x, kQ30)),
+			      sat32(e.posMmQ16.y - roundShift(len * cfg_.restQ30.y, kQ30)),
+			      sat32(e.posMmQ16.z - roundShift(len * cfg_.restQ30.z, kQ30))};
+		}
+		if (h.status == TrackStatus::kMissing)
+			hp = {sat32(2 * int64_t{e.posMmQ16.x} - sp.x), sat32(2 * int64_t{e.posMmQ16.y} - sp.y),
+			      sat32(2 * int64_t{e.posMmQ16.z} - sp.z)};
+		QuatQ30 qu, qf;
+		armJoints(cfg_.restQ30, sp, e.posMmQ16, hp, &qu, &qf);
+		if (up.status != TrackStatus::kMissing)
+			up.q = qu;
+		if (fo.status != TrackStatus::kMissing)
+			fo.q = qf;
+	}
+}
+
+void Tracker::update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out)
+{
+	nowUs_ = tUs;
+	// Predictions: constant velocity, damped beyond dampUs since the last sighting.
+	for (int m = 0; m < kNumMarkers; ++m) {
+		Track &tr = track_[m];
+		hasPred_[m] = false;
+		if (!tr.alive || tUs < tr.seenUs || tUs - tr.seenUs > cfg_.predictUs) {
+			tr.alive = false;
+			continue;
+		}
+		int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
+		const int64_t tau = cfg_.dampUs > 0 ? cfg_.dampUs : 1;
+		if (dt > tau)
+			dt = tau + (dt - tau) * tau / dt;  // tends to 2 tau: the marker slows to a stop
+		pred_[m] = tr.posMmQ16;
+		if (tr.hasVel) {
+			pred_[m] = {sat32(tr.posMmQ16.x + int64_t{tr.velMmPerSQ16.x} * dt / kUsPerS),
+				    sat32(tr.posMmQ16.y + int64_t{tr.velMmPerSQ16.y} * dt / kUsPerS),
+				    sat32(tr.posMmQ16.z + int64_t{tr.velMmPerSQ16.z} * dt / kUsPerS)};
+		}
+		hasPred_[m] = true;
+	}
+	prepareView(0, left);
+	prepareView(1, right);
+	for (int c = 0; c < kNumColours; ++c) {
+		buildObs(c);
+		buildHyps(c);
+	}
+	search();
+	out->frame = frame_++;
+	out->tUs = tUs;
+	commit(tUs, out);
+}
+
+static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");
+
+} // namespace mocapi::dsp
