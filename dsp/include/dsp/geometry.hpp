@@ -24,11 +24,38 @@ namespace mocapi::dsp {
 // A calibrated camera as precomputed fixed-point matrices (made once at load time
 // from calib.txt by firmware: fw::makeCameraQ in firmware/src/calib/camera_q.hpp).
 // Field layout belongs to the geometry code; users treat it as opaque.
+//
+// Layout (all made by makeCameraQ; the only real-number step is there):
+//  - The lens is re-expressed with an internal scale s' = the largest distance from c to an
+//    image corner, so observed normalised radii inside the image are <= 1 and the lens
+//    coefficients are k1' = k1 (s'/s)^2, k2' = k2 (s'/s)^4 (the same model exactly).
+//  - Normalised undistorted pixel n = ((u - cx)/s', (v - cy)/s', 1), coordinates in q3_28.
+//  - With M the left 3x3 of the DLT (L12 = 1) and K' = [[s',0,cx],[0,s',cy],[0,0,1]]:
+//      ray:  world direction d = A n,        A = M^-1 K' / max|M^-1 K'|
+//      proj: (x w, y w, w) = B (X - C),      B = K'^-1 M / max|K'^-1 M|
+//    Both scale factors are positive, so w > 0 (the DLT denominator) means in front and
+//    d points into the scene (row 3 of M dotted with M^-1 K' n is n_z = 1 > 0).
+//  - The valid lens domain is r'^2 <= maxRQ28 (undistorted) / maxRdQ28 (observed): the
+//    radial map is monotone there (checked at load) and covers every image corner; on it
+//    f = 1 + k1' R + k2' R^2 is in [0.25, 1.4] and d(r_d)/d(r) in [0.1, 4].
 struct CameraQ {
 	int32_t width = 0;
 	int32_t height = 0;
-	// (fields are added by the geometry implementation)
+	Vec3i centreMmQ16;            // camera centre C = -M^-1 (L4, L8, 1), world mm q15_16
+	int32_t rayQ30[3][3] = {};    // A, row-major, q1_30, max |element| = 1
+	int32_t projQ30[3][3] = {};   // B, row-major, q1_30, max |element| = 1
+	int32_t cxQ16 = 0;            // distortion centre, px q15_16
+	int32_t cyQ16 = 0;
+	int32_t scalePxQ16 = 0;       // s', px q15_16 (1 <= s' < 2^14)
+	int32_t k1Q28 = 0;            // k1', q3_28 (|k1'| <= 2)
+	int32_t k2Q28 = 0;            // k2', q3_28 (|k2'| <= 1)
+	int32_t maxRQ28 = 0;          // largest undistorted r'^2 handled, q3_28 (<= 4)
+	int32_t maxRdQ28 = 0;         // the observed r'^2 it maps to, q3_28 (< 8)
 };
+
+// round(num * 2^shift / den), exact (bit-serial long division), half away from zero.
+// den != 0, 0 <= shift <= 62. False (and *out untouched) when |result| >= 2^62.
+[[nodiscard]] bool divShiftRound(int64_t num, int64_t den, int shift, int64_t *out);
 
 // A back-projected pixel: origin at the camera centre, unit direction.
 struct RayQ {

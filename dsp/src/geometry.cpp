@@ -1,0 +1,339 @@
+// Per-frame stereo geometry in fixed point (see geometry.hpp for the camera layout).
+// int32/int64 only: no 128-bit products (armhf has none), every product bounded below.
+#include "dsp/geometry.hpp"
+
+namespace mocapi::dsp {
+
+namespace {
+
+constexpr int kQ28 = 28;
+constexpr int64_t kOneQ28 = int64_t{1} << kQ28;
+// Positions and camera offsets are limited to |component| < 2^30 in q15_16 (16384 mm)
+// so that products with q1_30 directions stay below 2^60.
+constexpr int64_t kMaxOffsetQ16 = int64_t{1} << 30;
+// Rays whose sine of angle is below 2^-9 (0.11 degrees) are treated as parallel.
+constexpr int64_t kMinSinQ30 = int64_t{1} << 21;  // round(2^-9 * 2^30)
+constexpr int kMaxNewton = 12;
+// Newton stops when a step is <= 4 LSB of R (1.5e-8): the rounding noise of h is a few LSB,
+// and a 4 LSB error in R moves f by |f'| * 1.5e-8 < 1.5e-7 relative, under 2e-4 px.
+constexpr int64_t kNewtonTolQ28 = 4;
+
+int64_t abs64(int64_t v) { return v < 0 ? -v : v; }
+
+bool fitsQ16(int64_t v) { return v > -(int64_t{1} << 31) && v < (int64_t{1} << 31); }
+
+// Distortion factor f(R) = 1 + k1' R + k2' R^2 in q30, R = r'^2 in q28.
+// Scaling and overflow: R <= maxR <= 2^30 (value 4) and |k| < 2^30 (value 4):
+// k1 R <= 2^60, R^2 >> 28 <= 2^32, k2 R^2 <= 2^62; each term is shifted to q30 first.
+int64_t distFactorQ30(const CameraQ &cam, int64_t rQ28)
+{
+	const int64_t r2Q28 = roundShift(rQ28 * rQ28, kQ28);
+	return kOneQ30 + roundShift(int64_t{cam.k1Q28} * rQ28, 26) + roundShift(int64_t{cam.k2Q28} * r2Q28, 26);
+}
+
+// Pixel q16 -> normalised coordinate q28: (u - cx) / s'.
+// Scaling and overflow: |u - cx| < 2^32 and the result |x| < 2^62 is checked by divShiftRound.
+bool toNorm(const CameraQ &cam, int32_t uQ16, int32_t vQ16, int64_t *x, int64_t *y)
+{
+	return divShiftRound(int64_t{uQ16} - cam.cxQ16, cam.scalePxQ16, kQ28, x) &&
+	       divShiftRound(int64_t{vQ16} - cam.cyQ16, cam.scalePxQ16, kQ28, y);
+}
+
+// Normalised q28 -> pixel q16: c + x s'. Scaling: |x| < 2^31, s' < 2^30 -> product < 2^61.
+bool fromNorm(const CameraQ &cam, int64_t x, int64_t y, int32_t *uQ16, int32_t *vQ16)
+{
+	if (abs64(x) >= (int64_t{1} << 31) || abs64(y) >= (int64_t{1} << 31))
+		return false;
+	const int64_t u = cam.cxQ16 + roundShift(x * cam.scalePxQ16, kQ28);
+	const int64_t v = cam.cyQ16 + roundShift(y * cam.scalePxQ16, kQ28);
+	if (!fitsQ16(u) || !fitsQ16(v))
+		return false;
+	*uQ16 = int32_t(u);
+	*vQ16 = int32_t(v);
+	return true;
+}
+
+// Observed normalised (q28) -> undistorted normalised (q28), Newton on R = r'^2:
+//   h(R) = R f(R)^2 - Rd = 0,   h'(R) = f (f + 2 R f'(R)),   f' = k1' + 2 k2' R.
+// h' > 0 on [0, maxR] (checked at load), so h is monotone, the root is unique and Newton
+// from R = Rd converges quadratically; it stops when a step is <= kNewtonTolQ28, which for
+// the mild lenses we accept takes 3-5 steps. False when out of domain or not converged
+// within kMaxNewton steps.
+// Scaling and overflow: |xd|,|yd| < 2^30 (Rd < 8, squares < 2^61); R <= 2^30; on the domain
+// (checked at load) f in [0.25, 1.4] and g = f + 2 R f' in [0.1, 4]; |k1'| <= 2, |k2'| <= 1 so
+// |f'| <= 10 (2 R f' < 2^63); R f^2 < 2^61; f g < 2^63; h << 30 < 2^62.
+bool undistortNorm(const CameraQ &cam, int64_t xd, int64_t yd, int64_t *x, int64_t *y)
+{
+	if (abs64(xd) >= (int64_t{1} << 30) || abs64(yd) >= (int64_t{1} << 30))
+		return false;
+	const int64_t rd = roundShift(xd * xd + yd * yd, kQ28);
+	if (rd > cam.maxRdQ28)
+		return false;
+	if (cam.k1Q28 == 0 && cam.k2Q28 == 0) {
+		*x = xd;
+		*y = yd;
+		return true;
+	}
+	int64_t r = rd;
+	bool converged = false;
+	for (int i = 0; i < kMaxNewton; ++i) {
+		const int64_t f = distFactorQ30(cam, r);
+		const int64_t f2 = roundShift(f * f, kQ30);
+		const int64_t h = roundShift(r * f2, kQ30) - rd;                         // q28
+		const int64_t fp = cam.k1Q28 + roundShift(2 * int64_t{cam.k2Q28} * r, kQ28); // q28
+		const int64_t g = f + roundShift(2 * r * fp, 26);                         // q30
+		const int64_t hp = roundShift(f * g, kQ30);                               // q30
+		if (hp <= 0)
+			return false;
+		int64_t step = 0;
+		if (!divShiftRound(h, hp, kQ30, &step))
+			return false;
+		r -= step;
+		if (r < 0)
+			r = 0;
+		if (r > cam.maxRQ28)
+			r = cam.maxRQ28;
+		if (abs64(step) <= kNewtonTolQ28) {
+			converged = true;
+			break;
+		}
+	}
+	if (!converged)
+		return false;
+	const int64_t f = distFactorQ30(cam, r);
+	if (f <= 0)
+		return false;
+	return divShiftRound(xd, f, kQ30, x) && divShiftRound(yd, f, kQ30, y);
+}
+
+// Unit vector (q30) along v (any scale, components < 2^62). Zero stays zero.
+// Scaling and overflow: v is block-shifted so its largest component is in [2^29, 2^30)
+// (2^-30 relative precision whatever its size); the squared norm is < 3 * 2^60 and the
+// quotient numerator c << 30 < 2^60.
+Vec3i unitQ30(const int64_t v[3])
+{
+	const int64_t m = abs64(v[0]) > abs64(v[1]) ? (abs64(v[0]) > abs64(v[2]) ? abs64(v[0]) : abs64(v[2]))
+						    : (abs64(v[1]) > abs64(v[2]) ? abs64(v[1]) : abs64(v[2]));
+	Vec3i out;
+	if (m == 0)
+		return out;
+	int shift = 0;
+	while ((m >> shift) >= (int64_t{1} << 30))
+		++shift;
+	int up = 0;
+	while ((m << up) < (int64_t{1} << 29))
+		++up;
+	int64_t c[3];
+	for (int i = 0; i < 3; ++i)
+		c[i] = shift > 0 ? roundShift(v[i], shift) : v[i] * (int64_t{1} << up);
+	const uint64_t n2 = uint64_t(c[0] * c[0]) + uint64_t(c[1] * c[1]) + uint64_t(c[2] * c[2]);
+	uint64_t len = isqrt64(n2);
+	// Round the square root to nearest: (len + 1/2)^2 = len^2 + len + 1/4.
+	if (n2 - len * len > len)
+		++len;
+	out.x = int32_t(roundDiv(c[0] * kOneQ30, int64_t(len)));
+	out.y = int32_t(roundDiv(c[1] * kOneQ30, int64_t(len)));
+	out.z = int32_t(roundDiv(c[2] * kOneQ30, int64_t(len)));
+	return out;
+}
+
+// Camera-frame projection of a world point: x = q0/q2, y = q1/q2 in q28, with q = B (X - C).
+// Scaling and overflow: |X - C| components < 2^30 (q16), B q30 <= 2^30 -> q < 3 * 2^60,
+// exact; the quotient is bounded by |x| < 4 before dividing.
+bool projectNorm(const CameraQ &cam, const Vec3i &p, int64_t *x, int64_t *y)
+{
+	const int64_t d[3] = {int64_t{p.x} - cam.centreMmQ16.x, int64_t{p.y} - cam.centreMmQ16.y,
+			      int64_t{p.z} - cam.centreMmQ16.z};
+	for (int64_t c : d)
+		if (abs64(c) >= kMaxOffsetQ16)
+			return false;
+	int64_t q[3];
+	for (int i = 0; i < 3; ++i)
+		q[i] = cam.projQ30[i][0] * d[0] + cam.projQ30[i][1] * d[1] + cam.projQ30[i][2] * d[2];
+	if (q[2] <= 0)
+		return false;
+	// |q0 / q2| < 4 keeps x within the lens domain's bound (r' <= 2) and the quotient small.
+	if (abs64(q[0]) / 4 >= q[2] || abs64(q[1]) / 4 >= q[2])
+		return false;
+	return divShiftRound(q[0], q[2], kQ28, x) && divShiftRound(q[1], q[2], kQ28, y);
+}
+
+// Applies the lens to a normalised undistorted point (q28). R is held at maxR beyond the
+// domain (the map is only monotone inside it). Scaling: |x| < 2^30, f < 2^31 -> < 2^61.
+void distortNorm(const CameraQ &cam, int64_t x, int64_t y, int64_t *xo, int64_t *yo)
+{
+	int64_t r = roundShift(x * x + y * y, kQ28);
+	if (r > cam.maxRQ28)
+		r = cam.maxRQ28;
+	const int64_t f = distFactorQ30(cam, r);
+	*xo = roundShift(x * f, kQ30);
+	*yo = roundShift(y * f, kQ30);
+}
+
+} // namespace
+
+bool divShiftRound(int64_t num, int64_t den, int shift, int64_t *out)
+{
+	if (den == 0 || shift < 0 || shift > 62)
+		return false;
+	const bool neg = (num < 0) != (den < 0);
+	const uint64_t un = num < 0 ? uint64_t(0) - uint64_t(num) : uint64_t(num);
+	const uint64_t ud = den < 0 ? uint64_t(0) - uint64_t(den) : uint64_t(den);
+	uint64_t q = un / ud;
+	uint64_t r = un % ud;
+	if (q >= (uint64_t{1} << (62 - shift)))
+		return false;
+	// r < ud <= 2^63, so 2r fits in 64 bits.
+	for (int i = 0; i < shift; ++i) {
+		r <<= 1;
+		q <<= 1;
+		if (r >= ud) {
+			r -= ud;
+			q |= 1;
+		}
+	}
+	if (r >= ud - r)  // 2r >= ud: half away from zero
+		++q;
+	if (q >= (uint64_t{1} << 62))
+		return false;
+	*out = neg ? -int64_t(q) : int64_t(q);
+	return true;
+}
+
+bool undistortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16, int32_t *outUQ16, int32_t *outVQ16)
+{
+	int64_t xd, yd, x, y;
+	if (!toNorm(cam, uQ16, vQ16, &xd, &yd) || !undistortNorm(cam, xd, yd, &x, &y))
+		return false;
+	return fromNorm(cam, x, y, outUQ16, outVQ16);
+}
+
+void distortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16, int32_t *outUQ16, int32_t *outVQ16)
+{
+	int64_t x, y, xo, yo;
+	*outUQ16 = uQ16;
+	*outVQ16 = vQ16;
+	if (!toNorm(cam, uQ16, vQ16, &x, &y) || abs64(x) >= (int64_t{1} << 30) ||
+	    abs64(y) >= (int64_t{1} << 30))
+		return;
+	distortNorm(cam, x, y, &xo, &yo);
+	int32_t u, v;
+	if (fromNorm(cam, xo, yo, &u, &v)) {
+		*outUQ16 = u;
+		*outVQ16 = v;
+	}
+}
+
+// Scaling and overflow: n = (x, y, 1) in q28 with |x|,|y| <= 2^29 (r' <= 2); A q30 <= 2^30:
+// each d_i < 3 * 2^59, then normalised by unitQ30. A failed undistortion gives a zero
+// direction (the caller sees dirQ30 == 0).
+RayQ pixelRay(const CameraQ &cam, int32_t uQ16, int32_t vQ16)
+{
+	RayQ ray;
+	ray.originMmQ16 = cam.centreMmQ16;
+	int64_t xd, yd, x, y;
+	if (!toNorm(cam, uQ16, vQ16, &xd, &yd) || !undistortNorm(cam, xd, yd, &x, &y))
+		return ray;
+	const int64_t n[3] = {x, y, kOneQ28};
+	int64_t d[3];
+	for (int i = 0; i < 3; ++i)
+		d[i] = cam.rayQ30[i][0] * n[0] + cam.rayQ30[i][1] * n[1] + cam.rayQ30[i][2] * n[2];
+	ray.dirQ30 = unitQ30(d);
+	return ray;
+}
+
+// Closest points of the lines a.o + t1 a.d and b.o + t2 b.d (unit directions):
+//   n = da x db, w = ob - oa, t1 = (w x db).n / |n|^2, t2 = (w x da).n / |n|^2,
+//   point = midpoint of the closest points (it minimises the sum of squared distances to
+//   both lines), gap = |w.n| / |n|.
+// valid = false when sin(angle) < 2^-9, when |w| components >= 2^30 (16 m), when a closest
+// point lies behind its camera (t <= 0) or when the result leaves the q15_16 range.
+// Scaling and overflow: n q60 (< 2^61) is block-shifted to n' with max component in
+// [2^29, 2^30) (its scale cancels in every ratio); w x d q46 < 2^61 -> q16 (< 2^31);
+// (w x d).n' <= |w x d||n'| < 3 * 2^60; |n'|^2 < 3 * 2^60; t q16 checked < 2^31;
+// t d < 2^61 -> q16.
+TriangulationQ triangulate(const RayQ &a, const RayQ &b)
+{
+	TriangulationQ res;
+	const Vec3i &da = a.dirQ30;
+	const Vec3i &db = b.dirQ30;
+	const int64_t w[3] = {int64_t{b.originMmQ16.x} - a.originMmQ16.x,
+			      int64_t{b.originMmQ16.y} - a.originMmQ16.y,
+			      int64_t{b.originMmQ16.z} - a.originMmQ16.z};
+	for (int64_t c : w)
+		if (abs64(c) >= kMaxOffsetQ16)
+			return res;
+	const int64_t n[3] = {int64_t{da.y} * db.z - int64_t{da.z} * db.y,
+			      int64_t{da.z} * db.x - int64_t{da.x} * db.z,
+			      int64_t{da.x} * db.y - int64_t{da.y} * db.x};
+	// sin^2 of the angle (q60, from n rounded to q30) against the threshold.
+	int64_t sinSq = 0;
+	for (int64_t c : n) {
+		const int64_t c30 = roundShift(c, kQ30);
+		sinSq += c30 * c30;
+	}
+	if (sinSq < kMinSinQ30 * kMinSinQ30)
+		return res;
+	// Block shift: n' = n >> s with max |n'_i| in [2^29, 2^30). n >= 2^50 here, so s >= 20.
+	int64_t m = 0;
+	for (int64_t c : n)
+		m = abs64(c) > m ? abs64(c) : m;
+	int s = 0;
+	while ((m >> s) >= (int64_t{1} << 30))
+		++s;
+	int64_t np[3];
+	for (int i = 0; i < 3; ++i)
+		np[i] = roundShift(n[i], s);
+	const int64_t den = np[0] * np[0] + np[1] * np[1] + np[2] * np[2];
+
+	auto crossQ16 = [&](const Vec3i &d, int64_t out[3]) {
+		out[0] = roundShift(w[1] * d.z - w[2] * d.y, kQ30);
+		out[1] = roundShift(w[2] * d.x - w[0] * d.z, kQ30);
+		out[2] = roundShift(w[0] * d.y - w[1] * d.x, kQ30);
+	};
+	int64_t m1[3], m2[3];
+	crossQ16(db, m1);
+	crossQ16(da, m2);
+	const int64_t num1 = m1[0] * np[0] + m1[1] * np[1] + m1[2] * np[2];
+	const int64_t num2 = m2[0] * np[0] + m2[1] * np[1] + m2[2] * np[2];
+	// t (q16) = num / den * 2^(60 - s): num is in 2^(76 - s), den in 2^(120 - 2s).
+	int64_t t1 = 0, t2 = 0;
+	if (!divShiftRound(num1, den, 60 - s, &t1) || !divShiftRound(num2, den, 60 - s, &t2))
+		return res;
+	if (t1 <= 0 || t2 <= 0 || !fitsQ16(t1) || !fitsQ16(t2))
+		return res;
+	const int64_t p1[3] = {a.originMmQ16.x + roundShift(t1 * da.x, kQ30),
+			       a.originMmQ16.y + roundShift(t1 * da.y, kQ30),
+			       a.originMmQ16.z + roundShift(t1 * da.z, kQ30)};
+	const int64_t p2[3] = {b.originMmQ16.x + roundShift(t2 * db.x, kQ30),
+			       b.originMmQ16.y + roundShift(t2 * db.y, kQ30),
+			       b.originMmQ16.z + roundShift(t2 * db.z, kQ30)};
+	int64_t mid[3];
+	for (int i = 0; i < 3; ++i) {
+		mid[i] = roundShift(p1[i] + p2[i], 1);
+		if (!fitsQ16(mid[i]))
+			return res;
+	}
+	uint64_t lenN = isqrt64(uint64_t(den));
+	if (uint64_t(den) - lenN * lenN > lenN)
+		++lenN;
+	const int64_t wn = w[0] * np[0] + w[1] * np[1] + w[2] * np[2];
+	const int64_t gap = roundDiv(abs64(wn), int64_t(lenN));
+	res.pointMmQ16 = {int32_t(mid[0]), int32_t(mid[1]), int32_t(mid[2])};
+	res.gapMmQ16 = fitsQ16(gap) ? int32_t(gap) : INT32_MAX;
+	res.valid = true;
+	return res;
+}
+
+bool projectPoint(const CameraQ &cam, const Vec3i &pMmQ16, int32_t *uQ16, int32_t *vQ16)
+{
+	int64_t x, y, xo, yo;
+	if (!projectNorm(cam, pMmQ16, &x, &y))
+		return false;
+	if (roundShift(x * x + y * y, kQ28) > cam.maxRQ28)
+		return false;
+	distortNorm(cam, x, y, &xo, &yo);
+	return fromNorm(cam, xo, yo, uQ16, vQ16);
+}
+
+} // namespace mocapi::dsp
