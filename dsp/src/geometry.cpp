@@ -337,3 +337,110 @@ bool projectPoint(const CameraQ &cam, const Vec3i &pMmQ16, int32_t *uQ16, int32_
 }
 
 } // namespace mocapi::dsp
+
+namespace mocapi::dsp {
+
+// Ray o + t d (unit d) against |X - c| = r:  w = o - c, b = d.w, t = -b -+ sqrt(b^2 - |w|^2 + r^2).
+// Only t >= 0 counts (a ray, not a line). A tangent ray (discriminant exactly 0) gives 1 point.
+// Scaling and overflow: |w| components and r < 2^30 (q16); d.w q46 < 2^61 -> q16; b^2 and
+// |w|^2 q32 < 3 * 2^60, b^2 - |w|^2 <= 0 (Cauchy-Schwarz) so the discriminant is < 2^60;
+// t q16 is checked < 2^31 before t d (< 2^61).
+int raySphere(const RayQ &ray, const Vec3i &centreMmQ16, int32_t radiusMmQ16, Vec3i out[2])
+{
+	const int64_t w[3] = {int64_t{ray.originMmQ16.x} - centreMmQ16.x, int64_t{ray.originMmQ16.y} - centreMmQ16.y,
+			      int64_t{ray.originMmQ16.z} - centreMmQ16.z};
+	for (int64_t c : w)
+		if (abs64(c) >= kMaxOffsetQ16)
+			return 0;
+	if (radiusMmQ16 <= 0 || int64_t{radiusMmQ16} >= kMaxOffsetQ16)
+		return 0;
+	const Vec3i &d = ray.dirQ30;
+	const int64_t b = roundShift(w[0] * d.x + w[1] * d.y + w[2] * d.z, kQ30);
+	const int64_t ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+	const int64_t disc = b * b - ww + int64_t{radiusMmQ16} * radiusMmQ16;
+	if (disc < 0)
+		return 0;
+	uint64_t sq = isqrt64(uint64_t(disc));
+	if (uint64_t(disc) - sq * sq > sq)
+		++sq;
+	const int64_t ts[2] = {-b - int64_t(sq), -b + int64_t(sq)};
+	int count = 0;
+	for (int i = 0; i < (disc == 0 ? 1 : 2); ++i) {
+		const int64_t t = ts[i];
+		if (t < 0 || !fitsQ16(t))
+			continue;
+		const int64_t p[3] = {ray.originMmQ16.x + roundShift(t * d.x, kQ30), ray.originMmQ16.y + roundShift(t * d.y, kQ30),
+				      ray.originMmQ16.z + roundShift(t * d.z, kQ30)};
+		if (!fitsQ16(p[0]) || !fitsQ16(p[1]) || !fitsQ16(p[2]))
+			continue;
+		out[count++] = {int32_t(p[0]), int32_t(p[1]), int32_t(p[2])};
+	}
+	return count;
+}
+
+// Approximation: the equal-area radius of the sphere's image under the local linearisation
+// of the camera map (DLT + lens) at the centre P. Two orthonormal offsets e1, e2 perpendicular
+// to the view direction, of length L = R D / sqrt(D^2 - R^2) (so each subtends the tangent-cone
+// half-angle asin(R / D) exactly), are projected as P +- L e; with the half-differences
+// g1, g2 (px) the radius is sqrt(|g1 x g2|). The area of the parallelogram does not depend on
+// the choice of e1, e2. It ignores the off-axis ellipse's asymmetry and the lens curvature
+// across the blob (both second order in R / D). Returns 0 when the camera is inside the sphere
+// or a probe point does not project.
+// Scaling and overflow: |P - C| components < 2^30 (q16): D^2 q32 < 3 * 2^60; R D < 2^61;
+// L q16 < 2^31 checked; L e q46 < 2^61; g in px q16 checked < 2^30, so |g1 x g2| q32 < 2^61.
+int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3i &pMmQ16, int32_t radiusMmQ16)
+{
+	const int64_t u[3] = {int64_t{pMmQ16.x} - cam.centreMmQ16.x, int64_t{pMmQ16.y} - cam.centreMmQ16.y,
+			      int64_t{pMmQ16.z} - cam.centreMmQ16.z};
+	for (int64_t c : u)
+		if (abs64(c) >= kMaxOffsetQ16)
+			return 0;
+	if (radiusMmQ16 <= 0)
+		return 0;
+	const int64_t r = radiusMmQ16;
+	const int64_t d2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+	if (d2 <= r * r)
+		return 0;
+	const int64_t dist = int64_t(isqrt64(uint64_t(d2)));
+	const int64_t side = int64_t(isqrt64(uint64_t(d2 - r * r)));
+	if (side == 0)
+		return 0;
+	const int64_t len = roundDiv(r * dist, side);
+	if (!fitsQ16(len))
+		return 0;
+	const Vec3i uh = unitQ30(u);
+	// Cross with the world axis least aligned with the view direction.
+	const int64_t ax = abs64(uh.x), ay = abs64(uh.y), az = abs64(uh.z);
+	const int64_t axis[3] = {ax <= ay && ax <= az ? kOneQ30 : 0, ay < ax && ay <= az ? kOneQ30 : 0,
+				 az < ax && az < ay ? kOneQ30 : 0};
+	const int64_t c1[3] = {uh.y * axis[2] - uh.z * axis[1], uh.z * axis[0] - uh.x * axis[2],
+			       uh.x * axis[1] - uh.y * axis[0]};
+	const Vec3i e1 = unitQ30(c1);
+	const int64_t c2[3] = {int64_t{uh.y} * e1.z - int64_t{uh.z} * e1.y, int64_t{uh.z} * e1.x - int64_t{uh.x} * e1.z,
+			       int64_t{uh.x} * e1.y - int64_t{uh.y} * e1.x};
+	const Vec3i e2 = unitQ30(c2);
+	int64_t g[2][2];
+	const Vec3i *es[2] = {&e1, &e2};
+	for (int k = 0; k < 2; ++k) {
+		const Vec3i &e = *es[k];
+		const int64_t o[3] = {roundShift(len * e.x, kQ30), roundShift(len * e.y, kQ30), roundShift(len * e.z, kQ30)};
+		const Vec3i plus = {int32_t(pMmQ16.x + o[0]), int32_t(pMmQ16.y + o[1]), int32_t(pMmQ16.z + o[2])};
+		const Vec3i minus = {int32_t(pMmQ16.x - o[0]), int32_t(pMmQ16.y - o[1]), int32_t(pMmQ16.z - o[2])};
+		if (!fitsQ16(int64_t{pMmQ16.x} + o[0]) || !fitsQ16(int64_t{pMmQ16.x} - o[0]) ||
+		    !fitsQ16(int64_t{pMmQ16.y} + o[1]) || !fitsQ16(int64_t{pMmQ16.y} - o[1]) ||
+		    !fitsQ16(int64_t{pMmQ16.z} + o[2]) || !fitsQ16(int64_t{pMmQ16.z} - o[2]))
+			return 0;
+		int32_t up, vp, um, vm;
+		if (!projectPoint(cam, plus, &up, &vp) || !projectPoint(cam, minus, &um, &vm))
+			return 0;
+		g[k][0] = (int64_t{up} - um) / 2;
+		g[k][1] = (int64_t{vp} - vm) / 2;
+		if (abs64(g[k][0]) >= kMaxOffsetQ16 || abs64(g[k][1]) >= kMaxOffsetQ16)
+			return 0;
+	}
+	const int64_t area = abs64(g[0][0] * g[1][1] - g[0][1] * g[1][0]);
+	const int64_t rad = int64_t(isqrt64(uint64_t(area)));
+	return fitsQ16(rad) ? int32_t(rad) : 0;
+}
+
+} // namespace mocapi::dsp

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "calib/calib_model.hpp"
 #include "calib/camera_q.hpp"
@@ -427,4 +428,117 @@ TEST(Geometry, TriangulationRejectsParallelAndBehind)
 	b.dirQ30.x = -b.dirQ30.x;
 	b.dirQ30.z = -b.dirQ30.z;
 	EXPECT_FALSE(dsp::triangulate(a, b).valid);
+}
+
+TEST(Geometry, RaySphereMatchesReference)
+{
+	std::mt19937_64 rng(18);
+	std::uniform_real_distribution<double> uni(-1, 1);
+	double worst = 0;
+	int hits2 = 0, misses = 0;
+	for (int i = 0; i < 5000; ++i) {
+		const V3 o = {1500 * uni(rng), 1500 * uni(rng), 1500 * uni(rng)};
+		const V3 c = {1000 * uni(rng), 1000 * uni(rng), 1000 * uni(rng)};
+		const double r = 200 + 150 * uni(rng);
+		// Aim near the sphere so most rays hit.
+		const V3 aim = add(c, {r * 1.2 * uni(rng), r * 1.2 * uni(rng), r * 1.2 * uni(rng)});
+		const V3 d = unit(sub(aim, o));
+		dsp::RayQ ray;
+		ray.originMmQ16 = toQ16(o);
+		ray.dirQ30 = {int32_t(std::llround(d[0] * 1073741824.0)), int32_t(std::llround(d[1] * 1073741824.0)),
+			      int32_t(std::llround(d[2] * 1073741824.0))};
+		// Reference on the same quantised inputs.
+		const V3 oq = fromQ16(ray.originMmQ16), dq = fromQ30(ray.dirQ30), cq = fromQ16(toQ16(c));
+		const double rq = fromQ16(q16(r));
+		const V3 w = sub(oq, cq);
+		const double b = dot(dq, w), disc = b * b - dot(w, w) + rq * rq;
+		std::vector<V3> ref;
+		if (disc > 0)
+			for (double t : {-b - std::sqrt(disc), -b + std::sqrt(disc)})
+				if (t >= 0)
+					ref.push_back(add(oq, mul(dq, t)));
+		dsp::Vec3i out[2];
+		const int n = dsp::raySphere(ray, toQ16(c), q16(r), out);
+		// Grazing rays (discriminant within rounding of 0) may legitimately differ.
+		if (std::fabs(disc) < 1.0)
+			continue;
+		ASSERT_EQ(n, int(ref.size()));
+		for (int k = 0; k < n; ++k) {
+			const double e = norm(sub(fromQ16(out[k]), ref[size_t(k)]));
+			worst = std::max(worst, e);
+			EXPECT_NEAR(norm(sub(fromQ16(out[k]), cq)), rq, 0.01);
+		}
+		hits2 += n == 2;
+		misses += n == 0;
+	}
+	std::printf("raySphere: %d two-point hits, %d misses, worst error %.3g mm\n", hits2, misses, worst);
+	EXPECT_GT(hits2, 1000);
+	EXPECT_GT(misses, 100);
+	EXPECT_LT(worst, 0.01);
+}
+
+// The true silhouette: the tangent circle of the cone from the camera centre, projected with
+// calib_model, and the radius of the circle of equal area.
+double refApparentRadius(const fw::CalibCamera &c, V3 cam, V3 P, double R)
+{
+	const V3 u = sub(P, cam);
+	const double D = norm(u);
+	const V3 uh = mul(u, 1 / D);
+	const V3 q = sub(P, mul(uh, R * R / D));
+	const double a = R * std::sqrt(1 - R * R / (D * D));
+	V3 e1 = unit(cross(uh, std::fabs(uh[0]) < 0.9 ? V3{1, 0, 0} : V3{0, 1, 0}));
+	V3 e2 = cross(uh, e1);
+	const int N = 256;
+	std::vector<fw::Pixel> poly;
+	for (int i = 0; i < N; ++i) {
+		const double th = 2 * M_PI * i / N;
+		const V3 X = add(q, add(mul(e1, a * std::cos(th)), mul(e2, a * std::sin(th))));
+		fw::Pixel p;
+		if (!fw::project(c, X.data(), &p))
+			return -1;
+		poly.push_back(p);
+	}
+	double area = 0;
+	for (int i = 0; i < N; ++i) {
+		const fw::Pixel &p0 = poly[size_t(i)], &p1 = poly[size_t((i + 1) % N)];
+		area += p0.u * p1.v - p1.u * p0.v;
+	}
+	return std::sqrt(std::fabs(area) / 2 / M_PI);
+}
+
+TEST(Geometry, ApparentRadiusMatchesSilhouette)
+{
+	std::mt19937_64 rng(19);
+	std::uniform_real_distribution<double> uni(0, 1);
+	double worstRel = 0, worstAbs = 0;
+	int count = 0;
+	for (int i = 0; i < 300; ++i) {
+		SimCam a, b;
+		makeRig(rng, &a, &b);
+		const dsp::CameraQ qa = toCamQ(a.calib);
+		for (int k = 0; k < 10; ++k) {
+			V3 X;
+			fw::Pixel pa, pb;
+			if (!visiblePoint(rng, a, b, &X, &pa, &pb))
+				continue;
+			const double R = 10 + 20 * uni(rng);  // marker radius 10-30 mm
+			if (norm(sub(X, a.pos)) < 10 * R)
+				continue;
+			const double ref = refApparentRadius(a.calib, a.pos, X, R);
+			if (ref < 0)
+				continue;
+			const double got = fromQ16(dsp::apparentRadiusPxQ16(qa, toQ16(X), q16(R)));
+			worstAbs = std::max(worstAbs, std::fabs(got - ref));
+			worstRel = std::max(worstRel, std::fabs(got - ref) / ref);
+			++count;
+		}
+	}
+	std::printf("apparentRadius: %d spheres, worst error %.3g px, %.3g %% relative\n", count, worstAbs,
+		    100 * worstRel);
+	EXPECT_GT(count, 2000);
+	EXPECT_LT(worstRel, 0.002);
+	// Camera inside the sphere: no image radius.
+	SimCam a, b;
+	makeRig(rng, &a, &b);
+	EXPECT_EQ(dsp::apparentRadiusPxQ16(toCamQ(a.calib), toQ16(a.pos), q16(50)), 0);
 }
