@@ -25,6 +25,7 @@ set(MOCAPI_BOARD "host-sim" CACHE STRING "Board folder under boards/ (rpi4, rpi5
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
 include(MocapiBoard)      # reads boards/${MOCAPI_BOARD}/board.conf: CPU flags, devices, roles
 include(MocapiWarnings)
+include(MocapiThirdParty) # mocapi::cli11, mocapi::eigen (header-only, cross-safe)
 
 add_subdirectory(dsp)
 add_subdirectory(hal)

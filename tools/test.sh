@@ -1,14 +1,72 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): installs what is missing, builds for the host and
 # runs the whole suite with ctest; then cross-builds for arm64 and armhf and runs the
-# suites under qemu-user (see tools/cross/). Set MOCAPI_NO_CROSS=1 to skip ARM.
+# suites under qemu-user (see tools/cross/README.md). Set MOCAPI_NO_CROSS=1 to skip ARM.
+#
+# ARM stages (each fails the run on any error; never zero tests, ctest noTestsAction=error):
+#   arm64  preset rpi4: build everything, run ALL tests except label `slow` under
+#          qemu-aarch64 -cpu cortex-a72 (the Pi 4's core: Armv8.2 code traps)
+#   armhf  preset rpi3-armhf: build everything (32-bit size_t, plain char unsigned), run the
+#          tests labelled dsp, checks and board (MOCAPI_ARMHF_LABELS, a ctest -L regex) under
+#          qemu-arm -cpu max. MOCAPI_ARMHF_LABELS=all runs every test but `slow` there too.
+# Target-library sysroots (tools/sysroot/) are made first if missing and the Debian archive
+# is reachable (MOCAPI_SYSROOT_AUTO=0 to skip); without one, cross builds just lack them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 bash tools/deps.sh "$([ "${MOCAPI_NO_CROSS:-0}" = 1 ] && echo host || echo cross)"
 
-echo "== host build"
+timings=()
+stage_start=$SECONDS
+stage() { # stage "title": closes the previous stage's timer, prints a header
+	if [ -n "${stage_name:-}" ]; then
+		timings+=("$(printf '%5ds  %s' $((SECONDS - stage_start)) "$stage_name")")
+	fi
+	stage_name=$1
+	stage_start=$SECONDS
+	[ -n "$1" ] && echo && echo "== $1"
+	return 0
+}
+summary() {
+	stage ""
+	echo
+	echo "== stage timings"
+	printf '%s\n' "${timings[@]}"
+}
+trap 'rc=$?; [ $rc -ne 0 ] && echo "== FAILED in stage: ${stage_name:-?} (exit $rc)"; summary' EXIT
+
+stage "host build"
 cmake --preset host >/dev/null
 cmake --build --preset host -j "$jobs"
-echo "== host tests"
+stage "host tests"
 ctest --preset host -j "$jobs"
+
+[ "${MOCAPI_NO_CROSS:-0}" = 1 ] && exit 0
+
+if [ "${MOCAPI_SYSROOT_AUTO:-1}" = 1 ]; then
+	for arch in arm64 armhf; do
+		if [ ! -e "sysroots/$arch/.mocapi-sysroot" ]; then
+			stage "sysroot $arch (tools/sysroot/make-sysroot.sh)"
+			bash tools/sysroot/make-sysroot.sh "$arch" ||
+				echo "== WARNING: no $arch sysroot (archive unreachable?); cross builds go without target libraries"
+		fi
+	done
+fi
+
+stage "arm64 cross build (preset rpi4, aarch64-linux-gnu)"
+cmake --preset rpi4 >/dev/null
+cmake --build --preset rpi4 -j "$jobs"
+stage "arm64 tests under qemu-aarch64 (all except label slow)"
+ctest --preset rpi4 -j "$jobs"
+
+stage "armhf cross build (preset rpi3-armhf, arm-linux-gnueabihf)"
+cmake --preset rpi3-armhf >/dev/null
+cmake --build --preset rpi3-armhf -j "$jobs"
+labels=${MOCAPI_ARMHF_LABELS:-^(dsp|checks|board)$}
+if [ "$labels" = all ]; then
+	stage "armhf tests under qemu-arm (all except label slow)"
+	ctest --preset rpi3-armhf -j "$jobs"
+else
+	stage "armhf tests under qemu-arm (labels $labels)"
+	ctest --preset rpi3-armhf -j "$jobs" -L "$labels"
+fi
