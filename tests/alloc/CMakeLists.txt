@@ -1,0 +1,3 @@
+# Allocation guard: replaces every allocation entry point in this one test binary
+# and asserts that Detector::detect makes none on the processing thread.
+mocapi_add_test(alloc_guard SOURCES test_alloc_guard.cpp LIBS mocapi_dsp LABELS dsp)

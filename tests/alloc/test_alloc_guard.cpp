@@ -1,0 +1,313 @@
+// Counts malloc/calloc/realloc/free/aligned_alloc/posix_memalign/memalign/valloc/
+// pvalloc and every operator new/delete form made by the current thread while a
+// thread_local flag is on. After a warm-up, 300 frames through Detector::detect
+// must make zero such calls. The counter itself is proven by deliberate allocations.
+//
+// The replacements forward to glibc's __libc_* entry points, so memory from any
+// path can be released by any other.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <malloc.h>
+#include <new>
+#include <random>
+#include <vector>
+
+#include "dsp/classify.hpp"
+#include "dsp/detect.hpp"
+
+extern "C" {
+void *__libc_malloc(size_t);
+void *__libc_calloc(size_t, size_t);
+void *__libc_realloc(void *, size_t);
+void __libc_free(void *);
+void *__libc_memalign(size_t, size_t);
+void *__libc_valloc(size_t);
+void *__libc_pvalloc(size_t);
+}
+
+namespace {
+
+// Initial-exec TLS in the executable: reading these never allocates.
+thread_local bool tMeasuring = false;
+thread_local uint64_t tCalls = 0;
+
+inline void count()
+{
+	if (tMeasuring)
+		tCalls++;
+}
+
+void *allocOrThrow(size_t n)
+{
+	void *p = __libc_malloc(n ? n : 1);
+	if (!p)
+		throw std::bad_alloc();
+	return p;
+}
+
+void *alignedOrThrow(size_t n, std::align_val_t a)
+{
+	void *p = __libc_memalign(static_cast<size_t>(a), n ? n : 1);
+	if (!p)
+		throw std::bad_alloc();
+	return p;
+}
+
+} // namespace
+
+extern "C" {
+void *malloc(size_t n)
+{
+	count();
+	return __libc_malloc(n);
+}
+void *calloc(size_t a, size_t b)
+{
+	count();
+	return __libc_calloc(a, b);
+}
+void *realloc(void *p, size_t n)
+{
+	count();
+	return __libc_realloc(p, n);
+}
+void free(void *p)
+{
+	count();
+	__libc_free(p);
+}
+void *aligned_alloc(size_t a, size_t n)
+{
+	count();
+	return __libc_memalign(a, n);
+}
+int posix_memalign(void **out, size_t a, size_t n)
+{
+	count();
+	if (a < sizeof(void *) || (a & (a - 1)) != 0)
+		return EINVAL;
+	void *p = __libc_memalign(a, n);
+	if (!p)
+		return ENOMEM;
+	*out = p;
+	return 0;
+}
+void *memalign(size_t a, size_t n)
+{
+	count();
+	return __libc_memalign(a, n);
+}
+void *valloc(size_t n)
+{
+	count();
+	return __libc_valloc(n);
+}
+void *pvalloc(size_t n)
+{
+	count();
+	return __libc_pvalloc(n);
+}
+}
+
+void *operator new(size_t n) { count(); return allocOrThrow(n); }
+void *operator new[](size_t n) { count(); return allocOrThrow(n); }
+void *operator new(size_t n, const std::nothrow_t &) noexcept { count(); return __libc_malloc(n ? n : 1); }
+void *operator new[](size_t n, const std::nothrow_t &) noexcept { count(); return __libc_malloc(n ? n : 1); }
+void *operator new(size_t n, std::align_val_t a) { count(); return alignedOrThrow(n, a); }
+void *operator new[](size_t n, std::align_val_t a) { count(); return alignedOrThrow(n, a); }
+void *operator new(size_t n, std::align_val_t a, const std::nothrow_t &) noexcept
+{
+	count();
+	return __libc_memalign(static_cast<size_t>(a), n ? n : 1);
+}
+void *operator new[](size_t n, std::align_val_t a, const std::nothrow_t &) noexcept
+{
+	count();
+	return __libc_memalign(static_cast<size_t>(a), n ? n : 1);
+}
+void operator delete(void *p) noexcept { count(); __libc_free(p); }
+void operator delete[](void *p) noexcept { count(); __libc_free(p); }
+void operator delete(void *p, size_t) noexcept { count(); __libc_free(p); }
+void operator delete[](void *p, size_t) noexcept { count(); __libc_free(p); }
+void operator delete(void *p, std::align_val_t) noexcept { count(); __libc_free(p); }
+void operator delete[](void *p, std::align_val_t) noexcept { count(); __libc_free(p); }
+void operator delete(void *p, size_t, std::align_val_t) noexcept { count(); __libc_free(p); }
+void operator delete[](void *p, size_t, std::align_val_t) noexcept { count(); __libc_free(p); }
+void operator delete(void *p, const std::nothrow_t &) noexcept { count(); __libc_free(p); }
+void operator delete[](void *p, const std::nothrow_t &) noexcept { count(); __libc_free(p); }
+void operator delete(void *p, std::align_val_t, const std::nothrow_t &) noexcept { count(); __libc_free(p); }
+void operator delete[](void *p, std::align_val_t, const std::nothrow_t &) noexcept { count(); __libc_free(p); }
+
+using namespace mocapi::dsp;
+
+namespace {
+
+// Measured section: calls made by this thread between begin() and end().
+void begin()
+{
+	tCalls = 0;
+	tMeasuring = true;
+}
+uint64_t end()
+{
+	tMeasuring = false;
+	return tCalls;
+}
+
+// Opaque sinks so the compiler cannot drop the deliberate allocations.
+void *volatile gSink = nullptr;
+void *(*volatile gMalloc)(size_t) = malloc;
+
+// BT.601 limited-range YUV of an RGB colour (real-number model, test side).
+void yuvOf(double r, double g, double b, uint8_t *y, uint8_t *u, uint8_t *v)
+{
+	const double ey = (0.299 * r + 0.587 * g + 0.114 * b) / 255.0;
+	*y = uint8_t(std::lround(16.0 + 219.0 * ey));
+	*u = uint8_t(std::lround(128.0 + 224.0 * (b / 255.0 - ey) / 1.772));
+	*v = uint8_t(std::lround(128.0 + 224.0 * (r / 255.0 - ey) / 1.402));
+}
+
+struct I420Frame {
+	int32_t w, h;
+	std::vector<uint8_t> y, u, v;
+	ImageView view() const
+	{
+		return ImageView::planar(PixelFormat::kI420, y.data(), w, u.data(), (w + 1) / 2, v.data(),
+					 (w + 1) / 2, w, h);
+	}
+};
+
+// Grey wall with noise, plus marker discs at seed-dependent places.
+I420Frame makeFrame(int32_t w, int32_t h, uint32_t seed, bool markers)
+{
+	I420Frame f{w, h, {}, {}, {}};
+	const int32_t cw = (w + 1) / 2, ch = (h + 1) / 2;
+	f.y.resize(size_t(w) * size_t(h));
+	f.u.resize(size_t(cw) * size_t(ch));
+	f.v.resize(size_t(cw) * size_t(ch));
+	std::mt19937 rng(seed);
+	std::uniform_int_distribution<int> n(-3, 3);
+	for (auto &p : f.y)
+		p = uint8_t(120 + n(rng));
+	for (auto &p : f.u)
+		p = uint8_t(128 + n(rng) / 2);
+	for (auto &p : f.v)
+		p = uint8_t(128 + n(rng) / 2);
+	if (!markers)
+		return f;
+	const double rgb[3][3] = {{90, 190, 255}, {255, 90, 190}, {255, 225, 40}};
+	std::uniform_int_distribution<int32_t> px(30, w - 30), py(30, h - 30), pr(8, 20);
+	for (int k = 0; k < 6; k++) {
+		uint8_t my, mu, mv;
+		yuvOf(rgb[k % 3][0], rgb[k % 3][1], rgb[k % 3][2], &my, &mu, &mv);
+		const int32_t cx = px(rng), cy = py(rng), r = pr(rng);
+		for (int32_t yy = cy - r; yy <= cy + r; yy++)
+			for (int32_t xx = cx - r; xx <= cx + r; xx++) {
+				if ((xx - cx) * (xx - cx) + (yy - cy) * (yy - cy) > r * r)
+					continue;
+				f.y[size_t(yy) * size_t(w) + size_t(xx)] = my;
+				f.u[size_t(yy / 2) * size_t(cw) + size_t(xx / 2)] = mu;
+				f.v[size_t(yy / 2) * size_t(cw) + size_t(xx / 2)] = mv;
+			}
+	}
+	return f;
+}
+
+} // namespace
+
+TEST(AllocGuard, CounterCountsEveryEntryPoint)
+{
+	begin();
+	gSink = gMalloc(24);
+	free(gSink);
+	const uint64_t mallocFree = end();
+	EXPECT_EQ(mallocFree, 2u);
+
+	begin();
+	gSink = calloc(3, 8);
+	gSink = realloc(gSink, 64);
+	free(gSink);
+	void *p = nullptr;
+	EXPECT_EQ(posix_memalign(&p, 64, 128), 0);
+	free(p);
+	gSink = aligned_alloc(64, 128);
+	free(gSink);
+	EXPECT_EQ(end(), 7u);
+
+	begin();
+	gSink = ::operator new(16);
+	::operator delete(gSink);
+	gSink = ::operator new[](16);
+	::operator delete[](gSink);
+	gSink = ::operator new(16, std::align_val_t{64});
+	::operator delete(gSink, std::align_val_t{64});
+	gSink = ::operator new(16, std::nothrow);
+	::operator delete(gSink, std::nothrow);
+	EXPECT_EQ(end(), 8u);
+
+	// An ordinary container allocation is seen too.
+	begin();
+	{
+		std::vector<int> v(100, 1);
+		gSink = v.data();
+	}
+	EXPECT_GE(end(), 2u);
+
+	// Off means off.
+	gSink = gMalloc(8);
+	free(gSink);
+	begin();
+	EXPECT_EQ(end(), 0u);
+}
+
+TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
+{
+	const int32_t w = 640, h = 480;
+	const ColourBoxDeg boxes[3] = {
+		{185, 220, 35, 100, 30, 100},
+		{305, 340, 35, 100, 30, 100},
+		{40, 65, 45, 100, 30, 100},
+	};
+	ClassTableQ table;
+	ASSERT_EQ(makeClassTable(boxes, 3, YuvRange::kLimited, &table), ClassTableStatus::kOk);
+	DetectConfig cfg;
+	cfg.width = w;
+	cfg.height = h;
+	cfg.format = PixelFormat::kI420;
+	cfg.table = &table;
+	cfg.useBackground = true;
+	std::vector<uint8_t> mem(detectorBytes(cfg));
+	ASSERT_GT(mem.size(), 0u);
+	Detector det;
+	ASSERT_TRUE(det.init(cfg, mem.data(), mem.size()));
+	for (uint32_t k = 0; k < 3; k++) {
+		const I420Frame e = makeFrame(w, h, 1000 + k, false);
+		ASSERT_TRUE(det.background().accumulate(e.view()));
+	}
+	ASSERT_TRUE(det.background().finish());
+
+	std::vector<I420Frame> frames;
+	for (uint32_t k = 0; k < 4; k++)
+		frames.push_back(makeFrame(w, h, 7 + k, true));
+	DetectResult r;
+	for (int warm = 0; warm < 5; warm++)
+		(void)det.detect(frames[size_t(warm) % frames.size()].view(), &r);
+
+	uint32_t statusOr = 0;
+	uint32_t blobs = 0;
+	begin();
+	for (int i = 0; i < 300; i++) {
+		statusOr |= det.detect(frames[size_t(i) % frames.size()].view(), &r);
+		for (int c = 0; c < r.numClasses; c++)
+			blobs += r.cls[c].count;
+	}
+	const uint64_t calls = end();
+	EXPECT_EQ(calls, 0u) << "allocation calls during 300 detect() frames";
+	EXPECT_EQ(statusOr, uint32_t(kDetectOk));
+	// The frames really carried markers through the whole chain.
+	EXPECT_GE(blobs, 300u * 3u);
+}
