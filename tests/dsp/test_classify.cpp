@@ -1,0 +1,549 @@
+// Colour classification: table conversion, masks versus the direct box test, and the
+// fast kernel bit-exact with the per-pixel reference on every pixel format, odd widths,
+// padded and negative strides, row bands, with and without background drop.
+#include "dsp/classify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "dsp/detect.hpp"
+
+namespace mocapi::dsp {
+namespace {
+
+static_assert(kClassTableCapacity == kMaxClasses, "one class table entry per detector class");
+
+// A frame described plane by plane: Y is w x h, U and V are cw x ch (the chroma grid
+// of the format). pack() writes it in any PixelFormat with padded strides.
+struct Logical {
+	int32_t w = 0, h = 0, cw = 0, ch = 0;
+	std::vector<uint8_t> y, u, v;
+	uint8_t Y(int32_t c, int32_t r) const { return y[size_t(r) * size_t(w) + size_t(c)]; }
+	uint8_t U(int32_t c, int32_t r, int ys) const { return u[size_t(r >> ys) * size_t(cw) + size_t(c >> 1)]; }
+	uint8_t V(int32_t c, int32_t r, int ys) const { return v[size_t(r >> ys) * size_t(cw) + size_t(c >> 1)]; }
+};
+
+bool is420(PixelFormat f) { return f == PixelFormat::kNv12 || f == PixelFormat::kNv21 || f == PixelFormat::kI420; }
+
+Logical makeLogical(int32_t w, int32_t h, bool v420) {
+	Logical l;
+	l.w = w;
+	l.h = h;
+	l.cw = (w + 1) / 2;
+	l.ch = v420 ? (h + 1) / 2 : h;
+	l.y.assign(size_t(w) * size_t(h), 0);
+	l.u.assign(size_t(l.cw) * size_t(l.ch), 128);
+	l.v.assign(size_t(l.cw) * size_t(l.ch), 128);
+	return l;
+}
+
+struct Frame {
+	std::vector<uint8_t> b0, b1, b2;
+	ImageView view;
+};
+
+Frame pack(const Logical &l, PixelFormat f, int32_t pad, std::mt19937 &rng) {
+	Frame fr;
+	auto fill = [&](std::vector<uint8_t> &b, size_t n) {
+		b.resize(n);
+		for (auto &x : b)
+			x = uint8_t(rng());
+	};
+	const int32_t w = l.w, h = l.h;
+	if (f == PixelFormat::kYuyv || f == PixelFormat::kUyvy) {
+		const int32_t stride = l.cw * 4 + pad;
+		fill(fr.b0, size_t(stride) * size_t(h));
+		const int yo = f == PixelFormat::kYuyv ? 0 : 1, co = 1 - yo;
+		for (int32_t r = 0; r < h; ++r)
+			for (int32_t c = 0; c < w; ++c) {
+				uint8_t *p = &fr.b0[size_t(r) * size_t(stride) + size_t(c / 2) * 4];
+				p[yo + 2 * (c & 1)] = l.Y(c, r);
+				p[co] = l.U(c, r, 0);
+				p[co + 2] = l.V(c, r, 0);
+			}
+		fr.view = ImageView::packed(f, fr.b0.data(), stride, w, h);
+		return fr;
+	}
+	const int32_t strideY = w + pad;
+	fill(fr.b0, size_t(strideY) * size_t(h));
+	for (int32_t r = 0; r < h; ++r)
+		for (int32_t c = 0; c < w; ++c)
+			fr.b0[size_t(r) * size_t(strideY) + size_t(c)] = l.Y(c, r);
+	if (f == PixelFormat::kNv12 || f == PixelFormat::kNv21) {
+		const int32_t stride = l.cw * 2 + pad;
+		fill(fr.b1, size_t(stride) * size_t(l.ch));
+		const int uo = f == PixelFormat::kNv12 ? 0 : 1;
+		for (int32_t r = 0; r < l.ch; ++r)
+			for (int32_t c = 0; c < l.cw; ++c) {
+				fr.b1[size_t(r) * size_t(stride) + size_t(2 * c + uo)] = l.u[size_t(r) * size_t(l.cw) + size_t(c)];
+				fr.b1[size_t(r) * size_t(stride) + size_t(2 * c + 1 - uo)] = l.v[size_t(r) * size_t(l.cw) + size_t(c)];
+			}
+		fr.view = ImageView::semiPlanar(f, fr.b0.data(), strideY, fr.b1.data(), stride, w, h);
+		return fr;
+	}
+	const int32_t stride = l.cw + pad;
+	fill(fr.b1, size_t(stride) * size_t(l.ch));
+	fill(fr.b2, size_t(stride) * size_t(l.ch));
+	for (int32_t r = 0; r < l.ch; ++r)
+		for (int32_t c = 0; c < l.cw; ++c) {
+			fr.b1[size_t(r) * size_t(stride) + size_t(c)] = l.u[size_t(r) * size_t(l.cw) + size_t(c)];
+			fr.b2[size_t(r) * size_t(stride) + size_t(c)] = l.v[size_t(r) * size_t(l.cw) + size_t(c)];
+		}
+	fr.view = ImageView::planar(f, fr.b0.data(), strideY, fr.b1.data(), stride, fr.b2.data(), stride, w, h);
+	return fr;
+}
+
+
+Logical uniform(int32_t w, int32_t h, bool v420, uint8_t y, uint8_t u, uint8_t v) {
+	Logical l = makeLogical(w, h, v420);
+	std::fill(l.y.begin(), l.y.end(), y);
+	std::fill(l.u.begin(), l.u.end(), u);
+	std::fill(l.v.begin(), l.v.end(), v);
+	return l;
+}
+
+// The same frame stored bottom-up: the buffers are reversed row by row and every
+// plane pointer starts at the last stored row with a negative stride, so the view
+// shows the same logical frame.
+Frame flipRows(const Frame &in) {
+	Frame out = in;
+	const ImageView &v = in.view;
+	auto flip = [](std::vector<uint8_t> &b, int32_t stride, int32_t rows) {
+		std::vector<uint8_t> t(b.size());
+		for (int32_t r = 0; r < rows; ++r)
+			std::copy_n(b.begin() + int64_t{r} * stride, stride, t.begin() + int64_t{rows - 1 - r} * stride);
+		b.swap(t);
+	};
+	const bool packed = v.format == PixelFormat::kYuyv || v.format == PixelFormat::kUyvy;
+	const int32_t ch = is420(v.format) ? (v.height + 1) / 2 : v.height;
+	flip(out.b0, v.stride0, v.height);
+	out.view.plane0 = out.b0.data() + int64_t{v.stride0} * (v.height - 1);
+	out.view.stride0 = -v.stride0;
+	if (!packed) {
+		flip(out.b1, v.stride1, ch);
+		out.view.plane1 = out.b1.data() + int64_t{v.stride1} * (ch - 1);
+		out.view.stride1 = -v.stride1;
+	}
+	if (!out.b2.empty()) {
+		flip(out.b2, v.stride2, ch);
+		out.view.plane2 = out.b2.data() + int64_t{v.stride2} * (ch - 1);
+		out.view.stride2 = -v.stride2;
+	}
+	return out;
+}
+
+constexpr PixelFormat kFormats[] = {PixelFormat::kYuyv, PixelFormat::kUyvy, PixelFormat::kNv12,
+				    PixelFormat::kNv21, PixelFormat::kI420, PixelFormat::kI422};
+
+// Limited-range BT.601 codes of an RGB colour (test helper, real numbers).
+struct Code {
+	uint8_t y, u, v;
+};
+Code yuvOf(int r, int g, int b) {
+	const double y = 0.299 * r + 0.587 * g + 0.114 * b;
+	auto q = [](double x) { return uint8_t(std::clamp(std::lround(x), 0L, 255L)); };
+	return Code{q(16.0 + 219.0 * y / 255.0), q(128.0 + 224.0 * (b - y) / (1.772 * 255.0)),
+		    q(128.0 + 224.0 * (r - y) / (1.402 * 255.0))};
+}
+
+// Bit planes with a padding word per row, pre-filled with a sentinel.
+struct Planes {
+	std::vector<std::vector<uint64_t>> store;
+	std::vector<BitPlane> planes;
+	Planes(int32_t w, int32_t h, int count, uint64_t sentinel = ~uint64_t{0}) {
+		const int32_t stride = wordsPerRow(w) + 1;
+		store.assign(size_t(count), std::vector<uint64_t>(size_t(stride) * size_t(h), sentinel));
+		for (auto &s : store)
+			planes.push_back(BitPlane{s.data(), stride, w, h});
+	}
+	const BitPlane *data() const { return planes.data(); }
+	int64_t popcount(int c) const {
+		int64_t n = 0;
+		const BitPlane &p = planes[size_t(c)];
+		for (int32_t r = 0; r < p.height; ++r)
+			for (int32_t x = 0; x < p.width; ++x)
+				n += p.get(x, r);
+		return n;
+	}
+};
+
+// Words of a row up to wordsPerRow must have no bits past width; the padding word
+// of the stride must still hold the sentinel.
+int countInvariantViolations(const Planes &pl, int32_t row0, int32_t row1) {
+	int bad = 0;
+	for (const BitPlane &p : pl.planes)
+		for (int32_t r = row0; r < row1; ++r) {
+			const int32_t n = wordsPerRow(p.width);
+			if (p.width & 63)
+				bad += (p.row(r)[n - 1] >> (p.width & 63)) != 0;
+			bad += p.row(r)[n] != ~uint64_t{0};
+		}
+	return bad;
+}
+
+const ColourBoxDeg kBoxes[kClassTableCapacity] = {
+	{350, 10, 30, 100, 20, 100},   // red, wraps
+	{40, 80, 40, 100, 30, 100},    // yellow
+	{180, 240, 25, 100, 20, 100},  // light blue
+	{0, 360, 0, 15, 10, 100},      // greys (not black)
+	{220, 320, 20, 100, 10, 100},  // overlaps light blue
+	{300, 345, 20, 100, 30, 100},  // pink
+	{90, 150, 50, 100, 0, 100},    // green, any value
+	{0, 360, 90, 100, 90, 100},    // very saturated and bright, any hue (overlaps all)
+};
+
+ClassTableQ table(int count, YuvRange range = YuvRange::kLimited) {
+	ClassTableQ t;
+	EXPECT_EQ(makeClassTable(kBoxes, count, range, &t), ClassTableStatus::kOk);
+	return t;
+}
+
+// Expected class bit of pixel (c, r) straight from the logical planes.
+bool expectedBit(const Logical &l, int ys, const ClassTableQ &t, int cls, int32_t c, int32_t r,
+		 const BackgroundModel *bg) {
+	const uint8_t y = l.Y(c, r), u = l.U(c, r, ys), v = l.V(c, r, ys);
+	if (bg != nullptr && !bg->isForeground(c, r, y, u, v))
+		return false;
+	return inBox(t.box[cls], hsvFromYuv(y, u, v, t.range));
+}
+
+Logical randomLogical(int32_t w, int32_t h, bool v420, std::mt19937 &rng) {
+	Logical l = makeLogical(w, h, v420);
+	for (auto &x : l.y)
+		x = uint8_t(rng());
+	for (auto &x : l.u)
+		x = uint8_t(rng());
+	for (auto &x : l.v)
+		x = uint8_t(rng());
+	return l;
+}
+
+TEST(Classify, TableConversionAndValidation) {
+	ClassTableQ t;
+	ASSERT_EQ(makeClassTable(kBoxes, 8, YuvRange::kFull, &t), ClassTableStatus::kOk);
+	EXPECT_EQ(t.count, 8);
+	EXPECT_EQ(t.range, YuvRange::kFull);
+	EXPECT_EQ(t.box[0].hueLo, 1493);  // round(350 * 1536 / 360) = round(1493.3)
+	EXPECT_EQ(t.box[0].hueHi, 43);    // round(10 * 1536 / 360) = round(42.7)
+	EXPECT_EQ(t.box[0].satLo, 77);    // round(30 * 2.55) = round(76.5), half up
+	EXPECT_EQ(t.box[0].satHi, 255);
+	EXPECT_EQ(t.box[3].hueLo, 0);
+	EXPECT_EQ(t.box[3].hueHi, kHueSteps - 1);
+	EXPECT_EQ(t.box[3].satHi, 38);    // round(15 * 2.55) = round(38.25)
+	ColourBoxDeg b{};
+	EXPECT_EQ(makeClassTable(&b, 9, YuvRange::kLimited, &t), ClassTableStatus::kBadCount);
+	EXPECT_EQ(t.count, 0);
+	EXPECT_EQ(makeClassTable(&b, -1, YuvRange::kLimited, &t), ClassTableStatus::kBadCount);
+	EXPECT_EQ(makeClassTable(nullptr, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadCount);
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, nullptr), ClassTableStatus::kBadCount);
+	EXPECT_EQ(makeClassTable(nullptr, 0, YuvRange::kLimited, &t), ClassTableStatus::kOk);
+	b = ColourBoxDeg{-1, 10, 0, 100, 0, 100};
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadHue);
+	b = ColourBoxDeg{0, 361, 0, 100, 0, 100};
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadHue);
+	b = ColourBoxDeg{0, 10, 60, 50, 0, 100};
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadSat);
+	b = ColourBoxDeg{0, 10, 0, 101, 0, 100};
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadSat);
+	b = ColourBoxDeg{0, 10, 0, 100, -5, 100};
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadVal);
+	EXPECT_EQ(t.count, 0);  // a failed conversion leaves an empty table
+}
+
+TEST(Classify, MasksAgreeWithDirectBoxTest) {
+	const ClassTableQ t = table(8);
+	int bad = 0;
+	for (int c = 0; c < 8; ++c) {
+		const HsvBoxQ &b = t.box[c];
+		for (int h = 0; h < kHueSteps; ++h) {
+			const bool in = b.hueLo <= b.hueHi ? (h >= b.hueLo && h <= b.hueHi) : (h >= b.hueLo || h <= b.hueHi);
+			bad += ((t.hueMask[h] >> c) & 1) != in;
+		}
+		for (int s = 0; s < 256; ++s) {
+			bad += ((t.satMask[s] >> c) & 1) != (s >= b.satLo && s <= b.satHi);
+			bad += ((t.valMask[s] >> c) & 1) != (s >= b.valLo && s <= b.valHi);
+		}
+	}
+	// And the combined lookup against inBox on a random sample of HSV triples.
+	std::mt19937 rng(42);
+	for (int i = 0; i < 200000; ++i) {
+		const Hsv p{uint16_t(rng() % kHueSteps), uint8_t(rng()), uint8_t(rng())};
+		uint8_t direct = 0;
+		for (int c = 0; c < 8; ++c)
+			direct = uint8_t(direct | (inBox(t.box[c], p) << c));
+		bad += classBits(t, p) != direct;
+	}
+	EXPECT_EQ(bad, 0);
+	// Fewer classes: no mask bits at or above count.
+	const ClassTableQ t3 = table(3);
+	int high = 0;
+	for (int h = 0; h < kHueSteps; ++h)
+		high |= t3.hueMask[h];
+	for (int s = 0; s < 256; ++s)
+		high |= t3.satMask[s] | t3.valMask[s];
+	EXPECT_EQ(high & ~0x7, 0);
+}
+
+TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
+	std::mt19937 rng(2024);
+	int64_t setBits = 0, cases = 0;
+	for (PixelFormat f : kFormats) {
+		const bool v420 = is420(f);
+		const int ys = v420 ? 1 : 0;
+		for (int32_t w : {1, 2, 3, 63, 64, 65, 127, 128, 641}) {
+			for (int32_t h : {1, 2, 3, 6}) {
+				if (w == 641 && h != 3)
+					continue;
+				for (int variant = 0; variant < 4; ++variant) {
+					const int32_t pad = (variant & 1) ? 7 : 0;
+					const bool flip = variant & 2;
+					const int count = (variant == 1) ? 3 : 8;
+					const ClassTableQ t = table(count, variant == 3 ? YuvRange::kFull : YuvRange::kLimited);
+					const Logical l = randomLogical(w, h, v420, rng);
+					const Frame base = pack(l, f, pad, rng);
+					const Frame fr = flip ? flipRows(base) : base;
+					// flipRows stores the rows bottom-up and walks them with negative strides,
+					// so the view still shows the logical frame the right way up.
+					for (int useBg = 0; useBg < 2; ++useBg) {
+						// Background: the frame itself with half of the rows' luma pushed far away,
+						// so roughly half of the pixels are dropped.
+						std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
+						BackgroundModel bg;
+						if (useBg) {
+							Logical lb = l;
+							for (int32_t r = 0; r < h; ++r)
+								for (int32_t c = 0; c < w; ++c)
+									if ((c + r) % 3 == 0)
+										lb.y[size_t(r * w + c)] = uint8_t(lb.y[size_t(r * w + c)] ^ 0xC0);
+							Frame bf = pack(lb, f, pad, rng);
+							ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
+							ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view));
+							ASSERT_TRUE(bg.finish());
+						}
+						const BackgroundModel *bgp = useBg ? &bg : nullptr;
+						Planes fast(w, h, count), ref(w, h, count);
+						classifyRows(fr.view, bgp, t, fast.data(), 0, h);
+						classifyRowsReference(fr.view, bgp, t, ref.data(), 0, h);
+						ASSERT_EQ(fast.store, ref.store) << "format " << int(f) << " w " << w << " h " << h
+										 << " variant " << variant << " bg " << useBg;
+						EXPECT_EQ(countInvariantViolations(fast, 0, h), 0);
+						int wrong = 0;
+						for (int c = 0; c < count; ++c)
+							for (int32_t r = 0; r < h; ++r)
+								for (int32_t x = 0; x < w; ++x) {
+									const bool want = expectedBit(l, ys, t, c, x, r, nullptr) &&
+											  (bgp == nullptr ||
+											   bgp->isForeground(x, r, l.Y(x, r), l.U(x, r, ys),
+													     l.V(x, r, ys)));
+									wrong += fast.planes[size_t(c)].get(x, r) != want;
+								}
+						EXPECT_EQ(wrong, 0) << "format " << int(f) << " w " << w << " h " << h;
+						for (int c = 0; c < count; ++c)
+							setBits += fast.popcount(c);
+						++cases;
+					}
+				}
+			}
+		}
+	}
+	EXPECT_GT(cases, 700);
+	EXPECT_GT(setBits, 50000);  // the classes really fire on random colours
+}
+
+TEST(Classify, RowBandsComposeAndLeaveOtherRowsAlone) {
+	std::mt19937 rng(77);
+	const int32_t w = 97, h = 13;
+	const ClassTableQ t = table(8);
+	for (PixelFormat f : kFormats) {
+		const Logical l = randomLogical(w, h, is420(f), rng);
+		const Frame fr = pack(l, f, 3, rng);
+		Planes whole(w, h, 8), bands(w, h, 8), part(w, h, 8, 0x5555555555555555ull);
+		classifyRows(fr.view, nullptr, t, whole.data(), 0, h);
+		classifyRows(fr.view, nullptr, t, bands.data(), -5, 2);
+		classifyRows(fr.view, nullptr, t, bands.data(), 2, 3);
+		classifyRows(fr.view, nullptr, t, bands.data(), 3, 8);
+		classifyRows(fr.view, nullptr, t, bands.data(), 8, 100);
+		EXPECT_EQ(whole.store, bands.store);
+		// A middle band writes exactly its rows.
+		classifyRows(fr.view, nullptr, t, part.data(), 4, 9);
+		int bad = 0;
+		for (int c = 0; c < 8; ++c)
+			for (int32_t r = 0; r < h; ++r)
+				for (int32_t i = 0; i < part.planes[0].strideWords; ++i) {
+					const uint64_t got = part.planes[size_t(c)].row(r)[i];
+					const bool written = r >= 4 && r < 9 && i < wordsPerRow(w);
+					bad += written ? got != whole.planes[size_t(c)].row(r)[i] : got != 0x5555555555555555ull;
+				}
+		EXPECT_EQ(bad, 0) << int(f);
+		// Empty and reversed ranges write nothing.
+		Planes none(w, h, 8);
+		classifyRows(fr.view, nullptr, t, none.data(), 5, 5);
+		classifyRows(fr.view, nullptr, t, none.data(), 9, 4);
+		classifyRows(fr.view, nullptr, t, none.data(), h, h + 3);
+		EXPECT_EQ(none.store, Planes(w, h, 8).store);
+	}
+}
+
+// Every pixel one colour: exactly the classes containing that colour are full.
+TEST(Classify, UniformFramesFillExactlyTheirClasses) {
+	std::mt19937 rng(8);
+	const ClassTableQ t = table(8);
+	struct Case {
+		int r, g, b;
+		uint8_t classes;  // expected bit c = class c full
+	};
+	const Case cases[] = {
+		{255, 0, 0, 0x81},      // red (wrap class) and "very saturated"
+		{230, 230, 0, 0x82},    // yellow, S 100 %, V 90 %
+		{100, 200, 255, 0x04},  // light blue (hue 203, S 61 %)
+		{128, 128, 128, 0x08},  // grey
+		{255, 80, 200, 0x30},   // pink (hue 319): pink and the 220..320 class overlap
+		{60, 80, 255, 0x14},    // blue (hue 234): light blue and 220..320 overlap
+	};
+	for (const Case &cs : cases) {
+		const Code code = yuvOf(cs.r, cs.g, cs.b);
+		const Hsv hsv = hsvFromYuv(code.y, code.u, code.v);
+		uint8_t want = 0;
+		for (int c = 0; c < 8; ++c)
+			want = uint8_t(want | (inBox(t.box[c], hsv) << c));
+		EXPECT_EQ(want, cs.classes) << cs.r << "," << cs.g << "," << cs.b << " h " << hsv.h << " s "
+						    << int(hsv.s) << " v " << int(hsv.v);
+		for (PixelFormat f : kFormats) {
+			const int32_t w = 65, h = 5;
+			const Frame fr = pack(uniform(w, h, is420(f), code.y, code.u, code.v), f, 1, rng);
+			Planes pl(w, h, 8);
+			classifyRows(fr.view, nullptr, t, pl.data(), 0, h);
+			for (int c = 0; c < 8; ++c)
+				EXPECT_EQ(pl.popcount(c), ((want >> c) & 1) ? w * h : 0) << "class " << c;
+			EXPECT_EQ(countInvariantViolations(pl, 0, h), 0);
+		}
+	}
+}
+
+TEST(Classify, BlackFrameSetsNothing) {
+	std::mt19937 rng(1);
+	const ClassTableQ t = table(6);  // every class needs V >= 10 %
+	for (PixelFormat f : kFormats) {
+		const int32_t w = 641, h = 3;
+		const Frame fr = pack(uniform(w, h, is420(f), 16, 128, 128), f, 0, rng);
+		Planes pl(w, h, 6);
+		classifyRows(fr.view, nullptr, t, pl.data(), 0, h);
+		for (int c = 0; c < 6; ++c)
+			EXPECT_EQ(pl.popcount(c), 0);
+		EXPECT_EQ(countInvariantViolations(pl, 0, h), 0);
+	}
+}
+
+TEST(Classify, HueWrapsThroughRed) {
+	const ColourBoxDeg wrap{350, 10, 30, 100, 20, 100};
+	ClassTableQ t;
+	ASSERT_EQ(makeClassTable(&wrap, 1, YuvRange::kFull, &t), ClassTableStatus::kOk);
+	// Full-range hues by construction from RGB: 355 deg (255, 0, 21), 5 deg (255, 21, 0),
+	// 0 deg (255, 0, 0), 20 deg (255, 85, 0) and 340 deg (255, 0, 85).
+	auto hueIn = [&](int r, int g, int b) {
+		const Hsv p = hsvFromRgb(r, g, b);
+		return inBox(t.box[0], p) && classBits(t, p) == 1;
+	};
+	EXPECT_TRUE(hueIn(255, 0, 21));
+	EXPECT_TRUE(hueIn(255, 21, 0));
+	EXPECT_TRUE(hueIn(255, 0, 0));
+	EXPECT_FALSE(hueIn(255, 85, 0));
+	EXPECT_FALSE(hueIn(255, 0, 85));
+	// Through the kernel: a frame of reds, oranges and purples column by column.
+	std::mt19937 rng(3);
+	const int32_t w = 130, h = 2;
+	Logical l = makeLogical(w, h, false);
+	int inside = 0;
+	for (int32_t c = 0; c < w; ++c) {
+		const int k = c / 2;  // one colour per chroma pair; 65 hues across -32 .. +32 deg
+		const int deg = (k - 32 + 360) % 360;
+		// Full-range YUV of a fully saturated colour of this hue (R = 255 or B/G ramp).
+		const double hd = deg < 180 ? deg : deg - 360.0;  // -180 .. 180
+		const double r = 255, g = hd > 0 ? 255 * hd / 60 : 0, b = hd < 0 ? -255 * hd / 60 : 0;
+		const double y = 0.299 * r + 0.587 * g + 0.114 * b;
+		for (int32_t rr = 0; rr < h; ++rr)
+			l.y[size_t(rr * w + c)] = uint8_t(std::lround(y));
+		l.u[size_t(k)] = l.u[size_t(w / 2 + k)] = uint8_t(std::clamp(std::lround(128 + (b - y) / 1.772), 0L, 255L));
+		l.v[size_t(k)] = l.v[size_t(w / 2 + k)] = uint8_t(std::clamp(std::lround(128 + (r - y) / 1.402), 0L, 255L));
+		inside += std::abs(k - 32) <= 9;  // 351..9 deg surely inside (hue error < 1 deg)
+	}
+	const Frame fr = pack(l, PixelFormat::kI422, 0, rng);
+	Planes pl(w, h, 1);
+	classifyRows(fr.view, nullptr, t, pl.data(), 0, h);
+	int gotInside = 0, gotOutside = 0;
+	for (int32_t c = 0; c < w; ++c) {
+		const int k = c / 2;
+		if (std::abs(k - 32) <= 9)
+			gotInside += pl.planes[0].get(c, 1);
+		if (std::abs(k - 32) >= 11)
+			gotOutside += pl.planes[0].get(c, 1);
+	}
+	EXPECT_EQ(inside, 2 * 19);
+	EXPECT_EQ(gotInside, inside);
+	EXPECT_EQ(gotOutside, 0);
+}
+
+TEST(Classify, BackgroundDropKeepsOnlyTheNewMarker) {
+	std::mt19937 rng(11);
+	const int32_t w = 80, h = 20;
+	const ClassTableQ t = table(8);
+	for (PixelFormat f : kFormats) {
+		const bool v420 = is420(f);
+		// A colourful static scene (which would light up classes) ... grey where the
+		// glove will be, so that no glove pixel can happen to match the background.
+		const int ys = v420 ? 1 : 0;
+		Logical scene = randomLogical(w, h, v420, rng);
+		for (int32_t r = 6; r < 14; ++r)
+			for (int32_t c = 20; c < 40; ++c) {
+				scene.u[size_t((r >> ys) * scene.cw + (c >> 1))] = 128;
+				scene.v[size_t((r >> ys) * scene.cw + (c >> 1))] = 128;
+			}
+		std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
+		BackgroundModel bg;
+		ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
+		ASSERT_TRUE(bg.accumulate(pack(scene, f, 4, rng).view));
+		ASSERT_TRUE(bg.finish());
+		// ... then a yellow glove over columns 20..39, rows 6..13 (even-aligned for 4:2:0).
+		Logical now = scene;
+		const Code yellow = yuvOf(230, 230, 0);
+		for (int32_t r = 6; r < 14; ++r)
+			for (int32_t c = 20; c < 40; ++c) {
+				now.y[size_t(r * w + c)] = yellow.y;
+				now.u[size_t((r >> ys) * now.cw + (c >> 1))] = yellow.u;
+				now.v[size_t((r >> ys) * now.cw + (c >> 1))] = yellow.v;
+			}
+		const Frame fr = pack(now, f, 4, rng);
+		Planes with(w, h, 8), without(w, h, 8), ref(w, h, 8);
+		classifyRows(fr.view, &bg, t, with.data(), 0, h);
+		classifyRowsReference(fr.view, &bg, t, ref.data(), 0, h);
+		classifyRows(fr.view, nullptr, t, without.data(), 0, h);
+		EXPECT_EQ(with.store, ref.store);
+		EXPECT_EQ(with.popcount(1), 20 * 8) << int(f);  // the glove, exactly
+		int64_t others = 0, sceneHits = 0;
+		for (int c = 0; c < 8; ++c) {
+			sceneHits += without.popcount(c);
+			if (c != 1 && c != 7)
+				others += with.popcount(c);
+		}
+		EXPECT_EQ(others, 0);
+		EXPECT_GT(sceneHits, 20 * 8 + 200);  // without the model the scene fires too
+		// An unfinished model or one of another size drops nothing.
+		BackgroundModel fresh;
+		std::vector<uint64_t> mem2(backgroundBytes(w, h + 1) / 8);
+		ASSERT_TRUE(fresh.init(reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8, w, h));
+		Planes un(w, h, 8);
+		classifyRows(fr.view, &fresh, t, un.data(), 0, h);
+		EXPECT_EQ(un.store, without.store);
+		ASSERT_TRUE(fresh.init(reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8, w, h + 1));
+		Planes other(w, h, 8);
+		classifyRows(fr.view, &fresh, t, other.data(), 0, h);
+		EXPECT_EQ(other.store, without.store);
+	}
+}
+
+} // namespace
+} // namespace mocapi::dsp
