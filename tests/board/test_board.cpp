@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
@@ -95,24 +96,51 @@ TEST(Board, BuildNamesTheBoardFolder)
 	EXPECT_EQ(dir.substr(dir.size() - tail.size()), tail);
 }
 
-TEST(Board, ConfHasEveryRoleTheFirmwareNeeds)
+// Every key the firmware relies on (boards/README.md); adds one failure per missing or bad key.
+static void expectComplete(const std::map<std::string, std::string> &conf, const std::string &what)
 {
-	const auto conf = boardConf();
 	for (const char *key : { "target.arch", "target.triple", "target.cpu_flags", "gpio.status-led.chip",
 				 "gpio.status-led.line", "gpio.button.chip", "gpio.button.line",
 				 "serial.device", "udp.host", "video.format" })
-		EXPECT_EQ(conf.count(key), 1u) << key;
+		EXPECT_EQ(conf.count(key), 1u) << what << ": " << key;
 	for (const char *key : { "video.width", "video.height", "video.fps", "serial.baud", "udp.port" })
-		EXPECT_GT(positiveNumber(conf, key), 0) << key;
-	EXPECT_LE(positiveNumber(conf, "udp.port"), 65535);
+		EXPECT_GT(positiveNumber(conf, key), 0) << what << ": " << key;
+	EXPECT_LE(positiveNumber(conf, "udp.port"), 65535) << what;
+	if (conf.count("target.arch")) {
+		const std::string arch = conf.at("target.arch");
+		EXPECT_TRUE(arch == "arm64" || arch == "armhf" || arch == "host") << what << ": arch " << arch;
+	}
 	// Each camera is opened by exactly one of: a V4L2 by-path node, a libcamera id, a replayed stream.
 	for (const std::string cam : { "camera.left", "camera.right" }) {
 		const int sources = int(conf.count(cam + ".device")) + int(conf.count(cam + ".libcamera")) +
 				    int(conf.count(cam + ".replay"));
-		EXPECT_EQ(sources, 1) << cam;
-		if (conf.count(cam + ".device"))
-			EXPECT_EQ(conf.at(cam + ".device").rfind("/dev/v4l/by-path/", 0), 0u) << cam;
+		EXPECT_EQ(sources, 1) << what << ": " << cam;
+		if (conf.count(cam + ".device") && conf.at(cam + ".device") != "fake") {
+			EXPECT_EQ(conf.at(cam + ".device").rfind("/dev/v4l/by-path/", 0), 0u) << what << ": " << cam;
+		}
 	}
+}
+
+TEST(Board, ConfHasEveryRoleTheFirmwareNeeds)
+{
+	expectComplete(boardConf(), MOCAPI_BOARD_CONF);
+}
+
+// Not only the board being built: every folder under boards/ stays well formed.
+TEST(Board, EveryBoardInTheTreeIsWellFormed)
+{
+	int boards = 0;
+	for (const auto &entry : std::filesystem::directory_iterator(std::string(MOCAPI_SOURCE_DIR) + "/boards")) {
+		const auto conf = entry.path() / "board.conf";
+		if (!entry.is_directory() || !std::filesystem::exists(conf))
+			continue;
+		std::string error;
+		const auto parsed = readBoardConf(conf.string(), error);
+		EXPECT_EQ(error, "");
+		expectComplete(parsed, conf.string());
+		++boards;
+	}
+	EXPECT_GE(boards, 5); // rpi4, rpi5, rpi-zero2w, rpi3-armhf, host-sim
 }
 
 TEST(Board, ArchitectureMatchesTheCompiledCode)
@@ -120,10 +148,12 @@ TEST(Board, ArchitectureMatchesTheCompiledCode)
 	const auto conf = boardConf();
 	ASSERT_EQ(conf.count("target.arch"), 1u);
 	const std::string arch = conf.at("target.arch");
-	if (arch != "host")
+	if (arch != "host") {
 		EXPECT_EQ(arch, kCompiledArch);
-	if (std::string(kCompiledArch) == "arm64")
+	}
+	if (std::string(kCompiledArch) == "arm64") {
 		EXPECT_EQ(sizeof(void *), 8u);
+	}
 	if (std::string(kCompiledArch) == "armhf") {
 		// 32-bit: size_t is 32 bits, so image sizes and byte strides overflow earlier than on the host.
 		EXPECT_EQ(sizeof(void *), 4u);
@@ -156,10 +186,12 @@ TEST(Target, BoardCpuFlagsReachedTheCompiler)
 #else
 	const bool dotprod = false;
 #endif
-	if (board == "rpi5")
+	if (board == "rpi5") {
 		EXPECT_TRUE(dotprod) << "-mcpu=cortex-a76 enables the Armv8.2 dot product";
-	if (board == "rpi4" || board == "rpi-zero2w")
+	}
+	if (board == "rpi4" || board == "rpi-zero2w") {
 		EXPECT_FALSE(dotprod) << "Armv8.0 cores (A72, A53) must not get Armv8.2 code";
+	}
 	if (board == "rpi3-armhf") {
 #if defined(__arm__)
 		EXPECT_EQ(__ARM_ARCH, 8);
@@ -170,8 +202,13 @@ TEST(Target, BoardCpuFlagsReachedTheCompiler)
 		ADD_FAILURE() << "rpi3-armhf built for a non-32-bit-ARM target";
 #endif
 	}
-	if (board == "host-sim")
-		EXPECT_TRUE(true); // no CPU flags: the host build must run on any developer machine
+	if (board == "host-sim") {
+		// No CPU flags: the host build must run on any developer machine; AVX2 kernels are
+		// separate files chosen at start-up, never baked into the whole program.
+#if defined(__AVX2__)
+		ADD_FAILURE() << "host-sim build assumes AVX2 (a -march flag leaked in)";
+#endif
+	}
 }
 
 #if defined(__ARM_NEON)

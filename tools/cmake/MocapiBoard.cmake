@@ -9,8 +9,8 @@
 #   MOCAPI_BOARD_<section>_<key>  every value of board.conf, e.g. MOCAPI_BOARD_video_fps
 #   mocapi::board           INTERFACE target with compile definitions MOCAPI_BOARD_NAME="rpi4",
 #                           MOCAPI_BOARD_DIR="/abs/boards/rpi4", MOCAPI_BOARD_CONF=".../board.conf"
-#   ${CMAKE_BINARY_DIR}/board.conf  a copy of the board's file; if a `mocapi` target exists,
-#                           board.conf is also copied next to the program after each build.
+#   ${CMAKE_BINARY_DIR}/board.conf  a copy of the board's file (firmware/CMakeLists.txt also
+#                           copies it next to the `mocapi` program after each build).
 # Fails at configure time on an unknown board, a malformed board.conf, a board whose
 # architecture differs from what the compiler targets, or CPU flags the compiler rejects.
 include_guard(GLOBAL)
@@ -136,15 +136,8 @@ target_compile_definitions(mocapi_board INTERFACE
   MOCAPI_BOARD_NAME="${MOCAPI_BOARD}" MOCAPI_BOARD_DIR="${MOCAPI_BOARD_DIR}" MOCAPI_BOARD_CONF="${MOCAPI_BOARD_CONF}")
 configure_file("${MOCAPI_BOARD_CONF}" "${CMAKE_BINARY_DIR}/board.conf" COPYONLY)
 
-# After the whole tree is configured: put board.conf next to the board program, if any.
-function(_mocapi_board_copy_next_to_program)
-  if(TARGET mocapi)
-    add_custom_command(TARGET mocapi POST_BUILD
-      COMMAND ${CMAKE_COMMAND} -E copy_if_different "${MOCAPI_BOARD_CONF}" "$<TARGET_FILE_DIR:mocapi>/board.conf"
-      VERBATIM)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY "${CMAKE_SOURCE_DIR}" CALL _mocapi_board_copy_next_to_program)
+# board.conf next to the board program: firmware/CMakeLists.txt adds that POST_BUILD copy
+# itself (add_custom_command(TARGET) must run in the directory that defines `mocapi`).
 
 set(_sysroot_shown "")
 if(MOCAPI_SYSROOT_USED)
