@@ -107,9 +107,9 @@ bool undistortNorm(const CameraQ &cam, int64_t xd, int64_t yd, int64_t *x, int64
 }
 
 // Unit vector (q30) along v (any scale, components < 2^62). Zero stays zero.
-// Scaling and overflow: v is block-shifted so its largest component is in [2^29, 2^30)
-// (2^-30 relative precision whatever its size); the squared norm is < 3 * 2^60 and the
-// quotient numerator c << 30 < 2^60.
+// Scaling and overflow: v is block-shifted so its largest component is in [2^30, 2^31)
+// (2^-31 relative precision whatever its size); the squared norm is < 3 * 2^62 (uint64) and
+// the quotient numerator c << 30 < 2^61.
 Vec3i unitQ30(const int64_t v[3])
 {
 	const int64_t m = abs64(v[0]) > abs64(v[1]) ? (abs64(v[0]) > abs64(v[2]) ? abs64(v[0]) : abs64(v[2]))
@@ -118,10 +118,10 @@ Vec3i unitQ30(const int64_t v[3])
 	if (m == 0)
 		return out;
 	int shift = 0;
-	while ((m >> shift) >= (int64_t{1} << 30))
+	while ((m >> shift) >= (int64_t{1} << 31))
 		++shift;
 	int up = 0;
-	while ((m << up) < (int64_t{1} << 29))
+	while ((m << up) < (int64_t{1} << 30))
 		++up;
 	int64_t c[3];
 	for (int i = 0; i < 3; ++i)
@@ -171,6 +171,12 @@ void distortNorm(const CameraQ &cam, int64_t x, int64_t y, int64_t *xo, int64_t 
 }
 
 } // namespace
+
+Vec3i unitVectorQ30(int64_t x, int64_t y, int64_t z)
+{
+	const int64_t v[3] = {x, y, z};
+	return unitQ30(v);
+}
 
 bool divShiftRound(int64_t num, int64_t den, int shift, int64_t *out)
 {

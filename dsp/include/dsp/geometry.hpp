@@ -69,6 +69,10 @@ struct TriangulationQ {
 	bool valid = false;     // false when the rays are (near) parallel
 };
 
+// Unit vector (q1_30) along (x, y, z), components in any one q format, |component| < 2^62.
+// Block-shifted first, so the precision is 2^-30 whatever the length. Zero stays zero.
+[[nodiscard]] Vec3i unitVectorQ30(int64_t x, int64_t y, int64_t z);
+
 // Observed (distorted) pixel -> undistorted pixel, both q15_16. False if it does not converge.
 [[nodiscard]] bool undistortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16,
 				  int32_t *outUQ16, int32_t *outVQ16);
