@@ -15,6 +15,7 @@ enum ObsKind : uint8_t { kObsNone = 0, kObsStereo = 1, kObsSingle = 2 };
 
 constexpr int64_t kPiQ16 = 205887;         // round(pi * 2^16)
 constexpr int64_t kBboxSlackQ16 = 183501;  // round(2.8 * 2^16): a disc's bbox side is <= 2r, allow 1.4x
+constexpr int64_t kBboxShortQ16 = 104858;  // round(1.6 * 2^16): 0.8 of the diameter 2r
 constexpr int64_t kUsPerS = 1000000;
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
@@ -168,8 +169,12 @@ uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ1
 	const int w = bl.x1 - bl.x0 + 1;
 	const int h = bl.y1 - bl.y0 + 1;
 	const int64_t hi = w < h ? h : w;
+	const int64_t lo = w < h ? w : h;
 	if ((hi << kQ16) > roundShift(int64_t{r} * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
 		bits |= kBlobLarge;
+	// A bite out of the disc shortens one side of its box below the expected diameter.
+	if ((lo << kQ16) < roundShift(int64_t{r} * kBboxShortQ16, kQ16) - kOneQ16)
+		bits |= kBlobSmall;
 	return bits;
 }
 
@@ -188,7 +193,7 @@ void Tracker::buildObs(int c)
 			const TriangulationQ t = triangulate(rays_[0][c][i], rays_[1][c][j]);
 			debug_.pairGapMmQ16[c][i][j] = t.gapMmQ16;
 			if (!t.valid) {
-				verdict = PairVerdict::kParallel;
+				verdict = PairVerdict::kNoPoint;
 				continue;
 			}
 			if (t.gapMmQ16 > cfg_.maxRayGapMmQ16) {
@@ -264,6 +269,13 @@ void Tracker::buildHyps(int c)
 			bool clash = false;
 			for (int v = 0; v < 2; ++v)
 				clash |= obs[a].blob[v] >= 0 && obs[a].blob[v] == obs[b].blob[v];
+			// Two single views from different cameras that triangulate consistently are one
+			// marker seen twice, not two markers each seen once.
+			if (obs[a].kind == kObsSingle && obs[b].kind == kObsSingle && obs[a].view != obs[b].view) {
+				const int i = obs[a].view == 0 ? obs[a].blob[0] : obs[b].blob[0];
+				const int j = obs[a].view == 0 ? obs[b].blob[1] : obs[a].blob[1];
+				clash |= debug_.pair[c][i][j] == PairVerdict::kOk;
+			}
 			if (clash)
 				continue;
 			const int32_t lb = obs[a].lbQ16 + obs[b].lbQ16;
@@ -276,8 +288,10 @@ void Tracker::buildHyps(int c)
 	numHyps_[c] = n;
 }
 
-bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out) const
+bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out,
+			  bool *rayOnly) const
 {
+	*rayOnly = false;
 	if (centre) {
 		Vec3i pts[2];
 		const int n = raySphere(ray, centre->pMmQ16, radiusMmQ16, pts);
@@ -298,9 +312,12 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 		*out = q;
 		return true;
 	}
-	if (!hasPred_[m])
+	// No sphere: the prediction places the point along the ray. Only briefly after a firm
+	// position, since a ray-only estimate feeds the next prediction and would drift.
+	if (!hasPred_[m] || nowUs_ - track_[m].anchorUs > cfg_.predictUs)
 		return false;
 	*out = closestOnRay(ray, pred_[m]);
+	*rayOnly = true;
 	return true;
 }
 
@@ -310,6 +327,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 	const int arm = m / 3;
 	if (o.kind == kObsNone) {
 		out->status = TrackStatus::kMissing;
+		out->rayOnly = false;
 		out->pMmQ16 = {};
 		out->reprojPxQ16 = 0;
 		*cost = cfg_.missPenaltyMmQ16;
@@ -319,6 +337,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 	int64_t k = 0;
 	if (o.kind == kObsStereo) {
 		out->pMmQ16 = o.pMmQ16;
+		out->rayOnly = false;
 		out->status = TrackStatus::kMeasured;
 		out->reprojPxQ16 = o.reprojPxQ16;
 		k = o.gapMmQ16;
@@ -333,14 +352,14 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 			centre = peer;
 			radius = bones_[kBoneWidth].lengthMmQ16;
 		}
-		if (!singlePoint(m, rays_[o.view][c][b], centre, radius, &out->pMmQ16))
+		if (!singlePoint(m, rays_[o.view][c][b], centre, radius, &out->pMmQ16, &out->rayOnly))
 			return false;
 		int32_t ratio = 0;
 		if (judgeBlob(o.view, c, b, out->pMmQ16, &ratio))
 			return false;
 		out->status = TrackStatus::kSingleView;
 		out->reprojPxQ16 = 0;  // on the blob's ray by construction
-		k = cfg_.singlePenaltyMmQ16;
+		k = out->rayOnly ? 2 * int64_t{cfg_.singlePenaltyMmQ16} : cfg_.singlePenaltyMmQ16;
 	}
 	const Vec3i &p = out->pMmQ16;
 	if (!inVolume(p))
@@ -362,8 +381,8 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		} else {
 			if (len < kTrackMinBoneMmQ16 || len > kTrackMaxBoneMmQ16)
 				return false;
-			if (!hasPred_[m])
-				k += len / 2;  // unknown identity: prefer the shorter chain
+			if (!hasPred_[m])  // unknown identity: prefer the chain closest to a typical bone
+				k += absI(int64_t{len} - kTrackNominalBoneMmQ16) / 2;
 		}
 	} else if (c > 0 && !hasPred_[m]) {
 		// No chain and no history: side of the body midline decides.
@@ -539,7 +558,9 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 		Track &tr = track_[m];
 		MarkerEstimate &me = out->markers[m];
 		if (cd.status != TrackStatus::kMissing) {
-			if (tr.alive && tUs > tr.seenUs) {
+			if (cd.rayOnly) {
+				// Keep the velocity: a ray-only point has no depth information of its own.
+			} else if (tr.alive && tUs > tr.seenUs) {
 				const int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
 				const Vec3i vn = {
 					sat32(clampDiff(int64_t{cd.pMmQ16.x} - tr.posMmQ16.x) * kUsPerS / dt),
@@ -561,6 +582,8 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 			tr.alive = true;
 			tr.posMmQ16 = cd.pMmQ16;
 			tr.seenUs = tUs;
+			if (!cd.rayOnly)
+				tr.anchorUs = tUs;
 			me.posMmQ16 = euro_[m].filter(cd.pMmQ16, tUs);
 			me.status = cd.status;
 			me.reprojErrPxQ16 = cd.reprojPxQ16;

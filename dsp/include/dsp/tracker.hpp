@@ -38,7 +38,7 @@ inline constexpr int32_t kTrackElbowRadiusMmQ16 = 20 << 16;      // 40 mm ball
 inline constexpr int32_t kTrackHandRadiusMmQ16 = 35 << 16;       // glove, seen as a ~70 mm blob
 inline constexpr int32_t kTrackMaxRayGapMmQ16 = 15 << 16;        // two rays of one marker pass within this
 inline constexpr int32_t kTrackMaxReprojPxQ16 = 3 << 16;         // mean reprojection error gate, px
-inline constexpr int32_t kTrackOcclusionRatioQ16 = 39322;        // round(0.6 * 2^16): area/expected below -> occluded
+inline constexpr int32_t kTrackOcclusionRatioQ16 = 49152;        // round(0.75 * 2^16): area/expected below -> occluded
 inline constexpr int32_t kTrackMergedRatioQ16 = 111411;          // round(1.7 * 2^16): area/expected above -> merged
 inline constexpr int32_t kTrackMaxElongationQ16 = 98304;         // round(1.5 * 2^16): bbox long/short side
 inline constexpr uint32_t kTrackPredictUs = 150000;              // predicted this long after the last sighting
@@ -50,6 +50,7 @@ inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 *
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
 inline constexpr int32_t kTrackMinBoneMmQ16 = 100 << 16;         // plausible bones before learning
 inline constexpr int32_t kTrackMaxBoneMmQ16 = 600 << 16;
+inline constexpr int32_t kTrackNominalBoneMmQ16 = 280 << 16;    // typical adult bone (identity before learning)
 inline constexpr int32_t kTrackMinWidthMmQ16 = 150 << 16;        // plausible shoulder width before learning
 inline constexpr int32_t kTrackMaxWidthMmQ16 = 700 << 16;
 inline constexpr int32_t kTrackSinglePenaltyMmQ16 = 25 << 16;    // cost of a single-view explanation
@@ -99,7 +100,7 @@ enum TrackBlobBits : uint8_t {
 enum class PairVerdict : uint8_t {
 	kAbsent = 0,   // one of the blobs does not exist
 	kOk,           // a candidate
-	kParallel,     // rays (near) parallel
+	kNoPoint,      // rays (near) parallel or meeting behind a camera
 	kGap,          // ray gap above the gate
 	kVolume,       // outside the working volume
 	kBlobShape,    // a blob is occluded/merged/elongated/clipped at this depth
@@ -154,12 +155,14 @@ private:
 		Vec3i pMmQ16;
 		TrackStatus status = TrackStatus::kMissing;
 		int32_t reprojPxQ16 = 0;
+		bool rayOnly = false;  // single view placed by the prediction, not by a bone sphere
 	};
 	struct Track {
 		bool alive = false;          // seen within predictUs
 		Vec3i posMmQ16;              // last measured/single-view position (raw)
 		Vec3i velMmPerSQ16;          // mm/s q15_16
 		uint64_t seenUs = 0;         // time of posMmQ16
+		uint64_t anchorUs = 0;       // last stereo or bone-sphere position (ray-only ones drift)
 		bool hasVel = false;
 		TrackStatus last = TrackStatus::kMissing;
 	};
@@ -180,7 +183,7 @@ private:
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
 	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
-				       Vec3i *out) const;
+				       Vec3i *out, bool *rayOnly) const;
 	[[nodiscard]] bool inVolume(const Vec3i &p) const;
 	[[nodiscard]] int32_t boneTol(int bone) const;
 	void learnBones();
