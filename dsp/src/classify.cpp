@@ -82,15 +82,81 @@ constexpr uint64_t transpose8x8(uint64_t x) {
 static_assert(transpose8x8(0x0000000000000002ull) == 0x0000000000000100ull);  // (row 0, col 1) -> (row 1, col 0)
 static_assert(transpose8x8(0x8000000000000000ull) == 0x8000000000000000ull);
 
-// Scaling and overflow: per pixel as hsvFromYuv (hsv.hpp); the chroma terms of a
-// pair are computed once, the sums are the same integers so the result is
-// bit-exact with hsvFromYuv. Background distance <= 765 (background.hpp).
-// Masks: one byte per pixel (bit c = class c), transposed 8 pixels at a time into
-// per-class bytes and OR-ed into the class words; padding pixels are 0.
-template <PixelFormat F>
+// clamp255 as a table: the pre-clamp R, G, B of any 8-bit (Y, U, V) lie in
+// [-278, 536] for both matrices (|luma term| <= 279, |chroma term| <= 259), so a
+// 1024-entry table centred at kClampBias covers them with margin.
+constexpr int32_t kClampBias = 384;
+struct ClampTable {
+	uint8_t v[1024];
+};
+constexpr ClampTable makeClampTable() {
+	ClampTable t{};
+	for (int32_t i = 0; i < 1024; ++i)
+		t.v[i] = static_cast<uint8_t>(detail::clamp255(i - kClampBias));
+	return t;
+}
+constexpr ClampTable kClamp = makeClampTable();
+static_assert((kYuvLimitedQ16.cy * 239 + kYuvLimitedQ16.cbu * 127 + (1 << 15)) >> 16 < 1024 - kClampBias);
+static_assert((kYuvLimitedQ16.cy * -16 - kYuvLimitedQ16.cbu * 128) >> 16 >= -kClampBias);
+static_assert((kYuvFullQ16.cy * 255 + kYuvFullQ16.cbu * 127 + (1 << 15)) >> 16 < 1024 - kClampBias);
+static_assert((-kYuvFullQ16.cbu * 128) >> 16 >= -kClampBias);
+
+// Class bits of n pixels (n <= kChunk) from y[] and the pair chroma u[], v[].
+// Scaling and overflow: as hsvFromYuv (hsv.hpp): the same q1_16 integer sums, only
+// regrouped (chroma terms once per pair) and clamped by table, so the result is
+// bit-exact with hsvFromYuv + classBits. The matrix is a template constant so that
+// the coefficients are immediates.
+template <YuvRange R>
+inline void colourBits(const uint8_t *y, const uint8_t *u, const uint8_t *v, int32_t n,
+		       const ClassTableQ &t, uint8_t *mask) {
+	constexpr YuvMatrixQ16 m = R == YuvRange::kFull ? kYuvFullQ16 : kYuvLimitedQ16;
+	const uint8_t *clamp = kClamp.v + kClampBias;
+	const int32_t pairs = (n + 1) >> 1;
+	for (int32_t p = 0; p < pairs; ++p) {
+		const int32_t du = u[p] - 128;
+		const int32_t dv = v[p] - 128;
+		const int32_t rt = m.crv * dv + (1 << 15);
+		const int32_t gt = (1 << 15) - m.cgu * du - m.cgv * dv;
+		const int32_t bt = m.cbu * du + (1 << 15);
+		const int32_t y0 = m.cy * (y[2 * p] - m.yOffset);
+		const int32_t y1 = m.cy * (y[2 * p + 1] - m.yOffset);
+		mask[2 * p] = classBits(t, hsvFromRgb(clamp[(y0 + rt) >> 16], clamp[(y0 + gt) >> 16],
+						       clamp[(y0 + bt) >> 16]));
+		mask[2 * p + 1] = classBits(t, hsvFromRgb(clamp[(y1 + rt) >> 16], clamp[(y1 + gt) >> 16],
+							   clamp[(y1 + bt) >> 16]));
+	}
+}
+
+// Clears the bits of pixels that match the background (branch-free per pixel).
+// Scaling and overflow: backgroundDistance <= 765, compared with tol <= 255.
+inline void dropBackground(const BackgroundPixel *bg, int32_t lumaWeightQ8, const uint8_t *y,
+			   const uint8_t *u, const uint8_t *v, int32_t n, uint8_t *mask) {
+	for (int32_t i = 0; i < n; ++i) {
+		const bool fg = backgroundDistance(bg[i], lumaWeightQ8, y[i], u[i >> 1], v[i >> 1]) > bg[i].tol;
+		mask[i] = static_cast<uint8_t>(mask[i] & -static_cast<int32_t>(fg));
+	}
+}
+
+// Per-pixel class bytes (bit c = class c) to per-class words, 8 pixels at a time
+// through an 8x8 bit transpose. mask[n .. kChunk) must be zero.
+inline void packChunk(const uint8_t *mask, int32_t n, int32_t count, uint64_t *out) {
+	for (int32_t c = 0; c < count; ++c)
+		out[c] = 0;
+	const int32_t groups = (n + 7) >> 3;
+	for (int32_t g = 0; g < groups; ++g) {
+		uint64_t x = 0;
+		for (int b = 0; b < 8; ++b)
+			x |= uint64_t{mask[8 * g + b]} << (8 * b);
+		x = transpose8x8(x);
+		for (int32_t c = 0; c < count; ++c)
+			out[c] |= ((x >> (8 * c)) & 0xFFu) << (8 * g);
+	}
+}
+
+// One instantiation per (format, range): no per-pixel branch on either.
+template <PixelFormat F, YuvRange R>
 void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &t,
 		   const BitPlane *planes, int32_t row0, int32_t row1) {
-	const YuvMatrixQ16 &m = yuvMatrix(t.range);
 	const int32_t w = src.width;
 	const int32_t count = t.count;
 	const int32_t lw = bg != nullptr ? bg->config().lumaWeightQ8 : 0;
@@ -98,50 +164,32 @@ void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassT
 	uint8_t u[kChunk / 2];
 	uint8_t v[kChunk / 2];
 	uint8_t mask[kChunk];
+	uint64_t out[kClassTableCapacity];
 	for (int32_t r = row0; r < row1; ++r) {
 		const BackgroundPixel *bgRow = bg != nullptr ? bg->row(r) : nullptr;
 		for (int32_t x0 = 0, word = 0; x0 < w; x0 += kChunk, ++word) {
 			const int32_t n = w - x0 < kChunk ? w - x0 : kChunk;
 			loadChunk<F>(src, r, x0, n, y, u, v);
-			const int32_t pairs = (n + 1) >> 1;
-			for (int32_t p = 0; p < pairs; ++p) {
-				const int32_t du = u[p] - 128;
-				const int32_t dv = v[p] - 128;
-				const int32_t rt = m.crv * dv + (1 << 15);
-				const int32_t gt = (1 << 15) - m.cgu * du - m.cgv * dv;
-				const int32_t bt = m.cbu * du + (1 << 15);
-				for (int k = 0; k < 2; ++k) {
-					const int32_t i = 2 * p + k;
-					const int32_t yt = m.cy * (y[i] - m.yOffset);
-					const Hsv h = hsvFromRgb(detail::clamp255((yt + rt) >> 16),
-								 detail::clamp255((yt + gt) >> 16),
-								 detail::clamp255((yt + bt) >> 16));
-					uint8_t bits = classBits(t, h);
-					if (bgRow != nullptr) {
-						const bool fg = backgroundDistance(bgRow[x0 + i], lw, y[i], u[p], v[p]) >
-								bgRow[x0 + i].tol;
-						bits = static_cast<uint8_t>(bits & -static_cast<uint8_t>(fg));
-					}
-					mask[i] = bits;
-				}
-			}
+			colourBits<R>(y, u, v, n, t, mask);
+			if (bgRow != nullptr)
+				dropBackground(bgRow + x0, lw, y, u, v, n, mask);
 			// Bytes past n: zero (also overwrites the odd padding pixel).
 			for (int32_t i = n; i < kChunk; ++i)
 				mask[i] = 0;
-			uint64_t out[kClassTableCapacity] = {};
-			const int32_t groups = (n + 7) >> 3;
-			for (int32_t g = 0; g < groups; ++g) {
-				uint64_t x = 0;
-				for (int b = 0; b < 8; ++b)
-					x |= uint64_t{mask[8 * g + b]} << (8 * b);
-				x = transpose8x8(x);
-				for (int32_t c = 0; c < count; ++c)
-					out[c] |= ((x >> (8 * c)) & 0xFFu) << (8 * g);
-			}
+			packChunk(mask, n, count, out);
 			for (int32_t c = 0; c < count; ++c)
 				planes[c].row(r)[word] = out[c];
 		}
 	}
+}
+
+template <PixelFormat F>
+void classifyRowsF(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &t,
+		   const BitPlane *planes, int32_t row0, int32_t row1) {
+	if (t.range == YuvRange::kFull)
+		classifyRowsT<F, YuvRange::kFull>(src, bg, t, planes, row0, row1);
+	else
+		classifyRowsT<F, YuvRange::kLimited>(src, bg, t, planes, row0, row1);
 }
 
 } // namespace
@@ -260,17 +308,17 @@ void classifyRows(const ImageView &src, const BackgroundModel *bg, const ClassTa
 	bg = usableBackground(src, bg);
 	switch (src.format) {
 	case PixelFormat::kYuyv:
-		return classifyRowsT<PixelFormat::kYuyv>(src, bg, table, planes, row0, row1);
+		return classifyRowsF<PixelFormat::kYuyv>(src, bg, table, planes, row0, row1);
 	case PixelFormat::kUyvy:
-		return classifyRowsT<PixelFormat::kUyvy>(src, bg, table, planes, row0, row1);
+		return classifyRowsF<PixelFormat::kUyvy>(src, bg, table, planes, row0, row1);
 	case PixelFormat::kNv12:
-		return classifyRowsT<PixelFormat::kNv12>(src, bg, table, planes, row0, row1);
+		return classifyRowsF<PixelFormat::kNv12>(src, bg, table, planes, row0, row1);
 	case PixelFormat::kNv21:
-		return classifyRowsT<PixelFormat::kNv21>(src, bg, table, planes, row0, row1);
+		return classifyRowsF<PixelFormat::kNv21>(src, bg, table, planes, row0, row1);
 	case PixelFormat::kI420:
-		return classifyRowsT<PixelFormat::kI420>(src, bg, table, planes, row0, row1);
+		return classifyRowsF<PixelFormat::kI420>(src, bg, table, planes, row0, row1);
 	case PixelFormat::kI422:
-		return classifyRowsT<PixelFormat::kI422>(src, bg, table, planes, row0, row1);
+		return classifyRowsF<PixelFormat::kI422>(src, bg, table, planes, row0, row1);
 	}
 }
 

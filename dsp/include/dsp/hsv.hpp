@@ -129,25 +129,21 @@ inline constexpr detail::RecipTable kSatRecipQ16 = detail::makeSatRecip();
 // -256..256 (+ 2^14 then >> 15), giving h in [0, 1536) after the wrap of the red
 // sextant. Saturation: delta <= 255, kSatRecipQ16 <= 255 * 2^16, product < 2^32 unsigned.
 [[nodiscard]] constexpr Hsv hsvFromRgb(int32_t r, int32_t g, int32_t b) {
-	const int32_t mx = r > g ? (r > b ? r : b) : (g > b ? g : b);
-	const int32_t mn = r < g ? (r < b ? r : b) : (g < b ? g : b);
+	// Flat selects (not nested) so that compilers emit conditional moves.
+	const int32_t gbMax = g > b ? g : b;
+	const int32_t gbMin = g < b ? g : b;
+	const int32_t mx = r > gbMax ? r : gbMax;
+	const int32_t mn = r < gbMin ? r : gbMin;
 	const int32_t delta = mx - mn;
-	int32_t base;
-	int32_t diff;
-	if (mx == r) {
-		base = 0;
-		diff = g - b;
-	} else if (mx == g) {
-		base = 2 * kHuePerSextant;
-		diff = b - r;
-	} else {
-		base = 4 * kHuePerSextant;
-		diff = r - g;
-	}
+	// Sextant by flat selects (conditional moves, no branch: random colours would
+	// mispredict half the time). Ties resolve R first, then G.
+	const int32_t diffGb = mx == g ? b - r : r - g;
+	const int32_t baseGb = mx == g ? 2 * kHuePerSextant : 4 * kHuePerSextant;
+	const int32_t diff = mx == r ? g - b : diffGb;
+	const int32_t base = mx == r ? 0 : baseGb;
 	const int32_t recip = static_cast<int32_t>(kHueRecipQ15.v[delta]);
 	int32_t h = base + ((diff * recip + (1 << 14)) >> 15);
-	if (h < 0)
-		h += kHueSteps;
+	h += (h >> 31) & kHueSteps;  // red sextant below 0 wraps to the top
 	const uint32_t s = (static_cast<uint32_t>(delta) * kSatRecipQ16.v[mx] + (1u << 15)) >> 16;
 	return Hsv{static_cast<uint16_t>(h), static_cast<uint8_t>(s), static_cast<uint8_t>(mx)};
 }
