@@ -19,6 +19,22 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   add_executable(mocapi ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
   target_link_libraries(mocapi PRIVATE mocapi_fw mocapi_warnings)
+  target_compile_definitions(mocapi PRIVATE MOCAPI_VERSION="${PROJECT_VERSION}")
+  # board.conf next to the board program (see tools/cmake/MocapiBoard.cmake).
+  if(MOCAPI_BOARD_CONF)
+    add_custom_command(TARGET mocapi POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different "${MOCAPI_BOARD_CONF}" "$<TARGET_FILE_DIR:mocapi>/board.conf"
+      VERBATIM)
+    set_property(GLOBAL PROPERTY MOCAPI_BOARD_CONF_COPIED TRUE)
+  endif()
+endif()
+
+# CLI11 (header-only, libcli11-dev) for the command line of mocapi and its subcommands.
+if(TARGET mocapi::cli11)
+  target_link_libraries(mocapi_fw PRIVATE mocapi::cli11)
+  if(TARGET mocapi)
+    target_link_libraries(mocapi PRIVATE mocapi::cli11)
+  endif()
 endif()
 
 # Eigen (header-only) for the host-side calibration fit in src/calib (private: no Eigen in headers).

@@ -11,7 +11,7 @@ namespace mocapi::fw {
 
 namespace {
 
-enum class Kind { kInt, kReal, kBool, kRange, kHue, kVec3, kAxis };
+enum class Kind { kInt, kReal, kBool, kRange, kHue, kVec3, kPoint, kAxis, kYuvRange };
 
 struct KeyDef {
 	const char *key;
@@ -40,19 +40,29 @@ const std::vector<SectionDef> &schema() {
 			{"marker.hand", marker, true},
 			{"body", {{"left", Kind::kAxis, 0, 0, true}, {"rest", Kind::kVec3, -1e6, 1e6, true}}, true},
 			{"background",
-			 {{"threshold", Kind::kInt, 0, 255, false}, {"frames", Kind::kInt, 0, 1000000, false}},
+			 {{"threshold", Kind::kInt, 0, 255, false},
+			  {"luma_weight", Kind::kReal, 0, 1, false},
+			  {"noise_gain", Kind::kReal, 0, 15, false},
+			  {"frames", Kind::kInt, 0, 255, false}},
 			 false},
 			{"detect",
-			 {{"open_iterations", Kind::kInt, 0, 8, false},
+			 {{"yuv_range", Kind::kYuvRange, 0, 0, false},
+			  {"open_iterations", Kind::kInt, 0, 8, false},
 			  {"close_iterations", Kind::kInt, 0, 8, false},
 			  {"min_area", Kind::kInt, 0, 1 << 26, false}},
 			 false},
 			{"tracker",
-			 {{"max_ray_gap_mm", Kind::kReal, 0.1, 10000, false},
+			 {{"max_ray_gap_mm", Kind::kReal, 0.1, 1000, false},
 			  {"max_reproj_px", Kind::kReal, 0.1, 1000, false},
-			  {"max_jump_mm", Kind::kReal, 1, 10000, false},
 			  {"predict_ms", Kind::kReal, 0, 10000, false},
-			  {"bone_tolerance", Kind::kReal, 0, 1, false}},
+			  {"damp_ms", Kind::kReal, 1, 10000, false},
+			  {"pred_gate_mm", Kind::kReal, 1, 10000, false},
+			  {"bone_learn_frames", Kind::kInt, 1, 64, false},
+			  {"bone_tolerance", Kind::kReal, 0, 1, false},
+			  {"bone_tolerance_min_mm", Kind::kReal, 0, 1000, false},
+			  {"midline_x_mm", Kind::kReal, -10000, 10000, false},
+			  {"volume_min", Kind::kPoint, -30000, 30000, false},
+			  {"volume_max", Kind::kPoint, -30000, 30000, false}},
 			 false},
 			{"filter",
 			 {{"one_euro", Kind::kBool, 0, 0, false},
@@ -157,7 +167,8 @@ bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Valu
 			return ctx.fail(v.line, sec, k.key, "empty hue range " + trim(v.text));
 		return true;
 	}
-	case Kind::kVec3: {
+	case Kind::kVec3:
+	case Kind::kPoint: {
 		std::string s = v.text;
 		double x[3];
 		int n = 0;
@@ -174,12 +185,31 @@ bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Valu
 		}
 		if (n != 3)
 			return ctx.fail(v.line, sec, k.key, "'" + v.text + "' is not a vector x,y,z");
+		if (k.kind == Kind::kPoint) {
+			for (double e : x)
+				if (e < k.min || e > k.max)
+					return ctx.fail(v.line, sec, k.key, "component outside " + range + " mm");
+			t->a = x[0];
+			t->b = x[1];
+			t->c = x[2];
+			return true;
+		}
 		const double len = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
 		if (!(len > 1e-9))
 			return ctx.fail(v.line, sec, k.key, "zero-length direction");
 		t->a = x[0] / len;
 		t->b = x[1] / len;
 		t->c = x[2] / len;
+		return true;
+	}
+	case Kind::kYuvRange: {
+		const std::string s = trim(v.text);
+		if (s == "full")
+			t->flag = true;
+		else if (s == "limited")
+			t->flag = false;
+		else
+			return ctx.fail(v.line, sec, k.key, "'" + v.text + "' must be limited or full");
 		return true;
 	}
 	case Kind::kAxis: {
@@ -225,8 +255,14 @@ void apply(TakeConfig *c, const std::string &sec, const std::string &key, const 
 		c->rest[2] = t.c;
 	} else if (k == "background.threshold")
 		c->bgThreshold = int(t.i);
+	else if (k == "background.luma_weight")
+		c->bgLumaWeight = t.a;
+	else if (k == "background.noise_gain")
+		c->bgNoiseGain = t.a;
 	else if (k == "background.frames")
 		c->bgFrames = int(t.i);
+	else if (k == "detect.yuv_range")
+		c->fullRange = t.flag;
 	else if (k == "detect.open_iterations")
 		c->openIterations = int(t.i);
 	else if (k == "detect.close_iterations")
@@ -237,12 +273,26 @@ void apply(TakeConfig *c, const std::string &sec, const std::string &key, const 
 		c->maxRayGapMm = t.a;
 	else if (k == "tracker.max_reproj_px")
 		c->maxReprojPx = t.a;
-	else if (k == "tracker.max_jump_mm")
-		c->maxJumpMm = t.a;
 	else if (k == "tracker.predict_ms")
 		c->predictMs = t.a;
+	else if (k == "tracker.damp_ms")
+		c->dampMs = t.a;
+	else if (k == "tracker.pred_gate_mm")
+		c->predGateMm = t.a;
+	else if (k == "tracker.bone_learn_frames")
+		c->boneLearnFrames = int(t.i);
 	else if (k == "tracker.bone_tolerance")
 		c->boneTolerance = t.a;
+	else if (k == "tracker.bone_tolerance_min_mm")
+		c->boneToleranceMinMm = t.a;
+	else if (k == "tracker.midline_x_mm")
+		c->midlineXMm = t.a;
+	else if (k == "tracker.volume_min" || k == "tracker.volume_max") {
+		double *d = k == "tracker.volume_min" ? c->volumeMin : c->volumeMax;
+		d[0] = t.a;
+		d[1] = t.b;
+		d[2] = t.c;
+	}
 	else if (k == "filter.one_euro")
 		c->oneEuro = t.flag;
 	else if (k == "filter.min_cutoff_hz")
@@ -340,6 +390,15 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 				return false;
 			}
 	}
+	for (int i = 0; i < 3; ++i)
+		if (c.volumeMin[i] >= c.volumeMax[i]) {
+			const auto &t = values["tracker"];
+			const int line = t.count("volume_max") ? t.at("volume_max").line
+					 : t.count("volume_min") ? t.at("volume_min").line : 0;
+			*err = fileName + ":" + std::to_string(line) +
+			       ": [tracker] volume_max: must exceed volume_min in every component";
+			return false;
+		}
 	*out = c;
 	return true;
 }

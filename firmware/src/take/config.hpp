@@ -24,28 +24,37 @@ struct TakeConfig {
 	// [body]
 	int leftSign = +1;                   // left = +x -> +1, -x -> -1
 	double rest[3] = {0, -1, 0};         // unit rest direction of every bone
-	// [background]
-	int bgThreshold = 24;   // 8-bit code values
-	int bgFrames = 0;       // 0 = every frame of *_bg.y4m
+	// [background] (dsp::BackgroundConfig)
+	int bgThreshold = 20;       // base tolerance, distance units 0..255
+	double bgLumaWeight = 0.25; // weight of |dY| against |dU| + |dV|
+	double bgNoiseGain = 2.0;   // tolerance added per unit of learning spread
+	int bgFrames = 0;           // 0 = every frame of *_bg.y4m (at most 255)
 	// [detect]
+	bool fullRange = false;     // yuv_range = full | limited
 	int openIterations = 1;
 	int closeIterations = 1;
 	int minAreaPx = 12;
-	// [tracker]
-	double maxRayGapMm = 25;     // stereo pairing gate: closest distance of the two rays
-	double maxReprojPx = 4;      // reject a triangulation whose reprojection error exceeds this
-	double maxJumpMm = 150;      // identity gate between frames
-	double predictMs = 150;      // how long a lost marker is extrapolated
-	double boneTolerance = 0.2;  // allowed relative bone-length change (single-view fallback)
+	// [tracker] (dsp::TrackerConfig)
+	double maxRayGapMm = 15;
+	double maxReprojPx = 3;
+	double predictMs = 150;
+	double dampMs = 100;
+	double predGateMm = 200;
+	int boneLearnFrames = 30;
+	double boneTolerance = 0.15;
+	double boneToleranceMinMm = 25;
+	double midlineXMm = 0;
+	double volumeMin[3] = {-1500, -1000, -1500};
+	double volumeMax[3] = {1500, 2000, 1500};
 	// [filter] One Euro
 	bool oneEuro = true;
-	double minCutoffHz = 1.0;
-	double beta = 0.01;          // Hz per (mm/s)
+	double minCutoffHz = 3.0;
+	double beta = 0.005;        // Hz per (mm/s)
 	double dCutoffHz = 1.0;
 };
 
 // Marker defaults before a file is applied (radii per colour: shoulder, elbow, hand).
-inline constexpr double kDefaultRadiusMm[3] = {20, 20, 40};
+inline constexpr double kDefaultRadiusMm[3] = {20, 20, 35};
 
 // Parses `text` (the contents of `fileName`, used in messages). False with *err set to
 // "FILE:LINE: [section] key: what is wrong" (or "FILE: missing ..." for absent items).

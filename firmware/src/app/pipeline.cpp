@@ -1,0 +1,193 @@
+#include "app/pipeline.hpp"
+
+#include "app/dsp_config.hpp"
+#include "calib/calib_file.hpp"
+#include "calib/camera_q.hpp"
+#include "hal/clock.hpp"
+
+namespace mocapi::fw {
+
+bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int width, int height,
+		    dsp::PixelFormat format, std::string *err)
+{
+	for (int v = 0; v < 2; ++v) {
+		const CalibCamera &c = calib.cam[v];
+		if (c.width != width || c.height != height) {
+			*err = "calibration of the " + std::string(v ? "right" : "left") + " camera is for " +
+			       std::to_string(c.width) + "x" + std::to_string(c.height) + " images, the frames are " +
+			       std::to_string(width) + "x" + std::to_string(height);
+			return false;
+		}
+		std::string why;
+		if (!makeCameraQ(c, &cam_[v], &why)) {
+			*err = std::string(v ? "right" : "left") + " camera: " + why;
+			return false;
+		}
+	}
+	dsp::ClassTableQ table;
+	dsp::DetectConfig dc;
+	if (!makeDetectConfig(config, width, height, format, &table, &dc, err))
+		return false;
+	const size_t bytes = dsp::detectorBytes(dc);
+	if (bytes == 0) {
+		*err = "detector configuration rejected for " + std::to_string(width) + "x" + std::to_string(height);
+		return false;
+	}
+	for (int v = 0; v < 2; ++v) {
+		mem_[v].assign(bytes, 0);
+		if (!det_[v].init(dc, mem_[v].data(), bytes)) {
+			*err = "detector configuration rejected (check [detect] and [background] settings)";
+			return false;
+		}
+	}
+	tracker_ = std::make_unique<dsp::Tracker>();
+	tracker_->init(cam_[0], cam_[1], makeTrackerConfig(config));
+	width_ = width;
+	height_ = height;
+	format_ = format;
+	frame_ = 0;
+	return true;
+}
+
+bool Pipeline::addBackground(int view, const dsp::ImageView &frame, std::string *err)
+{
+	if (!det_[view].background().accumulate(frame)) {
+		*err = std::string(view ? "right" : "left") + " background: frame " +
+		       std::to_string(det_[view].background().frames()) +
+		       " rejected (size mismatch or more than " + std::to_string(dsp::kMaxBackgroundFrames) +
+		       " frames)";
+		return false;
+	}
+	return true;
+}
+
+bool Pipeline::finishBackground(std::string *err)
+{
+	for (int v = 0; v < 2; ++v)
+		if (!det_[v].background().finish()) {
+			*err = std::string(v ? "right" : "left") + " background: no frames";
+			return false;
+		}
+	return true;
+}
+
+uint32_t Pipeline::detect(int view, const dsp::ImageView &frame)
+{
+	return det_[view].detect(frame, &result_[view]);
+}
+
+uint32_t Pipeline::process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
+			   dsp::PoseFrame *out)
+{
+	const uint32_t status = detect(0, left) | detect(1, right);
+	tracker_->update(result_[0], result_[1], tUs, out);
+	out->frame = frame_++;
+	out->tUs = tUs;
+	return status;
+}
+
+void Pipeline::resetTracking()
+{
+	tracker_->reset();
+	frame_ = 0;
+}
+
+namespace {
+
+bool learnBackground(const TakeInputs &in, const TakeConfig &config, Pipeline *p, std::string *err)
+{
+	const std::string paths[2] = {in.leftBgPath(), in.rightBgPath()};
+	const int limit = config.bgFrames > 0 ? config.bgFrames : dsp::kMaxBackgroundFrames;
+	for (int v = 0; v < 2; ++v) {
+		auto r = openFrameReader(paths[v], in.rawWidth, in.rawHeight, in.fpsNum, in.fpsDen, err);
+		if (!r)
+			return false;
+		if (r->width() != p->width() || r->height() != p->height()) {
+			*err = "size mismatch: " + paths[v] + " is " + std::to_string(r->width()) + "x" +
+			       std::to_string(r->height()) + ", the take's frames are " + std::to_string(p->width()) +
+			       "x" + std::to_string(p->height());
+			return false;
+		}
+		dsp::ImageView view;
+		int n = 0;
+		for (; n < limit; ++n) {
+			const FrameReader::Result res = r->next(&view, err);
+			if (res == FrameReader::Result::kError)
+				return false;
+			if (res == FrameReader::Result::kEnd)
+				break;
+			if (!p->addBackground(v, view, err)) {
+				*err = paths[v] + ": " + *err;
+				return false;
+			}
+		}
+		if (n == 0) {
+			*err = paths[v] + ": no frames of the empty scene";
+			return false;
+		}
+	}
+	return p->finishBackground(err);
+}
+
+} // namespace
+
+bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, TakeSession *s, std::string *err,
+		     const dsp::PixelFormat *layout)
+{
+	if (!loadTakeConfig(in.configPath(), &s->config, err))
+		return false;
+	if (calibOverride)
+		s->calib = *calibOverride;
+	else if (!loadCalibration(in.calibPath(), &s->calib, err))
+		return false;
+	if (!s->reader.open(in, err))
+		return false;
+	s->pipeline = std::make_unique<Pipeline>();
+	std::string why;
+	if (!s->pipeline->init(s->config, s->calib, s->reader.width(), s->reader.height(),
+			       layout ? *layout : s->reader.format(),
+			       &why)) {
+		*err = in.dir + ": " + why;
+		return false;
+	}
+	return learnBackground(in, s->config, s->pipeline.get(), err);
+}
+
+bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunStats *stats, std::string *err)
+{
+	*stats = RunStats{};
+	const uint64_t t0 = hal::monotonicNs();
+	FrameContext ctx;
+	ctx.pipeline = s->pipeline.get();
+	dsp::PoseFrame pose;
+	for (;;) {
+		uint64_t tUs = 0;
+		const StereoReader::Result r = s->reader.next(&ctx.view[0], &ctx.view[1], &tUs, err);
+		if (r == StereoReader::Result::kError)
+			return false;
+		if (r == StereoReader::Result::kEnd)
+			break;
+		stats->detectStatusOr |= s->pipeline->process(ctx.view[0], ctx.view[1], tUs, &pose);
+		for (const dsp::MarkerEstimate &m : pose.markers) {
+			if (m.status != dsp::TrackStatus::kMeasured)
+				continue;
+			++stats->markersMeasured;
+			stats->reprojSumQ16 += m.reprojErrPxQ16;
+			if (m.reprojErrPxQ16 > stats->reprojWorstQ16)
+				stats->reprojWorstQ16 = m.reprojErrPxQ16;
+		}
+		ctx.index = pose.frame;
+		ctx.tUs = tUs;
+		ctx.detect[0] = &s->pipeline->detection(0);
+		ctx.detect[1] = &s->pipeline->detection(1);
+		ctx.pose = &pose;
+		for (const FrameCallback &cb : callbacks)
+			if (!cb(ctx, err))
+				return false;
+		++stats->frames;
+	}
+	stats->elapsedNs = hal::monotonicNs() - t0;
+	return true;
+}
+
+} // namespace mocapi::fw

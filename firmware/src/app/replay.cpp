@@ -1,0 +1,148 @@
+#include "app/replay.hpp"
+
+#include <cinttypes>
+#include <cstdio>
+#include <filesystem>
+
+#include "hal/clock.hpp"
+#include "hal/terminal.hpp"
+#include "pictures/plot.hpp"
+#include "score/score.hpp"
+#include "take/poses_csv.hpp"
+#ifdef MOCAPI_HAVE_PNG
+#include "pictures/overlay.hpp"
+#endif
+
+namespace mocapi::fw {
+
+std::string formatQ16(int64_t q16, int decimals)
+{
+	std::string s;
+	appendFixed(&s, q16, 16, decimals);
+	return s;
+}
+
+namespace {
+
+FrameCallback progressBar(int64_t expected)
+{
+	return [expected](const FrameContext &ctx, std::string *) {
+		const uint64_t done = uint64_t(ctx.index) + 1;
+		if (done % 8 != 0 && int64_t(done) != expected)
+			return true;
+		if (expected > 0) {
+			const int width = 40;
+			const int fill = int(int64_t(done) * width / expected);
+			std::fprintf(stderr, "\r[%.*s%*s] %" PRIu64 "/%" PRId64, fill,
+				     "========================================", width - fill, "", done, expected);
+		} else {
+			std::fprintf(stderr, "\rframe %" PRIu64, done);
+		}
+		std::fflush(stderr);
+		return true;
+	};
+}
+
+#ifdef MOCAPI_HAVE_PNG
+FrameCallback overlayWriter(const std::string &dir)
+{
+	return [dir](const FrameContext &ctx, std::string *err) {
+		OverlayView ov[2];
+		for (int v = 0; v < 2; ++v) {
+			ov[v].image = ctx.view[v];
+			ov[v].blobs = ctx.detect[v];
+			for (int m = 0; m < dsp::kNumMarkers; ++m) {
+				const dsp::MarkerEstimate &e = ctx.pose->markers[m];
+				int32_t u = 0, w = 0;
+				if (e.status == dsp::TrackStatus::kMissing ||
+				    !dsp::projectPoint(ctx.pipeline->camera(v), e.posMmQ16, &u, &w))
+					continue;
+				ov[v].markers[m] = {u / 65536.0, w / 65536.0, e.status};
+			}
+		}
+		char name[32];
+		std::snprintf(name, sizeof(name), "/frame_%06u.png", unsigned(ctx.index));
+		return writeOverlayPng(dir + name, ov[0], ov[1], err);
+	};
+}
+#endif
+
+} // namespace
+
+int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
+{
+	const std::string csvPath = opt.csvPath.empty() ? opt.inputs.dir + "/poses.csv" : opt.csvPath;
+	TakeSession s;
+	if (!openTakeSession(opt.inputs, nullptr, &s, err))
+		return 1;
+
+	std::vector<FrameCallback> callbacks;
+	AtomicFile csv;
+	if (!csv.open(csvPath, err))
+		return 1;
+	std::string rows = posesCsvHeader();
+	callbacks.push_back([&](const FrameContext &ctx, std::string *e) {
+		appendPosesCsvRow(&rows, *ctx.pose);
+		if (rows.size() < (1u << 20))
+			return true;
+		const bool ok = csv.write(rows, e);
+		rows.clear();
+		return ok;
+	});
+	if (!opt.overlayDir.empty()) {
+#ifdef MOCAPI_HAVE_PNG
+		std::error_code ec;
+		std::filesystem::create_directories(opt.overlayDir, ec);
+		if (ec) {
+			*err = opt.overlayDir + ": cannot create: " + ec.message();
+			return 1;
+		}
+		callbacks.push_back(overlayWriter(opt.overlayDir));
+#else
+		*err = "--overlay: this build has no libpng";
+		return 2;
+#endif
+	}
+	const bool bar = opt.progress && hal::isTerminal(2);
+	if (bar)
+		callbacks.push_back(progressBar(s.reader.expectedFrames()));
+	for (const FrameCallback &cb : opt.callbacks)
+		callbacks.push_back(cb);
+
+	RunStats st;
+	const bool ok = runTake(&s, callbacks, &st, err);
+	if (bar)
+		std::fputs("\n", stderr);
+	if (!ok)
+		return 1;  // AtomicFile's destructor removes PATH.tmp: no partial CSV
+	if (!csv.write(rows, err) || !csv.commit(err))
+		return 1;
+
+	if (!opt.plotPath.empty()) {
+		CsvTable poses, truth;
+		const std::string truthPath = opt.inputs.dir + "/truth.csv";
+		const bool haveTruth = std::filesystem::exists(truthPath) && truth.load(truthPath, err);
+		if (!poses.load(csvPath, err) ||
+		    !writeTrajectorySvg(opt.plotPath, poses, haveTruth ? &truth : nullptr, nullptr, err))
+			return 1;
+	}
+
+	const uint64_t markerSlots = st.frames * dsp::kNumMarkers;
+	const uint64_t fpsMilli = st.elapsedNs ? st.frames * 1000000000000ull / st.elapsedNs : 0;
+	const int64_t meanQ16 = st.markersMeasured ? st.reprojSumQ16 / int64_t(st.markersMeasured) : 0;
+	std::fprintf(summary, "frames: %" PRIu64 "\n", st.frames);
+	std::fprintf(summary, "fps: %" PRIu64 ".%01" PRIu64 " (processing, including reading)\n", fpsMilli / 1000,
+		     (fpsMilli % 1000) / 100);
+	std::fprintf(summary, "markers measured: %" PRIu64 " of %" PRIu64 " (%" PRIu64 ".%01" PRIu64 " %%)\n",
+		     st.markersMeasured, markerSlots,
+		     markerSlots ? st.markersMeasured * 100 / markerSlots : 0,
+		     markerSlots ? (st.markersMeasured * 1000 / markerSlots) % 10 : 0);
+	std::fprintf(summary, "reprojection error: mean %s px, worst %s px\n", formatQ16(meanQ16, 2).c_str(),
+		     formatQ16(st.reprojWorstQ16, 2).c_str());
+	if (st.detectStatusOr & (dsp::kDetectRunOverflow | dsp::kDetectLabelOverflow))
+		std::fprintf(summary, "warning: detection hit a labeller capacity in some frames\n");
+	std::fprintf(summary, "poses: %s\n", csvPath.c_str());
+	return 0;
+}
+
+} // namespace mocapi::fw

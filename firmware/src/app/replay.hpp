@@ -1,0 +1,40 @@
+#pragma once
+// `mocapi replay` and `mocapi bench`: the recorded-frame commands.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "app/pipeline.hpp"
+#include "take/take.hpp"
+
+namespace mocapi::fw {
+
+struct ReplayOptions {
+	TakeInputs inputs;
+	std::string csvPath;      // empty = TAKE/poses.csv
+	std::string overlayDir;   // --overlay DIR: one PNG per frame (needs libpng)
+	std::string plotPath;     // --plot FILE.svg: trajectories after the run
+	bool progress = true;     // draw a progress bar when stderr is a terminal
+	// Extra per-frame observers (tests, future live tools); run after the built-in ones.
+	std::vector<FrameCallback> callbacks;
+};
+
+// Runs the take, writes the CSV atomically (PATH.tmp, renamed on success) and prints the
+// summary to `summary`. Returns the process exit code (0 on success); errors go to *err.
+[[nodiscard]] int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err);
+
+struct BenchOptions {
+	TakeInputs inputs;
+	dsp::PixelFormat layout = dsp::PixelFormat::kYuyv;
+	int maxFrames = 120;         // frames loaded into memory
+	uint64_t minTimeNs = 1000000000;  // each measurement repeats passes until this much time
+	int minPasses = 3;
+};
+
+// Prints the timing lines; the last is exactly "per-frame: N ns detect, M ns pipeline".
+[[nodiscard]] int runBench(const BenchOptions &opt, std::FILE *out, std::string *err);
+
+// "42.42 mm"-style helpers used by the summary (fixed point, no locale).
+[[nodiscard]] std::string formatQ16(int64_t q16, int decimals);
+
+} // namespace mocapi::fw

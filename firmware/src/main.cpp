@@ -1,0 +1,136 @@
+// mocapi: the board program. Subcommands:
+//   calibrate  fit calib.txt from a take's calibration points (calib/calibrate_cmd)
+//   replay     run a recorded take through the pipeline, write poses.csv
+//   bench      time detection and the whole per-frame pipeline on a take
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "app/replay.hpp"
+#include "calib/calibrate_cmd.hpp"
+#include "take/convert.hpp"
+#include "take/y4m.hpp"
+
+#ifndef MOCAPI_VERSION
+#define MOCAPI_VERSION "unknown"
+#endif
+
+namespace {
+
+using namespace mocapi;
+
+// --left/--right/--size/--fps: raw v4l2-ctl YUYV dumps (or other Y4M files) instead of
+// the take's left.y4m/right.y4m.
+struct InputArgs {
+	std::string dir, left, right, leftBg, rightBg, size, fps;
+};
+
+void addInputOptions(CLI::App *cmd, InputArgs *a)
+{
+	cmd->add_option("TAKE", a->dir, "take directory (left.y4m, right.y4m, *_bg.y4m, calib.txt, mocapi.conf)")
+		->required();
+	cmd->add_option("--left", a->left, "left frames instead of TAKE/left.y4m (Y4M, or raw YUYV with --size)");
+	cmd->add_option("--right", a->right, "right frames instead of TAKE/right.y4m");
+	cmd->add_option("--left-bg", a->leftBg, "empty-scene frames instead of TAKE/left_bg.y4m");
+	cmd->add_option("--right-bg", a->rightBg, "empty-scene frames instead of TAKE/right_bg.y4m");
+	cmd->add_option("--size", a->size, "WxH of raw YUYV input (v4l2-ctl --stream-to dumps)");
+	cmd->add_option("--fps", a->fps, "frame rate (30, 30000:1001, 29.97); overrides the Y4M F tag");
+}
+
+bool toInputs(const InputArgs &a, fw::TakeInputs *in, std::string *err)
+{
+	in->dir = a.dir;
+	in->left = a.left;
+	in->right = a.right;
+	in->leftBg = a.leftBg;
+	in->rightBg = a.rightBg;
+	if (!a.size.empty() && !fw::parseSize(a.size, &in->rawWidth, &in->rawHeight)) {
+		*err = "--size: '" + a.size + "' is not WxH";
+		return false;
+	}
+	if (!a.fps.empty() && !fw::parseFps(a.fps, &in->fpsNum, &in->fpsDen)) {
+		*err = "--fps: '" + a.fps + "' is not a frame rate";
+		return false;
+	}
+	if (in->rawWidth > 0 && (a.left.empty() || a.right.empty())) {
+		*err = "--size is for raw YUYV input: give --left FILE and --right FILE";
+		return false;
+	}
+	return true;
+}
+
+int fail(const std::string &err)
+{
+	std::fprintf(stderr, "mocapi: %s\n", err.c_str());
+	return 1;
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+	// calibrate has its own option parser; hand it the arguments after the subcommand.
+	if (argc >= 2 && std::strcmp(argv[1], "calibrate") == 0)
+		return fw::runCalibrate(argc - 1, argv + 1);
+
+	CLI::App app{"mocapi: optical motion capture with two cameras and colour markers", "mocapi"};
+	app.set_version_flag("--version", "mocapi " MOCAPI_VERSION);
+	app.require_subcommand(1);
+	app.footer("Run 'mocapi COMMAND --help' for a command's options.");
+
+	// Listed for --help only: dispatched above before parsing.
+	CLI::App *calibrate = app.add_subcommand("calibrate", "fit TAKE/calib.txt from TAKE/calib_points.csv");
+	calibrate->allow_extras();
+
+	InputArgs replayIn;
+	fw::ReplayOptions replay;
+	bool noProgress = false;
+	CLI::App *rep = app.add_subcommand("replay", "run a recorded take through the pipeline, write poses CSV");
+	addInputOptions(rep, &replayIn);
+	rep->add_option("--csv", replay.csvPath, "poses CSV to write (default TAKE/poses.csv)");
+	rep->add_option("--overlay", replay.overlayDir, "write one overlay PNG per frame into DIR");
+	rep->add_option("--plot", replay.plotPath, "write the marker trajectories as an SVG");
+	rep->add_flag("--no-progress", noProgress, "no progress bar even on a terminal");
+
+	InputArgs benchIn;
+	fw::BenchOptions bench;
+	std::string layout = "yuyv";
+	double seconds = 1.0;
+	CLI::App *ben = app.add_subcommand("bench", "time detection and the per-frame pipeline on a take");
+	addInputOptions(ben, &benchIn);
+	ben->add_option("--layout", layout, "frame layout as the camera delivers it: yuyv, i422, nv12, i420")
+		->capture_default_str();
+	ben->add_option("--frames", bench.maxFrames, "frames to load (0 = all)")->capture_default_str();
+	ben->add_option("--seconds", seconds, "minimum time per measurement")->capture_default_str();
+	ben->add_option("--passes", bench.minPasses, "minimum passes over the frames per measurement")
+		->capture_default_str();
+
+	try {
+		app.parse(argc, argv);
+	} catch (const CLI::ParseError &e) {
+		return app.exit(e);
+	}
+
+	std::string err;
+	if (rep->parsed()) {
+		if (!toInputs(replayIn, &replay.inputs, &err))
+			return fail(err);
+		replay.progress = !noProgress;
+		const int rc = fw::runReplay(replay, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (ben->parsed()) {
+		if (!toInputs(benchIn, &bench.inputs, &err))
+			return fail(err);
+		if (!fw::parseLayout(layout, &bench.layout))
+			return fail("--layout: '" + layout + "' is not one of yuyv, i422, nv12, i420");
+		if (!(seconds >= 0 && seconds <= 3600) || bench.minPasses < 1 || bench.maxFrames < 0)
+			return fail("bench: --seconds 0..3600, --passes >= 1, --frames >= 0");
+		bench.minTimeNs = uint64_t(seconds * 1e9);
+		const int rc = fw::runBench(bench, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	return fail("no command (try --help)");
+}
