@@ -16,6 +16,7 @@ enum ObsKind : uint8_t { kObsNone = 0, kObsStereo = 1, kObsSingle = 2 };
 constexpr int64_t kPiQ16 = 205887;         // round(pi * 2^16)
 constexpr int64_t kBboxSlackQ16 = 183501;  // round(2.8 * 2^16): a disc's bbox side is <= 2r, allow 1.4x
 constexpr int64_t kBboxShortQ16 = 104858;  // round(1.6 * 2^16): 0.8 of the diameter 2r
+constexpr int64_t kGrazeCosQ16 = 22938;   // round(0.35 * 2^16): below, the sphere depth is weak
 constexpr int64_t kUsPerS = 1000000;
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
@@ -295,21 +296,37 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 	if (centre) {
 		Vec3i pts[2];
 		const int n = raySphere(ray, centre->pMmQ16, radiusMmQ16, pts);
+		Vec3i p;
 		if (n == 1) {
-			*out = pts[0];
-			return true;
-		}
-		if (n == 2) {
+			p = pts[0];
+		} else if (n == 2) {
 			if (!hasPred_[m])
 				return false;  // two depths and nothing to choose by
-			*out = dist3(pts[0], pred_[m]) <= dist3(pts[1], pred_[m]) ? pts[0] : pts[1];
-			return true;
+			p = dist3(pts[0], pred_[m]) <= dist3(pts[1], pred_[m]) ? pts[0] : pts[1];
+		} else {
+			// The ray misses the sphere: accept the nearest ray point when it misses only slightly.
+			p = closestOnRay(ray, centre->pMmQ16);
+			if (absI(int64_t{dist3(p, centre->pMmQ16)} - radiusMmQ16) > cfg_.sphereSlackMmQ16)
+				return false;
 		}
-		// The ray misses the sphere: accept the nearest ray point when it misses only slightly.
-		const Vec3i q = closestOnRay(ray, centre->pMmQ16);
-		if (absI(int64_t{dist3(q, centre->pMmQ16)} - radiusMmQ16) > cfg_.sphereSlackMmQ16)
-			return false;
-		*out = q;
+		// Depth along the ray is ill-conditioned where the ray grazes the sphere: there, blend
+		// towards the prediction's depth. cos = |d . (p - c)| / R, mm q16 over mm q16 -> q16.
+		if (hasPred_[m] && radiusMmQ16 > 0) {
+			const int64_t dx = clampDiff(int64_t{p.x} - centre->pMmQ16.x);
+			const int64_t dy = clampDiff(int64_t{p.y} - centre->pMmQ16.y);
+			const int64_t dz = clampDiff(int64_t{p.z} - centre->pMmQ16.z);
+			const int64_t along = absI(roundShift(dx * ray.dirQ30.x + dy * ray.dirQ30.y + dz * ray.dirQ30.z, kQ30));
+			const int64_t cosQ16 = (along << kQ16) / radiusMmQ16;
+			if (cosQ16 < kGrazeCosQ16) {
+				const Vec3i q = closestOnRay(ray, pred_[m]);
+				const int64_t w = (cosQ16 << kQ16) / kGrazeCosQ16;  // q16 weight of the sphere point
+				*rayOnly = true;  // weak depth: must not anchor the track or its velocity
+				p = {sat32(q.x + roundShift((int64_t{p.x} - q.x) * w, kQ16)),
+				     sat32(q.y + roundShift((int64_t{p.y} - q.y) * w, kQ16)),
+				     sat32(q.z + roundShift((int64_t{p.z} - q.z) * w, kQ16))};
+			}
+		}
+		*out = p;
 		return true;
 	}
 	// No sphere: the prediction places the point along the ray. Only briefly after a firm

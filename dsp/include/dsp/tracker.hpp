@@ -53,13 +53,9 @@ inline constexpr int32_t kTrackMaxBoneMmQ16 = 600 << 16;
 inline constexpr int32_t kTrackNominalBoneMmQ16 = 280 << 16;    // typical adult bone (identity before learning)
 inline constexpr int32_t kTrackMinWidthMmQ16 = 150 << 16;        // plausible shoulder width before learning
 inline constexpr int32_t kTrackMaxWidthMmQ16 = 700 << 16;
-inline constexpr int32_t kTrackSinglePenaltyMmQ16 = 25 << 16;    // cost of a single-view explanation
+inline constexpr int32_t kTrackSinglePenaltyMmQ16 = 60 << 16;    // cost of a single-view explanation (x2 ray-only)
 inline constexpr int32_t kTrackMissPenaltyMmQ16 = 150 << 16;     // cost of leaving a marker unexplained
 inline constexpr int32_t kTrackSphereSlackMmQ16 = 30 << 16;      // ray may miss the bone sphere by this much
-// One Euro defaults: gentle (little lag at arm speeds, sub-mm jitter removed).
-inline constexpr int32_t kTrackEuroMinCutoffHzQ16 = 3 << 16;     // 3 Hz
-inline constexpr int32_t kTrackEuroBetaQ16 = 328;                // round(0.005 * 2^16) Hz per mm/s
-inline constexpr int32_t kTrackEuroDCutoffHzQ16 = 1 << 16;       // 1 Hz
 
 struct TrackerConfig {
 	int8_t leftSign = 1;                         // +1: the actor's left arm is on the +x side
@@ -83,7 +79,7 @@ struct TrackerConfig {
 	int32_t singlePenaltyMmQ16 = kTrackSinglePenaltyMmQ16;
 	int32_t missPenaltyMmQ16 = kTrackMissPenaltyMmQ16;
 	int32_t sphereSlackMmQ16 = kTrackSphereSlackMmQ16;
-	OneEuroParamsQ oneEuro = {kTrackEuroMinCutoffHzQ16, kTrackEuroBetaQ16, kTrackEuroDCutoffHzQ16, true};
+	OneEuroParamsQ oneEuro = {};  // one_euro.hpp's gentle defaults (1.5 Hz, 0.04 Hz per mm/s, 1 Hz), on
 };
 
 // Per-blob verdicts (bit flags), judged at the depth of the candidate that used the blob.
@@ -155,7 +151,7 @@ private:
 		Vec3i pMmQ16;
 		TrackStatus status = TrackStatus::kMissing;
 		int32_t reprojPxQ16 = 0;
-		bool rayOnly = false;  // single view placed by the prediction, not by a bone sphere
+		bool rayOnly = false;  // single view whose depth leans on the prediction (no sphere, or grazing)
 	};
 	struct Track {
 		bool alive = false;          // seen within predictUs
