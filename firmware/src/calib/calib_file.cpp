@@ -45,7 +45,7 @@ std::string formatCalibration(const Calibration &cal)
 	std::string s = "mocapi-calib " + std::to_string(kCalibFileVersion) + "\n";
 	s += "# DLT world mm -> undistorted pixel; distortion: d = c + (p - c)(1 + k1 r^2 + k2 r^4), "
 	     "r = |p - c| / s\n";
-	char buf[128];
+	char buf[512];
 	for (const auto &c : cal.cam) {
 		s += "camera " + c.name + "\n";
 		s += "size " + std::to_string(c.width) + " " + std::to_string(c.height) + "\n";

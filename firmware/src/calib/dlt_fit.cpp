@@ -61,15 +61,15 @@ double hullArea(std::vector<Pixel> p)
 	return std::fabs(a) / 2;
 }
 
-Eigen::VectorXd pack(const CalibCamera &c, bool distortion)
+Eigen::VectorXd pack(const CalibCamera &c, int terms)
 {
-	Eigen::VectorXd x(distortion ? 13 : 11);
+	Eigen::VectorXd x(11 + terms);
 	for (int i = 0; i < 11; ++i)
 		x(i) = c.dlt[i];
-	if (distortion) {
+	if (terms >= 1)
 		x(11) = c.k1;
+	if (terms >= 2)
 		x(12) = c.k2;
-	}
 	return x;
 }
 
@@ -77,10 +77,10 @@ void unpack(const Eigen::VectorXd &x, CalibCamera *c)
 {
 	for (int i = 0; i < 11; ++i)
 		c->dlt[i] = x(i);
-	if (x.size() == 13) {
+	if (x.size() >= 12)
 		c->k1 = x(11);
+	if (x.size() >= 13)
 		c->k2 = x(12);
-	}
 }
 
 double residualDistance(const CalibCamera &c, const CalibPoint &p, int view)
@@ -262,9 +262,9 @@ bool pointResidual(const CalibCamera &c, const double X[3], Pixel obs, double r[
 	return true;
 }
 
-bool refineCamera(const std::vector<CalibPoint> &pts, int view, bool distortion, CalibCamera *c)
+bool refineCamera(const std::vector<CalibPoint> &pts, int view, int terms, CalibCamera *c)
 {
-	const int np = distortion ? 13 : 11;
+	const int np = 11 + terms;
 	const int n = static_cast<int>(pts.size());
 	CalibCamera work = *c;
 	lm::Function fn = [&](const Eigen::VectorXd &x, Eigen::VectorXd *r, Eigen::MatrixXd *J) {
@@ -287,7 +287,7 @@ bool refineCamera(const std::vector<CalibPoint> &pts, int view, bool distortion,
 		}
 		return true;
 	};
-	Eigen::VectorXd x = pack(*c, distortion);
+	Eigen::VectorXd x = pack(*c, terms);
 	const lm::Result res = lm::minimise(fn, &x, 200);
 	if (!res.ok)
 		return false;
@@ -295,7 +295,7 @@ bool refineCamera(const std::vector<CalibPoint> &pts, int view, bool distortion,
 	return true;
 }
 
-bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int height, bool distortion,
+bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int height, int terms,
 	       CalibCamera *c, std::string *err)
 {
 	c->name = kViewName[view];
@@ -307,7 +307,7 @@ bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int heig
 	c->k1 = c->k2 = 0;
 	if (!fitDltLinear(pts, view, &c->dlt, err))
 		return false;
-	if (!refineCamera(pts, view, distortion, c)) {
+	if (!refineCamera(pts, view, terms, c)) {
 		*err = std::string("camera ") + kViewName[view] + ": non-linear refinement failed";
 		return false;
 	}
@@ -326,11 +326,10 @@ bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int heig
 	return true;
 }
 
-double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width, int height,
-		      bool distortion)
+double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width, int height, int terms)
 {
 	const int n = static_cast<int>(pts.size());
-	const int params = distortion ? 13 : 11;
+	const int params = 11 + terms;
 	if (n - 1 < kMinCalibPoints || 2 * (n - 1) < params + 1)
 		return -1;
 	double ss = 0;
@@ -342,7 +341,7 @@ double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width, i
 				sub.push_back(pts[j]);
 		CalibCamera c;
 		std::string err;
-		if (!fitCamera(sub, view, width, height, distortion, &c, &err))
+		if (!fitCamera(sub, view, width, height, terms, &c, &err))
 			return std::numeric_limits<double>::infinity();
 		const double d = residualDistance(c, pts[i], view);
 		ss += d * d;
@@ -380,7 +379,7 @@ bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height, 
 	for (int view = 0; view < 2; ++view) {
 		CameraFitReport &cr = rep->cam[view];
 		CalibCamera &c = cal->cam[view];
-		if (!fitCamera(pts, view, width, height, false, &c, err))
+		if (!fitCamera(pts, view, width, height, 0, &c, err))
 			return false;
 		std::vector<Pixel> obs;
 		double umin = 1e30, umax = -1e30, vmin = 1e30, vmax = -1e30;
@@ -408,33 +407,45 @@ bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height, 
 
 		if (opt.tryDistortion) {
 			cr.distortionTried = true;
-			cr.looRmsNoDistortionPx = leaveOneOutRms(pts, view, width, height, false);
-			cr.looRmsDistortionPx = leaveOneOutRms(pts, view, width, height, true);
-			if (cr.looRmsNoDistortionPx < 0 || cr.looRmsDistortionPx < 0) {
-				cr.decision = "distortion rejected: too few points for a leave-one-out test";
-			} else if (cr.looRmsDistortionPx < cr.looRmsNoDistortionPx) {
+			for (int t = 0; t <= kMaxDistortionTerms; ++t)
+				cr.looRmsPx[t] = leaveOneOutRms(pts, view, width, height, t);
+			cr.looRmsNoDistortionPx = cr.looRmsPx[0];
+			int best = 0;
+			for (int t = 1; t <= kMaxDistortionTerms; ++t) {
+				if (cr.looRmsPx[t] < 0)
+					continue;
+				if (cr.looRmsDistortionPx < 0 || cr.looRmsPx[t] < cr.looRmsDistortionPx)
+					cr.looRmsDistortionPx = cr.looRmsPx[t];
+				if (cr.looRmsPx[0] >= 0 && cr.looRmsPx[t] < cr.looRmsPx[best])
+					best = t;
+			}
+			const std::string figures = "leave-one-out RMS " + fmt("%.3f", cr.looRmsPx[0]) +
+						    " px without, " + fmt("%.3f", cr.looRmsPx[1]) + " px with k1, " +
+						    fmt("%.3f", cr.looRmsPx[2]) + " px with k1+k2";
+			if (cr.looRmsPx[0] < 0 || cr.looRmsDistortionPx < 0) {
+				cr.decision = "distortion rejected: too few points for a leave-one-out test (need " +
+					      std::to_string(kMinCalibPoints + 2) + ")";
+			} else if (best > 0) {
 				CalibCamera cd = c;
 				std::string e2;
-				if (fitCamera(pts, view, width, height, true, &cd, &e2)) {
+				if (fitCamera(pts, view, width, height, best, &cd, &e2)) {
 					c = cd;
 					cr.distortionKept = true;
-					cr.decision = "distortion kept: leave-one-out RMS " +
-						      fmt("%.3f", cr.looRmsDistortionPx) + " px with vs " +
-						      fmt("%.3f", cr.looRmsNoDistortionPx) + " px without";
+					cr.distortionTerms = best;
+					cr.decision = std::string("distortion kept (") + (best == 1 ? "k1" : "k1, k2") +
+						      "): " + figures;
 				} else {
 					cr.decision = "distortion rejected: the fit with distortion failed (" + e2 + ")";
 				}
 			} else {
-				cr.decision = "distortion rejected (overfits): leave-one-out RMS " +
-					      fmt("%.3f", cr.looRmsDistortionPx) + " px with vs " +
-					      fmt("%.3f", cr.looRmsNoDistortionPx) + " px without";
+				cr.decision = "distortion rejected (overfits): " + figures;
 			}
 		} else {
 			cr.decision = "distortion not fitted (--no-distortion)";
 			if (opt.leaveOneOut)
-				cr.looRmsNoDistortionPx = leaveOneOutRms(pts, view, width, height, false);
+				cr.looRmsPx[0] = cr.looRmsNoDistortionPx = leaveOneOutRms(pts, view, width, height, 0);
 		}
-		c.looRmsPx = cr.distortionKept ? cr.looRmsDistortionPx : std::max(0.0, cr.looRmsNoDistortionPx);
+		c.looRmsPx = std::max(0.0, cr.looRmsPx[cr.distortionTerms]);
 		for (const auto &p : pts)
 			cr.residualPx.push_back(residualDistance(c, p, view));
 		cr.rmsPx = c.rmsPx;
@@ -463,11 +474,15 @@ std::string formatReport(const std::vector<CalibPoint> &pts, const Calibration &
 			      "camera %s: rms %.3f px, image cover %.0f %% (hull) %.0f %% (box), k1 %.5g k2 %.5g\n",
 			      c.name.c_str(), c.rmsPx, 100 * r.hullShare, 100 * r.bboxShare, c.k1, c.k2);
 		s += buf;
-		if (r.looRmsNoDistortionPx >= 0) {
-			std::snprintf(buf, sizeof(buf), "  leave-one-out rms: %.3f px without distortion", r.looRmsNoDistortionPx);
+		if (r.looRmsPx[0] >= 0) {
+			std::snprintf(buf, sizeof(buf), "  leave-one-out rms: %.3f px without distortion", r.looRmsPx[0]);
 			s += buf;
-			if (r.looRmsDistortionPx >= 0) {
-				std::snprintf(buf, sizeof(buf), ", %.3f px with distortion", r.looRmsDistortionPx);
+			if (r.looRmsPx[1] >= 0) {
+				std::snprintf(buf, sizeof(buf), ", %.3f px with k1", r.looRmsPx[1]);
+				s += buf;
+			}
+			if (r.looRmsPx[2] >= 0) {
+				std::snprintf(buf, sizeof(buf), ", %.3f px with k1+k2", r.looRmsPx[2]);
 				s += buf;
 			}
 			s += "\n";

@@ -8,8 +8,9 @@
 //     with L12 = 1; refuses near-singular systems and points behind the camera.
 //  3. Levenberg-Marquardt on observed-pixel residuals: 11 DLT parameters without
 //     distortion, 13 (DLT + k1, k2 about the image centre, s = W/2) with distortion.
-//  4. Leave-one-out (refit without point i, residual of point i) with and without
-//     distortion; distortion is kept only when it lowers the LOO RMS.
+//  4. Leave-one-out (refit without point i, residual of point i) for no distortion, k1
+//     alone, and k1 + k2; the model with the lowest LOO RMS is kept, so distortion is kept
+//     only when it lowers the LOO residual (with few points it overfits and is rejected).
 #include <array>
 #include <string>
 #include <vector>
@@ -20,18 +21,24 @@
 namespace mocapi::fw {
 
 inline constexpr int kMinCalibPoints = 6;
+// Distortion terms fitted: 0 none (k1 = k2 = 0 kept), 1 k1 only, 2 k1 and k2.
+inline constexpr int kMaxDistortionTerms = 2;
 
 struct CameraFitReport {
 	std::vector<double> residualPx;  // per point, |observed - projected|, pixels
 	double rmsPx = 0;
-	double looRmsNoDistortionPx = -1;  // < 0: not computed (too few points)
-	double looRmsDistortionPx = -1;
+	// Leave-one-out RMS (pixels) of the model with 0 (none), 1 (k1) and 2 (k1, k2)
+	// distortion terms; < 0 when not computed (too few points, or --no-distortion).
+	double looRmsPx[kMaxDistortionTerms + 1] = {-1, -1, -1};
+	double looRmsNoDistortionPx = -1;  // = looRmsPx[0]
+	double looRmsDistortionPx = -1;    // the better of looRmsPx[1], looRmsPx[2]
 	bool distortionTried = false;
 	bool distortionKept = false;
+	int distortionTerms = 0;         // terms kept: 0, 1 or 2
 	std::string decision;            // one line explaining the distortion decision
 	double bboxShare = 0;            // bounding box of the observations / image area
 	double hullShare = 0;            // convex hull of the observations / image area
-	int outsideImage = 0;            // observations outside [−0.5, W−0.5] x [−0.5, H−0.5]
+	int outsideImage = 0;            // observations outside [-0.5, W-0.5] x [-0.5, H-0.5]
 };
 
 struct StereoFitReport {
@@ -56,23 +63,22 @@ struct FitOptions {
 				std::array<double, 11> *dlt, std::string *err);
 
 // Levenberg-Marquardt on observed-pixel residuals from c's current dlt/k1/k2 (cx, cy,
-// scale must be set). With distortion false, k1 and k2 stay as they are.
-[[nodiscard]] bool refineCamera(const std::vector<CalibPoint> &pts, int view, bool distortion,
-				CalibCamera *c);
+// scale must be set), over the DLT and the first `terms` distortion coefficients.
+[[nodiscard]] bool refineCamera(const std::vector<CalibPoint> &pts, int view, int terms, CalibCamera *c);
 
 // Observed-pixel residual of one world point and its Jacobian with respect to the 13
 // parameters (L1..L11, k1, k2); J may be null. False when behind the camera.
 [[nodiscard]] bool pointResidual(const CalibCamera &c, const double X[3], Pixel obs, double r[2],
 				 double J[2][13]);
 
-// Linear DLT + LM (with or without distortion) for one view, image size w x h.
+// Linear DLT + LM with `terms` distortion coefficients for one view, image size w x h.
 [[nodiscard]] bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int height,
-			     bool distortion, CalibCamera *c, std::string *err);
+			     int terms, CalibCamera *c, std::string *err);
 
 // Leave-one-out RMS (pixels) of fitCamera; -1 when N - 1 points cannot determine the
-// model (fewer than 6, or fewer residuals than parameters with distortion).
+// model (fewer than 6, or no more residuals than parameters).
 [[nodiscard]] double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width,
-				    int height, bool distortion);
+				    int height, int terms);
 
 // The whole calibration of both views. False with *err on any error.
 [[nodiscard]] bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height,

@@ -1,0 +1,116 @@
+#pragma once
+// Synthetic stereo rigs for the calibration tests: pinhole K[R|t] cameras looking at the
+// origin, f ~ 550 px, 640x480, principal point at the image centre, radial distortion in
+// the calib_model.hpp model (what tools/synth renders).
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "calib/calib_model.hpp"
+#include "calib/calib_points.hpp"
+
+namespace mocapi::fw::test {
+
+struct SynthCamera {
+	CalibCamera cal;   // ground truth in the shared model
+	double eye[3];     // camera centre, mm
+};
+
+inline SynthCamera makeCamera(const char *name, double ex, double ey, double ez, double f = 550,
+			      double k1 = 0, double k2 = 0, int w = 640, int h = 480)
+{
+	SynthCamera s;
+	s.eye[0] = ex;
+	s.eye[1] = ey;
+	s.eye[2] = ez;
+	// Camera axes: z forward (to the origin), x right, y down (image v grows downwards).
+	double z[3] = {-ex, -ey, -ez};
+	const double zn = std::sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
+	for (double &c : z)
+		c /= zn;
+	const double up[3] = {0, 1, 0};
+	double x[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2], z[0] * up[1] - z[1] * up[0]};
+	const double xn = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+	for (double &c : x)
+		c /= xn;
+	const double y[3] = {z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]};
+	const double *R[3] = {x, y, z};
+	const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
+	double P[3][4];
+	for (int i = 0; i < 3; ++i) {
+		const double t = -(R[i][0] * ex + R[i][1] * ey + R[i][2] * ez);
+		for (int j = 0; j < 3; ++j)
+			P[i][j] = R[i][j];
+		P[i][3] = t;
+	}
+	double KP[3][4];
+	for (int j = 0; j < 4; ++j) {
+		KP[0][j] = f * P[0][j] + cx * P[2][j];
+		KP[1][j] = f * P[1][j] + cy * P[2][j];
+		KP[2][j] = P[2][j];
+	}
+	const double n = KP[2][3];
+	for (int i = 0; i < 11; ++i)
+		s.cal.dlt[i] = KP[i / 4][i % 4] / n;
+	s.cal.name = name;
+	s.cal.width = w;
+	s.cal.height = h;
+	s.cal.cx = cx;
+	s.cal.cy = cy;
+	s.cal.scale = w / 2.0;
+	s.cal.k1 = k1;
+	s.cal.k2 = k2;
+	return s;
+}
+
+struct Rig {
+	SynthCamera cam[2];
+	Calibration truth() const
+	{
+		Calibration c;
+		c.cam[0] = cam[0].cal;
+		c.cam[1] = cam[1].cal;
+		return c;
+	}
+};
+
+inline Rig makeRig(double k1 = 0, double k2 = 0)
+{
+	Rig r;
+	r.cam[0] = makeCamera("left", -700, 350, 1650, 550, k1, k2);
+	r.cam[1] = makeCamera("right", 650, 300, 1700, 545, k1 * 0.8, k2);
+	return r;
+}
+
+inline bool inImage(const Pixel &p, int w = 640, int h = 480)
+{
+	return p.u > 2 && p.v > 2 && p.u < w - 3 && p.v < h - 3;
+}
+
+// n random points in the box |x| < hx, |y| < hy, |z| < hz, visible in both views, observed
+// with Gaussian pixel noise sigma.
+inline std::vector<CalibPoint> makePoints(const Rig &rig, int n, double sigma, unsigned seed,
+					  double hx = 700, double hy = 500, double hz = 400)
+{
+	std::mt19937 rng(seed);
+	std::uniform_real_distribution<double> ux(-hx, hx), uy(-hy, hy), uz(-hz, hz);
+	std::normal_distribution<double> noise(0.0, sigma);
+	std::vector<CalibPoint> pts;
+	while (static_cast<int>(pts.size()) < n) {
+		CalibPoint p;
+		p.X[0] = ux(rng);
+		p.X[1] = uy(rng);
+		p.X[2] = uz(rng);
+		bool ok = true;
+		for (int v = 0; v < 2 && ok; ++v) {
+			ok = project(rig.cam[v].cal, p.X, &p.obs[v]) && inImage(p.obs[v]);
+			p.obs[v].u += noise(rng);
+			p.obs[v].v += noise(rng);
+		}
+		if (ok)
+			pts.push_back(p);
+	}
+	return pts;
+}
+
+} // namespace mocapi::fw::test
