@@ -172,6 +172,23 @@ TEST(Hsv, IntegerDivisionExactOnRgbGrid) {
 	EXPECT_LE(worstNearTies, 1);
 }
 
+TEST(Hsv, EveryRgbGivesInRangeHsvAndExactValue) {
+	// Integer-only sweep of all 2^24 RGB triples: h in [0, 1536), V = max exactly,
+	// S = 0 exactly for greys, and greys have hue 0.
+	uint64_t bad = 0;
+	for (int r = 0; r < 256; ++r)
+		for (int g = 0; g < 256; ++g)
+			for (int b = 0; b < 256; ++b) {
+				const Hsv q = hsvFromRgb(r, g, b);
+				const int mx = std::max({r, g, b}), mn = std::min({r, g, b});
+				bad += q.h >= kHueSteps;
+				bad += q.v != mx;
+				bad += (mx == mn) && (q.h != 0 || q.s != 0);
+				bad += (mx != mn) && q.s == 0 && mx - mn > 0 && 255 * (mx - mn) >= mx;  // S rounds to >= 1
+			}
+	EXPECT_EQ(bad, 0u);
+}
+
 TEST(Hsv, KnownColours) {
 	// Limited-range 75 % colour bar red: Y = 16 + 219 * 0.299 * 0.75 = 65.1,
 	// Cb = 128 - 224 * 0.5 * 0.299 * 0.75 / 0.886 = 99.6, Cr = 128 + 224 * 0.5 * 0.75 = 212.

@@ -124,26 +124,43 @@ inline constexpr detail::RecipTable kSatRecipQ16 = detail::makeSatRecip();
 		    static_cast<uint8_t>(detail::clamp255(b))};
 }
 
-// Scaling and overflow: r, g, b 0..255. Hue: |diff| <= 255 and kHueRecipQ15 <= 2^23,
-// so diff * recip fits int32 (|.| <= 2^31 - 2^23); the sextant fraction rounds to
-// -256..256 (+ 2^14 then >> 15), giving h in [0, 1536) after the wrap of the red
-// sextant. Saturation: delta <= 255, kSatRecipQ16 <= 255 * 2^16, product < 2^32 unsigned.
+namespace detail {
+
+// Hue sextant from the channel order, code = (r >= g) | (g >= b) << 1 | (b >= r) << 2:
+// h = base + f (rising) or base - f (falling), f = 256 * (mid - min) / (max - min).
+// Code 0 cannot occur (r < g < b < r); code 7 is grey (f = 0).
+struct SextantTable {
+	int16_t base[8];
+	int16_t sign[8];  // 0 = +f, -1 = -f
+};
+inline constexpr SextantTable kSextant{
+	//  -    R>B>G  G>=R>B  R>=G>=B  B>G>R  B>=R>=G  G>=B>=R  grey
+	{0, 6 * kHuePerSextant, 2 * kHuePerSextant, 0, 4 * kHuePerSextant, 4 * kHuePerSextant,
+	 2 * kHuePerSextant, 0},
+	{0, -1, -1, 0, -1, 0, 0, 0},
+};
+
+} // namespace detail
+
+// Scaling and overflow: r, g, b 0..255. Hue: f = ((mid - min) * kHueRecipQ15[delta]
+// + 2^14) >> 15 with (mid - min) <= delta <= 255 and the table <= 2^23, so the
+// product < 2^31; f is 0..256. h = base +- f lies in [0, 1536): the one falling
+// sextant ending at 1536 (R > B > G) has mid > min, hence f >= 1. Saturation:
+// delta <= 255, kSatRecipQ16 <= 255 * 2^16, product < 2^32 unsigned.
+// Branch-free (flat selects and a table indexed by the channel order): random
+// colours would make a branch mispredict half the time.
 [[nodiscard]] constexpr Hsv hsvFromRgb(int32_t r, int32_t g, int32_t b) {
-	// Flat selects (not nested) so that compilers emit conditional moves.
 	const int32_t gbMax = g > b ? g : b;
 	const int32_t gbMin = g < b ? g : b;
 	const int32_t mx = r > gbMax ? r : gbMax;
 	const int32_t mn = r < gbMin ? r : gbMin;
 	const int32_t delta = mx - mn;
-	// Sextant by flat selects (conditional moves, no branch: random colours would
-	// mispredict half the time). Ties resolve R first, then G.
-	const int32_t diffGb = mx == g ? b - r : r - g;
-	const int32_t baseGb = mx == g ? 2 * kHuePerSextant : 4 * kHuePerSextant;
-	const int32_t diff = mx == r ? g - b : diffGb;
-	const int32_t base = mx == r ? 0 : baseGb;
-	const int32_t recip = static_cast<int32_t>(kHueRecipQ15.v[delta]);
-	int32_t h = base + ((diff * recip + (1 << 14)) >> 15);
-	h += (h >> 31) & kHueSteps;  // red sextant below 0 wraps to the top
+	const int32_t mid = r + g + b - mx - mn;
+	const uint32_t code = static_cast<uint32_t>(r >= g) | static_cast<uint32_t>(g >= b) << 1 |
+			      static_cast<uint32_t>(b >= r) << 2;
+	const int32_t f = ((mid - mn) * static_cast<int32_t>(kHueRecipQ15.v[delta]) + (1 << 14)) >> 15;
+	const int32_t sgn = detail::kSextant.sign[code];
+	const int32_t h = detail::kSextant.base[code] + ((f ^ sgn) - sgn);
 	const uint32_t s = (static_cast<uint32_t>(delta) * kSatRecipQ16.v[mx] + (1u << 15)) >> 16;
 	return Hsv{static_cast<uint16_t>(h), static_cast<uint8_t>(s), static_cast<uint8_t>(mx)};
 }
