@@ -139,6 +139,7 @@ inline void dropBackground(const BackgroundPixel *bg, int32_t lumaWeightQ8, cons
 
 // Per-pixel class bytes (bit c = class c) to per-class words, 8 pixels at a time
 // through an 8x8 bit transpose. mask[n .. kChunk) must be zero.
+// Scaling and overflow: bit moves only; byte g of a class word is pixels 8g..8g+7.
 inline void packChunk(const uint8_t *mask, int32_t n, int32_t count, uint64_t *out) {
 	for (int32_t c = 0; c < count; ++c)
 		out[c] = 0;

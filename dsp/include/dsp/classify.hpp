@@ -10,7 +10,8 @@
 // hueLoDeg > hueHiDeg wraps through red (350..10 = 350..360 and 0..10); 0..360 is
 // every hue. Saturation and value in percent 0..100, inclusive, lo <= hi.
 // makeClassTable() converts once to the internal scale (ClassTableQ):
-//   hueLo = round(hueLoDeg * 1536 / 360), hueHi likewise (360 -> 1535),
+//   hueLo = round(hueLoDeg * 1536 / 360) (a lower bound of 360 means 0),
+//   hueHi likewise (an upper bound of 360 means 1535),
 //   sat/val = round(pct * 255 / 100).
 // Grey pixels have hue 0 (red); give a class satLoPct > 0 to keep greys out.
 #include <cstdint>
@@ -76,6 +77,9 @@ enum class ClassTableStatus : uint8_t {
 	return static_cast<uint8_t>(t.hueMask[p.h] & t.satMask[p.s] & t.valMask[p.v]);
 }
 
+// Scaling and overflow: per pixel exactly hsvFromYuv (hsv.hpp, int32 q1_16 sums)
+// then the mask lookup; background distance <= 765 (background.hpp). No wider
+// intermediates, nothing accumulates across pixels.
 // Fills rows [row0, row1) (clamped to [0, src.height)) of planes[0 .. table.count):
 // bit set = pixel in that class and not background. Whole rows are written (the
 // words of a row up to wordsPerRow(src.width)), so bits past width stay zero.
@@ -86,8 +90,10 @@ enum class ClassTableStatus : uint8_t {
 void classifyRows(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
 		  const BitPlane *planes, int32_t row0, int32_t row1);
 
-// Slow obvious per-pixel path (inBox per class, BitPlane::set); classifyRows is
-// bit-exact with it.
+// Slow obvious per-pixel path (sampleYuv, hsvFromYuv, inBox per class,
+// BitPlane::set); classifyRows is bit-exact with it for any table made by
+// makeClassTable (the fast path reads the masks, this one the boxes, so do not
+// edit box[] by hand). Same scaling as classifyRows.
 void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
 			   const BitPlane *planes, int32_t row0, int32_t row1);
 
