@@ -193,18 +193,35 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	EXPECT_EQ(p.y, 102);  // (406 + 2) / 4
 	EXPECT_EQ(p.u, 122);  // (487 + 2) / 4
 	EXPECT_EQ(p.v, 200);
-	// spread = (64 * 3 >> 8) + 4 + 0 = 4; tol = 20 + (32 * 4 >> 4) = 28
-	EXPECT_EQ(p.tol, cfg.threshold + ((cfg.noiseGainQ4 * 4) >> 4));
+	// spread = (64 * 3 >> 8) + 4 + 0 = 4; tol = 20 + ((16 * 4) >> 4) = 24 with the defaults
+	const int32_t tolQuiet = cfg.threshold + ((cfg.noiseGainQ4 * 4) >> 4);
+	EXPECT_EQ(p.tol, tolQuiet);
+	EXPECT_EQ(tolQuiet, 24);
 	const BackgroundPixel q = m.row(1)[4];
 	EXPECT_EQ(q.y, 120);  // (40 + 200 + 40 + 200) / 4
-	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 88 = 108
-	EXPECT_EQ(q.tol, 108);
+	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 44 = 64
+	EXPECT_EQ(q.tol, cfg.threshold + ((cfg.noiseGainQ4 * 44) >> 4));
+	EXPECT_EQ(q.tol, 64);
 	// The same luma step (Y 120 -> 240, distance 30 + 0) is background only at the noisy pixel.
 	EXPECT_FALSE(m.isForeground(4, 1, 240, 122, 200));
 	EXPECT_TRUE(m.isForeground(3, 1, 240, 122, 200));
 	// Distance > tol is the rule, exactly.
-	EXPECT_FALSE(m.isForeground(0, 0, 102, uint8_t(122 + 28), 200));
-	EXPECT_TRUE(m.isForeground(0, 0, 102, uint8_t(122 + 29), 200));
+	EXPECT_FALSE(m.isForeground(0, 0, 102, uint8_t(122 + tolQuiet), 200));
+	EXPECT_TRUE(m.isForeground(0, 0, 102, uint8_t(122 + tolQuiet + 1), 200));
+	// A wider gain widens the tolerance proportionally (tol saturates at 255).
+	BackgroundConfig wide;
+	wide.noiseGainQ4 = 255;
+	Mem mem2(backgroundBytes(w, h));
+	BackgroundModel m2;
+	ASSERT_TRUE(m2.init(mem2.data(), mem2.size(), w, h, wide));
+	for (int i = 0; i < 4; ++i) {
+		Logical l = uniform(w, h, false, ys[i], us[i], 200);
+		l.y[size_t(1 * w + 4)] = uint8_t(40 + 160 * (i & 1));
+		ASSERT_TRUE(m2.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
+	}
+	ASSERT_TRUE(m2.finish());
+	EXPECT_EQ(m2.row(0)[0].tol, 20 + ((255 * 4) >> 4));  // 83
+	EXPECT_EQ(m2.row(1)[4].tol, 255);                     // 20 + 701, saturated
 	// More frames refine; reset() forgets.
 	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view));
 	ASSERT_TRUE(m.finish());
