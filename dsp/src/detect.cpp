@@ -83,8 +83,9 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 	numClasses_ = config.table->count;
 
 	// Carve, 8-byte aligned: table, planes, scratch, labeller, background.
-	uint8_t *p = mem + ((8 - (reinterpret_cast<uintptr_t>(mem) & 7u)) & 7u);
-	std::memcpy(p, config.table, sizeof(ClassTableQ));
+	// Addresses are handled as integers so the casts below are to aligned memory.
+	uintptr_t p = (reinterpret_cast<uintptr_t>(mem) + 7u) & ~uintptr_t{7};
+	std::memcpy(reinterpret_cast<void *>(p), config.table, sizeof(ClassTableQ));
 	table_ = reinterpret_cast<const ClassTableQ *>(p);
 	config_.table = table_;
 	p += alignUp8(sizeof(ClassTableQ));
@@ -95,7 +96,7 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 		bp.strideWords = wordsPerRow(config.width);
 		bp.width = config.width;
 		bp.height = config.height;
-		std::memset(p, 0, plane);
+		std::memset(bp.words, 0, plane);
 		p += plane;
 	};
 	for (int32_t c = 0; c < kMaxClasses; c++)
@@ -106,12 +107,13 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 
 	const LabelConfig lc = labelConfig(config);
 	const size_t lab = alignUp8(labellerBytes(lc));
-	if (!labeller_.init(lc, p, lab))
+	if (!labeller_.init(lc, reinterpret_cast<uint8_t *>(p), lab))
 		return false;
 	p += lab;
 
 	if (config.useBackground) {
-		if (!background_.init(p, backgroundBytes(config.width, config.height), config.width,
+		uint8_t *bgMem = reinterpret_cast<uint8_t *>(p);
+		if (!background_.init(bgMem, backgroundBytes(config.width, config.height), config.width,
 				      config.height, config.background))
 			return false;
 	}
