@@ -282,13 +282,20 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 	cfg.useBackground = true;
 	std::vector<uint8_t> mem(detectorBytes(cfg));
 	ASSERT_GT(mem.size(), 0u);
+	std::vector<I420Frame> empties;
+	for (uint32_t k = 0; k < 3; k++)
+		empties.push_back(makeFrame(w, h, 1000 + k, false));
+	// Start-up (init, learning the background) is allocation-free too.
 	Detector det;
-	ASSERT_TRUE(det.init(cfg, mem.data(), mem.size()));
-	for (uint32_t k = 0; k < 3; k++) {
-		const I420Frame e = makeFrame(w, h, 1000 + k, false);
-		ASSERT_TRUE(det.background().accumulate(e.view()));
-	}
-	ASSERT_TRUE(det.background().finish());
+	begin();
+	const bool initOk = det.init(cfg, mem.data(), mem.size());
+	bool learnOk = true;
+	for (const I420Frame &e : empties)
+		learnOk = det.background().accumulate(e.view()) && learnOk;
+	learnOk = det.background().finish() && learnOk;
+	EXPECT_EQ(end(), 0u) << "allocation calls during init and background learning";
+	ASSERT_TRUE(initOk);
+	ASSERT_TRUE(learnOk);
 
 	std::vector<I420Frame> frames;
 	for (uint32_t k = 0; k < 4; k++)
