@@ -1,6 +1,7 @@
 // Per-stage and whole-call timings of the detection chain on a realistic synthetic
 // frame: a textured wall (learned as background), six marker discs (two per class,
-// antialiased), sensor noise. One iteration = one camera frame.
+// antialiased), sensor noise. One iteration = one camera frame; times are ns per frame
+// (all classes: the morphology and labelling rows cover the three class planes).
 //
 //   mocapi-bench-dsp [--benchmark_filter=...]      (Google Benchmark flags)
 #include <benchmark/benchmark.h>
@@ -227,7 +228,7 @@ void BM_Detect(benchmark::State &st)
 }
 
 // Args: width, height, format (0 = I420, 1 = YUYV).
-#define MOCAPI_SIZES Args({640, 480, 0})->Args({1280, 720, 0})->Args({640, 480, 1})->Unit(benchmark::kMicrosecond)
+#define MOCAPI_SIZES Args({640, 480, 0})->Args({1280, 720, 0})->Args({640, 480, 1})->Unit(benchmark::kNanosecond)
 BENCHMARK(BM_Classify)->MOCAPI_SIZES;
 BENCHMARK(BM_Morphology)->MOCAPI_SIZES;
 BENCHMARK(BM_Label)->MOCAPI_SIZES;
