@@ -542,3 +542,24 @@ TEST(Geometry, ApparentRadiusMatchesSilhouette)
 	makeRig(rng, &a, &b);
 	EXPECT_EQ(dsp::apparentRadiusPxQ16(toCamQ(a.calib), toQ16(a.pos), q16(50)), 0);
 }
+
+TEST(Geometry, PixelOutsideLensDomainGivesInvalidRay)
+{
+	std::mt19937_64 rng(20);
+	SimCam a, b;
+	makeRig(rng, &a, &b);
+	const dsp::CameraQ qa = toCamQ(a.calib);
+	const dsp::CameraQ qb = toCamQ(b.calib);
+	// Far beyond every corner: not undistortable, zero direction, no triangulation.
+	const dsp::RayQ bad = dsp::pixelRay(qa, q16(-20000), q16(-20000));
+	EXPECT_FALSE(dsp::rayValid(bad));
+	int32_t u, v;
+	EXPECT_FALSE(dsp::undistortPixel(qa, q16(-20000), q16(-20000), &u, &v));
+	const dsp::RayQ good = dsp::pixelRay(qb, q16(b.calib.width / 2.0), q16(b.calib.height / 2.0));
+	EXPECT_TRUE(dsp::rayValid(good));
+	EXPECT_FALSE(dsp::triangulate(bad, good).valid);
+	// Image corners are always inside the domain.
+	for (double cu : {0.0, a.calib.width - 1.0})
+		for (double cv : {0.0, a.calib.height - 1.0})
+			EXPECT_TRUE(dsp::rayValid(dsp::pixelRay(qa, q16(cu), q16(cv))));
+}

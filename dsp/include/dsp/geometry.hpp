@@ -66,27 +66,50 @@ struct RayQ {
 struct TriangulationQ {
 	Vec3i pointMmQ16;       // least-squares point (closest to both rays)
 	int32_t gapMmQ16 = 0;   // closest distance between the two rays, mm q15_16
-	bool valid = false;     // false when the rays are (near) parallel
+	bool valid = false;     // false when the rays are (near) parallel (see triangulate)
 };
 
 // Unit vector (q1_30) along (x, y, z), components in any one q format, |component| < 2^62.
-// Block-shifted first, so the precision is 2^-30 whatever the length. Zero stays zero.
+// Block-shifted first, so the precision is 2^-31 whatever the length. Zero stays zero.
 [[nodiscard]] Vec3i unitVectorQ30(int64_t x, int64_t y, int64_t z);
 
-// Observed (distorted) pixel -> undistorted pixel, both q15_16. False if it does not converge.
+// Accuracies below are measured by tests/geometry/test_geometry.cpp over random rigs (cameras
+// 1-3 m from the origin, 0.5-2 m apart, 640x480 / 1280x720, f 400-1200 px, 0-10 % barrel at
+// the corners) against calib_model and real-number references fed the same q16 inputs.
+// Limits shared by all: positions within 16 m (|component| < 2^30 in q15_16) of the cameras.
+
+// Observed (distorted) pixel -> undistorted pixel, both q15_16 (error < 2e-5 px, i.e. the q16
+// output rounding). Newton on r^2 (3-5 steps). False outside the lens domain (see CameraQ) or
+// when Newton does not converge within 12 steps.
 [[nodiscard]] bool undistortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16,
 				  int32_t *outUQ16, int32_t *outVQ16);
-// Undistorted pixel -> observed pixel, both q15_16.
+// Undistorted pixel -> observed pixel, both q15_16 (error < 2e-5 px). Beyond the lens domain
+// the distortion factor is held at its edge value.
 void distortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16, int32_t *outUQ16, int32_t *outVQ16);
-// Observed pixel -> world ray through the camera centre (undistorts first).
+// Observed pixel -> world ray through the camera centre (undistorts first, in q3_28 without
+// going back to pixels). Direction error < 1e-7 rad. When the pixel cannot be undistorted the
+// direction is zero (rayValid() is false); triangulate() then reports valid = false.
 [[nodiscard]] RayQ pixelRay(const CameraQ &cam, int32_t uQ16, int32_t vQ16);
-// The point closest to both rays (linear least squares) and the rays' gap.
+[[nodiscard]] inline bool rayValid(const RayQ &r) { return r.dirQ30.x != 0 || r.dirQ30.y != 0 || r.dirQ30.z != 0; }
+// The point minimising the summed squared distance to both lines (the midpoint of their common
+// perpendicular, closed form via n = da x db) and the rays' gap. valid = false when the rays are
+// within 0.11 degrees of parallel (sin < 2^-9), when a closest point lies behind its ray's
+// origin, or when the result leaves the q15_16 range. Within 0.03 mm of the real-number least
+// squares over the working volume (18000 random cases; gap within 2e-4 mm).
 [[nodiscard]] TriangulationQ triangulate(const RayQ &a, const RayQ &b);
-// World point -> observed pixel (distorts). False when behind the camera or out of range.
+// World point -> observed pixel (distorts). False when behind the camera (w <= 0), when the
+// undistorted point lies beyond the lens domain (r' > sqrt(maxR), at most twice the corner
+// distance) or out of range. Within 4e-5 px of calib_model::project.
 [[nodiscard]] bool projectPoint(const CameraQ &cam, const Vec3i &pMmQ16, int32_t *uQ16, int32_t *vQ16);
-// Apparent radius in pixels (q15_16) of a sphere of radiusMmQ16 centred at pMmQ16.
+// Apparent radius in pixels (q15_16) of a sphere of radiusMmQ16 centred at pMmQ16: the
+// equal-area radius of its image under the camera map linearised at the centre (tangent-cone
+// half-angle exact; off-axis ellipse asymmetry and lens curvature across the blob ignored,
+// both second order in R/D). Within 0.05 % (0.04 px) of the projected true silhouette for
+// 10-30 mm markers. 0 when the camera is inside the sphere or the sphere does not project.
 [[nodiscard]] int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3i &pMmQ16, int32_t radiusMmQ16);
-// Intersections of a ray with a sphere; returns 0, 1 or 2 points, nearest the camera first.
+// Intersections of a ray (t >= 0 only) with a sphere; returns 0, 1 or 2 points, nearest the
+// camera first (1 when the origin is inside the sphere or the ray is exactly tangent).
+// Within 0.005 mm of the real-number solution away from grazing incidence.
 [[nodiscard]] int raySphere(const RayQ &ray, const Vec3i &centreMmQ16, int32_t radiusMmQ16, Vec3i out[2]);
 
 } // namespace mocapi::dsp
