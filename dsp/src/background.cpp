@@ -14,6 +14,10 @@ struct AccPixel {
 };
 static_assert(sizeof(AccPixel) == 12 && sizeof(BackgroundPixel) == 4);
 
+// The accumulators start 4 * w * h bytes into 8-byte aligned memory, so they are
+// 4-byte aligned (AccPixel needs 2); via void * to say so to -Wcast-align.
+inline AccPixel *accPixels(uint8_t *p) { return static_cast<AccPixel *>(static_cast<void *>(p)); }
+
 void clearAcc(AccPixel *acc, size_t n) {
 	for (size_t i = 0; i < n; ++i)
 		acc[i] = AccPixel{0, 0, 0, 255, 0, 255, 0, 255, 0};
@@ -57,7 +61,7 @@ void BackgroundModel::reset() {
 	frames_ = 0;
 	ready_ = false;
 	if (acc_ != nullptr)
-		clearAcc(reinterpret_cast<AccPixel *>(acc_), size_t(width_) * size_t(height_));
+		clearAcc(accPixels(acc_), size_t(width_) * size_t(height_));
 }
 
 // Scaling and overflow: at most kMaxBackgroundFrames (255) samples of <= 255 per
@@ -66,7 +70,7 @@ bool BackgroundModel::accumulate(const ImageView &frame) {
 	if (acc_ == nullptr || frame.width != width_ || frame.height != height_ ||
 	    frames_ >= kMaxBackgroundFrames)
 		return false;
-	AccPixel *acc = reinterpret_cast<AccPixel *>(acc_);
+	AccPixel *acc = accPixels(acc_);
 	// Learning runs a handful of times per session: the obvious per-pixel sampler is fine.
 	for (int32_t r = 0; r < height_; ++r) {
 		AccPixel *a = acc + int64_t{r} * width_;
@@ -84,7 +88,7 @@ bool BackgroundModel::accumulate(const ImageView &frame) {
 bool BackgroundModel::finish() {
 	if (acc_ == nullptr || frames_ == 0)
 		return false;
-	const AccPixel *acc = reinterpret_cast<const AccPixel *>(acc_);
+	const AccPixel *acc = accPixels(acc_);
 	const size_t n = size_t(width_) * size_t(height_);
 	const uint32_t f = static_cast<uint32_t>(frames_);
 	for (size_t i = 0; i < n; ++i) {
