@@ -282,7 +282,11 @@ bool refineCalibration(const Calibration &cal, const std::vector<CalibPoint> &pt
 	report->after = measure(refined, pts, train, held);
 	const RefineMeasures &b = report->before, &a = report->after;
 	// Accept rules: held-out bone spread must drop, held-out reprojection must not grow by
-	// more than 5 % + 0.02 px, and the calibration points must keep within 25 % + 0.05 px.
+	// more than 5 % + 0.02 px, and the calibration points must fit no worse than the
+	// original calibration predicts unseen points (its leave-one-out RMS) or, when that is
+	// unknown or smaller, than 1.25 x their original RMS + 0.05 px. (With thousands of
+	// marker residuals against a few points, the points' residual after refinement is close
+	// to a held-out figure; an in-sample fit of 8 points is far below the noise level.)
 	std::string why;
 	if (!(a.heldOutBoneSpreadMm < b.heldOutBoneSpreadMm))
 		why = "held-out bone-length spread did not drop (" + fmt("%.2f", b.heldOutBoneSpreadMm) +
@@ -291,11 +295,13 @@ bool refineCalibration(const Calibration &cal, const std::vector<CalibPoint> &pt
 		why = "held-out marker reprojection grew (" + fmt("%.3f", b.heldOutMarkerRmsPx) + " -> " +
 		      fmt("%.3f", a.heldOutMarkerRmsPx) + " px)";
 	else
-		for (int v = 0; v < 2 && why.empty(); ++v)
-			if (!(a.calibRmsPx[v] <= 1.25 * b.calibRmsPx[v] + 0.05))
+		for (int v = 0; v < 2 && why.empty(); ++v) {
+			const double limit = std::max(cal.cam[v].looRmsPx, 1.25 * b.calibRmsPx[v] + 0.05);
+			if (!(a.calibRmsPx[v] <= limit))
 				why = std::string("calibration points' residual in the ") + (v ? "right" : "left") +
 				      " camera grew (" + fmt("%.3f", b.calibRmsPx[v]) + " -> " +
-				      fmt("%.3f", a.calibRmsPx[v]) + " px)";
+				      fmt("%.3f", a.calibRmsPx[v]) + " px, limit " + fmt("%.3f", limit) + " px)";
+		}
 	if (!why.empty()) {
 		report->reason = "refinement rejected: " + why;
 		return true;

@@ -11,7 +11,9 @@
 // Solved by Levenberg-Marquardt with a central-difference Jacobian. Frames alternate between
 // training and held out; the refinement is accepted only when, on the held-out frames, the
 // bone-length spread drops and the marker reprojection residual does not grow, and the
-// calibration points' residual stays close to the original (see accept rules in refine.cpp).
+// calibration points' residual stays within the original calibration's leave-one-out RMS
+// (or 1.25 x its RMS + 0.05 px if larger); see the accept rules in refine.cpp.
+// looRmsPx of the output is carried over from the input (not recomputed).
 #include <string>
 #include <vector>
 
