@@ -30,13 +30,16 @@ RefMatrix refMatrix(YuvRange range) {
 					   : RefMatrix{0.0, 1.0, 1.0};
 }
 
-// Textbook BT.601 YUV -> RGB (real numbers, clamped) -> HSV.
-RefHsv refHsv(int y8, int u8, int v8, const RefMatrix &m) {
-	constexpr double kr = 0.299, kb = 0.114, kg = 1.0 - kr - kb;
-	const double y = m.cy * (y8 - m.yOff), u = m.cs * (u8 - 128), v = m.cs * (v8 - 128);
-	const double r = std::clamp(y + 2.0 * (1.0 - kr) * v, 0.0, 255.0);
-	const double g = std::clamp(y - 2.0 * (1.0 - kb) * kb / kg * u - 2.0 * (1.0 - kr) * kr / kg * v, 0.0, 255.0);
-	const double b = std::clamp(y + 2.0 * (1.0 - kb) * u, 0.0, 255.0);
+struct SweepStats {
+	double errV = 0, errS = 0, errSTimesV = 0, errHTimesD = 0;
+	double errHBand[4] = {};  // Dref >= 128, 64, 32, 8
+	double errSBand[4] = {};  // Vref >= 255, 128, 64, 32
+	uint64_t hueOutOfRange = 0;
+	uint64_t tableMismatch = 0, tableChecked = 0;
+};
+
+// HSV of a clamped real-number RGB (the textbook formulas).
+RefHsv refHsvFromRgb(double r, double g, double b) {
 	const double mx = std::max({r, g, b}), mn = std::min({r, g, b}), d = mx - mn;
 	double h = 0.0;
 	if (d > 0.0) {
@@ -52,21 +55,47 @@ RefHsv refHsv(int y8, int u8, int v8, const RefMatrix &m) {
 	return RefHsv{h, mx > 0.0 ? 255.0 * d / mx : 0.0, mx, d};
 }
 
-struct SweepStats {
-	double errV = 0, errS = 0, errSTimesV = 0, errHTimesD = 0;
-	double errHBand[4] = {};  // Dref >= 128, 64, 32, 8
-	double errSBand[4] = {};  // Vref >= 255, 128, 64, 32
-	uint64_t hueOutOfRange = 0;
-};
+// Textbook BT.601 YUV -> RGB (real numbers, clamped) -> HSV, written out plainly.
+RefHsv refHsv(int y8, int u8, int v8, const RefMatrix &m) {
+	constexpr double kr = 0.299, kb = 0.114, kg = 1.0 - kr - kb;
+	const double y = m.cy * (y8 - m.yOff), u = m.cs * (u8 - 128), v = m.cs * (v8 - 128);
+	const double r = std::clamp(y + 2.0 * (1.0 - kr) * v, 0.0, 255.0);
+	const double g = std::clamp(y - 2.0 * (1.0 - kb) * kb / kg * u - 2.0 * (1.0 - kr) * kr / kg * v, 0.0, 255.0);
+	const double b = std::clamp(y + 2.0 * (1.0 - kb) * u, 0.0, 255.0);
+	return refHsvFromRgb(r, g, b);
+}
 
 SweepStats sweep(YuvRange range) {
+	// The same real-number matrix as refHsv(), with the per-axis terms tabulated and
+	// hoisted out of the inner loop (the sweep also runs under qemu).
+	constexpr double kr = 0.299, kb = 0.114, kg = 1.0 - kr - kb;
 	const RefMatrix m = refMatrix(range);
+	double ly[256], rv[256], gu[256], gv[256], bu[256];
+	for (int i = 0; i < 256; ++i) {
+		ly[i] = m.cy * (i - m.yOff);
+		const double c = m.cs * (i - 128);
+		rv[i] = 2.0 * (1.0 - kr) * c;
+		gu[i] = 2.0 * (1.0 - kb) * kb / kg * c;
+		gv[i] = 2.0 * (1.0 - kr) * kr / kg * c;
+		bu[i] = 2.0 * (1.0 - kb) * c;
+	}
+	auto clamp = [](double x) { return x < 0.0 ? 0.0 : (x > 255.0 ? 255.0 : x); };
 	SweepStats st;
 	for (int y = 0; y < 256; ++y) {
 		for (int u = 0; u < 256; ++u) {
+			const double gy = ly[y] - gu[u];
+			const double b = clamp(ly[y] + bu[u]);
 			for (int v = 0; v < 256; ++v) {
 				const Hsv q = hsvFromYuv(uint8_t(y), uint8_t(u), uint8_t(v), range);
-				const RefHsv r = refHsv(y, u, v, m);
+				const RefHsv r = refHsvFromRgb(clamp(ly[y] + rv[v]), clamp(gy - gv[v]), b);
+				if (((y * 256 + u) * 256 + v) % 997 == 0) {
+					// The tabulated terms agree with the plain formula.
+					const RefHsv p = refHsv(y, u, v, m);
+					const double dh = std::fabs(p.h - r.h);
+					st.tableMismatch += std::fabs(p.v - r.v) > 1e-9 || std::fabs(p.s - r.s) > 1e-9 ||
+							    std::min(dh, 360.0 - dh) > 1e-9;
+					++st.tableChecked;
+				}
 				st.hueOutOfRange += q.h >= kHueSteps;
 				st.errV = std::max(st.errV, std::fabs(q.v - r.v));
 				const double es = std::fabs(q.s - r.s);
@@ -98,6 +127,8 @@ void checkSweep(YuvRange range, const char *name) {
 		    name, st.errV, st.errS, st.errSBand[0], st.errSBand[1], st.errSBand[2], st.errSBand[3],
 		    st.errSTimesV, st.errHTimesD, st.errHBand[0], st.errHBand[1], st.errHBand[2], st.errHBand[3]);
 	EXPECT_EQ(st.hueOutOfRange, 0u);
+	EXPECT_EQ(st.tableMismatch, 0u);
+	EXPECT_GT(st.tableChecked, 16000u);
 	EXPECT_LE(st.errV, kMaxErrV);
 	EXPECT_LE(st.errSTimesV, kErrSTimesV);
 	EXPECT_LE(st.errHTimesD, kErrHTimesD);
