@@ -25,7 +25,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
     add_custom_command(TARGET mocapi POST_BUILD
       COMMAND ${CMAKE_COMMAND} -E copy_if_different "${MOCAPI_BOARD_CONF}" "$<TARGET_FILE_DIR:mocapi>/board.conf"
       VERBATIM)
-    set_property(GLOBAL PROPERTY MOCAPI_BOARD_CONF_COPIED TRUE)
   endif()
 endif()
 
