@@ -350,10 +350,16 @@ struct Stats {
 	std::vector<double> err[4];  // by status
 	int swaps = 0;
 	int frames = 0;
+	int plausible = 0;  // frames with all six markers measured/single-view within 20 mm
 	int counts[4] = {0, 0, 0, 0};
 	void add(const dsp::PoseFrame &f, const Pose &truth)
 	{
 		++frames;
+		bool good = true;
+		for (int m = 0; m < 6; ++m)
+			good &= f.markers[m].status >= TrackStatus::kSingleView &&
+				norm(fromQ(f.markers[m].posMmQ16) - truth.m[m]) < 20;
+		plausible += good;
 		for (int m = 0; m < 6; ++m) {
 			const auto st = int(f.markers[m].status);
 			++counts[st];
@@ -384,7 +390,8 @@ struct Stats {
 	void print(const char *name) const
 	{
 		const char *names[4] = {"missing", "predicted", "single", "measured"};
-		std::printf("[%s] frames %d swaps %d\n", name, frames, swaps);
+		std::printf("[%s] frames %d swaps %d plausible (all six within 20 mm) %.2f %%\n", name, frames, swaps,
+			    100.0 * plausible / frames);
 		for (int s = 1; s < 4; ++s)
 			std::printf("  %-9s n=%5d  mean %.2f mm  p50 %.2f  p99 %.2f  max %.2f\n", names[s],
 				    int(err[s].size()), mean(err[s]), pct(err[s], 0.5), pct(err[s], 0.99),
@@ -496,8 +503,9 @@ TEST(Tracker, LongRandomSequenceKeepsPairingAndIdentity)
 	EXPECT_LT(Stats::mean(all.err[3]), 2.0);
 	EXPECT_LT(Stats::pct(all.err[3], 0.99), 8.0);
 	EXPECT_LT(Stats::pct(all.err[2], 0.5), 10.0);
-	// Plausible pose: every marker measured or single-view within 20 mm.
 	EXPECT_LT(Stats::pct(all.err[2], 0.95), 25.0);
+	// Plausible pose (every marker measured or single-view within 20 mm); the paper: 75 %.
+	EXPECT_GT(all.plausible, all.frames * 98 / 100);
 }
 
 TEST(Tracker, FilteredSequenceStaysCloseAndSmooth)
@@ -801,6 +809,8 @@ TEST(Tracker, MergedBlobMakesThatViewUnusable)
 		}
 		EXPECT_EQ(f.joints[0].status, TrackStatus::kSingleView);
 		EXPECT_EQ(f.joints[1].status, TrackStatus::kSingleView);
+		EXPECT_TRUE(h.tr.debug().blobBits[1][1][0] & (dsp::kBlobLarge | dsp::kBlobElongated));  // not a disc
+		EXPECT_FALSE(h.tr.debug().blobBits[1][1][0] & dsp::kBlobUsed);
 	}
 	std::printf("[merged] worst single-view elbow error %.2f mm\n", worst);
 }
@@ -895,6 +905,60 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 	EXPECT_EQ(f.joints[1].status, TrackStatus::kMissing);
 	EXPECT_GE(f.markers[2].status, TrackStatus::kSingleView);
 	EXPECT_EQ(f.joints[3].status, TrackStatus::kMeasured);
+}
+
+TEST(Tracker, ShoulderSeenOnceUsesTheShoulderWidth)
+{
+	Harness h(rawConfig());
+	h.ren.exact = true;
+	Actor actor(121, 0.3, false);
+	warmUp(h, actor, 60);
+	ASSERT_TRUE(h.tr.boneLearned(dsp::kBoneWidth));
+	double worst = 0;
+	int judged = 0;
+	for (int i = 0; i < 20; ++i) {
+		const Pose p = actor.at((60 + i) * 0.04);
+		bool pl[6] = {true, true, true, i % 2 == 0, true, true};  // right shoulder: one view only
+		bool pr[6] = {true, true, true, i % 2 == 1, true, true};
+		dsp::DetectResult l, r;
+		h.observe(p, pl, pr, &l, &r);
+		const dsp::PoseFrame f = h.stepDet(l, r);
+		if (!cleanIn(h.rig.cam[i % 2 ? 1 : 0], i % 2 ? r : l, p.m[3], 0))
+			continue;
+		++judged;
+		EXPECT_EQ(f.markers[3].status, TrackStatus::kSingleView) << i;
+		const double e = norm(fromQ(f.markers[3].posMmQ16) - p.m[3]);
+		worst = std::max(worst, e);
+		EXPECT_LT(e, 3.0) << i;
+	}
+	EXPECT_GE(judged, 15);
+	std::printf("[shoulder single view] %d frames, worst %.2f mm\n", judged, worst);
+}
+
+TEST(Tracker, PairingsOutsideTheWorkingVolumeAreRejected)
+{
+	dsp::TrackerConfig cfg = rawConfig();
+	cfg.volumeMaxMmQ16.y = 400 << 16;  // cuts off the shoulders (y ~ 450)
+	Harness h(cfg);
+	Actor actor(131, 0.3, false);
+	const Pose p = actor.at(0);
+	const dsp::PoseFrame f = h.step(p);
+	EXPECT_EQ(f.markers[0].status, TrackStatus::kMissing);
+	EXPECT_EQ(f.markers[3].status, TrackStatus::kMissing);
+	int volume = 0;
+	for (int i = 0; i < 2; ++i)
+		for (int j = 0; j < 2; ++j)
+			volume += h.tr.debug().pair[0][i][j] == dsp::PairVerdict::kVolume;
+	EXPECT_GE(volume, 2);  // at least the two true shoulder pairings
+	int kept = 0;
+	for (int m : {1, 2, 4, 5}) {  // the rest is still found, on the right arm
+		if (p.m[m].y > 380)
+			continue;  // (also outside, or too close to the cut)
+		++kept;
+		ASSERT_NE(f.markers[m].status, TrackStatus::kMissing) << m;
+		EXPECT_LT(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]), 3.0) << m;
+	}
+	EXPECT_GE(kept, 2);
 }
 
 TEST(Tracker, ResetForgetsEverything)
