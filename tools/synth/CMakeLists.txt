@@ -1,0 +1,12 @@
+# mocapi-synth: synthetic stereo takes with ground truth (host-side, double precision).
+find_package(PNG REQUIRED)
+
+add_library(mocapi_synth_core STATIC
+  src/bvh.cpp src/camera.cpp src/motion.cpp src/render.cpp src/scene.cpp src/take.cpp)
+target_include_directories(mocapi_synth_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(mocapi_synth_core PUBLIC mocapi_fw PNG::PNG PRIVATE mocapi_warnings)
+# Shipped backgrounds/ and motions/ are found through the source tree.
+target_compile_definitions(mocapi_synth_core PUBLIC MOCAPI_SYNTH_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_executable(mocapi-synth src/main.cpp)
+target_link_libraries(mocapi-synth PRIVATE mocapi_synth_core mocapi::cli11 mocapi_warnings)
