@@ -106,13 +106,26 @@ static_assert((-kYuvFullQ16.cbu * 128) >> 16 >= -kClampBias);
 // regrouped (chroma terms once per pair) and clamped by table, so the result is
 // bit-exact with hsvFromYuv + classBits. The matrix is a template constant so that
 // the coefficients are immediates.
+// Returns the OR of all n masks (0: nothing to drop or pack in this chunk).
 template <YuvRange R>
-inline void colourBits(const uint8_t *y, const uint8_t *u, const uint8_t *v, int32_t n,
-		       const ClassTableQ &t, uint8_t *mask) {
+inline uint32_t colourBits(const uint8_t *y, const uint8_t *u, const uint8_t *v, int32_t n,
+			   const ClassTableQ &t, uint8_t *mask) {
 	constexpr YuvMatrixQ16 m = R == YuvRange::kFull ? kYuvFullQ16 : kYuvLimitedQ16;
 	const uint8_t *clamp = kClamp.v + kClampBias;
 	const int32_t pairs = (n + 1) >> 1;
+	const bool reject = t.hasChromaReject;
+	uint32_t any = 0;
 	for (int32_t p = 0; p < pairs; ++p) {
+		if (reject) {
+			// No luma can put this chroma in a class: both pixels are empty. A branch,
+			// but a well predicted one on real scenes (long runs of non-marker colour).
+			const uint32_t k = uint32_t{u[p]} << 8 | v[p];
+			if ((t.rejectUv[k >> 6] >> (k & 63)) & 1u) {
+				mask[2 * p] = 0;
+				mask[2 * p + 1] = 0;
+				continue;
+			}
+		}
 		const int32_t du = u[p] - 128;
 		const int32_t dv = v[p] - 128;
 		const int32_t rt = m.crv * dv + (1 << 15);
@@ -124,7 +137,9 @@ inline void colourBits(const uint8_t *y, const uint8_t *u, const uint8_t *v, int
 						       clamp[(y0 + bt) >> 16]));
 		mask[2 * p + 1] = classBits(t, hsvFromRgb(clamp[(y1 + rt) >> 16], clamp[(y1 + gt) >> 16],
 							   clamp[(y1 + bt) >> 16]));
+		any |= uint32_t{mask[2 * p]} | mask[2 * p + 1];
 	}
+	return any;
 }
 
 // Clears the bits of pixels that match the background (branch-free per pixel).
@@ -171,7 +186,13 @@ void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassT
 		for (int32_t x0 = 0, word = 0; x0 < w; x0 += kChunk, ++word) {
 			const int32_t n = w - x0 < kChunk ? w - x0 : kChunk;
 			loadChunk<F>(src, r, x0, n, y, u, v);
-			colourBits<R>(y, u, v, n, t, mask);
+			// An empty chunk (common on real scenes with the chroma reject map) skips
+			// the background pass and the packing: the words are simply zero.
+			if (colourBits<R>(y, u, v, n, t, mask) == 0) {
+				for (int32_t c = 0; c < count; ++c)
+					planes[c].row(r)[word] = 0;
+				continue;
+			}
 			if (bgRow != nullptr)
 				dropBackground(bgRow + x0, lw, y, u, v, n, mask);
 			// Bytes past n: zero (also overwrites the odd padding pixel).
@@ -236,6 +257,26 @@ ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count, YuvRan
 	}
 	out->count = count;
 	return ClassTableStatus::kOk;
+}
+
+// Scaling and overflow: as hsvFromYuv; the OR of class bits fits uint8_t.
+bool buildChromaReject(ClassTableQ *t) {
+	if (t == nullptr)
+		return false;
+	for (uint32_t k = 0; k < 65536; ++k) {
+		const uint8_t u = static_cast<uint8_t>(k >> 8);
+		const uint8_t v = static_cast<uint8_t>(k & 255);
+		uint32_t any = 0;
+		for (int32_t y = 0; y < 256; ++y)
+			any |= classBits(*t, hsvFromYuv(static_cast<uint8_t>(y), u, v, t->range));
+		const uint64_t bit = uint64_t{1} << (k & 63);
+		if (any == 0)
+			t->rejectUv[k >> 6] |= bit;
+		else
+			t->rejectUv[k >> 6] &= ~bit;
+	}
+	t->hasChromaReject = true;
+	return true;
 }
 
 Yuv8 sampleYuv(const ImageView &s, int32_t col, int32_t row) {

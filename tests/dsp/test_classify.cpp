@@ -545,5 +545,61 @@ TEST(Classify, BackgroundDropKeepsOnlyTheNewMarker) {
 	}
 }
 
+TEST(Classify, ChromaRejectMapIsExactAndChangesNothing) {
+	std::mt19937 rng(31337);
+	for (int count : {3, 8}) {
+		ClassTableQ t = table(count);
+		ClassTableQ tr = t;
+		ASSERT_TRUE(buildChromaReject(&tr));
+		ASSERT_TRUE(tr.hasChromaReject);
+		EXPECT_FALSE(buildChromaReject(nullptr));
+		// Exact both ways on a sample of chroma pairs: rejected iff no luma gives a class.
+		int wrong = 0, rejected = 0, sampled = 0;
+		for (uint32_t k = 0; k < 65536; k += 37) {
+			uint32_t any = 0;
+			for (int y = 0; y < 256; ++y)
+				any |= classBits(t, hsvFromYuv(uint8_t(y), uint8_t(k >> 8), uint8_t(k & 255), t.range));
+			const bool bit = (tr.rejectUv[k >> 6] >> (k & 63)) & 1u;
+			wrong += bit != (any == 0);
+			rejected += bit;
+			++sampled;
+		}
+		EXPECT_EQ(wrong, 0);
+		EXPECT_LT(rejected, sampled);
+		// (The 8-class table has an any-hue grey class, so nothing is rejectable there.)
+		if (count == 3) {
+			EXPECT_GT(rejected, sampled / 4);
+		}
+		// The kernel gives the same planes with and without the map, with and without
+		// background, in every format.
+		for (PixelFormat f : kFormats) {
+			for (int32_t w : {1, 65, 641}) {
+				const int32_t h = 4;
+				const Logical l = randomLogical(w, h, is420(f), rng);
+				const Frame fr = pack(l, f, 3, rng);
+				std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
+				BackgroundModel bg;
+				ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
+				Logical lb = l;
+				for (size_t i = 0; i < lb.y.size(); i += 2)
+					lb.y[i] = uint8_t(lb.y[i] ^ 0xC0);
+				ASSERT_TRUE(bg.accumulate(pack(lb, f, 0, rng).view));
+				ASSERT_TRUE(bg.finish());
+				for (const BackgroundModel *bgp : {static_cast<const BackgroundModel *>(nullptr), static_cast<const BackgroundModel *>(&bg)}) {
+					Planes plain(w, h, count), fast(w, h, count), ref(w, h, count);
+					classifyRows(fr.view, bgp, t, plain.data(), 0, h);
+					classifyRows(fr.view, bgp, tr, fast.data(), 0, h);
+					classifyRowsReference(fr.view, bgp, tr, ref.data(), 0, h);
+					EXPECT_EQ(fast.store, plain.store) << int(f) << " w " << w;
+					EXPECT_EQ(fast.store, ref.store) << int(f) << " w " << w;
+				}
+			}
+		}
+	}
+	// makeClassTable starts without a map.
+	ClassTableQ fresh = table(2);
+	EXPECT_FALSE(fresh.hasChromaReject);
+}
+
 } // namespace
 } // namespace mocapi::dsp

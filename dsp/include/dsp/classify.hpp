@@ -42,7 +42,10 @@ struct HsvBoxQ {
 
 // The converted table. The three masks are derived from box[] by makeClassTable:
 // bit c of hueMask[h] & satMask[s] & valMask[v] is set iff (h, s, v) is in box[c];
-// bits >= count are zero. About 2.1 KB; plain data, copy freely.
+// bits >= count are zero. Optional chroma reject map (buildChromaReject): bit
+// (u << 8 | v) of rejectUv set iff no luma 0..255 puts (y, u, v) in any class, so
+// classifyRows can skip both pixels of such a chroma pair without computing HSV.
+// About 10.3 KB; plain data, copy freely.
 struct ClassTableQ {
 	int32_t count = 0;
 	YuvRange range = YuvRange::kLimited;
@@ -50,6 +53,8 @@ struct ClassTableQ {
 	uint8_t hueMask[kHueSteps] = {};
 	uint8_t satMask[256] = {};
 	uint8_t valMask[256] = {};
+	bool hasChromaReject = false;  // rejectUv valid (set by buildChromaReject only)
+	uint64_t rejectUv[65536 / 64] = {};
 };
 
 enum class ClassTableStatus : uint8_t {
@@ -64,6 +69,13 @@ enum class ClassTableStatus : uint8_t {
 // (count 0) so a misconfigured detector classifies nothing.
 [[nodiscard]] ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count,
 					      YuvRange range, ClassTableQ *out);
+
+// Fills t->rejectUv and sets hasChromaReject. Exhaustive over all 2^24 (y, u, v)
+// with hsvFromYuv, so exact by construction: about 0.2 s on a desktop core, ~1 s on
+// a Pi 4; call once after makeClassTable (at start-up), not per frame. Speeds up
+// classifyRows on real scenes, where most chroma pairs cannot be a marker; results
+// are bit-identical with or without it. False if t is null.
+[[nodiscard]] bool buildChromaReject(ClassTableQ *t);
 
 // Direct box test (the reference path uses this, the fast path the masks).
 [[nodiscard]] constexpr bool inBox(const HsvBoxQ &b, Hsv p) {
