@@ -14,6 +14,16 @@
 //   hueHi likewise (an upper bound of 360 means 1535),
 //   sat/val = round(pct * 255 / 100).
 // Grey pixels have hue 0 (red); give a class satLoPct > 0 to keep greys out.
+//
+// Speed of the portable kernel (GCC 12 -O2, one x86-64 core of a shared, loaded
+// machine, 640x480 NV12, 3 classes; callgrind instruction counts are load-free):
+//   worst case, random colours:  ~99 instructions/pixel, ~6-9 ns/pixel;
+//                                +40 instructions/pixel with background drop;
+//   scene-like frame (grey wall, skin, small markers) with buildChromaReject:
+//                                ~0.9 ns/pixel, ~1.4 ns/pixel with background;
+//   classifyRowsReference:       ~237 instructions/pixel, ~25 ns/pixel.
+// The per-pixel work is branch-free (random data costs the same as real data)
+// except the per-pair reject test and a per-64-pixel skip of empty chunks.
 #include <cstdint>
 
 #include "dsp/background.hpp"
