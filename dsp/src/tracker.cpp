@@ -17,6 +17,9 @@ constexpr int64_t kPiQ16 = 205887;         // round(pi * 2^16)
 constexpr int64_t kBboxSlackQ16 = 183501;  // round(2.8 * 2^16): a disc's bbox side is <= 2r, allow 1.4x
 constexpr int64_t kBboxShortQ16 = 104858;  // round(1.6 * 2^16): 0.8 of the diameter 2r
 constexpr int64_t kGrazeCosQ16 = 22938;   // round(0.35 * 2^16): below, the sphere depth is weak
+constexpr int64_t kBboxShortEarlyQ16 = 78643;  // round(1.2 * 2^16): before the area scale is learned
+constexpr int64_t kAreaAgreeQ16 = 9830;        // round(0.15 * 2^16): both views' ratios within 15 %
+constexpr int64_t kMergeHintQ16 = 85197;  // round(1.3 * 2^16): the larger of two disagreeing views is a merge
 constexpr int64_t kUsPerS = 1000000;
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
@@ -98,6 +101,11 @@ void Tracker::reset()
 	}
 	for (Bone &b : bones_)
 		b = Bone{};
+	for (int c = 0; c < kNumColours; ++c) {
+		areaStat_[c] = Bone{};
+		areaScaleQ16_[c] = kOneQ16;
+		radiusScaleQ16_[c] = kOneQ16;
+	}
 	midlineXMmQ16_ = cfg_.midlineXMmQ16;
 	frame_ = 0;
 	debug_ = TrackerDebug{};
@@ -161,20 +169,28 @@ uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ1
 	int64_t expQ16 = roundShift(roundShift(int64_t{r} * r, kQ16) * kPiQ16, kQ16);
 	if (expQ16 < (1 << 14))
 		expQ16 = 1 << 14;
-	const int64_t ratio = (int64_t{bl.area} << 32) / expQ16;
-	*ratioQ16 = sat32(ratio);
-	if (ratio < cfg_.occlusionRatioQ16)
+	const int64_t raw = (int64_t{bl.area} << 32) / expQ16;
+	*ratioQ16 = sat32(raw);
+	// Relative to the learned segmentation scale of this colour (real blobs come out smaller
+	// or larger than pi r^2); until it is learned the bounds are twice as permissive.
+	const Bone &scale = areaStat_[c];
+	const int64_t ratio = (raw << kQ16) / areaScaleQ16_[c];
+	const int64_t lo = scale.learned ? cfg_.occlusionRatioQ16 : cfg_.occlusionRatioQ16 / 2;
+	const int64_t hiR = scale.learned ? cfg_.mergedRatioQ16 : cfg_.mergedRatioQ16 * 3 / 2;
+	if (ratio < lo)
 		bits |= kBlobSmall;
-	if (ratio > cfg_.mergedRatioQ16)
+	if (ratio > hiR)
 		bits |= kBlobLarge;
+	const int64_t rs = roundShift(int64_t{r} * radiusScaleQ16_[c], kQ16);  // segmented radius
 	const int w = bl.x1 - bl.x0 + 1;
 	const int h = bl.y1 - bl.y0 + 1;
-	const int64_t hi = w < h ? h : w;
-	const int64_t lo = w < h ? w : h;
-	if ((hi << kQ16) > roundShift(int64_t{r} * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
+	const int64_t longSide = w < h ? h : w;
+	const int64_t shortSide = w < h ? w : h;
+	if ((longSide << kQ16) > roundShift(rs * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
 		bits |= kBlobLarge;
 	// A bite out of the disc shortens one side of its box below the expected diameter.
-	if ((lo << kQ16) < roundShift(int64_t{r} * kBboxShortQ16, kQ16) - kOneQ16)
+	const int64_t shortQ16 = scale.learned ? kBboxShortQ16 : kBboxShortEarlyQ16;
+	if ((shortSide << kQ16) < roundShift(rs * shortQ16, kQ16) - kOneQ16)
 		bits |= kBlobSmall;
 	return bits;
 }
@@ -206,8 +222,17 @@ void Tracker::buildObs(int c)
 				continue;
 			}
 			int32_t ra = 0, rb = 0;
-			const uint8_t ba = judgeBlob(0, c, i, t.pointMmQ16, &ra);
-			const uint8_t bb = judgeBlob(1, c, j, t.pointMmQ16, &rb);
+			uint8_t ba = judgeBlob(0, c, i, t.pointMmQ16, &ra);
+			uint8_t bb = judgeBlob(1, c, j, t.pointMmQ16, &rb);
+			// One marker seen from two sides shows the same relative size in both views; a
+			// clear disagreement means a bite (the smaller) or a merge (the larger, if big).
+			const int64_t rmin = ra < rb ? ra : rb;
+			const int64_t rmax = ra < rb ? rb : ra;
+			if (rmin * 4 < rmax * 3) {
+				const bool largeIsMerge = (rmax << kQ16) / areaScaleQ16_[c] > kMergeHintQ16;
+				uint8_t &victim = (ra < rb) != largeIsMerge ? ba : bb;
+				victim = static_cast<uint8_t>(victim | (largeIsMerge ? kBlobLarge : kBlobSmall));
+			}
 			debug_.areaRatioQ16[0][c][i] = ra;
 			debug_.areaRatioQ16[1][c][j] = rb;
 			debug_.blobBits[0][c][i] |= ba;
@@ -527,6 +552,38 @@ void Tracker::addBoneSample(int bone, int32_t len)
 		b.lengthMmQ16 = static_cast<int32_t>(b.lengthMmQ16 + roundShift(dev, 6));  // 1/64 per sample
 }
 
+// Segmentation scale per colour: the median raw area ratio of measured markers whose two
+// views agree (an occlusion or merge rarely affects both views alike), then tracked slowly.
+void Tracker::learnArea()
+{
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const int c = m % 3;
+		const Obs &o = obs_[c][bestObs_[m]];
+		if (best_[m].status != TrackStatus::kMeasured || o.kind != kObsStereo)
+			continue;
+		int32_t ra = 0, rb = 0;
+		(void)judgeBlob(0, c, o.blob[0], best_[m].pMmQ16, &ra);
+		(void)judgeBlob(1, c, o.blob[1], best_[m].pMmQ16, &rb);
+		const int64_t mean = (int64_t{ra} + rb) / 2;
+		if (mean <= 0 || absI(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
+			continue;
+		Bone &st = areaStat_[c];
+		if (!st.learned) {
+			st.samples[st.count++] = static_cast<int32_t>(mean);
+			if (st.count >= cfg_.boneLearnFrames) {
+				st.lengthMmQ16 = median(st.samples, st.count);
+				st.learned = true;
+			}
+		} else if (absI(mean - st.lengthMmQ16) * 8 < st.lengthMmQ16) {
+			st.lengthMmQ16 = static_cast<int32_t>(st.lengthMmQ16 + roundShift(mean - st.lengthMmQ16, 7));
+		}
+		if (st.learned && st.lengthMmQ16 > 0) {
+			areaScaleQ16_[c] = st.lengthMmQ16;
+			radiusScaleQ16_[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(st.lengthMmQ16) << kQ16));
+		}
+	}
+}
+
 void Tracker::learnBones()
 {
 	auto confident = [&](int m) {
@@ -568,6 +625,7 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 			debug_.areaRatioQ16[v][m % 3][o.blob[v]] = ratio;
 		}
 	}
+	learnArea();
 	learnBones();
 
 	for (int m = 0; m < kNumMarkers; ++m) {

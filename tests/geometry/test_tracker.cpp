@@ -907,6 +907,70 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 	EXPECT_EQ(f.joints[3].status, TrackStatus::kMeasured);
 }
 
+// Real segmentation gives blobs smaller than pi r^2 (edge pixels lost): the tracker learns
+// the scale per colour and judges occlusion relative to it.
+void shrinkAreas(dsp::DetectResult *d, double k)
+{
+	const double rk = std::sqrt(k);
+	for (int c = 0; c < 3; ++c)
+		for (int i = 0; i < d->cls[c].count; ++i) {
+			dsp::Blob &b = d->cls[c].blob[i];
+			b.area = uint32_t(std::lround(b.area * k));
+			const double cx = (b.x0 + b.x1) / 2.0, cy = (b.y0 + b.y1) / 2.0;
+			const double hw = (b.x1 - b.x0) / 2.0 * rk, hh = (b.y1 - b.y0) / 2.0 * rk;
+			b.x0 = int16_t(std::lround(cx - hw));
+			b.x1 = int16_t(std::lround(cx + hw));
+			b.y0 = int16_t(std::lround(cy - hh));
+			b.y1 = int16_t(std::lround(cy + hh));
+		}
+}
+
+TEST(Tracker, SegmentationAreaScaleIsLearned)
+{
+	Harness h(rawConfig());
+	Actor actor(141, 0.5, false);
+	Stats st;
+	for (int i = 0; i < 300; ++i) {
+		const Pose p = actor.at(i * 0.04);
+		dsp::DetectResult l, r;
+		h.observe(p, kAll, kAll, &l, &r);
+		shrinkAreas(&l, 0.7);
+		shrinkAreas(&r, 0.7);
+		const dsp::PoseFrame f = h.stepDet(l, r);
+		if (i >= 5)
+			st.add(f, p);
+	}
+	st.print("area scale 0.7");
+	for (int c = 0; c < 3; ++c) {
+		ASSERT_TRUE(h.tr.areaScaleLearned(c));
+		std::printf("[area scale] colour %d learned %.3f (truth ~0.70 times pixelisation)\n", c,
+			    h.tr.areaScaleQ16(c) / kQ16);
+		EXPECT_NEAR(h.tr.areaScaleQ16(c) / kQ16, 0.7, 0.06);
+	}
+	EXPECT_EQ(st.swaps, 0);
+	EXPECT_GT(st.counts[3], st.frames * 6 * 85 / 100);
+	EXPECT_LT(Stats::mean(st.err[3]), 2.0);
+	// Occlusion is still caught relative to the learned scale.
+	h.ren.exact = true;
+	int single = 0;
+	for (int i = 300; i < 310; ++i) {
+		const Pose p = actor.at(i * 0.04);
+		dsp::DetectResult l, r;
+		h.observe(p, kAll, kAll, &l, &r);
+		shrinkAreas(&l, 0.7);
+		shrinkAreas(&r, 0.7);
+		const int k = blobNear(h.rig.cam[0], l.cls[2], p.m[2]);
+		ASSERT_GE(k, 0);
+		dsp::Blob &b = l.cls[2].blob[k];
+		b.area = uint32_t(std::lround(b.area * 0.4));
+		b.cxQ16 += int32_t(std::lround(std::sqrt(b.area / 0.4 / 0.7 / M_PI) * kQ16));
+		const dsp::PoseFrame f = h.stepDet(l, r);
+		single += f.markers[2].status == TrackStatus::kSingleView;
+		EXPECT_LT(norm(fromQ(f.markers[2].posMmQ16) - p.m[2]), 4.0);
+	}
+	EXPECT_GE(single, 9);
+}
+
 TEST(Tracker, ShoulderSeenOnceUsesTheShoulderWidth)
 {
 	Harness h(rawConfig());

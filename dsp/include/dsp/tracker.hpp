@@ -14,8 +14,8 @@
 //
 // Memory: everything lives inside the Tracker object (fixed arrays, no heap):
 //   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
-//                     + 6 (sizeof(OneEuro3) + 64) + 5 (4 kBoneSamplesMax + 12) + ~2.5 KiB scratch
-// about 5 KiB on 64-bit targets (static_assert'ed below as <= kTrackerMaxBytes).
+//                     + 6 (sizeof(OneEuro3) + 72) + 8 (4 kBoneSamplesMax + 12) + ~2.5 KiB scratch
+// about 6.7 KiB on 64-bit targets (static_assert'ed below as <= kTrackerMaxBytes).
 // The per-frame stack use is under 512 bytes.
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
@@ -38,8 +38,10 @@ inline constexpr int32_t kTrackElbowRadiusMmQ16 = 20 << 16;      // 40 mm ball
 inline constexpr int32_t kTrackHandRadiusMmQ16 = 35 << 16;       // glove, seen as a ~70 mm blob
 inline constexpr int32_t kTrackMaxRayGapMmQ16 = 15 << 16;        // two rays of one marker pass within this
 inline constexpr int32_t kTrackMaxReprojPxQ16 = 3 << 16;         // mean reprojection error gate, px
-inline constexpr int32_t kTrackOcclusionRatioQ16 = 49152;        // round(0.75 * 2^16): area/expected below -> occluded
-inline constexpr int32_t kTrackMergedRatioQ16 = 111411;          // round(1.7 * 2^16): area/expected above -> merged
+inline constexpr int32_t kTrackOcclusionRatioQ16 = 49152;        // round(0.75 * 2^16): area/expected below -> occluded (*)
+inline constexpr int32_t kTrackMergedRatioQ16 = 111411;          // round(1.7 * 2^16): area/expected above -> merged (*)
+// (*) expected = pi r^2 times the colour's learned segmentation scale (median area ratio of
+//     measured markers whose two views agree); bounds are twice as wide until it is learned.
 inline constexpr int32_t kTrackMaxElongationQ16 = 98304;         // round(1.5 * 2^16): bbox long/short side
 inline constexpr uint32_t kTrackPredictUs = 150000;              // predicted this long after the last sighting
 inline constexpr uint32_t kTrackDampUs = 100000;                 // prediction damping time constant
@@ -106,7 +108,7 @@ enum class PairVerdict : uint8_t {
 struct TrackerDebug {
 	int8_t blob[2][kNumMarkers];                         // [view][marker] blob index used, -1 none
 	uint8_t blobBits[2][kNumColours][kBlobsPerClass];    // TrackBlobBits per view/colour/blob
-	int32_t areaRatioQ16[2][kNumColours][kBlobsPerClass];// area / (pi r^2) at the last judged depth
+	int32_t areaRatioQ16[2][kNumColours][kBlobsPerClass];// raw area / (pi r^2) at the last judged depth
 	PairVerdict pair[kNumColours][kBlobsPerClass][kBlobsPerClass];  // [colour][left i][right j]
 	int32_t pairGapMmQ16[kNumColours][kBlobsPerClass][kBlobsPerClass];
 	int64_t bestCostQ16;                                 // cost of the chosen assignment, mm q16
@@ -129,6 +131,9 @@ public:
 	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
 	[[nodiscard]] bool boneLearned(int bone) const { return bones_[bone].learned; }
 	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return bones_[bone].lengthMmQ16; }
+	// Learned blob area / (pi r^2) of a colour, q16 (1.0 until learned).
+	[[nodiscard]] bool areaScaleLearned(int colour) const { return areaStat_[colour].learned; }
+	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return areaScaleQ16_[colour]; }
 
 	static constexpr int kMaxObs = 1 + kBlobsPerClass * kBlobsPerClass + 2 * kBlobsPerClass;  // 9
 	static constexpr int kMaxHyps = kMaxObs * kMaxObs;                                          // 81
@@ -183,6 +188,7 @@ private:
 	[[nodiscard]] bool inVolume(const Vec3i &p) const;
 	[[nodiscard]] int32_t boneTol(int bone) const;
 	void learnBones();
+	void learnArea();
 	void addBoneSample(int bone, int32_t lenMmQ16);
 	void commit(uint64_t tUs, PoseFrame *out);
 
@@ -192,6 +198,9 @@ private:
 	Track track_[kNumMarkers];
 	OneEuro3 euro_[kNumMarkers];
 	Bone bones_[kNumBones];
+	Bone areaStat_[kNumColours];            // raw area ratio samples (q16), "length" = median
+	int32_t areaScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};
+	int32_t radiusScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};  // sqrt of the above
 	int32_t midlineXMmQ16_ = 0;
 	uint32_t frame_ = 0;
 
