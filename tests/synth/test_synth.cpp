@@ -374,17 +374,19 @@ TEST(SynthTake, CalibrationPointsMatchTrueCameras)
 		SynthOptions o = smallTake(d);
 		o.frames = 1;
 		o.calibPoints = n;
-		o.width = 640;
-		o.height = 480;
-		o.focal = 550;
+		if (n == 24) {  // full size once; the others at 320x240 (same field of view)
+			o.width = 640;
+			o.height = 480;
+			o.focal = 550;
+		}
 		std::string err;
 		ASSERT_TRUE(writeTake(o, &err)) << err;
 		mocapi::fw::Calibration cal;
 		ASSERT_TRUE(readTruthCalib(d + "/truth_calib.txt", &cal, &err)) << err;
 		for (const auto &c : cal.cam) {
-			EXPECT_EQ(c.cx, 319.5);
-			EXPECT_EQ(c.cy, 239.5);
-			EXPECT_EQ(c.scale, 550);
+			EXPECT_EQ(c.cx, (o.width - 1) / 2.0);
+			EXPECT_EQ(c.cy, (o.height - 1) / 2.0);
+			EXPECT_EQ(c.scale, o.focal);
 			EXPECT_LT(c.k1, 0);  // mild barrel by default
 		}
 		const Csv pts = readCsv(d + "/calib_points.csv");
@@ -404,9 +406,9 @@ TEST(SynthTake, CalibrationPointsMatchTrueCameras)
 				ss += du * du + dv * dv;
 				cnt += 2;
 				EXPECT_GT(p.u, 0);
-				EXPECT_LT(p.u, 639);
+				EXPECT_LT(p.u, o.width - 1);
 				EXPECT_GT(p.v, 0);
-				EXPECT_LT(p.v, 479);
+				EXPECT_LT(p.v, o.height - 1);
 			}
 		}
 		const double rms = std::sqrt(ss / cnt);
