@@ -83,6 +83,13 @@ std::vector<uint8_t> tinyFramePlanes(const TinyTakeOptions &opt, int view, int k
 	return out;
 }
 
+void tinyMarkerPixel(const TinyTakeOptions &opt, int view, int k, int m, double *u, double *v)
+{
+	Disc d[6];
+	markers(k, d);
+	project(view, d[m].x, d[m].y, d[m].z, u, v, opt.width, opt.height);
+}
+
 std::string y4mHeader(int w, int h, const char *chroma)
 {
 	return "YUV4MPEG2 W" + std::to_string(w) + " H" + std::to_string(h) + " F30:1 Ip A1:1 C" + chroma + "\n";

@@ -22,6 +22,9 @@ void writeTinyTake(const std::string &dir, const TinyTakeOptions &opt = {});
 // The frame bytes of the Y4M frames (planes only), as written for view 0/1, frame k.
 std::vector<uint8_t> tinyFramePlanes(const TinyTakeOptions &opt, int view, int k, bool background);
 
+// Where the centre of marker m (dsp::Marker order) of frame k is drawn in view 0/1, px.
+void tinyMarkerPixel(const TinyTakeOptions &opt, int view, int k, int m, double *u, double *v);
+
 // The mocapi.conf written into tiny takes.
 std::string tinyConfig();
 

@@ -167,7 +167,9 @@ bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunSta
 			return false;
 		if (r == StereoReader::Result::kEnd)
 			break;
+		const uint64_t p0 = hal::monotonicNs();
 		stats->detectStatusOr |= s->pipeline->process(ctx.view[0], ctx.view[1], tUs, &pose);
+		stats->processNs += hal::monotonicNs() - p0;
 		for (const dsp::MarkerEstimate &m : pose.markers) {
 			if (m.status != dsp::TrackStatus::kMeasured)
 				continue;

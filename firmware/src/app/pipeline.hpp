@@ -94,7 +94,8 @@ struct RunStats {
 	uint64_t markersMeasured = 0;  // marker-frames with status kMeasured
 	int64_t reprojSumQ16 = 0;      // over measured markers
 	int32_t reprojWorstQ16 = 0;
-	uint64_t elapsedNs = 0;        // wall time of the loop (reading + processing)
+	uint64_t elapsedNs = 0;        // wall time of the loop (reading, processing, callbacks)
+	uint64_t processNs = 0;        // time inside Pipeline::process only
 	uint32_t detectStatusOr = 0;
 };
 [[nodiscard]] bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunStats *stats,

@@ -128,11 +128,13 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	}
 
 	const uint64_t markerSlots = st.frames * dsp::kNumMarkers;
-	const uint64_t fpsMilli = st.elapsedNs ? st.frames * 1000000000000ull / st.elapsedNs : 0;
+	const uint64_t fpsMilli = st.processNs ? st.frames * 1000000000000ull / st.processNs : 0;
+	const uint64_t wallMilli = st.elapsedNs ? st.frames * 1000000000000ull / st.elapsedNs : 0;
 	const int64_t meanQ16 = st.markersMeasured ? st.reprojSumQ16 / int64_t(st.markersMeasured) : 0;
 	std::fprintf(summary, "frames: %" PRIu64 "\n", st.frames);
-	std::fprintf(summary, "fps: %" PRIu64 ".%01" PRIu64 " (processing, including reading)\n", fpsMilli / 1000,
-		     (fpsMilli % 1000) / 100);
+	std::fprintf(summary, "fps: %" PRIu64 ".%01" PRIu64 " (pipeline, single thread; %" PRIu64 ".%01" PRIu64
+		     " with reading and output)\n",
+		     fpsMilli / 1000, (fpsMilli % 1000) / 100, wallMilli / 1000, (wallMilli % 1000) / 100);
 	std::fprintf(summary, "markers measured: %" PRIu64 " of %" PRIu64 " (%" PRIu64 ".%01" PRIu64 " %%)\n",
 		     st.markersMeasured, markerSlots,
 		     markerSlots ? st.markersMeasured * 100 / markerSlots : 0,
