@@ -9,8 +9,8 @@
 #   armhf  preset rpi3-armhf: build everything (32-bit size_t, plain char unsigned), run the
 #          tests labelled dsp, checks and board (MOCAPI_ARMHF_LABELS, a ctest -L regex) under
 #          qemu-arm -cpu max. MOCAPI_ARMHF_LABELS=all runs every test but `slow` there too.
-# Target-library sysroots (tools/sysroot/) are made first if missing and the Debian archive
-# is reachable (MOCAPI_SYSROOT_AUTO=0 to skip); without one, cross builds just lack them.
+# Target-library sysroots (tools/sysroot/, needed by the cross builds: libpng, libgpiod,
+# libcamera) are made first if sysroots/<arch> is missing (MOCAPI_SYSROOT_AUTO=0 to skip).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -47,8 +47,7 @@ if [ "${MOCAPI_SYSROOT_AUTO:-1}" = 1 ]; then
 	for arch in arm64 armhf; do
 		if [ ! -e "sysroots/$arch/.mocapi-sysroot" ]; then
 			stage "sysroot $arch (tools/sysroot/make-sysroot.sh)"
-			bash tools/sysroot/make-sysroot.sh "$arch" ||
-				echo "== WARNING: no $arch sysroot (archive unreachable?); cross builds go without target libraries"
+			bash tools/sysroot/make-sysroot.sh "$arch"
 		fi
 	done
 fi
