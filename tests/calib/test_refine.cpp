@@ -167,6 +167,7 @@ TEST(CalibRefine, GatesGrossOutliersAndNeedsEnoughFrames)
 	RefineReport rep;
 	RefineOptions opt;
 	opt.maxIterations = 10;
+	opt.leaveOneOutIterations = 4;  // keeps the test quick under qemu
 	ASSERT_TRUE(refineCalibration(start, pts, frames, &out, &rep, opt)) << rep.reason;
 	EXPECT_GE(rep.gated, 2 * swapped);
 	if (!rep.accepted) {
@@ -178,6 +179,37 @@ TEST(CalibRefine, GatesGrossOutliersAndNeedsEnoughFrames)
 	EXPECT_FALSE(refineCalibration(start, pts, few, &out, &rep, opt));
 	EXPECT_NE(rep.reason.find("too few usable frames"), std::string::npos) << rep.reason;
 	EXPECT_EQ(out.cam[0].dlt, start.cam[0].dlt);
+}
+
+TEST(CalibRefine, RejectsWhenBiasedMarkersDragTheWorldFrame)
+{
+	// A good 24-point calibration and marker centroids biased away from the image centre
+	// by 2 % of their radius in the left view (a blob-centroid bias the pipeline might
+	// have): fitting the markers lowers their residuals but breaks the world frame, which
+	// the calibration-point leave-one-out check must catch.
+	const Rig rig = test::makeRig(-0.006, 0.0);
+	const auto pts = test::makePoints(rig, 24, 0.3, 3, 800, 600, 400);
+	Calibration start;
+	StereoFitReport fit;
+	std::string err;
+	ASSERT_TRUE(calibrateStereo(pts, 640, 480, FitOptions{}, &start, &fit, &err)) << err;
+	auto frames = makeTake(rig, 120, 0.3, 8);
+	for (auto &f : frames)
+		for (auto &p : f.left) {
+			p.u += 0.02 * (p.u - 319.5);
+			p.v += 0.02 * (p.v - 239.5);
+		}
+	Calibration out;
+	RefineReport rep;
+	RefineOptions opt;
+	opt.leaveOneOutIterations = 4;  // keeps the test quick under qemu
+	ASSERT_TRUE(refineCalibration(start, pts, frames, &out, &rep, opt)) << rep.reason;
+	std::printf("%s", formatRefineReport(rep).c_str());
+	EXPECT_FALSE(rep.accepted);
+	EXPECT_NE(rep.reason.find("rejected"), std::string::npos) << rep.reason;
+	EXPECT_LT(rep.after.markerRmsPx, rep.before.markerRmsPx);  // the markers alone would say "better"
+	for (int v = 0; v < 2; ++v)
+		EXPECT_EQ(out.cam[v].dlt, start.cam[v].dlt);
 }
 
 } // namespace

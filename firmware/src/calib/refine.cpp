@@ -129,6 +129,117 @@ std::string fmt(const char *f, double v)
 	return buf;
 }
 
+// Minimises the refinement cost from `start` with the calibration points `pts` and the
+// training frames; false when the start is infeasible (a marker behind a camera).
+bool solve(const Calibration &start, const std::vector<CalibPoint> &pts, const std::vector<Frame> &train,
+	   const RefineOptions &opt, int maxIterations, Calibration *out, int *iterations)
+{
+	// Starting bone lengths: means over the training frames.
+	double bones[kNumBones], rmsDummy, spreadDummy;
+	measureFrames(start, train, &rmsDummy, &spreadDummy, bones);
+
+	// Residual count.
+	int nRes = 4 * static_cast<int>(pts.size());
+	for (const auto &f : train) {
+		for (int m = 0; m < 6; ++m)
+			nRes += 4 * f.valid[m];
+		for (const auto &be : kBoneEnds)
+			nRes += f.valid[be[0]] && f.valid[be[1]];
+	}
+	const int nCalRes = 4 * static_cast<int>(pts.size());
+	const double wCal = opt.calibPointWeight > 0
+				    ? opt.calibPointWeight
+				    : std::max(1.0, std::sqrt(double(nRes - nCalRes) / std::max(nCalRes, 1)));
+	Calibration work = start;
+	auto residuals = [&](const Eigen::VectorXd &x, Eigen::VectorXd *r) {
+		unpack(x, &work);
+		r->resize(nRes);
+		int k = 0;
+		for (int v = 0; v < 2; ++v) {
+			for (const auto &p : pts) {
+				double rr[2];
+				if (!pointResidual(work.cam[v], p.X, p.obs[v], rr, nullptr))
+					return false;
+				(*r)(k++) = wCal * rr[0];
+				(*r)(k++) = wCal * rr[1];
+			}
+		}
+		for (const auto &f : train) {
+			double X[6][3];
+			for (int m = 0; m < 6; ++m) {
+				if (!f.valid[m])
+					continue;
+				double rr[4];
+				if (!markerResidual(work, f, m, X[m], rr))
+					return false;
+				for (double q : rr)
+					(*r)(k++) = q;
+			}
+			for (int b = 0; b < kNumBones; ++b) {
+				const int a = kBoneEnds[b][0], e = kBoneEnds[b][1];
+				if (!f.valid[a] || !f.valid[e])
+					continue;
+				const double len = std::hypot(X[a][0] - X[e][0], X[a][1] - X[e][1], X[a][2] - X[e][2]);
+				(*r)(k++) = opt.boneWeightPxPerMm * (len - x(2 * kCamParams + b));
+			}
+		}
+		return true;
+	};
+	// Central-difference steps: about 1e-4 px of calibration-point motion per step.
+	Eigen::VectorXd step(kParams);
+	for (int v = 0; v < 2; ++v) {
+		double rms[kCamParams] = {};
+		for (const auto &p : pts) {
+			double rr[2], J[2][13];
+			if (pointResidual(start.cam[v], p.X, p.obs[v], rr, J))
+				for (int j = 0; j < kCamParams; ++j)
+					rms[j] += J[0][j] * J[0][j] + J[1][j] * J[1][j];
+		}
+		for (int j = 0; j < kCamParams; ++j) {
+			const double s = std::sqrt(rms[j] / (2.0 * std::max<size_t>(pts.size(), 1)));
+			step(v * kCamParams + j) = s > 0 ? 1e-4 / s : 1e-8;
+		}
+	}
+	for (int b = 0; b < kNumBones; ++b)
+		step(2 * kCamParams + b) = 1e-3;
+	lm::Function fn = [&](const Eigen::VectorXd &x, Eigen::VectorXd *r, Eigen::MatrixXd *J) {
+		if (!residuals(x, r))
+			return false;
+		if (!J)
+			return true;
+		J->resize(nRes, kParams);
+		Eigen::VectorXd rp, rm;
+		Eigen::VectorXd xp = x;
+		for (int j = 0; j < kParams; ++j) {
+			const bool fixedK = !opt.refineDistortion && j < 2 * kCamParams && j % kCamParams >= 11;
+			if (fixedK) {
+				J->col(j).setZero();
+				continue;
+			}
+			const double h = step(j);
+			xp(j) = x(j) + h;
+			const bool okp = residuals(xp, &rp);
+			xp(j) = x(j) - h;
+			const bool okm = residuals(xp, &rm);
+			xp(j) = x(j);
+			if (okp && okm)
+				J->col(j) = (rp - rm) / (2 * h);
+			else
+				J->col(j).setZero();
+		}
+		residuals(x, r);  // restore `work` to x
+		return true;
+	};
+	Eigen::VectorXd x = pack(start, bones);
+	const lm::Result res = lm::minimise(fn, &x, maxIterations);
+	*iterations = res.iterations;
+	if (!res.ok)
+		return false;
+	*out = start;
+	unpack(x, out);
+	return true;
+}
+
 } // namespace
 
 bool refineCalibration(const Calibration &cal, const std::vector<CalibPoint> &pts,
@@ -178,140 +289,76 @@ bool refineCalibration(const Calibration &cal, const std::vector<CalibPoint> &pt
 	report->framesHeldOut = static_cast<int>(held.size());
 	report->before = measure(cal, pts, train, held);
 
-	// Starting bone lengths: means over the training frames.
-	double bones[kNumBones], rmsDummy, spreadDummy;
-	measureFrames(cal, train, &rmsDummy, &spreadDummy, bones);
-
-	// Residual count.
-	int nRes = 4 * static_cast<int>(pts.size());
-	for (const auto &f : train) {
-		for (int m = 0; m < 6; ++m)
-			nRes += 4 * f.valid[m];
-		for (const auto &be : kBoneEnds)
-			nRes += f.valid[be[0]] && f.valid[be[1]];
-	}
-	Calibration work = cal;
-	auto residuals = [&](const Eigen::VectorXd &x, Eigen::VectorXd *r) {
-		unpack(x, &work);
-		r->resize(nRes);
-		int k = 0;
-		for (int v = 0; v < 2; ++v) {
-			for (const auto &p : pts) {
-				double rr[2];
-				if (!pointResidual(work.cam[v], p.X, p.obs[v], rr, nullptr))
-					return false;
-				(*r)(k++) = rr[0];
-				(*r)(k++) = rr[1];
-			}
-		}
-		for (const auto &f : train) {
-			double X[6][3];
-			for (int m = 0; m < 6; ++m) {
-				if (!f.valid[m])
-					continue;
-				double rr[4];
-				if (!markerResidual(work, f, m, X[m], rr))
-					return false;
-				for (double q : rr)
-					(*r)(k++) = q;
-			}
-			for (int b = 0; b < kNumBones; ++b) {
-				const int a = kBoneEnds[b][0], e = kBoneEnds[b][1];
-				if (!f.valid[a] || !f.valid[e])
-					continue;
-				const double len = std::hypot(X[a][0] - X[e][0], X[a][1] - X[e][1], X[a][2] - X[e][2]);
-				(*r)(k++) = opt.boneWeightPxPerMm * (len - x(2 * kCamParams + b));
-			}
-		}
-		return true;
-	};
-	// Central-difference steps: about 1e-4 px of calibration-point motion per step.
-	Eigen::VectorXd step(kParams);
-	for (int v = 0; v < 2; ++v) {
-		double rms[kCamParams] = {};
-		for (const auto &p : pts) {
-			double rr[2], J[2][13];
-			if (pointResidual(cal.cam[v], p.X, p.obs[v], rr, J))
-				for (int j = 0; j < kCamParams; ++j)
-					rms[j] += J[0][j] * J[0][j] + J[1][j] * J[1][j];
-		}
-		for (int j = 0; j < kCamParams; ++j) {
-			const double s = std::sqrt(rms[j] / (2.0 * std::max<size_t>(pts.size(), 1)));
-			step(v * kCamParams + j) = s > 0 ? 1e-4 / s : 1e-8;
-		}
-	}
-	for (int b = 0; b < kNumBones; ++b)
-		step(2 * kCamParams + b) = 1e-3;
-	lm::Function fn = [&](const Eigen::VectorXd &x, Eigen::VectorXd *r, Eigen::MatrixXd *J) {
-		if (!residuals(x, r))
-			return false;
-		if (!J)
-			return true;
-		J->resize(nRes, kParams);
-		Eigen::VectorXd rp, rm;
-		Eigen::VectorXd xp = x;
-		for (int j = 0; j < kParams; ++j) {
-			const bool fixedK = !opt.refineDistortion && j < 2 * kCamParams && j % kCamParams >= 11;
-			if (fixedK) {
-				J->col(j).setZero();
-				continue;
-			}
-			const double h = step(j);
-			xp(j) = x(j) + h;
-			const bool okp = residuals(xp, &rp);
-			xp(j) = x(j) - h;
-			const bool okm = residuals(xp, &rm);
-			xp(j) = x(j);
-			if (okp && okm)
-				J->col(j) = (rp - rm) / (2 * h);
-			else
-				J->col(j).setZero();
-		}
-		residuals(x, r);  // restore `work` to x
-		return true;
-	};
-	Eigen::VectorXd x = pack(cal, bones);
-	const lm::Result res = lm::minimise(fn, &x, opt.maxIterations);
-	report->iterations = res.iterations;
-	if (!res.ok) {
+	Calibration refined;
+	if (!solve(cal, pts, train, opt, opt.maxIterations, &refined, &report->iterations)) {
 		report->reason = "the starting calibration puts a marker behind a camera";
 		return false;
 	}
-	Calibration refined = cal;
-	unpack(x, &refined);
 	report->after = measure(refined, pts, train, held);
+	// Calibration-point leave-one-out: the plain fit's (from scratch without point i, the
+	// distortion terms of the input) against the refinement's (refined again without point i,
+	// from the refined calibration; the markers hold it near its minimum).
+	const int terms = cal.cam[0].k2 != 0 || cal.cam[1].k2 != 0 ? 2 : (cal.cam[0].k1 != 0 || cal.cam[1].k1 != 0 ? 1 : 0);
+	for (int v = 0; v < 2; ++v)
+		report->before.calibLooRmsPx[v] =
+			leaveOneOutRms(pts, v, cal.cam[v].width, cal.cam[v].height, terms);
+	if (pts.size() > static_cast<size_t>(kMinCalibPoints)) {
+		double ss[2] = {};
+		std::vector<CalibPoint> sub;
+		for (size_t i = 0; i < pts.size(); ++i) {
+			sub.clear();
+			for (size_t j = 0; j < pts.size(); ++j)
+				if (j != i)
+					sub.push_back(pts[j]);
+			Calibration c;
+			int it = 0;
+			if (!solve(refined, sub, train, opt, opt.leaveOneOutIterations, &c, &it))
+				c = refined;
+			for (int v = 0; v < 2; ++v) {
+				double rr[2];
+				if (pointResidual(c.cam[v], pts[i].X, pts[i].obs[v], rr, nullptr))
+					ss[v] += rr[0] * rr[0] + rr[1] * rr[1];
+				else
+					ss[v] += 1e6;
+			}
+		}
+		for (int v = 0; v < 2; ++v)
+			report->after.calibLooRmsPx[v] = std::sqrt(ss[v] / pts.size());
+	}
+	for (int v = 0; v < 2; ++v) {
+		refined.cam[v].rmsPx = report->after.calibRmsPx[v];
+		if (report->after.calibLooRmsPx[v] >= 0)
+			refined.cam[v].looRmsPx = report->after.calibLooRmsPx[v];
+	}
+	report->candidate = refined;
 	const RefineMeasures &b = report->before, &a = report->after;
 	// Accept rules: held-out bone spread must drop, held-out reprojection must not grow by
-	// more than 5 % + 0.02 px, and the calibration points must fit no worse than the
-	// original calibration predicts unseen points (its leave-one-out RMS) or, when that is
-	// unknown or smaller, than 1.25 x their original RMS + 0.05 px. (With thousands of
-	// marker residuals against a few points, the points' residual after refinement is close
-	// to a held-out figure; an in-sample fit of 8 points is far below the noise level.)
+	// more than 5 % + 0.02 px, and the calibration points' leave-one-out RMS over both views
+	// must drop (the held-out check of the world frame: biased marker centroids can lower
+	// both marker figures while dragging the cameras away from the true world).
 	std::string why;
+	const auto both = [](const double v[2]) { return std::sqrt((v[0] * v[0] + v[1] * v[1]) / 2); };
 	if (!(a.heldOutBoneSpreadMm < b.heldOutBoneSpreadMm))
 		why = "held-out bone-length spread did not drop (" + fmt("%.2f", b.heldOutBoneSpreadMm) +
 		      " -> " + fmt("%.2f", a.heldOutBoneSpreadMm) + " mm)";
 	else if (!(a.heldOutMarkerRmsPx <= 1.05 * b.heldOutMarkerRmsPx + 0.02))
 		why = "held-out marker reprojection grew (" + fmt("%.3f", b.heldOutMarkerRmsPx) + " -> " +
 		      fmt("%.3f", a.heldOutMarkerRmsPx) + " px)";
-	else
-		for (int v = 0; v < 2 && why.empty(); ++v) {
-			const double limit = std::max(cal.cam[v].looRmsPx, 1.25 * b.calibRmsPx[v] + 0.05);
-			if (!(a.calibRmsPx[v] <= limit))
-				why = std::string("calibration points' residual in the ") + (v ? "right" : "left") +
-				      " camera grew (" + fmt("%.3f", b.calibRmsPx[v]) + " -> " +
-				      fmt("%.3f", a.calibRmsPx[v]) + " px, limit " + fmt("%.3f", limit) + " px)";
-		}
+	else if (b.calibLooRmsPx[0] < 0 || a.calibLooRmsPx[0] < 0)
+		why = "too few calibration points for the leave-one-out check (need " +
+		      std::to_string(kMinCalibPoints + 1) + ")";
+	else if (!(both(a.calibLooRmsPx) < both(b.calibLooRmsPx)))
+		why = "calibration-point leave-one-out RMS did not drop (" + fmt("%.3f", both(b.calibLooRmsPx)) +
+		      " -> " + fmt("%.3f", both(a.calibLooRmsPx)) + " px)";
 	if (!why.empty()) {
 		report->reason = "refinement rejected: " + why;
 		return true;
 	}
-	for (int v = 0; v < 2; ++v)
-		refined.cam[v].rmsPx = a.calibRmsPx[v];
 	*out = refined;
 	report->accepted = true;
 	report->reason = "refinement accepted: held-out bone-length spread " + fmt("%.2f", b.heldOutBoneSpreadMm) +
-			 " -> " + fmt("%.2f", a.heldOutBoneSpreadMm) + " mm";
+			 " -> " + fmt("%.2f", a.heldOutBoneSpreadMm) + " mm, calibration-point leave-one-out " +
+			 fmt("%.3f", both(b.calibLooRmsPx)) + " -> " + fmt("%.3f", both(a.calibLooRmsPx)) + " px";
 	return true;
 }
 
@@ -327,9 +374,10 @@ std::string formatRefineReport(const RefineReport &r)
 	const char *name[2] = {"before", "after "};
 	for (int i = 0; i < 2; ++i) {
 		std::snprintf(buf, sizeof(buf),
-			      "  %s: calib points %.3f / %.3f px, markers %.3f px, held-out markers %.3f px, "
-			      "held-out bone spread %.2f mm, bones %.1f %.1f %.1f %.1f mm\n",
-			      name[i], m[i]->calibRmsPx[0], m[i]->calibRmsPx[1], m[i]->markerRmsPx,
+			      "  %s: calib points %.3f / %.3f px (leave-one-out %.3f / %.3f), markers %.3f px, "
+			      "held-out markers %.3f px, held-out bone spread %.2f mm, bones %.1f %.1f %.1f %.1f mm\n",
+			      name[i], m[i]->calibRmsPx[0], m[i]->calibRmsPx[1], m[i]->calibLooRmsPx[0],
+			      m[i]->calibLooRmsPx[1], m[i]->markerRmsPx,
 			      m[i]->heldOutMarkerRmsPx, m[i]->heldOutBoneSpreadMm, m[i]->boneLengthMm[0],
 			      m[i]->boneLengthMm[1], m[i]->boneLengthMm[2], m[i]->boneLengthMm[3]);
 		s += buf;

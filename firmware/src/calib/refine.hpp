@@ -10,10 +10,10 @@
 //  - boneWeightPxPerMm * (|marker a - marker b| - bone length) per bone and frame.
 // Solved by Levenberg-Marquardt with a central-difference Jacobian. Frames alternate between
 // training and held out; the refinement is accepted only when, on the held-out frames, the
-// bone-length spread drops and the marker reprojection residual does not grow, and the
-// calibration points' residual stays within the original calibration's leave-one-out RMS
-// (or 1.25 x its RMS + 0.05 px if larger); see the accept rules in refine.cpp.
-// looRmsPx of the output is carried over from the input (not recomputed).
+// bone-length spread drops, the marker reprojection residual does not grow, and the
+// calibration points' leave-one-out RMS (refinement redone without point i, residual of
+// point i) drops below the plain fit's; see the accept rules in refine.cpp. rmsPx and
+// looRmsPx of the output are the refined figures.
 #include <string>
 #include <vector>
 
@@ -29,14 +29,21 @@ inline constexpr int kBoneEnds[kNumBones][2] = {{0, 1}, {1, 2}, {3, 4}, {4, 5}};
 
 struct RefineOptions {
 	double boneWeightPxPerMm = 0.3;  // ~ 1 px per 3 mm: one pixel at 1.8 m with f = 550 px
+	// Weight of the calibration points' residuals against the markers' (1: pixels alike);
+	// 0: balance their totals (sqrt(marker residuals / point residuals)). Balancing makes a
+	// few points overfit again (worse on the synthetic tests); with weight 1, biased marker
+	// centroids can drag the world frame, which the leave-one-out accept rule catches.
+	double calibPointWeight = 1;
 	double gatePx = 4.0;             // drop observations reprojecting worse than this at the start
 	int maxFrames = 300;             // frames used (training + held out), spread over the take
 	int maxIterations = 30;
+	int leaveOneOutIterations = 8;   // per left-out calibration point (started from the result)
 	bool refineDistortion = true;
 };
 
 struct RefineMeasures {
 	double calibRmsPx[2] = {};        // calibration points, per camera
+	double calibLooRmsPx[2] = {-1, -1};  // calibration-point leave-one-out, per camera (< 0: n/a)
 	double markerRmsPx = 0;           // training frames' markers
 	double heldOutMarkerRmsPx = 0;    // held-out frames' markers
 	double heldOutBoneSpreadMm = 0;   // RMS deviation of held-out bone lengths from their means
@@ -52,6 +59,7 @@ struct RefineReport {
 	RefineMeasures before, after;
 	bool accepted = false;
 	std::string reason;               // why accepted or rejected
+	Calibration candidate;            // the refined calibration, accepted or not (diagnostics)
 };
 
 // Refines `cal` with calibration points `pts` and marker observations `frames`. *out
