@@ -29,14 +29,18 @@ struct InputArgs {
 
 void addInputOptions(CLI::App *cmd, InputArgs *a)
 {
-	cmd->add_option("TAKE", a->dir, "take directory (left.y4m, right.y4m, *_bg.y4m, calib.txt, mocapi.conf)")
-		->required();
-	cmd->add_option("--left", a->left, "left frames instead of TAKE/left.y4m (Y4M, or raw YUYV with --size)");
+	cmd->add_option("TAKE", a->dir,
+			"take directory (left.y4m, right.y4m, *_bg.y4m, calib.txt, mocapi.conf)")
+	    ->required();
+	cmd->add_option("--left", a->left,
+			"left frames instead of TAKE/left.y4m (Y4M, or raw YUYV with --size)");
 	cmd->add_option("--right", a->right, "right frames instead of TAKE/right.y4m");
 	cmd->add_option("--left-bg", a->leftBg, "empty-scene frames instead of TAKE/left_bg.y4m");
-	cmd->add_option("--right-bg", a->rightBg, "empty-scene frames instead of TAKE/right_bg.y4m");
+	cmd->add_option("--right-bg", a->rightBg,
+			"empty-scene frames instead of TAKE/right_bg.y4m");
 	cmd->add_option("--size", a->size, "WxH of raw YUYV input (v4l2-ctl --stream-to dumps)");
-	cmd->add_option("--fps", a->fps, "frame rate (30, 30000:1001, 29.97); overrides the Y4M F tag");
+	cmd->add_option("--fps", a->fps,
+			"frame rate (30, 30000:1001, 29.97); overrides the Y4M F tag");
 }
 
 bool toInputs(const InputArgs &a, fw::TakeInputs *in, std::string *err)
@@ -75,19 +79,22 @@ int main(int argc, char **argv)
 	if (argc >= 2 && std::strcmp(argv[1], "calibrate") == 0)
 		return fw::runCalibrate(argc - 1, argv + 1);
 
-	CLI::App app{"mocapi: optical motion capture with two cameras and colour markers", "mocapi"};
+	CLI::App app{"mocapi: optical motion capture with two cameras and colour markers",
+		     "mocapi"};
 	app.set_version_flag("--version", "mocapi " MOCAPI_VERSION);
 	app.require_subcommand(1);
 	app.footer("Run 'mocapi COMMAND --help' for a command's options.");
 
 	// Listed for --help only: dispatched above before parsing.
-	CLI::App *calibrate = app.add_subcommand("calibrate", "fit TAKE/calib.txt from TAKE/calib_points.csv");
+	CLI::App *calibrate =
+	    app.add_subcommand("calibrate", "fit TAKE/calib.txt from TAKE/calib_points.csv");
 	calibrate->allow_extras();
 
 	InputArgs replayIn;
 	fw::ReplayOptions replay;
 	bool noProgress = false;
-	CLI::App *rep = app.add_subcommand("replay", "run a recorded take through the pipeline, write poses CSV");
+	CLI::App *rep = app.add_subcommand(
+	    "replay", "run a recorded take through the pipeline, write poses CSV");
 	addInputOptions(rep, &replayIn);
 	rep->add_option("--csv", replay.csvPath, "poses CSV to write (default TAKE/poses.csv)");
 	rep->add_option("--overlay", replay.overlayDir, "write one overlay PNG per frame into DIR");
@@ -98,14 +105,19 @@ int main(int argc, char **argv)
 	fw::BenchOptions bench;
 	std::string layout = "yuyv";
 	double seconds = 1.0;
-	CLI::App *ben = app.add_subcommand("bench", "time detection and the per-frame pipeline on a take");
+	CLI::App *ben =
+	    app.add_subcommand("bench", "time detection and the per-frame pipeline on a take");
 	addInputOptions(ben, &benchIn);
-	ben->add_option("--layout", layout, "frame layout as the camera delivers it: yuyv, i422, nv12, i420")
-		->capture_default_str();
-	ben->add_option("--frames", bench.maxFrames, "frames to load (0 = all)")->capture_default_str();
-	ben->add_option("--seconds", seconds, "minimum time per measurement")->capture_default_str();
-	ben->add_option("--passes", bench.minPasses, "minimum passes over the frames per measurement")
-		->capture_default_str();
+	ben->add_option("--layout", layout,
+			"frame layout as the camera delivers it: yuyv, i422, nv12, i420")
+	    ->capture_default_str();
+	ben->add_option("--frames", bench.maxFrames, "frames to load (0 = all)")
+	    ->capture_default_str();
+	ben->add_option("--seconds", seconds, "minimum time per measurement")
+	    ->capture_default_str();
+	ben->add_option("--passes", bench.minPasses,
+			"minimum passes over the frames per measurement")
+	    ->capture_default_str();
 
 	try {
 		app.parse(argc, argv);
@@ -125,8 +137,10 @@ int main(int argc, char **argv)
 		if (!toInputs(benchIn, &bench.inputs, &err))
 			return fail(err);
 		if (!fw::parseLayout(layout, &bench.layout))
-			return fail("--layout: '" + layout + "' is not one of yuyv, i422, nv12, i420");
-		if (!(seconds >= 0 && seconds <= 3600) || bench.minPasses < 1 || bench.maxFrames < 0)
+			return fail("--layout: '" + layout +
+				    "' is not one of yuyv, i422, nv12, i420");
+		if (!(seconds >= 0 && seconds <= 3600) || bench.minPasses < 1 ||
+		    bench.maxFrames < 0)
 			return fail("bench: --seconds 0..3600, --passes >= 1, --frames >= 0");
 		bench.minTimeNs = uint64_t(seconds * 1e9);
 		const int rc = fw::runBench(bench, stdout, &err);

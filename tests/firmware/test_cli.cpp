@@ -26,7 +26,8 @@ struct Result {
 
 std::string tmpDir(const std::string &name)
 {
-	const fs::path p = fs::temp_directory_path() / ("mocapi_cli_" + std::to_string(::getpid()) + "_" + name);
+	const fs::path p =
+	    fs::temp_directory_path() / ("mocapi_cli_" + std::to_string(::getpid()) + "_" + name);
 	return p.string();
 }
 
@@ -34,7 +35,8 @@ Result mocapi(const std::string &args)
 {
 	static int n = 0;
 	const std::string base = tmpDir("run" + std::to_string(n++));
-	const std::string cmd = std::string("'") + MOCAPI_BIN + "' " + args + " >'" + base + ".out' 2>'" + base + ".err'";
+	const std::string cmd = std::string("'") + MOCAPI_BIN + "' " + args + " >'" + base +
+				".out' 2>'" + base + ".err'";
 	Result r;
 	const int st = std::system(cmd.c_str());
 	r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
@@ -73,7 +75,8 @@ TEST_F(CliTest, ReplayWritesTheContractCsvAndIsDeterministic)
 	ASSERT_EQ(a.code, 0) << a.err;
 	const Result b = mocapi("replay " + dir_ + " --csv " + dir_ + "/b.csv");
 	ASSERT_EQ(b.code, 0) << b.err;
-	const std::string csvA = test::readFile(dir_ + "/a.csv"), csvB = test::readFile(dir_ + "/b.csv");
+	const std::string csvA = test::readFile(dir_ + "/a.csv"),
+			  csvB = test::readFile(dir_ + "/b.csv");
 	EXPECT_EQ(csvA, csvB);
 	const auto rows = lines(csvA);
 	ASSERT_EQ(rows.size(), size_t(opt_.frames) + 1);
@@ -96,8 +99,9 @@ TEST_F(CliTest, ReplayWritesTheContractCsvAndIsDeterministic)
 	// The discs are plain and big: the pipeline must measure most of them.
 	EXPECT_GT(measured, opt_.frames * 6 / 2) << csvA;
 	EXPECT_NE(a.out.find("frames: 12"), std::string::npos) << a.out;
-	EXPECT_NE(a.out.find("markers measured: " + std::to_string(measured) + " of 72"), std::string::npos)
-		<< a.out;
+	EXPECT_NE(a.out.find("markers measured: " + std::to_string(measured) + " of 72"),
+		  std::string::npos)
+	    << a.out;
 	EXPECT_NE(a.out.find("reprojection error: mean "), std::string::npos);
 	// Piped: no progress bar on stderr.
 	EXPECT_EQ(a.err.find('\r'), std::string::npos);
@@ -120,7 +124,7 @@ TEST_F(CliTest, TimestampsFilesDriveTheTimeColumn)
 	const auto rows = lines(test::readFile(dir_ + "/poses.csv"));
 	ASSERT_EQ(rows.size(), 13u);
 	EXPECT_EQ(rows[1].substr(0, 10), "0,1000000,");
-	EXPECT_EQ(rows[3].substr(0, 10), "2,1066866,");  // 1e6 + 2 * 33333 + 200 (left.ts)
+	EXPECT_EQ(rows[3].substr(0, 10), "2,1066866,"); // 1e6 + 2 * 33333 + 200 (left.ts)
 }
 
 TEST_F(CliTest, TruncatedInputFailsAndKeepsTheOldCsv)
@@ -133,7 +137,7 @@ TEST_F(CliTest, TruncatedInputFailsAndKeepsTheOldCsv)
 	EXPECT_NE(r.code, 0);
 	EXPECT_NE(r.err.find("right.y4m"), std::string::npos) << r.err;
 	EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
-	EXPECT_EQ(test::readFile(dir_ + "/poses.csv"), good);  // not replaced by a partial file
+	EXPECT_EQ(test::readFile(dir_ + "/poses.csv"), good); // not replaced by a partial file
 	EXPECT_FALSE(fs::exists(dir_ + "/poses.csv.tmp"));
 }
 
@@ -142,7 +146,8 @@ TEST_F(CliTest, FrameCountMismatchIsAnError)
 	test::TinyTakeOptions shorter = opt_;
 	shorter.frames = 7;
 	test::writeTinyTake(dir_ + "_short", shorter);
-	fs::copy_file(dir_ + "_short/left.y4m", dir_ + "/left.y4m", fs::copy_options::overwrite_existing);
+	fs::copy_file(dir_ + "_short/left.y4m", dir_ + "/left.y4m",
+		      fs::copy_options::overwrite_existing);
 	fs::remove_all(dir_ + "_short");
 	const Result r = mocapi("replay " + dir_);
 	EXPECT_NE(r.code, 0);
@@ -157,7 +162,8 @@ TEST_F(CliTest, SizeAndChromaMismatchAreErrors)
 	test::TinyTakeOptions other = opt_;
 	other.width = 322;
 	test::writeTinyTake(dir_ + "_o", other);
-	fs::copy_file(dir_ + "_o/right.y4m", dir_ + "/right.y4m", fs::copy_options::overwrite_existing);
+	fs::copy_file(dir_ + "_o/right.y4m", dir_ + "/right.y4m",
+		      fs::copy_options::overwrite_existing);
 	Result r = mocapi("replay " + dir_);
 	EXPECT_NE(r.code, 0);
 	EXPECT_NE(r.err.find("size mismatch"), std::string::npos) << r.err;
@@ -166,7 +172,8 @@ TEST_F(CliTest, SizeAndChromaMismatchAreErrors)
 	other = opt_;
 	other.chroma420 = true;
 	test::writeTinyTake(dir_ + "_o", other);
-	fs::copy_file(dir_ + "_o/right.y4m", dir_ + "/right.y4m", fs::copy_options::overwrite_existing);
+	fs::copy_file(dir_ + "_o/right.y4m", dir_ + "/right.y4m",
+		      fs::copy_options::overwrite_existing);
 	fs::remove_all(dir_ + "_o");
 	r = mocapi("replay " + dir_);
 	EXPECT_NE(r.code, 0);
@@ -181,20 +188,21 @@ TEST_F(CliTest, CorruptAndAbsurdHeadersAreErrorsNotCrashes)
 	const struct {
 		std::string header, expect;
 	} cases[] = {
-		{"YUV4MPEG2 W0 H240 F30:1 C422", "bad width W0"},
-		{"YUV4MPEG2 W1000000000 H240 F30:1 C422", "bad width"},
-		{"YUV4MPEG2 W16384 H16384 F30:1 C422", "absurd frame size"},
-		{"YUV4MPEG2 W99999999999999999999999 H2 C422", "bad width"},
-		{"YUV4MPEG2 W320 F30:1 C422", "header has no height"},
-		{"YUV4MPEG2 W320 H240 F30:1 C444", "unsupported chroma C444"},
-		{"YUV4MPEG2 W320 H240 Fx C422", "bad frame rate"},
-		{"GARBAGE", "not a Y4M file"},
+	    {"YUV4MPEG2 W0 H240 F30:1 C422", "bad width W0"},
+	    {"YUV4MPEG2 W1000000000 H240 F30:1 C422", "bad width"},
+	    {"YUV4MPEG2 W16384 H16384 F30:1 C422", "absurd frame size"},
+	    {"YUV4MPEG2 W99999999999999999999999 H2 C422", "bad width"},
+	    {"YUV4MPEG2 W320 F30:1 C422", "header has no height"},
+	    {"YUV4MPEG2 W320 H240 F30:1 C444", "unsupported chroma C444"},
+	    {"YUV4MPEG2 W320 H240 Fx C422", "bad frame rate"},
+	    {"GARBAGE", "not a Y4M file"},
 	};
 	for (const auto &c : cases) {
 		test::writeFile(dir_ + "/left.y4m", c.header + body.substr(nl));
 		const Result r = mocapi("replay " + dir_);
 		EXPECT_EQ(r.code, 1) << c.header << ": " << r.err;
-		EXPECT_NE(r.err.find("left.y4m: " + c.expect), std::string::npos) << c.header << ": " << r.err;
+		EXPECT_NE(r.err.find("left.y4m: " + c.expect), std::string::npos)
+		    << c.header << ": " << r.err;
 	}
 	test::writeFile(dir_ + "/left.y4m", "");
 	const Result r = mocapi("replay " + dir_);
@@ -208,7 +216,9 @@ TEST_F(CliTest, ConfigErrorsNameFileLineAndKey)
 	test::writeFile(dir_ + "/mocapi.conf", test::tinyConfig() + "[tracker]\nmax_ray_gap = 3\n");
 	const Result r = mocapi("replay " + dir_);
 	EXPECT_EQ(r.code, 1);
-	EXPECT_NE(r.err.find("mocapi.conf:21: [tracker] max_ray_gap: unknown key"), std::string::npos) << r.err;
+	EXPECT_NE(r.err.find("mocapi.conf:21: [tracker] max_ray_gap: unknown key"),
+		  std::string::npos)
+	    << r.err;
 }
 
 TEST_F(CliTest, RawYuyvDumpsGiveTheSameCsvAsTheY4mFiles)
@@ -227,15 +237,17 @@ TEST_F(CliTest, RawYuyvDumpsGiveTheSameCsvAsTheY4mFiles)
 		}
 		test::writeFile(dir_ + "/" + view + ".yuyv", raw);
 	}
-	const Result r = mocapi("replay " + dir_ + " --left " + dir_ + "/left.yuyv --right " + dir_ +
-			     "/right.yuyv --size 320x240 --fps 30 --csv " + dir_ + "/raw.csv");
+	const Result r =
+	    mocapi("replay " + dir_ + " --left " + dir_ + "/left.yuyv --right " + dir_ +
+		   "/right.yuyv --size 320x240 --fps 30 --csv " + dir_ + "/raw.csv");
 	ASSERT_EQ(r.code, 0) << r.err;
 	EXPECT_EQ(test::readFile(dir_ + "/raw.csv"), test::readFile(dir_ + "/y4m.csv"));
 
 	// A dump that is not a whole number of frames.
 	fs::resize_file(dir_ + "/right.yuyv", fs::file_size(dir_ + "/right.yuyv") - 7);
-	const Result t = mocapi("replay " + dir_ + " --left " + dir_ + "/left.yuyv --right " + dir_ +
-			     "/right.yuyv --size 320x240 --fps 30 --csv " + dir_ + "/raw.csv");
+	const Result t =
+	    mocapi("replay " + dir_ + " --left " + dir_ + "/left.yuyv --right " + dir_ +
+		   "/right.yuyv --size 320x240 --fps 30 --csv " + dir_ + "/raw.csv");
 	EXPECT_EQ(t.code, 1);
 	EXPECT_NE(t.err.find("right.yuyv: frame 11: truncated"), std::string::npos) << t.err;
 	// --size without files, and a bad size.
@@ -248,7 +260,7 @@ TEST_F(CliTest, BenchPrintsTheFixedLastLineForEveryLayout)
 	const std::regex last("per-frame: [0-9]+ ns detect, [0-9]+ ns pipeline");
 	for (const char *layout : {"yuyv", "i422", "nv12", "i420"}) {
 		const Result r = mocapi(std::string("bench ") + dir_ + " --layout " + layout +
-				     " --frames 4 --seconds 0 --passes 1");
+					" --frames 4 --seconds 0 --passes 1");
 		ASSERT_EQ(r.code, 0) << layout << ": " << r.err;
 		const auto ls = lines(r.out);
 		ASSERT_FALSE(ls.empty());
@@ -273,7 +285,8 @@ TEST(Cli, VersionHelpAndUsageErrors)
 	EXPECT_NE(mocapi("frobnicate").code, 0);
 	r = mocapi("replay /nonexistent/take");
 	EXPECT_EQ(r.code, 1);
-	EXPECT_NE(r.err.find("/nonexistent/take/mocapi.conf: cannot open"), std::string::npos) << r.err;
+	EXPECT_NE(r.err.find("/nonexistent/take/mocapi.conf: cannot open"), std::string::npos)
+	    << r.err;
 }
 
 } // namespace

@@ -53,14 +53,16 @@ TEST(TakeConfig, MinimalFileGetsDocumentedDefaults)
 
 TEST(TakeConfig, EveryKeyIsApplied)
 {
-	const std::string text = kMinimal +
-				 "[background]\nthreshold = 31 ; comment\nluma_weight = 0.5\nnoise_gain = 3\nframes = 4\n"
-				 "[detect]\nyuv_range = full\nopen_iterations = 2\nclose_iterations = 0\nmin_area = 40\n"
-				 "[tracker]\nmax_ray_gap_mm = 9.5\nmax_reproj_px = 2\npredict_ms = 80\ndamp_ms = 50\n"
-				 "pred_gate_mm = 120\nbone_learn_frames = 10\nbone_tolerance = 0.1\n"
-				 "bone_tolerance_min_mm = 15\nmidline_x_mm = -12.5\nvolume_min = -900,-800,-700\n"
-				 "volume_max = 900, 1800 ,700\n"
-				 "[filter]\none_euro = off\nmin_cutoff_hz = 2\nbeta = 0.01\nd_cutoff_hz = 1.5\n";
+	const std::string text =
+	    kMinimal +
+	    "[background]\nthreshold = 31 ; comment\nluma_weight = 0.5\nnoise_gain = 3\nframes = "
+	    "4\n"
+	    "[detect]\nyuv_range = full\nopen_iterations = 2\nclose_iterations = 0\nmin_area = 40\n"
+	    "[tracker]\nmax_ray_gap_mm = 9.5\nmax_reproj_px = 2\npredict_ms = 80\ndamp_ms = 50\n"
+	    "pred_gate_mm = 120\nbone_learn_frames = 10\nbone_tolerance = 0.1\n"
+	    "bone_tolerance_min_mm = 15\nmidline_x_mm = -12.5\nvolume_min = -900,-800,-700\n"
+	    "volume_max = 900, 1800 ,700\n"
+	    "[filter]\none_euro = off\nmin_cutoff_hz = 2\nbeta = 0.01\nd_cutoff_hz = 1.5\n";
 	fw::TakeConfig c;
 	std::string err;
 	ASSERT_TRUE(fw::parseTakeConfig(text, "mocapi.conf", &c, &err)) << err;
@@ -73,15 +75,16 @@ TEST(TakeConfig, EveryKeyIsApplied)
 	EXPECT_EQ(c.volumeMax[1], 1800);
 	EXPECT_FALSE(c.oneEuro);
 	const dsp::TrackerConfig t = fw::makeTrackerConfig(c);
-	EXPECT_EQ(t.maxRayGapMmQ16, 622592);  // 9.5 * 2^16
-	EXPECT_EQ(t.midlineXMmQ16, -819200);  // -12.5 * 2^16
+	EXPECT_EQ(t.maxRayGapMmQ16, 622592); // 9.5 * 2^16
+	EXPECT_EQ(t.midlineXMmQ16, -819200); // -12.5 * 2^16
 	EXPECT_EQ(t.predictUs, 80000u);
 	EXPECT_EQ(t.volumeMinMmQ16.z, -700 * 65536);
 	EXPECT_FALSE(t.oneEuro.enabled);
-	EXPECT_EQ(t.oneEuro.betaQ16, 655);  // round(0.01 * 2^16)
+	EXPECT_EQ(t.oneEuro.betaQ16, 655); // round(0.01 * 2^16)
 	dsp::ClassTableQ table;
 	dsp::DetectConfig d;
-	ASSERT_TRUE(fw::makeDetectConfig(c, 64, 48, dsp::PixelFormat::kYuyv, &table, &d, &err)) << err;
+	ASSERT_TRUE(fw::makeDetectConfig(c, 64, 48, dsp::PixelFormat::kYuyv, &table, &d, &err))
+	    << err;
 	EXPECT_EQ(d.table, &table);
 	EXPECT_EQ(table.count, 3);
 	EXPECT_EQ(table.range, dsp::YuvRange::kFull);
@@ -104,8 +107,9 @@ TEST(TakeConfig, HueRangesMayWrapThroughRed)
 	EXPECT_EQ(c.marker[1].hsv.hueTo, 10);
 	dsp::ClassTableQ table;
 	dsp::DetectConfig d;
-	ASSERT_TRUE(fw::makeDetectConfig(c, 64, 48, dsp::PixelFormat::kI420, &table, &d, &err)) << err;
-	EXPECT_GT(table.box[1].hueLo, table.box[1].hueHi);  // wrapping box
+	ASSERT_TRUE(fw::makeDetectConfig(c, 64, 48, dsp::PixelFormat::kI420, &table, &d, &err))
+	    << err;
+	EXPECT_GT(table.box[1].hueLo, table.box[1].hueHi); // wrapping box
 	EXPECT_TRUE(dsp::inBox(table.box[1], dsp::Hsv{0, 200, 200}));
 	EXPECT_TRUE(dsp::inBox(table.box[1], dsp::Hsv{1530, 200, 200}));
 	EXPECT_FALSE(dsp::inBox(table.box[1], dsp::Hsv{768, 200, 200}));
@@ -121,39 +125,61 @@ TEST(TakeConfig, ErrorsNameFileLineSectionAndKey)
 	const struct {
 		std::string text, expect;
 	} cases[] = {
-		{kMinimal + "[body2]\n", "take/mocapi.conf:20: unknown section [body2]"},
-		{kMinimal + "[tracker]\nmax_gap = 3\n", "take/mocapi.conf:21: [tracker] max_gap: unknown key"},
-		{with("hue = 40..70", "colour = 40..70"), "take/mocapi.conf:13: [marker.hand] colour: unknown key"},
-		{with("hue = 40..70", "hue = 40..400"), "take/mocapi.conf:13: [marker.hand] hue: range 40..400 outside [0, 360] degrees"},
-		{with("hue = 40..70", "hue = 40"), "take/mocapi.conf:13: [marker.hand] hue: '40' is not a range A..B"},
-		{with("hue = 40..70", "hue = 40..40"), "[marker.hand] hue: empty hue range"},
-		{with("saturation = 40..100", "saturation = 80..20"), "take/mocapi.conf:14: [marker.hand] saturation: empty range 80..20 (A > B)"},
-		{with("saturation = 40..100", "saturation = 0..150"), "[marker.hand] saturation: range 0..150 outside [0, 100] percent"},
-		{with("saturation = 40..100", "saturation = a..b"), "[marker.hand] saturation: 'a..b' is not a range"},
-		{with("value = 30..100\n\n[body]", "value = -5..100\n\n[body]"), "[marker.hand] value: range -5..100 outside"},
-		{with("left = +x", "left = +y"), "take/mocapi.conf:18: [body] left: '+y' must be +x or -x"},
-		{with("rest = 0,-1,0", "rest = 0,0,0"), "take/mocapi.conf:19: [body] rest: zero-length direction"},
-		{with("rest = 0,-1,0", "rest = 0,-1"), "[body] rest: '0,-1' is not a vector x,y,z"},
-		{with("rest = 0,-1,0", "rest = 0,-1,0,1"), "[body] rest: '0,-1,0,1' is not a vector"},
-		{with("[body]\nleft = +x\nrest = 0,-1,0\n", ""), "take/mocapi.conf: missing section [body]"},
-		{with("[marker.elbow]", "[marker.elbo]"), "take/mocapi.conf:7: unknown section [marker.elbo]"},
-		{with("hue = 310..345\n", ""), "take/mocapi.conf:7: [marker.elbow] missing key hue"},
-		{kMinimal + "[detect]\nopen_iterations = 1.5\n", "take/mocapi.conf:21: [detect] open_iterations: '1.5' is not an integer"},
-		{kMinimal + "[detect]\nopen_iterations = 99\n", "[detect] open_iterations: value 99 out of range [0, 8]"},
-		{kMinimal + "[detect]\nyuv_range = wide\n", "[detect] yuv_range: 'wide' must be limited or full"},
-		{kMinimal + "[tracker]\nmax_ray_gap_mm = 3mm\n", "[tracker] max_ray_gap_mm: '3mm' is not a number"},
-		{kMinimal + "[tracker]\nmax_ray_gap_mm = nan\n", "[tracker] max_ray_gap_mm: 'nan' is not a number"},
-		{kMinimal + "[tracker]\nvolume_min = 0,0,0\nvolume_max = 10,0,10\n", "take/mocapi.conf:22: [tracker] volume_max: must exceed volume_min"},
-		{kMinimal + "[filter]\none_euro = maybe\n", "[filter] one_euro: 'maybe' is not on/off"},
-		{kMinimal + "[background]\nthreshold = 1\nthreshold = 2\n", "take/mocapi.conf:22: [background] threshold: duplicate key (first at line 21)"},
-		{kMinimal + "[body]\n", "take/mocapi.conf:20: duplicate section [body] (first at line 17)"},
-		{"hue = 1..2\n" + kMinimal, "take/mocapi.conf:1: key 'hue' outside any section"},
-		{kMinimal + "[detect\n", "take/mocapi.conf:20: malformed section header '[detect'"},
-		{kMinimal + "[detect]\njust words\n", "take/mocapi.conf:21: expected 'key = value', got 'just words'"},
+	    {kMinimal + "[body2]\n", "take/mocapi.conf:20: unknown section [body2]"},
+	    {kMinimal + "[tracker]\nmax_gap = 3\n",
+	     "take/mocapi.conf:21: [tracker] max_gap: unknown key"},
+	    {with("hue = 40..70", "colour = 40..70"),
+	     "take/mocapi.conf:13: [marker.hand] colour: unknown key"},
+	    {with("hue = 40..70", "hue = 40..400"),
+	     "take/mocapi.conf:13: [marker.hand] hue: range 40..400 outside [0, 360] degrees"},
+	    {with("hue = 40..70", "hue = 40"),
+	     "take/mocapi.conf:13: [marker.hand] hue: '40' is not a range A..B"},
+	    {with("hue = 40..70", "hue = 40..40"), "[marker.hand] hue: empty hue range"},
+	    {with("saturation = 40..100", "saturation = 80..20"),
+	     "take/mocapi.conf:14: [marker.hand] saturation: empty range 80..20 (A > B)"},
+	    {with("saturation = 40..100", "saturation = 0..150"),
+	     "[marker.hand] saturation: range 0..150 outside [0, 100] percent"},
+	    {with("saturation = 40..100", "saturation = a..b"),
+	     "[marker.hand] saturation: 'a..b' is not a range"},
+	    {with("value = 30..100\n\n[body]", "value = -5..100\n\n[body]"),
+	     "[marker.hand] value: range -5..100 outside"},
+	    {with("left = +x", "left = +y"),
+	     "take/mocapi.conf:18: [body] left: '+y' must be +x or -x"},
+	    {with("rest = 0,-1,0", "rest = 0,0,0"),
+	     "take/mocapi.conf:19: [body] rest: zero-length direction"},
+	    {with("rest = 0,-1,0", "rest = 0,-1"), "[body] rest: '0,-1' is not a vector x,y,z"},
+	    {with("rest = 0,-1,0", "rest = 0,-1,0,1"), "[body] rest: '0,-1,0,1' is not a vector"},
+	    {with("[body]\nleft = +x\nrest = 0,-1,0\n", ""),
+	     "take/mocapi.conf: missing section [body]"},
+	    {with("[marker.elbow]", "[marker.elbo]"),
+	     "take/mocapi.conf:7: unknown section [marker.elbo]"},
+	    {with("hue = 310..345\n", ""), "take/mocapi.conf:7: [marker.elbow] missing key hue"},
+	    {kMinimal + "[detect]\nopen_iterations = 1.5\n",
+	     "take/mocapi.conf:21: [detect] open_iterations: '1.5' is not an integer"},
+	    {kMinimal + "[detect]\nopen_iterations = 99\n",
+	     "[detect] open_iterations: value 99 out of range [0, 8]"},
+	    {kMinimal + "[detect]\nyuv_range = wide\n",
+	     "[detect] yuv_range: 'wide' must be limited or full"},
+	    {kMinimal + "[tracker]\nmax_ray_gap_mm = 3mm\n",
+	     "[tracker] max_ray_gap_mm: '3mm' is not a number"},
+	    {kMinimal + "[tracker]\nmax_ray_gap_mm = nan\n",
+	     "[tracker] max_ray_gap_mm: 'nan' is not a number"},
+	    {kMinimal + "[tracker]\nvolume_min = 0,0,0\nvolume_max = 10,0,10\n",
+	     "take/mocapi.conf:22: [tracker] volume_max: must exceed volume_min"},
+	    {kMinimal + "[filter]\none_euro = maybe\n", "[filter] one_euro: 'maybe' is not on/off"},
+	    {kMinimal + "[background]\nthreshold = 1\nthreshold = 2\n",
+	     "take/mocapi.conf:22: [background] threshold: duplicate key (first at line 21)"},
+	    {kMinimal + "[body]\n",
+	     "take/mocapi.conf:20: duplicate section [body] (first at line 17)"},
+	    {"hue = 1..2\n" + kMinimal, "take/mocapi.conf:1: key 'hue' outside any section"},
+	    {kMinimal + "[detect\n", "take/mocapi.conf:20: malformed section header '[detect'"},
+	    {kMinimal + "[detect]\njust words\n",
+	     "take/mocapi.conf:21: expected 'key = value', got 'just words'"},
 	};
 	for (const auto &c : cases) {
 		const std::string err = parseErr(c.text);
-		EXPECT_NE(err.find(c.expect), std::string::npos) << "expected: " << c.expect << "\n     got: " << err;
+		EXPECT_NE(err.find(c.expect), std::string::npos)
+		    << "expected: " << c.expect << "\n     got: " << err;
 	}
 }
 

@@ -17,7 +17,8 @@ using namespace mocapi;
 TEST(Observations, CentroidsOfMeasuredMarkersInBothViews)
 {
 	const std::string dir =
-		(std::filesystem::temp_directory_path() / ("mocapi_obs_" + std::to_string(::getpid()))).string();
+	    (std::filesystem::temp_directory_path() / ("mocapi_obs_" + std::to_string(::getpid())))
+		.string();
 	test::TinyTakeOptions opt;
 	test::writeTinyTake(dir, opt);
 	fw::Calibration cal;
@@ -34,11 +35,15 @@ TEST(Observations, CentroidsOfMeasuredMarkersInBothViews)
 			++valid;
 			double u, v;
 			test::tinyMarkerPixel(opt, 0, k, m, &u, &v);
-			EXPECT_NEAR(frames[size_t(k)].left[m].u, u, 1.0) << "frame " << k << " marker " << m;
-			EXPECT_NEAR(frames[size_t(k)].left[m].v, v, 1.0) << "frame " << k << " marker " << m;
+			EXPECT_NEAR(frames[size_t(k)].left[m].u, u, 1.0)
+			    << "frame " << k << " marker " << m;
+			EXPECT_NEAR(frames[size_t(k)].left[m].v, v, 1.0)
+			    << "frame " << k << " marker " << m;
 			test::tinyMarkerPixel(opt, 1, k, m, &u, &v);
-			EXPECT_NEAR(frames[size_t(k)].right[m].u, u, 1.0) << "frame " << k << " marker " << m;
-			EXPECT_NEAR(frames[size_t(k)].right[m].v, v, 1.0) << "frame " << k << " marker " << m;
+			EXPECT_NEAR(frames[size_t(k)].right[m].u, u, 1.0)
+			    << "frame " << k << " marker " << m;
+			EXPECT_NEAR(frames[size_t(k)].right[m].v, v, 1.0)
+			    << "frame " << k << " marker " << m;
 		}
 	EXPECT_GT(valid, opt.frames * 6 / 2);
 

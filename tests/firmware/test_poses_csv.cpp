@@ -24,16 +24,16 @@ TEST(PosesCsv, FixedPointFormatting)
 	EXPECT_EQ(fixed(0, 16, 2), "0.00");
 	EXPECT_EQ(fixed(1, 16, 2), "0.00");
 	EXPECT_EQ(fixed(-1, 16, 2), "0.00");  // no "-0.00"
-	EXPECT_EQ(fixed(655, 16, 2), "0.01");  // 0.009995 mm
+	EXPECT_EQ(fixed(655, 16, 2), "0.01"); // 0.009995 mm
 	EXPECT_EQ(fixed(-655, 16, 2), "-0.01");
-	EXPECT_EQ(fixed(327, 16, 2), "0.00");  // 0.00499 mm
-	EXPECT_EQ(fixed(328, 16, 2), "0.01");  // 0.00500 mm rounds away from zero
+	EXPECT_EQ(fixed(327, 16, 2), "0.00"); // 0.00499 mm
+	EXPECT_EQ(fixed(328, 16, 2), "0.01"); // 0.00500 mm rounds away from zero
 	EXPECT_EQ(fixed(12345 * 65536 + 6554, 16, 2), "12345.10");
 	EXPECT_EQ(fixed(INT32_MAX, 16, 2), "32768.00");
 	EXPECT_EQ(fixed(INT32_MIN, 16, 2), "-32768.00");
 	EXPECT_EQ(fixed(dsp::kOneQ30, 30, 6), "1.000000");
 	EXPECT_EQ(fixed(-dsp::kOneQ30, 30, 6), "-1.000000");
-	EXPECT_EQ(fixed(759250125, 30, 6), "0.707107");  // round(sqrt(0.5) * 2^30)
+	EXPECT_EQ(fixed(759250125, 30, 6), "0.707107"); // round(sqrt(0.5) * 2^30)
 	EXPECT_EQ(fixed(7, 0, 0), "7");
 	EXPECT_EQ(fixed(-7, 0, 3), "-7.000");
 }
@@ -42,7 +42,8 @@ TEST(PosesCsv, HeaderAndRow)
 {
 	const std::string h = fw::posesCsvHeader();
 	EXPECT_EQ(h.substr(0, 60), "frame,t_us,l_shoulder_x,l_shoulder_y,l_shoulder_z,l_shoulder");
-	EXPECT_NE(h.find(",r_hand_x,r_hand_y,r_hand_z,r_hand_ok,l_upper_w,l_upper_x,l_upper_y,l_upper_z,l_upper_ok,"),
+	EXPECT_NE(h.find(",r_hand_x,r_hand_y,r_hand_z,r_hand_ok,l_upper_w,l_upper_x,l_upper_y,l_"
+			 "upper_z,l_upper_ok,"),
 		  std::string::npos);
 	EXPECT_EQ(h.substr(h.size() - 28), "r_fore_y,r_fore_z,r_fore_ok\n");
 	EXPECT_EQ(std::count(h.begin(), h.end(), ','), 45);
@@ -68,8 +69,9 @@ TEST(PosesCsv, HeaderAndRow)
 
 TEST(AtomicFile, OnlyCommittedFilesAppear)
 {
-	const std::string path =
-		(std::filesystem::temp_directory_path() / ("mocapi_atomic_" + std::to_string(::getpid()))).string();
+	const std::string path = (std::filesystem::temp_directory_path() /
+				  ("mocapi_atomic_" + std::to_string(::getpid())))
+				     .string();
 	std::string err;
 	{
 		fw::AtomicFile f;

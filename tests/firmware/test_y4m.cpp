@@ -16,7 +16,9 @@ namespace fs = std::filesystem;
 
 std::string tmp(const std::string &name)
 {
-	return (fs::temp_directory_path() / ("mocapi_y4m_" + std::to_string(::getpid()) + "_" + name)).string();
+	return (fs::temp_directory_path() /
+		("mocapi_y4m_" + std::to_string(::getpid()) + "_" + name))
+	    .string();
 }
 
 // A w x h frame whose every byte encodes its plane and position.
@@ -37,9 +39,10 @@ TEST(Y4mHeader, EveryTagAndChroma)
 {
 	fw::Y4mHeader h;
 	std::string err;
-	ASSERT_TRUE(fw::parseY4mHeader("YUV4MPEG2 W640 H480 F30000:1001 It A128:117 C420mpeg2 XYSCSS=420 XCOLORRANGE=FULL",
-				       &h, &err))
-		<< err;
+	ASSERT_TRUE(fw::parseY4mHeader(
+	    "YUV4MPEG2 W640 H480 F30000:1001 It A128:117 C420mpeg2 XYSCSS=420 XCOLORRANGE=FULL", &h,
+	    &err))
+	    << err;
 	EXPECT_EQ(h.width, 640);
 	EXPECT_EQ(h.height, 480);
 	EXPECT_EQ(h.fpsNum, 30000);
@@ -55,11 +58,14 @@ TEST(Y4mHeader, EveryTagAndChroma)
 	const struct {
 		const char *tag;
 		dsp::PixelFormat f;
-	} chroma[] = {{" C422", dsp::PixelFormat::kI422},     {" C420jpeg", dsp::PixelFormat::kI420},
-		      {" C420", dsp::PixelFormat::kI420},     {" C420mpeg2", dsp::PixelFormat::kI420},
-		      {" C420paldv", dsp::PixelFormat::kI420}, {"", dsp::PixelFormat::kI420}};
+	} chroma[] = {
+	    {" C422", dsp::PixelFormat::kI422},	     {" C420jpeg", dsp::PixelFormat::kI420},
+	    {" C420", dsp::PixelFormat::kI420},	     {" C420mpeg2", dsp::PixelFormat::kI420},
+	    {" C420paldv", dsp::PixelFormat::kI420}, {"", dsp::PixelFormat::kI420}};
 	for (const auto &c : chroma) {
-		ASSERT_TRUE(fw::parseY4mHeader(std::string("YUV4MPEG2 W5 H3 F25:1") + c.tag, &h, &err)) << c.tag;
+		ASSERT_TRUE(
+		    fw::parseY4mHeader(std::string("YUV4MPEG2 W5 H3 F25:1") + c.tag, &h, &err))
+		    << c.tag;
 		EXPECT_EQ(h.format, c.f) << c.tag;
 	}
 }
@@ -69,24 +75,24 @@ TEST(Y4mHeader, BadHeadersSayWhatIsWrong)
 	const struct {
 		const char *line, *expect;
 	} cases[] = {
-		{"", "not a Y4M file"},
-		{"YUV4MPEG W2 H2", "not a Y4M file"},
-		{"YUV4MPEG2X W2 H2", "bad signature"},
-		{"YUV4MPEG2 H2", "no width"},
-		{"YUV4MPEG2 W2", "no height"},
-		{"YUV4MPEG2 W0 H2", "bad width W0"},
-		{"YUV4MPEG2 W-4 H2", "bad width W-4"},
-		{"YUV4MPEG2 W2 H1000000000", "bad height H1000000000"},
-		{"YUV4MPEG2 W2 H99999999999999999999999999", "bad height"},
-		{"YUV4MPEG2 W16384 H8192", "absurd frame size 16384x8192"},
-		{"YUV4MPEG2 W2x H2", "bad width"},
-		{"YUV4MPEG2 W2 H2 F30", "bad frame rate F30"},
-		{"YUV4MPEG2 W2 H2 F0:1", "bad frame rate"},
-		{"YUV4MPEG2 W2 H2 Ax:y", "bad pixel aspect"},
-		{"YUV4MPEG2 W2 H2 Iq", "bad interlace"},
-		{"YUV4MPEG2 W2 H2 Cmono", "unsupported chroma Cmono"},
-		{"YUV4MPEG2 W2 H2 C444", "unsupported chroma C444"},
-		{"YUV4MPEG2 W2 H2 Z9", "unknown tag 'Z'"},
+	    {"", "not a Y4M file"},
+	    {"YUV4MPEG W2 H2", "not a Y4M file"},
+	    {"YUV4MPEG2X W2 H2", "bad signature"},
+	    {"YUV4MPEG2 H2", "no width"},
+	    {"YUV4MPEG2 W2", "no height"},
+	    {"YUV4MPEG2 W0 H2", "bad width W0"},
+	    {"YUV4MPEG2 W-4 H2", "bad width W-4"},
+	    {"YUV4MPEG2 W2 H1000000000", "bad height H1000000000"},
+	    {"YUV4MPEG2 W2 H99999999999999999999999999", "bad height"},
+	    {"YUV4MPEG2 W16384 H8192", "absurd frame size 16384x8192"},
+	    {"YUV4MPEG2 W2x H2", "bad width"},
+	    {"YUV4MPEG2 W2 H2 F30", "bad frame rate F30"},
+	    {"YUV4MPEG2 W2 H2 F0:1", "bad frame rate"},
+	    {"YUV4MPEG2 W2 H2 Ax:y", "bad pixel aspect"},
+	    {"YUV4MPEG2 W2 H2 Iq", "bad interlace"},
+	    {"YUV4MPEG2 W2 H2 Cmono", "unsupported chroma Cmono"},
+	    {"YUV4MPEG2 W2 H2 C444", "unsupported chroma C444"},
+	    {"YUV4MPEG2 W2 H2 Z9", "unknown tag 'Z'"},
 	};
 	for (const auto &c : cases) {
 		fw::Y4mHeader h;
@@ -99,7 +105,7 @@ TEST(Y4mHeader, BadHeadersSayWhatIsWrong)
 TEST(Y4mReader, StreamsFramesWithParamsIntoOneBuffer)
 {
 	for (bool is420 : {false, true}) {
-		const int w = 5, h = 3;  // odd sizes: chroma 3 x 2 (4:2:0) or 3 x 3 (4:2:2)
+		const int w = 5, h = 3; // odd sizes: chroma 3 x 2 (4:2:0) or 3 x 3 (4:2:2)
 		const std::string path = tmp(is420 ? "s420.y4m" : "s422.y4m");
 		std::string file = test::y4mHeader(w, h, is420 ? "420paldv" : "422");
 		file += "FRAME\n" + planes(w, h, is420, 0);
@@ -118,7 +124,7 @@ TEST(Y4mReader, StreamsFramesWithParamsIntoOneBuffer)
 			ASSERT_EQ(r.next(&v, &err), fw::FrameReader::Result::kFrame) << err;
 			if (k == 0)
 				first = v.plane0;
-			EXPECT_EQ(v.plane0, first);  // the same buffer every frame
+			EXPECT_EQ(v.plane0, first); // the same buffer every frame
 			EXPECT_EQ(r.frameParams(), k == 1 ? "Ixyz XFOO=1" : "");
 			EXPECT_EQ(v.width, w);
 			EXPECT_EQ(v.height, h);
@@ -144,11 +150,11 @@ TEST(Y4mReader, TruncatedAndCorruptFramesAreErrors)
 	const struct {
 		std::string body, expect;
 	} cases[] = {
-		{frame + frame.substr(0, 10), "frame 1: truncated (4 of 16 bytes)"},
-		{frame + "FRA", "frame 1: truncated or corrupt FRAME line"},
-		{frame + "JUNK\n" + planes(4, 2, false, 0), "frame 1: corrupt data: expected FRAME"},
-		{"FRAMES\n" + planes(4, 2, false, 0), "frame 0: corrupt data: expected FRAME"},
-		{"FRAME " + std::string(5000, 'x') + "\n", "frame 0: truncated or corrupt FRAME line"},
+	    {frame + frame.substr(0, 10), "frame 1: truncated (4 of 16 bytes)"},
+	    {frame + "FRA", "frame 1: truncated or corrupt FRAME line"},
+	    {frame + "JUNK\n" + planes(4, 2, false, 0), "frame 1: corrupt data: expected FRAME"},
+	    {"FRAMES\n" + planes(4, 2, false, 0), "frame 0: corrupt data: expected FRAME"},
+	    {"FRAME " + std::string(5000, 'x') + "\n", "frame 0: truncated or corrupt FRAME line"},
 	};
 	for (const auto &c : cases) {
 		test::writeFile(path, head + c.body);
@@ -162,7 +168,7 @@ TEST(Y4mReader, TruncatedAndCorruptFramesAreErrors)
 		EXPECT_EQ(res, fw::FrameReader::Result::kError) << c.expect;
 		EXPECT_EQ(err, path + ": " + c.expect);
 	}
-	test::writeFile(path, "YUV4MPEG2 W4 H2");  // no end of header line
+	test::writeFile(path, "YUV4MPEG2 W4 H2"); // no end of header line
 	fw::Y4mReader r;
 	std::string err;
 	EXPECT_FALSE(r.open(path, &err));
@@ -181,7 +187,7 @@ TEST(RawYuyv, FramesAndTruncation)
 	test::writeFile(path, data);
 	fw::RawYuyvReader r;
 	std::string err;
-	EXPECT_FALSE(r.open(path, 3, 2, 30, 1, &err));  // odd width
+	EXPECT_FALSE(r.open(path, 3, 2, 30, 1, &err)); // odd width
 	ASSERT_TRUE(r.open(path, 4, 2, 30, 1, &err)) << err;
 	dsp::ImageView v;
 	for (int k = 0; k < 2; ++k) {
@@ -218,7 +224,7 @@ TEST(TakeInputs, SizeFpsAndTimeParsing)
 	EXPECT_EQ(fw::frameTimeUs(1, 30, 1), 33333u);
 	EXPECT_EQ(fw::frameTimeUs(2, 30, 1), 66667u);
 	EXPECT_EQ(fw::frameTimeUs(3, 30000, 1001), 100100u);
-	EXPECT_EQ(fw::frameTimeUs(1000000, 60, 1), 16666666667u);  // no overflow over long takes
+	EXPECT_EQ(fw::frameTimeUs(1000000, 60, 1), 16666666667u); // no overflow over long takes
 }
 
 TEST(StereoReader, PairsFramesAndUsesTimestamps)
@@ -267,7 +273,7 @@ TEST(StereoReader, PairsFramesAndUsesTimestamps)
 TEST(Convert, LayoutsKeepLumaAndChroma)
 {
 	test::TinyTakeOptions opt;
-	opt.width = 7;  // odd width
+	opt.width = 7; // odd width
 	opt.height = 5;
 	const std::vector<uint8_t> p = test::tinyFramePlanes(opt, 0, 0, false);
 	// Put a distinct value at every sample.
@@ -275,8 +281,8 @@ TEST(Convert, LayoutsKeepLumaAndChroma)
 	for (size_t i = 0; i < q.size(); ++i)
 		q[i] = uint8_t(i * 37 + 11);
 	const dsp::ImageView src = fw::tightView(dsp::PixelFormat::kI422, q.data(), 7, 5);
-	for (dsp::PixelFormat f : {dsp::PixelFormat::kYuyv, dsp::PixelFormat::kI422, dsp::PixelFormat::kNv12,
-				  dsp::PixelFormat::kI420}) {
+	for (dsp::PixelFormat f : {dsp::PixelFormat::kYuyv, dsp::PixelFormat::kI422,
+				   dsp::PixelFormat::kNv12, dsp::PixelFormat::kI420}) {
 		std::vector<uint8_t> buf;
 		dsp::ImageView out;
 		fw::convertFrame(src, f, &buf, &out);

@@ -13,7 +13,7 @@ namespace mocapi::test {
 namespace {
 
 constexpr double kFocal = 400;
-constexpr double kDepth = 2000;       // camera plane at z = -2000
+constexpr double kDepth = 2000; // camera plane at z = -2000
 constexpr double kCamX[2] = {-250, 250};
 
 struct Disc {
@@ -30,7 +30,7 @@ void markers(int k, Disc out[6])
 	const double radius[3] = {20, 20, 35};
 	for (int side = 0; side < 2; ++side)
 		for (int c = 0; c < 3; ++c) {
-			const double sx = side == 0 ? 1 : -1;  // left arm on +x
+			const double sx = side == 0 ? 1 : -1; // left arm on +x
 			Disc &d = out[side * 3 + c];
 			d.x = sx * (base[c][0] + (c == 2 ? 4.0 * k : c == 1 ? 1.5 * k : 0));
 			d.y = base[c][1] + (c == 2 ? 3.0 * k : 0);
@@ -92,7 +92,8 @@ void tinyMarkerPixel(const TinyTakeOptions &opt, int view, int k, int m, double 
 
 std::string y4mHeader(int w, int h, const char *chroma)
 {
-	return "YUV4MPEG2 W" + std::to_string(w) + " H" + std::to_string(h) + " F30:1 Ip A1:1 C" + chroma + "\n";
+	return "YUV4MPEG2 W" + std::to_string(w) + " H" + std::to_string(h) + " F30:1 Ip A1:1 C" +
+	       chroma + "\n";
 }
 
 std::string tinyConfig()
@@ -132,7 +133,8 @@ void writeTinyTake(const std::string &dir, const TinyTakeOptions &opt)
 			const int n = bg ? opt.bgFrames : opt.frames;
 			for (int k = 0; k < n; ++k) {
 				s += "FRAME\n";
-				const std::vector<uint8_t> p = tinyFramePlanes(opt, view, k, bg != 0);
+				const std::vector<uint8_t> p =
+				    tinyFramePlanes(opt, view, k, bg != 0);
 				s.append(reinterpret_cast<const char *>(p.data()), p.size());
 			}
 			writeFile(dir + "/" + names[view] + (bg ? "_bg.y4m" : ".y4m"), s);
@@ -140,7 +142,8 @@ void writeTinyTake(const std::string &dir, const TinyTakeOptions &opt)
 		if (opt.timestamps) {
 			std::string ts;
 			for (int k = 0; k < opt.frames; ++k)
-				ts += std::to_string(1000000 + k * 33333 + (k % 3) * 100 + view) + "\n";
+				ts += std::to_string(1000000 + k * 33333 + (k % 3) * 100 + view) +
+				      "\n";
 			writeFile(dir + "/" + names[view] + ".ts", ts);
 		}
 	}
@@ -153,10 +156,19 @@ void writeTinyTake(const std::string &dir, const TinyTakeOptions &opt)
 		c.width = opt.width;
 		c.height = opt.height;
 		const double cx = (opt.width - 1) / 2.0, cy = (opt.height - 1) / 2.0;
-		// u = (f (X - xc) + cx D) / D, v = (-f Y + cy D) / D, D = Z + 2000, scaled by 1/2000.
-		c.dlt = {kFocal / kDepth, 0, cx / kDepth, cx - kFocal * kCamX[view] / kDepth,
-			 0, -kFocal / kDepth, cy / kDepth, cy,
-			 0, 0, 1 / kDepth};
+		// u = (f (X - xc) + cx D) / D, v = (-f Y + cy D) / D, D = Z + 2000, scaled by
+		// 1/2000.
+		c.dlt = {kFocal / kDepth,
+			 0,
+			 cx / kDepth,
+			 cx - kFocal * kCamX[view] / kDepth,
+			 0,
+			 -kFocal / kDepth,
+			 cy / kDepth,
+			 cy,
+			 0,
+			 0,
+			 1 / kDepth};
 		c.cx = cx;
 		c.cy = cy;
 		c.scale = kFocal;

@@ -12,8 +12,8 @@ struct TinyTakeOptions {
 	int height = 240;
 	int frames = 12;
 	int bgFrames = 3;
-	bool chroma420 = false;      // C420jpeg instead of C422
-	bool timestamps = false;     // write left.ts/right.ts (33 ms + jitter)
+	bool chroma420 = false;	 // C420jpeg instead of C422
+	bool timestamps = false; // write left.ts/right.ts (33 ms + jitter)
 };
 
 // Creates dir (removing what was there) with every file of the take contract.

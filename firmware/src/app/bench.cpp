@@ -11,8 +11,7 @@ namespace {
 
 // Repeats `pass` (one run over all frames) until minTimeNs and minPasses are both
 // reached; returns the fastest pass's time per frame (the least disturbed figure).
-template<typename Pass>
-uint64_t timePerFrame(const BenchOptions &opt, size_t frames, Pass pass)
+template <typename Pass> uint64_t timePerFrame(const BenchOptions &opt, size_t frames, Pass pass)
 {
 	uint64_t best = UINT64_MAX, total = 0;
 	for (int n = 0; n < opt.minPasses || total < opt.minTimeNs; ++n) {
@@ -31,11 +30,16 @@ uint64_t timePerFrame(const BenchOptions &opt, size_t frames, Pass pass)
 const char *layoutName(dsp::PixelFormat f)
 {
 	switch (f) {
-	case dsp::PixelFormat::kYuyv: return "yuyv";
-	case dsp::PixelFormat::kI422: return "i422";
-	case dsp::PixelFormat::kNv12: return "nv12";
-	case dsp::PixelFormat::kI420: return "i420";
-	default: return "other";
+	case dsp::PixelFormat::kYuyv:
+		return "yuyv";
+	case dsp::PixelFormat::kI422:
+		return "i422";
+	case dsp::PixelFormat::kNv12:
+		return "nv12";
+	case dsp::PixelFormat::kI420:
+		return "i420";
+	default:
+		return "other";
 	}
 }
 
@@ -90,7 +94,8 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 		for (size_t k = 0; k < n; ++k)
 			sink |= p.process(views[0][k], views[1][k], times[k], &pose);
 	});
-	std::fprintf(out, "frames: %zu of %dx%d, layout %s, single thread\n", n, w, h, layoutName(opt.layout));
+	std::fprintf(out, "frames: %zu of %dx%d, layout %s, single thread\n", n, w, h,
+		     layoutName(opt.layout));
 	std::fprintf(out, "detect: one camera frame (classify, open/close, label)\n");
 	std::fprintf(out, "pipeline: both cameras' detection + tracker (one stereo frame)\n");
 	if (sink & dsp::kDetectBadInput) {
@@ -98,8 +103,10 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 		return 1;
 	}
 	if (pipelineNs > 0)
-		std::fprintf(out, "pipeline rate: %" PRIu64 " frames/s\n", uint64_t(1000000000) / pipelineNs);
-	std::fprintf(out, "per-frame: %" PRIu64 " ns detect, %" PRIu64 " ns pipeline\n", detectNs, pipelineNs);
+		std::fprintf(out, "pipeline rate: %" PRIu64 " frames/s\n",
+			     uint64_t(1000000000) / pipelineNs);
+	std::fprintf(out, "per-frame: %" PRIu64 " ns detect, %" PRIu64 " ns pipeline\n", detectNs,
+		     pipelineNs);
 	return 0;
 }
 

@@ -4,7 +4,8 @@
 
 namespace mocapi::fw {
 
-int32_t toQ16(double x) {
+int32_t toQ16(double x)
+{
 	const double v = std::round(x * 65536.0);
 	if (v >= 2147483647.0)
 		return INT32_MAX;
@@ -14,7 +15,8 @@ int32_t toQ16(double x) {
 }
 
 bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelFormat format,
-		      dsp::ClassTableQ *table, dsp::DetectConfig *out, std::string *err) {
+		      dsp::ClassTableQ *table, dsp::DetectConfig *out, std::string *err)
+{
 	dsp::DetectConfig d;
 	d.width = width;
 	d.height = height;
@@ -30,8 +32,10 @@ bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelForm
 		boxes[i].valHiPct = int(std::lround(h.valTo));
 	}
 	const dsp::YuvRange range = c.fullRange ? dsp::YuvRange::kFull : dsp::YuvRange::kLimited;
-	if (dsp::makeClassTable(boxes, dsp::kNumColours, range, table) != dsp::ClassTableStatus::kOk) {
-		*err = "mocapi.conf: colour classes rejected by the class table (check hue/saturation/value)";
+	if (dsp::makeClassTable(boxes, dsp::kNumColours, range, table) !=
+	    dsp::ClassTableStatus::kOk) {
+		*err = "mocapi.conf: colour classes rejected by the class table (check "
+		       "hue/saturation/value)";
 		return false;
 	}
 	d.table = table;
@@ -46,10 +50,12 @@ bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelForm
 	return true;
 }
 
-dsp::TrackerConfig makeTrackerConfig(const TakeConfig &c) {
+dsp::TrackerConfig makeTrackerConfig(const TakeConfig &c)
+{
 	dsp::TrackerConfig t;
 	t.leftSign = int8_t(c.leftSign);
-	t.restQ30 = {int32_t(std::lround(c.rest[0] * 1073741824.0)), int32_t(std::lround(c.rest[1] * 1073741824.0)),
+	t.restQ30 = {int32_t(std::lround(c.rest[0] * 1073741824.0)),
+		     int32_t(std::lround(c.rest[1] * 1073741824.0)),
 		     int32_t(std::lround(c.rest[2] * 1073741824.0))};
 	t.midlineXMmQ16 = toQ16(c.midlineXMm);
 	for (int i = 0; i < dsp::kNumColours; ++i)

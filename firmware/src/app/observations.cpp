@@ -9,7 +9,8 @@ namespace mocapi::fw {
 
 namespace {
 
-constexpr uint8_t kBlobDoubtful = dsp::kBlobSmall | dsp::kBlobLarge | dsp::kBlobElongated | dsp::kBlobBorder;
+constexpr uint8_t kBlobDoubtful =
+    dsp::kBlobSmall | dsp::kBlobLarge | dsp::kBlobElongated | dsp::kBlobBorder;
 
 } // namespace
 
@@ -28,7 +29,7 @@ bool collectObservations(const std::string &takeDir, const Calibration &calib,
 		for (int m = 0; m < dsp::kNumMarkers; ++m) {
 			if (ctx.pose->markers[m].status != dsp::TrackStatus::kMeasured)
 				continue;
-			const int colour = m % dsp::kNumColours;  // l_shoulder l_elbow l_hand r_...
+			const int colour = m % dsp::kNumColours; // l_shoulder l_elbow l_hand r_...
 			bool ok = true;
 			Pixel px[2];
 			for (int v = 0; v < 2 && ok; ++v) {

@@ -13,8 +13,9 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 	for (int v = 0; v < 2; ++v) {
 		const CalibCamera &c = calib.cam[v];
 		if (c.width != width || c.height != height) {
-			*err = "calibration of the " + std::string(v ? "right" : "left") + " camera is for " +
-			       std::to_string(c.width) + "x" + std::to_string(c.height) + " images, the frames are " +
+			*err = "calibration of the " + std::string(v ? "right" : "left") +
+			       " camera is for " + std::to_string(c.width) + "x" +
+			       std::to_string(c.height) + " images, the frames are " +
 			       std::to_string(width) + "x" + std::to_string(height);
 			return false;
 		}
@@ -30,13 +31,15 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 		return false;
 	const size_t bytes = dsp::detectorBytes(dc);
 	if (bytes == 0) {
-		*err = "detector configuration rejected for " + std::to_string(width) + "x" + std::to_string(height);
+		*err = "detector configuration rejected for " + std::to_string(width) + "x" +
+		       std::to_string(height);
 		return false;
 	}
 	for (int v = 0; v < 2; ++v) {
 		mem_[v].assign(bytes, 0);
 		if (!det_[v].init(dc, mem_[v].data(), bytes)) {
-			*err = "detector configuration rejected (check [detect] and [background] settings)";
+			*err = "detector configuration rejected (check [detect] and [background] "
+			       "settings)";
 			return false;
 		}
 	}
@@ -54,8 +57,8 @@ bool Pipeline::addBackground(int view, const dsp::ImageView &frame, std::string 
 	if (!det_[view].background().accumulate(frame)) {
 		*err = std::string(view ? "right" : "left") + " background: frame " +
 		       std::to_string(det_[view].background().frames()) +
-		       " rejected (size mismatch or more than " + std::to_string(dsp::kMaxBackgroundFrames) +
-		       " frames)";
+		       " rejected (size mismatch or more than " +
+		       std::to_string(dsp::kMaxBackgroundFrames) + " frames)";
 		return false;
 	}
 	return true;
@@ -99,13 +102,14 @@ bool learnBackground(const TakeInputs &in, const TakeConfig &config, Pipeline *p
 	const std::string paths[2] = {in.leftBgPath(), in.rightBgPath()};
 	const int limit = config.bgFrames > 0 ? config.bgFrames : dsp::kMaxBackgroundFrames;
 	for (int v = 0; v < 2; ++v) {
-		auto r = openFrameReader(paths[v], in.rawWidth, in.rawHeight, in.fpsNum, in.fpsDen, err);
+		auto r =
+		    openFrameReader(paths[v], in.rawWidth, in.rawHeight, in.fpsNum, in.fpsDen, err);
 		if (!r)
 			return false;
 		if (r->width() != p->width() || r->height() != p->height()) {
-			*err = "size mismatch: " + paths[v] + " is " + std::to_string(r->width()) + "x" +
-			       std::to_string(r->height()) + ", the take's frames are " + std::to_string(p->width()) +
-			       "x" + std::to_string(p->height());
+			*err = "size mismatch: " + paths[v] + " is " + std::to_string(r->width()) +
+			       "x" + std::to_string(r->height()) + ", the take's frames are " +
+			       std::to_string(p->width()) + "x" + std::to_string(p->height());
 			return false;
 		}
 		dsp::ImageView view;
@@ -131,8 +135,8 @@ bool learnBackground(const TakeInputs &in, const TakeConfig &config, Pipeline *p
 
 } // namespace
 
-bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, TakeSession *s, std::string *err,
-		     const dsp::PixelFormat *layout)
+bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, TakeSession *s,
+		     std::string *err, const dsp::PixelFormat *layout)
 {
 	if (!loadTakeConfig(in.configPath(), &s->config, err))
 		return false;
@@ -145,15 +149,15 @@ bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, Tak
 	s->pipeline = std::make_unique<Pipeline>();
 	std::string why;
 	if (!s->pipeline->init(s->config, s->calib, s->reader.width(), s->reader.height(),
-			       layout ? *layout : s->reader.format(),
-			       &why)) {
+			       layout ? *layout : s->reader.format(), &why)) {
 		*err = in.dir + ": " + why;
 		return false;
 	}
 	return learnBackground(in, s->config, s->pipeline.get(), err);
 }
 
-bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunStats *stats, std::string *err)
+bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunStats *stats,
+	     std::string *err)
 {
 	*stats = RunStats{};
 	const uint64_t t0 = hal::monotonicNs();
@@ -162,7 +166,8 @@ bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunSta
 	dsp::PoseFrame pose;
 	for (;;) {
 		uint64_t tUs = 0;
-		const StereoReader::Result r = s->reader.next(&ctx.view[0], &ctx.view[1], &tUs, err);
+		const StereoReader::Result r =
+		    s->reader.next(&ctx.view[0], &ctx.view[1], &tUs, err);
 		if (r == StereoReader::Result::kError)
 			return false;
 		if (r == StereoReader::Result::kEnd)

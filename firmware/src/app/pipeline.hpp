@@ -26,8 +26,8 @@ class Pipeline {
 public:
 	// Sizes everything for width x height frames of `format`, converts the config and
 	// the calibration (makeCameraQ). False with *err set on failure.
-	[[nodiscard]] bool init(const TakeConfig &config, const Calibration &calib, int width, int height,
-				dsp::PixelFormat format, std::string *err);
+	[[nodiscard]] bool init(const TakeConfig &config, const Calibration &calib, int width,
+				int height, dsp::PixelFormat format, std::string *err);
 
 	// One frame of the empty scene for view 0 (left) or 1 (right); any layout of the
 	// configured size. Then finishBackground() once both views have frames.
@@ -84,21 +84,22 @@ struct TakeSession {
 	StereoReader reader;
 	std::unique_ptr<Pipeline> pipeline;
 };
-[[nodiscard]] bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, TakeSession *s,
-				   std::string *err, const dsp::PixelFormat *layout = nullptr);
+[[nodiscard]] bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride,
+				   TakeSession *s, std::string *err,
+				   const dsp::PixelFormat *layout = nullptr);
 
 // Runs every frame pair of the session through the pipeline, calling each callback per
 // frame. False with *err on a read error or a callback's error.
 struct RunStats {
 	uint64_t frames = 0;
-	uint64_t markersMeasured = 0;  // marker-frames with status kMeasured
-	int64_t reprojSumQ16 = 0;      // over measured markers
+	uint64_t markersMeasured = 0; // marker-frames with status kMeasured
+	int64_t reprojSumQ16 = 0;     // over measured markers
 	int32_t reprojWorstQ16 = 0;
-	uint64_t elapsedNs = 0;        // wall time of the loop (reading, processing, callbacks)
-	uint64_t processNs = 0;        // time inside Pipeline::process only
+	uint64_t elapsedNs = 0; // wall time of the loop (reading, processing, callbacks)
+	uint64_t processNs = 0; // time inside Pipeline::process only
 	uint32_t detectStatusOr = 0;
 };
-[[nodiscard]] bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunStats *stats,
-			   std::string *err);
+[[nodiscard]] bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks,
+			   RunStats *stats, std::string *err);
 
 } // namespace mocapi::fw

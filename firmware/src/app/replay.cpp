@@ -34,7 +34,8 @@ FrameCallback progressBar(int64_t expected)
 			const int width = 40;
 			const int fill = int(int64_t(done) * width / expected);
 			std::fprintf(stderr, "\r[%.*s%*s] %" PRIu64 "/%" PRId64, fill,
-				     "========================================", width - fill, "", done, expected);
+				     "========================================", width - fill, "",
+				     done, expected);
 		} else {
 			std::fprintf(stderr, "\rframe %" PRIu64, done);
 		}
@@ -71,7 +72,8 @@ FrameCallback overlayWriter(const std::string &dir)
 
 int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 {
-	const std::string csvPath = opt.csvPath.empty() ? opt.inputs.dir + "/poses.csv" : opt.csvPath;
+	const std::string csvPath =
+	    opt.csvPath.empty() ? opt.inputs.dir + "/poses.csv" : opt.csvPath;
 	TakeSession s;
 	if (!openTakeSession(opt.inputs, nullptr, &s, err))
 		return 1;
@@ -114,35 +116,43 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	if (bar)
 		std::fputs("\n", stderr);
 	if (!ok)
-		return 1;  // AtomicFile's destructor removes PATH.tmp: no partial CSV
+		return 1; // AtomicFile's destructor removes PATH.tmp: no partial CSV
 	if (!csv.write(rows, err) || !csv.commit(err))
 		return 1;
 
 	if (!opt.plotPath.empty()) {
 		CsvTable poses, truth;
 		const std::string truthPath = opt.inputs.dir + "/truth.csv";
-		const bool haveTruth = std::filesystem::exists(truthPath) && truth.load(truthPath, err);
+		const bool haveTruth =
+		    std::filesystem::exists(truthPath) && truth.load(truthPath, err);
 		if (!poses.load(csvPath, err) ||
-		    !writeTrajectorySvg(opt.plotPath, poses, haveTruth ? &truth : nullptr, nullptr, err))
+		    !writeTrajectorySvg(opt.plotPath, poses, haveTruth ? &truth : nullptr, nullptr,
+					err))
 			return 1;
 	}
 
 	const uint64_t markerSlots = st.frames * dsp::kNumMarkers;
 	const uint64_t fpsMilli = st.processNs ? st.frames * 1000000000000ull / st.processNs : 0;
 	const uint64_t wallMilli = st.elapsedNs ? st.frames * 1000000000000ull / st.elapsedNs : 0;
-	const int64_t meanQ16 = st.markersMeasured ? st.reprojSumQ16 / int64_t(st.markersMeasured) : 0;
+	const int64_t meanQ16 =
+	    st.markersMeasured ? st.reprojSumQ16 / int64_t(st.markersMeasured) : 0;
 	std::fprintf(summary, "frames: %" PRIu64 "\n", st.frames);
-	std::fprintf(summary, "fps: %" PRIu64 ".%01" PRIu64 " (pipeline, single thread; %" PRIu64 ".%01" PRIu64
-		     " with reading and output)\n",
-		     fpsMilli / 1000, (fpsMilli % 1000) / 100, wallMilli / 1000, (wallMilli % 1000) / 100);
-	std::fprintf(summary, "markers measured: %" PRIu64 " of %" PRIu64 " (%" PRIu64 ".%01" PRIu64 " %%)\n",
+	std::fprintf(summary,
+		     "fps: %" PRIu64 ".%01" PRIu64 " (pipeline, single thread; %" PRIu64
+		     ".%01" PRIu64 " with reading and output)\n",
+		     fpsMilli / 1000, (fpsMilli % 1000) / 100, wallMilli / 1000,
+		     (wallMilli % 1000) / 100);
+	std::fprintf(summary,
+		     "markers measured: %" PRIu64 " of %" PRIu64 " (%" PRIu64 ".%01" PRIu64
+		     " %%)\n",
 		     st.markersMeasured, markerSlots,
 		     markerSlots ? st.markersMeasured * 100 / markerSlots : 0,
 		     markerSlots ? (st.markersMeasured * 1000 / markerSlots) % 10 : 0);
-	std::fprintf(summary, "reprojection error: mean %s px, worst %s px\n", formatQ16(meanQ16, 2).c_str(),
-		     formatQ16(st.reprojWorstQ16, 2).c_str());
+	std::fprintf(summary, "reprojection error: mean %s px, worst %s px\n",
+		     formatQ16(meanQ16, 2).c_str(), formatQ16(st.reprojWorstQ16, 2).c_str());
 	if (st.detectStatusOr & (dsp::kDetectRunOverflow | dsp::kDetectLabelOverflow))
-		std::fprintf(summary, "warning: detection hit a labeller capacity in some frames\n");
+		std::fprintf(summary,
+			     "warning: detection hit a labeller capacity in some frames\n");
 	std::fprintf(summary, "poses: %s\n", csvPath.c_str());
 	return 0;
 }

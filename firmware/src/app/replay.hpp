@@ -11,10 +11,10 @@ namespace mocapi::fw {
 
 struct ReplayOptions {
 	TakeInputs inputs;
-	std::string csvPath;      // empty = TAKE/poses.csv
-	std::string overlayDir;   // --overlay DIR: one PNG per frame (needs libpng)
-	std::string plotPath;     // --plot FILE.svg: trajectories after the run
-	bool progress = true;     // draw a progress bar when stderr is a terminal
+	std::string csvPath;	// empty = TAKE/poses.csv
+	std::string overlayDir; // --overlay DIR: one PNG per frame (needs libpng)
+	std::string plotPath;	// --plot FILE.svg: trajectories after the run
+	bool progress = true;	// draw a progress bar when stderr is a terminal
 	// Extra per-frame observers (tests, future live tools); run after the built-in ones.
 	std::vector<FrameCallback> callbacks;
 };
@@ -26,8 +26,8 @@ struct ReplayOptions {
 struct BenchOptions {
 	TakeInputs inputs;
 	dsp::PixelFormat layout = dsp::PixelFormat::kYuyv;
-	int maxFrames = 120;         // frames loaded into memory
-	uint64_t minTimeNs = 1000000000;  // each measurement repeats passes until this much time
+	int maxFrames = 120;		 // frames loaded into memory
+	uint64_t minTimeNs = 1000000000; // each measurement repeats passes until this much time
 	int minPasses = 3;
 };
 

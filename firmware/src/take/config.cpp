@@ -26,56 +26,60 @@ struct SectionDef {
 	bool required;
 };
 
-const std::vector<SectionDef> &schema() {
+const std::vector<SectionDef> &schema()
+{
 	static const std::vector<SectionDef> kSchema = [] {
 		const std::vector<KeyDef> marker = {
-			{"hue", Kind::kHue, 0, 360, true},
-			{"saturation", Kind::kRange, 0, 100, true},
-			{"value", Kind::kRange, 0, 100, true},
-			{"radius_mm", Kind::kReal, 1, 500, false},
+		    {"hue", Kind::kHue, 0, 360, true},
+		    {"saturation", Kind::kRange, 0, 100, true},
+		    {"value", Kind::kRange, 0, 100, true},
+		    {"radius_mm", Kind::kReal, 1, 500, false},
 		};
 		return std::vector<SectionDef>{
-			{"marker.shoulder", marker, true},
-			{"marker.elbow", marker, true},
-			{"marker.hand", marker, true},
-			{"body", {{"left", Kind::kAxis, 0, 0, true}, {"rest", Kind::kVec3, -1e6, 1e6, true}}, true},
-			{"background",
-			 {{"threshold", Kind::kInt, 0, 255, false},
-			  {"luma_weight", Kind::kReal, 0, 1, false},
-			  {"noise_gain", Kind::kReal, 0, 15, false},
-			  {"frames", Kind::kInt, 0, 255, false}},
-			 false},
-			{"detect",
-			 {{"yuv_range", Kind::kYuvRange, 0, 0, false},
-			  {"open_iterations", Kind::kInt, 0, 8, false},
-			  {"close_iterations", Kind::kInt, 0, 8, false},
-			  {"min_area", Kind::kInt, 0, 1 << 26, false}},
-			 false},
-			{"tracker",
-			 {{"max_ray_gap_mm", Kind::kReal, 0.1, 1000, false},
-			  {"max_reproj_px", Kind::kReal, 0.1, 1000, false},
-			  {"predict_ms", Kind::kReal, 0, 10000, false},
-			  {"damp_ms", Kind::kReal, 1, 10000, false},
-			  {"pred_gate_mm", Kind::kReal, 1, 10000, false},
-			  {"bone_learn_frames", Kind::kInt, 1, 64, false},
-			  {"bone_tolerance", Kind::kReal, 0, 1, false},
-			  {"bone_tolerance_min_mm", Kind::kReal, 0, 1000, false},
-			  {"midline_x_mm", Kind::kReal, -10000, 10000, false},
-			  {"volume_min", Kind::kPoint, -30000, 30000, false},
-			  {"volume_max", Kind::kPoint, -30000, 30000, false}},
-			 false},
-			{"filter",
-			 {{"one_euro", Kind::kBool, 0, 0, false},
-			  {"min_cutoff_hz", Kind::kReal, 0.001, 1000, false},
-			  {"beta", Kind::kReal, 0, 1000, false},
-			  {"d_cutoff_hz", Kind::kReal, 0.001, 1000, false}},
-			 false},
+		    {"marker.shoulder", marker, true},
+		    {"marker.elbow", marker, true},
+		    {"marker.hand", marker, true},
+		    {"body",
+		     {{"left", Kind::kAxis, 0, 0, true}, {"rest", Kind::kVec3, -1e6, 1e6, true}},
+		     true},
+		    {"background",
+		     {{"threshold", Kind::kInt, 0, 255, false},
+		      {"luma_weight", Kind::kReal, 0, 1, false},
+		      {"noise_gain", Kind::kReal, 0, 15, false},
+		      {"frames", Kind::kInt, 0, 255, false}},
+		     false},
+		    {"detect",
+		     {{"yuv_range", Kind::kYuvRange, 0, 0, false},
+		      {"open_iterations", Kind::kInt, 0, 8, false},
+		      {"close_iterations", Kind::kInt, 0, 8, false},
+		      {"min_area", Kind::kInt, 0, 1 << 26, false}},
+		     false},
+		    {"tracker",
+		     {{"max_ray_gap_mm", Kind::kReal, 0.1, 1000, false},
+		      {"max_reproj_px", Kind::kReal, 0.1, 1000, false},
+		      {"predict_ms", Kind::kReal, 0, 10000, false},
+		      {"damp_ms", Kind::kReal, 1, 10000, false},
+		      {"pred_gate_mm", Kind::kReal, 1, 10000, false},
+		      {"bone_learn_frames", Kind::kInt, 1, 64, false},
+		      {"bone_tolerance", Kind::kReal, 0, 1, false},
+		      {"bone_tolerance_min_mm", Kind::kReal, 0, 1000, false},
+		      {"midline_x_mm", Kind::kReal, -10000, 10000, false},
+		      {"volume_min", Kind::kPoint, -30000, 30000, false},
+		      {"volume_max", Kind::kPoint, -30000, 30000, false}},
+		     false},
+		    {"filter",
+		     {{"one_euro", Kind::kBool, 0, 0, false},
+		      {"min_cutoff_hz", Kind::kReal, 0.001, 1000, false},
+		      {"beta", Kind::kReal, 0, 1000, false},
+		      {"d_cutoff_hz", Kind::kReal, 0.001, 1000, false}},
+		     false},
 		};
 	}();
 	return kSchema;
 }
 
-std::string trim(const std::string &s) {
+std::string trim(const std::string &s)
+{
 	const size_t b = s.find_first_not_of(" \t\r");
 	if (b == std::string::npos)
 		return {};
@@ -83,7 +87,8 @@ std::string trim(const std::string &s) {
 	return s.substr(b, e - b + 1);
 }
 
-bool toReal(const std::string &t, double *out) {
+bool toReal(const std::string &t, double *out)
+{
 	const std::string s = trim(t);
 	if (s.empty())
 		return false;
@@ -94,7 +99,8 @@ bool toReal(const std::string &t, double *out) {
 	return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(*out);
 }
 
-std::string fmt(double v) {
+std::string fmt(double v)
+{
 	std::ostringstream o;
 	o.imbue(std::locale::classic());
 	o << v;
@@ -109,9 +115,11 @@ struct Value {
 struct Ctx {
 	const std::string &file;
 	std::string *err;
-	bool fail(int line, const std::string &sec, const std::string &key, const std::string &what) const {
-		*err = file + ":" + std::to_string(line) + ": [" + sec + "]" + (key.empty() ? "" : " " + key) +
-		       ": " + what;
+	bool fail(int line, const std::string &sec, const std::string &key,
+		  const std::string &what) const
+	{
+		*err = file + ":" + std::to_string(line) + ": [" + sec + "]" +
+		       (key.empty() ? "" : " " + key) + ": " + what;
 		return false;
 	}
 };
@@ -123,7 +131,8 @@ struct Typed {
 	bool flag = false;
 };
 
-bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Value &v, Typed *t) {
+bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Value &v, Typed *t)
+{
 	const std::string range = "[" + fmt(k.min) + ", " + fmt(k.max) + "]";
 	switch (k.kind) {
 	case Kind::kInt: {
@@ -132,14 +141,16 @@ bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Valu
 		if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
 			return ctx.fail(v.line, sec, k.key, "'" + v.text + "' is not an integer");
 		if (double(t->i) < k.min || double(t->i) > k.max)
-			return ctx.fail(v.line, sec, k.key, "value " + s + " out of range " + range);
+			return ctx.fail(v.line, sec, k.key,
+					"value " + s + " out of range " + range);
 		return true;
 	}
 	case Kind::kReal:
 		if (!toReal(v.text, &t->a))
 			return ctx.fail(v.line, sec, k.key, "'" + v.text + "' is not a number");
 		if (t->a < k.min || t->a > k.max)
-			return ctx.fail(v.line, sec, k.key, "value " + trim(v.text) + " out of range " + range);
+			return ctx.fail(v.line, sec, k.key,
+					"value " + trim(v.text) + " out of range " + range);
 		return true;
 	case Kind::kBool: {
 		const std::string s = trim(v.text);
@@ -160,9 +171,10 @@ bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Valu
 		if (t->a < k.min || t->a > k.max || t->b < k.min || t->b > k.max)
 			return ctx.fail(v.line, sec, k.key,
 					"range " + trim(v.text) + " outside " + range +
-						(k.kind == Kind::kHue ? " degrees" : " percent"));
+					    (k.kind == Kind::kHue ? " degrees" : " percent"));
 		if (k.kind == Kind::kRange && t->a > t->b)
-			return ctx.fail(v.line, sec, k.key, "empty range " + trim(v.text) + " (A > B)");
+			return ctx.fail(v.line, sec, k.key,
+					"empty range " + trim(v.text) + " (A > B)");
 		if (k.kind == Kind::kHue && t->a == t->b)
 			return ctx.fail(v.line, sec, k.key, "empty hue range " + trim(v.text));
 		return true;
@@ -175,20 +187,24 @@ bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Valu
 		size_t p = 0;
 		for (;;) {
 			const size_t c = s.find(',', p);
-			const std::string part = s.substr(p, c == std::string::npos ? std::string::npos : c - p);
+			const std::string part =
+			    s.substr(p, c == std::string::npos ? std::string::npos : c - p);
 			if (n == 3 || !toReal(part, &x[n]))
-				return ctx.fail(v.line, sec, k.key, "'" + v.text + "' is not a vector x,y,z");
+				return ctx.fail(v.line, sec, k.key,
+						"'" + v.text + "' is not a vector x,y,z");
 			++n;
 			if (c == std::string::npos)
 				break;
 			p = c + 1;
 		}
 		if (n != 3)
-			return ctx.fail(v.line, sec, k.key, "'" + v.text + "' is not a vector x,y,z");
+			return ctx.fail(v.line, sec, k.key,
+					"'" + v.text + "' is not a vector x,y,z");
 		if (k.kind == Kind::kPoint) {
 			for (double e : x)
 				if (e < k.min || e > k.max)
-					return ctx.fail(v.line, sec, k.key, "component outside " + range + " mm");
+					return ctx.fail(v.line, sec, k.key,
+							"component outside " + range + " mm");
 			t->a = x[0];
 			t->b = x[1];
 			t->c = x[2];
@@ -209,7 +225,8 @@ bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Valu
 		else if (s == "limited")
 			t->flag = false;
 		else
-			return ctx.fail(v.line, sec, k.key, "'" + v.text + "' must be limited or full");
+			return ctx.fail(v.line, sec, k.key,
+					"'" + v.text + "' must be limited or full");
 		return true;
 	}
 	case Kind::kAxis: {
@@ -226,7 +243,8 @@ bool convert(const Ctx &ctx, const std::string &sec, const KeyDef &k, const Valu
 	return false;
 }
 
-void apply(TakeConfig *c, const std::string &sec, const std::string &key, const Typed &t) {
+void apply(TakeConfig *c, const std::string &sec, const std::string &key, const Typed &t)
+{
 	for (int m = 0; m < 3; ++m) {
 		static const char *kNames[3] = {"marker.shoulder", "marker.elbow", "marker.hand"};
 		if (sec != kNames[m])
@@ -292,8 +310,7 @@ void apply(TakeConfig *c, const std::string &sec, const std::string &key, const 
 		d[0] = t.a;
 		d[1] = t.b;
 		d[2] = t.c;
-	}
-	else if (k == "filter.one_euro")
+	} else if (k == "filter.one_euro")
 		c->oneEuro = t.flag;
 	else if (k == "filter.min_cutoff_hz")
 		c->minCutoffHz = t.a;
@@ -305,7 +322,9 @@ void apply(TakeConfig *c, const std::string &sec, const std::string &key, const 
 
 } // namespace
 
-bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeConfig *out, std::string *err) {
+bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeConfig *out,
+		     std::string *err)
+{
 	const Ctx ctx{fileName, err};
 	TakeConfig c;
 	for (int m = 0; m < 3; ++m)
@@ -321,12 +340,14 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 	while (std::getline(in, raw)) {
 		++lineNo;
 		const size_t hash = raw.find_first_of("#;");
-		const std::string line = trim(hash == std::string::npos ? raw : raw.substr(0, hash));
+		const std::string line =
+		    trim(hash == std::string::npos ? raw : raw.substr(0, hash));
 		if (line.empty())
 			continue;
 		if (line.front() == '[') {
 			if (line.back() != ']') {
-				*err = fileName + ":" + std::to_string(lineNo) + ": malformed section header '" + line + "'";
+				*err = fileName + ":" + std::to_string(lineNo) +
+				       ": malformed section header '" + line + "'";
 				return false;
 			}
 			curName = trim(line.substr(1, line.size() - 2));
@@ -335,12 +356,14 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 				if (curName == s.name)
 					current = &s;
 			if (!current) {
-				*err = fileName + ":" + std::to_string(lineNo) + ": unknown section [" + curName + "]";
+				*err = fileName + ":" + std::to_string(lineNo) +
+				       ": unknown section [" + curName + "]";
 				return false;
 			}
 			if (sectionLine.count(curName)) {
-				*err = fileName + ":" + std::to_string(lineNo) + ": duplicate section [" + curName +
-				       "] (first at line " + std::to_string(sectionLine[curName]) + ")";
+				*err = fileName + ":" + std::to_string(lineNo) +
+				       ": duplicate section [" + curName + "] (first at line " +
+				       std::to_string(sectionLine[curName]) + ")";
 				return false;
 			}
 			sectionLine[curName] = lineNo;
@@ -349,12 +372,14 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 		}
 		const size_t eq = line.find('=');
 		if (eq == std::string::npos) {
-			*err = fileName + ":" + std::to_string(lineNo) + ": expected 'key = value', got '" + line + "'";
+			*err = fileName + ":" + std::to_string(lineNo) +
+			       ": expected 'key = value', got '" + line + "'";
 			return false;
 		}
 		const std::string key = trim(line.substr(0, eq));
 		if (!current) {
-			*err = fileName + ":" + std::to_string(lineNo) + ": key '" + key + "' outside any section";
+			*err = fileName + ":" + std::to_string(lineNo) + ": key '" + key +
+			       "' outside any section";
 			return false;
 		}
 		const KeyDef *def = nullptr;
@@ -366,7 +391,8 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 		auto &sec = values[curName];
 		if (sec.count(key))
 			return ctx.fail(lineNo, curName, key,
-					"duplicate key (first at line " + std::to_string(sec[key].line) + ")");
+					"duplicate key (first at line " +
+					    std::to_string(sec[key].line) + ")");
 		const Value v{trim(line.substr(eq + 1)), lineNo};
 		Typed t;
 		if (!convert(ctx, curName, *def, v, &t))
@@ -385,16 +411,17 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 		}
 		for (const KeyDef &k : s.keys)
 			if (k.required && !it->second.count(k.key)) {
-				*err = fileName + ":" + std::to_string(sectionLine[s.name]) + ": [" + s.name +
-				       "] missing key " + k.key;
+				*err = fileName + ":" + std::to_string(sectionLine[s.name]) +
+				       ": [" + s.name + "] missing key " + k.key;
 				return false;
 			}
 	}
 	for (int i = 0; i < 3; ++i)
 		if (c.volumeMin[i] >= c.volumeMax[i]) {
 			const auto &t = values["tracker"];
-			const int line = t.count("volume_max") ? t.at("volume_max").line
-					 : t.count("volume_min") ? t.at("volume_min").line : 0;
+			const int line = t.count("volume_max")	 ? t.at("volume_max").line
+					 : t.count("volume_min") ? t.at("volume_min").line
+								 : 0;
 			*err = fileName + ":" + std::to_string(line) +
 			       ": [tracker] volume_max: must exceed volume_min in every component";
 			return false;
@@ -403,7 +430,8 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 	return true;
 }
 
-bool loadTakeConfig(const std::string &path, TakeConfig *out, std::string *err) {
+bool loadTakeConfig(const std::string &path, TakeConfig *out, std::string *err)
+{
 	std::ifstream f(path, std::ios::binary);
 	if (!f) {
 		*err = path + ": cannot open";

@@ -8,29 +8,29 @@
 namespace mocapi::fw {
 
 struct HsvRange {
-	double hueFrom = 0, hueTo = 0;  // degrees [0, 360]; hueFrom > hueTo wraps through 0
-	double satFrom = 0, satTo = 0;  // percent [0, 100], from <= to
-	double valFrom = 0, valTo = 0;  // percent [0, 100], from <= to
+	double hueFrom = 0, hueTo = 0; // degrees [0, 360]; hueFrom > hueTo wraps through 0
+	double satFrom = 0, satTo = 0; // percent [0, 100], from <= to
+	double valFrom = 0, valTo = 0; // percent [0, 100], from <= to
 };
 
 struct MarkerConfig {
 	HsvRange hsv;
-	double radiusMm = 0;  // physical marker radius (sphere approximation)
+	double radiusMm = 0; // physical marker radius (sphere approximation)
 };
 
 struct TakeConfig {
 	// [marker.shoulder], [marker.elbow], [marker.hand]: dsp::MarkerColour order.
 	MarkerConfig marker[3];
 	// [body]
-	int leftSign = +1;                   // left = +x -> +1, -x -> -1
-	double rest[3] = {0, -1, 0};         // unit rest direction of every bone
+	int leftSign = +1;	     // left = +x -> +1, -x -> -1
+	double rest[3] = {0, -1, 0}; // unit rest direction of every bone
 	// [background] (dsp::BackgroundConfig)
-	int bgThreshold = 20;       // base tolerance, distance units 0..255
+	int bgThreshold = 20;	    // base tolerance, distance units 0..255
 	double bgLumaWeight = 0.25; // weight of |dY| against |dU| + |dV|
 	double bgNoiseGain = 2.0;   // tolerance added per unit of learning spread
-	int bgFrames = 0;           // 0 = every frame of *_bg.y4m (at most 255)
+	int bgFrames = 0;	    // 0 = every frame of *_bg.y4m (at most 255)
 	// [detect]
-	bool fullRange = false;     // yuv_range = full | limited
+	bool fullRange = false; // yuv_range = full | limited
 	int openIterations = 1;
 	int closeIterations = 1;
 	int minAreaPx = 12;
@@ -49,7 +49,7 @@ struct TakeConfig {
 	// [filter] One Euro
 	bool oneEuro = true;
 	double minCutoffHz = 3.0;
-	double beta = 0.005;        // Hz per (mm/s)
+	double beta = 0.005; // Hz per (mm/s)
 	double dCutoffHz = 1.0;
 };
 
@@ -58,8 +58,8 @@ inline constexpr double kDefaultRadiusMm[3] = {20, 20, 35};
 
 // Parses `text` (the contents of `fileName`, used in messages). False with *err set to
 // "FILE:LINE: [section] key: what is wrong" (or "FILE: missing ..." for absent items).
-[[nodiscard]] bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeConfig *out,
-				   std::string *err);
+[[nodiscard]] bool parseTakeConfig(const std::string &text, const std::string &fileName,
+				   TakeConfig *out, std::string *err);
 // Reads and parses a file.
 [[nodiscard]] bool loadTakeConfig(const std::string &path, TakeConfig *out, std::string *err);
 

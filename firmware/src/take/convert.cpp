@@ -5,7 +5,8 @@
 
 namespace mocapi::fw {
 
-bool parseLayout(const std::string &name, dsp::PixelFormat *out) {
+bool parseLayout(const std::string &name, dsp::PixelFormat *out)
+{
 	if (name == "yuyv")
 		*out = dsp::PixelFormat::kYuyv;
 	else if (name == "i422")
@@ -19,7 +20,8 @@ bool parseLayout(const std::string &name, dsp::PixelFormat *out) {
 	return true;
 }
 
-dsp::ImageView tightView(dsp::PixelFormat format, const uint8_t *data, int width, int height) {
+dsp::ImageView tightView(dsp::PixelFormat format, const uint8_t *data, int width, int height)
+{
 	const int cw = (width + 1) / 2, ch = (height + 1) / 2;
 	const size_t luma = size_t(width) * size_t(height);
 	switch (format) {
@@ -28,19 +30,22 @@ dsp::ImageView tightView(dsp::PixelFormat format, const uint8_t *data, int width
 		return dsp::ImageView::packed(format, data, 4 * cw, width, height);
 	case dsp::PixelFormat::kNv12:
 	case dsp::PixelFormat::kNv21:
-		return dsp::ImageView::semiPlanar(format, data, width, data + luma, 2 * cw, width, height);
+		return dsp::ImageView::semiPlanar(format, data, width, data + luma, 2 * cw, width,
+						  height);
 	case dsp::PixelFormat::kI420:
-		return dsp::ImageView::planar(format, data, width, data + luma, cw, data + luma + size_t(cw) * ch, cw,
-					      width, height);
+		return dsp::ImageView::planar(format, data, width, data + luma, cw,
+					      data + luma + size_t(cw) * ch, cw, width, height);
 	case dsp::PixelFormat::kI422:
 		return dsp::ImageView::planar(format, data, width, data + luma, cw,
-					      data + luma + size_t(cw) * size_t(height), cw, width, height);
+					      data + luma + size_t(cw) * size_t(height), cw, width,
+					      height);
 	}
 	return {};
 }
 
 void convertFrame(const dsp::ImageView &src, dsp::PixelFormat format, std::vector<uint8_t> *buf,
-		  dsp::ImageView *out) {
+		  dsp::ImageView *out)
+{
 	const int w = src.width, h = src.height;
 	buf->assign(size_t(frameBytes(format, w, h)), 0);
 	const dsp::ImageView v = tightView(format, buf->data(), w, h);
@@ -70,7 +75,8 @@ void convertFrame(const dsp::ImageView &src, dsp::PixelFormat format, std::vecto
 					break;
 				{
 					const int cr = sub ? r >> 1 : r;
-					if (format == dsp::PixelFormat::kNv12 || format == dsp::PixelFormat::kNv21) {
+					if (format == dsp::PixelFormat::kNv12 ||
+					    format == dsp::PixelFormat::kNv21) {
 						const bool vu = format == dsp::PixelFormat::kNv21;
 						p1[cr * v.stride1 + 2 * cc] = vu ? s.v : s.u;
 						p1[cr * v.stride1 + 2 * cc + 1] = vu ? s.u : s.v;

@@ -19,6 +19,7 @@ namespace mocapi::fw {
 void convertFrame(const dsp::ImageView &src, dsp::PixelFormat format, std::vector<uint8_t> *buf,
 		  dsp::ImageView *out);
 // The view of a tight-stride frame of `format` stored at data.
-[[nodiscard]] dsp::ImageView tightView(dsp::PixelFormat format, const uint8_t *data, int width, int height);
+[[nodiscard]] dsp::ImageView tightView(dsp::PixelFormat format, const uint8_t *data, int width,
+				       int height);
 
 } // namespace mocapi::fw

@@ -7,7 +7,8 @@
 
 namespace mocapi::fw {
 
-void appendFixed(std::string *s, int64_t value, int fracBits, int decimals) {
+void appendFixed(std::string *s, int64_t value, int fracBits, int decimals)
+{
 	int64_t pow10 = 1;
 	for (int i = 0; i < decimals; ++i)
 		pow10 *= 10;
@@ -45,7 +46,8 @@ void appendFixed(std::string *s, int64_t value, int fracBits, int decimals) {
 
 namespace {
 
-void appendUint(std::string *s, uint64_t v) {
+void appendUint(std::string *s, uint64_t v)
+{
 	char tmp[24];
 	int t = 0;
 	do {
@@ -58,7 +60,8 @@ void appendUint(std::string *s, uint64_t v) {
 
 } // namespace
 
-std::string posesCsvHeader() {
+std::string posesCsvHeader()
+{
 	std::string h = "frame,t_us";
 	for (const char *m : dsp::kMarkerNames)
 		for (const char *c : {"_x", "_y", "_z", "_ok"})
@@ -70,7 +73,8 @@ std::string posesCsvHeader() {
 	return h;
 }
 
-void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p) {
+void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p)
+{
 	appendUint(s, p.frame);
 	s->push_back(',');
 	appendUint(s, p.tUs);
@@ -91,9 +95,13 @@ void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p) {
 	s->push_back('\n');
 }
 
-AtomicFile::~AtomicFile() { abandon(); }
+AtomicFile::~AtomicFile()
+{
+	abandon();
+}
 
-bool AtomicFile::open(const std::string &path, std::string *err) {
+bool AtomicFile::open(const std::string &path, std::string *err)
+{
 	abandon();
 	path_ = path;
 	tmp_ = path + ".tmp";
@@ -105,7 +113,8 @@ bool AtomicFile::open(const std::string &path, std::string *err) {
 	return true;
 }
 
-bool AtomicFile::write(const std::string &data, std::string *err) {
+bool AtomicFile::write(const std::string &data, std::string *err)
+{
 	if (!file_ || std::fwrite(data.data(), 1, data.size(), file_) != data.size()) {
 		*err = tmp_ + ": write failed: " + std::strerror(errno);
 		return false;
@@ -113,7 +122,8 @@ bool AtomicFile::write(const std::string &data, std::string *err) {
 	return true;
 }
 
-bool AtomicFile::commit(std::string *err) {
+bool AtomicFile::commit(std::string *err)
+{
 	if (!file_) {
 		*err = path_ + ": not open";
 		return false;
@@ -134,7 +144,8 @@ bool AtomicFile::commit(std::string *err) {
 	return true;
 }
 
-void AtomicFile::abandon() {
+void AtomicFile::abandon()
+{
 	if (file_) {
 		std::fclose(file_);
 		file_ = nullptr;

@@ -18,8 +18,8 @@ namespace mocapi::fw {
 // as "0.00" (no "-0.00").
 void appendFixed(std::string *s, int64_t value, int fracBits, int decimals);
 
-[[nodiscard]] std::string posesCsvHeader();  // ends with '\n'
-void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p);  // ends with '\n'
+[[nodiscard]] std::string posesCsvHeader();			 // ends with '\n'
+void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p); // ends with '\n'
 
 // Writes to PATH.tmp and renames to PATH only on commit(), so a failed run never leaves
 // a partial file under the final name (the .tmp is removed on destruction without commit).

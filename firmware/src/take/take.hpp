@@ -13,18 +13,30 @@ namespace mocapi::fw {
 
 // Where the frames come from. Defaults: the files of the take directory.
 struct TakeInputs {
-	std::string dir;         // the take directory
-	std::string left, right; // frame files; empty = dir/left.y4m, dir/right.y4m
-	std::string leftBg, rightBg;  // empty = dir/left_bg.y4m, dir/right_bg.y4m
+	std::string dir;	     // the take directory
+	std::string left, right;     // frame files; empty = dir/left.y4m, dir/right.y4m
+	std::string leftBg, rightBg; // empty = dir/left_bg.y4m, dir/right_bg.y4m
 	// Raw v4l2-ctl YUYV dumps instead of Y4M (for left/right; backgrounds may be either,
 	// told apart by the .y4m suffix). rawWidth = 0 means Y4M input.
 	int rawWidth = 0, rawHeight = 0;
-	int fpsNum = 0, fpsDen = 0;  // --fps; overrides the Y4M F tag when set
+	int fpsNum = 0, fpsDen = 0; // --fps; overrides the Y4M F tag when set
 
-	[[nodiscard]] std::string leftPath() const { return left.empty() ? dir + "/left.y4m" : left; }
-	[[nodiscard]] std::string rightPath() const { return right.empty() ? dir + "/right.y4m" : right; }
-	[[nodiscard]] std::string leftBgPath() const { return leftBg.empty() ? dir + "/left_bg.y4m" : leftBg; }
-	[[nodiscard]] std::string rightBgPath() const { return rightBg.empty() ? dir + "/right_bg.y4m" : rightBg; }
+	[[nodiscard]] std::string leftPath() const
+	{
+		return left.empty() ? dir + "/left.y4m" : left;
+	}
+	[[nodiscard]] std::string rightPath() const
+	{
+		return right.empty() ? dir + "/right.y4m" : right;
+	}
+	[[nodiscard]] std::string leftBgPath() const
+	{
+		return leftBg.empty() ? dir + "/left_bg.y4m" : leftBg;
+	}
+	[[nodiscard]] std::string rightBgPath() const
+	{
+		return rightBg.empty() ? dir + "/right_bg.y4m" : rightBg;
+	}
 	[[nodiscard]] std::string configPath() const { return dir + "/mocapi.conf"; }
 	[[nodiscard]] std::string calibPath() const { return dir + "/calib.txt"; }
 };
@@ -36,7 +48,8 @@ struct TakeInputs {
 
 // Reads a timestamps file: one unsigned integer (microseconds) per line, strictly
 // increasing. Blank lines are not allowed.
-[[nodiscard]] bool loadTimestamps(const std::string &path, std::vector<uint64_t> *out, std::string *err);
+[[nodiscard]] bool loadTimestamps(const std::string &path, std::vector<uint64_t> *out,
+				  std::string *err);
 
 // Frame k's time when there is no .ts file: round(k * 1e6 * den / num).
 [[nodiscard]] uint64_t frameTimeUs(int64_t k, int fpsNum, int fpsDen);
@@ -51,7 +64,8 @@ public:
 	[[nodiscard]] bool open(const TakeInputs &in, std::string *err);
 	// Next pair. kEnd only when both streams end together; a stream that ends first is
 	// an error naming both files.
-	[[nodiscard]] Result next(dsp::ImageView *left, dsp::ImageView *right, uint64_t *tUs, std::string *err);
+	[[nodiscard]] Result next(dsp::ImageView *left, dsp::ImageView *right, uint64_t *tUs,
+				  std::string *err);
 
 	[[nodiscard]] int width() const { return left_->width(); }
 	[[nodiscard]] int height() const { return left_->height(); }

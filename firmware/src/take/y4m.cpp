@@ -12,14 +12,16 @@ namespace {
 constexpr size_t kMaxHeaderLine = 4096;
 constexpr size_t kMaxFrameLine = 4096;
 
-bool parseInt(const char *b, const char *e, int64_t *out) {
+bool parseInt(const char *b, const char *e, int64_t *out)
+{
 	if (b == e)
 		return false;
 	auto r = std::from_chars(b, e, *out);
 	return r.ec == std::errc() && r.ptr == e;
 }
 
-bool parseRatio(const std::string &v, int *num, int *den) {
+bool parseRatio(const std::string &v, int *num, int *den)
+{
 	const size_t colon = v.find(':');
 	if (colon == std::string::npos)
 		return false;
@@ -34,7 +36,8 @@ bool parseRatio(const std::string &v, int *num, int *den) {
 	return true;
 }
 
-bool parseDim(const std::string &v, int *out) {
+bool parseDim(const std::string &v, int *out)
+{
 	int64_t x = 0;
 	if (!parseInt(v.data(), v.data() + v.size(), &x) || x < 1 || x > kMaxFrameDim)
 		return false;
@@ -44,7 +47,8 @@ bool parseDim(const std::string &v, int *out) {
 
 // Reads bytes up to '\n' (consumed, not stored). 1 = line, 0 = clean EOF before any
 // byte, -1 = EOF inside the line or line longer than max.
-int readLine(std::FILE *f, std::string *line, size_t max) {
+int readLine(std::FILE *f, std::string *line, size_t max)
+{
 	line->clear();
 	for (;;) {
 		const int c = std::fgetc(f);
@@ -62,7 +66,8 @@ int readLine(std::FILE *f, std::string *line, size_t max) {
 
 FrameReader::~FrameReader() = default;
 
-int64_t frameBytes(dsp::PixelFormat format, int width, int height) {
+int64_t frameBytes(dsp::PixelFormat format, int width, int height)
+{
 	if (width < 1 || height < 1 || width > kMaxFrameDim || height > kMaxFrameDim ||
 	    int64_t(width) * height > kMaxFramePixels)
 		return 0;
@@ -82,7 +87,8 @@ int64_t frameBytes(dsp::PixelFormat format, int width, int height) {
 	return 0;
 }
 
-bool parseY4mHeader(const std::string &line, Y4mHeader *out, std::string *err) {
+bool parseY4mHeader(const std::string &line, Y4mHeader *out, std::string *err)
+{
 	Y4mHeader h;
 	static constexpr char kMagic[] = "YUV4MPEG2";
 	if (line.compare(0, sizeof(kMagic) - 1, kMagic) != 0) {
@@ -109,20 +115,23 @@ bool parseY4mHeader(const std::string &line, Y4mHeader *out, std::string *err) {
 		switch (tag) {
 		case 'W':
 			if (!parseDim(v, &h.width)) {
-				*err = "bad width W" + v + " (must be 1.." + std::to_string(kMaxFrameDim) + ")";
+				*err = "bad width W" + v + " (must be 1.." +
+				       std::to_string(kMaxFrameDim) + ")";
 				return false;
 			}
 			haveW = true;
 			break;
 		case 'H':
 			if (!parseDim(v, &h.height)) {
-				*err = "bad height H" + v + " (must be 1.." + std::to_string(kMaxFrameDim) + ")";
+				*err = "bad height H" + v + " (must be 1.." +
+				       std::to_string(kMaxFrameDim) + ")";
 				return false;
 			}
 			haveH = true;
 			break;
 		case 'F':
-			if (!parseRatio(v, &h.fpsNum, &h.fpsDen) || (h.fpsNum == 0) != (h.fpsDen == 0)) {
+			if (!parseRatio(v, &h.fpsNum, &h.fpsDen) ||
+			    (h.fpsNum == 0) != (h.fpsDen == 0)) {
 				*err = "bad frame rate F" + v;
 				return false;
 			}
@@ -143,7 +152,8 @@ bool parseY4mHeader(const std::string &line, Y4mHeader *out, std::string *err) {
 		case 'C':
 			if (v == "422") {
 				h.format = dsp::PixelFormat::kI422;
-			} else if (v == "420jpeg" || v == "420" || v == "420mpeg2" || v == "420paldv") {
+			} else if (v == "420jpeg" || v == "420" || v == "420mpeg2" ||
+				   v == "420paldv") {
 				h.format = dsp::PixelFormat::kI420;
 			} else {
 				*err = "unsupported chroma C" + v +
@@ -165,19 +175,22 @@ bool parseY4mHeader(const std::string &line, Y4mHeader *out, std::string *err) {
 		return false;
 	}
 	if (int64_t(h.width) * h.height > kMaxFramePixels) {
-		*err = "absurd frame size " + std::to_string(h.width) + "x" + std::to_string(h.height);
+		*err =
+		    "absurd frame size " + std::to_string(h.width) + "x" + std::to_string(h.height);
 		return false;
 	}
 	*out = std::move(h);
 	return true;
 }
 
-Y4mReader::~Y4mReader() {
+Y4mReader::~Y4mReader()
+{
 	if (file_)
 		std::fclose(file_);
 }
 
-bool Y4mReader::open(const std::string &path, std::string *err) {
+bool Y4mReader::open(const std::string &path, std::string *err)
+{
 	path_ = path;
 	frames_ = 0;
 	file_ = std::fopen(path.c_str(), "rb");
@@ -187,7 +200,8 @@ bool Y4mReader::open(const std::string &path, std::string *err) {
 	}
 	std::string line;
 	if (readLine(file_, &line, kMaxHeaderLine) != 1) {
-		*err = path + ": " + (line.empty() ? "empty file" : "corrupt header: no end of line");
+		*err =
+		    path + ": " + (line.empty() ? "empty file" : "corrupt header: no end of line");
 		return false;
 	}
 	std::string why;
@@ -199,21 +213,24 @@ bool Y4mReader::open(const std::string &path, std::string *err) {
 	return true;
 }
 
-FrameReader::Result Y4mReader::next(dsp::ImageView *view, std::string *err) {
-	const std::string where = path_ + ": frame " + std::to_string(frames_) + ": ";
+FrameReader::Result Y4mReader::next(dsp::ImageView *view, std::string *err)
+{
+	// Messages are built only on error: the steady state allocates nothing.
+	auto where = [this] { return path_ + ": frame " + std::to_string(frames_) + ": "; };
 	const int r = readLine(file_, &frameParams_, kMaxFrameLine);
 	if (r == 0)
 		return Result::kEnd;
 	if (r < 0 || frameParams_.compare(0, 5, "FRAME") != 0 ||
 	    (frameParams_.size() > 5 && frameParams_[5] != ' ')) {
-		*err = where + (r < 0 ? "truncated or corrupt FRAME line" : "corrupt data: expected FRAME");
+		*err = where() +
+		       (r < 0 ? "truncated or corrupt FRAME line" : "corrupt data: expected FRAME");
 		return Result::kError;
 	}
 	frameParams_.erase(0, frameParams_.size() > 5 ? 6 : 5);
 	const size_t got = std::fread(buf_.data(), 1, buf_.size(), file_);
 	if (got != buf_.size()) {
-		*err = where + "truncated (" + std::to_string(got) + " of " + std::to_string(buf_.size()) +
-		       " bytes)";
+		*err = where() + "truncated (" + std::to_string(got) + " of " +
+		       std::to_string(buf_.size()) + " bytes)";
 		return Result::kError;
 	}
 	const int w = header_.width, h = header_.height, cw = (w + 1) / 2;
@@ -226,18 +243,20 @@ FrameReader::Result Y4mReader::next(dsp::ImageView *view, std::string *err) {
 	return Result::kFrame;
 }
 
-RawYuyvReader::~RawYuyvReader() {
+RawYuyvReader::~RawYuyvReader()
+{
 	if (file_)
 		std::fclose(file_);
 }
 
 bool RawYuyvReader::open(const std::string &path, int width, int height, int fpsNum, int fpsDen,
-			 std::string *err) {
+			 std::string *err)
+{
 	path_ = path;
 	frames_ = 0;
 	if (frameBytes(dsp::PixelFormat::kYuyv, width, height) == 0 || (width & 1)) {
-		*err = path + ": bad raw YUYV size " + std::to_string(width) + "x" + std::to_string(height) +
-		       " (width must be even)";
+		*err = path + ": bad raw YUYV size " + std::to_string(width) + "x" +
+		       std::to_string(height) + " (width must be even)";
 		return false;
 	}
 	file_ = std::fopen(path.c_str(), "rb");
@@ -253,21 +272,24 @@ bool RawYuyvReader::open(const std::string &path, int width, int height, int fps
 	return true;
 }
 
-FrameReader::Result RawYuyvReader::next(dsp::ImageView *view, std::string *err) {
+FrameReader::Result RawYuyvReader::next(dsp::ImageView *view, std::string *err)
+{
 	const size_t got = std::fread(buf_.data(), 1, buf_.size(), file_);
 	if (got == 0 && std::feof(file_))
 		return Result::kEnd;
 	if (got != buf_.size()) {
-		*err = path_ + ": frame " + std::to_string(frames_) + ": truncated (" + std::to_string(got) +
-		       " of " + std::to_string(buf_.size()) + " bytes)";
+		*err = path_ + ": frame " + std::to_string(frames_) + ": truncated (" +
+		       std::to_string(got) + " of " + std::to_string(buf_.size()) + " bytes)";
 		return Result::kError;
 	}
-	*view = dsp::ImageView::packed(dsp::PixelFormat::kYuyv, buf_.data(), 2 * width_, width_, height_);
+	*view = dsp::ImageView::packed(dsp::PixelFormat::kYuyv, buf_.data(), 2 * width_, width_,
+				       height_);
 	++frames_;
 	return Result::kFrame;
 }
 
-bool parseSize(const std::string &text, int *w, int *h) {
+bool parseSize(const std::string &text, int *w, int *h)
+{
 	const size_t x = text.find_first_of("xX");
 	if (x == std::string::npos)
 		return false;
@@ -275,7 +297,8 @@ bool parseSize(const std::string &text, int *w, int *h) {
 	       int64_t(*w) * *h <= kMaxFramePixels;
 }
 
-bool parseFps(const std::string &text, int *num, int *den) {
+bool parseFps(const std::string &text, int *num, int *den)
+{
 	if (text.find(':') != std::string::npos)
 		return parseRatio(text, num, den) && *num > 0 && *den > 0;
 	double v = 0;
@@ -286,7 +309,7 @@ bool parseFps(const std::string &text, int *num, int *den) {
 		*num = int(std::lround(v));
 		*den = 1;
 	} else {
-		*num = int(std::lround(v * 1000));  // e.g. 29.97 -> 29970:1000
+		*num = int(std::lround(v * 1000)); // e.g. 29.97 -> 29970:1000
 		*den = 1000;
 	}
 	return *num > 0;

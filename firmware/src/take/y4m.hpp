@@ -20,18 +20,18 @@ namespace mocapi::fw {
 // Upper bounds that keep every size computation far from overflow and reject
 // nonsense headers before allocating anything.
 inline constexpr int kMaxFrameDim = 16384;
-inline constexpr int64_t kMaxFramePixels = int64_t{1} << 26;  // 64 Mpixel
+inline constexpr int64_t kMaxFramePixels = int64_t{1} << 26; // 64 Mpixel
 
 struct Y4mHeader {
 	int width = 0;
 	int height = 0;
-	int fpsNum = 0;  // F tag; 0:0 when absent or unknown
+	int fpsNum = 0; // F tag; 0:0 when absent or unknown
 	int fpsDen = 0;
-	int aspectNum = 0;  // A tag; 0:0 when absent or unknown
+	int aspectNum = 0; // A tag; 0:0 when absent or unknown
 	int aspectDen = 0;
-	char interlace = 'p';     // I tag
-	std::string chroma = "420jpeg";  // C tag without the 'C'
-	std::vector<std::string> extensions;  // X tags without the 'X'
+	char interlace = 'p';		     // I tag
+	std::string chroma = "420jpeg";	     // C tag without the 'C'
+	std::vector<std::string> extensions; // X tags without the 'X'
 	dsp::PixelFormat format = dsp::PixelFormat::kI420;
 };
 
@@ -92,8 +92,8 @@ private:
 class RawYuyvReader final : public FrameReader {
 public:
 	~RawYuyvReader() override;
-	[[nodiscard]] bool open(const std::string &path, int width, int height, int fpsNum, int fpsDen,
-				std::string *err);
+	[[nodiscard]] bool open(const std::string &path, int width, int height, int fpsNum,
+				int fpsDen, std::string *err);
 	[[nodiscard]] Result next(dsp::ImageView *view, std::string *err) override;
 	[[nodiscard]] int width() const override { return width_; }
 	[[nodiscard]] int height() const override { return height_; }
