@@ -446,6 +446,8 @@ bool Tracker::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, in
 			return false;
 		if (!evalMarker(3 + c, ob, &parents[1], nullptr, &out[1], &kb))
 			return false;
+		if (claimsTwin(c, out))
+			return false;
 		*cost = ka + kb;
 		return true;
 	}
@@ -474,20 +476,41 @@ bool Tracker::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, in
 			return false;
 		}
 	}
-	if (!hasPred_[0] && !hasPred_[3]) {
-		// Identity from the config: the left shoulder is on the leftSign side.
-		if (pa && pb) {
-			if ((int64_t{out[0].pMmQ16.x} - out[1].pMmQ16.x) * cfg_.leftSign <= 0)
-				return false;
-		} else if (pa || pb) {
-			const Cand &one = pa ? out[0] : out[1];
-			const int64_t side = (int64_t{one.pMmQ16.x} - midlineXMmQ16_) * cfg_.leftSign;
-			if (pa != (side > 0))
-				return false;
-		}
+	// Identity from the config: the left shoulder is on the leftSign side (shoulders never
+	// cross the body midline, so this holds for any shoulder without a history).
+	if (pa && pb && !hasPred_[0] && !hasPred_[3] &&
+	    (int64_t{out[0].pMmQ16.x} - out[1].pMmQ16.x) * cfg_.leftSign <= 0)
+		return false;
+	for (int arm = 0; arm < 2; ++arm) {
+		if (out[arm].status == TrackStatus::kMissing || hasPred_[arm * 3])
+			continue;
+		const int64_t side = (int64_t{out[arm].pMmQ16.x} - midlineXMmQ16_) * cfg_.leftSign;
+		if ((arm == 0) != (side > 0))
+			return false;
 	}
+	if (claimsTwin(0, out))
+		return false;
 	*cost = k;
 	return true;
+}
+
+// A marker without a history may not take a point sitting on its twin's (the same colour,
+// other arm) prediction when the twin is not given a point closer to it: that point is the
+// twin's. Otherwise a lost marker would steal a tracked one's blob at no cost.
+bool Tracker::claimsTwin(int c, const Cand *out) const
+{
+	for (int arm = 0; arm < 2; ++arm) {
+		const int m = arm * 3 + c;
+		const int twin = (1 - arm) * 3 + c;
+		if (out[arm].status == TrackStatus::kMissing || hasPred_[m] || !hasPred_[twin])
+			continue;
+		const int32_t d = dist3(out[arm].pMmQ16, pred_[twin]);
+		if (d >= cfg_.predGateMmQ16 / 2)
+			continue;
+		if (out[1 - arm].status == TrackStatus::kMissing || dist3(out[1 - arm].pMmQ16, pred_[twin]) > d)
+			return true;
+	}
+	return false;
 }
 
 void Tracker::search()

@@ -182,6 +182,7 @@ private:
 	[[nodiscard]] bool evalMarker(int m, const Obs &o, const Cand *parent, const Cand *peer,
 				      Cand *out, int64_t *cost);
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
+	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
 	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
 				       Vec3i *out, bool *rayOnly) const;
