@@ -53,8 +53,9 @@ struct Actor {
 	double foreLen = 290;       // elbow marker centre -> glove centre
 	double markerRadius = 25;   // shoulders and elbows: balls of 50 mm diameter
 	double gloveRadius = 45;    // hand marker: a glove approximated by a 45 mm radius ball
-	double upperArmRadius = 21; // sleeve radius, below the marker radius so markers protrude
-	double foreArmRadius = 18;
+	double upperArmRadius = 15; // sleeve radius, well below the marker radius: the balls protrude and
+	                            // a limb hides at most a thin rim of its joint ball
+	double foreArmRadius = 13;
 
 	// Marker centres for a pose (order of kMarkerName).
 	void markers(const ArmsPose &pose, V3 out[kMarkers]) const;
