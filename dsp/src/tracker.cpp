@@ -600,10 +600,21 @@ void Tracker::learnArea()
 		} else if (absI(mean - st.lengthMmQ16) * 8 < st.lengthMmQ16) {
 			st.lengthMmQ16 = static_cast<int32_t>(st.lengthMmQ16 + roundShift(mean - st.lengthMmQ16, 7));
 		}
+	}
+	// A colour not learned yet borrows the mean scale of the learned ones (same kind of ball,
+	// same segmentation), keeping its wider bounds until it has samples of its own.
+	int64_t sum = 0;
+	int n = 0;
+	for (const Bone &st : areaStat_)
 		if (st.learned && st.lengthMmQ16 > 0) {
-			areaScaleQ16_[c] = st.lengthMmQ16;
-			radiusScaleQ16_[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(st.lengthMmQ16) << kQ16));
+			sum += st.lengthMmQ16;
+			++n;
 		}
+	for (int c = 0; c < kNumColours; ++c) {
+		const Bone &st = areaStat_[c];
+		const int64_t scale = st.learned && st.lengthMmQ16 > 0 ? st.lengthMmQ16 : (n ? sum / n : kOneQ16);
+		areaScaleQ16_[c] = static_cast<int32_t>(scale);
+		radiusScaleQ16_[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(scale) << kQ16));
 	}
 }
 

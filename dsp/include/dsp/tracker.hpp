@@ -131,7 +131,7 @@ public:
 	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
 	[[nodiscard]] bool boneLearned(int bone) const { return bones_[bone].learned; }
 	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return bones_[bone].lengthMmQ16; }
-	// Learned blob area / (pi r^2) of a colour, q16 (1.0 until learned).
+	// Blob area / (pi r^2) of a colour, q16: learned, else the mean of the learned colours, else 1.0.
 	[[nodiscard]] bool areaScaleLearned(int colour) const { return areaStat_[colour].learned; }
 	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return areaScaleQ16_[colour]; }
 
