@@ -2,6 +2,8 @@
 // poses CSV contract, determinism, atomic output, raw YUYV input, bench output.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <sys/wait.h>
 
 #include <cstdlib>

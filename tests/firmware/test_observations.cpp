@@ -3,6 +3,8 @@
 // discs with 2x-subsampled chroma bias the centroid by up to half a pixel).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 

@@ -1,6 +1,8 @@
 // Fixed-point formatting of the poses CSV and the atomic file.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "take/poses_csv.hpp"

@@ -1,6 +1,8 @@
 // Y4M / raw YUYV readers, stereo pairing, timestamps and layout conversion.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "dsp/classify.hpp"

@@ -12,16 +12,22 @@ void appendFixed(std::string *s, int64_t value, int fracBits, int decimals)
 	int64_t pow10 = 1;
 	for (int i = 0; i < decimals; ++i)
 		pow10 *= 10;
-	// |value| < 2^63 / 10^9 for every field we print (q15_16 and q1_30 in int32).
-	const __int128 num = __int128(value) * pow10;
-	const __int128 den = __int128(1) << fracBits;
-	const bool neg = num < 0;
-	const __int128 mag = ((neg ? -num : num) + den / 2) / den;
-	const uint64_t m = uint64_t(mag);
+	// Integer and fraction parts separately, so nothing wider than 64 bits is needed
+	// (32-bit ARM has no __int128): rem < 2^fracBits <= 2^32 and pow10 <= 10^9 < 2^30.
+	const bool neg = value < 0;
+	const uint64_t mag = neg ? uint64_t(0) - uint64_t(value) : uint64_t(value);
+	const uint64_t mask = fracBits > 0 ? (uint64_t(1) << fracBits) - 1 : 0;
+	uint64_t ip = mag >> fracBits;
+	uint64_t fp = fracBits > 0 ? ((mag & mask) * uint64_t(pow10) + (uint64_t(1) << (fracBits - 1))) >> fracBits
+				   : 0;
+	if (fp == uint64_t(pow10)) {  // rounded up into the next integer
+		fp = 0;
+		++ip;
+	}
+	const bool zero = ip == 0 && fp == 0;
 	char buf[48];
 	int n = 0;
-	const uint64_t ip = m / uint64_t(pow10), fp = m % uint64_t(pow10);
-	if (neg && m != 0)
+	if (neg && !zero)
 		buf[n++] = '-';
 	char tmp[24];
 	int t = 0;

@@ -13,7 +13,8 @@
 
 namespace mocapi::fw {
 
-// value / 2^fracBits rounded half away from zero to `decimals` (0..9) decimals, e.g.
+// value / 2^fracBits (fracBits 0..32) rounded half away from zero to `decimals` (0..9)
+// decimals, e.g.
 // appendFixed(s, 98304, 16, 2) appends "1.50". Negative values that round to zero print
 // as "0.00" (no "-0.00").
 void appendFixed(std::string *s, int64_t value, int fracBits, int decimals);

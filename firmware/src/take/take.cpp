@@ -101,8 +101,11 @@ uint64_t frameTimeUs(int64_t k, int fpsNum, int fpsDen)
 {
 	if (fpsNum <= 0 || fpsDen <= 0)
 		return 0;
-	const unsigned __int128 n = (unsigned __int128)(uint64_t(k)) * 1000000u * unsigned(fpsDen);
-	return uint64_t((n + unsigned(fpsNum) / 2) / unsigned(fpsNum));
+	// round(k * den * 1e6 / num) in 64 bits: split k * den by num first (exact while
+	// k * den < 2^64, i.e. any take shorter than 2^32 frames).
+	const uint64_t kd = uint64_t(k) * uint64_t(fpsDen);
+	const uint64_t q = kd / uint64_t(fpsNum), r = kd % uint64_t(fpsNum);
+	return q * 1000000u + (r * 1000000u + uint64_t(fpsNum) / 2) / uint64_t(fpsNum);
 }
 
 bool checkSameGeometry(const FrameReader &a, const FrameReader &b, std::string *err)
