@@ -147,6 +147,31 @@ TEST(CalibDlt, RejectsCoplanarPoints)
 	EXPECT_NE(fitError(pts).find("coplanar"), std::string::npos);
 }
 
+TEST(CalibDlt, RejectsPointsOnTwoSkewLinesAsNearSingular)
+{
+	// Not coplanar (the 3D cloud has full rank), yet the DLT is not determined: the
+	// system's null space has more than one dimension.
+	const Rig rig = makeRig();
+	std::vector<CalibPoint> pts;
+	for (int line = 0; line < 2; ++line) {
+		for (int i = 0; i < 4; ++i) {
+			CalibPoint p;
+			const double t = -300 + 200 * i;
+			p.X[0] = line == 0 ? t : 0;
+			p.X[1] = line == 0 ? 0 : t;
+			p.X[2] = line == 0 ? -200 : 200;
+			for (int v = 0; v < 2; ++v)
+				ASSERT_TRUE(project(rig.cam[v].cal, p.X, &p.obs[v]));
+			pts.push_back(p);
+		}
+	}
+	std::string err;
+	EXPECT_TRUE(checkPointSet(pts, &err)) << err;
+	err = fitError(pts);
+	EXPECT_NE(err.find("near-singular"), std::string::npos) << err;
+	EXPECT_NE(err.find("camera left"), std::string::npos) << err;
+}
+
 TEST(CalibDlt, RejectsDuplicatedPoints)
 {
 	const Rig rig = makeRig();
