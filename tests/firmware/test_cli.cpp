@@ -37,7 +37,12 @@ Result mocapi(const std::string &args)
 {
 	static int n = 0;
 	const std::string base = tmpDir("run" + std::to_string(n++));
-	const std::string cmd = std::string("'") + MOCAPI_BIN + "' " + args + " >'" + base +
+#ifdef MOCAPI_RUN_PREFIX
+	const std::string prefix = std::string(MOCAPI_RUN_PREFIX) + " ";
+#else
+	const std::string prefix;
+#endif
+	const std::string cmd = prefix + "'" + MOCAPI_BIN + "' " + args + " >'" + base +
 				".out' 2>'" + base + ".err'";
 	Result r;
 	const int st = std::system(cmd.c_str());
