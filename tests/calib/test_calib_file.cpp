@@ -8,6 +8,7 @@
 
 #include "calib/calib_file.hpp"
 #include "calib/calibrate.hpp"
+#include "calib/calibrate_cmd.hpp"
 #include "synth.hpp"
 
 namespace mocapi::fw {
@@ -248,6 +249,49 @@ TEST(CalibrateTake, WritesALoadableCalibration)
 	EXPECT_FALSE(calibrateTake(opt, &cal, &read, &log, &err));
 	EXPECT_NE(err.find("calib_points.csv: need at least 6"), std::string::npos) << err;
 	EXPECT_FALSE(fs::exists(dir / "calib.txt"));
+	fs::remove_all(dir);
+}
+
+int run(std::vector<std::string> args)
+{
+	std::vector<char *> argv;
+	for (auto &a : args)
+		argv.push_back(a.data());
+	return runCalibrate(static_cast<int>(argv.size()), argv.data());
+}
+
+TEST(CalibrateCmd, ExitCodes)
+{
+	const fs::path dir = tempDir("cmd");
+	const auto rig = test::makeRig();
+	const auto pts = test::makePoints(rig, 12, 0.2, 4);
+	{
+		std::FILE *f = std::fopen((dir / "calib_points.csv").c_str(), "w");
+		ASSERT_NE(f, nullptr);
+		std::fprintf(f, "x,y,z,left_u,left_v,right_u,right_v\n");
+		for (const auto &p : pts)
+			std::fprintf(f, "%.3f,%.3f,%.3f,%.4f,%.4f,%.4f,%.4f\n", p.X[0], p.X[1], p.X[2], p.obs[0].u,
+				     p.obs[0].v, p.obs[1].u, p.obs[1].v);
+		std::fclose(f);
+	}
+	EXPECT_NE(run({"calibrate"}), 0);                                   // TAKE missing
+	EXPECT_NE(run({"calibrate", (dir / "nope").string()}), 0);           // not a directory
+	EXPECT_NE(run({"calibrate", dir.string()}), 0);                      // size unknown
+	EXPECT_NE(run({"calibrate", "--size", "640", dir.string()}), 0);     // bad size
+	EXPECT_FALSE(fs::exists(dir / "calib.txt"));
+	EXPECT_EQ(run({"calibrate", "--size", "640x480", "--no-distortion", dir.string()}), 0);
+	Calibration c;
+	std::string err;
+	ASSERT_TRUE(loadCalibration((dir / "calib.txt").string(), &c, &err)) << err;
+	EXPECT_EQ(c.cam[0].k1, 0.0);
+	EXPECT_EQ(c.cam[1].width, 640);
+	const std::string other = (dir / "other.txt").string();
+	EXPECT_EQ(run({"calibrate", "--size", "640x480", "-o", other, dir.string()}), 0);
+	EXPECT_TRUE(loadCalibration(other, &c, &err)) << err;
+	// --refine without the take's streams fails cleanly and leaves calib.txt alone.
+	const auto before = fs::last_write_time(dir / "calib.txt");
+	EXPECT_NE(run({"calibrate", "--refine", "--size", "640x480", dir.string()}), 0);
+	EXPECT_EQ(fs::last_write_time(dir / "calib.txt"), before);
 	fs::remove_all(dir);
 }
 
