@@ -35,11 +35,13 @@ if(NOT rc EQUAL 0 OR ndef EQUAL 0)
   message(FATAL_ERROR "${NM} found no defined symbols in ${LIB} (rc ${rc})")
 endif()
 
-# 32-bit ARM objects record the build attributes: the board's core, NEON, the hard-float ABI.
+# 32-bit ARM objects record their build attributes. The compiler's own default is ARMv7-A with
+# VFPv3-D16 and no NEON; the board's -mcpu=cortex-a53 -mfpu=neon-fp-armv8 -mfloat-abi=hard
+# show up as ARMv8, the ARMv8 FP unit, ARMv8 NEON and FP arguments in VFP registers.
 if(ARCH STREQUAL "armhf")
   execute_process(COMMAND ${READELF} -A ${LIB} OUTPUT_VARIABLE attrs RESULT_VARIABLE rc)
-  foreach(re "Tag_CPU_name: \"[Cc]ortex-[Aa]53\"" "Tag_CPU_arch: v8" "Tag_ABI_VFP_args: VFP registers"
-      "Tag_Advanced_SIMD_arch: NEON")
+  foreach(re "Tag_CPU_arch: v8" "Tag_FP_arch: FP for ARMv8" "Tag_Advanced_SIMD_arch: NEON for ARMv8"
+      "Tag_ABI_VFP_args: VFP registers")
     if(NOT attrs MATCHES "${re}")
       message(FATAL_ERROR "${LIB}: '${READELF} -A' lacks '${re}' (board ${BOARD} flags not applied?)\n${attrs}")
     endif()
