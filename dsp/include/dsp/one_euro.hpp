@@ -11,11 +11,13 @@
 // timestamp (dt = 0) leaves the state alone and returns the current estimate.
 //
 // Defaults ("gentle", measured in tests/geometry/test_one_euro.cpp at 60 Hz, 0.5 mm noise):
-// 1.5 Hz at rest cuts the jitter of a still marker 3.3x (0.49 -> 0.15 mm rms); beta 0.04 Hz
-// per mm/s lifts the cutoff to ~80 Hz at 2 m/s (tau 2 ms; the discrete lag of a ramp is
-// (1 - alpha) / alpha frames): 0.11 frame on a 2 m/s ramp, 0.2 frame on an oscillation
-// peaking at 2 m/s. beta 0.007 would give 0.44 / 0.70 frames for about the same jitter;
-// the derivative's noise (1 Hz filter, ~15 mm/s) only adds ~0.6 Hz at rest.
+// 1.5 Hz at rest cuts the jitter of a still marker 2.5x (0.49 -> 0.19 mm rms); beta 0.1 Hz
+// per mm/s lifts the cutoff to ~200 Hz at 2 m/s (the discrete lag of a ramp is
+// (1 - alpha) / alpha frames): 0.05 frame on a 2 m/s ramp, 0.06 frame on an oscillation
+// peaking at 2 m/s. The 3 Hz derivative filter lets the cutoff rise within a frame or two
+// of a punch starting. Chosen on rendered takes (CMU punch and dance clips at 60 fps),
+// where the earlier 1.5 Hz / 0.04 / 1 Hz set lagged fast hands by 0.3-1 frame (5-15 mm)
+// and this set costs < 0.3 mm RMS against no filter.
 #include <cstdint>
 
 #include "dsp/fixed.hpp"
@@ -23,8 +25,8 @@
 namespace mocapi::dsp {
 
 inline constexpr int32_t kOneEuroMinCutoffHzQ16 = 98304;  // round(1.5 * 2^16), 1.5 Hz
-inline constexpr int32_t kOneEuroBetaQ16 = 2621;          // round(0.04 * 2^16), Hz per mm/s
-inline constexpr int32_t kOneEuroDCutoffHzQ16 = 65536;    // round(1.0 * 2^16), 1 Hz
+inline constexpr int32_t kOneEuroBetaQ16 = 6554;          // round(0.1 * 2^16), Hz per mm/s
+inline constexpr int32_t kOneEuroDCutoffHzQ16 = 196608;   // round(3.0 * 2^16), 3 Hz
 inline constexpr uint64_t kOneEuroMaxGapUs = 250000;      // 0.25 s: longer gaps reset
 // Cutoffs are clamped to [0.01 Hz, 1000 Hz] (tau stays finite and alpha well defined).
 inline constexpr int32_t kOneEuroMinHzQ16 = 655;          // round(0.01 * 2^16)

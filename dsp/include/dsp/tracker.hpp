@@ -81,7 +81,7 @@ struct TrackerConfig {
 	int32_t singlePenaltyMmQ16 = kTrackSinglePenaltyMmQ16;
 	int32_t missPenaltyMmQ16 = kTrackMissPenaltyMmQ16;
 	int32_t sphereSlackMmQ16 = kTrackSphereSlackMmQ16;
-	OneEuroParamsQ oneEuro = {};  // one_euro.hpp's gentle defaults (1.5 Hz, 0.04 Hz per mm/s, 1 Hz), on
+	OneEuroParamsQ oneEuro = {};  // one_euro.hpp's gentle defaults (1.5 Hz, 0.1 Hz per mm/s, 3 Hz), on
 };
 
 // Per-blob verdicts (bit flags), judged at the depth of the candidate that used the blob.

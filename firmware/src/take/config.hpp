@@ -5,6 +5,8 @@
 // app/dsp_config.* so this file stays independent of the dsp structs.
 #include <string>
 
+#include "dsp/one_euro.hpp"
+
 namespace mocapi::fw {
 
 struct HsvRange {
@@ -46,11 +48,11 @@ struct TakeConfig {
 	double midlineXMm = 0;
 	double volumeMin[3] = {-1500, -1000, -1500};
 	double volumeMax[3] = {1500, 2000, 1500};
-	// [filter] One Euro
+	// [filter] One Euro; defaults are dsp/one_euro.hpp's (one source of truth)
 	bool oneEuro = true;
-	double minCutoffHz = 3.0;
-	double beta = 0.005; // Hz per (mm/s)
-	double dCutoffHz = 1.0;
+	double minCutoffHz = dsp::kOneEuroMinCutoffHzQ16 / 65536.0;
+	double beta = dsp::kOneEuroBetaQ16 / 65536.0; // Hz per (mm/s)
+	double dCutoffHz = dsp::kOneEuroDCutoffHzQ16 / 65536.0;
 };
 
 // Marker defaults before a file is applied (radii per colour: shoulder, elbow, hand).
