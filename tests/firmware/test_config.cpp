@@ -47,6 +47,11 @@ TEST(TakeConfig, MinimalFileGetsDocumentedDefaults)
 	EXPECT_EQ(t.predGateMmQ16, d.predGateMmQ16);
 	EXPECT_EQ(t.boneTolMinMmQ16, d.boneTolMinMmQ16);
 	EXPECT_EQ(t.restQ30.y, -dsp::kOneQ30);
+	EXPECT_EQ(t.oneEuro.minCutoffHzQ16, d.oneEuro.minCutoffHzQ16);
+	EXPECT_EQ(t.oneEuro.betaQ16, d.oneEuro.betaQ16);
+	EXPECT_EQ(t.oneEuro.dCutoffHzQ16, d.oneEuro.dCutoffHzQ16);
+	EXPECT_EQ(t.boneTolRatioQ16, d.boneTolRatioQ16);
+	EXPECT_EQ(t.boneLearnFrames, d.boneLearnFrames);
 	for (int i = 0; i < 3; ++i)
 		EXPECT_EQ(t.markerRadiusMmQ16[i], d.markerRadiusMmQ16[i]);
 }
