@@ -1,0 +1,136 @@
+// End to end on recorded frames: a take in, accurate joint rotations out.
+//
+// Each case renders a stereo take with ground truth (tools/synth), calibrates it from its
+// calibration points (mocapi calibrate), replays it through the board's pipeline (mocapi
+// replay: detection -> geometry -> tracker -> poses CSV) and scores the CSV against
+// truth.csv with firmware/src/score (definitions there).
+//
+// Bars: the targets are, for markers with >= 40 px in both views, 8-point
+// calibration RMS <= 10 mm / p95 <= 25 mm / max <= 50 mm, 24-point RMS <= 7 / p95 <= 15 /
+// max <= 40 mm, >= 95 % reported, >= 95 % correct-pose frames, no identity swaps. The
+// assertions below are the regression floor the pipeline meets today (each case prints its
+// figures next to the targets); where a floor is looser than the target, tracker work is
+// still open (see the README's status section) and the floor only ever tightens.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "app/replay.hpp"
+#include "calib/calibrate.hpp"
+#include "score/score.hpp"
+#include "take.hpp"
+
+namespace fs = std::filesystem;
+using namespace mocapi;
+
+namespace {
+
+struct Floor {
+	double rmsMm, p95Mm, maxMm, reported, correctPose;
+	size_t swaps;
+};
+
+struct Case {
+	const char *name;
+	const char *bvh;         // "" = parametric motion
+	const char *motion;
+	const char *background;
+	int calibPoints;
+	double exposureDrift;
+	Floor floor;             // what the test asserts today
+	Floor target;            // the bar
+};
+
+std::string slurp(const std::string &path)
+{
+	std::ifstream in(path, std::ios::binary);
+	std::stringstream ss;
+	ss << in.rdbuf();
+	return ss.str();
+}
+
+void PrintTo(const Case &c, std::ostream *os) { *os << c.name; }
+
+class EndToEnd : public ::testing::TestWithParam<Case> {};
+
+TEST_P(EndToEnd, AccuracyAgainstTruth)
+{
+	const Case &c = GetParam();
+	const fs::path dir = fs::temp_directory_path() / (std::string("mocapi-e2e-") + c.name);
+	fs::remove_all(dir);
+
+	synth::SynthOptions so;
+	so.outDir = dir.string();
+	so.frames = 120;
+	so.bvh = c.bvh;
+	so.motion = c.motion;
+	so.background = c.background;
+	so.calibPoints = c.calibPoints;
+	so.exposureDrift = c.exposureDrift;
+	so.quiet = true;
+	std::string err;
+	ASSERT_TRUE(synth::writeTake(so, &err)) << err;
+
+	fw::CalibrateOptions co;
+	co.takeDir = dir.string();
+	fw::Calibration cal;
+	std::vector<fw::CalibPoint> pts;
+	std::string log;
+	ASSERT_TRUE(fw::calibrateTake(co, &cal, &pts, &log, &err)) << err;
+
+	fw::ReplayOptions ro;
+	ro.inputs.dir = dir.string();
+	ro.progress = false;
+	std::FILE *devnull = std::fopen("/dev/null", "w");
+	ASSERT_NE(devnull, nullptr);
+	const int rc = fw::runReplay(ro, devnull, &err);
+	ASSERT_EQ(rc, 0) << err;
+
+	// Replay is the test: a second run gives a byte-identical CSV.
+	const std::string first = slurp((dir / "poses.csv").string());
+	ASSERT_EQ(fw::runReplay(ro, devnull, &err), 0) << err;
+	std::fclose(devnull);
+	EXPECT_EQ(first, slurp((dir / "poses.csv").string())) << "replay is not deterministic";
+
+	fw::CsvTable truth, poses;
+	ASSERT_TRUE(truth.load((dir / "truth.csv").string(), &err)) << err;
+	ASSERT_TRUE(poses.load((dir / "poses.csv").string(), &err)) << err;
+	ASSERT_EQ(poses.rows(), size_t(so.frames));
+	fw::ScoreOptions opt;
+	fw::ScoreReport r;
+	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
+
+	std::printf("[%s] %s", c.name, fw::formatScore(r, opt).c_str());
+	std::printf("[%s] target: RMS <= %.0f, p95 <= %.0f, max <= %.0f mm, reported >= %.0f %%, "
+		    "correct pose >= %.0f %%, swaps %zu\n",
+		    c.name, c.target.rmsMm, c.target.p95Mm, c.target.maxMm, 100 * c.target.reported,
+		    100 * c.target.correctPose, c.target.swaps);
+	EXPECT_GT(r.reportedMarkers, 0u);
+	EXPECT_LE(r.rmsMm, c.floor.rmsMm);
+	EXPECT_LE(r.p95Mm, c.floor.p95Mm);
+	EXPECT_LE(r.maxMm, c.floor.maxMm);
+	EXPECT_GE(r.reportedShare(), c.floor.reported);
+	EXPECT_GE(r.correctPoseShare(), c.floor.correctPose);
+	EXPECT_LE(r.identitySwaps, c.floor.swaps);
+	fs::remove_all(dir);
+}
+
+constexpr Floor kTarget24{7, 15, 40, 0.95, 0.95, 0};
+constexpr Floor kTarget8{10, 25, 50, 0.95, 0.95, 0};
+
+INSTANTIATE_TEST_SUITE_P(
+	Takes, EndToEnd,
+	::testing::Values(
+		// The paper's motion: arms spread up and down, procedural room, 24 points.
+		Case{"spread24", "", "spread", "procedural", 24, 0.0, {6, 12, 20, 0.90, 0.70, 0}, kTarget24},
+		// Real CMU motion over a real photo with exposure drift, 24 points.
+		Case{"punch24", "002_05", "spread", "coffee", 24, 0.1, {12, 16, 70, 0.75, 0.12, 0}, kTarget24},
+		// Real CMU dance with the paper's kind of calibration (8 points).
+		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, {6, 10, 20, 0.68, 0.18, 0}, kTarget8}),
+	[](const ::testing::TestParamInfo<Case> &i) { return std::string(i.param.name); });
+
+} // namespace
