@@ -98,6 +98,8 @@ int main(int argc, char **argv)
 	addInputOptions(rep, &replayIn);
 	rep->add_option("--csv", replay.csvPath, "poses CSV to write (default TAKE/poses.csv)");
 	rep->add_option("--overlay", replay.overlayDir, "write one overlay PNG per frame into DIR");
+	rep->add_option("--overlay-every", replay.overlayEvery, "overlay only every Nth frame")
+	    ->check(CLI::PositiveNumber);
 	rep->add_option("--plot", replay.plotPath, "write the marker trajectories as an SVG");
 	rep->add_flag("--no-progress", noProgress, "no progress bar even on a terminal");
 

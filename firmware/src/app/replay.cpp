@@ -45,9 +45,11 @@ FrameCallback progressBar(int64_t expected)
 }
 
 #ifdef MOCAPI_HAVE_PNG
-FrameCallback overlayWriter(const std::string &dir)
+FrameCallback overlayWriter(const std::string &dir, unsigned every)
 {
-	return [dir](const FrameContext &ctx, std::string *err) {
+	return [dir, every](const FrameContext &ctx, std::string *err) {
+		if (ctx.index % every != 0)
+			return true;
 		OverlayView ov[2];
 		for (int v = 0; v < 2; ++v) {
 			ov[v].image = ctx.view[v];
@@ -99,7 +101,7 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 			*err = opt.overlayDir + ": cannot create: " + ec.message();
 			return 1;
 		}
-		callbacks.push_back(overlayWriter(opt.overlayDir));
+		callbacks.push_back(overlayWriter(opt.overlayDir, opt.overlayEvery ? opt.overlayEvery : 1));
 #else
 		*err = "--overlay: this build has no libpng";
 		return 2;
@@ -120,16 +122,25 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	if (!csv.write(rows, err) || !csv.commit(err))
 		return 1;
 
-	if (!opt.plotPath.empty()) {
-		CsvTable poses, truth;
-		const std::string truthPath = opt.inputs.dir + "/truth.csv";
-		const bool haveTruth =
-		    std::filesystem::exists(truthPath) && truth.load(truthPath, err);
-		if (!poses.load(csvPath, err) ||
-		    !writeTrajectorySvg(opt.plotPath, poses, haveTruth ? &truth : nullptr, nullptr,
-					err))
+	// With ground truth beside the take (synthesized takes), score the run and give the
+	// plot its error panel.
+	CsvTable poses, truth;
+	ScoreOptions scoreOpt;
+	ScoreReport score;
+	const std::string truthPath = opt.inputs.dir + "/truth.csv";
+	const bool haveTruth = !opt.inputs.dir.empty() && std::filesystem::exists(truthPath);
+	if (haveTruth || !opt.plotPath.empty()) {
+		if (!poses.load(csvPath, err))
 			return 1;
 	}
+	if (haveTruth) {
+		if (!truth.load(truthPath, err) || !scoreTake(truth, poses, scoreOpt, &score, err))
+			return 1;
+	}
+	if (!opt.plotPath.empty() &&
+	    !writeTrajectorySvg(opt.plotPath, poses, haveTruth ? &truth : nullptr,
+				haveTruth ? &score : nullptr, err))
+		return 1;
 
 	const uint64_t markerSlots = st.frames * dsp::kNumMarkers;
 	const uint64_t fpsMilli = st.processNs ? st.frames * 1000000000000ull / st.processNs : 0;
@@ -154,6 +165,12 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 		std::fprintf(summary,
 			     "warning: detection hit a labeller capacity in some frames\n");
 	std::fprintf(summary, "poses: %s\n", csvPath.c_str());
+	if (!opt.plotPath.empty())
+		std::fprintf(summary, "plot: %s\n", opt.plotPath.c_str());
+	if (!opt.overlayDir.empty())
+		std::fprintf(summary, "overlays: %s/\n", opt.overlayDir.c_str());
+	if (haveTruth)
+		std::fputs(formatScore(score, scoreOpt).c_str(), summary);
 	return 0;
 }
 

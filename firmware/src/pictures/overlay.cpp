@@ -178,6 +178,9 @@ bool writeOverlayPng(const std::string &path, const OverlayView &left, const Ove
 	img.width = png_uint_32(cv.w);
 	img.height = png_uint_32(cv.h);
 	img.format = PNG_FORMAT_RGB;
+#ifdef PNG_IMAGE_FLAG_FAST
+	img.flags = PNG_IMAGE_FLAG_FAST; // overlays are many; favour speed over size
+#endif
 	if (!png_image_write_to_file(&img, path.c_str(), 0, cv.rgb.data(), cv.w * 3, nullptr)) {
 		*err = path + ": cannot write PNG: " + img.message;
 		return false;

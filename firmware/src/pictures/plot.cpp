@@ -44,8 +44,13 @@ void axes(std::ostringstream &o, const Panel &p, const char *label)
 		o << "<line x1='" << kLeft << "' x2='" << (kW - kRight) << "' y1='" << p.y(v) << "' y2='"
 		  << p.y(v) << "' stroke='#ddd'/>\n";
 		o << "<text x='" << (kLeft - 6) << "' y='" << (p.y(v) + 4)
-		  << "' text-anchor='end' font-size='11'>" << v << "</text>\n";
+		  << "' text-anchor='end' font-size='11'>" << (std::abs(v) < 1e-9 ? 0.0 : v) << "</text>\n";
 	}
+	const double tStep = niceStep(p.t1 - p.t0);
+	for (double t = std::ceil(p.t0 / tStep) * tStep; t <= p.t1 + 1e-9; t += tStep)
+		o << "<text x='" << p.x(t) << "' y='" << (p.y0 + kPanelH + 13)
+		  << "' text-anchor='middle' font-size='11'>" << (std::abs(t) < 1e-9 ? 0.0 : t)
+		  << "</text>\n";
 	o << "<text x='14' y='" << (p.y0 + kPanelH / 2) << "' font-size='13' transform='rotate(-90 14 "
 	  << (p.y0 + kPanelH / 2) << ")' text-anchor='middle'>" << label << "</text>\n";
 }
