@@ -9,6 +9,8 @@
 #   MOCAPI_BOARD_<section>_<key>  every value of board.conf, e.g. MOCAPI_BOARD_video_fps
 #   mocapi::board           INTERFACE target with compile definitions MOCAPI_BOARD_NAME="rpi4",
 #                           MOCAPI_BOARD_DIR="/abs/boards/rpi4", MOCAPI_BOARD_CONF=".../board.conf"
+#   MOCAPI_TARGET_EMULATOR, mocapi::target_emulator  shell prefix to run a target program from a
+#                           test ("qemu-aarch64 -L ... -cpu cortex-a72" in cross builds, "" natively)
 #   ${CMAKE_BINARY_DIR}/board.conf  a copy of the board's file (firmware/CMakeLists.txt also
 #                           copies it next to the `mocapi` program after each build).
 # Fails at configure time on an unknown board, a malformed board.conf, a board whose
@@ -129,6 +131,18 @@ if(CMAKE_CROSSCOMPILING_EMULATOR AND DEFINED MOCAPI_BOARD_target_qemu_cpu)
     list(APPEND CMAKE_CROSSCOMPILING_EMULATOR -cpu "${MOCAPI_BOARD_target_qemu_cpu}")
   endif()
 endif()
+
+# Tests that start a target program themselves (std::system, posix_spawn) must go through the
+# emulator in cross builds: there is no binfmt_misc here, so the host kernel cannot exec ARM.
+# MOCAPI_TARGET_EMULATOR is a shell command prefix ("" natively); mocapi::target_emulator carries
+# it as the compile definition MOCAPI_TARGET_EMULATOR, e.g. run `MOCAPI_TARGET_EMULATOR " 'prog' args"`.
+set(MOCAPI_TARGET_EMULATOR "")
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " MOCAPI_TARGET_EMULATOR)
+endif()
+add_library(mocapi_target_emulator INTERFACE)
+add_library(mocapi::target_emulator ALIAS mocapi_target_emulator)
+target_compile_definitions(mocapi_target_emulator INTERFACE MOCAPI_TARGET_EMULATOR="${MOCAPI_TARGET_EMULATOR}")
 
 add_library(mocapi_board INTERFACE)
 add_library(mocapi::board ALIAS mocapi_board)
