@@ -70,7 +70,7 @@ std::string num(double x)
 	return b;
 }
 
-bool writeConf(const std::string &path, const HsvStats st[3], const SynthOptions &opt)
+bool writeConf(const std::string &path, const HsvStats st[3], const SynthOptions &opt, const Actor &actor)
 {
 	std::FILE *f = std::fopen(path.c_str(), "w");
 	if (!f)
@@ -102,10 +102,13 @@ bool writeConf(const std::string &path, const HsvStats st[3], const SynthOptions
 				h -= 360;
 			return h;
 		};
-		std::fprintf(f, "\n[marker.%s]\nhue = %s..%s\nsaturation = %s..%s\nvalue = %s..%s\n", names[k],
-			     num(wrap(st[k].nominalHue + h0)).c_str(), num(wrap(st[k].nominalHue + h1)).c_str(),
-			     num(std::max(0, s0)).c_str(), num(std::min(100, s1)).c_str(),
-			     num(std::max(0, v0)).c_str(), num(std::min(100, v1)).c_str());
+		// The rendered ball radius, so the tracker expects the true apparent size.
+		const double radius = k == 2 ? actor.gloveRadius : actor.markerRadius;
+		std::fprintf(f, "\n[marker.%s]\nhue = %s..%s\nsaturation = %s..%s\nvalue = %s..%s\nradius_mm = %s\n",
+			     names[k], num(wrap(st[k].nominalHue + h0)).c_str(),
+			     num(wrap(st[k].nominalHue + h1)).c_str(), num(std::max(0, s0)).c_str(),
+			     num(std::min(100, s1)).c_str(), num(std::max(0, v0)).c_str(),
+			     num(std::min(100, v1)).c_str(), num(radius).c_str());
 	}
 	std::fprintf(f, "\n[body]\nleft = +x\nrest = 0,-1,0\n");
 	return std::fclose(f) == 0;
@@ -446,7 +449,7 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 		*err = "write failed";
 		return false;
 	}
-	if (!writeConf(dir + "mocapi.conf", hsv, opt)) {
+	if (!writeConf(dir + "mocapi.conf", hsv, opt, actor)) {
 		*err = "cannot write mocapi.conf";
 		return false;
 	}
