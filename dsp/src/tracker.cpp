@@ -20,6 +20,10 @@ constexpr int64_t kGrazeCosQ16 = 22938;   // round(0.35 * 2^16): below, the sphe
 constexpr int64_t kBboxShortEarlyQ16 = 78643;  // round(1.2 * 2^16): before the area scale is learned
 constexpr int64_t kAreaAgreeQ16 = 9830;        // round(0.15 * 2^16): both views' ratios within 15 %
 constexpr int64_t kMergeHintQ16 = 85197;  // round(1.3 * 2^16): the larger of two disagreeing views is a merge
+constexpr int64_t kMinPartialQ16 = 32768;      // round(0.5 * 2^16): least area share to re-centre
+constexpr int64_t kPartialSpanTolQ16 = 98304;  // round(1.5 * 2^16) px: a span this short of 2 rs is whole
+constexpr int64_t kDiscFillLoQ16 = 40632;     // round(0.62 * 2^16): a disc fills ~pi/4 = 0.785 of its box
+constexpr int64_t kDiscFillHiQ16 = 62259;     // round(0.95 * 2^16) (small pixel discs vary)
 constexpr int64_t kUsPerS = 1000000;
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
@@ -105,6 +109,7 @@ void Tracker::reset()
 		areaStat_[c] = Bone{};
 		areaScaleQ16_[c] = kOneQ16;
 		radiusScaleQ16_[c] = kOneQ16;
+		areaKnown_[c] = false;
 	}
 	midlineXMmQ16_ = cfg_.midlineXMmQ16;
 	frame_ = 0;
@@ -173,10 +178,11 @@ uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ1
 	*ratioQ16 = sat32(raw);
 	// Relative to the learned segmentation scale of this colour (real blobs come out smaller
 	// or larger than pi r^2); until it is learned the bounds are twice as permissive.
-	const Bone &scale = areaStat_[c];
+	// A borrowed scale (another colour's, same kind of ball) counts as known.
+	const bool known = areaKnown_[c];
 	const int64_t ratio = (raw << kQ16) / areaScaleQ16_[c];
-	const int64_t lo = scale.learned ? cfg_.occlusionRatioQ16 : cfg_.occlusionRatioQ16 / 2;
-	const int64_t hiR = scale.learned ? cfg_.mergedRatioQ16 : cfg_.mergedRatioQ16 * 3 / 2;
+	const int64_t lo = known ? cfg_.occlusionRatioQ16 : cfg_.occlusionRatioQ16 / 2;
+	const int64_t hiR = known ? cfg_.mergedRatioQ16 : cfg_.mergedRatioQ16 * 3 / 2;
 	if (ratio < lo)
 		bits |= kBlobSmall;
 	if (ratio > hiR)
@@ -189,10 +195,65 @@ uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ1
 	if ((longSide << kQ16) > roundShift(rs * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
 		bits |= kBlobLarge;
 	// A bite out of the disc shortens one side of its box below the expected diameter.
-	const int64_t shortQ16 = scale.learned ? kBboxShortQ16 : kBboxShortEarlyQ16;
+	const int64_t shortQ16 = known ? kBboxShortQ16 : kBboxShortEarlyQ16;
 	if ((shortSide << kQ16) < roundShift(rs * shortQ16, kQ16) - kOneQ16)
 		bits |= kBlobSmall;
 	return bits;
+}
+
+// A ball partly hidden by a limb: its centroid leans toward the visible part, but every bbox
+// side the occluder does not reach still lies on the disc's rim. Per image axis: a span of
+// about the expected segmented diameter 2 rs -> the bbox centre; a shorter span -> one side is
+// the true rim and the centre is rs inside it (pixel centres: rim at x0 - 1/2 or x1 + 1/2).
+// The true side is the one whose centre lies nearer a reference: the projection of this
+// colour's nearest prediction, else the centroid (right for bites up to ~1/3 of the width).
+// Scaling: pixel coordinates q15_16 (< 2^27 for any image), sums below 2^29.
+bool Tracker::partialCentre(int v, int c, int b, const Vec3i &p, int32_t *uQ16, int32_t *vQ16) const
+{
+	const Blob &bl = *blobs_[v][c][b];
+	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
+	if (r <= 0)
+		return false;
+	const int64_t rs = roundShift(int64_t{r} * radiusScaleQ16_[c], kQ16);  // segmented radius
+	const int64_t diam = 2 * rs;
+	// Too little left to locate a rim reliably.
+	if ((int64_t{bl.area} << 32) < roundShift(roundShift(rs * rs, kQ16) * kPiQ16, kQ16) * kMinPartialQ16)
+		return false;
+	int64_t refU = bl.cxQ16, refV = bl.cyQ16;
+	int64_t bestD = (diam * 2) * (diam * 2);
+	for (int arm = 0; arm < 2; ++arm) {
+		const int m = arm * 3 + c;
+		int32_t u = 0, w = 0;
+		if (!hasPred_[m] || !projectPoint(cam_[v], pred_[m], &u, &w))
+			continue;
+		const int64_t du = clampDiff(int64_t{u} - bl.cxQ16) >> 4;  // q12: squares stay < 2^48
+		const int64_t dv = clampDiff(int64_t{w} - bl.cyQ16) >> 4;
+		const int64_t d = (du * du + dv * dv) << 8;
+		if (d < bestD) {
+			bestD = d;
+			refU = u;
+			refV = w;
+		}
+	}
+	const int lo[2] = {bl.x0, bl.y0};
+	const int hi[2] = {bl.x1, bl.y1};
+	const int64_t ref[2] = {refU, refV};
+	int64_t out[2];
+	for (int axis = 0; axis < 2; ++axis) {
+		const int64_t span = int64_t{hi[axis] - lo[axis] + 1} << kQ16;
+		if (span > roundShift(rs * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
+			return false;  // wider than a disc: merged, not bitten
+		if (span >= diam - kPartialSpanTolQ16) {
+			out[axis] = (int64_t{lo[axis]} + hi[axis]) << (kQ16 - 1);
+			continue;
+		}
+		const int64_t a = (int64_t{lo[axis]} << kQ16) - (kOneQ16 / 2) + rs;  // rim at the low side
+		const int64_t z = (int64_t{hi[axis]} << kQ16) + (kOneQ16 / 2) - rs;  // rim at the high side
+		out[axis] = absI(a - ref[axis]) <= absI(z - ref[axis]) ? a : z;
+	}
+	*uQ16 = sat32(out[0]);
+	*vQ16 = sat32(out[1]);
+	return true;
 }
 
 void Tracker::buildObs(int c)
@@ -237,18 +298,59 @@ void Tracker::buildObs(int c)
 			debug_.areaRatioQ16[1][c][j] = rb;
 			debug_.blobBits[0][c][i] |= ba;
 			debug_.blobBits[1][c][j] |= bb;
+			const Blob *bls[2] = {blobs_[0][c][i], blobs_[1][c][j]};
+			int32_t cu[2] = {bls[0]->cxQ16, bls[1]->cxQ16};
+			int32_t cv[2] = {bls[0]->cyQ16, bls[1]->cyQ16};
+			Vec3i pt = t.pointMmQ16;
+			int32_t gap = t.gapMmQ16;
+			bool partial = false;
 			if (ba || bb) {
-				verdict = PairVerdict::kBlobShape;
-				continue;
+				// Only bitten discs (small, hence often elongated) can be re-centred.
+				constexpr uint8_t kFixable = kBlobSmall | kBlobElongated;
+				const uint8_t bits[2] = {ba, bb};
+				bool ok = ((cfg_.partialColourMask >> c) & 1) && !(ba & ~kFixable) && !(bb & ~kFixable) &&
+					  ((ba | bb) & kBlobSmall);
+				// Twice: the first pass's depth (biased centroids) sets the radius of the second.
+				for (int it = 0; it < 2 && ok; ++it) {
+					RayQ rr[2];
+					for (int v = 0; v < 2 && ok; ++v) {
+						const int bi = v == 0 ? i : j;
+						if (bits[v]) {
+							ok = partialCentre(v, c, bi, pt, &cu[v], &cv[v]);
+							rr[v] = pixelRay(cam_[v], cu[v], cv[v]);
+						} else {
+							rr[v] = rays_[v][c][bi];
+						}
+					}
+					if (!ok)
+						break;
+					const TriangulationQ t2 = triangulate(rr[0], rr[1]);
+					ok = t2.valid;
+					pt = t2.pointMmQ16;
+					gap = t2.gapMmQ16;
+				}
+				if (ok)
+					ok = gap <= cfg_.maxRayGapMmQ16 && inVolume(pt);
+				if (ok) {
+					// At the corrected depth neither blob may look merged or clipped.
+					int32_t r0 = 0, r1 = 0;
+					const uint8_t bad = kBlobLarge | kBlobBorder;
+					ok = !(judgeBlob(0, c, i, pt, &r0) & bad) && !(judgeBlob(1, c, j, pt, &r1) & bad);
+				}
+				if (!ok) {
+					verdict = PairVerdict::kBlobShape;
+					continue;
+				}
+				partial = true;
+				debug_.pairGapMmQ16[c][i][j] = gap;
 			}
 			int64_t err = 0;
 			bool ok = true;
 			for (int v = 0; v < 2 && ok; ++v) {
-				const Blob &bl = *blobs_[v][c][v == 0 ? i : j];
 				int32_t u = 0, w = 0;
-				ok = projectPoint(cam_[v], t.pointMmQ16, &u, &w);
-				const int64_t du = clampDiff(int64_t{u} - bl.cxQ16);
-				const int64_t dv = clampDiff(int64_t{w} - bl.cyQ16);
+				ok = projectPoint(cam_[v], pt, &u, &w);
+				const int64_t du = clampDiff(int64_t{u} - cu[v]);
+				const int64_t dv = clampDiff(int64_t{w} - cv[v]);
 				err += isqrt64(static_cast<uint64_t>(du * du + dv * dv));
 			}
 			err /= 2;
@@ -256,16 +358,17 @@ void Tracker::buildObs(int c)
 				verdict = PairVerdict::kReproj;
 				continue;
 			}
-			verdict = PairVerdict::kOk;
+			verdict = partial ? PairVerdict::kPartial : PairVerdict::kOk;
 			Obs &o = obs[n++];
 			o.kind = kObsStereo;
 			o.view = 0;
 			o.blob[0] = static_cast<int8_t>(i);
 			o.blob[1] = static_cast<int8_t>(j);
-			o.pMmQ16 = t.pointMmQ16;
-			o.gapMmQ16 = t.gapMmQ16;
+			o.pMmQ16 = pt;
+			o.gapMmQ16 = gap;
 			o.reprojPxQ16 = static_cast<int32_t>(err);
-			o.lbQ16 = t.gapMmQ16;
+			o.partial = partial;
+			o.lbQ16 = partial ? sat32(int64_t{gap} + cfg_.partialPenaltyMmQ16) : gap;
 		}
 	}
 	for (int v = 0; v < 2; ++v) {
@@ -300,7 +403,7 @@ void Tracker::buildHyps(int c)
 			if (obs[a].kind == kObsSingle && obs[b].kind == kObsSingle && obs[a].view != obs[b].view) {
 				const int i = obs[a].view == 0 ? obs[a].blob[0] : obs[b].blob[0];
 				const int j = obs[a].view == 0 ? obs[b].blob[1] : obs[a].blob[1];
-				clash |= debug_.pair[c][i][j] == PairVerdict::kOk;
+				clash |= debug_.pair[c][i][j] == PairVerdict::kOk || debug_.pair[c][i][j] == PairVerdict::kPartial;
 			}
 			if (clash)
 				continue;
@@ -382,7 +485,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		out->rayOnly = false;
 		out->status = TrackStatus::kMeasured;
 		out->reprojPxQ16 = o.reprojPxQ16;
-		k = o.gapMmQ16;
+		k = o.partial ? int64_t{o.gapMmQ16} + cfg_.partialPenaltyMmQ16 : o.gapMmQ16;
 	} else {
 		const int b = o.blob[o.view];
 		const Cand *centre = nullptr;
@@ -411,6 +514,17 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		if (d > cfg_.predGateMmQ16)
 			return false;
 		k += d / 2;
+	} else if (track_[m].anchored && cfg_.reacqMmPerS[c] > 0 && nowUs_ >= track_[m].anchorUs) {
+		// Lost, not forgotten: a candidate farther from the last firm position than the marker
+		// could have moved is a ghost pairing or a stray blob. dt is capped at 100 s so that
+		// speed (< 2^15 mm/s) << 16 times dt (< 2^27 us) stays below 2^58.
+		uint64_t dt = nowUs_ - track_[m].anchorUs;
+		if (dt > 100 * uint64_t{kUsPerS})
+			dt = 100 * uint64_t{kUsPerS};
+		const int64_t gate = cfg_.predGateMmQ16 +
+				     (int64_t{cfg_.reacqMmPerS[c]} << kQ16) * static_cast<int64_t>(dt) / kUsPerS;
+		if (dist3(p, track_[m].anchorMmQ16) > gate)
+			return false;
 	}
 	if (c > 0 && parentOk) {
 		const int32_t len = dist3(p, parent->pMmQ16);
@@ -582,7 +696,20 @@ void Tracker::learnArea()
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const int c = m % 3;
 		const Obs &o = obs_[c][bestObs_[m]];
-		if (best_[m].status != TrackStatus::kMeasured || o.kind != kObsStereo)
+		if (best_[m].status != TrackStatus::kMeasured || o.kind != kObsStereo || o.partial)
+			continue;
+		// Only round blobs that fill their box like a disc (pi/4): a ball bitten alike in both
+		// views (an elbow behind its forearm) would otherwise teach a too small scale.
+		bool round = true;
+		for (int v = 0; v < 2; ++v) {
+			const Blob &bl = *blobs_[v][c][o.blob[v]];
+			const int64_t w = bl.x1 - bl.x0 + 1;
+			const int64_t h = bl.y1 - bl.y0 + 1;
+			const int64_t hi = w < h ? h : w;
+			const int64_t fillQ16 = (int64_t{bl.area} << kQ16) / (w * h);
+			round &= absI(w - h) * 10 <= hi + 10 && fillQ16 >= kDiscFillLoQ16 && fillQ16 <= kDiscFillHiQ16;
+		}
+		if (!round)
 			continue;
 		int32_t ra = 0, rb = 0;
 		(void)judgeBlob(0, c, o.blob[0], best_[m].pMmQ16, &ra);
@@ -602,7 +729,7 @@ void Tracker::learnArea()
 		}
 	}
 	// A colour not learned yet borrows the mean scale of the learned ones (same kind of ball,
-	// same segmentation), keeping its wider bounds until it has samples of its own.
+	// same segmentation) and its tight bounds: a bitten elbow must not pass as whole.
 	int64_t sum = 0;
 	int n = 0;
 	for (const Bone &st : areaStat_)
@@ -614,6 +741,7 @@ void Tracker::learnArea()
 		const Bone &st = areaStat_[c];
 		const int64_t scale = st.learned && st.lengthMmQ16 > 0 ? st.lengthMmQ16 : (n ? sum / n : kOneQ16);
 		areaScaleQ16_[c] = static_cast<int32_t>(scale);
+		areaKnown_[c] = (st.learned && st.lengthMmQ16 > 0) || n > 0;
 		radiusScaleQ16_[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(scale) << kQ16));
 	}
 }
@@ -621,8 +749,8 @@ void Tracker::learnArea()
 void Tracker::learnBones()
 {
 	auto confident = [&](int m) {
-		return best_[m].status == TrackStatus::kMeasured &&
-		       obs_[m % 3][bestObs_[m]].gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
+		const Obs &o = obs_[m % 3][bestObs_[m]];
+		return best_[m].status == TrackStatus::kMeasured && !o.partial && o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
 	};
 	for (int arm = 0; arm < 2; ++arm) {
 		for (int c = 1; c < 3; ++c) {
@@ -646,6 +774,7 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const Cand &cd = best_[m];
 		const Obs &o = obs_[m % 3][bestObs_[m]];
+		debug_.partial[m] = cd.status == TrackStatus::kMeasured && o.partial;
 		for (int v = 0; v < 2; ++v) {
 			debug_.blob[v][m] = -1;
 			if (cd.status == TrackStatus::kMissing || o.blob[v] < 0)
@@ -691,8 +820,11 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 			tr.alive = true;
 			tr.posMmQ16 = cd.pMmQ16;
 			tr.seenUs = tUs;
-			if (!cd.rayOnly)
+			if (!cd.rayOnly) {
 				tr.anchorUs = tUs;
+				tr.anchorMmQ16 = cd.pMmQ16;
+				tr.anchored = true;
+			}
 			me.posMmQ16 = euro_[m].filter(cd.pMmQ16, tUs);
 			me.status = cd.status;
 			me.reprojErrPxQ16 = cd.reprojPxQ16;

@@ -41,11 +41,17 @@ inline constexpr int32_t kTrackMaxReprojPxQ16 = 3 << 16;         // mean reproje
 inline constexpr int32_t kTrackOcclusionRatioQ16 = 49152;        // round(0.75 * 2^16): area/expected below -> occluded (*)
 inline constexpr int32_t kTrackMergedRatioQ16 = 111411;          // round(1.7 * 2^16): area/expected above -> merged (*)
 // (*) expected = pi r^2 times the colour's learned segmentation scale (median area ratio of
-//     measured markers whose two views agree); bounds are twice as wide until it is learned.
+//     measured markers whose round blobs agree in both views); bounds are twice as wide until
+//     any colour's scale is learned. A partly hidden blob's centre is re-estimated from its bbox
+//     sides (TrackerConfig::partialColourMask) and the pairing kept as kPartial at a cost.
 inline constexpr int32_t kTrackMaxElongationQ16 = 98304;         // round(1.5 * 2^16): bbox long/short side
 inline constexpr uint32_t kTrackPredictUs = 150000;              // predicted this long after the last sighting
 inline constexpr uint32_t kTrackDampUs = 100000;                 // prediction damping time constant
 inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from the prediction -> not this marker
+// A lost marker (no prediction) may come back only within predGate + speed * (time since its
+// last firm position): a seated actor's shoulders barely move, limbs faster.
+inline constexpr int32_t kTrackReacqShoulderMmPerS = 500;
+inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
 inline constexpr int kTrackBoneLearnFrames = 30;                 // confidently measured samples per bone
 inline constexpr int kBoneSamplesMax = 64;                       // upper bound of boneLearnFrames
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
@@ -58,6 +64,7 @@ inline constexpr int32_t kTrackMaxWidthMmQ16 = 700 << 16;
 inline constexpr int32_t kTrackSinglePenaltyMmQ16 = 60 << 16;    // cost of a single-view explanation (x2 ray-only)
 inline constexpr int32_t kTrackMissPenaltyMmQ16 = 150 << 16;     // cost of leaving a marker unexplained
 inline constexpr int32_t kTrackSphereSlackMmQ16 = 30 << 16;      // ray may miss the bone sphere by this much
+inline constexpr int32_t kTrackPartialPenaltyMmQ16 = 20 << 16;   // cost of a pairing with corrected (partial) centres
 
 struct TrackerConfig {
 	int8_t leftSign = 1;                         // +1: the actor's left arm is on the +x side
@@ -75,12 +82,19 @@ struct TrackerConfig {
 	uint32_t predictUs = kTrackPredictUs;
 	uint32_t dampUs = kTrackDampUs;
 	int32_t predGateMmQ16 = kTrackPredGateMmQ16;
+	int32_t reacqMmPerS[kNumColours] = {kTrackReacqShoulderMmPerS, kTrackReacqLimbMmPerS,
+					    kTrackReacqLimbMmPerS};  // <= 0: no re-acquisition gate
 	int boneLearnFrames = kTrackBoneLearnFrames;  // clamped to 1..kBoneSamplesMax
 	int32_t boneTolRatioQ16 = kTrackBoneTolRatioQ16;
 	int32_t boneTolMinMmQ16 = kTrackBoneTolMinMmQ16;
 	int32_t singlePenaltyMmQ16 = kTrackSinglePenaltyMmQ16;
 	int32_t missPenaltyMmQ16 = kTrackMissPenaltyMmQ16;
 	int32_t sphereSlackMmQ16 = kTrackSphereSlackMmQ16;
+	// Colours (bit c) whose partly hidden blobs are re-centred from their bbox (else such a view
+	// is dropped). Not the gloves by default: on the rendered takes their re-centred pairings
+	// erred up to 50 mm, and a glove is rarely hidden enough to be lost.
+	uint8_t partialColourMask = 0x3;
+	int32_t partialPenaltyMmQ16 = kTrackPartialPenaltyMmQ16;
 	OneEuroParamsQ oneEuro = {};  // one_euro.hpp's gentle defaults (1.5 Hz, 0.1 Hz per mm/s, 3 Hz), on
 };
 
@@ -98,6 +112,7 @@ enum TrackBlobBits : uint8_t {
 enum class PairVerdict : uint8_t {
 	kAbsent = 0,   // one of the blobs does not exist
 	kOk,           // a candidate
+	kPartial,      // a candidate after re-centring a partly hidden blob from its bbox
 	kNoPoint,      // rays (near) parallel or meeting behind a camera
 	kGap,          // ray gap above the gate
 	kVolume,       // outside the working volume
@@ -114,6 +129,7 @@ struct TrackerDebug {
 	int64_t bestCostQ16;                                 // cost of the chosen assignment, mm q16
 	uint32_t evaluated;                                  // full assignments evaluated this frame
 	bool bonesLearned;                                   // all five lengths learned
+	bool partial[kNumMarkers];                           // measured from re-centred partial blobs
 };
 
 // Bones (learned lengths): per arm upper (shoulder-elbow) and fore (elbow-hand), plus width.
@@ -147,6 +163,7 @@ private:
 		int32_t gapMmQ16 = 0;
 		int32_t reprojPxQ16 = 0;
 		int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
+		bool partial = false;  // stereo from re-centred partial blob(s)
 	};
 	struct Hyp {
 		uint8_t a = 0, b = 0;  // obs index for the left-arm and right-arm marker
@@ -164,6 +181,8 @@ private:
 		Vec3i velMmPerSQ16;          // mm/s q15_16
 		uint64_t seenUs = 0;         // time of posMmQ16
 		uint64_t anchorUs = 0;       // last stereo or bone-sphere position (ray-only ones drift)
+		Vec3i anchorMmQ16;           // that position
+		bool anchored = false;       // anchorMmQ16 is set (kept after the track is lost)
 		bool hasVel = false;
 		TrackStatus last = TrackStatus::kMissing;
 	};
@@ -184,6 +203,8 @@ private:
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
 	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
 	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
+	[[nodiscard]] bool partialCentre(int view, int colour, int blob, const Vec3i &p, int32_t *uQ16,
+					 int32_t *vQ16) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
 				       Vec3i *out, bool *rayOnly) const;
 	[[nodiscard]] bool inVolume(const Vec3i &p) const;
@@ -202,6 +223,7 @@ private:
 	Bone areaStat_[kNumColours];            // raw area ratio samples (q16), "length" = median
 	int32_t areaScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};
 	int32_t radiusScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};  // sqrt of the above
+	bool areaKnown_[kNumColours] = {};      // own or borrowed scale: the tight bounds apply
 	int32_t midlineXMmQ16_ = 0;
 	uint32_t frame_ = 0;
 
