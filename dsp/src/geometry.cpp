@@ -107,34 +107,11 @@ bool undistortNorm(const CameraQ &cam, int64_t xd, int64_t yd, int64_t *x, int64
 }
 
 // Unit vector (q30) along v (any scale, components < 2^62). Zero stays zero.
-// Scaling and overflow: v is block-shifted so its largest component is in [2^30, 2^31)
-// (2^-31 relative precision whatever its size); the squared norm is < 3 * 2^62 (uint64) and
-// the quotient numerator c << 30 < 2^61.
 Vec3i unitQ30(const int64_t v[3])
 {
-	const int64_t m = abs64(v[0]) > abs64(v[1]) ? (abs64(v[0]) > abs64(v[2]) ? abs64(v[0]) : abs64(v[2]))
-						    : (abs64(v[1]) > abs64(v[2]) ? abs64(v[1]) : abs64(v[2]));
-	Vec3i out;
-	if (m == 0)
-		return out;
-	int shift = 0;
-	while ((m >> shift) >= (int64_t{1} << 31))
-		++shift;
-	int up = 0;
-	while ((m << up) < (int64_t{1} << 30))
-		++up;
-	int64_t c[3];
-	for (int i = 0; i < 3; ++i)
-		c[i] = shift > 0 ? roundShift(v[i], shift) : v[i] * (int64_t{1} << up);
-	const uint64_t n2 = uint64_t(c[0] * c[0]) + uint64_t(c[1] * c[1]) + uint64_t(c[2] * c[2]);
-	uint64_t len = isqrt64(n2);
-	// Round the square root to nearest: (len + 1/2)^2 = len^2 + len + 1/4.
-	if (n2 - len * len > len)
-		++len;
-	out.x = int32_t(roundDiv(c[0] * kOneQ30, int64_t(len)));
-	out.y = int32_t(roundDiv(c[1] * kOneQ30, int64_t(len)));
-	out.z = int32_t(roundDiv(c[2] * kOneQ30, int64_t(len)));
-	return out;
+	int32_t c[3];
+	unitBlockQ30(v, 3, c);
+	return Vec3i{c[0], c[1], c[2]};
 }
 
 // Camera-frame projection of a world point: x = q0/q2, y = q1/q2 in q28, with q = B (X - C).

@@ -15,36 +15,13 @@ int32_t sat32(int64_t v)
 }
 
 // Unit quaternion along a 4-vector of int64 in any one format (|component| < 2^62).
-// Scaling and overflow: block shift so the largest component is in [2^30, 2^31); the squared
-// norm is then < 4 * 2^62 = 2^64 (uint64), and c << 30 < 2^61.
 QuatQ30 unit4(const int64_t v[4])
 {
-	int64_t m = 0;
-	for (int i = 0; i < 4; ++i)
-		m = abs64(v[i]) > m ? abs64(v[i]) : m;
-	if (m == 0)
-		return QuatQ30{};
-	int shift = 0;
-	while ((m >> shift) >= (int64_t{1} << 31))
-		++shift;
-	int up = 0;
-	while ((m << up) < (int64_t{1} << 30))
-		++up;
-	int64_t c[4];
-	uint64_t n2 = 0;
-	for (int i = 0; i < 4; ++i) {
-		c[i] = shift > 0 ? roundShift(v[i], shift) : v[i] * (int64_t{1} << up);
-		n2 += uint64_t(c[i] * c[i]);  // each < 2^62
-	}
-	uint64_t len = isqrt64(n2);
-	if (n2 - len * len > len)  // round the root to nearest
-		++len;
-	QuatQ30 q;
-	q.w = int32_t(roundDiv(c[0] * kOneQ30, int64_t(len)));
-	q.x = int32_t(roundDiv(c[1] * kOneQ30, int64_t(len)));
-	q.y = int32_t(roundDiv(c[2] * kOneQ30, int64_t(len)));
-	q.z = int32_t(roundDiv(c[3] * kOneQ30, int64_t(len)));
-	return q;
+	int32_t c[4];
+	unitBlockQ30(v, 4, c);
+	if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0)
+		return QuatQ30{};  // a zero 4-vector is the identity
+	return QuatQ30{c[0], c[1], c[2], c[3]};
 }
 
 // CORDIC arctangent table: kAtanQ30[i] = round(atan(2^-i) * 2^30).

@@ -61,6 +61,42 @@ inline constexpr int32_t kOneQ30 = 1 << kQ30;
 	return static_cast<uint32_t>(res);
 }
 
+// Scales the n-vector v (n <= 4, |v[i]| < 2^62, any one format) to unit length in q1_30,
+// writing n components to out; a zero vector gives zeros. Rounded to nearest throughout.
+// Scaling and overflow: v is block-shifted so its largest component is in [2^30, 2^31)
+// (2^-31 relative precision whatever its size); the squared norm is then < 4 * 2^62 = 2^64
+// (uint64), the rounded root fits, and the quotient numerator c * 2^30 < 2^61.
+inline void unitBlockQ30(const int64_t *v, int n, int32_t *out)
+{
+	int64_t m = 0;
+	for (int i = 0; i < n; ++i) {
+		const int64_t a = v[i] < 0 ? -v[i] : v[i];
+		m = a > m ? a : m;
+	}
+	if (m == 0) {
+		for (int i = 0; i < n; ++i)
+			out[i] = 0;
+		return;
+	}
+	int shift = 0;
+	while ((m >> shift) >= (int64_t{1} << 31))
+		++shift;
+	int up = 0;
+	while ((m << up) < (int64_t{1} << 30))
+		++up;
+	int64_t c[4];
+	uint64_t n2 = 0;
+	for (int i = 0; i < n; ++i) {
+		c[i] = shift > 0 ? roundShift(v[i], shift) : v[i] * (int64_t{1} << up);
+		n2 += uint64_t(c[i] * c[i]);  // each < 2^62
+	}
+	uint64_t len = isqrt64(n2);
+	if (n2 - len * len > len)  // round the root to nearest: (len + 1/2)^2 = len^2 + len + 1/4
+		++len;
+	for (int i = 0; i < n; ++i)
+		out[i] = int32_t(roundDiv(c[i] * kOneQ30, int64_t(len)));
+}
+
 // Three-vector of int32 in a stated q format (the name of the variable or type says which).
 struct Vec3i {
 	int32_t x = 0;
