@@ -17,6 +17,13 @@ constexpr int32_t kMaxSide = 32767;  // blob boxes are int16
 
 constexpr size_t alignUp8(size_t n) { return (n + 7) & ~size_t{7}; }
 
+constexpr size_t kRimScratchBytes = sizeof(RimPoint) * kRimMaxPoints;  // multiple of 8
+
+bool boxesOverlap(const Blob &a, const Blob &b)
+{
+	return a.x0 <= b.x1 && b.x0 <= a.x1 && a.y0 <= b.y1 && b.y0 <= a.y1;
+}
+
 bool configValid(const DetectConfig &c)
 {
 	return c.width >= 1 && c.height >= 1 && c.width <= kMaxSide && c.height <= kMaxSide &&
@@ -69,7 +76,7 @@ size_t detectorBytes(const DetectConfig &config)
 	const size_t planes = size_t(config.table->count + 1) * planeBytes(config);
 	const size_t lab = alignUp8(labellerBytes(labelConfig(config)));
 	const size_t bg = config.useBackground ? backgroundBytes(config.width, config.height) : 0;
-	return 8 + table + planes + lab + bg;
+	return 8 + table + planes + lab + kRimScratchBytes + bg;
 }
 
 bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
@@ -110,6 +117,8 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 	if (!labeller_.init(lc, reinterpret_cast<uint8_t *>(p), lab))
 		return false;
 	p += lab;
+	rimPoints_ = reinterpret_cast<RimPoint *>(p);
+	p += kRimScratchBytes;
 
 	if (config.useBackground) {
 		uint8_t *bgMem = reinterpret_cast<uint8_t *>(p);
@@ -143,7 +152,16 @@ void Detector::morphologyStage(int32_t c)
 
 uint32_t Detector::labelStage(int32_t c, ClassBlobs *out)
 {
-	return labeller_.label(planes_[c], out);
+	const uint32_t status = labeller_.label(planes_[c], out);
+	// Rims, except for blobs whose boxes overlap (the outline scan could not tell them apart).
+	const bool overlap = out->count == 2 && boxesOverlap(out->blob[0], out->blob[1]);
+	for (int b = 0; b < out->count && !overlap; ++b) {
+		Blob &bl = out->blob[b];
+		const RimBox box{bl.x0, bl.y0, bl.x1, bl.y1};
+		const int n = rimOutline(planes_[c], box, rimPoints_, kRimMaxPoints);
+		fitRim(rimPoints_, n, &bl.rim);
+	}
+	return status;
 }
 
 uint32_t Detector::detect(const ImageView &frame, DetectResult *out)

@@ -1,7 +1,7 @@
 #pragma once
 // One call per camera frame: YUV -> HSV -> background drop -> colour classes ->
 // opening then closing -> 8-connected union-find labelling -> two largest blobs
-// per class with sub-pixel centroids.
+// per class with sub-pixel centroids and a circle fitted to each one's outline (rim.hpp).
 //
 // Memory: the caller owns it. detectorBytes(config) gives the size (formula
 // beside it, below); init() carves it up once; detect() allocates nothing and
@@ -57,9 +57,10 @@ struct DetectConfig {
 //                 + T                                        copy of the class table
 //                 + (N + 1) * P                              class planes + morphology scratch
 //                 + L rounded up to a multiple of 8          labeller (shared by the classes)
+//                 + 8 * kRimMaxPoints                        rim outline points (8192, rim.hpp)
 //                 + (useBackground ? backgroundBytes(width, height) : 0)   (16 * w * h)
 // e.g. 640x480, 3 classes, background on, default capacities:
-//   8 + T + 4 * 38400 + 155144 + 4915200 = 5223952 + T bytes (T is about 2.1 KB).
+//   8 + T + 4 * 38400 + 155144 + 8192 + 4915200 = 5232144 + T bytes (T is about 2.1 KB).
 // Returns 0 for an invalid config (see Detector::init).
 [[nodiscard]] size_t detectorBytes(const DetectConfig &config);
 
@@ -112,6 +113,7 @@ private:
 	BitPlane planes_[kMaxClasses]{};
 	BitPlane scratch_{};
 	Labeller labeller_{};
+	RimPoint *rimPoints_ = nullptr;  // outline scratch, kRimMaxPoints
 	BackgroundModel background_{};
 	bool ready_ = false;
 };

@@ -42,6 +42,7 @@
 #include <cstdint>
 
 #include "dsp/bitplane.hpp"
+#include "dsp/rim.hpp"
 
 namespace mocapi::dsp {
 
@@ -57,6 +58,7 @@ struct Blob {
 	int32_t cyQ16 = 0;  // centroid y, pixels, q15_16
 	uint32_t area = 0;  // pixels
 	int16_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive
+	RimCircle rim;      // circle fitted to the outline (rim.hpp), by the Detector; r 0 = none
 };
 
 struct ClassBlobs {
