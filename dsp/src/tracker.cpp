@@ -20,8 +20,6 @@ constexpr int64_t kGrazeCosQ16 = 22938;   // round(0.35 * 2^16): below, the sphe
 constexpr int64_t kBboxShortEarlyQ16 = 78643;  // round(1.2 * 2^16): before the area scale is learned
 constexpr int64_t kAreaAgreeQ16 = 9830;        // round(0.15 * 2^16): both views' ratios within 15 %
 constexpr int64_t kMergeHintQ16 = 85197;  // round(1.3 * 2^16): the larger of two disagreeing views is a merge
-constexpr int64_t kMinPartialQ16 = 32768;      // round(0.5 * 2^16): least area share to re-centre
-constexpr int64_t kPartialSpanTolQ16 = 98304;  // round(1.5 * 2^16) px: a span this short of 2 rs is whole
 constexpr int64_t kDiscFillLoQ16 = 40632;     // round(0.62 * 2^16): a disc fills ~pi/4 = 0.785 of its box
 constexpr int64_t kDiscFillHiQ16 = 62259;     // round(0.95 * 2^16) (small pixel discs vary)
 constexpr int64_t kUsPerS = 1000000;
@@ -143,7 +141,13 @@ void Tracker::prepareView(int v, const DetectResult &det)
 			if (!present)
 				continue;
 			const Blob &bl = det.cls[c].blob[b];
-			rays_[v][c][b] = pixelRay(cam, bl.cxQ16, bl.cyQ16);
+			centroidRays_[v][c][b] = pixelRay(cam, bl.cxQ16, bl.cyQ16);
+			const RimCircle &rim = bl.rim;
+			useRim_[v][c][b] = ((cfg_.rimColourMask >> c) & 1) && rim.rQ16 > 0 &&
+					   rim.rmsQ16 <= cfg_.rimMaxRmsPxQ16 && rim.inliers >= kRimMinPoints &&
+					   rimOctantCount(rim.octants) >= cfg_.rimMinOctants;
+			rays_[v][c][b] = useRim_[v][c][b] ? pixelRay(cam, rim.cxQ16, rim.cyQ16)
+							  : centroidRays_[v][c][b];
 			const int w = bl.x1 - bl.x0 + 1;
 			const int h = bl.y1 - bl.y0 + 1;
 			const int lo = w < h ? w : h;
@@ -201,59 +205,17 @@ uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ1
 	return bits;
 }
 
-// A ball partly hidden by a limb: its centroid leans toward the visible part, but every bbox
-// side the occluder does not reach still lies on the disc's rim. Per image axis: a span of
-// about the expected segmented diameter 2 rs -> the bbox centre; a shorter span -> one side is
-// the true rim and the centre is rs inside it (pixel centres: rim at x0 - 1/2 or x1 + 1/2).
-// The true side is the one whose centre lies nearer a reference: the projection of this
-// colour's nearest prediction, else the centroid (right for bites up to ~1/3 of the width).
-// Scaling: pixel coordinates q15_16 (< 2^27 for any image), sums below 2^29.
-bool Tracker::partialCentre(int v, int c, int b, const Vec3i &p, int32_t *uQ16, int32_t *vQ16) const
+// The rim (a circle fitted to the blob outline, rim.hpp) locates a ball's centre whether or
+// not a limb or the image border hides part of it; it is used when the fit is clean and its
+// radius matches the ball's expected segmented radius at the candidate's depth.
+bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
 {
-	const Blob &bl = *blobs_[v][c][b];
+	const RimCircle &rim = blobs_[v][c][b]->rim;
 	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
 	if (r <= 0)
 		return false;
 	const int64_t rs = roundShift(int64_t{r} * radiusScaleQ16_[c], kQ16);  // segmented radius
-	const int64_t diam = 2 * rs;
-	// Too little left to locate a rim reliably.
-	if ((int64_t{bl.area} << 32) < roundShift(roundShift(rs * rs, kQ16) * kPiQ16, kQ16) * kMinPartialQ16)
-		return false;
-	int64_t refU = bl.cxQ16, refV = bl.cyQ16;
-	int64_t bestD = (diam * 2) * (diam * 2);
-	for (int arm = 0; arm < 2; ++arm) {
-		const int m = arm * 3 + c;
-		int32_t u = 0, w = 0;
-		if (!hasPred_[m] || !projectPoint(cam_[v], pred_[m], &u, &w))
-			continue;
-		const int64_t du = clampDiff(int64_t{u} - bl.cxQ16) >> 4;  // q12: squares stay < 2^48
-		const int64_t dv = clampDiff(int64_t{w} - bl.cyQ16) >> 4;
-		const int64_t d = (du * du + dv * dv) << 8;
-		if (d < bestD) {
-			bestD = d;
-			refU = u;
-			refV = w;
-		}
-	}
-	const int lo[2] = {bl.x0, bl.y0};
-	const int hi[2] = {bl.x1, bl.y1};
-	const int64_t ref[2] = {refU, refV};
-	int64_t out[2];
-	for (int axis = 0; axis < 2; ++axis) {
-		const int64_t span = int64_t{hi[axis] - lo[axis] + 1} << kQ16;
-		if (span > roundShift(rs * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
-			return false;  // wider than a disc: merged, not bitten
-		if (span >= diam - kPartialSpanTolQ16) {
-			out[axis] = (int64_t{lo[axis]} + hi[axis]) << (kQ16 - 1);
-			continue;
-		}
-		const int64_t a = (int64_t{lo[axis]} << kQ16) - (kOneQ16 / 2) + rs;  // rim at the low side
-		const int64_t z = (int64_t{hi[axis]} << kQ16) + (kOneQ16 / 2) - rs;  // rim at the high side
-		out[axis] = absI(a - ref[axis]) <= absI(z - ref[axis]) ? a : z;
-	}
-	*uQ16 = sat32(out[0]);
-	*vQ16 = sat32(out[1]);
-	return true;
+	return absI(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
 }
 
 void Tracker::buildObs(int c)
@@ -268,7 +230,24 @@ void Tracker::buildObs(int c)
 			verdict = PairVerdict::kAbsent;
 			if (!blobs_[0][c][i] || !blobs_[1][c][j])
 				continue;
-			const TriangulationQ t = triangulate(rays_[0][c][i], rays_[1][c][j]);
+			// Rim centres where the rims are clean; a rim whose radius does not fit the
+			// triangulated depth falls back to its centroid (then judged by area and box).
+			bool rim[2] = {useRim_[0][c][i], useRim_[1][c][j]};
+			TriangulationQ t = triangulate(rays_[0][c][i], rays_[1][c][j]);
+			for (int pass = 0; pass < 2 && t.valid && (rim[0] || rim[1]); ++pass) {
+				bool changed = false;
+				for (int v = 0; v < 2; ++v) {
+					const int bi = v == 0 ? i : j;
+					if (rim[v] && !rimFits(v, c, bi, t.pointMmQ16)) {
+						rim[v] = false;
+						changed = true;
+					}
+				}
+				if (!changed)
+					break;
+				t = triangulate(rim[0] ? rays_[0][c][i] : centroidRays_[0][c][i],
+						rim[1] ? rays_[1][c][j] : centroidRays_[1][c][j]);
+			}
 			debug_.pairGapMmQ16[c][i][j] = t.gapMmQ16;
 			if (!t.valid) {
 				verdict = PairVerdict::kNoPoint;
@@ -298,52 +277,20 @@ void Tracker::buildObs(int c)
 			debug_.areaRatioQ16[1][c][j] = rb;
 			debug_.blobBits[0][c][i] |= ba;
 			debug_.blobBits[1][c][j] |= bb;
-			const Blob *bls[2] = {blobs_[0][c][i], blobs_[1][c][j]};
-			int32_t cu[2] = {bls[0]->cxQ16, bls[1]->cxQ16};
-			int32_t cv[2] = {bls[0]->cyQ16, bls[1]->cyQ16};
-			Vec3i pt = t.pointMmQ16;
-			int32_t gap = t.gapMmQ16;
-			bool partial = false;
-			if (ba || bb) {
-				// Only bitten discs (small, hence often elongated) can be re-centred.
-				constexpr uint8_t kFixable = kBlobSmall | kBlobElongated;
-				const uint8_t bits[2] = {ba, bb};
-				bool ok = ((cfg_.partialColourMask >> c) & 1) && !(ba & ~kFixable) && !(bb & ~kFixable) &&
-					  ((ba | bb) & kBlobSmall);
-				// Twice: the first pass's depth (biased centroids) sets the radius of the second.
-				for (int it = 0; it < 2 && ok; ++it) {
-					RayQ rr[2];
-					for (int v = 0; v < 2 && ok; ++v) {
-						const int bi = v == 0 ? i : j;
-						if (bits[v]) {
-							ok = partialCentre(v, c, bi, pt, &cu[v], &cv[v]);
-							rr[v] = pixelRay(cam_[v], cu[v], cv[v]);
-						} else {
-							rr[v] = rays_[v][c][bi];
-						}
-					}
-					if (!ok)
-						break;
-					const TriangulationQ t2 = triangulate(rr[0], rr[1]);
-					ok = t2.valid;
-					pt = t2.pointMmQ16;
-					gap = t2.gapMmQ16;
-				}
-				if (ok)
-					ok = gap <= cfg_.maxRayGapMmQ16 && inVolume(pt);
-				if (ok) {
-					// At the corrected depth neither blob may look merged or clipped.
-					int32_t r0 = 0, r1 = 0;
-					const uint8_t bad = kBlobLarge | kBlobBorder;
-					ok = !(judgeBlob(0, c, i, pt, &r0) & bad) && !(judgeBlob(1, c, j, pt, &r1) & bad);
-				}
-				if (!ok) {
-					verdict = PairVerdict::kBlobShape;
-					continue;
-				}
-				partial = true;
-				debug_.pairGapMmQ16[c][i][j] = gap;
+			// A fitting rim vouches for its blob whatever its area or box; a centroid only for
+			// a whole, unclipped disc.
+			if ((!rim[0] && ba) || (!rim[1] && bb)) {
+				verdict = PairVerdict::kBlobShape;
+				continue;
 			}
+			const bool partial = (rim[0] && ba) || (rim[1] && bb);
+			const Vec3i pt = t.pointMmQ16;
+			const int32_t gap = t.gapMmQ16;
+			const Blob *bls[2] = {blobs_[0][c][i], blobs_[1][c][j]};
+			const int32_t cu[2] = {rim[0] ? bls[0]->rim.cxQ16 : bls[0]->cxQ16,
+					       rim[1] ? bls[1]->rim.cxQ16 : bls[1]->cxQ16};
+			const int32_t cv[2] = {rim[0] ? bls[0]->rim.cyQ16 : bls[0]->cyQ16,
+					       rim[1] ? bls[1]->rim.cyQ16 : bls[1]->cyQ16};
 			int64_t err = 0;
 			bool ok = true;
 			for (int v = 0; v < 2 && ok; ++v) {
@@ -373,7 +320,7 @@ void Tracker::buildObs(int c)
 	}
 	for (int v = 0; v < 2; ++v) {
 		for (int b = 0; b < kBlobsPerClass; ++b) {
-			if (!blobs_[v][c][b] || shapeBits_[v][c][b])
+			if (!blobs_[v][c][b] || (shapeBits_[v][c][b] && !useRim_[v][c][b]))
 				continue;
 			Obs &o = obs[n++];
 			o = Obs{};
@@ -500,7 +447,8 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		if (!singlePoint(m, rays_[o.view][c][b], centre, radius, &out->pMmQ16, &out->rayOnly))
 			return false;
 		int32_t ratio = 0;
-		if (judgeBlob(o.view, c, b, out->pMmQ16, &ratio))
+		const uint8_t bits = judgeBlob(o.view, c, b, out->pMmQ16, &ratio);
+		if (useRim_[o.view][c][b] ? !rimFits(o.view, c, b, out->pMmQ16) : bits != 0)
 			return false;
 		out->status = TrackStatus::kSingleView;
 		out->reprojPxQ16 = 0;  // on the blob's ray by construction

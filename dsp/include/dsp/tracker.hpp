@@ -42,8 +42,9 @@ inline constexpr int32_t kTrackOcclusionRatioQ16 = 49152;        // round(0.75 *
 inline constexpr int32_t kTrackMergedRatioQ16 = 111411;          // round(1.7 * 2^16): area/expected above -> merged (*)
 // (*) expected = pi r^2 times the colour's learned segmentation scale (median area ratio of
 //     measured markers whose round blobs agree in both views); bounds are twice as wide until
-//     any colour's scale is learned. A partly hidden blob's centre is re-estimated from its bbox
-//     sides (TrackerConfig::partialColourMask) and the pairing kept as kPartial at a cost.
+//     any colour's scale is learned. A blob whose rim (rim.hpp) is clean and fits the depth is
+//     located by the rim's centre whatever its area: a partly hidden or clipped ball then still
+//     pairs, as kPartial at a cost.
 inline constexpr int32_t kTrackMaxElongationQ16 = 98304;         // round(1.5 * 2^16): bbox long/short side
 inline constexpr uint32_t kTrackPredictUs = 150000;              // predicted this long after the last sighting
 inline constexpr uint32_t kTrackDampUs = 100000;                 // prediction damping time constant
@@ -64,7 +65,10 @@ inline constexpr int32_t kTrackMaxWidthMmQ16 = 700 << 16;
 inline constexpr int32_t kTrackSinglePenaltyMmQ16 = 60 << 16;    // cost of a single-view explanation (x2 ray-only)
 inline constexpr int32_t kTrackMissPenaltyMmQ16 = 150 << 16;     // cost of leaving a marker unexplained
 inline constexpr int32_t kTrackSphereSlackMmQ16 = 30 << 16;      // ray may miss the bone sphere by this much
-inline constexpr int32_t kTrackPartialPenaltyMmQ16 = 20 << 16;   // cost of a pairing with corrected (partial) centres
+inline constexpr int32_t kTrackPartialPenaltyMmQ16 = 20 << 16;   // cost of a pairing located by rims of partial blobs
+inline constexpr int32_t kTrackRimMaxRmsPxQ16 = 49152;            // round(0.75 * 2^16): rim fit residual, px
+inline constexpr int kTrackRimMinOctants = 3;                    // of 8 around the centre: >= ~100 deg of rim
+inline constexpr int32_t kTrackRimRadiusTolQ16 = 16384;           // round(0.25 * 2^16) of the expected radius
 
 struct TrackerConfig {
 	int8_t leftSign = 1;                         // +1: the actor's left arm is on the +x side
@@ -90,10 +94,12 @@ struct TrackerConfig {
 	int32_t singlePenaltyMmQ16 = kTrackSinglePenaltyMmQ16;
 	int32_t missPenaltyMmQ16 = kTrackMissPenaltyMmQ16;
 	int32_t sphereSlackMmQ16 = kTrackSphereSlackMmQ16;
-	// Colours (bit c) whose partly hidden blobs are re-centred from their bbox (else such a view
-	// is dropped). Not the gloves by default: on the rendered takes their re-centred pairings
-	// erred up to 50 mm, and a glove is rarely hidden enough to be lost.
-	uint8_t partialColourMask = 0x3;
+	// Rims (rim.hpp): colours (bit c) whose blobs are located by their fitted rim when it is
+	// clean (rms, inliers, octants covered) and its radius fits the depth within the tolerance.
+	uint8_t rimColourMask = 0x7;
+	int32_t rimMaxRmsPxQ16 = kTrackRimMaxRmsPxQ16;
+	int rimMinOctants = kTrackRimMinOctants;
+	int32_t rimRadiusTolQ16 = kTrackRimRadiusTolQ16;
 	int32_t partialPenaltyMmQ16 = kTrackPartialPenaltyMmQ16;
 	OneEuroParamsQ oneEuro = {};  // one_euro.hpp's gentle defaults (1.5 Hz, 0.1 Hz per mm/s, 3 Hz), on
 };
@@ -203,8 +209,7 @@ private:
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
 	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
 	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
-	[[nodiscard]] bool partialCentre(int view, int colour, int blob, const Vec3i &p, int32_t *uQ16,
-					 int32_t *vQ16) const;
+	[[nodiscard]] bool rimFits(int view, int colour, int blob, const Vec3i &p) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
 				       Vec3i *out, bool *rayOnly) const;
 	[[nodiscard]] bool inVolume(const Vec3i &p) const;
@@ -229,7 +234,9 @@ private:
 
 	// Per-frame scratch.
 	const Blob *blobs_[2][kNumColours][kBlobsPerClass] = {};
-	RayQ rays_[2][kNumColours][kBlobsPerClass];
+	RayQ rays_[2][kNumColours][kBlobsPerClass];          // through the rim centre if usable, else the centroid
+	RayQ centroidRays_[2][kNumColours][kBlobsPerClass];
+	bool useRim_[2][kNumColours][kBlobsPerClass] = {};
 	uint8_t shapeBits_[2][kNumColours][kBlobsPerClass] = {};
 	Vec3i pred_[kNumMarkers];
 	bool hasPred_[kNumMarkers] = {};
