@@ -101,6 +101,8 @@ int main(int argc, char **argv)
 	rep->add_option("--overlay-every", replay.overlayEvery, "overlay only every Nth frame")
 	    ->check(CLI::PositiveNumber);
 	rep->add_option("--plot", replay.plotPath, "write the marker trajectories as an SVG");
+	rep->add_option("--trace", replay.tracePath,
+			"write a per-frame text log of blobs, pairings and marker decisions");
 	rep->add_flag("--no-progress", noProgress, "no progress bar even on a terminal");
 
 	InputArgs benchIn;

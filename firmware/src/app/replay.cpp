@@ -1,4 +1,5 @@
 #include "app/replay.hpp"
+#include "app/trace.hpp"
 
 #include <cinttypes>
 #include <cstdio>
@@ -106,6 +107,12 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 		*err = "--overlay: this build has no libpng";
 		return 2;
 #endif
+	}
+	if (!opt.tracePath.empty()) {
+		FrameCallback trace = traceWriter(opt.tracePath, err);
+		if (!trace)
+			return 1;
+		callbacks.push_back(std::move(trace));
 	}
 	const bool bar = opt.progress && hal::isTerminal(2);
 	if (bar)

@@ -15,6 +15,7 @@ struct ReplayOptions {
 	std::string overlayDir; // --overlay DIR: one PNG per frame (needs libpng)
 	unsigned overlayEvery = 1; // --overlay-every N: only frames 0, N, 2N, ...
 	std::string plotPath;	// --plot FILE.svg: trajectories after the run
+	std::string tracePath;	// --trace FILE: per-frame blobs and tracker decisions (app/trace.hpp)
 	bool progress = true;	// draw a progress bar when stderr is a terminal
 	// Extra per-frame observers (tests, future live tools); run after the built-in ones.
 	std::vector<FrameCallback> callbacks;
