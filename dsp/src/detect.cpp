@@ -160,6 +160,7 @@ uint32_t Detector::labelStage(int32_t c, ClassBlobs *out)
 		const RimBox box{bl.x0, bl.y0, bl.x1, bl.y1};
 		const int n = rimOutline(planes_[c], box, rimPoints_, kRimMaxPoints);
 		fitRim(rimPoints_, n, &bl.rim);
+		keepOutline(rimPoints_, n, box, &bl.outline);
 	}
 	return status;
 }

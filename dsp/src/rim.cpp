@@ -243,4 +243,19 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out)
 		*out = RimCircle{};
 }
 
+void keepOutline(const RimPoint *pts, int n, const RimBox &box, RimOutlineKept *out)
+{
+	*out = RimOutlineKept{};
+	if (n <= 0)
+		return;
+	// Points i = k n / kept for k < kept: evenly spread over rows and columns alike.
+	const int kept = n < kRimOutlineKept ? n : kRimOutlineKept;
+	for (int k = 0; k < kept; ++k) {
+		const RimPoint &p = pts[k * n / kept];
+		out->xHalf[k] = static_cast<int16_t>(p.xHalf - 2 * box.x0);
+		out->yHalf[k] = static_cast<int16_t>(p.yHalf - 2 * box.y0);
+	}
+	out->count = static_cast<uint8_t>(kept);
+}
+
 } // namespace mocapi::dsp

@@ -23,6 +23,10 @@ constexpr int64_t kMergeHintQ16 = 85197;  // round(1.3 * 2^16): the larger of tw
 constexpr int64_t kDiscFillLoQ16 = 40632;     // round(0.62 * 2^16): a disc fills ~pi/4 = 0.785 of its box
 constexpr int64_t kDiscFillHiQ16 = 62259;     // round(0.95 * 2^16) (small pixel discs vary)
 constexpr int64_t kUsPerS = 1000000;
+constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in 2 mm steps
+constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
+constexpr int64_t kFragmentOutTolQ16 = 49152;       // round(0.75 * 2^16) px: outline this far outside the circle
+constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
 int64_t clampDiff(int64_t d)
@@ -55,6 +59,16 @@ Vec3i closestOnRay(const RayQ &r, const Vec3i &p)
 	const int64_t dy = clampDiff(int64_t{p.y} - r.originMmQ16.y);
 	const int64_t dz = clampDiff(int64_t{p.z} - r.originMmQ16.z);
 	int64_t t = roundShift(dx * r.dirQ30.x + dy * r.dirQ30.y + dz * r.dirQ30.z, kQ30);
+	if (t < 0)
+		t = 0;
+	return {sat32(r.originMmQ16.x + roundShift(t * r.dirQ30.x, kQ30)),
+		sat32(r.originMmQ16.y + roundShift(t * r.dirQ30.y, kQ30)),
+		sat32(r.originMmQ16.z + roundShift(t * r.dirQ30.z, kQ30))};
+}
+
+// origin + t dir, t in mm q15_16 (t <= 0 gives the origin).
+Vec3i pointAt(const RayQ &r, int64_t t)
+{
 	if (t < 0)
 		t = 0;
 	return {sat32(r.originMmQ16.x + roundShift(t * r.dirQ30.x, kQ30)),
@@ -218,6 +232,97 @@ bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
 	return absI(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
 }
 
+// A fragment: a ball so hidden that its blob's rim no longer shows the ball's size (a forearm
+// pointing at the camera leaves a sliver of the elbow ball). The other view's ray through a
+// fitting rim holds the ball's centre; slide along it and keep the depth at which the circle
+// the ball would make in view f runs along most of the fragment's outline with none of the
+// outline outside it (occluder edges lie inside: they cost nothing).
+// Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55; t in mm q15_16.
+bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i &start, Vec3i *out) const
+{
+	const RayQ &ray = rays_[g][c][bg];
+	const Blob &bl = *blobs_[f][c][bf];
+	const RimOutlineKept &ol = bl.outline;
+	if (ol.count < kRimMinPoints)
+		return false;
+	const int64_t t0 = roundShift(clampDiff(int64_t{start.x} - ray.originMmQ16.x) * ray.dirQ30.x +
+					      clampDiff(int64_t{start.y} - ray.originMmQ16.y) * ray.dirQ30.y +
+					      clampDiff(int64_t{start.z} - ray.originMmQ16.z) * ray.dirQ30.z,
+				      kQ30);
+	int score[2 * kFragmentSteps + 1];
+	int bestScore = -1;
+	for (int k = -kFragmentSteps; k <= kFragmentSteps; ++k) {
+		int &sc = score[k + kFragmentSteps];
+		sc = -1;
+		const Vec3i p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
+		int32_t u = 0, v = 0;
+		if (!inVolume(p) || !projectPoint(cam_[f], p, &u, &v))
+			continue;
+		const int32_t r0 = apparentRadiusPxQ16(cam_[f], p, cfg_.markerRadiusMmQ16[c]);
+		if (r0 <= 0)
+			continue;
+		const int64_t rs = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
+		int on = 0, outside = 0;
+		for (int i = 0; i < ol.count; ++i) {
+			// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
+			const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
+			const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
+			const int64_t d = isqrt64(static_cast<uint64_t>(px * px + py * py));
+			if (d > rs + kFragmentOutTolQ16)
+				++outside;
+			else if (d >= rs - kOneQ16)
+				++on;
+		}
+		if (outside * 10 > ol.count)
+			continue;
+		sc = 4 * on - 8 * outside;
+		bestScore = sc > bestScore ? sc : bestScore;
+	}
+	// At least a third of the outline on the circle.
+	if (bestScore < 0 || bestScore < 4 * ((ol.count + 2) / 3))
+		return false;
+	// A small fragment fits the circle over a stretch of depths (hugging its near or its far
+	// side). Among the depths within one outline point of the best, take the one nearest this
+	// colour's nearest prediction; without one, only a short stretch is trusted (its middle).
+	int lo = kFragmentSteps, hi = -kFragmentSteps;
+	for (int k = -kFragmentSteps; k <= kFragmentSteps; ++k) {
+		if (score[k + kFragmentSteps] >= bestScore - 4) {
+			lo = k < lo ? k : lo;
+			hi = k > hi ? k : hi;
+		}
+	}
+	const Vec3i mid = pointAt(ray, t0 + int64_t{(lo + hi) / 2} * kFragmentStepMmQ16);
+	int predM = -1;
+	int32_t predD = INT32_MAX;
+	for (int arm = 0; arm < 2; ++arm) {
+		const int m = arm * 3 + c;
+		if (hasPred_[m] && dist3(pred_[m], mid) < predD) {
+			predD = dist3(pred_[m], mid);
+			predM = m;
+		}
+	}
+	if (predM < 0) {
+		if (hi - lo > kFragmentMaxStretch)
+			return false;
+		*out = mid;
+		return true;
+	}
+	int32_t bestD = INT32_MAX;
+	Vec3i bestP = mid;
+	for (int k = lo; k <= hi; ++k) {
+		if (score[k + kFragmentSteps] < bestScore - 4)
+			continue;
+		const Vec3i p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
+		const int32_t d = dist3(p, pred_[predM]);
+		if (d < bestD) {
+			bestD = d;
+			bestP = p;
+		}
+	}
+	*out = bestP;
+	return true;
+}
+
 void Tracker::buildObs(int c)
 {
 	Obs *obs = obs_[c];
@@ -247,6 +352,21 @@ void Tracker::buildObs(int c)
 					break;
 				t = triangulate(rim[0] ? rays_[0][c][i] : centroidRays_[0][c][i],
 						rim[1] ? rays_[1][c][j] : centroidRays_[1][c][j]);
+			}
+			// One rim fits, the other blob is a fragment of the ball: place the ball on the
+			// good view's ray by the fragment's outline.
+			bool fragment[2] = {false, false};
+			if (t.valid && rim[0] != rim[1]) {
+				const int g = rim[0] ? 0 : 1, f = 1 - g;
+				const int bg = g == 0 ? i : j, bf = f == 0 ? i : j;
+				int32_t ratio = 0;
+				Vec3i p;
+				if ((judgeBlob(f, c, bf, t.pointMmQ16, &ratio) & ~kBlobElongated) == kBlobSmall &&
+				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, &p)) {
+					fragment[f] = true;
+					t.pointMmQ16 = p;
+					t.gapMmQ16 = 0;
+				}
 			}
 			debug_.pairGapMmQ16[c][i][j] = t.gapMmQ16;
 			if (!t.valid) {
@@ -279,11 +399,11 @@ void Tracker::buildObs(int c)
 			debug_.blobBits[1][c][j] |= bb;
 			// A fitting rim vouches for its blob whatever its area or box; a centroid only for
 			// a whole, unclipped disc.
-			if ((!rim[0] && ba) || (!rim[1] && bb)) {
+			if ((!rim[0] && !fragment[0] && ba) || (!rim[1] && !fragment[1] && bb)) {
 				verdict = PairVerdict::kBlobShape;
 				continue;
 			}
-			const bool partial = (rim[0] && ba) || (rim[1] && bb);
+			const bool partial = (rim[0] && ba) || (rim[1] && bb) || fragment[0] || fragment[1];
 			const Vec3i pt = t.pointMmQ16;
 			const int32_t gap = t.gapMmQ16;
 			const Blob *bls[2] = {blobs_[0][c][i], blobs_[1][c][j]};
@@ -296,6 +416,8 @@ void Tracker::buildObs(int c)
 			for (int v = 0; v < 2 && ok; ++v) {
 				int32_t u = 0, w = 0;
 				ok = projectPoint(cam_[v], pt, &u, &w);
+				if (fragment[v])
+					continue;  // on its circle by construction; its centroid is no centre
 				const int64_t du = clampDiff(int64_t{u} - cu[v]);
 				const int64_t dv = clampDiff(int64_t{w} - cv[v]);
 				err += isqrt64(static_cast<uint64_t>(du * du + dv * dv));

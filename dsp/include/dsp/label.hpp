@@ -59,6 +59,7 @@ struct Blob {
 	uint32_t area = 0;  // pixels
 	int16_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive
 	RimCircle rim;      // circle fitted to the outline (rim.hpp), by the Detector; r 0 = none
+	RimOutlineKept outline;  // a sample of the outline points (rim.hpp), by the Detector
 };
 
 struct ClassBlobs {

@@ -74,6 +74,17 @@ struct RimBox {
 // Fits the rim to n points (rimOutline's output); sets *out (rQ16 = 0 when there is no fit).
 void fitRim(const RimPoint *pts, int n, RimCircle *out);
 
+// A blob's outline kept for later use (the tracker locates small fragments of a ball with
+// it): up to kRimOutlineKept of rimOutline's points, evenly strided, in half pixels relative
+// to (2 x0, 2 y0) of the blob's box (so int16 holds them: boxes are <= kRimMaxSpanPx).
+inline constexpr int kRimOutlineKept = 32;
+struct RimOutlineKept {
+	uint8_t count = 0;
+	int16_t xHalf[kRimOutlineKept] = {};
+	int16_t yHalf[kRimOutlineKept] = {};
+};
+void keepOutline(const RimPoint *pts, int n, const RimBox &box, RimOutlineKept *out);
+
 // Number of set bits of RimCircle::octants.
 [[nodiscard]] constexpr int rimOctantCount(uint8_t octants)
 {
