@@ -26,6 +26,7 @@ constexpr int64_t kUsPerS = 1000000;
 constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in 2 mm steps
 constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
 constexpr int64_t kFragmentOutTolQ16 = 49152;       // round(0.75 * 2^16) px: outline this far outside the circle
+constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
 constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
@@ -361,7 +362,10 @@ void Tracker::buildObs(int c)
 				const int bg = g == 0 ? i : j, bf = f == 0 ? i : j;
 				int32_t ratio = 0;
 				Vec3i p;
-				if ((judgeBlob(f, c, bf, t.pointMmQ16, &ratio) & ~kBlobElongated) == kBlobSmall &&
+				// Smaller than a whole ball at this depth, and not merged or clipped.
+				const uint8_t bits = judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
+				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{areaScaleQ16_[c]} * kFragmentMaxShareQ16;
+				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
 				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, &p)) {
 					fragment[f] = true;
 					t.pointMmQ16 = p;
