@@ -27,6 +27,7 @@ constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in
 constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
 constexpr int64_t kFragmentOutTolQ16 = 49152;       // round(0.75 * 2^16) px: outline this far outside the circle
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
+constexpr int kFragmentMaxStretchPred = 30;         // steps (60 mm) with a prediction to choose by
 constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
@@ -302,9 +303,9 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 			predM = m;
 		}
 	}
+	if (hi - lo > (predM < 0 ? kFragmentMaxStretch : kFragmentMaxStretchPred))
+		return false;
 	if (predM < 0) {
-		if (hi - lo > kFragmentMaxStretch)
-			return false;
 		*out = mid;
 		return true;
 	}
@@ -441,6 +442,7 @@ void Tracker::buildObs(int c)
 			o.gapMmQ16 = gap;
 			o.reprojPxQ16 = static_cast<int32_t>(err);
 			o.partial = partial;
+			o.fragment = fragment[0] || fragment[1];
 			o.lbQ16 = partial ? sat32(int64_t{gap} + cfg_.partialPenaltyMmQ16) : gap;
 		}
 	}
@@ -602,12 +604,20 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 	}
 	if (c > 0 && parentOk) {
 		const int32_t len = dist3(p, parent->pMmQ16);
-		const Bone &bone = bones_[boneOf(m)];
+		const int bi = boneOf(m);
+		const int mirror = bi ^ 2;  // the same bone of the other arm (kBoneLUpper <-> kBoneRUpper, ...)
+		const Bone &bone = bones_[bi];
 		if (bone.learned) {
 			const int64_t dev = absI(int64_t{len} - bone.lengthMmQ16);
-			if (dev > boneTol(boneOf(m)))
+			if (dev > boneTol(bi))
 				return false;
 			k += 2 * dev;
+		} else if (bones_[mirror].learned) {
+			// Arms are near symmetric: the other arm's bone, at twice the tolerance.
+			const int64_t dev = absI(int64_t{len} - bones_[mirror].lengthMmQ16);
+			if (dev > 2 * int64_t{boneTol(mirror)})
+				return false;
+			k += dev;
 		} else {
 			if (len < kTrackMinBoneMmQ16 || len > kTrackMaxBoneMmQ16)
 				return false;
@@ -824,7 +834,7 @@ void Tracker::learnBones()
 {
 	auto confident = [&](int m) {
 		const Obs &o = obs_[m % 3][bestObs_[m]];
-		return best_[m].status == TrackStatus::kMeasured && !o.partial && o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
+		return best_[m].status == TrackStatus::kMeasured && !o.fragment && o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
 	};
 	for (int arm = 0; arm < 2; ++arm) {
 		for (int c = 1; c < 3; ++c) {

@@ -58,7 +58,7 @@ inline constexpr int kBoneSamplesMax = 64;                       // upper bound 
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
 inline constexpr int32_t kTrackMinBoneMmQ16 = 100 << 16;         // plausible bones before learning
-inline constexpr int32_t kTrackMaxBoneMmQ16 = 600 << 16;
+inline constexpr int32_t kTrackMaxBoneMmQ16 = 500 << 16;
 inline constexpr int32_t kTrackNominalBoneMmQ16 = 280 << 16;    // typical adult bone (identity before learning)
 inline constexpr int32_t kTrackMinWidthMmQ16 = 150 << 16;        // plausible shoulder width before learning
 inline constexpr int32_t kTrackMaxWidthMmQ16 = 700 << 16;
@@ -169,7 +169,8 @@ private:
 		int32_t gapMmQ16 = 0;
 		int32_t reprojPxQ16 = 0;
 		int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
-		bool partial = false;  // stereo from re-centred partial blob(s)
+		bool partial = false;   // stereo located by rims of partial blobs or by a fragment
+		bool fragment = false;  // one view was a fragment (fragmentAlongRay): weak depth
 	};
 	struct Hyp {
 		uint8_t a = 0, b = 0;  // obs index for the left-arm and right-arm marker
