@@ -27,7 +27,7 @@ constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in
 constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
 constexpr int64_t kFragmentOutTolQ16 = 49152;       // round(0.75 * 2^16) px: outline this far outside the circle
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
-constexpr int kFragmentMaxStretchPred = 30;         // steps (60 mm) with a prediction to choose by
+constexpr int kFragmentMaxStretchPred = 15;         // steps (30 mm) with a prediction to choose by
 constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
