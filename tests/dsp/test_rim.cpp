@@ -1,0 +1,1262 @@
+// The rim circle fit (dsp/rim.hpp): rimOutline against a per-pixel reference scan,
+// fitRim against a real-number Kasa fit with the same trimming rule, accuracy on
+// rasterised whole, bitten, hollowed and border-clipped discs (rim centre against
+// the plain centroid), degenerate inputs, and the Detector's Blob::rim.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dsp/classify.hpp"
+#include "dsp/detect.hpp"
+#include "dsp/rim.hpp"
+#include "yuv_frames.hpp"
+
+using namespace mocapi::dsp;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+static_assert(rimOctantCount(0) == 0);
+static_assert(rimOctantCount(0xff) == 8);
+static_assert(rimOctantCount(0x81) == 2);
+static_assert(rimPointsMax(RimBox{0, 0, 0, 0}) == 4);
+static_assert(rimPointsMax(RimBox{10, 20, 19, 24}) == 2 * (10 + 5));
+
+// A bit plane with padding words full of garbage (the scan must never read them).
+struct Plane {
+	std::vector<uint64_t> store;
+	BitPlane p;
+	Plane(int32_t w, int32_t h, int32_t padWords = 1)
+	{
+		p.width = w;
+		p.height = h;
+		p.strideWords = wordsPerRow(w) + padWords;
+		store.assign(size_t(p.strideWords) * size_t(h), 0);
+		p.words = store.data();
+		for (int32_t y = 0; y < h; y++)
+			for (int32_t i = wordsPerRow(w); i < p.strideWords; i++)
+				p.row(y)[i] = ~uint64_t{0};
+	}
+	void set(int32_t x, int32_t y, bool v = true) { p.set(x, y, v); }
+	bool get(int32_t x, int32_t y) const { return p.get(x, y); }
+};
+
+bool lessPoint(const RimPoint &a, const RimPoint &b)
+{
+	return a.xHalf != b.xHalf ? a.xHalf < b.xHalf : a.yHalf < b.yHalf;
+}
+bool operator==(const RimPoint &a, const RimPoint &b) { return a.xHalf == b.xHalf && a.yHalf == b.yHalf; }
+
+// ---- slow obvious outline reference ----
+
+std::vector<RimPoint> refOutline(const BitPlane &p, const RimBox &b)
+{
+	std::vector<RimPoint> out;
+	if (b.x0 < 0 || b.y0 < 0 || b.x1 >= p.width || b.y1 >= p.height || b.x1 < b.x0 || b.y1 < b.y0)
+		return out;
+	if (b.x1 - b.x0 + 1 > kRimMaxSpanPx || b.y1 - b.y0 + 1 > kRimMaxSpanPx)
+		return out;
+	for (int32_t y = b.y0; y <= b.y1; y++) {
+		int32_t l = -1, r = -1;
+		for (int32_t x = b.x0; x <= b.x1; x++)
+			if (p.get(x, y)) {
+				if (l < 0)
+					l = x;
+				r = x;
+			}
+		if (l < 0)
+			continue;
+		if (l > 0)
+			out.push_back({2 * l - 1, 2 * y});
+		if (r < p.width - 1)
+			out.push_back({2 * r + 1, 2 * y});
+	}
+	for (int32_t x = b.x0; x <= b.x1; x++) {
+		int32_t t = -1, bo = -1;
+		for (int32_t y = b.y0; y <= b.y1; y++)
+			if (p.get(x, y)) {
+				if (t < 0)
+					t = y;
+				bo = y;
+			}
+		if (t < 0)
+			continue;
+		if (t > 0)
+			out.push_back({2 * x, 2 * t - 1});
+		if (bo < p.height - 1)
+			out.push_back({2 * x, 2 * bo + 1});
+	}
+	return out;
+}
+
+std::vector<RimPoint> fastOutline(const BitPlane &p, const RimBox &b, int maxPoints = kRimMaxPoints)
+{
+	std::vector<RimPoint> buf(size_t(std::max(maxPoints, 0)) + 16, RimPoint{-7777, -7777});
+	const int n = rimOutline(p, b, buf.data(), maxPoints);
+	EXPECT_GE(n, 0);
+	EXPECT_LE(n, std::max(maxPoints, 0));
+	for (size_t i = size_t(n); i < buf.size(); i++)
+		EXPECT_EQ(buf[i].xHalf, -7777) << "written past the returned count at " << i;
+	buf.resize(size_t(n));
+	return buf;
+}
+
+::testing::AssertionResult sameMultiset(std::vector<RimPoint> a, std::vector<RimPoint> b)
+{
+	std::sort(a.begin(), a.end(), lessPoint);
+	std::sort(b.begin(), b.end(), lessPoint);
+	if (a.size() != b.size())
+		return ::testing::AssertionFailure() << "sizes " << a.size() << " vs " << b.size();
+	for (size_t i = 0; i < a.size(); i++)
+		if (!(a[i] == b[i]))
+			return ::testing::AssertionFailure() << "sorted point " << i << ": (" << a[i].xHalf << ","
+							     << a[i].yHalf << ") vs (" << b[i].xHalf << "," << b[i].yHalf << ")";
+	return ::testing::AssertionSuccess();
+}
+
+// Random structure: a few discs and rectangles plus salt.
+void fillRandom(Plane &pl, std::mt19937 &rng, double salt)
+{
+	const int32_t w = pl.p.width, h = pl.p.height;
+	std::uniform_real_distribution<double> u(0, 1);
+	const int shapes = 1 + int(rng() % 5);
+	for (int s = 0; s < shapes; s++) {
+		const double cx = u(rng) * w, cy = u(rng) * h, r = 1 + u(rng) * std::max(w, h) * 0.3;
+		const bool rect = rng() & 1;
+		for (int32_t y = 0; y < h; y++)
+			for (int32_t x = 0; x < w; x++) {
+				const bool in = rect ? std::abs(x - cx) < r && std::abs(y - cy) < r * 0.6
+						     : (x - cx) * (x - cx) + (y - cy) * (y - cy) < r * r;
+				if (in)
+					pl.set(x, y);
+			}
+	}
+	for (int32_t y = 0; y < h; y++)
+		for (int32_t x = 0; x < w; x++)
+			if (u(rng) < salt)
+				pl.set(x, y, !pl.get(x, y));
+}
+
+RimBox boundingBox(const BitPlane &p)
+{
+	RimBox b{p.width, p.height, -1, -1};
+	for (int32_t y = 0; y < p.height; y++)
+		for (int32_t x = 0; x < p.width; x++)
+			if (p.get(x, y)) {
+				b.x0 = std::min(b.x0, x);
+				b.y0 = std::min(b.y0, y);
+				b.x1 = std::max(b.x1, x);
+				b.y1 = std::max(b.y1, y);
+			}
+	return b;
+}
+
+} // namespace
+
+// ---------------------------------------------------------------------------
+// 1. rimOutline against the per-pixel reference
+// ---------------------------------------------------------------------------
+
+TEST(RimOutline, HandCheckedCorners)
+{
+	// A 3x3 block in the top-left corner of a 10x10 plane: its left and top edges are
+	// the image border and are skipped; right edges at X = 2*2+1, bottom edges at Y = 5.
+	Plane a(10, 10);
+	for (int32_t y = 0; y < 3; y++)
+		for (int32_t x = 0; x < 3; x++)
+			a.set(x, y);
+	const std::vector<RimPoint> expA = {{5, 0}, {5, 2}, {5, 4}, {0, 5}, {2, 5}, {4, 5}};
+	EXPECT_TRUE(sameMultiset(fastOutline(a.p, {0, 0, 9, 9}), expA));
+	EXPECT_TRUE(sameMultiset(fastOutline(a.p, {0, 0, 2, 2}), expA));  // tight box, same edges
+
+	// Bottom-right corner: left edges at X = 2*7-1 = 13, top edges at Y = 13.
+	Plane b(10, 10);
+	for (int32_t y = 7; y < 10; y++)
+		for (int32_t x = 7; x < 10; x++)
+			b.set(x, y);
+	const std::vector<RimPoint> expB = {{13, 14}, {13, 16}, {13, 18}, {14, 13}, {16, 13}, {18, 13}};
+	EXPECT_TRUE(sameMultiset(fastOutline(b.p, {7, 7, 9, 9}), expB));
+
+	// A single interior pixel: its four edges.
+	Plane c(5, 5);
+	c.set(2, 3);
+	const std::vector<RimPoint> expC = {{3, 6}, {5, 6}, {4, 5}, {4, 7}};
+	EXPECT_TRUE(sameMultiset(fastOutline(c.p, {2, 3, 2, 3}), expC));
+
+	// A fully set plane: every edge is on the border -> no points.
+	Plane d(61, 37);
+	for (int32_t y = 0; y < 37; y++)
+		for (int32_t x = 0; x < 61; x++)
+			d.set(x, y);
+	EXPECT_EQ(fastOutline(d.p, {0, 0, 60, 36}).size(), 0u);
+	// Interior box of the full plane: edges are the box's extremes, not on the border.
+	EXPECT_EQ(fastOutline(d.p, {5, 6, 14, 10}).size(), size_t(rimPointsMax({5, 6, 14, 10})));
+
+	// Empty box -> nothing.
+	Plane e(70, 20);
+	EXPECT_EQ(fastOutline(e.p, {3, 3, 68, 18}).size(), 0u);
+}
+
+TEST(RimOutline, MatchesReferenceOnRandomPlanes)
+{
+	std::mt19937 rng(20261213);
+	const int32_t widths[] = {1, 2, 61, 63, 64, 65, 127, 128, 129, 191, 300};
+	const int32_t heights[] = {1, 3, 61, 129};
+	size_t points = 0, boxes = 0;
+	for (int32_t w : widths)
+		for (int32_t h : heights)
+			for (int32_t pad = 0; pad <= 2; pad++) {
+				SCOPED_TRACE(::testing::Message() << w << "x" << h << " pad " << pad);
+				Plane pl(w, h, pad);
+				fillRandom(pl, rng, pad == 1 ? 0.02 : 0.002);
+				for (int k = 0; k < 6; k++) {
+					RimBox b;
+					if (k == 0) {
+						b = {0, 0, w - 1, h - 1};  // whole plane: touches every border
+					} else {
+						b.x0 = int32_t(rng() % uint32_t(w));
+						b.y0 = int32_t(rng() % uint32_t(h));
+						b.x1 = b.x0 + int32_t(rng() % uint32_t(w - b.x0));
+						b.y1 = b.y0 + int32_t(rng() % uint32_t(h - b.y0));
+					}
+					SCOPED_TRACE(::testing::Message() << "box " << b.x0 << "," << b.y0 << " .. " << b.x1
+									  << "," << b.y1);
+					const std::vector<RimPoint> ref = refOutline(pl.p, b);
+					const std::vector<RimPoint> got = fastOutline(pl.p, b);
+					ASSERT_TRUE(sameMultiset(got, ref));
+					EXPECT_LE(int(got.size()), rimPointsMax(b));
+					for (const RimPoint &q : got) {
+						EXPECT_NE(q.xHalf, -1);
+						EXPECT_NE(q.yHalf, -1);
+						EXPECT_NE(q.xHalf, 2 * w - 1);
+						EXPECT_NE(q.yHalf, 2 * h - 1);
+					}
+					points += got.size();
+					boxes++;
+				}
+			}
+	EXPECT_GT(points, 20000u);  // the comparisons were not all trivially empty
+	std::printf("rimOutline: %zu boxes, %zu points identical to the reference\n", boxes, points);
+}
+
+TEST(RimOutline, BoxesAcrossWordBoundaries)
+{
+	std::mt19937 rng(77);
+	const int32_t xs[] = {0, 1, 62, 63, 64, 65, 126, 127, 128, 129, 190, 191, 192, 199};
+	for (double density : {0.3, 0.01}) {
+		Plane pl(200, 40, 1);
+		std::uniform_real_distribution<double> u(0, 1);
+		for (int32_t y = 0; y < 40; y++)
+			for (int32_t x = 0; x < 200; x++)
+				if (u(rng) < density)
+					pl.set(x, y);
+		for (int32_t x0 : xs)
+			for (int32_t x1 : xs) {
+				if (x1 < x0)
+					continue;
+				const int32_t y0 = int32_t(rng() % 20), y1 = y0 + int32_t(rng() % 20);
+				const RimBox b{x0, y0, x1, y1};
+				SCOPED_TRACE(::testing::Message() << "density " << density << " x " << x0 << ".." << x1);
+				ASSERT_TRUE(sameMultiset(fastOutline(pl.p, b), refOutline(pl.p, b)));
+			}
+	}
+}
+
+TEST(RimOutline, BlobsTouchingEachBorder)
+{
+	// Discs centred on each border and corner of a 129x61 plane (3 words a row).
+	const int32_t w = 129, h = 61;
+	const double centres[][2] = {{0, 30}, {128, 30}, {64, 0}, {64, 60}, {0, 0}, {128, 60}, {128, 0}, {0, 60}};
+	for (const auto &c : centres) {
+		Plane pl(w, h, 2);
+		for (int32_t y = 0; y < h; y++)
+			for (int32_t x = 0; x < w; x++)
+				if ((x - c[0]) * (x - c[0]) + (y - c[1]) * (y - c[1]) < 20.3 * 20.3)
+					pl.set(x, y);
+		const RimBox b = boundingBox(pl.p);
+		const std::vector<RimPoint> got = fastOutline(pl.p, b);
+		ASSERT_TRUE(sameMultiset(got, refOutline(pl.p, b)));
+		// A disc of radius 20.3 has 41 rows and 41 columns; each clipping border removes one
+		// edge from each row (or column) it crosses.
+		const int rows = b.y1 - b.y0 + 1, cols = b.x1 - b.x0 + 1;
+		int expected = 2 * rows + 2 * cols;
+		int skipped = 0;
+		for (int32_t y = b.y0; y <= b.y1; y++)
+			skipped += pl.get(0, y) + pl.get(w - 1, y);
+		for (int32_t x = b.x0; x <= b.x1; x++)
+			skipped += pl.get(x, 0) + pl.get(x, h - 1);
+		EXPECT_EQ(int(got.size()), expected - skipped) << "centre " << c[0] << "," << c[1];
+		EXPECT_GT(skipped, 0);
+	}
+}
+
+TEST(RimOutline, SpanLimitInvalidBoxesAndTruncation)
+{
+	Plane pl(300, 300, 1);
+	for (int32_t y = 10; y < 10 + 257; y++)
+		for (int32_t x = 20; x < 20 + 257; x++)
+			pl.set(x, y);
+	// 257 px side -> refused; 256 px (full square inside) -> exactly kRimMaxPoints points.
+	EXPECT_EQ(fastOutline(pl.p, {20, 10, 276, 266}).size(), 0u);
+	EXPECT_EQ(fastOutline(pl.p, {20, 10, 276, 100}).size(), 0u);   // 257 wide
+	EXPECT_EQ(fastOutline(pl.p, {20, 10, 100, 266}).size(), 0u);   // 257 tall
+	const RimBox b256{20, 10, 275, 265};
+	const std::vector<RimPoint> full = fastOutline(pl.p, b256);
+	EXPECT_EQ(int(full.size()), kRimMaxPoints);
+	EXPECT_TRUE(sameMultiset(full, refOutline(pl.p, b256)));
+
+	// Boxes not inside the plane, or inverted.
+	EXPECT_EQ(fastOutline(pl.p, {-1, 10, 100, 100}).size(), 0u);
+	EXPECT_EQ(fastOutline(pl.p, {20, -1, 100, 100}).size(), 0u);
+	EXPECT_EQ(fastOutline(pl.p, {200, 10, 300, 100}).size(), 0u);
+	EXPECT_EQ(fastOutline(pl.p, {20, 200, 100, 300}).size(), 0u);
+	EXPECT_EQ(fastOutline(pl.p, {50, 10, 49, 100}).size(), 0u);
+	EXPECT_EQ(fastOutline(pl.p, {20, 50, 100, 49}).size(), 0u);
+
+	// maxPoints: the output is the prefix of the full output, nothing written beyond it.
+	std::mt19937 rng(5);
+	Plane r(127, 90, 0);
+	fillRandom(r, rng, 0.01);
+	const RimBox rb{0, 0, 126, 89};
+	const std::vector<RimPoint> all = fastOutline(r.p, rb);
+	ASSERT_GT(all.size(), 100u);
+	for (int m : {0, 1, 7, 63, 64, 65, int(all.size()) - 1, int(all.size()), int(all.size()) + 5}) {
+		const std::vector<RimPoint> part = fastOutline(r.p, rb, m);
+		ASSERT_EQ(part.size(), std::min(size_t(m), all.size())) << "maxPoints " << m;
+		for (size_t i = 0; i < part.size(); i++)
+			EXPECT_TRUE(part[i] == all[i]) << "maxPoints " << m << " point " << i;
+	}
+	EXPECT_EQ(fastOutline(r.p, rb, -3).size(), 0u);
+}
+
+// ---------------------------------------------------------------------------
+// 2. fitRim against a real-number Kasa fit with the same trimming
+// ---------------------------------------------------------------------------
+
+namespace {
+
+struct RefFit {
+	bool ok = false;
+	double cx = 0, cy = 0, r = 0, rms = 0;  // px
+	int inliers = 0;
+	uint8_t surelyOct = 0, maybeOct = 0;
+	double sensPx = 0;  // bound on the centre shift from rounding the moments (below)
+};
+
+// Real-number reference: Kasa fit in centred coordinates, trimming as rim.hpp states
+// (fit, r = rms distance of the inliers, keep the points with d >= r - 1 px, refit; at
+// most kRimIterations fits, stop when the set is unchanged).
+//
+// A point whose distance lies within the rounding margin of the threshold r - 1 can go
+// either way in fixed point; the reference then follows both branches and returns every
+// outcome (refFits), and fitRim must match one of them.
+// More than 10 such points at once, or 5000 branches, gives up (tooMany).
+struct RefCtx {
+	std::vector<double> x, y;
+	double ox = 0, oy = 0;
+	std::vector<RefFit> outs;
+	bool tooMany = false;
+	int runs = 0;
+	double tooManySens = 0;  // the rounding bound where it gave up
+};
+
+void refFinish(RefCtx &c, const std::vector<char> &mask, double cx, double cy, double r, double sens)
+{
+	RefFit f;
+	double ss = 0;
+	int cnt = 0;
+	for (size_t i = 0; i < mask.size(); i++) {
+		if (!mask[i])
+			continue;
+		const double dx = c.x[i] - cx, dy = c.y[i] - cy, d = std::hypot(dx, dy);
+		ss += (d - r) * (d - r);
+		cnt++;
+		double a = std::atan2(dy, dx);
+		if (a < 0)
+			a += 2 * kPi;
+		const int k = std::min(7, int(a / (kPi / 4)));
+		const double toLo = (a - k * kPi / 4) * d, toHi = ((k + 1) * kPi / 4 - a) * d;  // px along the arc
+		const double margin = 0.01 + 2 * sens;
+		if (toLo > margin && toHi > margin)
+			f.surelyOct = uint8_t(f.surelyOct | (1u << k));
+		f.maybeOct = uint8_t(f.maybeOct | (1u << k));
+		if (toLo <= margin)
+			f.maybeOct = uint8_t(f.maybeOct | (1u << ((k + 7) & 7)));
+		if (toHi <= margin)
+			f.maybeOct = uint8_t(f.maybeOct | (1u << ((k + 1) & 7)));
+	}
+	f.ok = true;
+	f.cx = cx;
+	f.cy = cy;
+	f.r = r;
+	f.rms = std::sqrt(ss / cnt);
+	f.inliers = cnt;
+	f.sensPx = sens;
+	c.outs.push_back(f);
+}
+
+void refRun(RefCtx &c, const std::vector<char> &mask, int it, double sens)
+{
+	const size_t n = mask.size();
+	double cnt = 0, mx = 0, my = 0;
+	for (size_t i = 0; i < n; i++)
+		if (mask[i]) {
+			cnt++;
+			mx += c.x[i];
+			my += c.y[i];
+		}
+	if (cnt < kRimMinPoints) {
+		c.outs.push_back(RefFit{});
+		return;
+	}
+	mx /= cnt;
+	my /= cnt;
+	double suu = 0, suv = 0, svv = 0, suz = 0, svz = 0;
+	for (size_t i = 0; i < n; i++)
+		if (mask[i]) {
+			const double u = c.x[i] - mx, v = c.y[i] - my, z = u * u + v * v;
+			suu += u * u;
+			suv += u * v;
+			svv += v * v;
+			suz += u * z;
+			svz += v * z;
+		}
+	const double det = suu * svv - suv * suv;
+	if (det <= 1e-9 * (suu * svv + 1)) {
+		c.outs.push_back(RefFit{});
+		return;
+	}
+	const double cx = mx + (suz * svv - svz * suv) / (2 * det);
+	const double cy = my + (svz * suu - suz * suv) / (2 * det);
+	if (std::abs(cx - c.ox) > 2 * kRimMaxSpanPx || std::abs(cy - c.oy) > 2 * kRimMaxSpanPx) {
+		c.outs.push_back(RefFit{});
+		return;
+	}
+	// Conditioning: fitRim rounds each centred moment (half-pixel units, relative to the
+	// box centre) to an integer, an error up to 1/2 each. The centre then moves by at most
+	// |M^-1| (|db| / 2 + |dM| |c|) half px, M the 2x2 moment matrix (half px^2 = 4 px^2),
+	// |dM| <= 1, |db| <= 0.71, c the centre from the origin in half px. Short arcs of few
+	// points make M nearly singular: the fit is ill-conditioned.
+	{
+		const double tr = 4 * (suu + svv), d4 = 16 * det;
+		const double lmin = (tr - std::sqrt(std::max(tr * tr - 4 * d4, 0.0))) / 2;
+		const double cc = 2 * std::hypot(cx - c.ox, cy - c.oy);
+		sens = std::max(sens, (0.36 + cc) / lmin / 2);
+	}
+	double ss = 0;
+	for (size_t i = 0; i < n; i++)
+		if (mask[i])
+			ss += (c.x[i] - cx) * (c.x[i] - cx) + (c.y[i] - cy) * (c.y[i] - cy);
+	const double r = std::sqrt(ss / cnt);
+	if (it == kRimIterations - 1) {  // the last fit: its trimming is not used
+		refFinish(c, mask, cx, cy, r, sens);
+		return;
+	}
+	std::vector<char> next(n);
+	std::vector<size_t> amb;
+	const double margin = 5e-4 + 3 * sens;
+	for (size_t i = 0; i < n; i++) {
+		const double d = std::hypot(c.x[i] - cx, c.y[i] - cy);
+		next[i] = d >= r - 1.0;
+		if (std::abs(d - (r - 1.0)) < margin)
+			amb.push_back(i);
+	}
+	if (amb.size() > 10 || ++c.runs > 5000) {
+		c.tooMany = true;
+		c.tooManySens = std::max(c.tooManySens, sens);
+		return;
+	}
+	for (uint32_t bits = 0; bits < (1u << amb.size()); bits++) {
+		std::vector<char> nx = next;
+		for (size_t k = 0; k < amb.size(); k++)
+			nx[amb[k]] = (bits >> k) & 1;
+		if (nx == mask)
+			refFinish(c, mask, cx, cy, r, sens);
+		else
+			refRun(c, nx, it + 1, sens);
+	}
+}
+
+// Every outcome the real-number fit allows; empty when it gave up.
+std::vector<RefFit> refFits(const std::vector<RimPoint> &p, double *giveUpSens = nullptr)
+{
+	const int n = int(p.size());
+	if (n < kRimMinPoints || n > kRimMaxPoints)
+		return {RefFit{}};
+	int32_t minX = p[0].xHalf, maxX = minX, minY = p[0].yHalf, maxY = minY;
+	for (const RimPoint &q : p) {
+		minX = std::min(minX, q.xHalf);
+		maxX = std::max(maxX, q.xHalf);
+		minY = std::min(minY, q.yHalf);
+		maxY = std::max(maxY, q.yHalf);
+	}
+	if (maxX - minX > 2 * kRimMaxSpanPx + 2 || maxY - minY > 2 * kRimMaxSpanPx + 2)
+		return {RefFit{}};
+	RefCtx c;
+	c.ox = (minX + maxX) / 4.0;  // px
+	c.oy = (minY + maxY) / 4.0;
+	for (const RimPoint &q : p) {
+		c.x.push_back(q.xHalf / 2.0);
+		c.y.push_back(q.yHalf / 2.0);
+	}
+	refRun(c, std::vector<char>(p.size(), 1), 0, 0.0);
+	if (c.tooMany) {
+		if (giveUpSens)
+			*giveUpSens = c.tooManySens;
+		return {};
+	}
+	return c.outs;
+}
+
+RimCircle fit(const std::vector<RimPoint> &p)
+{
+	RimCircle c;
+	c.cxQ16 = 12345;  // fitRim must overwrite everything
+	c.octants = 0x5a;
+	fitRim(p.data(), int(p.size()), &c);
+	return c;
+}
+
+double q16(int32_t v) { return v / 65536.0; }
+
+// Points of a noisy arc (half pixels), optionally with occluder edges inside it.
+std::vector<RimPoint> randomArc(std::mt19937 &rng)
+{
+	std::uniform_real_distribution<double> u(0, 1);
+	std::normal_distribution<double> g(0, 1);
+	const double R = 1.5 + std::pow(u(rng), 2) * 126;
+	const double cx = 2 * R + 2 + u(rng) * 30000, cy = 2 * R + 2 + u(rng) * 30000;  // px
+	const double sigma = std::array<double, 4>{0.0, 0.25, 0.5, 1.0}[rng() % 4];
+	const double a0 = u(rng) * 2 * kPi, extent = (0.25 + 0.75 * u(rng)) * 2 * kPi;
+	const int n = kRimMinPoints + int(rng() % 500);
+	std::vector<RimPoint> p;
+	for (int i = 0; i < n; i++) {
+		const double a = a0 + extent * u(rng), rr = R + sigma * g(rng);
+		p.push_back({int32_t(std::lround(2 * (cx + rr * std::cos(a)))), int32_t(std::lround(2 * (cy + rr * std::sin(a))))});
+	}
+	if (rng() & 1) {
+		// A chord-like occluder edge well inside the circle.
+		const int m = int(rng() % uint32_t(n / 2 + 1));
+		const double b = u(rng) * 2 * kPi, depth = 0.2 + 0.6 * u(rng);
+		for (int i = 0; i < m; i++) {
+			const double t = (u(rng) - 0.5) * R;
+			const double px = cx + depth * R * std::cos(b) - t * std::sin(b);
+			const double py = cy + depth * R * std::sin(b) + t * std::cos(b);
+			p.push_back({int32_t(std::lround(2 * px)), int32_t(std::lround(2 * py))});
+		}
+	}
+	std::shuffle(p.begin(), p.end(), rng);
+	if (p.size() > size_t(kRimMaxPoints))
+		p.resize(size_t(kRimMaxPoints));
+	return p;
+}
+
+} // namespace
+
+TEST(RimFit, MatchesRealNumberReference)
+{
+	std::mt19937 rng(31337);
+	double worstC = 0, worstR = 0, worstRms = 0;
+	int compared = 0, ambiguous = 0, ambiguousWell = 0, refused = 0, illConditioned = 0, branched = 0;
+	double worstIll = 0;
+	auto check = [&](const std::vector<RimPoint> &p, const char *what) {
+		double giveUpSens = 0;
+		const std::vector<RefFit> refs = refFits(p, &giveUpSens);
+		const RimCircle got = fit(p);
+		SCOPED_TRACE(::testing::Message() << what << " n=" << p.size());
+		if (refs.empty()) {
+			ambiguous++;
+			ambiguousWell += giveUpSens <= 0.005;
+			return;
+		}
+		// The outcome nearest to fitRim's, among those agreeing on fit / no fit.
+		const RefFit *best = nullptr;
+		double bestE = 1e30;
+		for (const RefFit &f : refs) {
+			if (f.ok != (got.rQ16 > 0))
+				continue;
+			const double e = f.ok ? std::hypot(q16(got.cxQ16) - f.cx, q16(got.cyQ16) - f.cy) : 0;
+			if (e < bestE) {
+				bestE = e;
+				best = &f;
+			}
+		}
+		ASSERT_NE(best, nullptr) << "fit/no-fit differs: got r " << q16(got.rQ16) << ", reference r "
+					 << refs[0].r << " (ok " << refs[0].ok << ")";
+		branched += refs.size() > 1;
+		if (!best->ok) {
+			refused++;
+			EXPECT_EQ(got.rQ16, 0);
+			EXPECT_EQ(got.cxQ16, 0);
+			return;
+		}
+		// Well-conditioned fits: within 0.02 px. Ill-conditioned ones (short arcs of few
+		// points) within 0.02 px plus twice the rounding bound.
+		const double tol = 0.02 + 2 * best->sensPx;
+		(best->sensPx > 0.005 ? illConditioned : compared)++;
+		const double ec = std::max(std::abs(q16(got.cxQ16) - best->cx), std::abs(q16(got.cyQ16) - best->cy));
+		const double er = std::abs(q16(got.rQ16) - best->r), erms = std::abs(q16(got.rmsQ16) - best->rms);
+		EXPECT_LT(ec, tol) << "centre " << q16(got.cxQ16) << "," << q16(got.cyQ16) << " vs " << best->cx << ","
+				   << best->cy;
+		EXPECT_LT(er, tol) << "radius " << q16(got.rQ16) << " vs " << best->r;
+		EXPECT_LT(erms, tol) << "rms " << q16(got.rmsQ16) << " vs " << best->rms;
+		EXPECT_EQ(got.inliers, best->inliers);
+		EXPECT_EQ(got.points, p.size());
+		EXPECT_EQ(got.octants & best->surelyOct, best->surelyOct) << std::hex << int(got.octants);
+		EXPECT_EQ(got.octants & ~best->maybeOct, 0) << std::hex << int(got.octants);
+		if (best->sensPx <= 0.005) {
+			worstC = std::max(worstC, ec);
+			worstR = std::max(worstR, er);
+			worstRms = std::max(worstRms, erms);
+		} else {
+			worstIll = std::max(worstIll, ec);
+		}
+	};
+	for (int t = 0; t < 3000; t++)
+		check(randomArc(rng), "arc");
+	// rimOutline output of random bitten discs.
+	std::uniform_real_distribution<double> u(0, 1);
+	for (int t = 0; t < 300; t++) {
+		const double R = 3 + u(rng) * 60;
+		const int32_t w = int32_t(2 * R) + 10 + int32_t(rng() % 5), h = int32_t(2 * R) + 10 + int32_t(rng() % 5);
+		Plane pl(w, h, 0);
+		const double cx = w / 2.0 + u(rng) - 0.5, cy = h / 2.0 + u(rng) - 0.5;
+		const double b = u(rng) * 2 * kPi, depth = (u(rng) - 0.3) * R;
+		for (int32_t y = 0; y < h; y++)
+			for (int32_t x = 0; x < w; x++) {
+				const double dx = x - cx, dy = y - cy;
+				if (dx * dx + dy * dy < R * R && dx * std::cos(b) + dy * std::sin(b) < depth + R * 0.2)
+					pl.set(x, y);
+			}
+		const RimBox box = boundingBox(pl.p);
+		check(fastOutline(pl.p, box), "blob");
+	}
+	// Extreme spans: full 256 px squares and 128 px circles at far-off coordinates
+	// (the largest moments rim.hpp's overflow budget allows).
+	for (int t = 0; t < 40; t++) {
+		std::vector<RimPoint> p;
+		const int32_t X0 = 2 * int32_t(rng() % 32000), Y0 = 2 * int32_t(rng() % 32000);
+		if (t & 1) {
+			for (int32_t i = 0; i < 256; i++) {
+				p.push_back({X0 + 2 * i, Y0 - 1});
+				p.push_back({X0 + 2 * i, Y0 + 511});
+				p.push_back({X0 - 1, Y0 + 2 * i});
+				p.push_back({X0 + 511, Y0 + 2 * i});
+			}
+			if (t & 2)
+				p.resize(size_t(kRimMaxPoints - int(rng() % 300)));
+		} else {
+			const int n = kRimMaxPoints - int(rng() % 200);
+			for (int i = 0; i < n; i++) {
+				const double a = u(rng) * 2 * kPi;
+				p.push_back({X0 + int32_t(std::lround(256 * std::cos(a))), Y0 + int32_t(std::lround(256 * std::sin(a)))});
+			}
+		}
+		check(p, "extreme");
+	}
+	std::printf("fitRim vs real-number reference: %d well-conditioned fits compared (worst |dc| %.5f px, "
+		    "|dr| %.5f px, |drms| %.5f px), %d ill-conditioned (worst |dc| %.4f px), %d refused by both; "
+		    "%d needed both sides of a threshold point, %d given up (%d of them well-conditioned)\n",
+		    compared, worstC, worstR, worstRms, illConditioned, worstIll, refused, branched, ambiguous,
+		    ambiguousWell);
+	EXPECT_GT(compared, 3000);
+	EXPECT_LT(ambiguous, 10);
+	EXPECT_LT(worstC, 0.005);  // measured 0.0025: the q12 centre and the rounded moments
+	EXPECT_LT(worstR, 0.005);
+}
+
+// ---------------------------------------------------------------------------
+// 3. Accuracy on rasterised discs: whole, bitten, hollowed, clipped
+// ---------------------------------------------------------------------------
+
+namespace {
+
+struct Stats {
+	std::string name;
+	int n = 0, failed = 0;
+	double rimSum = 0, rimWorst = 0, cenSum = 0, cenWorst = 0, radSum = 0, radWorst = 0;
+	int big = 0;              // samples whose centroid is more than 2 px off
+	double rimWorstBig = 0;   // worst rim error among those
+	double cenMinBig = 1e9;   // smallest centroid error among them (> 2 by definition)
+	void add(double rimErr, double cenErr, double radErr)
+	{
+		n++;
+		rimSum += rimErr;
+		rimWorst = std::max(rimWorst, rimErr);
+		cenSum += cenErr;
+		cenWorst = std::max(cenWorst, cenErr);
+		radSum += std::abs(radErr);
+		radWorst = std::max(radWorst, std::abs(radErr));
+		if (cenErr > 2.0) {
+			big++;
+			rimWorstBig = std::max(rimWorstBig, rimErr);
+		}
+	}
+	double rimMean() const { return rimSum / std::max(n, 1); }
+	double cenMean() const { return cenSum / std::max(n, 1); }
+	double radMean() const { return radSum / std::max(n, 1); }
+};
+
+void printHeader()
+{
+	std::printf("%-22s %5s %4s | %-15s | %-15s | %-15s | %s\n", "case (px)", "n", "fail", "rim centre mean/max",
+		    "centroid mean/max", "radius err mean/max", "centroid>2px: n, rim max");
+}
+
+void printRow(const Stats &s)
+{
+	std::printf("%-22s %5d %4d | %6.3f %7.3f | %6.3f %7.3f | %6.3f %7.3f | %4d %6.3f\n", s.name.c_str(), s.n, s.failed,
+		    s.rimMean(), s.rimWorst, s.cenMean(), s.cenWorst, s.radMean(), s.radWorst, s.big, s.rimWorstBig);
+}
+
+// One sample: a plane w x h whose pixel (x, y) is set when inside(x, y); the true circle
+// (cx, cy, R). Adds the rim and centroid errors to st; returns false when there is no fit.
+template <typename Inside>
+bool measure(Stats &st, int32_t w, int32_t h, int32_t pad, double cx, double cy, double R, Inside inside)
+{
+	Plane pl(w, h, pad);
+	double sx = 0, sy = 0, area = 0;
+	for (int32_t y = 0; y < h; y++)
+		for (int32_t x = 0; x < w; x++)
+			if (inside(double(x), double(y))) {
+				pl.set(x, y);
+				sx += x;
+				sy += y;
+				area++;
+			}
+	if (area == 0) {
+		st.failed++;
+		return false;
+	}
+	const RimBox box = boundingBox(pl.p);
+	const std::vector<RimPoint> pts = fastOutline(pl.p, box);
+	const RimCircle c = fit(pts);
+	if (c.rQ16 <= 0) {
+		st.failed++;
+		return false;
+	}
+	const double rimErr = std::hypot(q16(c.cxQ16) - cx, q16(c.cyQ16) - cy);
+	const double cenErr = std::hypot(sx / area - cx, sy / area - cy);
+	st.add(rimErr, cenErr, q16(c.rQ16) - R);
+	return true;
+}
+
+bool inDisc(double x, double y, double cx, double cy, double R)
+{
+	return (x - cx) * (x - cx) + (y - cy) * (y - cy) < R * R;
+}
+
+// Area fraction of a disc beyond a chord at distance d (0 <= d <= R) from its centre.
+double capFraction(double dOverR)
+{
+	return (std::acos(dOverR) - dOverR * std::sqrt(1 - dOverR * dOverR)) / kPi;
+}
+
+} // namespace
+
+TEST(RimAccuracy, WholeDiscs)
+{
+	std::mt19937 rng(1001);
+	std::uniform_real_distribution<double> u(0, 1);
+	const double bands[][2] = {{3, 6}, {6, 12}, {12, 25}, {25, 40}};
+	const char *names[] = {"whole R 3-6", "whole R 6-12", "whole R 12-25", "whole R 25-40"};
+	std::vector<Stats> all;
+	printHeader();
+	for (int b = 0; b < 4; b++) {
+		Stats st{names[b]};
+		for (int t = 0; t < 300; t++) {
+			const double R = bands[b][0] + u(rng) * (bands[b][1] - bands[b][0]);
+			const int32_t w = int32_t(2 * R) + 8 + int32_t(rng() % 7), h = int32_t(2 * R) + 8 + int32_t(rng() % 7);
+			const double cx = w / 2.0 + u(rng) - 0.5, cy = h / 2.0 + u(rng) - 0.5;
+			measure(st, w, h, int32_t(rng() % 2), cx, cy, R,
+				[&](double x, double y) { return inDisc(x, y, cx, cy, R); });
+		}
+		printRow(st);
+		all.push_back(st);
+	}
+	// Measured worst (mean) rim centre errors: 0.30 (0.082), 0.18 (0.060), 0.145 (0.042),
+	// 0.11 (0.031) px; the binary mask's own digitisation limits it (the centroid of the
+	// same pixels does no better). Radius to the pixel edges within 0.18 px of the true one.
+	const double worst[] = {0.35, 0.21, 0.17, 0.13}, mean[] = {0.10, 0.07, 0.05, 0.037},
+		     radius[] = {0.20, 0.21, 0.10, 0.08};
+	for (size_t b = 0; b < all.size(); b++) {
+		const Stats &st = all[b];
+		SCOPED_TRACE(st.name);
+		EXPECT_EQ(st.failed, 0);
+		EXPECT_LT(st.rimWorst, worst[b]);
+		EXPECT_LT(st.rimMean(), mean[b]);
+		EXPECT_LT(st.radWorst, radius[b]);
+	}
+}
+
+namespace {
+
+enum class Bite { kStrip, kHalfPlane, kRingArm, kBorder, kCorner };
+
+// One bitten disc of radius R at a random sub-pixel centre, measured into st.
+void biteSample(Bite kind, double R, std::mt19937 &rng, Stats &st)
+{
+	std::uniform_real_distribution<double> u(0, 1);
+	const int32_t w = int32_t(2 * R) + 8 + int32_t(rng() % 7), h = int32_t(2 * R) + 8 + int32_t(rng() % 7);
+	const int32_t pad = int32_t(rng() % 2);
+	double cx = w / 2.0 + u(rng) - 0.5, cy = h / 2.0 + u(rng) - 0.5;
+	const double th = u(rng) * 2 * kPi, ux = std::cos(th), uy = std::sin(th);
+	switch (kind) {
+	case Bite::kStrip: {
+		// A limb entering from one side toward the centre: a rotated strip of width
+		// 0.3-0.8 R, offset sideways up to 0.3 R, ending between 0.5 R short of the
+		// centre and 0.2 R past it.
+		const double width = (0.3 + 0.5 * u(rng)) * R, off = (u(rng) - 0.5) * 0.6 * R;
+		const double end = (u(rng) * 0.7 - 0.5) * R;
+		measure(st, w, h, pad, cx, cy, R, [&](double x, double y) {
+			const double dx = x - cx, dy = y - cy;
+			const double along = dx * ux + dy * uy, across = -dx * uy + dy * ux;
+			return inDisc(x, y, cx, cy, R) && !(along > -end && std::abs(across - off) < width / 2);
+		});
+		break;
+	}
+	case Bite::kHalfPlane: {
+		// A straight cut removing 5-45 % of the area (chord distance by bisection).
+		const double frac = 0.05 + 0.40 * u(rng);
+		double lo = 0, hi = 1;  // capFraction falls from 0.5 at 0 to 0 at 1
+		for (int i = 0; i < 60; i++) {
+			const double mid = (lo + hi) / 2;
+			(capFraction(mid) > frac ? lo : hi) = mid;
+		}
+		const double d = lo * R;
+		measure(st, w, h, pad, cx, cy, R, [&](double x, double y) {
+			return inDisc(x, y, cx, cy, R) && (x - cx) * ux + (y - cy) * uy < d;
+		});
+		break;
+	}
+	case Bite::kRingArm: {
+		// An arm pointing at the camera: an inner disc (0.35-0.6 R, off centre by up to
+		// 0.15 R) and the upper arm, a strip as wide as 0.6-1 of the inner disc from its
+		// centre out past the rim.
+		const double ri = (0.35 + 0.25 * u(rng)) * R, oa = u(rng) * 2 * kPi, od = u(rng) * 0.15 * R;
+		const double ix = cx + od * std::cos(oa), iy = cy + od * std::sin(oa);
+		const double width = 2 * ri * (0.6 + 0.4 * u(rng));
+		measure(st, w, h, pad, cx, cy, R, [&](double x, double y) {
+			const double dx = x - ix, dy = y - iy;
+			const double along = dx * ux + dy * uy, across = -dx * uy + dy * ux;
+			const bool arm = along > 0 && std::abs(across) < width / 2;
+			return inDisc(x, y, cx, cy, R) && !inDisc(x, y, ix, iy, ri) && !arm;
+		});
+		break;
+	}
+	case Bite::kBorder:
+	case Bite::kCorner: {
+		// The centre 0-0.8 R inside one border (from the outer edge of the border
+		// pixels, -0.5), or inside two (a corner: a quarter to ~0.8 of the disc shows).
+		const int side = int(rng() % 4);
+		const double in = -0.5 + u(rng) * 0.8 * R;
+		(side & 1 ? cy : cx) = side & 2 ? (side & 1 ? h : w) - 1 - in : in;
+		if (kind == Bite::kCorner)
+			(side & 1 ? cx : cy) = -0.5 + u(rng) * 0.8 * R;
+		measure(st, w, h, pad, cx, cy, R, [&](double x, double y) { return inDisc(x, y, cx, cy, R); });
+		break;
+	}
+	}
+}
+
+} // namespace
+
+// Partly hidden discs: the rim centre against the plain centroid of what is left.
+TEST(RimAccuracy, BittenDiscs)
+{
+	std::mt19937 rng(2002);
+	std::uniform_real_distribution<double> u(0, 1);
+	struct Case {
+		Bite kind;
+		const char *name;
+	};
+	const Case cases[] = {{Bite::kStrip, "strip"}, {Bite::kHalfPlane, "cut 5-45%"}, {Bite::kRingArm, "ring+arm"},
+			      {Bite::kBorder, "border"}, {Bite::kCorner, "corner"}};
+	const double bands[][2] = {{8, 16}, {16, 40}};
+	std::vector<Stats> all;
+	printHeader();
+	for (const Case &cs : cases)
+		for (const auto &band : bands) {
+			char name[64];
+			std::snprintf(name, sizeof(name), "%s R %g-%g", cs.name, band[0], band[1]);
+			Stats st{name};
+			for (int t = 0; t < 200; t++)
+				biteSample(cs.kind, band[0] + u(rng) * (band[1] - band[0]), rng, st);
+			printRow(st);
+			all.push_back(st);
+		}
+	// Bounds: measured worst rim error + ~15 %, and where the centroid is off by more
+	// than 2 px. Strips, rings and single-border clips stay within 0.5 px everywhere;
+	// a straight cut on small discs and corner clips (a quarter of the rim left) do not.
+	const double worst[] = {0.19, 0.11, 0.75, 0.40, 0.20, 0.15, 0.52, 0.32, 1.25, 1.37};
+	ASSERT_EQ(all.size(), std::size(worst));
+	for (size_t k = 0; k < all.size(); k++) {
+		const Stats &s = all[k];
+		SCOPED_TRACE(s.name);
+		EXPECT_EQ(s.failed, 0);
+		EXPECT_GT(s.big, 0);  // the case does pull the centroid away
+		EXPECT_LT(s.rimWorst, worst[k]);
+		EXPECT_LT(s.rimMean() * 10, s.cenMean());  // at least 10x better on average
+		if (k < 8 && k != 2) {
+			EXPECT_LT(s.rimWorstBig, 0.5);
+		}
+	}
+}
+
+// ---------------------------------------------------------------------------
+// 4. Degenerate inputs
+// ---------------------------------------------------------------------------
+
+namespace {
+
+std::vector<RimPoint> circlePoints(int n, double cxHalf, double cyHalf, double rHalf, double a0 = 0.1,
+				   double extent = 2 * kPi)
+{
+	std::vector<RimPoint> p;
+	for (int i = 0; i < n; i++) {
+		const double a = a0 + extent * i / n;
+		p.push_back({int32_t(std::lround(cxHalf + rHalf * std::cos(a))), int32_t(std::lround(cyHalf + rHalf * std::sin(a)))});
+	}
+	return p;
+}
+
+void expectNoFit(const RimCircle &c)
+{
+	EXPECT_EQ(c.rQ16, 0);
+	EXPECT_EQ(c.cxQ16, 0);
+	EXPECT_EQ(c.cyQ16, 0);
+	EXPECT_EQ(c.inliers, 0);
+	EXPECT_EQ(c.octants, 0);
+}
+
+} // namespace
+
+TEST(RimFit, TooFewTooManyAndTooLarge)
+{
+	// 7 points: refused; 8 on the same circle (r = 10 px at (50, 60) px): fitted.
+	const std::vector<RimPoint> eight = circlePoints(8, 100, 120, 20);
+	expectNoFit(fit(std::vector<RimPoint>(eight.begin(), eight.begin() + kRimMinPoints - 1)));
+	const RimCircle c8 = fit(eight);
+	EXPECT_NEAR(q16(c8.cxQ16), 50, 0.15);
+	EXPECT_NEAR(q16(c8.cyQ16), 60, 0.15);
+	EXPECT_NEAR(q16(c8.rQ16), 10, 0.15);
+	EXPECT_EQ(c8.points, 8);
+	EXPECT_EQ(c8.inliers, 8);
+	EXPECT_EQ(c8.octants, 0xff);  // one point per octant (angles 0.1 + k pi/4)
+
+	// kRimMaxPoints points: fitted; one more: refused.
+	std::vector<RimPoint> many = circlePoints(kRimMaxPoints, 1000, 2000, 200);
+	const RimCircle cm = fit(many);
+	EXPECT_NEAR(q16(cm.cxQ16), 500, 0.01);
+	EXPECT_NEAR(q16(cm.cyQ16), 1000, 0.01);
+	EXPECT_NEAR(q16(cm.rQ16), 100, 0.01);
+	EXPECT_EQ(cm.inliers, kRimMaxPoints);
+	many.push_back(many[0]);
+	expectNoFit(fit(many));
+
+	// Points spanning more than a 256 px box plus its edges (514 half px): refused;
+	// a 128 px circle (span 512 half px) is fitted.
+	const std::vector<RimPoint> p128 = circlePoints(400, 3000, 3000, 256, 0);
+	const RimCircle c128 = fit(p128);
+	const std::vector<RefFit> r128 = refFits(p128);
+	ASSERT_EQ(r128.size(), 1u);
+	EXPECT_NEAR(q16(c128.rQ16), r128[0].r, 0.005);  // 127.968: the rounded points' rms radius
+	EXPECT_NEAR(q16(c128.rQ16), 128, 0.05);
+	EXPECT_NEAR(q16(c128.cxQ16), 1500, 0.01);
+	expectNoFit(fit(circlePoints(400, 3000, 3000, 258, 0)));
+	EXPECT_EQ(fit(circlePoints(400, 3000, 3000, 258, 0)).points, 0);
+}
+
+TEST(RimFit, StraightAndNearlyStraightOutlines)
+{
+	// All points on one line (horizontal, vertical, diagonal): the moment matrix is singular.
+	std::vector<RimPoint> h, v, d;
+	for (int32_t i = 0; i < 40; i++) {
+		h.push_back({100 + 3 * i, 77});
+		v.push_back({55, 10 + 5 * i});
+		d.push_back({200 + 2 * i, 300 - 2 * i});
+	}
+	expectNoFit(fit(h));
+	expectNoFit(fit(v));
+	expectNoFit(fit(d));
+	// Two parallel lines one half pixel apart (a thin bar) are not singular: Kasa puts the
+	// centre mid-bar with the radius half its length, trimming keeps the ends only, and
+	// the octants (0, 3, 4, 7: the two ends) show it is no ring. Consumers must check them.
+	std::vector<RimPoint> two = h;
+	for (int32_t i = 0; i < 40; i++)
+		two.push_back({101 + 3 * i, 78});
+	const RimCircle bar = fit(two);
+	EXPECT_NEAR(q16(bar.cxQ16), (100 + 218) / 4.0, 0.01);
+	EXPECT_NEAR(q16(bar.cyQ16), 77.5 / 2, 0.6);
+	EXPECT_LT(bar.inliers, 20);
+	EXPECT_EQ(bar.octants, 0x99);
+	EXPECT_LE(rimOctantCount(bar.octants), 4);
+	// A nearly straight arc: 250 px of a 5000 px circle (sagitta 1.6 px). Its centre lies
+	// beyond 4 kRimMaxSpanPx half px of the points: refused as a straight edge.
+	std::vector<RimPoint> flat;
+	for (int i = 0; i < 200; i++) {
+		const double x = -125 + 250.0 * i / 199;
+		flat.push_back({int32_t(std::lround(2 * (400 + x))), int32_t(std::lround(2 * (5000 - std::sqrt(5000.0 * 5000 - x * x))))});
+	}
+	expectNoFit(fit(flat));
+}
+
+TEST(RimFit, SmallBlocksAndOctants)
+{
+	// A single pixel: 4 edge points, too few.
+	Plane one(9, 9);
+	one.set(4, 4);
+	EXPECT_EQ(fastOutline(one.p, {4, 4, 4, 4}).size(), 4u);
+	expectNoFit(fit(fastOutline(one.p, {4, 4, 4, 4})));
+
+	// A 2x2 block: 8 edge points, all sqrt(5) half px from the block centre, so the circle
+	// is exact: centre (x0 + 0.5, y0 + 0.5), r = sqrt(5) / 2 px, no residual.
+	Plane two(70, 9);
+	for (int32_t y = 3; y <= 4; y++)
+		for (int32_t x = 63; x <= 64; x++)  // across a word boundary
+			two.set(x, y);
+	const RimCircle c2 = fit(fastOutline(two.p, {63, 3, 64, 4}));
+	EXPECT_EQ(c2.cxQ16, int32_t(63.5 * 65536));
+	EXPECT_EQ(c2.cyQ16, int32_t(3.5 * 65536));
+	EXPECT_NEAR(q16(c2.rQ16), std::sqrt(5.0) / 2, 2e-4);
+	EXPECT_LE(c2.rmsQ16, 8);  // q12 half pixels -> one unit is 8 in q16
+	EXPECT_EQ(c2.inliers, 8);
+
+	// Symmetric square blocks: the centre is exactly the block centre; the side midpoints
+	// are more than 1 px inside the corners' circle and are trimmed (as the reference does).
+	// The 256 px square is the largest input (1024 points at the ends of the span).
+	for (int32_t s : {3, 4, 17, 64, 255, 256}) {
+		Plane pl(300, 300, 1);
+		for (int32_t y = 20; y < 20 + s; y++)
+			for (int32_t x = 30; x < 30 + s; x++)
+				pl.set(x, y);
+		const RimBox b{30, 20, 30 + s - 1, 20 + s - 1};
+		const std::vector<RimPoint> pts = fastOutline(pl.p, b);
+		ASSERT_EQ(int(pts.size()), 4 * s);
+		const RimCircle c = fit(pts);
+		SCOPED_TRACE(::testing::Message() << "square " << s);
+		ASSERT_GT(c.rQ16, 0);
+		EXPECT_EQ(int64_t(c.cxQ16) * 2, int64_t(30 + 30 + s - 1) * 65536);
+		EXPECT_EQ(int64_t(c.cyQ16) * 2, int64_t(20 + 20 + s - 1) * 65536);
+		EXPECT_EQ(c.octants, 0xff);
+		const std::vector<RefFit> ref = refFits(pts);
+		ASSERT_FALSE(ref.empty());
+		EXPECT_NEAR(q16(c.rQ16), ref[0].r, 0.005);
+		EXPECT_EQ(c.inliers, ref[0].inliers);
+		if (s >= 17) {
+			EXPECT_LT(c.inliers, c.points);
+		}
+	}
+
+	// Octants: a whole disc covers all eight. A half disc (rows above the centre) has the
+	// four of the upper half (k = 4..7: dy < 0 in image coordinates) and, because the ends
+	// of its straight cut are inliers lying a hair below the fitted centre, usually
+	// octants 0 and 3 as well (0xf9 seen): 4 to 6 bits, never 1 or 2 (the lower middle).
+	std::mt19937 rng(8);
+	std::uniform_real_distribution<double> u(0, 1);
+	int halfBits = 0;
+	for (int t = 0; t < 50; t++) {
+		const double R = 4 + u(rng) * 30;
+		const int32_t w = int32_t(2 * R) + 9;
+		const double cx = w / 2.0 + u(rng) - 0.5, cy = w / 2.0 + u(rng) - 0.5;
+		Plane whole(w, w), half(w, w);
+		for (int32_t y = 0; y < w; y++)
+			for (int32_t x = 0; x < w; x++)
+				if (inDisc(x, y, cx, cy, R)) {
+					whole.set(x, y);
+					if (y < cy)
+						half.set(x, y);
+				}
+		SCOPED_TRACE(::testing::Message() << "R " << R);
+		const RimCircle cw = fit(fastOutline(whole.p, boundingBox(whole.p)));
+		EXPECT_EQ(cw.octants, 0xff);
+		EXPECT_EQ(rimOctantCount(cw.octants), 8);
+		const RimCircle ch = fit(fastOutline(half.p, boundingBox(half.p)));
+		ASSERT_GT(ch.rQ16, 0);
+		EXPECT_EQ(ch.octants & 0xf0, 0xf0) << std::hex << int(ch.octants);
+		EXPECT_GE(rimOctantCount(ch.octants), 4);
+		EXPECT_LE(rimOctantCount(ch.octants), 6) << std::hex << int(ch.octants);
+		EXPECT_EQ(ch.octants & 0x06, 0) << std::hex << int(ch.octants);
+		halfBits += rimOctantCount(ch.octants);
+		EXPECT_LT(ch.inliers, ch.points);  // the straight cut was trimmed
+	}
+	std::printf("half discs: %.2f octant bits on average\n", halfBits / 50.0);
+}
+
+// ---------------------------------------------------------------------------
+// 5. The Detector fills Blob::rim
+// ---------------------------------------------------------------------------
+
+namespace {
+
+struct Ball {
+	double cx, cy, r;
+};
+struct Bar {
+	double x0, y0, x1, y1;  // axis-aligned, px
+};
+
+// A light-blue ball scene on a grey wall, grey bars drawn over the balls; 8x8
+// supersampled real-number YUV (BT.601 limited), packed as I420 with padded strides.
+testframes::Frame ballFrame(int32_t w, int32_t h, const std::vector<Ball> &balls, const std::vector<Bar> &bars,
+			    std::mt19937 &rng)
+{
+	auto yuv = [](double r, double g, double b, double *y, double *u, double *v) {
+		const double ey = (0.299 * r + 0.587 * g + 0.114 * b) / 255.0;
+		*y = 16.0 + 219.0 * ey;
+		*u = 128.0 + 224.0 * (b / 255.0 - ey) / 1.772;
+		*v = 128.0 + 224.0 * (r / 255.0 - ey) / 1.402;
+	};
+	double wy, wu, wv, by, bu, bv;
+	yuv(120, 118, 112, &wy, &wu, &wv);  // wall and bars: grey
+	yuv(90, 190, 255, &by, &bu, &bv);   // light blue marker
+	std::vector<double> Y(size_t(w) * size_t(h)), U(Y.size()), V(Y.size());
+	for (int32_t py = 0; py < h; py++)
+		for (int32_t px = 0; px < w; px++) {
+			int inBall = 0;
+			for (int sy = 0; sy < 8; sy++)
+				for (int sx = 0; sx < 8; sx++) {
+					const double x = px - 0.5 + (sx + 0.5) / 8, y = py - 0.5 + (sy + 0.5) / 8;
+					bool ball = false;
+					for (const Ball &b : balls)
+						ball = ball || inDisc(x, y, b.cx, b.cy, b.r);
+					for (const Bar &r : bars)
+						ball = ball && !(x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1);
+					inBall += ball;
+				}
+			const double a = inBall / 64.0;
+			const size_t i = size_t(py) * size_t(w) + size_t(px);
+			Y[i] = a * by + (1 - a) * wy;
+			U[i] = a * bu + (1 - a) * wu;
+			V[i] = a * bv + (1 - a) * wv;
+		}
+	testframes::Logical l = testframes::makeLogical(w, h, true);
+	auto q8 = [](double x) { return uint8_t(std::clamp(std::lround(x), 0L, 255L)); };
+	for (size_t i = 0; i < Y.size(); i++)
+		l.y[i] = q8(Y[i]);
+	for (int32_t r = 0; r < l.ch; r++)
+		for (int32_t c = 0; c < l.cw; c++) {
+			double su = 0, sv = 0;
+			int n = 0;
+			for (int32_t dy = 0; dy < 2; dy++)
+				for (int32_t dx = 0; dx < 2; dx++) {
+					const int32_t x = 2 * c + dx, y = 2 * r + dy;
+					if (x < w && y < h) {
+						su += U[size_t(y) * size_t(w) + size_t(x)];
+						sv += V[size_t(y) * size_t(w) + size_t(x)];
+						n++;
+					}
+				}
+			l.u[size_t(r) * size_t(l.cw) + size_t(c)] = q8(su / n);
+			l.v[size_t(r) * size_t(l.cw) + size_t(c)] = q8(sv / n);
+		}
+	return testframes::pack(l, PixelFormat::kI420, 5, rng);
+}
+
+struct OneClassDetector {
+	ClassTableQ table;
+	DetectConfig cfg;
+	std::vector<uint8_t> mem;
+	Detector d;
+	OneClassDetector(int32_t w, int32_t h)
+	{
+		const ColourBoxDeg box{185, 220, 35, 100, 30, 100};  // light blue, as test_detect.cpp
+		EXPECT_EQ(makeClassTable(&box, 1, YuvRange::kLimited, &table), ClassTableStatus::kOk);
+		cfg.width = w;
+		cfg.height = h;
+		cfg.format = PixelFormat::kI420;
+		cfg.table = &table;
+		cfg.minBlobArea = 8;
+		mem.assign(detectorBytes(cfg), 0);
+		EXPECT_TRUE(d.init(cfg, mem.data(), mem.size()));
+	}
+};
+
+} // namespace
+
+TEST(RimDetector, WholeAndBittenBall)
+{
+	const int32_t w = 161, h = 120;
+	const Ball whole{45.3, 60.7, 16.4}, bitten{112.6, 58.2, 18.3};
+	// A grey bar 10 px wide from the right edge of the frame to 2 px past the centre.
+	const std::vector<Bar> bars = {{bitten.cx - 2, bitten.cy - 3, double(w), bitten.cy + 7}};
+	std::mt19937 rng(12);
+	const testframes::Frame f = ballFrame(w, h, {whole, bitten}, bars, rng);
+	OneClassDetector od(w, h);
+	DetectResult res;
+	ASSERT_EQ(od.d.detect(f.view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(res.cls[0].count, 2);
+	for (int k = 0; k < 2; k++) {
+		const Blob &b = res.cls[0].blob[k];
+		SCOPED_TRACE(::testing::Message() << "blob " << k);
+		ASSERT_GT(b.rim.rQ16, 0);
+		// Exactly what rimOutline + fitRim give on the class plane and the blob's box.
+		const RimCircle again = fit(fastOutline(od.d.plane(0), {b.x0, b.y0, b.x1, b.y1}));
+		EXPECT_EQ(b.rim.cxQ16, again.cxQ16);
+		EXPECT_EQ(b.rim.cyQ16, again.cyQ16);
+		EXPECT_EQ(b.rim.rQ16, again.rQ16);
+		EXPECT_EQ(b.rim.rmsQ16, again.rmsQ16);
+		EXPECT_EQ(b.rim.points, again.points);
+		EXPECT_EQ(b.rim.inliers, again.inliers);
+		EXPECT_EQ(b.rim.octants, again.octants);
+		const Ball &truth = q16(b.cxQ16) < 80 ? whole : bitten;
+		const double rimErr = std::hypot(q16(b.rim.cxQ16) - truth.cx, q16(b.rim.cyQ16) - truth.cy);
+		const double cenErr = std::hypot(q16(b.cxQ16) - truth.cx, q16(b.cyQ16) - truth.cy);
+		std::printf("detector %s ball: rim centre error %.3f px (r %.2f vs %.2f, %d of %d points, octants "
+			    "%02x), centroid error %.3f px\n",
+			    &truth == &whole ? "whole" : "bitten", rimErr, q16(b.rim.rQ16), truth.r, b.rim.inliers,
+			    b.rim.points, b.rim.octants, cenErr);
+		EXPECT_NEAR(q16(b.rim.rQ16), truth.r, 0.5);
+		if (&truth == &whole) {
+			EXPECT_LT(rimErr, 0.25);
+			EXPECT_EQ(b.rim.octants, 0xff);
+		} else {
+			// 4:2:0 chroma puts the mask's edges on a 2 px grid: the rim is within 0.35 px
+			// (as good as the whole balls' centroids in the next test), the centroid 2.25 px off.
+			EXPECT_GT(cenErr, 2.0);  // the bar does pull the centroid away
+			EXPECT_LT(rimErr, 0.5);
+			EXPECT_LT(rimErr * 4, cenErr);
+			EXPECT_LT(b.rim.inliers, b.rim.points);  // the bar's edges were trimmed
+		}
+	}
+}
+
+TEST(RimDetector, OverlappingBoxesGetNoRim)
+{
+	// Two balls of one class, diagonal neighbours: 7 px apart, but their boxes overlap.
+	const int32_t w = 130, h = 110;
+	const Ball a{40.2, 40.6, 14.1}, b{66.7, 64.3, 14.3};
+	std::mt19937 rng(13);
+	OneClassDetector od(w, h);
+	DetectResult res;
+	ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, b}, {}, rng).view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(res.cls[0].count, 2);
+	const Blob &p = res.cls[0].blob[0], &q = res.cls[0].blob[1];
+	ASSERT_TRUE(p.x0 <= q.x1 && q.x0 <= p.x1 && p.y0 <= q.y1 && q.y0 <= p.y1);  // boxes overlap
+	EXPECT_EQ(p.rim.rQ16, 0);
+	EXPECT_EQ(q.rim.rQ16, 0);
+	EXPECT_EQ(p.rim.points, 0);
+	EXPECT_EQ(q.rim.points, 0);
+
+	// The same balls moved apart (boxes disjoint): both fitted.
+	const Ball c{90.0, 80.4, 14.3};
+	ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, c}, {}, rng).view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(res.cls[0].count, 2);
+	for (int k = 0; k < 2; k++) {
+		const Blob &bl = res.cls[0].blob[k];
+		const Ball &t = q16(bl.cxQ16) < 65 ? a : c;
+		EXPECT_GT(bl.rim.rQ16, 0);
+		const double rimErr = std::hypot(q16(bl.rim.cxQ16) - t.cx, q16(bl.rim.cyQ16) - t.cy);
+		const double cenErr = std::hypot(q16(bl.cxQ16) - t.cx, q16(bl.cyQ16) - t.cy);
+		std::printf("detector, disjoint boxes: rim centre error %.3f px, centroid error %.3f px\n", rimErr, cenErr);
+		EXPECT_LT(rimErr, 0.5);
+	}
+}
