@@ -180,9 +180,41 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 		morphologyStage(c);
 		status |= labelStage(c, &out->cls[c]);
 	}
+	if (background_.ready())
+		markRimBackground(frame, out);
 	out->numClasses = uint8_t(numClasses_);
 	out->status = status;
 	return status;
+}
+
+// Per kept outline point, the pixel 2 px outside its edge (1 px out is often the ball's own
+// shaded rim, unclassified but not background): background there means the blob really
+// ends at this edge, so the point is on the ball's rim rather than on an occluder's edge.
+void Detector::markRimBackground(const ImageView &frame, DetectResult *out) const
+{
+	constexpr int32_t kOut = 2;
+	for (int32_t c = 0; c < numClasses_; c++) {
+		for (int b = 0; b < out->cls[c].count; ++b) {
+			RimOutlineKept &ol = out->cls[c].blob[b].outline;
+			const Blob &bl = out->cls[c].blob[b];
+			for (int i = 0; i < ol.count; ++i) {
+				// Back from half pixels to the pixel inside the edge, then kOut beyond it.
+				const int32_t xh = 2 * bl.x0 + ol.xHalf[i], yh = 2 * bl.y0 + ol.yHalf[i];
+				int32_t x = 0, y = 0;
+				switch (ol.flags[i] & kRimSideMask) {
+				case kRimLeft: x = (xh + 1) / 2 - kOut; y = yh / 2; break;
+				case kRimRight: x = (xh - 1) / 2 + kOut; y = yh / 2; break;
+				case kRimTop: x = xh / 2; y = (yh + 1) / 2 - kOut; break;
+				default: x = xh / 2; y = (yh - 1) / 2 + kOut; break;
+				}
+				if (x < 0 || y < 0 || x >= config_.width || y >= config_.height)
+					continue;
+				const Yuv8 p = sampleYuv(frame, x, y);
+				if (!background_.isForeground(x, y, p.y, p.u, p.v))
+					ol.flags[i] = uint8_t(ol.flags[i] | kRimBeyondIsBackground);
+			}
+		}
+	}
 }
 
 } // namespace mocapi::dsp

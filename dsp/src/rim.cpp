@@ -137,9 +137,9 @@ int rimOutline(const BitPlane &plane, const RimBox &box, RimPoint *out, int maxP
 	    box.y1 - box.y0 + 1 > kRimMaxSpanPx)
 		return 0;
 	int n = 0;
-	auto add = [&](int32_t xh, int32_t yh) {
+	auto add = [&](int32_t xh, int32_t yh, RimSide side) {
 		if (n < maxPoints)
-			out[n++] = RimPoint{xh, yh};
+			out[n++] = RimPoint{xh, yh, side};
 	};
 	const int32_t lastX = plane.width - 1, lastY = plane.height - 1;
 	for (int32_t y = box.y0; y <= box.y1; ++y) {
@@ -148,9 +148,9 @@ int rimOutline(const BitPlane &plane, const RimBox &box, RimPoint *out, int maxP
 			continue;
 		const int32_t r = rowExtreme(plane, y, box.x0, box.x1, false);
 		if (l > 0)
-			add(2 * l - 1, 2 * y);
+			add(2 * l - 1, 2 * y, kRimLeft);
 		if (r < lastX)
-			add(2 * r + 1, 2 * y);
+			add(2 * r + 1, 2 * y, kRimRight);
 	}
 	for (int32_t x = box.x0; x <= box.x1; ++x) {
 		int32_t t = box.y0;
@@ -162,9 +162,9 @@ int rimOutline(const BitPlane &plane, const RimBox &box, RimPoint *out, int maxP
 		while (!plane.get(x, b))
 			--b;
 		if (t > 0)
-			add(2 * x, 2 * t - 1);
+			add(2 * x, 2 * t - 1, kRimTop);
 		if (b < lastY)
-			add(2 * x, 2 * b + 1);
+			add(2 * x, 2 * b + 1, kRimBottom);
 	}
 	return n;
 }
@@ -254,6 +254,7 @@ void keepOutline(const RimPoint *pts, int n, const RimBox &box, RimOutlineKept *
 		const RimPoint &p = pts[k * n / kept];
 		out->xHalf[k] = static_cast<int16_t>(p.xHalf - 2 * box.x0);
 		out->yHalf[k] = static_cast<int16_t>(p.yHalf - 2 * box.y0);
+		out->flags[k] = p.side;
 	}
 	out->count = static_cast<uint8_t>(kept);
 }

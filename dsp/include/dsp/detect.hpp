@@ -107,6 +107,8 @@ public:
 	[[nodiscard]] const DetectConfig &config() const { return config_; }
 
 private:
+	void markRimBackground(const ImageView &frame, DetectResult *out) const;
+
 	DetectConfig config_{};
 	const ClassTableQ *table_ = nullptr;  // the copy inside the caller's memory
 	int32_t numClasses_ = 0;

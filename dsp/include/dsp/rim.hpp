@@ -38,9 +38,13 @@ inline constexpr int kRimMinPoints = 8;          // fewer: no fit
 inline constexpr int kRimIterations = 4;         // fits (the first, then up to 3 trimmed)
 inline constexpr int32_t kRimInsideTolQ16 = 65536;  // round(1.0 * 2^16) px: farther inside -> occluder edge
 
+// Which way the outside of the blob lies from an outline point.
+enum RimSide : uint8_t { kRimLeft = 0, kRimRight = 1, kRimTop = 2, kRimBottom = 3 };
+
 struct RimPoint {
 	int32_t xHalf = 0;  // edge position in half pixels: 2x -+ 1 (left/right edge), 2x (top/bottom)
 	int32_t yHalf = 0;
+	uint8_t side = kRimLeft;  // RimSide
 };
 
 // The fitted circle. rQ16 == 0 means no fit (too few points, blob too large, degenerate).
@@ -76,12 +80,17 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out);
 
 // A blob's outline kept for later use (the tracker locates small fragments of a ball with
 // it): up to kRimOutlineKept of rimOutline's points, evenly strided, in half pixels relative
-// to (2 x0, 2 y0) of the blob's box (so int16 holds them: boxes are <= kRimMaxSpanPx).
+// to (2 x0, 2 y0) of the blob's box (so int16 holds them: boxes are <= kRimMaxSpanPx), with
+// the side the outside lies on. The Detector also marks the points past which (2 px out)
+// it sees the learned empty scene: those are the ball's true rim, not an occluder's edge.
 inline constexpr int kRimOutlineKept = 32;
+inline constexpr uint8_t kRimSideMask = 0x3;        // flags: bits 0-1 the RimSide
+inline constexpr uint8_t kRimBeyondIsBackground = 0x4;  // flags: the scene past this edge is the empty background
 struct RimOutlineKept {
 	uint8_t count = 0;
 	int16_t xHalf[kRimOutlineKept] = {};
 	int16_t yHalf[kRimOutlineKept] = {};
+	uint8_t flags[kRimOutlineKept] = {};
 };
 void keepOutline(const RimPoint *pts, int n, const RimBox &box, RimOutlineKept *out);
 
