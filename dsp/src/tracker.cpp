@@ -26,7 +26,10 @@ constexpr int64_t kUsPerS = 1000000;
 constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in 2 mm steps
 constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
 constexpr int64_t kFragmentOutTolQ16 = 49152;       // round(0.75 * 2^16) px: outline this far outside the circle
+constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16; // a fragment farther from its prediction is not this marker
+constexpr int kFragmentMinPoints = 20;              // outline points (a fragment of about 5 x 5 px)
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
+constexpr int32_t kCorroborateTolQ16 = 98304;       // round(1.5 * 2^16) px: a sphere point is a few mm off
 constexpr int kFragmentMaxStretchPred = 15;         // steps (30 mm) with a prediction to choose by
 constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
 constexpr int64_t kHugeCost = int64_t{1} << 60;
@@ -234,6 +237,48 @@ bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
 	return absI(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
 }
 
+// How well a ball at p would explain blob bf of view f: 4 per outline point on the ball's
+// expected circle (within 1 px inside), -8 per point outside it or well inside it with the
+// empty scene beyond (a true rim point); -1 when more than a tenth of the outline is such a
+// violation (the blob is not part of such a ball) or p does not project.
+// Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55.
+int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16) const
+{
+	const Blob &bl = *blobs_[f][c][bf];
+	const RimOutlineKept &ol = bl.outline;
+	int32_t u = 0, v = 0;
+	if (!projectPoint(cam_[f], p, &u, &v))
+		return -1;
+	const int32_t r0 = apparentRadiusPxQ16(cam_[f], p, cfg_.markerRadiusMmQ16[c]);
+	if (r0 <= 0)
+		return -1;
+	const int64_t rs = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
+	const int64_t outer = rs + tolQ16;
+	int on = 0, outside = 0;
+	for (int i = 0; i < ol.count; ++i) {
+		// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
+		const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
+		const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
+		const int64_t d = isqrt64(static_cast<uint64_t>(px * px + py * py));
+		if (d > outer)
+			++outside;
+		else if (d >= rs - kOneQ16 - tolQ16)
+			++on;
+		else if ((ol.flags[i] & kRimBeyondIsBackground) && 3 * d < 2 * rs)
+			++outside;  // the empty scene lies past this edge: rim, not deep inside the circle
+	}
+	if (outside * 10 > ol.count)
+		return -1;
+	return 4 * on - 8 * outside;
+}
+
+// The least outlineScore that counts as agreement: a third of the outline on the circle.
+int Tracker::outlineAgreement(int f, int bf, int c) const
+{
+	const int n = blobs_[f][c][bf]->outline.count;
+	return n < kRimMinPoints ? INT32_MAX : 4 * ((n + 2) / 3);
+}
+
 // A fragment: a ball so hidden that its blob's rim no longer shows the ball's size (a forearm
 // pointing at the camera leaves a sliver of the elbow ball). The other view's ray through a
 // fitting rim holds the ball's centre; slide along it and keep the depth at which the circle
@@ -245,8 +290,8 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 	const RayQ &ray = rays_[g][c][bg];
 	const Blob &bl = *blobs_[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
-	if (ol.count < kRimMinPoints)
-		return false;
+	if (ol.count < kFragmentMinPoints)
+		return false;  // a speck of a few pixels has no shape to place a ball by
 	const int64_t t0 = roundShift(clampDiff(int64_t{start.x} - ray.originMmQ16.x) * ray.dirQ30.x +
 					      clampDiff(int64_t{start.y} - ray.originMmQ16.y) * ray.dirQ30.y +
 					      clampDiff(int64_t{start.z} - ray.originMmQ16.z) * ray.dirQ30.z,
@@ -257,31 +302,12 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		int &sc = score[k + kFragmentSteps];
 		sc = -1;
 		const Vec3i p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
-		int32_t u = 0, v = 0;
-		if (!inVolume(p) || !projectPoint(cam_[f], p, &u, &v))
+		if (!inVolume(p))
 			continue;
-		const int32_t r0 = apparentRadiusPxQ16(cam_[f], p, cfg_.markerRadiusMmQ16[c]);
-		if (r0 <= 0)
-			continue;
-		const int64_t rs = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
-		int on = 0, outside = 0;
-		for (int i = 0; i < ol.count; ++i) {
-			// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
-			const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
-			const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
-			const int64_t d = isqrt64(static_cast<uint64_t>(px * px + py * py));
-			if (d > rs + kFragmentOutTolQ16)
-				++outside;
-			else if (d >= rs - kOneQ16)
-				++on;
-		}
-		if (outside * 10 > ol.count)
-			continue;
-		sc = 4 * on - 8 * outside;
+		sc = outlineScore(f, bf, c, p, kFragmentOutTolQ16);
 		bestScore = sc > bestScore ? sc : bestScore;
 	}
-	// At least a third of the outline on the circle.
-	if (bestScore < 0 || bestScore < 4 * ((ol.count + 2) / 3))
+	if (bestScore < 0 || bestScore < outlineAgreement(f, bf, c))
 		return false;
 	// A small fragment fits the circle over a stretch of depths (hugging its near or its far
 	// side). Among the depths within one outline point of the best, take the one nearest this
@@ -557,7 +583,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 	int64_t k = 0;
 	if (o.kind == kObsStereo) {
 		out->pMmQ16 = o.pMmQ16;
-		out->rayOnly = false;
+		out->rayOnly = o.fragment;  // a fragment's depth must not steer the track's velocity or anchor
 		out->status = TrackStatus::kMeasured;
 		out->reprojPxQ16 = o.reprojPxQ16;
 		k = o.partial ? int64_t{o.gapMmQ16} + cfg_.partialPenaltyMmQ16 : o.gapMmQ16;
@@ -579,6 +605,17 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		if (useRim_[o.view][c][b] ? !rimFits(o.view, c, b, out->pMmQ16) : bits != 0)
 			return false;
 		out->status = TrackStatus::kSingleView;
+		// The other camera sees part of the ball (a sliver too small to pair) right where the
+		// sphere puts it: measured by both views after all.
+		if (!out->rayOnly) {
+			const int w = 1 - o.view;
+			for (int bo = 0; bo < kBlobsPerClass; ++bo) {
+				if (blobs_[w][c][bo] && outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16) >= outlineAgreement(w, bo, c)) {
+					out->status = TrackStatus::kMeasured;
+					break;
+				}
+			}
+		}
 		out->reprojPxQ16 = 0;  // on the blob's ray by construction
 		k = out->rayOnly ? 2 * int64_t{cfg_.singlePenaltyMmQ16} : cfg_.singlePenaltyMmQ16;
 	}
@@ -587,7 +624,8 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		return false;
 	if (hasPred_[m]) {
 		const int32_t d = dist3(p, pred_[m]);
-		if (d > cfg_.predGateMmQ16)
+		// A fragment's depth is the weakest measurement: it must also agree with the track.
+		if (d > cfg_.predGateMmQ16 || (o.kind == kObsStereo && o.fragment && d > kFragmentPredGateMmQ16))
 			return false;
 		k += d / 2;
 	} else if (track_[m].anchored && cfg_.reacqMmPerS[c] > 0 && nowUs_ >= track_[m].anchorUs) {
@@ -834,7 +872,8 @@ void Tracker::learnBones()
 {
 	auto confident = [&](int m) {
 		const Obs &o = obs_[m % 3][bestObs_[m]];
-		return best_[m].status == TrackStatus::kMeasured && !o.fragment && o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
+		return best_[m].status == TrackStatus::kMeasured && o.kind == kObsStereo && !o.fragment &&
+		       o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
 	};
 	for (int arm = 0; arm < 2; ++arm) {
 		for (int c = 1; c < 3; ++c) {
