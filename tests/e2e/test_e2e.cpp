@@ -128,9 +128,9 @@ INSTANTIATE_TEST_SUITE_P(
 		// The paper's motion: arms spread up and down, procedural room, 24 points.
 		Case{"spread24", "", "spread", "procedural", 24, 0.0, {3, 5, 8, 0.99, 0.99, 0}, kTarget24},
 		// Real CMU motion over a real photo with exposure drift, 24 points.
-		Case{"punch24", "002_05", "spread", "coffee", 24, 0.1, {5, 10, 25, 0.97, 0.90, 0}, kTarget24},
+		Case{"punch24", "002_05", "spread", "coffee", 24, 0.1, {5, 11, 25, 0.97, 0.92, 0}, kTarget24},
 		// Real CMU dance with the paper's kind of calibration (8 points).
-		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, {5, 10, 25, 0.97, 0.90, 0}, kTarget8}),
+		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, {5, 10, 32, 0.97, 0.90, 0}, kTarget8}),
 	[](const ::testing::TestParamInfo<Case> &i) { return std::string(i.param.name); });
 
 } // namespace
