@@ -1,7 +1,10 @@
-// The rim circle fit (dsp/rim.hpp): rimOutline against a per-pixel reference scan,
-// fitRim against a real-number Kasa fit with the same trimming rule, accuracy on
-// rasterised whole, bitten, hollowed and border-clipped discs (rim centre against
-// the plain centroid), degenerate inputs, and the Detector's Blob::rim.
+// The rim circle fit (dsp/rim.hpp): rimOutline (points and sides) against a per-pixel
+// reference scan, keepOutline's sampling, fitRim against a real-number Kasa fit with the
+// same trimming rule, accuracy on rasterised whole, bitten, hollowed and border-clipped
+// discs (rim centre against the plain centroid; a table is printed), degenerate inputs,
+// and the Detector's Blob::rim and Blob::outline (background marks, overlapping boxes,
+// a stray component inside a box: RimDetector.StrayComponentInsideTheBoxIsNotTrusted
+// documents a known Detector bug and fails until it is fixed).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +19,7 @@
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
 #include "dsp/rim.hpp"
+#include "dsp/tracker.hpp"
 #include "yuv_frames.hpp"
 
 using namespace mocapi::dsp;
@@ -51,9 +55,14 @@ struct Plane {
 
 bool lessPoint(const RimPoint &a, const RimPoint &b)
 {
-	return a.xHalf != b.xHalf ? a.xHalf < b.xHalf : a.yHalf < b.yHalf;
+	if (a.xHalf != b.xHalf)
+		return a.xHalf < b.xHalf;
+	return a.yHalf != b.yHalf ? a.yHalf < b.yHalf : a.side < b.side;
 }
-bool operator==(const RimPoint &a, const RimPoint &b) { return a.xHalf == b.xHalf && a.yHalf == b.yHalf; }
+bool operator==(const RimPoint &a, const RimPoint &b)
+{
+	return a.xHalf == b.xHalf && a.yHalf == b.yHalf && a.side == b.side;
+}
 
 // ---- slow obvious outline reference ----
 
@@ -75,9 +84,9 @@ std::vector<RimPoint> refOutline(const BitPlane &p, const RimBox &b)
 		if (l < 0)
 			continue;
 		if (l > 0)
-			out.push_back({2 * l - 1, 2 * y});
+			out.push_back({2 * l - 1, 2 * y, kRimLeft});
 		if (r < p.width - 1)
-			out.push_back({2 * r + 1, 2 * y});
+			out.push_back({2 * r + 1, 2 * y, kRimRight});
 	}
 	for (int32_t x = b.x0; x <= b.x1; x++) {
 		int32_t t = -1, bo = -1;
@@ -90,16 +99,16 @@ std::vector<RimPoint> refOutline(const BitPlane &p, const RimBox &b)
 		if (t < 0)
 			continue;
 		if (t > 0)
-			out.push_back({2 * x, 2 * t - 1});
+			out.push_back({2 * x, 2 * t - 1, kRimTop});
 		if (bo < p.height - 1)
-			out.push_back({2 * x, 2 * bo + 1});
+			out.push_back({2 * x, 2 * bo + 1, kRimBottom});
 	}
 	return out;
 }
 
 std::vector<RimPoint> fastOutline(const BitPlane &p, const RimBox &b, int maxPoints = kRimMaxPoints)
 {
-	std::vector<RimPoint> buf(size_t(std::max(maxPoints, 0)) + 16, RimPoint{-7777, -7777});
+	std::vector<RimPoint> buf(size_t(std::max(maxPoints, 0)) + 16, RimPoint{-7777, -7777, kRimLeft});
 	const int n = rimOutline(p, b, buf.data(), maxPoints);
 	EXPECT_GE(n, 0);
 	EXPECT_LE(n, std::max(maxPoints, 0));
@@ -118,7 +127,8 @@ std::vector<RimPoint> fastOutline(const BitPlane &p, const RimBox &b, int maxPoi
 	for (size_t i = 0; i < a.size(); i++)
 		if (!(a[i] == b[i]))
 			return ::testing::AssertionFailure() << "sorted point " << i << ": (" << a[i].xHalf << ","
-							     << a[i].yHalf << ") vs (" << b[i].xHalf << "," << b[i].yHalf << ")";
+							     << a[i].yHalf << " side " << int(a[i].side) << ") vs ("
+							     << b[i].xHalf << "," << b[i].yHalf << " side " << int(b[i].side) << ")";
 	return ::testing::AssertionSuccess();
 }
 
@@ -143,6 +153,11 @@ void fillRandom(Plane &pl, std::mt19937 &rng, double salt)
 		for (int32_t x = 0; x < w; x++)
 			if (u(rng) < salt)
 				pl.set(x, y, !pl.get(x, y));
+}
+
+bool inDisc(double x, double y, double cx, double cy, double R)
+{
+	return (x - cx) * (x - cx) + (y - cy) * (y - cy) < R * R;
 }
 
 RimBox boundingBox(const BitPlane &p)
@@ -173,7 +188,8 @@ TEST(RimOutline, HandCheckedCorners)
 	for (int32_t y = 0; y < 3; y++)
 		for (int32_t x = 0; x < 3; x++)
 			a.set(x, y);
-	const std::vector<RimPoint> expA = {{5, 0}, {5, 2}, {5, 4}, {0, 5}, {2, 5}, {4, 5}};
+	const std::vector<RimPoint> expA = {{5, 0, kRimRight},  {5, 2, kRimRight},  {5, 4, kRimRight},
+					    {0, 5, kRimBottom}, {2, 5, kRimBottom}, {4, 5, kRimBottom}};
 	EXPECT_TRUE(sameMultiset(fastOutline(a.p, {0, 0, 9, 9}), expA));
 	EXPECT_TRUE(sameMultiset(fastOutline(a.p, {0, 0, 2, 2}), expA));  // tight box, same edges
 
@@ -182,13 +198,14 @@ TEST(RimOutline, HandCheckedCorners)
 	for (int32_t y = 7; y < 10; y++)
 		for (int32_t x = 7; x < 10; x++)
 			b.set(x, y);
-	const std::vector<RimPoint> expB = {{13, 14}, {13, 16}, {13, 18}, {14, 13}, {16, 13}, {18, 13}};
+	const std::vector<RimPoint> expB = {{13, 14, kRimLeft}, {13, 16, kRimLeft}, {13, 18, kRimLeft},
+					    {14, 13, kRimTop},  {16, 13, kRimTop},  {18, 13, kRimTop}};
 	EXPECT_TRUE(sameMultiset(fastOutline(b.p, {7, 7, 9, 9}), expB));
 
 	// A single interior pixel: its four edges.
 	Plane c(5, 5);
 	c.set(2, 3);
-	const std::vector<RimPoint> expC = {{3, 6}, {5, 6}, {4, 5}, {4, 7}};
+	const std::vector<RimPoint> expC = {{3, 6, kRimLeft}, {5, 6, kRimRight}, {4, 5, kRimTop}, {4, 7, kRimBottom}};
 	EXPECT_TRUE(sameMultiset(fastOutline(c.p, {2, 3, 2, 3}), expC));
 
 	// A fully set plane: every edge is on the border -> no points.
@@ -335,6 +352,90 @@ TEST(RimOutline, SpanLimitInvalidBoxesAndTruncation)
 			EXPECT_TRUE(part[i] == all[i]) << "maxPoints " << m << " point " << i;
 	}
 	EXPECT_EQ(fastOutline(r.p, rb, -3).size(), 0u);
+}
+
+TEST(RimOutline, KeepOutlineSamplesEvenly)
+{
+	// keepOutline: min(n, kRimOutlineKept) points, the k-th being point k n / kept, in half
+	// pixels relative to (2 x0, 2 y0), flags = the side; n <= 0 -> empty.
+	std::mt19937 rng(99);
+	auto garbage = [] {
+		RimOutlineKept k;
+		k.count = 77;
+		for (int i = 0; i < kRimOutlineKept; i++) {
+			k.xHalf[i] = -555;
+			k.yHalf[i] = -555;
+			k.flags[i] = 0xee;
+		}
+		return k;
+	};
+	int checked = 0;
+	for (int t = 0; t < 60; t++) {
+		const int32_t w = 20 + int32_t(rng() % 200), h = 10 + int32_t(rng() % 120);
+		Plane pl(w, h, int32_t(rng() % 2));
+		fillRandom(pl, rng, 0.001);
+		RimBox b{int32_t(rng() % uint32_t(w / 2)), int32_t(rng() % uint32_t(h / 2)), 0, 0};
+		b.x1 = b.x0 + int32_t(rng() % uint32_t(w - b.x0));
+		b.y1 = b.y0 + int32_t(rng() % uint32_t(h - b.y0));
+		std::vector<RimPoint> pts = fastOutline(pl.p, b);
+		if (t % 6 == 0)
+			pts.resize(std::min(pts.size(), size_t(rng() % 40)));  // around kRimOutlineKept
+		const int n = int(pts.size());
+		RimOutlineKept k = garbage();
+		keepOutline(pts.data(), n, b, &k);
+		const int kept = std::min(n, kRimOutlineKept);
+		ASSERT_EQ(k.count, kept) << "n " << n;
+		for (int i = 0; i < kRimOutlineKept; i++) {
+			if (i < kept) {
+				const RimPoint &q = pts[size_t(int64_t(i) * n / kept)];
+				EXPECT_EQ(k.xHalf[i], q.xHalf - 2 * b.x0);
+				EXPECT_EQ(k.yHalf[i], q.yHalf - 2 * b.y0);
+				EXPECT_EQ(k.flags[i], q.side);
+				EXPECT_GE(k.xHalf[i], -1);  // an edge is at most half a pixel outside the box
+				EXPECT_LE(k.xHalf[i], 2 * (b.x1 - b.x0) + 1);
+				EXPECT_GE(k.yHalf[i], -1);
+				EXPECT_LE(k.yHalf[i], 2 * (b.y1 - b.y0) + 1);
+			} else {
+				EXPECT_EQ(k.xHalf[i], 0);  // the rest is cleared
+				EXPECT_EQ(k.flags[i], 0);
+			}
+		}
+		checked += kept;
+	}
+	EXPECT_GT(checked, 1000);
+	RimOutlineKept e = garbage();
+	keepOutline(nullptr, 0, RimBox{}, &e);
+	EXPECT_EQ(e.count, 0);
+	EXPECT_EQ(e.xHalf[5], 0);
+	EXPECT_EQ(e.flags[31], 0);
+
+	// A full outline (rows first, then columns) sampled evenly: both halves are represented,
+	// every side occurs on a disc.
+	Plane d(90, 90, 1);
+	for (int32_t y = 0; y < 90; y++)
+		for (int32_t x = 0; x < 90; x++)
+			if (inDisc(x, y, 44.3, 45.1, 30.2))
+				d.set(x, y);
+	const RimBox db = boundingBox(d.p);
+	const std::vector<RimPoint> dp = fastOutline(d.p, db);
+	RimOutlineKept dk;
+	keepOutline(dp.data(), int(dp.size()), db, &dk);
+	ASSERT_EQ(dk.count, kRimOutlineKept);
+	int sides[4] = {};
+	for (int i = 0; i < dk.count; i++)
+		sides[dk.flags[i] & kRimSideMask]++;
+	// Row points come first: the kept ones from the row scan are those with k n / kept below
+	// their count (about half on a disc); every side well present.
+	const int n = int(dp.size());
+	const int rowPts = int(std::count_if(dp.begin(), dp.end(), [](const RimPoint &q) { return q.side <= kRimRight; }));
+	int rowKept = 0;
+	for (int k = 0; k < kRimOutlineKept; k++)
+		rowKept += k * n / kRimOutlineKept < rowPts;
+	EXPECT_NEAR(rowKept, kRimOutlineKept / 2, 1);
+	EXPECT_EQ(sides[kRimLeft] + sides[kRimRight], rowKept);
+	EXPECT_EQ(sides[kRimTop] + sides[kRimBottom], kRimOutlineKept - rowKept);
+	for (int sd = 0; sd < 4; sd++)
+		EXPECT_GE(sides[sd], kRimOutlineKept / 8) << "side " << sd;
 }
 
 // ---------------------------------------------------------------------------
@@ -749,11 +850,6 @@ bool measure(Stats &st, int32_t w, int32_t h, int32_t pad, double cx, double cy,
 	return true;
 }
 
-bool inDisc(double x, double y, double cx, double cy, double R)
-{
-	return (x - cx) * (x - cx) + (y - cy) * (y - cy) < R * R;
-}
-
 // Area fraction of a disc beyond a chord at distance d (0 <= d <= R) from its centre.
 double capFraction(double dOverR)
 {
@@ -952,6 +1048,16 @@ TEST(RimFit, TooFewTooManyAndTooLarge)
 	EXPECT_EQ(c8.inliers, 8);
 	EXPECT_EQ(c8.octants, 0xff);  // one point per octant (angles 0.1 + k pi/4)
 
+	// Trimming that leaves fewer than kRimMinPoints: 7 points on a 20 px circle and 30 on a
+	// 5 px one inside it. The first fit (rms radius ~9.8 px) drops the inner 30; the 7 left
+	// cannot be fitted, so there is no rim (rather than the first, wrong, circle).
+	std::vector<RimPoint> trimmed = circlePoints(7, 400, 400, 40);
+	for (const RimPoint &q : circlePoints(30, 400, 400, 10))
+		trimmed.push_back(q);
+	ASSERT_FALSE(refFits(trimmed).empty());
+	EXPECT_FALSE(refFits(trimmed)[0].ok);
+	expectNoFit(fit(trimmed));
+
 	// kRimMaxPoints points: fitted; one more: refused.
 	std::vector<RimPoint> many = circlePoints(kRimMaxPoints, 1000, 2000, 200);
 	const RimCircle cm = fit(many);
@@ -1102,6 +1208,7 @@ struct Ball {
 };
 struct Bar {
 	double x0, y0, x1, y1;  // axis-aligned, px
+	double r = 120, g = 118, b = 112;  // grey, as the wall, unless given
 };
 
 // A light-blue ball scene on a grey wall, grey bars drawn over the balls; 8x8
@@ -1121,22 +1228,25 @@ testframes::Frame ballFrame(int32_t w, int32_t h, const std::vector<Ball> &balls
 	std::vector<double> Y(size_t(w) * size_t(h)), U(Y.size()), V(Y.size());
 	for (int32_t py = 0; py < h; py++)
 		for (int32_t px = 0; px < w; px++) {
-			int inBall = 0;
+			const size_t i = size_t(py) * size_t(w) + size_t(px);
+			Y[i] = U[i] = V[i] = 0;
 			for (int sy = 0; sy < 8; sy++)
 				for (int sx = 0; sx < 8; sx++) {
 					const double x = px - 0.5 + (sx + 0.5) / 8, y = py - 0.5 + (sy + 0.5) / 8;
-					bool ball = false;
+					double sy8 = wy, su8 = wu, sv8 = wv;
 					for (const Ball &b : balls)
-						ball = ball || inDisc(x, y, b.cx, b.cy, b.r);
+						if (inDisc(x, y, b.cx, b.cy, b.r)) {
+							sy8 = by;
+							su8 = bu;
+							sv8 = bv;
+						}
 					for (const Bar &r : bars)
-						ball = ball && !(x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1);
-					inBall += ball;
+						if (x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1)
+							yuv(r.r, r.g, r.b, &sy8, &su8, &sv8);
+					Y[i] += sy8 / 64;
+					U[i] += su8 / 64;
+					V[i] += sv8 / 64;
 				}
-			const double a = inBall / 64.0;
-			const size_t i = size_t(py) * size_t(w) + size_t(px);
-			Y[i] = a * by + (1 - a) * wy;
-			U[i] = a * bu + (1 - a) * wu;
-			V[i] = a * bv + (1 - a) * wv;
 		}
 	testframes::Logical l = testframes::makeLogical(w, h, true);
 	auto q8 = [](double x) { return uint8_t(std::clamp(std::lround(x), 0L, 255L)); };
@@ -1166,8 +1276,9 @@ struct OneClassDetector {
 	DetectConfig cfg;
 	std::vector<uint8_t> mem;
 	Detector d;
-	OneClassDetector(int32_t w, int32_t h)
+	OneClassDetector(int32_t w, int32_t h, bool background = false)
 	{
+		cfg.useBackground = background;
 		const ColourBoxDeg box{185, 220, 35, 100, 30, 100};  // light blue, as test_detect.cpp
 		EXPECT_EQ(makeClassTable(&box, 1, YuvRange::kLimited, &table), ClassTableStatus::kOk);
 		cfg.width = w;
@@ -1175,7 +1286,7 @@ struct OneClassDetector {
 		cfg.format = PixelFormat::kI420;
 		cfg.table = &table;
 		cfg.minBlobArea = 8;
-		mem.assign(detectorBytes(cfg), 0);
+		mem.assign(detectorBytes(cfg) + 8, 0);
 		EXPECT_TRUE(d.init(cfg, mem.data(), mem.size()));
 	}
 };
@@ -1207,6 +1318,17 @@ TEST(RimDetector, WholeAndBittenBall)
 		EXPECT_EQ(b.rim.points, again.points);
 		EXPECT_EQ(b.rim.inliers, again.inliers);
 		EXPECT_EQ(b.rim.octants, again.octants);
+		// The kept outline: keepOutline of the same points; no background model, so the
+		// flags are the sides only.
+		const std::vector<RimPoint> pts = fastOutline(od.d.plane(0), {b.x0, b.y0, b.x1, b.y1});
+		RimOutlineKept kept;
+		keepOutline(pts.data(), int(pts.size()), {b.x0, b.y0, b.x1, b.y1}, &kept);
+		ASSERT_EQ(b.outline.count, kRimOutlineKept);
+		for (int i = 0; i < kept.count; i++) {
+			EXPECT_EQ(b.outline.xHalf[i], kept.xHalf[i]);
+			EXPECT_EQ(b.outline.yHalf[i], kept.yHalf[i]);
+			EXPECT_EQ(b.outline.flags[i], kept.flags[i]);
+		}
 		const Ball &truth = q16(b.cxQ16) < 80 ? whole : bitten;
 		const double rimErr = std::hypot(q16(b.rim.cxQ16) - truth.cx, q16(b.rim.cyQ16) - truth.cy);
 		const double cenErr = std::hypot(q16(b.cxQ16) - truth.cx, q16(b.cyQ16) - truth.cy);
@@ -1245,6 +1367,8 @@ TEST(RimDetector, OverlappingBoxesGetNoRim)
 	EXPECT_EQ(q.rim.rQ16, 0);
 	EXPECT_EQ(p.rim.points, 0);
 	EXPECT_EQ(q.rim.points, 0);
+	EXPECT_EQ(p.outline.count, 0);
+	EXPECT_EQ(q.outline.count, 0);
 
 	// The same balls moved apart (boxes disjoint): both fitted.
 	const Ball c{90.0, 80.4, 14.3};
@@ -1258,5 +1382,106 @@ TEST(RimDetector, OverlappingBoxesGetNoRim)
 		const double cenErr = std::hypot(q16(bl.cxQ16) - t.cx, q16(bl.cyQ16) - t.cy);
 		std::printf("detector, disjoint boxes: rim centre error %.3f px, centroid error %.3f px\n", rimErr, cenErr);
 		EXPECT_LT(rimErr, 0.5);
+	}
+}
+
+TEST(RimDetector, OutlineMarksTheTrueRimAgainstTheBackground)
+{
+	// With the empty scene learned, a kept outline point whose outside (2 px out) is the
+	// wall is the ball's true rim; one whose outside is the occluding arm (a skin-coloured
+	// bar, not in the empty scene) is not.
+	const int32_t w = 161, h = 120;
+	const Ball ball{80.4, 60.3, 20.2};
+	Bar arm{ball.cx - 3, ball.cy - 4, double(w), ball.cy + 6};
+	arm.r = 210;
+	arm.g = 160;
+	arm.b = 130;
+	std::mt19937 rng(21);
+	OneClassDetector od(w, h, true);
+	for (int k = 0; k < 3; k++)
+		ASSERT_TRUE(od.d.background().accumulate(ballFrame(w, h, {}, {}, rng).view));
+	ASSERT_TRUE(od.d.background().finish());
+	DetectResult res;
+	ASSERT_EQ(od.d.detect(ballFrame(w, h, {ball}, {arm}, rng).view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(res.cls[0].count, 1);
+	const Blob &b = res.cls[0].blob[0];
+	ASSERT_EQ(b.outline.count, kRimOutlineKept);
+	const std::vector<RimPoint> pts = fastOutline(od.d.plane(0), {b.x0, b.y0, b.x1, b.y1});
+	RimOutlineKept kept;
+	keepOutline(pts.data(), int(pts.size()), {b.x0, b.y0, b.x1, b.y1}, &kept);
+	int rim = 0, rimMarked = 0, armEdge = 0, armMarked = 0;
+	for (int i = 0; i < b.outline.count; i++) {
+		EXPECT_EQ(b.outline.flags[i] & kRimSideMask, kept.flags[i]);  // the side is kept
+		EXPECT_EQ(b.outline.flags[i] & ~(kRimSideMask | kRimBeyondIsBackground), 0);
+		const double x = (2 * b.x0 + b.outline.xHalf[i]) / 2.0, y = (2 * b.y0 + b.outline.yHalf[i]) / 2.0;
+		const double d = std::hypot(x - ball.cx, y - ball.cy);
+		const double toArm = std::hypot(std::max({arm.x0 - x, 0.0, x - arm.x1}), std::max({arm.y0 - y, 0.0, y - arm.y1}));
+		const bool marked = b.outline.flags[i] & kRimBeyondIsBackground;
+		if (std::abs(d - ball.r) < 1.0 && toArm > 3) {
+			rim++;
+			rimMarked += marked;
+		} else if (toArm < 1.0 && d < ball.r - 2) {
+			armEdge++;
+			armMarked += marked;
+		}
+	}
+	std::printf("outline vs background: %d/%d true-rim points marked, %d/%d arm-edge points marked\n", rimMarked,
+		    rim, armMarked, armEdge);
+	// Never a false mark on the arm's edge. The true rim is marked only where the pixel 2 px
+	// out has its own chroma: in 4:2:0 it shares a 2x2 chroma sample with the pixel 1 px
+	// out (half ball) on every other row or column, and is foreground then. Measured 13 of
+	// 26 marked; 3 px out would avoid the shared sample.
+	EXPECT_GT(rim, 20);
+	EXPECT_GE(armEdge, 1);
+	EXPECT_EQ(armMarked, 0);
+	EXPECT_GE(rimMarked * 3, rim);
+	// The rim fit itself ignores the flags: still near the true centre.
+	EXPECT_LT(std::hypot(q16(b.rim.cxQ16) - ball.cx, q16(b.rim.cyQ16) - ball.cy), 0.5);
+}
+
+// KNOWN BUG (detect.cpp, Detector::labelStage), this test fails until it is fixed:
+// only the two kept blobs' boxes are checked for overlap, so a dropped third component of
+// the class inside a kept ball's box (a speck, a fragment) enters its outline. Its pixels
+// lie outside the circle, where trimming cannot drop them; the fit grows and shifts and
+// may then trim the true rim instead. With a 30 px ball and a 3 px speck in a box corner
+// the rim is 5.5 px off with an rms of 0.69-0.71 px and 6 octants: it passes the tracker's
+// gates (rms <= 0.75 px, >= 3 octants; radius 35.2 vs 30.1 is within its 25 %). Right
+// behaviour: no rim (rQ16 == 0) when any other component's box overlaps the blob's box (or
+// an outline of the blob's own pixels only), so: either no rim, or a residual failing the
+// tracker's gate, or a centre within 0.5 px.
+TEST(RimDetector, StrayComponentInsideTheBoxIsNotTrusted)
+{
+	const int32_t w = 160, h = 120;
+	struct Case {
+		Ball ball;
+		int corner;  // bit 0: right, bit 1: bottom
+		double speckR;
+	};
+	const Case cases[] = {{{60.3, 58.6, 30.1}, 1, 3.2}, {{60.3, 58.6, 30.1}, 3, 3.2}, {{50.3, 50.6, 25.2}, 0, 2.5}};
+	const Ball other{135.4, 60.2, 12.3};
+	std::mt19937 rng(31);
+	OneClassDetector od(w, h);
+	for (const Case &cs : cases) {
+		const Ball &a = cs.ball;
+		const double bx0 = std::ceil(a.cx - a.r), by0 = std::ceil(a.cy - a.r);
+		const double bx1 = std::floor(a.cx + a.r), by1 = std::floor(a.cy + a.r);
+		// The speck: a small disc of the same colour 1.5 px inside a corner of the ball's box.
+		const Ball speck{cs.corner & 1 ? bx1 - 1.5 : bx0 + 1.5, cs.corner & 2 ? by1 - 1.5 : by0 + 1.5, cs.speckR};
+		SCOPED_TRACE(::testing::Message() << "ball r " << a.r << " speck r " << speck.r << " corner " << cs.corner);
+		DetectResult res;
+		ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, other, speck}, {}, rng).view, &res), uint32_t(kDetectOk));
+		ASSERT_EQ(res.cls[0].count, 2);
+		ASSERT_EQ(res.cls[0].components, 3u);  // the speck is a component of its own, dropped
+		const Blob &big = res.cls[0].blob[0];
+		ASSERT_LT(big.x0, 100);  // the ball, not the other one
+		ASSERT_TRUE(big.x0 <= speck.cx && speck.cx <= big.x1 && big.y0 <= speck.cy && speck.cy <= big.y1);
+		const double err = std::hypot(q16(big.rim.cxQ16) - a.cx, q16(big.rim.cyQ16) - a.cy);
+		std::printf("stray component in the box: rim r %.2f (true %.2f), centre error %.3f px, rms %.3f px, "
+			    "octants %02x, %d of %d points; centroid error %.3f px\n",
+			    q16(big.rim.rQ16), a.r, err, q16(big.rim.rmsQ16), big.rim.octants, big.rim.inliers,
+			    big.rim.points, std::hypot(q16(big.cxQ16) - a.cx, q16(big.cyQ16) - a.cy));
+		const bool trusted = big.rim.rQ16 > 0 && big.rim.rmsQ16 <= kTrackRimMaxRmsPxQ16 &&
+				     rimOctantCount(big.rim.octants) >= kTrackRimMinOctants;
+		EXPECT_TRUE(!trusted || err < 0.5) << "a rim " << err << " px off passes the tracker's gates";
 	}
 }
