@@ -19,10 +19,6 @@ constexpr size_t alignUp8(size_t n) { return (n + 7) & ~size_t{7}; }
 
 constexpr size_t kRimScratchBytes = sizeof(RimPoint) * kRimMaxPoints;  // multiple of 8
 
-bool boxesOverlap(const Blob &a, const Blob &b)
-{
-	return a.x0 <= b.x1 && b.x0 <= a.x1 && a.y0 <= b.y1 && b.y0 <= a.y1;
-}
 
 bool configValid(const DetectConfig &c)
 {
@@ -153,10 +149,12 @@ void Detector::morphologyStage(int32_t c)
 uint32_t Detector::labelStage(int32_t c, ClassBlobs *out)
 {
 	const uint32_t status = labeller_.label(planes_[c], out);
-	// Rims, except for blobs whose boxes overlap (the outline scan could not tell them apart).
-	const bool overlap = out->count == 2 && boxesOverlap(out->blob[0], out->blob[1]);
-	for (int b = 0; b < out->count && !overlap; ++b) {
+	// Rims, except for blobs whose box another component's box overlaps (the outline scan of
+	// the box could not tell their pixels apart).
+	for (int b = 0; b < out->count; ++b) {
 		Blob &bl = out->blob[b];
+		if (labeller_.otherBoxOverlaps(bl))
+			continue;
 		const RimBox box{bl.x0, bl.y0, bl.x1, bl.y1};
 		const int n = rimOutline(planes_[c], box, rimPoints_, kRimMaxPoints);
 		fitRim(rimPoints_, n, &bl.rim);
@@ -187,12 +185,12 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 	return status;
 }
 
-// Per kept outline point, the pixel 2 px outside its edge (1 px out is often the ball's own
-// shaded rim, unclassified but not background): background there means the blob really
+// Per kept outline point, the pixel 3 px outside its edge (1 px out is often the ball's own
+// shaded rim, unclassified but not background, and in 4:2:0 2 px out may share its chroma): background there means the blob really
 // ends at this edge, so the point is on the ball's rim rather than on an occluder's edge.
 void Detector::markRimBackground(const ImageView &frame, DetectResult *out) const
 {
-	constexpr int32_t kOut = 2;
+	constexpr int32_t kOut = 3;  // 2 px out still shares a 4:2:0 chroma sample with 1 px out
 	for (int32_t c = 0; c < numClasses_; c++) {
 		for (int b = 0; b < out->cls[c].count; ++b) {
 			RimOutlineKept &ol = out->cls[c].blob[b].outline;

@@ -251,4 +251,17 @@ uint32_t Labeller::label(const BitPlane &plane, ClassBlobs *out)
 	return status;
 }
 
+bool Labeller::otherBoxOverlaps(const Blob &b) const
+{
+	for (uint32_t i = 0; i < numLabels_; i++) {
+		if (parent_[i] != i)
+			continue;
+		const LabelStats &s = stats_[i];
+		const bool self = s.area == b.area && s.x0 == b.x0 && s.y0 == b.y0 && s.x1 == b.x1 && s.y1 == b.y1;
+		if (!self && s.x0 <= b.x1 && b.x0 <= s.x1 && s.y0 <= b.y1 && b.y0 <= s.y1)
+			return true;
+	}
+	return false;
+}
+
 } // namespace mocapi::dsp

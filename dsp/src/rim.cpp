@@ -174,6 +174,7 @@ int rimOutline(const BitPlane &plane, const RimBox &box, RimPoint *out, int maxP
 void fitRim(const RimPoint *pts, int n, RimCircle *out)
 {
 	*out = RimCircle{};
+	out->points = static_cast<uint16_t>(n < 0 ? 0 : (n > 65535 ? 65535 : n));
 	if (n < kRimMinPoints || n > kRimMaxPoints)
 		return;
 	int32_t minX = pts[0].xHalf, maxX = minX, minY = pts[0].yHalf, maxY = minY;
@@ -186,7 +187,6 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out)
 	if (maxX - minX > 2 * kRimMaxSpanPx + 2 || maxY - minY > 2 * kRimMaxSpanPx + 2)
 		return;
 	const int32_t ox = (minX + maxX) / 2, oy = (minY + maxY) / 2;
-	out->points = static_cast<uint16_t>(n);
 
 	constexpr int kWords = kRimMaxPoints / 64;
 	uint64_t mask[kWords] = {};
@@ -239,8 +239,10 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out)
 	out->rmsQ16 = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(roundDiv(ss, cnt))) * 8);
 	out->inliers = static_cast<uint16_t>(cnt);
 	out->octants = oct;
-	if (out->rQ16 <= 0)
+	if (out->rQ16 <= 0) {
 		*out = RimCircle{};
+		out->points = static_cast<uint16_t>(n);
+	}
 }
 
 void keepOutline(const RimPoint *pts, int n, const RimBox &box, RimOutlineKept *out)

@@ -403,9 +403,9 @@ TEST(Detect, SizeFormula)
 	DetectConfig c = baseConfig(640, 480, PixelFormat::kI420, &t, true);
 	const size_t tbl = (sizeof(ClassTableQ) + 7) & ~size_t{7};
 	// 8 + T + (3 + 1) * 8 * 10 * 480 + (36 * 4096 + 24 * 320 + 8) + 16 * 640 * 480
-	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 8192 + 4915200);
+	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + 4915200);
 	c.useBackground = false;
-	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 8192);
+	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288);
 	c.width = 0;
 	EXPECT_EQ(detectorBytes(c), 0u);
 	c.width = 640;

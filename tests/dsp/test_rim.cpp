@@ -1078,7 +1078,7 @@ TEST(RimFit, TooFewTooManyAndTooLarge)
 	EXPECT_NEAR(q16(c128.rQ16), 128, 0.05);
 	EXPECT_NEAR(q16(c128.cxQ16), 1500, 0.01);
 	expectNoFit(fit(circlePoints(400, 3000, 3000, 258, 0)));
-	EXPECT_EQ(fit(circlePoints(400, 3000, 3000, 258, 0)).points, 0);
+	EXPECT_EQ(fit(circlePoints(400, 3000, 3000, 258, 0)).points, 400);  // offered, though too wide to fit
 }
 
 TEST(RimFit, StraightAndNearlyStraightOutlines)

@@ -57,10 +57,10 @@ struct DetectConfig {
 //                 + T                                        copy of the class table
 //                 + (N + 1) * P                              class planes + morphology scratch
 //                 + L rounded up to a multiple of 8          labeller (shared by the classes)
-//                 + 8 * kRimMaxPoints                        rim outline points (8192, rim.hpp)
+//                 + 12 * kRimMaxPoints                       rim outline points (12288, rim.hpp)
 //                 + (useBackground ? backgroundBytes(width, height) : 0)   (16 * w * h)
 // e.g. 640x480, 3 classes, background on, default capacities:
-//   8 + T + 4 * 38400 + 155144 + 8192 + 4915200 = 5232144 + T bytes (T is about 2.1 KB).
+//   8 + T + 4 * 38400 + 155144 + 12288 + 4915200 = 5236240 + T bytes (T is about 2.1 KB).
 // Returns 0 for an invalid config (see Detector::init).
 [[nodiscard]] size_t detectorBytes(const DetectConfig &config);
 

@@ -122,6 +122,11 @@ public:
 				f(stats_[i]);
 	}
 
+	// After label(): true when a component other than `blob` (any area, specks included)
+	// has a bounding box overlapping blob's box. Outline scans of the box (rim.hpp) would
+	// mix its pixels in.
+	[[nodiscard]] bool otherBoxOverlaps(const Blob &blob) const;
+
 private:
 	struct Run {
 		int32_t x0;

@@ -53,9 +53,10 @@ struct RimCircle {
 	int32_t cyQ16 = 0;
 	int32_t rQ16 = 0;       // radius to the outer pixel edges, px q15_16
 	int32_t rmsQ16 = 0;     // rms radial residual of the inliers, px q15_16
-	uint16_t points = 0;    // outline points offered
+	uint16_t points = 0;    // outline points offered (also when there is no fit)
 	uint16_t inliers = 0;   // points kept by the last fit
-	uint8_t octants = 0;    // bit k: an inlier lies in octant k around the centre (k = 0 at +x, ccw)
+	uint8_t octants = 0;    // bit k: an inlier lies in octant k around the centre (k = 0 at +x, then
+	                        // toward +y: clockwise on screen, image y pointing down)
 };
 
 // A blob's bounding box, inclusive (as Blob's x0, y0, x1, y1).
@@ -81,7 +82,7 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out);
 // A blob's outline kept for later use (the tracker locates small fragments of a ball with
 // it): up to kRimOutlineKept of rimOutline's points, evenly strided, in half pixels relative
 // to (2 x0, 2 y0) of the blob's box (so int16 holds them: boxes are <= kRimMaxSpanPx), with
-// the side the outside lies on. The Detector also marks the points past which (2 px out)
+// the side the outside lies on. The Detector also marks the points past which (3 px out)
 // it sees the learned empty scene: those are the ball's true rim, not an occluder's edge.
 inline constexpr int kRimOutlineKept = 32;
 inline constexpr uint8_t kRimSideMask = 0x3;        // flags: bits 0-1 the RimSide
