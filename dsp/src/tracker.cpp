@@ -253,7 +253,9 @@ int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16) 
 	if (r0 <= 0)
 		return -1;
 	const int64_t rs = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
-	const int64_t outer = rs + tolQ16;
+	// Segmentation loses some of the shaded rim (rs < r0 on average), but a ball never shows
+	// past its geometric outline r0.
+	const int64_t outer = (rs > r0 ? rs : int64_t{r0}) + tolQ16;
 	int on = 0, outside = 0;
 	for (int i = 0; i < ol.count; ++i) {
 		// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
@@ -519,9 +521,10 @@ void Tracker::buildHyps(int c)
 }
 
 bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out,
-			  bool *rayOnly) const
+			  bool *rayOnly, bool *depthPredicted) const
 {
 	*rayOnly = false;
+	*depthPredicted = false;
 	if (centre) {
 		Vec3i pts[2];
 		const int n = raySphere(ray, centre->pMmQ16, radiusMmQ16, pts);
@@ -564,6 +567,7 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 		return false;
 	*out = closestOnRay(ray, pred_[m]);
 	*rayOnly = true;
+	*depthPredicted = true;
 	return true;
 }
 
@@ -574,6 +578,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 	if (o.kind == kObsNone) {
 		out->status = TrackStatus::kMissing;
 		out->rayOnly = false;
+		out->depthPredicted = false;
 		out->pMmQ16 = {};
 		out->reprojPxQ16 = 0;
 		*cost = cfg_.missPenaltyMmQ16;
@@ -584,6 +589,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 	if (o.kind == kObsStereo) {
 		out->pMmQ16 = o.pMmQ16;
 		out->rayOnly = o.fragment;  // a fragment's depth must not steer the track's velocity or anchor
+		out->depthPredicted = false;
 		out->status = TrackStatus::kMeasured;
 		out->reprojPxQ16 = o.reprojPxQ16;
 		k = o.partial ? int64_t{o.gapMmQ16} + cfg_.partialPenaltyMmQ16 : o.gapMmQ16;
@@ -598,7 +604,8 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 			centre = peer;
 			radius = bones_[kBoneWidth].lengthMmQ16;
 		}
-		if (!singlePoint(m, rays_[o.view][c][b], centre, radius, &out->pMmQ16, &out->rayOnly))
+		if (!singlePoint(m, rays_[o.view][c][b], centre, radius, &out->pMmQ16, &out->rayOnly,
+				 &out->depthPredicted))
 			return false;
 		int32_t ratio = 0;
 		const uint8_t bits = judgeBlob(o.view, c, b, out->pMmQ16, &ratio);
@@ -949,7 +956,8 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 				tr.anchored = true;
 			}
 			me.posMmQ16 = euro_[m].filter(cd.pMmQ16, tUs);
-			me.status = cd.status;
+			// A point whose depth is the prediction's alone (no bone sphere) is predicted.
+			me.status = cd.depthPredicted ? TrackStatus::kPredicted : cd.status;
 			me.reprojErrPxQ16 = cd.reprojPxQ16;
 		} else if (hasPred_[m]) {
 			me.posMmQ16 = pred_[m];

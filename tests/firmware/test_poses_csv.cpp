@@ -60,10 +60,11 @@ TEST(PosesCsv, HeaderAndRow)
 	p.joints[2].q = {0, dsp::kOneQ30, 0, -dsp::kOneQ30 / 2};
 	p.joints[2].status = dsp::TrackStatus::kMeasured;
 	p.joints[3].status = dsp::TrackStatus::kPredicted;
+	// ok = 1 for markers seen this frame (both views, or one on the bone sphere), 0 predicted.
 	std::string row;
 	fw::appendPosesCsvRow(&row, p);
 	EXPECT_EQ(row,
-		  "7,1234567890123,1.00,-0.50,100.00,1,0.00,0.00,0.01,0,"
+		  "7,1234567890123,1.00,-0.50,100.00,1,0.00,0.00,0.01,1,"
 		  "0.00,0.00,0.00,0,0.00,0.00,0.00,0,0.00,0.00,0.00,0,0.00,0.00,0.00,0,"
 		  "1.000000,0.000000,0.000000,0.000000,0,1.000000,0.000000,0.000000,0.000000,0,"
 		  "0.000000,1.000000,0.000000,-0.500000,1,1.000000,0.000000,0.000000,0.000000,0\n");

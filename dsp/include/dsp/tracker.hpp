@@ -53,7 +53,7 @@ inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from
 // last firm position): a seated actor's shoulders barely move, limbs faster.
 inline constexpr int32_t kTrackReacqShoulderMmPerS = 500;
 inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
-inline constexpr int kTrackBoneLearnFrames = 30;                 // confidently measured samples per bone
+inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone
 inline constexpr int kBoneSamplesMax = 64;                       // upper bound of boneLearnFrames
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
@@ -181,6 +181,7 @@ private:
 		TrackStatus status = TrackStatus::kMissing;
 		int32_t reprojPxQ16 = 0;
 		bool rayOnly = false;  // single view whose depth leans on the prediction (no sphere, or grazing)
+		bool depthPredicted = false;  // no sphere at all: the depth is the prediction's (reported kPredicted)
 	};
 	struct Track {
 		bool alive = false;          // seen within predictUs
@@ -216,7 +217,7 @@ private:
 	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
 					    const Vec3i &start, Vec3i *out) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
-				       Vec3i *out, bool *rayOnly) const;
+				       Vec3i *out, bool *rayOnly, bool *depthPredicted) const;
 	[[nodiscard]] bool inVolume(const Vec3i &p) const;
 	[[nodiscard]] int32_t boneTol(int bone) const;
 	void learnBones();

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dsp/one_euro.hpp"
+#include "dsp/tracker.hpp"
 
 namespace mocapi::fw {
 
@@ -42,7 +43,7 @@ struct TakeConfig {
 	double predictMs = 150;
 	double dampMs = 100;
 	double predGateMm = 200;
-	int boneLearnFrames = 30;
+	int boneLearnFrames = dsp::kTrackBoneLearnFrames;
 	double boneTolerance = 0.15;
 	double boneToleranceMinMm = 25;
 	double midlineXMm = 0;

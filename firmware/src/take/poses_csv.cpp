@@ -89,14 +89,14 @@ void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p)
 			s->push_back(',');
 			appendFixed(s, v, dsp::kQ16, 2);
 		}
-		s->append(m.status == dsp::TrackStatus::kMeasured ? ",1" : ",0");
+		s->append(m.status >= dsp::TrackStatus::kSingleView ? ",1" : ",0");
 	}
 	for (const dsp::JointEstimate &j : p.joints) {
 		for (int32_t v : {j.q.w, j.q.x, j.q.y, j.q.z}) {
 			s->push_back(',');
 			appendFixed(s, v, dsp::kQ30, 6);
 		}
-		s->append(j.status == dsp::TrackStatus::kMeasured ? ",1" : ",0");
+		s->append(j.status >= dsp::TrackStatus::kSingleView ? ",1" : ",0");
 	}
 	s->push_back('\n');
 }
