@@ -164,6 +164,7 @@ void Tracker::prepareView(int v, const DetectResult &det)
 			const RimCircle &rim = bl.rim;
 			useRim_[v][c][b] = ((cfg_.rimColourMask >> c) & 1) && rim.rQ16 > 0 &&
 					   rim.rmsQ16 <= cfg_.rimMaxRmsPxQ16 && rim.inliers >= kRimMinPoints &&
+					   3 * rim.inliers >= rim.points &&  // a third of the outline on the circle
 					   rimOctantCount(rim.octants) >= cfg_.rimMinOctants;
 			rays_[v][c][b] = useRim_[v][c][b] ? pixelRay(cam, rim.cxQ16, rim.cyQ16)
 							  : centroidRays_[v][c][b];
@@ -237,22 +238,25 @@ bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
 	return absI(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
 }
 
-// How well a ball at p would explain blob bf of view f: 4 per outline point on the ball's
+// How well a ball at p would explain blob bf of view f (its radius the model's times scaleQ16,
+// or the model's with the learned segmentation scale when scaleQ16 is 0): 4 per outline point on the ball's
 // expected circle (within 1 px inside), -8 per point outside it or well inside it with the
 // empty scene beyond (a true rim point); -1 when more than a tenth of the outline is such a
 // violation (the blob is not part of such a ball) or p does not project.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55.
-int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16) const
+int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const
 {
 	const Blob &bl = *blobs_[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
 	int32_t u = 0, v = 0;
 	if (!projectPoint(cam_[f], p, &u, &v))
 		return -1;
-	const int32_t r0 = apparentRadiusPxQ16(cam_[f], p, cfg_.markerRadiusMmQ16[c]);
+	int32_t r0 = apparentRadiusPxQ16(cam_[f], p, cfg_.markerRadiusMmQ16[c]);
 	if (r0 <= 0)
 		return -1;
-	const int64_t rs = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
+	if (scaleQ16 > 0)  // the ball's size as another view measured it
+		r0 = sat32(roundShift(int64_t{r0} * scaleQ16, kQ16));
+	const int64_t rs = scaleQ16 > 0 ? r0 : roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
 	// Segmentation loses some of the shaded rim (rs < r0 on average), but a ball never shows
 	// past its geometric outline r0.
 	const int64_t outer = (rs > r0 ? rs : int64_t{r0}) + tolQ16;
@@ -306,7 +310,13 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		const Vec3i p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
 		if (!inVolume(p))
 			continue;
-		sc = outlineScore(f, bf, c, p, kFragmentOutTolQ16);
+		// The good view's rim measures the ball: its radius over the model's at this depth
+		// corrects the model (lens, marker size) for the fragment's view.
+		const int32_t rg = apparentRadiusPxQ16(cam_[g], p, cfg_.markerRadiusMmQ16[c]);
+		if (rg <= 0)
+			continue;
+		const int32_t scale = sat32((int64_t{blobs_[g][c][bg]->rim.rQ16} << kQ16) / rg);
+		sc = outlineScore(f, bf, c, p, kFragmentOutTolQ16, scale);
 		bestScore = sc > bestScore ? sc : bestScore;
 	}
 	if (bestScore < 0 || bestScore < outlineAgreement(f, bf, c))
@@ -617,7 +627,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		if (!out->rayOnly) {
 			const int w = 1 - o.view;
 			for (int bo = 0; bo < kBlobsPerClass; ++bo) {
-				if (blobs_[w][c][bo] && outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16) >= outlineAgreement(w, bo, c)) {
+				if (blobs_[w][c][bo] && outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16, 0) >= outlineAgreement(w, bo, c)) {
 					out->status = TrackStatus::kMeasured;
 					break;
 				}

@@ -35,8 +35,8 @@ namespace mocapi::dsp {
 inline constexpr int kRimMaxSpanPx = 256;        // larger blobs are not fitted
 inline constexpr int kRimMaxPoints = 4 * kRimMaxSpanPx;
 inline constexpr int kRimMinPoints = 8;          // fewer: no fit
-inline constexpr int kRimIterations = 4;         // fits (the first, then up to 3 trimmed)
-inline constexpr int32_t kRimInsideTolQ16 = 65536;  // round(1.0 * 2^16) px: farther inside -> occluder edge
+inline constexpr int kRimIterations = 6;         // fits (the first, then up to 5 trimmed)
+inline constexpr int32_t kRimInsideTolQ16 = 49152;  // round(0.75 * 2^16) px: farther inside -> occluder edge
 
 // Which way the outside of the blob lies from an outline point.
 enum RimSide : uint8_t { kRimLeft = 0, kRimRight = 1, kRimTop = 2, kRimBottom = 3 };

@@ -212,7 +212,8 @@ private:
 	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
 	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
 	[[nodiscard]] bool rimFits(int view, int colour, int blob, const Vec3i &p) const;
-	[[nodiscard]] int outlineScore(int view, int blob, int colour, const Vec3i &p, int32_t tolQ16) const;
+	[[nodiscard]] int outlineScore(int view, int blob, int colour, const Vec3i &p, int32_t tolQ16,
+				       int32_t scaleQ16) const;
 	[[nodiscard]] int outlineAgreement(int view, int blob, int colour) const;
 	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
 					    const Vec3i &start, Vec3i *out) const;
