@@ -32,7 +32,7 @@ TEST(TakeConfig, MinimalFileGetsDocumentedDefaults)
 	EXPECT_EQ(c.leftSign, 1);
 	EXPECT_EQ(c.rest[1], -1);
 	EXPECT_EQ(c.bgThreshold, 20);
-	EXPECT_EQ(c.openIterations, 1);
+	EXPECT_EQ(c.openIterations, 0);  // off: it erases the thin ring of a partly hidden ball
 	EXPECT_EQ(c.minAreaPx, 12);
 	EXPECT_EQ(c.maxRayGapMm, 15);
 	EXPECT_EQ(c.predictMs, 150);

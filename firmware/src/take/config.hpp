@@ -34,7 +34,7 @@ struct TakeConfig {
 	int bgFrames = 0;	    // 0 = every frame of *_bg.y4m (at most 255)
 	// [detect]
 	bool fullRange = false; // yuv_range = full | limited
-	int openIterations = 1;
+	int openIterations = 0;  // opening erases the thin ring a forearm leaves of an elbow ball
 	int closeIterations = 1;
 	int minAreaPx = 12;
 	// [tracker] (dsp::TrackerConfig)
