@@ -5,12 +5,11 @@
 // replay: detection -> geometry -> tracker -> poses CSV) and scores the CSV against
 // truth.csv with firmware/src/score (definitions there).
 //
-// Bars: the issue's targets are, for markers with >= 40 px in both views, 8-point
-// calibration RMS <= 10 mm / p95 <= 25 mm / max <= 50 mm, 24-point RMS <= 7 / p95 <= 15 /
-// max <= 40 mm, >= 95 % reported, >= 95 % correct-pose frames, no identity swaps. The
-// assertions below are the regression floor the pipeline meets today (each case prints its
-// figures next to the targets); where a floor is looser than the target, tracker work is
-// still open (see the README's status section) and the floor only ever tightens.
+// Bars: each case asserts the issue's targets (markers with >= 40 px in both views:
+// 8-point calibration RMS <= 10 mm / p95 <= 25 mm / max <= 50 mm, 24-point RMS <= 7 /
+// p95 <= 15 / max <= 40 mm, >= 95 % of visible markers reported, >= 95 % of frames with a
+// correct pose, no identity swaps) and, tighter, the regression floor of what the pipeline
+// gives today, so that a change that loses accuracy fails here before it reaches a target.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -41,7 +40,9 @@ struct Case {
 	const char *background;
 	int calibPoints;
 	double exposureDrift;
-	Floor floor;             // what the test asserts today
+	double camDistanceMm;
+	fw::Y4mChroma chroma;
+	Floor floor;             // regression floor: what the pipeline gives today
 	Floor target;            // the issue's bar
 };
 
@@ -71,6 +72,8 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 	so.background = c.background;
 	so.calibPoints = c.calibPoints;
 	so.exposureDrift = c.exposureDrift;
+	so.camDistance = c.camDistanceMm;
+	so.chroma = c.chroma;
 	so.quiet = true;
 	std::string err;
 	ASSERT_TRUE(synth::writeTake(so, &err)) << err;
@@ -110,27 +113,35 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 		    c.name, c.target.rmsMm, c.target.p95Mm, c.target.maxMm, 100 * c.target.reported,
 		    100 * c.target.correctPose, c.target.swaps);
 	EXPECT_GT(r.reportedMarkers, 0u);
-	EXPECT_LE(r.rmsMm, c.floor.rmsMm);
-	EXPECT_LE(r.p95Mm, c.floor.p95Mm);
-	EXPECT_LE(r.maxMm, c.floor.maxMm);
-	EXPECT_GE(r.reportedShare(), c.floor.reported);
-	EXPECT_GE(r.correctPoseShare(), c.floor.correctPose);
-	EXPECT_LE(r.identitySwaps, c.floor.swaps);
+	for (const Floor *b : {&c.target, &c.floor}) {
+		const char *what = b == &c.target ? "issue target" : "regression floor";
+		EXPECT_LE(r.rmsMm, b->rmsMm) << what;
+		EXPECT_LE(r.p95Mm, b->p95Mm) << what;
+		EXPECT_LE(r.maxMm, b->maxMm) << what;
+		EXPECT_GE(r.reportedShare(), b->reported) << what;
+		EXPECT_GE(r.correctPoseShare(), b->correctPose) << what;
+		EXPECT_LE(r.identitySwaps, b->swaps) << what;
+	}
 	fs::remove_all(dir);
 }
 
 constexpr Floor kTarget24{7, 15, 40, 0.95, 0.95, 0};
 constexpr Floor kTarget8{10, 25, 50, 0.95, 0.95, 0};
 
+constexpr fw::Y4mChroma k422 = fw::Y4mChroma::k422;
+constexpr fw::Y4mChroma k420 = fw::Y4mChroma::k420jpeg;
+
 INSTANTIATE_TEST_SUITE_P(
 	Takes, EndToEnd,
 	::testing::Values(
 		// The paper's motion: arms spread up and down, procedural room, 24 points.
-		Case{"spread24", "", "spread", "procedural", 24, 0.0, {3, 5, 8, 0.99, 0.99, 0}, kTarget24},
+		Case{"spread24", "", "spread", "procedural", 24, 0.0, 1800, k422, {3, 5, 8, 0.99, 0.99, 0}, kTarget24},
 		// Real CMU motion over a real photo with exposure drift, 24 points.
-		Case{"punch24", "002_05", "spread", "coffee", 24, 0.1, {5, 11, 25, 0.97, 0.92, 0}, kTarget24},
+		Case{"punch24", "002_05", "spread", "coffee", 24, 0.1, 1800, k422, {5, 10, 25, 0.99, 0.99, 0}, kTarget24},
 		// Real CMU dance with the paper's kind of calibration (8 points).
-		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, {5, 10, 32, 0.97, 0.90, 0}, kTarget8}),
+		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, 1800, k422, {6, 15, 25, 0.99, 0.97, 0}, kTarget8},
+		// Real CMU washing, 4:2:0 chroma, cameras nearer (1.7 m), stronger drift, 8 points.
+		Case{"wash8", "002_10", "spread", "coffee", 8, 0.15, 1700, k420, {6, 15, 25, 0.99, 0.97, 0}, kTarget8}),
 	[](const ::testing::TestParamInfo<Case> &i) { return std::string(i.param.name); });
 
 } // namespace
