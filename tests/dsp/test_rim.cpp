@@ -1,10 +1,11 @@
 // The rim circle fit (dsp/rim.hpp): rimOutline (points and sides) against a per-pixel
 // reference scan, keepOutline's sampling, fitRim against a real-number Kasa fit with the
-// same trimming rule, accuracy on rasterised whole, bitten, hollowed and border-clipped
-// discs (rim centre against the plain centroid; a table is printed), degenerate inputs,
-// and the Detector's Blob::rim and Blob::outline (background marks, overlapping boxes,
-// a stray component inside a box: RimDetector.StrayComponentInsideTheBoxIsNotTrusted
-// documents a known Detector bug and fails until it is fixed).
+// same trimming rule (threshold-ambiguous trimming decisions branch; fitRim must equal one
+// branch's outcome, found by a bounded best-first walk), accuracy on rasterised whole,
+// bitten, hollowed and border-clipped discs (rim centre against the plain centroid; a table
+// is printed), degenerate inputs, and the Detector's Blob::rim and Blob::outline
+// (background marks, overlapping boxes, a stray component inside a box:
+// RimDetector.StrayComponentInsideTheBoxIsNotTrusted, a Detector bug fixed in b274e73).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <random>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "dsp/classify.hpp"
@@ -453,60 +455,36 @@ struct RefFit {
 };
 
 // Real-number reference: Kasa fit in centred coordinates, trimming as rim.hpp states
-// (fit, r = rms distance of the inliers, keep the points with d >= r - 1 px, refit; at
-// most kRimIterations fits, stop when the set is unchanged).
+// (fit, r = rms distance of the inliers, keep the points with d >= r - kRimInsideTolQ16,
+// refit; at most kRimIterations fits, stop when the set is unchanged).
 //
-// A point whose distance lies within the rounding margin of the threshold r - 1 can go
-// either way in fixed point; the reference then follows both branches and returns every
-// outcome (refFits), and fitRim must match one of them.
-// More than 10 such points at once, or 5000 branches, gives up (tooMany).
+// A point whose distance lies within the rounding margin of the threshold can go either
+// way in fixed point, so the trimming is a tree: a state is (fit number, inlier set), and
+// each threshold-ambiguous point doubles a state's children. refSearch walks the distinct
+// states best-first by the number of such points decided against the real-number rule
+// ("flips"), so the plain real-number trajectory comes first, and offers every outcome it
+// reaches to `accept`; it stops at the first accepted outcome. The walk is bounded: at most
+// kRefMaxStates fits, and a state with more than kRefMaxAmbiguous ambiguous points gets only
+// its children with up to two flips. A walk cut short by either is incomplete: when nothing
+// was accepted it proves neither a match nor a mismatch (the caller counts it as given up).
+constexpr int kRefMaxStates = 1000;
+constexpr size_t kRefMaxAmbiguous = 10;
+
 struct RefCtx {
-	std::vector<double> x, y;
-	double ox = 0, oy = 0;
-	std::vector<RefFit> outs;
-	bool tooMany = false;
-	int runs = 0;
-	double tooManySens = 0;  // the rounding bound where it gave up
+	std::vector<double> x, y;  // px
+	double ox = 0, oy = 0;     // the points' box centre, px (fitRim's origin)
 };
 
-void refFinish(RefCtx &c, const std::vector<char> &mask, double cx, double cy, double r, double sens)
-{
-	RefFit f;
-	double ss = 0;
-	int cnt = 0;
-	for (size_t i = 0; i < mask.size(); i++) {
-		if (!mask[i])
-			continue;
-		const double dx = c.x[i] - cx, dy = c.y[i] - cy, d = std::hypot(dx, dy);
-		ss += (d - r) * (d - r);
-		cnt++;
-		double a = std::atan2(dy, dx);
-		if (a < 0)
-			a += 2 * kPi;
-		const int k = std::min(7, int(a / (kPi / 4)));
-		const double toLo = (a - k * kPi / 4) * d, toHi = ((k + 1) * kPi / 4 - a) * d;  // px along the arc
-		const double margin = 0.01 + 2 * sens;
-		if (toLo > margin && toHi > margin)
-			f.surelyOct = uint8_t(f.surelyOct | (1u << k));
-		f.maybeOct = uint8_t(f.maybeOct | (1u << k));
-		if (toLo <= margin)
-			f.maybeOct = uint8_t(f.maybeOct | (1u << ((k + 7) & 7)));
-		if (toHi <= margin)
-			f.maybeOct = uint8_t(f.maybeOct | (1u << ((k + 1) & 7)));
-	}
-	f.ok = true;
-	f.cx = cx;
-	f.cy = cy;
-	f.r = r;
-	f.rms = std::sqrt(ss / cnt);
-	f.inliers = cnt;
-	f.sensPx = sens;
-	c.outs.push_back(f);
-}
+struct RefKasa {
+	bool ok = false;
+	double cx = 0, cy = 0, r = 0, sens = 0;
+};
 
-void refRun(RefCtx &c, const std::vector<char> &mask, int it, double sens)
+// One Kasa fit over the points whose mask byte is 1.
+RefKasa refKasa(const RefCtx &c, const std::string &mask)
 {
 	const size_t n = mask.size();
+	RefKasa f;
 	double cnt = 0, mx = 0, my = 0;
 	for (size_t i = 0; i < n; i++)
 		if (mask[i]) {
@@ -514,10 +492,8 @@ void refRun(RefCtx &c, const std::vector<char> &mask, int it, double sens)
 			mx += c.x[i];
 			my += c.y[i];
 		}
-	if (cnt < kRimMinPoints) {
-		c.outs.push_back(RefFit{});
-		return;
-	}
+	if (cnt < kRimMinPoints)
+		return f;
 	mx /= cnt;
 	my /= cnt;
 	double suu = 0, suv = 0, svv = 0, suz = 0, svz = 0;
@@ -531,67 +507,95 @@ void refRun(RefCtx &c, const std::vector<char> &mask, int it, double sens)
 			svz += v * z;
 		}
 	const double det = suu * svv - suv * suv;
-	if (det <= 1e-9 * (suu * svv + 1)) {
-		c.outs.push_back(RefFit{});
-		return;
-	}
-	const double cx = mx + (suz * svv - svz * suv) / (2 * det);
-	const double cy = my + (svz * suu - suz * suv) / (2 * det);
-	if (std::abs(cx - c.ox) > 2 * kRimMaxSpanPx || std::abs(cy - c.oy) > 2 * kRimMaxSpanPx) {
-		c.outs.push_back(RefFit{});
-		return;
-	}
+	if (det <= 1e-9 * (suu * svv + 1))
+		return f;
+	f.cx = mx + (suz * svv - svz * suv) / (2 * det);
+	f.cy = my + (svz * suu - suz * suv) / (2 * det);
+	if (std::abs(f.cx - c.ox) > 2 * kRimMaxSpanPx || std::abs(f.cy - c.oy) > 2 * kRimMaxSpanPx)
+		return f;
 	// Conditioning: fitRim rounds each centred moment (half-pixel units, relative to the
 	// box centre) to an integer, an error up to 1/2 each. The centre then moves by at most
 	// |M^-1| (|db| / 2 + |dM| |c|) half px, M the 2x2 moment matrix (half px^2 = 4 px^2),
 	// |dM| <= 1, |db| <= 0.71, c the centre from the origin in half px. Short arcs of few
-	// points make M nearly singular: the fit is ill-conditioned.
-	{
-		const double tr = 4 * (suu + svv), d4 = 16 * det;
-		const double lmin = (tr - std::sqrt(std::max(tr * tr - 4 * d4, 0.0))) / 2;
-		const double cc = 2 * std::hypot(cx - c.ox, cy - c.oy);
-		sens = std::max(sens, (0.36 + cc) / lmin / 2);
-	}
+	// points make M nearly singular: the fit is ill-conditioned. Only this fit's own
+	// rounding matters for its centre: earlier fits chose the mask, which is given here.
+	const double tr = 4 * (suu + svv), d4 = 16 * det;
+	const double lmin = (tr - std::sqrt(std::max(tr * tr - 4 * d4, 0.0))) / 2;
+	const double cc = 2 * std::hypot(f.cx - c.ox, f.cy - c.oy);
+	f.sens = (0.36 + cc) / lmin / 2;
 	double ss = 0;
 	for (size_t i = 0; i < n; i++)
 		if (mask[i])
-			ss += (c.x[i] - cx) * (c.x[i] - cx) + (c.y[i] - cy) * (c.y[i] - cy);
-	const double r = std::sqrt(ss / cnt);
-	if (it == kRimIterations - 1) {  // the last fit: its trimming is not used
-		refFinish(c, mask, cx, cy, r, sens);
-		return;
-	}
-	std::vector<char> next(n);
-	std::vector<size_t> amb;
-	const double margin = 5e-4 + 3 * sens;
-	for (size_t i = 0; i < n; i++) {
-		const double d = std::hypot(c.x[i] - cx, c.y[i] - cy);
-		next[i] = d >= r - 1.0;
-		if (std::abs(d - (r - 1.0)) < margin)
-			amb.push_back(i);
-	}
-	if (amb.size() > 10 || ++c.runs > 5000) {
-		c.tooMany = true;
-		c.tooManySens = std::max(c.tooManySens, sens);
-		return;
-	}
-	for (uint32_t bits = 0; bits < (1u << amb.size()); bits++) {
-		std::vector<char> nx = next;
-		for (size_t k = 0; k < amb.size(); k++)
-			nx[amb[k]] = (bits >> k) & 1;
-		if (nx == mask)
-			refFinish(c, mask, cx, cy, r, sens);
-		else
-			refRun(c, nx, it + 1, sens);
-	}
+			ss += (c.x[i] - f.cx) * (c.x[i] - f.cx) + (c.y[i] - f.cy) * (c.y[i] - f.cy);
+	f.r = std::sqrt(ss / cnt);
+	f.ok = true;
+	return f;
 }
 
-// Every outcome the real-number fit allows; empty when it gave up.
-std::vector<RefFit> refFits(const std::vector<RimPoint> &p, double *giveUpSens = nullptr)
+// The outcome of stopping with fit f over mask: rms residual, inliers, octants (sure and
+// possible: an inlier within the rounding margin of an octant boundary may fall either side).
+RefFit refFinish(const RefCtx &c, const std::string &mask, const RefKasa &k)
 {
+	RefFit f;
+	double ss = 0;
+	int cnt = 0;
+	for (size_t i = 0; i < mask.size(); i++) {
+		if (!mask[i])
+			continue;
+		const double dx = c.x[i] - k.cx, dy = c.y[i] - k.cy, d = std::hypot(dx, dy);
+		ss += (d - k.r) * (d - k.r);
+		cnt++;
+		double a = std::atan2(dy, dx);
+		if (a < 0)
+			a += 2 * kPi;
+		const int o = std::min(7, int(a / (kPi / 4)));
+		const double toLo = (a - o * kPi / 4) * d, toHi = ((o + 1) * kPi / 4 - a) * d;  // px along the arc
+		const double margin = 0.01 + 2 * k.sens;
+		if (toLo > margin && toHi > margin)
+			f.surelyOct = uint8_t(f.surelyOct | (1u << o));
+		f.maybeOct = uint8_t(f.maybeOct | (1u << o));
+		if (toLo <= margin)
+			f.maybeOct = uint8_t(f.maybeOct | (1u << ((o + 7) & 7)));
+		if (toHi <= margin)
+			f.maybeOct = uint8_t(f.maybeOct | (1u << ((o + 1) & 7)));
+	}
+	f.ok = true;
+	f.cx = k.cx;
+	f.cy = k.cy;
+	f.r = k.r;
+	f.rms = std::sqrt(ss / cnt);
+	f.inliers = cnt;
+	f.sensPx = k.sens;
+	return f;
+}
+
+struct RefSearch {
+	std::vector<RefFit> outs;  // the distinct outcomes reached, fewest flips first
+	bool complete = true;      // every state was expanded fully
+	bool accepted = false;     // outs.back() was accepted
+	int states = 0;            // fits made
+	int flips = 0;             // flips on the way to the accepted outcome
+	double worstSens = 0;      // largest rounding bound met
+};
+
+// Accept: bool(const RefFit &), true to stop.
+template <typename Accept>
+RefSearch refSearch(const std::vector<RimPoint> &p, Accept accept)
+{
+	RefSearch s;
 	const int n = int(p.size());
-	if (n < kRimMinPoints || n > kRimMaxPoints)
-		return {RefFit{}};
+	auto offer = [&](const RefFit &f, int flips) {
+		s.outs.push_back(f);
+		if (accept(f)) {
+			s.accepted = true;
+			s.flips = flips;
+		}
+		return s.accepted;
+	};
+	if (n < kRimMinPoints || n > kRimMaxPoints) {
+		offer(RefFit{}, 0);
+		return s;
+	}
 	int32_t minX = p[0].xHalf, maxX = minX, minY = p[0].yHalf, maxY = minY;
 	for (const RimPoint &q : p) {
 		minX = std::min(minX, q.xHalf);
@@ -599,22 +603,110 @@ std::vector<RefFit> refFits(const std::vector<RimPoint> &p, double *giveUpSens =
 		minY = std::min(minY, q.yHalf);
 		maxY = std::max(maxY, q.yHalf);
 	}
-	if (maxX - minX > 2 * kRimMaxSpanPx + 2 || maxY - minY > 2 * kRimMaxSpanPx + 2)
-		return {RefFit{}};
+	if (maxX - minX > 2 * kRimMaxSpanPx + 2 || maxY - minY > 2 * kRimMaxSpanPx + 2) {
+		offer(RefFit{}, 0);
+		return s;
+	}
 	RefCtx c;
-	c.ox = (minX + maxX) / 4.0;  // px
+	c.ox = (minX + maxX) / 4.0;
 	c.oy = (minY + maxY) / 4.0;
 	for (const RimPoint &q : p) {
 		c.x.push_back(q.xHalf / 2.0);
 		c.y.push_back(q.yHalf / 2.0);
 	}
-	refRun(c, std::vector<char>(p.size(), 1), 0, 0.0);
-	if (c.tooMany) {
-		if (giveUpSens)
-			*giveUpSens = c.tooManySens;
+	const double thrIn = kRimInsideTolQ16 / 65536.0;  // px
+	// buckets[k]: states first reached with k flips: (fit number, mask) to fit, or (-1, mask)
+	// for a trimming that left the mask as it was (an outcome, taken in its turn so that
+	// outcomes come fewest flips first).
+	std::vector<std::vector<std::pair<int, std::string>>> buckets(1);
+	std::unordered_set<std::string> seen, outSeen;  // state keys; final masks ("" = no fit)
+	auto push = [&](size_t flips, int it, const std::string &mask) {
+		if (!seen.insert(mask + char('A' + it)).second)
+			return;
+		if (buckets.size() <= flips)
+			buckets.resize(flips + 1);
+		buckets[flips].emplace_back(it, mask);
+	};
+	auto leaf = [&](const std::string &mask, const RefKasa *k, int flips) {
+		if (!outSeen.insert(k ? mask : std::string()).second)
+			return false;
+		return offer(k ? refFinish(c, mask, *k) : RefFit{}, flips);
+	};
+	push(0, 0, std::string(size_t(n), 1));
+	for (size_t cost = 0; cost < buckets.size(); cost++)
+		for (size_t q = 0; q < buckets[cost].size(); q++) {
+			if (s.states >= kRefMaxStates) {
+				s.complete = false;
+				return s;
+			}
+			s.states++;
+			const int it = buckets[cost][q].first;
+			const std::string mask = buckets[cost][q].second;  // a copy: push may grow the bucket
+			const RefKasa k = refKasa(c, mask);
+			if (it < 0) {  // converged
+				if (leaf(mask, &k, int(cost)))
+					return s;
+				continue;
+			}
+			if (!k.ok) {
+				if (leaf(mask, nullptr, int(cost)))
+					return s;
+				continue;
+			}
+			s.worstSens = std::max(s.worstSens, k.sens);
+			if (it == kRimIterations - 1) {  // the last fit: its trimming is not used
+				if (leaf(mask, &k, int(cost)))
+					return s;
+				continue;
+			}
+			std::string next(size_t(n), 0);
+			std::vector<size_t> amb;
+			const double margin = 5e-4 + 3 * k.sens;
+			for (size_t i = 0; i < size_t(n); i++) {
+				const double d = std::hypot(c.x[i] - k.cx, c.y[i] - k.cy);
+				next[i] = d >= k.r - thrIn;
+				if (std::abs(d - (k.r - thrIn)) < margin)
+					amb.push_back(i);
+			}
+			// The flip sets: all subsets, or (too many points) those of up to two.
+			std::vector<std::vector<size_t>> flipSets;
+			if (amb.size() <= kRefMaxAmbiguous) {
+				for (uint32_t bits = 0; bits < (1u << amb.size()); bits++) {
+					std::vector<size_t> f;
+					for (size_t j = 0; j < amb.size(); j++)
+						if ((bits >> j) & 1)
+							f.push_back(amb[j]);
+					flipSets.push_back(f);
+				}
+			} else {
+				s.complete = false;
+				flipSets.push_back({});
+				for (size_t a = 0; a < amb.size(); a++) {
+					flipSets.push_back({amb[a]});
+					for (size_t b = a + 1; b < amb.size(); b++)
+						flipSets.push_back({amb[a], amb[b]});
+				}
+			}
+			std::sort(flipSets.begin(), flipSets.end(),
+				  [](const auto &a, const auto &b) { return a.size() < b.size(); });
+			for (const std::vector<size_t> &f : flipSets) {
+				std::string nx = next;
+				for (size_t i : f)
+					nx[i] ^= 1;
+				push(cost + f.size(), nx == mask ? -1 : it + 1, nx);
+			}
+		}
+	return s;
+}
+
+// Every outcome the real-number fit allows, fewest flips first (so [0] follows the
+// real-number rule throughout); empty when the walk was cut short.
+std::vector<RefFit> refFits(const std::vector<RimPoint> &p)
+{
+	RefSearch s = refSearch(p, [](const RefFit &) { return false; });
+	if (!s.complete)
 		return {};
-	}
-	return c.outs;
+	return s.outs;
 }
 
 RimCircle fit(const std::vector<RimPoint> &p)
@@ -664,60 +756,85 @@ std::vector<RimPoint> randomArc(std::mt19937 &rng)
 
 TEST(RimFit, MatchesRealNumberReference)
 {
+	// fitRim must equal one outcome the real-number reference allows (refSearch): fit or no
+	// fit alike; centre, radius and rms within 0.005 px for well-conditioned fits (rounding
+	// bound <= 0.005 px), 0.02 px plus twice the bound for ill-conditioned ones (short arcs
+	// of few points); the same inlier count, exactly (the ambiguity is in which outcome, not
+	// in the count: each branch of the trimming is an outcome of its own); octants
+	// consistent. A walk cut short before a match is "given up": fewer than 2 % of cases.
+	constexpr double kWellSens = 0.005, kWellTol = 0.005;
 	std::mt19937 rng(31337);
-	double worstC = 0, worstR = 0, worstRms = 0;
-	int compared = 0, ambiguous = 0, ambiguousWell = 0, refused = 0, illConditioned = 0, branched = 0;
-	double worstIll = 0;
+	double worstC = 0, worstR = 0, worstRms = 0, worstIll = 0, givenUpSens = 0;
+	int cases = 0, compared = 0, givenUp = 0, givenUpWell = 0, refused = 0, illConditioned = 0, flipped = 0;
+	int maxFlips = 0, maxStates = 0;
+	long totalStates = 0;
 	auto check = [&](const std::vector<RimPoint> &p, const char *what) {
-		double giveUpSens = 0;
-		const std::vector<RefFit> refs = refFits(p, &giveUpSens);
+		cases++;
 		const RimCircle got = fit(p);
 		SCOPED_TRACE(::testing::Message() << what << " n=" << p.size());
-		if (refs.empty()) {
-			ambiguous++;
-			ambiguousWell += giveUpSens <= 0.005;
-			return;
-		}
-		// The outcome nearest to fitRim's, among those agreeing on fit / no fit.
-		const RefFit *best = nullptr;
-		double bestE = 1e30;
-		for (const RefFit &f : refs) {
-			if (f.ok != (got.rQ16 > 0))
-				continue;
-			const double e = f.ok ? std::hypot(q16(got.cxQ16) - f.cx, q16(got.cyQ16) - f.cy) : 0;
-			if (e < bestE) {
-				bestE = e;
-				best = &f;
+		const bool gotOk = got.rQ16 > 0;
+		auto errors = [&](const RefFit &f, double *ec, double *er, double *erms) {
+			*ec = std::max(std::abs(q16(got.cxQ16) - f.cx), std::abs(q16(got.cyQ16) - f.cy));
+			*er = std::abs(q16(got.rQ16) - f.r);
+			*erms = std::abs(q16(got.rmsQ16) - f.rms);
+		};
+		auto matches = [&](const RefFit &f) {
+			if (f.ok != gotOk || got.points != p.size())
+				return false;
+			if (!f.ok)
+				return got.cxQ16 == 0 && got.cyQ16 == 0 && got.rmsQ16 == 0 && got.inliers == 0 && got.octants == 0;
+			const double tol = f.sensPx <= kWellSens ? kWellTol : 0.02 + 2 * f.sensPx;
+			double ec, er, erms;
+			errors(f, &ec, &er, &erms);
+			return ec < tol && er < tol && erms < tol && got.inliers == f.inliers &&
+			       (got.octants & f.surelyOct) == f.surelyOct && (got.octants & ~f.maybeOct) == 0;
+		};
+		const RefSearch s = refSearch(p, matches);
+		totalStates += s.states;
+		if (!s.accepted) {
+			if (!s.complete) {
+				givenUp++;
+				givenUpWell += s.worstSens <= kWellSens;
+				givenUpSens = std::max(givenUpSens, s.worstSens);
+				return;
 			}
-		}
-		ASSERT_NE(best, nullptr) << "fit/no-fit differs: got r " << q16(got.rQ16) << ", reference r "
-					 << refs[0].r << " (ok " << refs[0].ok << ")";
-		branched += refs.size() > 1;
-		if (!best->ok) {
-			refused++;
-			EXPECT_EQ(got.rQ16, 0);
-			EXPECT_EQ(got.cxQ16, 0);
+			// Every allowed outcome was tried and none matches: show the nearest.
+			const RefFit *near = nullptr;
+			double nearE = 1e30;
+			for (const RefFit &f : s.outs) {
+				const double e = f.ok != gotOk ? 1e20 : f.ok ? std::hypot(q16(got.cxQ16) - f.cx, q16(got.cyQ16) - f.cy) : 0;
+				if (e < nearE) {
+					nearE = e;
+					near = &f;
+				}
+			}
+			ASSERT_NE(near, nullptr);
+			ADD_FAILURE() << "fitRim (" << q16(got.cxQ16) << ", " << q16(got.cyQ16) << ") r " << q16(got.rQ16) << " rms "
+				      << q16(got.rmsQ16) << ", " << got.inliers << " of " << got.points << " inliers, octants "
+				      << std::hex << int(got.octants) << std::dec << " matches none of " << s.outs.size()
+				      << " reference outcomes; nearest: ok " << near->ok << " (" << near->cx << ", " << near->cy
+				      << ") r " << near->r << " rms " << near->rms << ", " << near->inliers << " inliers, octants sure "
+				      << std::hex << int(near->surelyOct) << " maybe " << int(near->maybeOct) << std::dec
+				      << ", rounding bound " << near->sensPx << " px";
 			return;
 		}
-		// Well-conditioned fits: within 0.02 px. Ill-conditioned ones (short arcs of few
-		// points) within 0.02 px plus twice the rounding bound.
-		const double tol = 0.02 + 2 * best->sensPx;
-		(best->sensPx > 0.005 ? illConditioned : compared)++;
-		const double ec = std::max(std::abs(q16(got.cxQ16) - best->cx), std::abs(q16(got.cyQ16) - best->cy));
-		const double er = std::abs(q16(got.rQ16) - best->r), erms = std::abs(q16(got.rmsQ16) - best->rms);
-		EXPECT_LT(ec, tol) << "centre " << q16(got.cxQ16) << "," << q16(got.cyQ16) << " vs " << best->cx << ","
-				   << best->cy;
-		EXPECT_LT(er, tol) << "radius " << q16(got.rQ16) << " vs " << best->r;
-		EXPECT_LT(erms, tol) << "rms " << q16(got.rmsQ16) << " vs " << best->rms;
-		EXPECT_EQ(got.inliers, best->inliers);
-		EXPECT_EQ(got.points, p.size());
-		EXPECT_EQ(got.octants & best->surelyOct, best->surelyOct) << std::hex << int(got.octants);
-		EXPECT_EQ(got.octants & ~best->maybeOct, 0) << std::hex << int(got.octants);
-		if (best->sensPx <= 0.005) {
+		const RefFit &best = s.outs.back();
+		maxStates = std::max(maxStates, s.states);
+		flipped += s.flips > 0;
+		maxFlips = std::max(maxFlips, s.flips);
+		if (!best.ok) {
+			refused++;
+			return;
+		}
+		double ec, er, erms;
+		errors(best, &ec, &er, &erms);
+		if (best.sensPx <= kWellSens) {
+			compared++;
 			worstC = std::max(worstC, ec);
 			worstR = std::max(worstR, er);
 			worstRms = std::max(worstRms, erms);
 		} else {
+			illConditioned++;
 			worstIll = std::max(worstIll, ec);
 		}
 	};
@@ -763,15 +880,16 @@ TEST(RimFit, MatchesRealNumberReference)
 		}
 		check(p, "extreme");
 	}
-	std::printf("fitRim vs real-number reference: %d well-conditioned fits compared (worst |dc| %.5f px, "
+	std::printf("fitRim vs real-number reference, %d cases: %d well-conditioned fits matched (worst |dc| %.5f px, "
 		    "|dr| %.5f px, |drms| %.5f px), %d ill-conditioned (worst |dc| %.4f px), %d refused by both; "
-		    "%d needed both sides of a threshold point, %d given up (%d of them well-conditioned)\n",
-		    compared, worstC, worstR, worstRms, illConditioned, worstIll, refused, branched, ambiguous,
-		    ambiguousWell);
+		    "%d matched only past a flipped threshold point (at most %d flips), at most %d fits to a match, "
+		    "%ld in all; %d given up (%.2f %%, %d of them well-conditioned, worst rounding bound %.4f px)\n",
+		    cases, compared, worstC, worstR, worstRms, illConditioned, worstIll, refused, flipped, maxFlips,
+		    maxStates, totalStates, givenUp, 100.0 * givenUp / cases, givenUpWell, givenUpSens);
 	EXPECT_GT(compared, 3000);
-	EXPECT_LT(ambiguous, 10);
-	EXPECT_LT(worstC, 0.005);  // measured 0.0025: the q12 centre and the rounded moments
-	EXPECT_LT(worstR, 0.005);
+	EXPECT_LT(givenUp * 50, cases);  // < 2 %
+	EXPECT_LT(worstC, kWellTol);  // measured 0.0025: the q12 centre and the rounded moments
+	EXPECT_LT(worstR, kWellTol);
 }
 
 // ---------------------------------------------------------------------------
@@ -992,7 +1110,10 @@ TEST(RimAccuracy, BittenDiscs)
 	// Bounds: measured worst rim error + ~15 %, and where the centroid is off by more
 	// than 2 px. Strips, rings and single-border clips stay within 0.5 px everywhere;
 	// a straight cut on small discs and corner clips (a quarter of the rim left) do not.
-	const double worst[] = {0.19, 0.11, 0.75, 0.40, 0.20, 0.15, 0.52, 0.32, 1.25, 1.37};
+	// Measured worst with six fits and a 0.75 px trim (four fits and 1 px before):
+	// strip 0.159, 0.084 (0.159, 0.088); cut 0.553, 0.222 (0.646, 0.344); ring 0.171,
+	// 0.126, border 0.445, 0.273, corner 1.086, 1.193 (all as before).
+	const double worst[] = {0.185, 0.10, 0.64, 0.26, 0.20, 0.15, 0.52, 0.32, 1.25, 1.37};
 	ASSERT_EQ(all.size(), std::size(worst));
 	for (size_t k = 0; k < all.size(); k++) {
 		const Stats &s = all[k];
@@ -1093,26 +1214,57 @@ TEST(RimFit, StraightAndNearlyStraightOutlines)
 	expectNoFit(fit(h));
 	expectNoFit(fit(v));
 	expectNoFit(fit(d));
-	// Two parallel lines one half pixel apart (a thin bar) are not singular: Kasa puts the
-	// centre mid-bar with the radius half its length, trimming keeps the ends only, and
-	// the octants (0, 3, 4, 7: the two ends) show it is no ring. Consumers must check them.
+	// Two parallel lines one half pixel apart (a thin bar, 58.5 x 1 px) are not singular, but
+	// no ball either: Kasa puts the centre mid-bar, trimming keeps only the ends, and the
+	// refit (same centre, larger radius) keeps fewer ends again: 80 -> 36 -> 20 -> 12 -> 8
+	// -> 6 points, never settling. Four fits used to stop at 12 inliers (a "circle" with
+	// octants 0x99 that consumers had to reject); six fits reach 6 points, fewer than
+	// kRimMinPoints, so there is no rim at all (the 0.75 px tolerance plays no part: 1 px
+	// trims the same points here). The real-number rule ends the same way. (The bar is
+	// symmetric, so the 8-point fit has distance ties at the threshold; keeping the tied
+	// pair would converge on 8 inliers: a second outcome the reference allows, by flips.)
 	std::vector<RimPoint> two = h;
 	for (int32_t i = 0; i < 40; i++)
 		two.push_back({101 + 3 * i, 78});
 	const RimCircle bar = fit(two);
-	EXPECT_NEAR(q16(bar.cxQ16), (100 + 218) / 4.0, 0.01);
-	EXPECT_NEAR(q16(bar.cyQ16), 77.5 / 2, 0.6);
-	EXPECT_LT(bar.inliers, 20);
-	EXPECT_EQ(bar.octants, 0x99);
-	EXPECT_LE(rimOctantCount(bar.octants), 4);
+	expectNoFit(bar);
+	EXPECT_EQ(bar.points, 80);
+	const std::vector<RefFit> barRef = refFits(two);
+	ASSERT_FALSE(barRef.empty());
+	EXPECT_FALSE(barRef[0].ok) << "reference r " << barRef[0].r << ", " << barRef[0].inliers << " inliers";
 	// A nearly straight arc: 250 px of a 5000 px circle (sagitta 1.6 px). Its centre lies
 	// beyond 4 kRimMaxSpanPx half px of the points: refused as a straight edge.
-	std::vector<RimPoint> flat;
-	for (int i = 0; i < 200; i++) {
-		const double x = -125 + 250.0 * i / 199;
-		flat.push_back({int32_t(std::lround(2 * (400 + x))), int32_t(std::lround(2 * (5000 - std::sqrt(5000.0 * 5000 - x * x))))});
-	}
+	auto arc = [](double R) {
+		std::vector<RimPoint> pts;
+		for (int i = 0; i < 200; i++) {
+			const double x = -125 + 250.0 * i / 199;
+			pts.push_back({int32_t(std::lround(2 * (400 + x))), int32_t(std::lround(2 * (R - std::sqrt(R * R - x * x))))});
+		}
+		return pts;
+	};
+	const std::vector<RimPoint> flat = arc(5000);
 	expectNoFit(fit(flat));
+	EXPECT_EQ(fit(flat).points, 200);
+	// The same chord on a 400 px circle (sagitta 20 px, centre ~390 px from the points' box
+	// centre, inside the 512 px limit) is fitted: the refusal above is the straightness.
+	const std::vector<RimPoint> bent = arc(400);
+	const RimCircle cb = fit(bent);
+	const std::vector<RefFit> bentRef = refFits(bent);
+	ASSERT_FALSE(bentRef.empty());
+	ASSERT_TRUE(bentRef[0].ok);
+	std::printf("250 px chord of a 400 px circle: centre (%.3f, %.3f) r %.3f, %d of %d inliers; reference (%.3f, "
+		    "%.3f) r %.3f, rounding bound %.4f px\n",
+		    q16(cb.cxQ16), q16(cb.cyQ16), q16(cb.rQ16), cb.inliers, cb.points, bentRef[0].cx, bentRef[0].cy,
+		    bentRef[0].r, bentRef[0].sensPx);
+	ASSERT_GT(cb.rQ16, 0);
+	const double tolBent = 0.02 + 2 * bentRef[0].sensPx;
+	EXPECT_NEAR(q16(cb.cxQ16), bentRef[0].cx, tolBent);
+	EXPECT_NEAR(q16(cb.cyQ16), bentRef[0].cy, tolBent);
+	EXPECT_NEAR(q16(cb.rQ16), bentRef[0].r, tolBent);
+	EXPECT_NEAR(q16(cb.cxQ16), 400, 1.0);
+	EXPECT_NEAR(q16(cb.cyQ16), 400, 1.0);
+	EXPECT_NEAR(q16(cb.rQ16), 400, 1.0);
+	EXPECT_EQ(cb.inliers, 200);  // all on the circle: nothing trimmed
 }
 
 TEST(RimFit, SmallBlocksAndOctants)
@@ -1439,12 +1591,13 @@ TEST(RimDetector, OutlineMarksTheTrueRimAgainstTheBackground)
 	EXPECT_LT(std::hypot(q16(b.rim.cxQ16) - ball.cx, q16(b.rim.cyQ16) - ball.cy), 0.5);
 }
 
-// KNOWN BUG (detect.cpp, Detector::labelStage), this test fails until it is fixed:
-// only the two kept blobs' boxes are checked for overlap, so a dropped third component of
-// the class inside a kept ball's box (a speck, a fragment) enters its outline. Its pixels
+// A Detector bug (detect.cpp, Detector::labelStage), fixed in b274e73; this test keeps it
+// fixed. Before: only the two kept blobs' boxes were checked for overlap, so a dropped
+// third component of the class inside a kept ball's box (a speck, a fragment) entered its
+// outline. Its pixels
 // lie outside the circle, where trimming cannot drop them; the fit grows and shifts and
 // may then trim the true rim instead. With a 30 px ball and a 3 px speck in a box corner
-// the rim is 5.5 px off with an rms of 0.69-0.71 px and 6 octants: it passes the tracker's
+// the rim was 5.5 px off with an rms of 0.69-0.71 px and 6 octants: it passes the tracker's
 // gates (rms <= 0.75 px, >= 3 octants; radius 35.2 vs 30.1 is within its 25 %). Right
 // behaviour: no rim (rQ16 == 0) when any other component's box overlaps the blob's box (or
 // an outline of the blob's own pixels only), so: either no rim, or a residual failing the
