@@ -27,6 +27,8 @@ constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in
 constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
 constexpr int64_t kFragmentOutTolQ16 = 81920;       // round(1.25 * 2^16) px: outline this far outside the circle (pixel edges, ray error)
 constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16; // a fragment farther from its prediction is not this marker
+constexpr int kSplitIterations = 4;                 // fixed-radius centre steps in a merged blob
+constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a predicted circle is its rim
 constexpr int kFragmentMinPoints = 20;              // outline points (a fragment of about 5 x 5 px)
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
 constexpr int32_t kCorroborateTolQ16 = 98304;       // round(1.5 * 2^16) px: a sphere point is a few mm off
@@ -496,7 +498,126 @@ void Tracker::buildObs(int c)
 			o.lbQ16 = cfg_.singlePenaltyMmQ16;
 		}
 	}
+	splitMerged(c, &n);
 	numObs_[c] = n;
+}
+
+// Two balls of one colour touching in a view make one blob (hands clasped, arms crossed). Each
+// still shows an arc of its own rim: with both tracks predicted, each ball's centre in each
+// view is fitted to the outline points nearer its own predicted circle than the other's, at
+// the radius its depth gives; the two centres are triangulated. Needs both predictions: the
+// split only follows balls already tracked.
+// Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55, means of n <= 32.
+bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t *vOut) const
+{
+	const Blob &bl = *blobs_[v][c][b];
+	const RimOutlineKept &ol = bl.outline;
+	const int m = arm * 3 + c, other = (1 - arm) * 3 + c;
+	int32_t u[2], w[2];
+	int64_t rs[2];
+	const int ms[2] = {m, other};
+	for (int k = 0; k < 2; ++k) {
+		if (!projectPoint(cam_[v], pred_[ms[k]], &u[k], &w[k]))
+			return false;
+		const int32_t r0 = apparentRadiusPxQ16(cam_[v], pred_[ms[k]], cfg_.markerRadiusMmQ16[c]);
+		if (r0 <= 0)
+			return false;
+		rs[k] = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
+	}
+	int64_t cu = u[0], cv = w[0];
+	int used = 0;
+	for (int it = 0; it < kSplitIterations; ++it) {
+		int64_t su = 0, sv = 0;
+		int n = 0;
+		uint8_t quad = 0;  // quadrants around the centre holding a rim point
+		for (int i = 0; i < ol.count; ++i) {
+			const int64_t px = int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1);
+			const int64_t py = int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1);
+			const int64_t dx = px - cu, dy = py - cv;
+			const int64_t d = isqrt64(static_cast<uint64_t>(dx * dx + dy * dy));
+			const int64_t ox = px - u[1], oy = py - w[1];
+			const int64_t dOther = isqrt64(static_cast<uint64_t>(ox * ox + oy * oy));
+			// Its own rim: near this circle, nearer it than the other ball's.
+			if (d == 0 || absI(d - rs[0]) > kSplitBandQ16 || absI(d - rs[0]) > absI(dOther - rs[1]))
+				continue;
+			// Fixed-radius step: the centre that would put this point exactly on the circle.
+			su += px - dx * rs[0] / d;
+			sv += py - dy * rs[0] / d;
+			quad = static_cast<uint8_t>(quad | (1u << (((dx >= 0) ? 0 : 2) + ((dy >= 0) ? 0 : 1))));
+			++n;
+		}
+		if (n < kRimMinPoints || rimOctantCount(quad) < 2)
+			return false;
+		cu = su / n;
+		cv = sv / n;
+		used = n;
+	}
+	// The fit may move the centre only so far from the prediction.
+	const int64_t du = cu - u[0], dv = cv - w[0];
+	if (used == 0 || du * du + dv * dv > rs[0] * rs[0])
+		return false;
+	*uOut = sat32(cu);
+	*vOut = sat32(cv);
+	return true;
+}
+
+void Tracker::splitMerged(int c, int *numObs)
+{
+	if (!hasPred_[c] || !hasPred_[3 + c])
+		return;
+	// The blob holding each arm's predicted ball, per view; a split only where both arms' balls
+	// fall in one blob of a view.
+	int8_t in[2][2] = {{-1, -1}, {-1, -1}};  // [view][arm]
+	for (int v = 0; v < 2; ++v) {
+		for (int arm = 0; arm < 2; ++arm) {
+			int32_t u = 0, w = 0;
+			if (!projectPoint(cam_[v], pred_[arm * 3 + c], &u, &w))
+				continue;
+			for (int b = 0; b < kBlobsPerClass; ++b) {
+				const Blob *bl = blobs_[v][c][b];
+				if (bl && u >= (int32_t{bl->x0} << kQ16) && u <= (int32_t{bl->x1} << kQ16) &&
+				    w >= (int32_t{bl->y0} << kQ16) && w <= (int32_t{bl->y1} << kQ16))
+					in[v][arm] = static_cast<int8_t>(b);
+			}
+		}
+	}
+	const bool merged = (in[0][0] >= 0 && in[0][0] == in[0][1]) || (in[1][0] >= 0 && in[1][0] == in[1][1]);
+	if (!merged)
+		return;
+	for (int arm = 0; arm < 2; ++arm) {
+		if (in[0][arm] < 0 || in[1][arm] < 0)
+			continue;
+		int32_t cu[2], cv[2];
+		RayQ rr[2];
+		bool ok = true;
+		for (int v = 0; v < 2 && ok; ++v) {
+			const int b = in[v][arm];
+			const bool shared = in[v][0] == in[v][1];
+			if (shared) {
+				ok = ballInMerged(v, c, b, arm, &cu[v], &cv[v]);
+				rr[v] = pixelRay(cam_[v], cu[v], cv[v]);
+			} else {
+				rr[v] = rays_[v][c][b];  // its own blob in this view
+			}
+		}
+		if (!ok)
+			continue;
+		const TriangulationQ t = triangulate(rr[0], rr[1]);
+		if (!t.valid || t.gapMmQ16 > cfg_.maxRayGapMmQ16 || !inVolume(t.pointMmQ16) ||
+		    dist3(t.pointMmQ16, pred_[arm * 3 + c]) > kFragmentPredGateMmQ16)
+			continue;
+		Obs &o = obs_[c][(*numObs)++];
+		o = Obs{};
+		o.kind = kObsStereo;
+		o.blob[0] = in[0][arm];
+		o.blob[1] = in[1][arm];
+		o.pMmQ16 = t.pointMmQ16;
+		o.gapMmQ16 = t.gapMmQ16;
+		o.partial = true;
+		o.fragment = true;  // weak like a fragment: no anchoring, no bone learning
+		o.splitArm = static_cast<int8_t>(arm);
+		o.lbQ16 = sat32(int64_t{t.gapMmQ16} + cfg_.partialPenaltyMmQ16);
+	}
 }
 
 void Tracker::buildHyps(int c)
@@ -509,7 +630,9 @@ void Tracker::buildHyps(int c)
 			if (a == b && a != 0)
 				continue;
 			bool clash = false;
-			for (int v = 0; v < 2; ++v)
+			// The two balls of one merged blob share it: only their two splits may.
+			const bool splits = obs[a].splitArm >= 0 && obs[b].splitArm >= 0 && obs[a].splitArm != obs[b].splitArm;
+			for (int v = 0; v < 2 && !splits; ++v)
 				clash |= obs[a].blob[v] >= 0 && obs[a].blob[v] == obs[b].blob[v];
 			// Two single views from different cameras that triangulate consistently are one
 			// marker seen twice, not two markers each seen once.
@@ -594,6 +717,8 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		*cost = cfg_.missPenaltyMmQ16;
 		return true;
 	}
+	if (o.splitArm >= 0 && o.splitArm != arm)
+		return false;
 	const bool parentOk = parent && parent->status != TrackStatus::kMissing;
 	int64_t k = 0;
 	if (o.kind == kObsStereo) {

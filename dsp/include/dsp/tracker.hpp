@@ -157,8 +157,9 @@ public:
 	[[nodiscard]] bool areaScaleLearned(int colour) const { return areaStat_[colour].learned; }
 	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return areaScaleQ16_[colour]; }
 
-	static constexpr int kMaxObs = 1 + kBlobsPerClass * kBlobsPerClass + 2 * kBlobsPerClass;  // 9
-	static constexpr int kMaxHyps = kMaxObs * kMaxObs;                                          // 81
+	// none + stereo pairings + single views + one split of a merged blob per arm
+	static constexpr int kMaxObs = 1 + kBlobsPerClass * kBlobsPerClass + 2 * kBlobsPerClass + 2;  // 11
+	static constexpr int kMaxHyps = kMaxObs * kMaxObs;                                              // 121
 
 private:
 	struct Obs {
@@ -171,6 +172,7 @@ private:
 		int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
 		bool partial = false;   // stereo located by rims of partial blobs or by a fragment
 		bool fragment = false;  // one view was a fragment (fragmentAlongRay): weak depth
+		int8_t splitArm = -1;   // >= 0: one ball of a merged blob, for this arm only (splitMerged)
 	};
 	struct Hyp {
 		uint8_t a = 0, b = 0;  // obs index for the left-arm and right-arm marker
@@ -215,6 +217,8 @@ private:
 	[[nodiscard]] int outlineScore(int view, int blob, int colour, const Vec3i &p, int32_t tolQ16,
 				       int32_t scaleQ16) const;
 	[[nodiscard]] int outlineAgreement(int view, int blob, int colour) const;
+	void splitMerged(int colour, int *numObs);
+	[[nodiscard]] bool ballInMerged(int view, int colour, int blob, int arm, int32_t *uQ16, int32_t *vQ16) const;
 	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
 					    const Vec3i &start, Vec3i *out) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
