@@ -1,10 +1,15 @@
 #pragma once
 // From per-camera blobs to six identified 3D markers and four joint rotations.
 //
-// One Tracker per stereo pair. Per frame: back-project every blob, form every stereo
-// pairing of same-colour blobs (gated by ray gap, reprojection error, working volume and
-// the blob's expected image size at the triangulated depth), add single-view candidates
-// (a good blob's ray against the bone-length sphere around its parent marker), then pick
+// One Tracker per stereo pair. Per frame: back-project every blob (through its rim centre,
+// rim.hpp, when the rim is clean, else its centroid), form every stereo pairing of
+// same-colour blobs (gated by ray gap, reprojection error, working volume and the blob's
+// expected image size at the triangulated depth; a rim whose radius fits the depth vouches
+// for a partly hidden or clipped blob), place a ball hidden down to a sliver in one view on
+// the other view's rim ray where its expected circle runs along the sliver's outline, split a
+// merged blob of two tracked same-colour balls by their predicted circles, add single-view
+// candidates (a good blob's ray against the bone-length sphere around its parent marker;
+// measured when the other view's sliver agrees with the point), then pick
 // the jointly cheapest assignment of candidates to the six markers (both arms, all three
 // colours at once, branch and bound). The cost mixes distance to the constant-velocity
 // prediction, bone-length consistency, the ray gap and status penalties; identity rules
@@ -14,9 +19,10 @@
 //
 // Memory: everything lives inside the Tracker object (fixed arrays, no heap):
 //   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
-//                     + 6 (sizeof(OneEuro3) + 72) + 8 (4 kBoneSamplesMax + 12) + ~2.5 KiB scratch
-// about 6.7 KiB on 64-bit targets (static_assert'ed below as <= kTrackerMaxBytes).
-// The per-frame stack use is under 512 bytes.
+//                     + 6 (sizeof(OneEuro3) + 72) + 8 (4 kBoneSamplesMax + 12) + ~4.2 KiB scratch
+// (kMaxObs = 11 candidates and kMaxHyps = 121 pairs of them per colour, rays, blob verdicts):
+// 8384 bytes on x86-64 (static_assert'ed below as <= kTrackerMaxBytes).
+// The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
 // distances are taken in int64 with each component clamped to +-2^30 (16384 mm), so
@@ -260,6 +266,6 @@ private:
 	uint64_t nowUs_ = 0;
 };
 
-inline constexpr std::size_t kTrackerMaxBytes = 8192 + 2 * sizeof(CameraQ);
+inline constexpr std::size_t kTrackerMaxBytes = 9216 + 2 * sizeof(CameraQ);
 
 } // namespace mocapi::dsp

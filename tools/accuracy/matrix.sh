@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Accuracy over a matrix of rendered takes (the figures in the README's status section):
+# renders each take with tools/synth (300 frames, 640x480, 60 fps), calibrates it from its
+# calibration points, replays it through the board's pipeline and prints one line of scores
+# per take (markers counted where >= 40 px show in both views; definitions in
+# firmware/src/score/score.hpp).
+#   tools/accuracy/matrix.sh [BUILD_DIR [OUT_DIR]]   (defaults build/host, build/accuracy)
+# Needs mocapi and mocapi-synth built (cmake --build --preset host). Takes are kept in
+# OUT_DIR and reused on a second run; delete it to render afresh.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+build=${1:-build/host}
+out=${2:-build/accuracy}
+synth=$build/tools/synth/mocapi-synth
+mocapi=$build/firmware/mocapi
+for b in "$synth" "$mocapi"; do
+	[ -x "$b" ] || { echo "matrix.sh: $b not built (cmake --build --preset host)" >&2; exit 1; }
+done
+mkdir -p "$out"
+
+# name  motion-or-clip  backdrop  calibration-points  camera-distance-mm  seed  chroma  extra synth options
+takes=(
+	"spread24   spread  procedural 24 1800  1 422"
+	"reach24    reach   procedural 24 1800 11 422"
+	"wave8      wave    coffee      8 2000 12 420jpeg"
+	"cross24    cross   chelsea    24 1700 13 422"
+	"punch8     002_05  coffee      8 1800  2 422     --exposure-drift 0.15"
+	"punch24    002_05  chelsea    24 2000  3 420jpeg --exposure-drift 0.15 --bvh-start 100"
+	"punch24d   002_05  chelsea    24 1900 14 422     --exposure-drift 0.3 --bvh-start 200"
+	"wash8      002_10  chelsea     8 1700  4 422     --exposure-drift 0.15"
+	"wash24     002_10  coffee     24 1900  5 422     --exposure-drift 0.15 --bvh-start 50"
+	"wash24b    002_10  chelsea    24 2000 16 422     --exposure-drift 0.1 --bvh-start 250 --baseline 800"
+	"dance24    005_02  coffee     24 1800  6 420jpeg --exposure-drift 0.15"
+	"dance8     005_02  chelsea     8 2000  7 422     --exposure-drift 0.15 --bvh-start 150"
+	"dance8n    005_02  coffee      8 1700 15 420jpeg --exposure-drift 0.1 --bvh-start 300 --noise 4"
+)
+printf '%-10s %-7s %-10s %3s %5s | %s\n' take motion backdrop pts cam-mm "scores"
+for t in "${takes[@]}"; do
+	read -r name motion bg pts dist seed chroma extra <<<"$t"
+	dir=$out/$name
+	if [ ! -f "$dir/truth.csv" ]; then
+		if [[ $motion == 0* ]]; then mo=(--bvh "$motion"); else mo=(--motion "$motion"); fi
+		# shellcheck disable=SC2086
+		"$synth" -o "$dir" "${mo[@]}" --background "$bg" --calib-points "$pts" --cam-distance "$dist" \
+			--seed "$seed" --chroma "$chroma" --frames 300 -q $extra
+	fi
+	"$mocapi" calibrate "$dir" >/dev/null
+	"$mocapi" replay "$dir" --no-progress >"$dir/replay.txt"
+	scores=$(grep -E 'RMS|reported|correct pose|identity' "$dir/replay.txt" | tr -s ' ' | tr '\n' ' ' |
+		sed -E 's/3D error RMS/RMS/; s/95th percentile/p95/; s/ visible markers//; s/; every visible bone within 10 deg//; s/swapped marker-frames/swaps/')
+	printf '%-10s %-7s %-10s %3s %5s | %s\n' "$name" "$motion" "$bg" "$pts" "$dist" "$scores"
+done
