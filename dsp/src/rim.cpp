@@ -15,26 +15,15 @@ int32_t rowExtreme(const BitPlane &plane, int32_t y, int32_t x0, int32_t x1, boo
 	const int32_t w0 = x0 >> 6, w1 = x1 >> 6;
 	const uint64_t loMask = ~uint64_t{0} << (x0 & 63);
 	const uint64_t hiMask = ~uint64_t{0} >> (63 - (x1 & 63));
-	if (first) {
-		for (int32_t w = w0; w <= w1; ++w) {
-			uint64_t bits = row[w];
-			if (w == w0)
-				bits &= loMask;
-			if (w == w1)
-				bits &= hiMask;
-			if (bits)
-				return (w << 6) + __builtin_ctzll(bits);
-		}
-	} else {
-		for (int32_t w = w1; w >= w0; --w) {
-			uint64_t bits = row[w];
-			if (w == w0)
-				bits &= loMask;
-			if (w == w1)
-				bits &= hiMask;
-			if (bits)
-				return (w << 6) + 63 - __builtin_clzll(bits);
-		}
+	const int32_t step = first ? 1 : -1;
+	for (int32_t w = first ? w0 : w1; w >= w0 && w <= w1; w += step) {
+		uint64_t bits = row[w];
+		if (w == w0)
+			bits &= loMask;
+		if (w == w1)
+			bits &= hiMask;
+		if (bits)
+			return (w << 6) + (first ? __builtin_ctzll(bits) : 63 - __builtin_clzll(bits));
 	}
 	return -1;
 }
