@@ -4,16 +4,21 @@
 // hidden down to a sliver in one view on the other view's rim ray (fragment), and splits a
 // merged blob of two touching same-colour balls by their predicted circles. Those paths need
 // the Detector's per-blob rim and outline data, so here every frame is rendered: two pinhole
-// cameras, 640x480 planar 4:2:2 (see kChromaRows), a plain light wall (learned as the background model), marker balls as
-// antialiased discs of their projected radius in marker colours, and dark grey bars (limbs)
-// drawn over them in image space. Detector::detect runs on both views and Tracker::update on
-// the pair; marker positions are compared with the true 3D centres.
+// cameras 1.5 m from the actor, 640x480 planar 4:2:2 (kChromaRows), a plain light wall
+// (learned as the background model), marker balls as antialiased discs of their projected
+// radius (~7 px balls, ~14 px gloves) in marker colours, and dark grey bars (limbs) drawn over
+// them in image space. Detector::detect runs on both views and Tracker::update on the pair
+// (firmware defaults via makeDetectConfig / makeTrackerConfig, One Euro off); marker positions
+// are compared with the true 3D centres. Every case starts with 24 clean frames (tracks, bones
+// and area scales learned).
 //
 // Cases: (a) a shoulder and an elbow ball half covered in one view stay measured within 6 mm
-// (mean < 5), where triangulating the centroids would err by much more; (b) an elbow reduced to a 25 to
-// 35 % sliver in one view is measured within 10 mm; (c) the two gloves touching (one blob in
-// both views) while they move stay measured, unswapped, within 10 mm; (d) slivers without a
-// good other view give no far kMeasured ghost.
+// (mean < 5) by their rims, where triangulating the centroids errs by 3x as much or more;
+// (b) an elbow reduced to a 25-35 % sliver in one view is measured within 10 mm, and a 10 %
+// sliver (no usable rim of its own: the fragment path) within 10 mm, mean < 5; (c) the two
+// gloves touching (one blob in both views) while they move stay measured, unswapped, within
+// 10 mm (FAILS today, see the comment at the test); (d) slivers without a good other view give
+// no kMeasured or single-view ghost farther than 30 mm. Figures are printed per frame.
 #include <gtest/gtest.h>
 
 #include <algorithm>
