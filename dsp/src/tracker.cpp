@@ -29,6 +29,7 @@ constexpr int64_t kFragmentOutTolQ16 = 81920;       // round(1.25 * 2^16) px: ou
 constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16; // a fragment farther from its prediction is not this marker
 constexpr int kSplitIterations = 4;                 // fixed-radius centre steps in a merged blob
 constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a predicted circle is its rim
+constexpr int64_t kSplitLoneShareQ16 = 98304;       // round(1.5 * 2^16): one ball's blob this large holds two
 constexpr int kFragmentMinPoints = 20;              // outline points (a fragment of about 5 x 5 px)
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
 constexpr int32_t kCorroborateTolQ16 = 98304;       // round(1.5 * 2^16) px: a sphere point is a few mm off
@@ -513,10 +514,11 @@ bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t 
 	const Blob &bl = *blobs_[v][c][b];
 	const RimOutlineKept &ol = bl.outline;
 	const int m = arm * 3 + c, other = (1 - arm) * 3 + c;
-	int32_t u[2], w[2];
-	int64_t rs[2];
+	int32_t u[2] = {}, w[2] = {};
+	int64_t rs[2] = {};
 	const int ms[2] = {m, other};
-	for (int k = 0; k < 2; ++k) {
+	const bool hasOther = hasPred_[other];
+	for (int k = 0; k < (hasOther ? 2 : 1); ++k) {
 		if (!projectPoint(cam_[v], pred_[ms[k]], &u[k], &w[k]))
 			return false;
 		const int32_t r0 = apparentRadiusPxQ16(cam_[v], pred_[ms[k]], cfg_.markerRadiusMmQ16[c]);
@@ -537,8 +539,10 @@ bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t 
 			const int64_t d = isqrt64(static_cast<uint64_t>(dx * dx + dy * dy));
 			const int64_t ox = px - u[1], oy = py - w[1];
 			const int64_t dOther = isqrt64(static_cast<uint64_t>(ox * ox + oy * oy));
-			// Its own rim: near this circle, nearer it than the other ball's.
-			if (d == 0 || absI(d - rs[0]) > kSplitBandQ16 || absI(d - rs[0]) > absI(dOther - rs[1]))
+			// Its own rim: near this circle (a wide band first: the prediction may be a few
+			// px off when the joined hands change course), nearer it than the other ball's.
+			const int64_t band = it == 0 ? 2 * kSplitBandQ16 : kSplitBandQ16;
+			if (d == 0 || absI(d - rs[0]) > band || (hasOther && absI(d - rs[0]) > absI(dOther - rs[1])))
 				continue;
 			// Fixed-radius step: the centre that would put this point exactly on the circle.
 			su += px - dx * rs[0] / d;
@@ -563,7 +567,7 @@ bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t 
 
 void Tracker::splitMerged(int c, int *numObs)
 {
-	if (!hasPred_[c] || !hasPred_[3 + c])
+	if (!hasPred_[c] && !hasPred_[3 + c])
 		return;
 	// The blob holding each arm's predicted ball, per view; a split only where both arms' balls
 	// fall in one blob of a view.
@@ -571,7 +575,7 @@ void Tracker::splitMerged(int c, int *numObs)
 	for (int v = 0; v < 2; ++v) {
 		for (int arm = 0; arm < 2; ++arm) {
 			int32_t u = 0, w = 0;
-			if (!projectPoint(cam_[v], pred_[arm * 3 + c], &u, &w))
+			if (!hasPred_[arm * 3 + c] || !projectPoint(cam_[v], pred_[arm * 3 + c], &u, &w))
 				continue;
 			for (int b = 0; b < kBlobsPerClass; ++b) {
 				const Blob *bl = blobs_[v][c][b];
@@ -581,19 +585,30 @@ void Tracker::splitMerged(int c, int *numObs)
 			}
 		}
 	}
-	const bool merged = (in[0][0] >= 0 && in[0][0] == in[0][1]) || (in[1][0] >= 0 && in[1][0] == in[1][1]);
-	if (!merged)
+	// Merged where both predicted balls fall in one blob; with one track lost, where the one
+	// predicted ball's blob is far too large for a single ball (the other is in it too).
+	bool shared[2];
+	for (int v = 0; v < 2; ++v) {
+		shared[v] = in[v][0] >= 0 && in[v][0] == in[v][1];
+		for (int arm = 0; arm < 2 && !shared[v]; ++arm) {
+			const int m = arm * 3 + c;
+			int32_t ratio = 0;
+			shared[v] = hasPred_[m] && !hasPred_[(1 - arm) * 3 + c] && in[v][arm] >= 0 &&
+				    (judgeBlob(v, c, in[v][arm], pred_[m], &ratio) & kBlobLarge) &&
+				    int64_t{ratio} * kOneQ16 > int64_t{areaScaleQ16_[c]} * kSplitLoneShareQ16;
+		}
+	}
+	if (!shared[0] && !shared[1])
 		return;
 	for (int arm = 0; arm < 2; ++arm) {
-		if (in[0][arm] < 0 || in[1][arm] < 0)
+		if (!hasPred_[arm * 3 + c] || in[0][arm] < 0 || in[1][arm] < 0)
 			continue;
 		int32_t cu[2], cv[2];
 		RayQ rr[2];
 		bool ok = true;
 		for (int v = 0; v < 2 && ok; ++v) {
 			const int b = in[v][arm];
-			const bool shared = in[v][0] == in[v][1];
-			if (shared) {
+			if (shared[v]) {
 				ok = ballInMerged(v, c, b, arm, &cu[v], &cv[v]);
 				rr[v] = pixelRay(cam_[v], cu[v], cv[v]);
 			} else {
@@ -614,8 +629,7 @@ void Tracker::splitMerged(int c, int *numObs)
 		o.pMmQ16 = t.pointMmQ16;
 		o.gapMmQ16 = t.gapMmQ16;
 		o.partial = true;
-		o.fragment = true;  // weak like a fragment: no anchoring, no bone learning
-		o.splitArm = static_cast<int8_t>(arm);
+		o.splitArm = static_cast<int8_t>(arm);  // steers the track (joined hands move), learns no bone
 		o.lbQ16 = sat32(int64_t{t.gapMmQ16} + cfg_.partialPenaltyMmQ16);
 	}
 }
@@ -1015,7 +1029,7 @@ void Tracker::learnBones()
 	auto confident = [&](int m) {
 		const Obs &o = obs_[m % 3][bestObs_[m]];
 		return best_[m].status == TrackStatus::kMeasured && o.kind == kObsStereo && !o.fragment &&
-		       o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
+		       o.splitArm < 0 && o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
 	};
 	for (int arm = 0; arm < 2; ++arm) {
 		for (int c = 1; c < 3; ++c) {

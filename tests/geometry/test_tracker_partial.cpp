@@ -17,7 +17,7 @@
 // (b) an elbow reduced to a 25-35 % sliver in one view is measured within 10 mm, and a 10 %
 // sliver (no usable rim of its own: the fragment path) within 10 mm, mean < 5; (c) the two
 // gloves touching (one blob in both views) while they move stay measured, unswapped, within
-// 10 mm (FAILS today, see the comment at the test); (d) slivers without a good other view give
+// 10 mm; (d) slivers without a good other view give
 // no kMeasured or single-view ghost farther than 30 mm. Figures are printed per frame.
 #include <gtest/gtest.h>
 
@@ -658,18 +658,11 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 }
 
 // (c) Merged blobs: the two gloves touching in both views while they move.
-// KNOWN FAILURE (tracker, reported to the lead; the assertions state the intended behaviour and
-// stay). The split works while the predictions are good (frames 41-47: both gloves measured
-// within 2.5 mm inside one blob per view), then fails as soon as the joined hands change
-// velocity: (1) a split observation is marked fragment, so evalMarker makes it rayOnly and
-// commit() keeps the track's pre-contact velocity: the prediction extrapolates the approach;
-// (2) ballInMerged's first pass takes only outline points within kSplitBandQ16 (2 px) of the
-// predicted circle, so a prediction 4.3 px off (r_hand, frame 48, view 0: predicted u 353.5,
-// true 349.2) leaves 6 points < kRimMinPoints and no split; (3) the track then coasts on the
-// stale velocity, is lost after predictUs, and splitMerged needs both predictions, so neither
-// glove comes back until the blobs part (frames 51-60 both kMissing). Replaying ballInMerged
-// with the true centres as predictions (PARTIAL_DEBUG=1 prints it) finds 14-18 points and
-// centres within 0.5 px in every merged frame.
+// This test first failed: split observations froze the track's velocity (marked like
+// fragments), the first split pass took only points within 2 px of a prediction that was
+// 4.3 px off once the joined hands changed course, and a lost glove could not come back while
+// the blob stayed merged. Fixed in the tracker: splits steer the velocity, the first pass uses
+// a 4 px band, and one remaining prediction splits a blob far too large for one ball.
 TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
 {
 	Rig rig;
