@@ -3,3 +3,8 @@ add_library(mocapi_warnings INTERFACE)
 target_compile_options(mocapi_warnings INTERFACE
   -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wcast-align -Wunused
   -Werror=return-type -Werror=uninitialized -Werror=format)
+# 32-bit ARM: GCC notes on every std::vector insert that the AAPCS passing of some iterator
+# types changed in GCC 7.1. The whole program is built by one compiler, so it is only noise.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(arm|armv7|armhf)")
+  target_compile_options(mocapi_warnings INTERFACE -Wno-psabi)
+endif()
