@@ -27,6 +27,7 @@ constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in
 constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
 constexpr int64_t kFragmentOutTolQ16 = 81920;       // round(1.25 * 2^16) px: outline this far outside the circle (pixel edges, ray error)
 constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16; // a fragment farther from its prediction is not this marker
+constexpr int32_t kTrackSlowMmPerSQ16 = 150 << 16;  // mm/s: a track this slow predicts its depth well
 constexpr int kSplitIterations = 4;                 // fixed-radius centre steps in a merged blob
 constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a predicted circle is its rim
 constexpr int64_t kSplitLoneShareQ16 = 98304;       // round(1.5 * 2^16): one ball's blob this large holds two
@@ -381,6 +382,8 @@ void Tracker::buildObs(int c)
 			// Rim centres where the rims are clean; a rim whose radius does not fit the
 			// triangulated depth falls back to its centroid (then judged by area and box).
 			bool rim[2] = {useRim_[0][c][i], useRim_[1][c][j]};
+			int32_t refU[2] = {}, refV[2] = {};  // refitted centres of bitten rims
+			bool hasRef[2] = {false, false};
 			TriangulationQ t = triangulate(rays_[0][c][i], rays_[1][c][j]);
 			for (int pass = 0; pass < 2 && t.valid && (rim[0] || rim[1]); ++pass) {
 				bool changed = false;
@@ -395,6 +398,35 @@ void Tracker::buildObs(int c)
 					break;
 				t = triangulate(rim[0] ? rays_[0][c][i] : centroidRays_[0][c][i],
 						rim[1] ? rays_[1][c][j] : centroidRays_[1][c][j]);
+			}
+			// A bitten disc's free rim fit leans with its short arc: refit its centre at the
+			// radius the depth gives, then triangulate again.
+			if (t.valid && (rim[0] || rim[1])) {
+				RayQ rr[2] = {rim[0] ? rays_[0][c][i] : centroidRays_[0][c][i],
+					      rim[1] ? rays_[1][c][j] : centroidRays_[1][c][j]};
+				bool refined = false;
+				for (int v = 0; v < 2; ++v) {
+					const int bi = v == 0 ? i : j;
+					int32_t ratio = 0;
+					if (!rim[v] || !(judgeBlob(v, c, bi, t.pointMmQ16, &ratio) & kBlobSmall))
+						continue;
+					const int32_t r0 = apparentRadiusPxQ16(cam_[v], t.pointMmQ16, cfg_.markerRadiusMmQ16[c]);
+					const RimCircle &rc = blobs_[v][c][bi]->rim;
+					int32_t u = 0, w = 0;
+					if (r0 > 0 && fixedRadiusCentre(v, c, bi, roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16),
+									rc.cxQ16, rc.cyQ16, 0, 0, 0, &u, &w)) {
+						refU[v] = u;
+						refV[v] = w;
+						hasRef[v] = true;
+						rr[v] = pixelRay(cam_[v], u, w);
+						refined = true;
+					}
+				}
+				if (refined) {
+					const TriangulationQ t2 = triangulate(rr[0], rr[1]);
+					if (t2.valid)
+						t = t2;
+				}
 			}
 			// One rim fits, the other blob is a fragment of the ball: place the ball on the
 			// good view's ray by the fragment's outline.
@@ -453,10 +485,11 @@ void Tracker::buildObs(int c)
 			const Vec3i pt = t.pointMmQ16;
 			const int32_t gap = t.gapMmQ16;
 			const Blob *bls[2] = {blobs_[0][c][i], blobs_[1][c][j]};
-			const int32_t cu[2] = {rim[0] ? bls[0]->rim.cxQ16 : bls[0]->cxQ16,
-					       rim[1] ? bls[1]->rim.cxQ16 : bls[1]->cxQ16};
-			const int32_t cv[2] = {rim[0] ? bls[0]->rim.cyQ16 : bls[0]->cyQ16,
-					       rim[1] ? bls[1]->rim.cyQ16 : bls[1]->cyQ16};
+			int32_t cu[2], cv[2];
+			for (int v = 0; v < 2; ++v) {
+				cu[v] = hasRef[v] ? refU[v] : (rim[v] ? bls[v]->rim.cxQ16 : bls[v]->cxQ16);
+				cv[v] = hasRef[v] ? refV[v] : (rim[v] ? bls[v]->rim.cyQ16 : bls[v]->cyQ16);
+			}
 			int64_t err = 0;
 			bool ok = true;
 			for (int v = 0; v < 2 && ok; ++v) {
@@ -509,10 +542,59 @@ void Tracker::buildObs(int c)
 // the radius its depth gives; the two centres are triangulated. Needs both predictions: the
 // split only follows balls already tracked.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55, means of n <= 32.
-bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t *vOut) const
+// Centre of a circle of known radius rs (px q16) through the outline points of blob b that
+// lie near it: start at (u0, v0), take the points within a band of the circle (4 px, then
+// 2 px) and, with another ball's circle (ou, ov, ors; ors 0 = none) in the same blob, nearer
+// this circle than that one; each step moves the centre to the mean of the positions that
+// would put each point exactly on the circle. False when fewer than kRimMinPoints points or
+// fewer than two quadrants of the circle hold one, or the centre moved more than rs.
+// Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55, means of n <= 32.
+bool Tracker::fixedRadiusCentre(int v, int c, int b, int64_t rs, int32_t u0, int32_t v0, int32_t ou,
+				int32_t ov, int64_t ors, int32_t *uOut, int32_t *vOut) const
 {
 	const Blob &bl = *blobs_[v][c][b];
 	const RimOutlineKept &ol = bl.outline;
+	int64_t cu = u0, cv = v0;
+	for (int it = 0; it < kSplitIterations; ++it) {
+		int64_t su = 0, sv = 0;
+		int n = 0;
+		uint8_t quad = 0;  // quadrants around the centre holding a rim point
+		const int64_t band = it == 0 ? 2 * kSplitBandQ16 : kSplitBandQ16;
+		for (int i = 0; i < ol.count; ++i) {
+			const int64_t px = int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1);
+			const int64_t py = int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1);
+			const int64_t dx = px - cu, dy = py - cv;
+			const int64_t d = isqrt64(static_cast<uint64_t>(dx * dx + dy * dy));
+			if (d == 0 || absI(d - rs) > band)
+				continue;
+			if (ors > 0) {
+				const int64_t ox = px - ou, oy = py - ov;
+				const int64_t dOther = isqrt64(static_cast<uint64_t>(ox * ox + oy * oy));
+				if (absI(d - rs) > absI(dOther - ors))
+					continue;  // the other ball's rim
+			}
+			su += px - dx * rs / d;
+			sv += py - dy * rs / d;
+			quad = static_cast<uint8_t>(quad | (1u << (((dx >= 0) ? 0 : 2) + ((dy >= 0) ? 0 : 1))));
+			++n;
+		}
+		if (n < kRimMinPoints || rimOctantCount(quad) < 2)
+			return false;
+		cu = su / n;
+		cv = sv / n;
+	}
+	const int64_t du = cu - u0, dv = cv - v0;
+	if (du * du + dv * dv > rs * rs)
+		return false;
+	*uOut = sat32(cu);
+	*vOut = sat32(cv);
+	return true;
+}
+
+// One of two same-colour balls in a merged blob: fixedRadiusCentre from its prediction, the
+// other ball's predicted circle (when tracked) claiming the points nearer it.
+bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t *vOut) const
+{
 	const int m = arm * 3 + c, other = (1 - arm) * 3 + c;
 	int32_t u[2] = {}, w[2] = {};
 	int64_t rs[2] = {};
@@ -526,43 +608,7 @@ bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t 
 			return false;
 		rs[k] = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
 	}
-	int64_t cu = u[0], cv = w[0];
-	int used = 0;
-	for (int it = 0; it < kSplitIterations; ++it) {
-		int64_t su = 0, sv = 0;
-		int n = 0;
-		uint8_t quad = 0;  // quadrants around the centre holding a rim point
-		for (int i = 0; i < ol.count; ++i) {
-			const int64_t px = int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1);
-			const int64_t py = int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1);
-			const int64_t dx = px - cu, dy = py - cv;
-			const int64_t d = isqrt64(static_cast<uint64_t>(dx * dx + dy * dy));
-			const int64_t ox = px - u[1], oy = py - w[1];
-			const int64_t dOther = isqrt64(static_cast<uint64_t>(ox * ox + oy * oy));
-			// Its own rim: near this circle (a wide band first: the prediction may be a few
-			// px off when the joined hands change course), nearer it than the other ball's.
-			const int64_t band = it == 0 ? 2 * kSplitBandQ16 : kSplitBandQ16;
-			if (d == 0 || absI(d - rs[0]) > band || (hasOther && absI(d - rs[0]) > absI(dOther - rs[1])))
-				continue;
-			// Fixed-radius step: the centre that would put this point exactly on the circle.
-			su += px - dx * rs[0] / d;
-			sv += py - dy * rs[0] / d;
-			quad = static_cast<uint8_t>(quad | (1u << (((dx >= 0) ? 0 : 2) + ((dy >= 0) ? 0 : 1))));
-			++n;
-		}
-		if (n < kRimMinPoints || rimOctantCount(quad) < 2)
-			return false;
-		cu = su / n;
-		cv = sv / n;
-		used = n;
-	}
-	// The fit may move the centre only so far from the prediction.
-	const int64_t du = cu - u[0], dv = cv - w[0];
-	if (used == 0 || du * du + dv * dv > rs[0] * rs[0])
-		return false;
-	*uOut = sat32(cu);
-	*vOut = sat32(cv);
-	return true;
+	return fixedRadiusCentre(v, c, b, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
 }
 
 void Tracker::splitMerged(int c, int *numObs)
@@ -1107,15 +1153,23 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 			me.posMmQ16 = euro_[m].filter(cd.pMmQ16, tUs);
 			// A point whose depth is the prediction's alone (no bone sphere) is predicted.
 			me.status = cd.depthPredicted ? TrackStatus::kPredicted : cd.status;
+			// A single view at grazing incidence on its bone sphere takes its depth partly from
+			// the prediction: trusted as seen only while the track moves slowly (a seated
+			// actor's shoulders), where the predicted depth cannot have drifted. A fragment's
+			// depth is its outline's: it stays measured.
+			const bool slow = tr.hasVel && dist3(tr.velMmPerSQ16, Vec3i{}) <= kTrackSlowMmPerSQ16;
+			me.depthFromTrack = me.status != TrackStatus::kMeasured && cd.rayOnly && !slow;
 			me.reprojErrPxQ16 = cd.reprojPxQ16;
 		} else if (hasPred_[m]) {
 			me.posMmQ16 = pred_[m];
 			me.status = TrackStatus::kPredicted;
+			me.depthFromTrack = true;
 			me.reprojErrPxQ16 = 0;
 		} else {
 			tr.alive = false;
 			me.posMmQ16 = {};
 			me.status = TrackStatus::kMissing;
+			me.depthFromTrack = false;
 			me.reprojErrPxQ16 = 0;
 		}
 		tr.last = me.status;

@@ -57,15 +57,20 @@ TEST(PosesCsv, HeaderAndRow)
 	p.markers[0].status = dsp::TrackStatus::kMeasured;
 	p.markers[1].status = dsp::TrackStatus::kSingleView;
 	p.markers[1].posMmQ16 = {-1, 0, 655};
+	p.markers[2].status = dsp::TrackStatus::kSingleView;  // grazing: depth from the track
+	p.markers[2].depthFromTrack = true;
+	p.markers[3].status = dsp::TrackStatus::kMeasured;
+	p.markers[4].status = dsp::TrackStatus::kMeasured;
 	p.joints[2].q = {0, dsp::kOneQ30, 0, -dsp::kOneQ30 / 2};
-	p.joints[2].status = dsp::TrackStatus::kMeasured;
+	p.joints[2].status = dsp::TrackStatus::kMeasured;  // r_upper: markers 3 and 4
 	p.joints[3].status = dsp::TrackStatus::kPredicted;
-	// ok = 1 for markers seen this frame (both views, or one on the bone sphere), 0 predicted.
+	// ok = 1 for markers seen this frame (both views, or one on the bone sphere), 0 when the
+	// depth came from the track; a joint when both its markers are.
 	std::string row;
 	fw::appendPosesCsvRow(&row, p);
 	EXPECT_EQ(row,
 		  "7,1234567890123,1.00,-0.50,100.00,1,0.00,0.00,0.01,1,"
-		  "0.00,0.00,0.00,0,0.00,0.00,0.00,0,0.00,0.00,0.00,0,0.00,0.00,0.00,0,"
+		  "0.00,0.00,0.00,0,0.00,0.00,0.00,1,0.00,0.00,0.00,1,0.00,0.00,0.00,0,"
 		  "1.000000,0.000000,0.000000,0.000000,0,1.000000,0.000000,0.000000,0.000000,0,"
 		  "0.000000,1.000000,0.000000,-0.500000,1,1.000000,0.000000,0.000000,0.000000,0\n");
 }

@@ -40,7 +40,16 @@ struct MarkerEstimate {
 	Vec3i posMmQ16;                 // world mm, q15_16
 	TrackStatus status = TrackStatus::kMissing;
 	int32_t reprojErrPxQ16 = 0;     // mean reprojection error of a measured marker, px q15_16
+	// The depth along the camera ray comes from the track, not this frame's views: predicted
+	// markers, and single views at grazing incidence on their bone sphere.
+	bool depthFromTrack = false;
 };
+
+// Seen in this frame, position and depth: what the poses CSV reports as ok = 1.
+[[nodiscard]] constexpr bool seenThisFrame(const MarkerEstimate &m)
+{
+	return (m.status == TrackStatus::kMeasured || m.status == TrackStatus::kSingleView) && !m.depthFromTrack;
+}
 
 struct JointEstimate {
 	QuatQ30 q;

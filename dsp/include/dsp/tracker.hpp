@@ -224,6 +224,9 @@ private:
 				       int32_t scaleQ16) const;
 	[[nodiscard]] int outlineAgreement(int view, int blob, int colour) const;
 	void splitMerged(int colour, int *numObs);
+	[[nodiscard]] bool fixedRadiusCentre(int view, int colour, int blob, int64_t rsQ16, int32_t u0, int32_t v0,
+					     int32_t otherU, int32_t otherV, int64_t otherRsQ16, int32_t *uOut,
+					     int32_t *vOut) const;
 	[[nodiscard]] bool ballInMerged(int view, int colour, int blob, int arm, int32_t *uQ16, int32_t *vQ16) const;
 	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
 					    const Vec3i &start, Vec3i *out) const;

@@ -89,14 +89,19 @@ void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p)
 			s->push_back(',');
 			appendFixed(s, v, dsp::kQ16, 2);
 		}
-		s->append(m.status >= dsp::TrackStatus::kSingleView ? ",1" : ",0");
+		s->append(dsp::seenThisFrame(m) ? ",1" : ",0");
 	}
-	for (const dsp::JointEstimate &j : p.joints) {
+	for (int k = 0; k < dsp::kNumJoints; ++k) {
+		const dsp::JointEstimate &j = p.joints[k];
 		for (int32_t v : {j.q.w, j.q.x, j.q.y, j.q.z}) {
 			s->push_back(',');
 			appendFixed(s, v, dsp::kQ30, 6);
 		}
-		s->append(j.status >= dsp::TrackStatus::kSingleView ? ",1" : ",0");
+		// Joint k of arm k / 2 turns the bone from marker 3 arm + k % 2 to the next one.
+		const int a = (k / 2) * 3 + k % 2;
+		const bool ok = j.status >= dsp::TrackStatus::kSingleView && dsp::seenThisFrame(p.markers[a]) &&
+				dsp::seenThisFrame(p.markers[a + 1]);
+		s->append(ok ? ",1" : ",0");
 	}
 	s->push_back('\n');
 }
