@@ -264,17 +264,23 @@ int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16, 
 	// Segmentation loses some of the shaded rim (rs < r0 on average), but a ball never shows
 	// past its geometric outline r0.
 	const int64_t outer = (rs > r0 ? rs : int64_t{r0}) + tolQ16;
+	const int64_t inner = rs - kOneQ16 - tolQ16 > 0 ? rs - kOneQ16 - tolQ16 : 0;
+	// Squared distances against squared bounds (no root per point): all below 2^56 for the
+	// radii and offsets of a blob (< 2^8 px, q16).
+	const uint64_t outer2 = static_cast<uint64_t>(outer * outer);
+	const uint64_t inner2 = static_cast<uint64_t>(inner * inner);
+	const uint64_t deep2 = static_cast<uint64_t>(4 * rs * rs / 9);  // (2 rs / 3)^2
 	int on = 0, outside = 0;
 	for (int i = 0; i < ol.count; ++i) {
 		// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
 		const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
 		const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
-		const int64_t d = isqrt64(static_cast<uint64_t>(px * px + py * py));
-		if (d > outer)
+		const uint64_t d2 = static_cast<uint64_t>(px * px + py * py);
+		if (d2 > outer2)
 			++outside;
-		else if (d >= rs - kOneQ16 - tolQ16)
+		else if (d2 >= inner2)
 			++on;
-		else if ((ol.flags[i] & kRimBeyondIsBackground) && 3 * d < 2 * rs)
+		else if ((ol.flags[i] & kRimBeyondIsBackground) && d2 < deep2)
 			++outside;  // the empty scene lies past this edge: rim, not deep inside the circle
 	}
 	if (outside * 10 > ol.count)
