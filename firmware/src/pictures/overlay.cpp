@@ -105,6 +105,12 @@ void drawView(Canvas &cv, int x0, const OverlayView &ov)
 				cv.rect(x0 + bl.x0 - 1, bl.y0 - 1, x0 + bl.x1 + 1, bl.y1 + 1, kClass[c]);
 				cv.cross(x0 + int(std::lround(bl.cxQ16 / 65536.0)),
 					 int(std::lround(bl.cyQ16 / 65536.0)), 3, kClass[c]);
+				// The rim fitted to the outline (dsp/rim.hpp), white: where a partly
+				// hidden ball really is.
+				if (bl.rim.rQ16 > 0) {
+					static const uint8_t kRim[3] = {255, 255, 255};
+					cv.circle(x0 + bl.rim.cxQ16 / 65536.0, bl.rim.cyQ16 / 65536.0, bl.rim.rQ16 / 65536.0, kRim);
+				}
 			}
 		}
 	}

@@ -1,6 +1,7 @@
 #pragma once
 // Overlay pictures for people: both camera images side by side (left | right) as one
-// PNG, with the detected blobs (class-coloured boxes and centroid crosses) and the
+// PNG, with the detected blobs (class-coloured boxes, centroid crosses and, white, the rim
+// circle fitted to each outline, dsp/rim.hpp) and the
 // reprojected 3D markers (circles with labels LS LE LH RS RE RH, coloured by status:
 // green measured, yellow single-view, orange predicted).
 #include <string>
