@@ -27,6 +27,7 @@ constexpr int kFragmentSteps = 75;                  // +-150 mm along the ray in
 constexpr int64_t kFragmentStepMmQ16 = 2 << 16;
 constexpr int64_t kFragmentOutTolQ16 = 81920;       // round(1.25 * 2^16) px: outline this far outside the circle (pixel edges, ray error)
 constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16; // a fragment farther from its prediction is not this marker
+constexpr int32_t kRefitGapMmQ16 = 2 << 16;         // mm: a refit may always bring the ray gap to this
 constexpr int32_t kTrackSlowMmPerSQ16 = 150 << 16;  // mm/s: a track this slow predicts its depth well
 constexpr int kSplitIterations = 4;                 // fixed-radius centre steps in a merged blob
 constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a predicted circle is its rim
@@ -428,10 +429,13 @@ void Tracker::buildObs(int c)
 						refined = true;
 					}
 				}
-				if (refined) {
-					const TriangulationQ t2 = triangulate(rr[0], rr[1]);
-					if (t2.valid)
-						t = t2;
+				// Kept only when the two rays agree at least as well as before (a refit that
+				// pulls them apart fitted the wrong arc).
+				const TriangulationQ t2 = refined ? triangulate(rr[0], rr[1]) : t;
+				if (refined && t2.valid && t2.gapMmQ16 <= (t.gapMmQ16 > kRefitGapMmQ16 ? t.gapMmQ16 : kRefitGapMmQ16)) {
+					t = t2;
+				} else {
+					hasRef[0] = hasRef[1] = false;
 				}
 			}
 			// One rim fits, the other blob is a fragment of the ball: place the ball on the

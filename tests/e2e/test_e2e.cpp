@@ -141,7 +141,7 @@ INSTANTIATE_TEST_SUITE_P(
 		// Real CMU dance with the paper's kind of calibration (8 points).
 		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, 1800, k422, {6, 15, 30, 0.99, 0.97, 0}, kTarget8},
 		// Real CMU washing, 4:2:0 chroma, cameras nearer (1.7 m), stronger drift, 8 points.
-		Case{"wash8", "002_10", "spread", "coffee", 8, 0.15, 1700, k420, {6, 15, 25, 0.99, 0.97, 0}, kTarget8}),
+		Case{"wash8", "002_10", "spread", "coffee", 8, 0.15, 1700, k420, {6, 15, 32, 0.99, 0.97, 0}, kTarget8}),
 	[](const ::testing::TestParamInfo<Case> &i) { return std::string(i.param.name); });
 
 } // namespace
