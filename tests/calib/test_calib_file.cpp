@@ -1,6 +1,7 @@
 // calib.txt round trip and malformed files; calib_points.csv and y4m parsing; the
 // calibrateTake entry on a temporary take folder.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +19,7 @@ namespace fs = std::filesystem;
 
 fs::path tempDir(const std::string &name)
 {
-	const fs::path d = fs::temp_directory_path() / ("mocapi_calib_" + name + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+	const fs::path d = fs::temp_directory_path() / ("mocapi_calib_" + name + "_" + std::to_string(::getpid()));
 	fs::remove_all(d);
 	fs::create_directories(d);
 	return d;

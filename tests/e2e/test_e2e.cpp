@@ -18,6 +18,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "app/replay.hpp"
 #include "calib/calibrate.hpp"
 #include "score/score.hpp"
@@ -61,7 +63,9 @@ class EndToEnd : public ::testing::TestWithParam<Case> {};
 TEST_P(EndToEnd, AccuracyAgainstTruth)
 {
 	const Case &c = GetParam();
-	const fs::path dir = fs::temp_directory_path() / (std::string("mocapi-e2e-") + c.name);
+	// The process id keeps concurrent runs (two build trees, CI beside a developer) apart.
+	const fs::path dir =
+	    fs::temp_directory_path() / ("mocapi-e2e-" + std::string(c.name) + "-" + std::to_string(::getpid()));
 	fs::remove_all(dir);
 
 	synth::SynthOptions so;
