@@ -1,5 +1,6 @@
 // BVH parsing and motion retargeting of mocapi-synth.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <string>
@@ -86,7 +87,7 @@ TEST(SynthBvh, RejectsBrokenFiles)
 	BvhClip clip;
 	std::string err;
 	EXPECT_FALSE(loadBvh("/nonexistent.bvh", &clip, &err));
-	const std::string path = testing::TempDir() + "broken.bvh";
+	const std::string path = testing::TempDir() + "broken_" + std::to_string(::getpid()) + ".bvh";
 	FILE *f = std::fopen(path.c_str(), "w");
 	ASSERT_NE(f, nullptr);
 	std::fputs("HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n}\n"

@@ -1,5 +1,6 @@
 // mocapi-synth takes: determinism, file formats, truth consistency, calibration points.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -42,7 +43,7 @@ SynthOptions smallTake(const std::string &dir)
 
 std::string tmp(const std::string &name)
 {
-	const std::string d = testing::TempDir() + "mocapi_synth_" + name;
+	const std::string d = testing::TempDir() + "mocapi_synth_" + std::to_string(::getpid()) + "_" + name;
 	fs::remove_all(d);
 	return d;
 }
