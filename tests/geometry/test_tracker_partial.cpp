@@ -30,6 +30,7 @@
 
 #include "app/dsp_config.hpp"
 #include "calib/calib_model.hpp"
+#include "sim_rig.hpp"
 #include "calib/camera_q.hpp"
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
@@ -44,64 +45,24 @@ using dsp::TrackStatus;
 
 // ---- real-number model (test side only) ----
 
-struct V3 {
-	double x = 0, y = 0, z = 0;
-};
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double norm(V3 a) { return std::sqrt(dot(a, a)); }
-V3 unit(V3 a) { return (1.0 / norm(a)) * a; }
+using test::V3;
+using test::cross;
+using test::dot;
+using test::fromQ;
+using test::norm;
+using test::SimCam;
+using test::unit;
 V3 lerp(V3 a, V3 b, double s) { return a + s * (b - a); }
 
-constexpr double kQ16 = 65536.0;
-V3 fromQ(dsp::Vec3i a) { return {a.x / kQ16, a.y / kQ16, a.z / kQ16}; }
+using test::kQ16;
 
 constexpr int kW = 640, kH = 480;
 constexpr double kRadius[3] = {20, 20, 35};  // shoulder, elbow, hand: the tracker defaults
 constexpr uint64_t kFrameUs = 50000;         // 20 fps
 
-struct SimCam {
-	fw::CalibCamera cal;
-	V3 C, ax, ay, az;  // centre and camera axes (x right, y down, z forward)
-};
-
 SimCam makeCam(const char *name, V3 C, V3 target, double f, double k1)
 {
-	SimCam s;
-	s.C = C;
-	s.az = unit(target - C);
-	s.ax = unit(cross(s.az, V3{0, 1, 0}));
-	s.ay = cross(s.az, s.ax);
-	const double cx = (kW - 1) / 2.0, cy = (kH - 1) / 2.0;
-	const V3 rows[3] = {s.ax, s.ay, s.az};
-	double P[3][4];
-	for (int r = 0; r < 3; ++r) {
-		P[r][0] = rows[r].x;
-		P[r][1] = rows[r].y;
-		P[r][2] = rows[r].z;
-		P[r][3] = -dot(rows[r], C);
-	}
-	double KP[3][4];
-	for (int c = 0; c < 4; ++c) {
-		KP[0][c] = f * P[0][c] + cx * P[2][c];
-		KP[1][c] = f * P[1][c] + cy * P[2][c];
-		KP[2][c] = P[2][c];
-	}
-	const double n = KP[2][3];
-	s.cal.name = name;
-	s.cal.width = kW;
-	s.cal.height = kH;
-	s.cal.dlt = {KP[0][0] / n, KP[0][1] / n, KP[0][2] / n, KP[0][3] / n, KP[1][0] / n, KP[1][1] / n,
-		     KP[1][2] / n, KP[1][3] / n, KP[2][0] / n, KP[2][1] / n, KP[2][2] / n};
-	s.cal.cx = cx;
-	s.cal.cy = cy;
-	s.cal.scale = 400;
-	s.cal.k1 = k1;
-	s.cal.k2 = 0;
-	return s;
+	return test::makeSimCam(name, C, target, f, k1, kW, kH);
 }
 
 bool project(const SimCam &c, V3 X, double *u, double *v)
