@@ -19,7 +19,8 @@
 // kRimIterations times or until the inlier set stops changing. The radius is the root of
 // the inliers' mean squared distance to the centre (Kasa's radius).
 //
-// Memory: none (the caller passes the point buffer; rimPointsMax(blob) bounds its size).
+// Memory: none (the caller passes the point buffer, sizeof(RimPoint) = 12 bytes a point;
+// rimPointsMax(box) bounds the count, kRimMaxPoints always suffices).
 //
 // Scaling and overflow: fits run in half-pixel units relative to the bbox centre, for
 // blobs whose bbox is at most kRimMaxSpanPx on each side (|X|, |Y| <= 2^8, X^2 + Y^2 <= 2^17)
