@@ -36,7 +36,9 @@ constexpr int kFragmentMinPoints = 20;              // outline points (a fragmen
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
 constexpr int32_t kCorroborateTolQ16 = 98304;       // round(1.5 * 2^16) px: a sphere point is a few mm off
 constexpr int kFragmentMaxStretchPred = 15;         // steps (30 mm) with a prediction to choose by
+constexpr int kFragmentKeepBand = 12;               // score (three outline points) a kept point may trail the best
 constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
+constexpr int64_t kRimAgreeQ16 = 5243;             // round(0.08 * 2^16): rims of one ball differing more disagree
 constexpr int64_t kHugeCost = int64_t{1} << 60;
 
 int64_t clampDiff(int64_t d)
@@ -300,10 +302,14 @@ int Tracker::outlineAgreement(int f, int bf, int c) const
 // pointing at the camera leaves a sliver of the elbow ball). The other view's ray through a
 // fitting rim holds the ball's centre; slide along it and keep the depth at which the circle
 // the ball would make in view f runs along most of the fragment's outline with none of the
-// outline outside it (occluder edges lie inside: they cost nothing).
+// outline outside it (occluder edges lie inside: they cost nothing). With keep (a point both
+// views' rims gave), *kept says that point explains the fragment nearly as well as the best
+// depth and *out is keep.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55; t in mm q15_16.
-bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i &start, Vec3i *out) const
+bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i &start, const Vec3i *keep,
+				Vec3i *out, bool *kept) const
 {
+	*kept = false;
 	const RayQ &ray = rays_[g][c][bg];
 	const Blob &bl = *blobs_[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
@@ -332,6 +338,19 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 	}
 	if (bestScore < 0 || bestScore < outlineAgreement(f, bf, c))
 		return false;
+	// A point the caller already has (two rims triangulated) that explains the fragment nearly as
+	// well as the best depth stays: it is pinned by both views, the search only by one.
+	if (keep) {
+		const Vec3i q = closestOnRay(ray, *keep);
+		const int32_t rg = apparentRadiusPxQ16(cam_[g], q, cfg_.markerRadiusMmQ16[c]);
+		if (inVolume(q) && rg > 0 &&
+		    outlineScore(f, bf, c, q, kFragmentOutTolQ16,
+				 sat32((int64_t{blobs_[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand) {
+			*out = *keep;
+			*kept = true;
+			return true;
+		}
+	}
 	// A small fragment fits the circle over a stretch of depths (hugging its near or its far
 	// side). Among the depths within one outline point of the best, take the one nearest this
 	// colour's nearest prediction; without one, only a short stretch is trusted (its middle).
@@ -406,6 +425,28 @@ void Tracker::buildObs(int c)
 				t = triangulate(rim[0] ? rays_[0][c][i] : centroidRays_[0][c][i],
 						rim[1] ? rays_[1][c][j] : centroidRays_[1][c][j]);
 			}
+			// Both views' rims measure the same ball: their radii over the model's agree within a
+			// few per cent on whole balls. A clear disagreement where the blob farther from the
+			// learned size is also short of area or box may be a bite whose fit hugs a short arc
+			// and the occluder's edge (still within rimFits' tolerance): that view is tried as a
+			// fragment below, and keeps its rim when no depth along the other ray explains it or
+			// the two rims' point explains it nearly as well as the best depth.
+			int doubt = -1;
+			if (t.valid && rim[0] && rim[1]) {
+				int64_t s[2] = {};
+				for (int v = 0; v < 2; ++v) {
+					const int32_t r0 = apparentRadiusPxQ16(cam_[v], t.pointMmQ16, cfg_.markerRadiusMmQ16[c]);
+					const RimCircle &rc = blobs_[v][c][v == 0 ? i : j]->rim;
+					s[v] = r0 > 0 ? (int64_t{rc.rQ16} << kQ16) / r0 : 0;  // < 2^40
+				}
+				const int64_t lo = s[0] < s[1] ? s[0] : s[1];
+				const int64_t hi = s[0] < s[1] ? s[1] : s[0];
+				const int odd = absI(s[0] - radiusScaleQ16_[c]) > absI(s[1] - radiusScaleQ16_[c]) ? 0 : 1;
+				int32_t ratio = 0;
+				if (lo > 0 && hi * kOneQ16 > lo * (kOneQ16 + kRimAgreeQ16) &&
+				    (judgeBlob(odd, c, odd == 0 ? i : j, t.pointMmQ16, &ratio) & kBlobSmall))
+					doubt = odd;
+			}
 			// A bitten disc's free rim fit leans with its short arc: refit its centre at the
 			// radius the depth gives, then triangulate again.
 			if (t.valid && (rim[0] || rim[1])) {
@@ -438,20 +479,26 @@ void Tracker::buildObs(int c)
 					hasRef[0] = hasRef[1] = false;
 				}
 			}
-			// One rim fits, the other blob is a fragment of the ball: place the ball on the
-			// good view's ray by the fragment's outline.
+			// One rim fits, the other blob is a fragment of the ball (or its rim is in doubt):
+			// place the ball on the good view's ray by the fragment's outline.
 			bool fragment[2] = {false, false};
-			if (t.valid && rim[0] != rim[1]) {
-				const int g = rim[0] ? 0 : 1, f = 1 - g;
+			const int fv = rim[0] != rim[1] ? (rim[0] ? 1 : 0) : doubt;
+			if (t.valid && fv >= 0) {
+				const int f = fv, g = 1 - f;
 				const int bg = g == 0 ? i : j, bf = f == 0 ? i : j;
 				int32_t ratio = 0;
 				Vec3i p;
 				// Smaller than a whole ball at this depth, and not merged or clipped.
 				const uint8_t bits = judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
 				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{areaScaleQ16_[c]} * kFragmentMaxShareQ16;
+				bool kept = false;
 				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
-				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, &p)) {
+				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p,
+						     &kept) &&
+				    !kept) {
 					fragment[f] = true;
+					rim[f] = false;
+					hasRef[f] = false;
 					t.pointMmQ16 = p;
 					t.gapMmQ16 = 0;
 				}

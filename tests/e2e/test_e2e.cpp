@@ -143,9 +143,9 @@ INSTANTIATE_TEST_SUITE_P(
 		// Real CMU motion over a real photo with exposure drift, 24 points.
 		Case{"punch24", "002_05", "spread", "coffee", 24, 0.1, 1800, k422, {5, 10, 25, 0.99, 0.99, 0}, kTarget24},
 		// Real CMU dance with the paper's kind of calibration (8 points).
-		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, 1800, k422, {6, 15, 30, 0.99, 0.97, 0}, kTarget8},
+		Case{"dance8", "005_02", "spread", "chelsea", 8, 0.1, 1800, k422, {5.5, 10, 24, 0.99, 0.97, 0}, kTarget8},
 		// Real CMU washing, 4:2:0 chroma, cameras nearer (1.7 m), stronger drift, 8 points.
-		Case{"wash8", "002_10", "spread", "coffee", 8, 0.15, 1700, k420, {6, 15, 32, 0.99, 0.97, 0}, kTarget8}),
+		Case{"wash8", "002_10", "spread", "coffee", 8, 0.15, 1700, k420, {5.5, 13, 20, 0.99, 0.97, 0}, kTarget8}),
 	[](const ::testing::TestParamInfo<Case> &i) { return std::string(i.param.name); });
 
 } // namespace
