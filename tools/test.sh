@@ -9,6 +9,8 @@
 #   armhf  preset rpi3-armhf: build everything (32-bit size_t, plain char unsigned), run the
 #          tests labelled dsp, checks and board (MOCAPI_ARMHF_LABELS, a ctest -L regex) under
 #          qemu-arm -cpu max. MOCAPI_ARMHF_LABELS=all runs every test but `slow` there too.
+# Both replay a take the host build rendered and replayed, and must write the same CSV bytes
+# (tests/board, MOCAPI_REPLAY_REFERENCE).
 # Target-library sysroots (tools/sysroot/, needed by the cross builds: libpng, libgpiod,
 # libcamera) are made first if sysroots/<arch> is missing (MOCAPI_SYSROOT_AUTO=0 to skip).
 set -euo pipefail
@@ -43,6 +45,16 @@ ctest --preset host -j "$jobs"
 
 [ "${MOCAPI_NO_CROSS:-0}" = 1 ] && exit 0
 
+# The ARM builds must replay a take to the same bytes as the host (tests/board: the take is
+# rendered, calibrated and replayed here once, by the host build).
+stage "reference replay on the host (for the ARM byte checks)"
+ref=$PWD/build/host/replay-ref
+rm -rf "$ref"
+build/host/tools/synth/mocapi-synth -o "$ref/take" --bvh 002_10 --background coffee --calib-points 8 \
+	--cam-distance 1700 --chroma 420jpeg --exposure-drift 0.15 --frames 120 -q
+build/host/firmware/mocapi calibrate "$ref/take" >/dev/null
+build/host/firmware/mocapi replay "$ref/take" --csv "$ref/host.csv" --no-progress >/dev/null
+
 if [ "${MOCAPI_SYSROOT_AUTO:-1}" = 1 ]; then
 	for arch in arm64 armhf; do
 		if [ ! -e "sysroots/$arch/.mocapi-sysroot" ]; then
@@ -53,13 +65,13 @@ if [ "${MOCAPI_SYSROOT_AUTO:-1}" = 1 ]; then
 fi
 
 stage "arm64 cross build (preset rpi4, aarch64-linux-gnu)"
-cmake --preset rpi4 >/dev/null
+cmake --preset rpi4 -DMOCAPI_REPLAY_REFERENCE="$ref" >/dev/null
 cmake --build --preset rpi4 -j "$jobs"
 stage "arm64 tests under qemu-aarch64 (all except label slow)"
 ctest --preset rpi4 -j "$jobs"
 
 stage "armhf cross build (preset rpi3-armhf, arm-linux-gnueabihf)"
-cmake --preset rpi3-armhf >/dev/null
+cmake --preset rpi3-armhf -DMOCAPI_REPLAY_REFERENCE="$ref" >/dev/null
 cmake --build --preset rpi3-armhf -j "$jobs"
 labels=${MOCAPI_ARMHF_LABELS:-^(dsp|checks|board)$}
 if [ "$labels" = all ]; then

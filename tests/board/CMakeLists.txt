@@ -13,3 +13,17 @@ add_test(NAME board_dsp_binutils
     -DLIB=$<TARGET_FILE:mocapi_dsp> -DARCH=${MOCAPI_COMPILER_ARCH} -DBOARD=${MOCAPI_BOARD}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_binutils.cmake)
 set_tests_properties(board_dsp_binutils PROPERTIES LABELS "board;checks" TIMEOUT 120)
+
+# Replay is bit-exact across architectures: a cross build replays the take the host build
+# rendered, calibrated and replayed (tools/test.sh passes -DMOCAPI_REPLAY_REFERENCE=DIR, holding
+# take/ and host.csv) and must write the same bytes on the target.
+set(MOCAPI_REPLAY_REFERENCE "" CACHE PATH "Directory with take/ and the host's host.csv to replay on the target")
+if(MOCAPI_REPLAY_REFERENCE)
+  set(_replay_out ${CMAKE_CURRENT_BINARY_DIR}/replay_target.csv)
+  add_test(NAME board_replay_target
+    COMMAND mocapi replay ${MOCAPI_REPLAY_REFERENCE}/take --csv ${_replay_out} --no-progress)
+  set_tests_properties(board_replay_target PROPERTIES LABELS board FIXTURES_SETUP replay_bytes TIMEOUT 300)
+  add_test(NAME board_replay_same_bytes_as_host
+    COMMAND ${CMAKE_COMMAND} -E compare_files ${_replay_out} ${MOCAPI_REPLAY_REFERENCE}/host.csv)
+  set_tests_properties(board_replay_same_bytes_as_host PROPERTIES LABELS board FIXTURES_REQUIRED replay_bytes)
+endif()
