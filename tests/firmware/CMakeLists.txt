@@ -13,3 +13,8 @@ if(TARGET mocapi)
     target_compile_definitions(firmware_cli PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
   endif()
 endif()
+# Overlay PNGs and the trajectory SVG on a small rendered take (the synthesizer requires libpng,
+# so with it mocapi_fw has the overlay too).
+if(TARGET mocapi_synth_core)
+  mocapi_add_test(firmware_pictures SOURCES test_pictures.cpp LIBS mocapi_synth_core mocapi_fw LABELS firmware e2e)
+endif()
