@@ -303,13 +303,12 @@ int Tracker::outlineAgreement(int f, int bf, int c) const
 // fitting rim holds the ball's centre; slide along it and keep the depth at which the circle
 // the ball would make in view f runs along most of the fragment's outline with none of the
 // outline outside it (occluder edges lie inside: they cost nothing). With keep (a point both
-// views' rims gave), *kept says that point explains the fragment nearly as well as the best
-// depth and *out is keep.
+// views' rims gave) that explains the fragment nearly as well as the best depth, false: the
+// caller keeps its point.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55; t in mm q15_16.
 bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i &start, const Vec3i *keep,
-				Vec3i *out, bool *kept) const
+				Vec3i *out) const
 {
-	*kept = false;
 	const RayQ &ray = rays_[g][c][bg];
 	const Blob &bl = *blobs_[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
@@ -345,11 +344,8 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		const int32_t rg = apparentRadiusPxQ16(cam_[g], q, cfg_.markerRadiusMmQ16[c]);
 		if (inVolume(q) && rg > 0 &&
 		    outlineScore(f, bf, c, q, kFragmentOutTolQ16,
-				 sat32((int64_t{blobs_[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand) {
-			*out = *keep;
-			*kept = true;
-			return true;
-		}
+				 sat32((int64_t{blobs_[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
+			return false;
 	}
 	// A small fragment fits the circle over a stretch of depths (hugging its near or its far
 	// side). Among the depths within one outline point of the best, take the one nearest this
@@ -491,11 +487,8 @@ void Tracker::buildObs(int c)
 				// Smaller than a whole ball at this depth, and not merged or clipped.
 				const uint8_t bits = judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
 				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{areaScaleQ16_[c]} * kFragmentMaxShareQ16;
-				bool kept = false;
 				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
-				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p,
-						     &kept) &&
-				    !kept) {
+				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p)) {
 					fragment[f] = true;
 					rim[f] = false;
 					hasRef[f] = false;

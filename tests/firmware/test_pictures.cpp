@@ -14,8 +14,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,6 +22,7 @@
 #include "dsp/geometry.hpp"
 #include "pictures/overlay.hpp"
 #include "take.hpp"
+#include "tiny_take.hpp"
 
 namespace {
 
@@ -50,14 +49,6 @@ bool readPng(const std::string &path, Rgb8 *out)
 	const bool ok = png_image_finish_read(&im, nullptr, out->px.data(), 0, nullptr) != 0;
 	png_image_free(&im);
 	return ok;
-}
-
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::ostringstream s;
-	s << in.rdbuf();
-	return s.str();
 }
 
 size_t count(const std::string &s, const std::string &what)
@@ -226,7 +217,7 @@ TEST_F(Pictures, PlotHasALinePerMarkerAndAxisAndTheErrorPanelWithTruth)
 	EXPECT_FALSE(fs::exists(dir_ + "/no-truth.svg.tmp"));
 
 	for (const bool truth : {true, false}) {
-		const std::string svg = slurp(dir_ + (truth ? "/with-truth.svg" : "/no-truth.svg"));
+		const std::string svg = test::readFile(dir_ + (truth ? "/with-truth.svg" : "/no-truth.svg"));
 		ASSERT_EQ(svg.rfind("<svg ", 0), 0u) << "starts with the svg element";
 		ASSERT_GE(svg.size(), 7u);
 		EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");

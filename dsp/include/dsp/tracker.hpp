@@ -229,7 +229,7 @@ private:
 					     int32_t *vOut) const;
 	[[nodiscard]] bool ballInMerged(int view, int colour, int blob, int arm, int32_t *uQ16, int32_t *vQ16) const;
 	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
-					    const Vec3i &start, const Vec3i *keep, Vec3i *out, bool *kept) const;
+					    const Vec3i &start, const Vec3i *keep, Vec3i *out) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
 				       Vec3i *out, bool *rayOnly, bool *depthPredicted) const;
 	[[nodiscard]] bool inVolume(const Vec3i &p) const;
