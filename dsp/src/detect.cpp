@@ -72,7 +72,8 @@ size_t detectorBytes(const DetectConfig &config)
 	const size_t planes = size_t(config.table->count + 1) * planeBytes(config);
 	const size_t lab = alignUp8(labellerBytes(labelConfig(config)));
 	const size_t bg = config.useBackground ? backgroundBytes(config.width, config.height) : 0;
-	return 8 + table + planes + lab + kRimScratchBytes + bg;
+	const size_t map = config.chromaMap != nullptr ? 0 : alignUp8(sizeof(ChromaClassMap));
+	return 8 + table + planes + lab + kRimScratchBytes + map + bg;
 }
 
 bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
@@ -82,10 +83,12 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 	const size_t need = detectorBytes(config);
 	if (need == 0 || mem == nullptr || bytes < need)
 		return false;
+	if (config.chromaMap != nullptr && !chromaMapMatches(*config.table, *config.chromaMap))
+		return false;
 	config_ = config;
 	numClasses_ = config.table->count;
 
-	// Carve, 8-byte aligned: table, planes, scratch, labeller, background.
+	// Carve, 8-byte aligned: table, planes, scratch, labeller, rim points, chroma map, background.
 	// Addresses are handled as integers so the casts below are to aligned memory.
 	uintptr_t p = (reinterpret_cast<uintptr_t>(mem) + 7u) & ~uintptr_t{7};
 	std::memcpy(reinterpret_cast<void *>(p), config.table, sizeof(ClassTableQ));
@@ -115,6 +118,16 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 	p += lab;
 	rimPoints_ = reinterpret_cast<RimPoint *>(p);
 	p += kRimScratchBytes;
+	if (config.chromaMap != nullptr) {
+		map_ = config.chromaMap;
+	} else {
+		ChromaClassMap *own = reinterpret_cast<ChromaClassMap *>(p);
+		if (!buildChromaClassMap(*table_, own))
+			return false;
+		map_ = own;
+		config_.chromaMap = own;
+		p += alignUp8(sizeof(ChromaClassMap));
+	}
 
 	if (config.useBackground) {
 		uint8_t *bgMem = reinterpret_cast<uint8_t *>(p);
@@ -137,7 +150,7 @@ uint32_t Detector::classifyStage(const ImageView &frame)
 			status |= kDetectNoBackground;
 	}
 	if (numClasses_ > 0)
-		classifyRows(frame, bg, *table_, planes_, 0, frame.height);
+		classifyRowsFast(frame, bg, *table_, *map_, planes_, 0, frame.height);
 	return status;
 }
 

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -174,7 +175,79 @@ TEST(Classify, MasksAgreeWithDirectBoxTest) {
 	EXPECT_EQ(high & ~0x7, 0);
 }
 
+// The chroma maps of the three tables the random-frame test uses, built once.
+struct Maps {
+	std::unique_ptr<ChromaClassMap> three, eight, full;
+};
+const Maps &testMaps() {
+	static const Maps m = [] {
+		Maps r{std::make_unique<ChromaClassMap>(), std::make_unique<ChromaClassMap>(),
+		       std::make_unique<ChromaClassMap>()};
+		EXPECT_TRUE(buildChromaClassMap(table(3), r.three.get()));
+		EXPECT_TRUE(buildChromaClassMap(table(8), r.eight.get()));
+		EXPECT_TRUE(buildChromaClassMap(table(8, YuvRange::kFull), r.full.get()));
+		return r;
+	}();
+	return m;
+}
+
+// Every (y, u, v): the map's entry, read the way the kernel reads it, gives exactly
+// classBits(hsvFromYuv); the candidate bits and coarse cells agree with the entries.
+TEST(Classify, ChromaMapIsExactOverAllYuv) {
+	const Maps &maps = testMaps();
+	const struct {
+		const ChromaClassMap *map;
+		ClassTableQ t;
+	} cases[] = {{maps.three.get(), table(3)}, {maps.eight.get(), table(8)},
+		     {maps.full.get(), table(8, YuvRange::kFull)}};
+	for (const auto &cs : cases) {
+		const ChromaClassMap &m = *cs.map;
+		int64_t wrong = 0, candidates = 0, exact = 0, coarseWrong = 0;
+		for (uint32_t k = 0; k < 65536; ++k) {
+			const uint8_t u = uint8_t(k >> 8), v = uint8_t(k & 255);
+			const ChromaClass e = m.entry[k];
+			const bool cand = (m.candidate[k >> 6] >> (k & 63)) & 1u;
+			wrong += cand != (e.bits != 0);
+			coarseWrong += cand && !((m.coarse[v >> 4] >> (u >> 4)) & 1u);
+			candidates += cand;
+			exact += e.exact;
+			for (int y = 0; y < 256; ++y) {
+				const uint8_t want = classBits(cs.t, hsvFromYuv(uint8_t(y), u, v, cs.t.range));
+				uint8_t got = 0;
+				if (cand && y >= e.yLo && y <= e.yHi)
+					got = e.exact ? want : e.bits;
+				wrong += got != want;
+			}
+		}
+		EXPECT_EQ(wrong, 0);
+		EXPECT_EQ(coarseWrong, 0);
+		EXPECT_GT(candidates, 1000);
+		EXPECT_LT(exact, candidates);
+		// Every coarse cell marked holds a candidate (the prefilter is not all ones).
+		for (int cv = 0; cv < 16; ++cv)
+			for (int cu = 0; cu < 16; ++cu) {
+				if (!((m.coarse[cv] >> cu) & 1u))
+					continue;
+				bool any = false;
+				for (int du = 0; du < 16 && !any; ++du)
+					for (int dv = 0; dv < 16 && !any; ++dv)
+						any = m.entry[uint32_t(cu * 16 + du) << 8 | uint32_t(cv * 16 + dv)].bits != 0;
+				EXPECT_TRUE(any) << cu << "," << cv;
+			}
+	}
+	const ClassTableQ t3 = table(3);
+	EXPECT_TRUE(chromaMapMatches(t3, *maps.three));
+	EXPECT_FALSE(chromaMapMatches(t3, *maps.eight));
+	EXPECT_FALSE(chromaMapMatches(table(8), *maps.full));
+	ColourBoxDeg nudged[3] = {kBoxes[0], kBoxes[1], kBoxes[2]};
+	nudged[1].satLoPct += 1;
+	ClassTableQ tn;
+	ASSERT_EQ(makeClassTable(nudged, 3, YuvRange::kLimited, &tn), ClassTableStatus::kOk);
+	EXPECT_FALSE(chromaMapMatches(tn, *maps.three));
+}
+
 TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
+	const Maps &maps = testMaps();
 	std::mt19937 rng(2024);
 	int64_t setBits = 0, cases = 0;
 	for (PixelFormat f : kFormats) {
@@ -211,11 +284,16 @@ TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 							ASSERT_TRUE(bg.finish());
 						}
 						const BackgroundModel *bgp = useBg ? &bg : nullptr;
-						Planes fast(w, h, count), ref(w, h, count);
+						Planes fast(w, h, count), ref(w, h, count), viaMap(w, h, count);
 						classifyRows(fr.view, bgp, t, fast.data(), 0, h);
 						classifyRowsReference(fr.view, bgp, t, ref.data(), 0, h);
 						ASSERT_EQ(fast.store, ref.store) << "format " << int(f) << " w " << w << " h " << h
 										 << " variant " << variant << " bg " << useBg;
+						const ChromaClassMap &map = variant == 1 ? *maps.three : variant == 3 ? *maps.full : *maps.eight;
+						ASSERT_TRUE(chromaMapMatches(t, map));
+						classifyRowsFast(fr.view, bgp, t, map, viaMap.data(), 0, h);
+						ASSERT_EQ(viaMap.store, ref.store) << "map: format " << int(f) << " w " << w << " h " << h
+										   << " variant " << variant << " bg " << useBg;
 						EXPECT_EQ(countInvariantViolations(fast, 0, h), 0);
 						int wrong = 0;
 						for (int c = 0; c < count; ++c)

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -402,10 +403,17 @@ TEST(Detect, SizeFormula)
 	const ClassTableQ t = markerTable();
 	DetectConfig c = baseConfig(640, 480, PixelFormat::kI420, &t, true);
 	const size_t tbl = (sizeof(ClassTableQ) + 7) & ~size_t{7};
-	// 8 + T + (3 + 1) * 8 * 10 * 480 + (36 * 4096 + 24 * 320 + 8) + 16 * 640 * 480
-	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + 4915200);
+	const size_t map = (sizeof(ChromaClassMap) + 7) & ~size_t{7};
+	// 8 + T + (3 + 1) * 8 * 10 * 480 + (36 * 4096 + 24 * 320 + 8) + 12288 + M + 16 * 640 * 480
+	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + map + 4915200);
 	c.useBackground = false;
+	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + map);
+	// A shared map is not carved from the detector's memory.
+	const auto shared = std::make_unique<ChromaClassMap>();
+	ASSERT_TRUE(buildChromaClassMap(t, shared.get()));
+	c.chromaMap = shared.get();
 	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288);
+	c.chromaMap = nullptr;
 	c.width = 0;
 	EXPECT_EQ(detectorBytes(c), 0u);
 	c.width = 640;

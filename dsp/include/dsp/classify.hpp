@@ -119,6 +119,53 @@ void classifyRows(const ImageView &src, const BackgroundModel *bg, const ClassTa
 void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
 			   const BitPlane *planes, int32_t row0, int32_t row1);
 
+// Chroma class map: the class boxes re-expressed on (U, V), built once at start-up
+// from a ClassTableQ, so that the per-frame kernel (classifyRowsFast) needs no HSV.
+// For every chroma pair k = u << 8 | v, let M(y) = classBits(hsvFromYuv(y, u, v)),
+// y = 0..255 (the exact per-pixel function, so the map is exact by construction):
+//   entry[k].bits == 0           no luma puts this chroma in any class;
+//   otherwise yLo / yHi are the first and last y with M(y) != 0 and
+//     exact == 0: M(y) == bits for every y in [yLo, yHi] (one interval, one class set);
+//     exact == 1: M is not of that form (classes with different luma intervals, or a
+//                 hue that wobbles across a box edge by the rounding of R, G, B); bits is
+//                 the OR of M over [yLo, yHi] and the kernel recomputes M(y) there.
+// candidate[] has bit k set iff entry[k].bits != 0 (8 KB, stays in L1); coarse[v >> 4]
+// has bit (u >> 4) set iff some candidate lies in that 16 x 16 chroma cell (a
+// conservative prefilter for the vector kernels).
+// Memory: sizeof(ChromaClassMap), about 264 KB; plain data, caller-owned, one map may
+// serve every detector built from the same table.
+struct ChromaClass {
+	uint8_t yLo = 0;
+	uint8_t yHi = 0;
+	uint8_t bits = 0;
+	uint8_t exact = 0;
+};
+
+struct ChromaClassMap {
+	int32_t count = 0;                   // of the source table
+	YuvRange range = YuvRange::kLimited;  // of the source table
+	HsvBoxQ box[kClassTableCapacity];    // of the source table (chromaMapMatches)
+	uint16_t coarse[16] = {};
+	uint64_t candidate[65536 / 64] = {};
+	ChromaClass entry[65536];
+};
+
+// Fills *map from t: exhaustive over all 2^24 (y, u, v), about 0.1-0.3 s on a desktop
+// core. False if an argument is null.
+[[nodiscard]] bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map);
+// True when map was built from a table with t's count, range and boxes.
+[[nodiscard]] bool chromaMapMatches(const ClassTableQ &t, const ChromaClassMap &map);
+
+// The same contract and the same bits as classifyRows / classifyRowsReference, through
+// the chroma map (which must match table, chromaMapMatches): per chroma pair one
+// candidate-bit test; only candidate pixels get the luma interval test, the exact
+// recomputation where the entry says so, and the background test. Rows with no
+// candidate cost one pass over their chroma.
+// Scaling and overflow: table lookups and 8-bit compares; the exact recomputation and
+// the background distance are those of classifyRows.
+void classifyRowsFast(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
+		      const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1);
+
 // Y, U, V of pixel (col, row) of any view (the chroma sample rule of image.hpp).
 struct Yuv8 {
 	uint8_t y = 0;

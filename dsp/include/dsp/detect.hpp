@@ -28,7 +28,8 @@ struct DetectResult {
 	uint32_t status = kDetectOk;
 };
 
-struct ClassTableQ;  // classify.hpp (which includes this header)
+struct ClassTableQ;      // classify.hpp (which includes this header)
+struct ChromaClassMap;  // classify.hpp
 
 inline constexpr int32_t kMaxMorphIterations = 16;
 
@@ -40,6 +41,10 @@ struct DetectConfig {
 	// Classes 0 .. table->count - 1 (makeClassTable in classify.hpp). Copied into
 	// the detector's memory by init(); need not outlive it.
 	const ClassTableQ *table = nullptr;
+	// The chroma class map of *table (buildChromaClassMap), read by classification every
+	// frame; not copied, must outlive the detector; one map may serve several detectors.
+	// nullptr: init() builds one into the detector's memory (about 0.2 s, see classify.hpp).
+	const ChromaClassMap *chromaMap = nullptr;
 	bool useBackground = false;      // drop pixels matching the learned empty scene
 	BackgroundConfig background{};   // its tolerances (background.hpp)
 	int32_t openIterations = 1;      // 0..kMaxMorphIterations
@@ -58,9 +63,10 @@ struct DetectConfig {
 //                 + (N + 1) * P                              class planes + morphology scratch
 //                 + L rounded up to a multiple of 8          labeller (shared by the classes)
 //                 + 12 * kRimMaxPoints                       rim outline points (12288, rim.hpp)
+//                 + (chromaMap ? 0 : M)                      M = sizeof(ChromaClassMap) rounded up to 8
 //                 + (useBackground ? backgroundBytes(width, height) : 0)   (16 * w * h)
-// e.g. 640x480, 3 classes, background on, default capacities:
-//   8 + T + 4 * 38400 + 155144 + 12288 + 4915200 = 5236240 + T bytes (T is about 2.1 KB).
+// e.g. 640x480, 3 classes, background on, default capacities, a shared map:
+//   8 + T + 4 * 38400 + 155144 + 12288 + 4915200 = 5236240 + T bytes (T is about 10.3 KB).
 // Returns 0 for an invalid config (see Detector::init).
 [[nodiscard]] size_t detectorBytes(const DetectConfig &config);
 
@@ -75,8 +81,8 @@ class Detector {
 public:
 	// Validates the config and carves `mem`. False on an invalid config (size
 	// outside 1..32767, table null or its count outside 0..kMaxClasses,
-	// iterations outside 0..kMaxMorphIterations, capacities < 1) or a null or
-	// short buffer. May be called again to reconfigure.
+	// iterations outside 0..kMaxMorphIterations, capacities < 1, a chromaMap not
+	// built from *table) or a null or short buffer. May be called again to reconfigure.
 	[[nodiscard]] bool init(const DetectConfig &config, uint8_t *mem, size_t bytes);
 
 	// The background model (initialised by init() when useBackground; otherwise
@@ -111,6 +117,7 @@ private:
 
 	DetectConfig config_{};
 	const ClassTableQ *table_ = nullptr;  // the copy inside the caller's memory
+	const ChromaClassMap *map_ = nullptr;  // the caller's, or built inside the caller's memory
 	int32_t numClasses_ = 0;
 	BitPlane planes_[kMaxClasses]{};
 	BitPlane scratch_{};

@@ -3,6 +3,7 @@
 #include "app/dsp_config.hpp"
 #include "calib/calib_file.hpp"
 #include "calib/camera_q.hpp"
+#include "dsp/classify.hpp"
 #include "hal/clock.hpp"
 
 namespace mocapi::fw {
@@ -29,6 +30,13 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 	dsp::DetectConfig dc;
 	if (!makeDetectConfig(config, width, height, format, &table, &dc, err))
 		return false;
+	// One chroma class map (built once, ~264 KB) serves both cameras' detectors.
+	chromaMap_ = std::make_unique<dsp::ChromaClassMap>();
+	if (!dsp::buildChromaClassMap(table, chromaMap_.get())) {
+		*err = "chroma class map could not be built";
+		return false;
+	}
+	dc.chromaMap = chromaMap_.get();
 	const size_t bytes = dsp::detectorBytes(dc);
 	if (bytes == 0) {
 		*err = "detector configuration rejected for " + std::to_string(width) + "x" +

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "calib/calib_model.hpp"
+#include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
 #include "dsp/geometry.hpp"
 #include "dsp/pose.hpp"
@@ -52,6 +53,7 @@ public:
 	[[nodiscard]] dsp::PixelFormat format() const { return format_; }
 
 private:
+	std::unique_ptr<dsp::ChromaClassMap> chromaMap_;  // shared by both detectors
 	dsp::Detector det_[2];
 	std::vector<uint8_t> mem_[2];
 	dsp::DetectResult result_[2];

@@ -1,0 +1,221 @@
+// Colour classification through the chroma class map (classify.hpp): building the map
+// once from the exact HSV boxes, and the per-frame kernel that reads it.
+#include "dsp/classify.hpp"
+
+namespace mocapi::dsp {
+
+namespace {
+
+inline const uint8_t *rowPtr(const uint8_t *plane, int32_t stride, int32_t row) {
+	return plane + int64_t{row} * stride;
+}
+
+// M(y) for y = 0..255 of one chroma pair. Scaling and overflow: the q1_16 sums of
+// rgbFromYuv (hsv.hpp), regrouped (chroma terms once) but the same integers.
+void classesOverLuma(const ClassTableQ &t, const YuvMatrixQ16 &m, int32_t u, int32_t v, uint8_t *out) {
+	const int32_t du = u - 128;
+	const int32_t dv = v - 128;
+	const int32_t rt = m.crv * dv + (1 << 15);
+	const int32_t gt = (1 << 15) - m.cgu * du - m.cgv * dv;
+	const int32_t bt = m.cbu * du + (1 << 15);
+	for (int32_t y = 0; y < 256; ++y) {
+		const int32_t yt = m.cy * (y - m.yOffset);
+		const Hsv h = hsvFromRgb(detail::clamp255((yt + rt) >> 16), detail::clamp255((yt + gt) >> 16),
+					 detail::clamp255((yt + bt) >> 16));
+		out[y] = classBits(t, h);
+	}
+}
+
+// How a row's chroma pairs are laid out: pair i has u at u[i * step], v at v[i * step].
+struct ChromaRow {
+	const uint8_t *u;
+	const uint8_t *v;
+	int32_t step;
+};
+
+// Luma of pixel x of row r (x < width).
+template <PixelFormat F>
+inline uint32_t lumaAt(const uint8_t *yRow, int32_t x) {
+	if constexpr (F == PixelFormat::kYuyv)
+		return yRow[2 * x];
+	else if constexpr (F == PixelFormat::kUyvy)
+		return yRow[2 * x + 1];
+	else
+		return yRow[x];
+}
+
+template <PixelFormat F>
+inline ChromaRow chromaRow(const ImageView &s, int32_t r) {
+	if constexpr (F == PixelFormat::kYuyv) {
+		const uint8_t *p = rowPtr(s.plane0, s.stride0, r);
+		return ChromaRow{p + 1, p + 3, 4};
+	} else if constexpr (F == PixelFormat::kUyvy) {
+		const uint8_t *p = rowPtr(s.plane0, s.stride0, r);
+		return ChromaRow{p, p + 2, 4};
+	} else if constexpr (F == PixelFormat::kNv12 || F == PixelFormat::kNv21) {
+		const uint8_t *p = rowPtr(s.plane1, s.stride1, r >> 1);
+		return F == PixelFormat::kNv12 ? ChromaRow{p, p + 1, 2} : ChromaRow{p + 1, p, 2};
+	} else {
+		const int32_t cr = F == PixelFormat::kI420 ? r >> 1 : r;
+		return ChromaRow{rowPtr(s.plane1, s.stride1, cr), rowPtr(s.plane2, s.stride2, cr), 1};
+	}
+}
+
+constexpr int32_t kBlockPairs = 256;  // candidate indices gathered per block (stack)
+
+// First pass over pairs [p0, p0 + n) of a row: the indices of candidate pairs, in order.
+inline int32_t candidatePairs(const ChromaRow &c, int32_t p0, int32_t n, const uint64_t *cand,
+			      uint16_t *out) {
+	int32_t k = 0;
+	const uint8_t *u = c.u + int64_t{p0} * c.step;
+	const uint8_t *v = c.v + int64_t{p0} * c.step;
+	for (int32_t i = 0; i < n; ++i) {
+		const uint32_t key = uint32_t{u[i * c.step]} << 8 | v[i * c.step];
+		// Branch-free append: the slot is written always, kept only for candidates.
+		out[k] = static_cast<uint16_t>(p0 + i);
+		k += static_cast<int32_t>((cand[key >> 6] >> (key & 63)) & 1u);
+	}
+	return k;
+}
+
+template <PixelFormat F, YuvRange R>
+void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &t,
+		       const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1) {
+	const int32_t w = src.width;
+	const int32_t nw = wordsPerRow(w);
+	const int32_t count = t.count;
+	const int32_t pairs = (w + 1) >> 1;
+	const int32_t lw = bg != nullptr ? bg->config().lumaWeightQ8 : 0;
+	uint16_t idx[kBlockPairs];
+	for (int32_t r = row0; r < row1; ++r) {
+		uint64_t *rows[kClassTableCapacity];
+		for (int32_t c = 0; c < count; ++c) {
+			rows[c] = planes[c].row(r);
+			for (int32_t i = 0; i < nw; ++i)
+				rows[c][i] = 0;
+		}
+		const ChromaRow cr = chromaRow<F>(src, r);
+		const uint8_t *yRow = rowPtr(src.plane0, src.stride0, r);
+		const BackgroundPixel *bgRow = bg != nullptr ? bg->row(r) : nullptr;
+		for (int32_t p0 = 0; p0 < pairs; p0 += kBlockPairs) {
+			const int32_t n = pairs - p0 < kBlockPairs ? pairs - p0 : kBlockPairs;
+			const int32_t k = candidatePairs(cr, p0, n, map.candidate, idx);
+			for (int32_t j = 0; j < k; ++j) {
+				const int32_t p = idx[j];
+				const uint8_t u = cr.u[int64_t{p} * cr.step];
+				const uint8_t v = cr.v[int64_t{p} * cr.step];
+				const ChromaClass e = map.entry[uint32_t{u} << 8 | v];
+				const int32_t xEnd = 2 * p + 2 < w ? 2 * p + 2 : w;
+				for (int32_t x = 2 * p; x < xEnd; ++x) {
+					const uint32_t y = lumaAt<F>(yRow, x);
+					if (y - uint32_t{e.yLo} > uint32_t{e.yHi} - uint32_t{e.yLo})
+						continue;  // unsigned: below yLo wraps to a large value
+					uint32_t bits = e.bits;
+					if (e.exact)
+						bits = classBits(t, hsvFromYuv(static_cast<uint8_t>(y), u, v, R));
+					if (bits == 0)
+						continue;
+					if (bgRow != nullptr &&
+					    backgroundDistance(bgRow[x], lw, static_cast<int32_t>(y), u, v) <= bgRow[x].tol)
+						continue;
+					const uint64_t bit = uint64_t{1} << (x & 63);
+					for (int32_t c = 0; c < count; ++c)
+						rows[c][x >> 6] |= ((bits >> c) & 1u) ? bit : 0;
+				}
+			}
+		}
+	}
+}
+
+template <PixelFormat F>
+void classifyRowsFastF(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &t,
+		       const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1) {
+	if (t.range == YuvRange::kFull)
+		classifyRowsFastT<F, YuvRange::kFull>(src, bg, t, map, planes, row0, row1);
+	else
+		classifyRowsFastT<F, YuvRange::kLimited>(src, bg, t, map, planes, row0, row1);
+}
+
+} // namespace
+
+bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
+	if (map == nullptr)
+		return false;
+	map->count = t.count;
+	map->range = t.range;
+	for (int32_t c = 0; c < kClassTableCapacity; ++c)
+		map->box[c] = t.box[c];
+	for (auto &w : map->coarse)
+		w = 0;
+	for (auto &w : map->candidate)
+		w = 0;
+	const YuvMatrixQ16 &m = yuvMatrix(t.range);
+	uint8_t bits[256];
+	for (uint32_t k = 0; k < 65536; ++k) {
+		const int32_t u = static_cast<int32_t>(k >> 8);
+		const int32_t v = static_cast<int32_t>(k & 255);
+		ChromaClass e{};
+		if (t.count > 0) {
+			classesOverLuma(t, m, u, v, bits);
+			int32_t lo = 256, hi = -1;
+			uint32_t any = 0;
+			for (int32_t y = 0; y < 256; ++y) {
+				if (bits[y] == 0)
+					continue;
+				lo = lo == 256 ? y : lo;
+				hi = y;
+				any |= bits[y];
+			}
+			if (any != 0) {
+				bool oneSet = true;
+				for (int32_t y = lo; y <= hi; ++y)
+					oneSet = oneSet && bits[y] == any;
+				e = ChromaClass{static_cast<uint8_t>(lo), static_cast<uint8_t>(hi), static_cast<uint8_t>(any),
+						static_cast<uint8_t>(oneSet ? 0 : 1)};
+				map->candidate[k >> 6] |= uint64_t{1} << (k & 63);
+				map->coarse[v >> 4] = static_cast<uint16_t>(map->coarse[v >> 4] | (1u << (u >> 4)));
+			}
+		}
+		map->entry[k] = e;
+	}
+	return true;
+}
+
+bool chromaMapMatches(const ClassTableQ &t, const ChromaClassMap &map) {
+	if (map.count != t.count || map.range != t.range)
+		return false;
+	for (int32_t c = 0; c < t.count; ++c) {
+		const HsvBoxQ &a = t.box[c];
+		const HsvBoxQ &b = map.box[c];
+		if (a.hueLo != b.hueLo || a.hueHi != b.hueHi || a.satLo != b.satLo || a.satHi != b.satHi ||
+		    a.valLo != b.valLo || a.valHi != b.valHi)
+			return false;
+	}
+	return true;
+}
+
+void classifyRowsFast(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
+		      const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1) {
+	row0 = row0 < 0 ? 0 : row0;
+	row1 = row1 > src.height ? src.height : row1;
+	if (row0 >= row1 || src.width <= 0 || table.count <= 0)
+		return;
+	if (bg != nullptr && (!bg->ready() || bg->width() != src.width || bg->height() != src.height))
+		bg = nullptr;
+	switch (src.format) {
+	case PixelFormat::kYuyv:
+		return classifyRowsFastF<PixelFormat::kYuyv>(src, bg, table, map, planes, row0, row1);
+	case PixelFormat::kUyvy:
+		return classifyRowsFastF<PixelFormat::kUyvy>(src, bg, table, map, planes, row0, row1);
+	case PixelFormat::kNv12:
+		return classifyRowsFastF<PixelFormat::kNv12>(src, bg, table, map, planes, row0, row1);
+	case PixelFormat::kNv21:
+		return classifyRowsFastF<PixelFormat::kNv21>(src, bg, table, map, planes, row0, row1);
+	case PixelFormat::kI420:
+		return classifyRowsFastF<PixelFormat::kI420>(src, bg, table, map, planes, row0, row1);
+	case PixelFormat::kI422:
+		return classifyRowsFastF<PixelFormat::kI422>(src, bg, table, map, planes, row0, row1);
+	}
+}
+
+} // namespace mocapi::dsp
