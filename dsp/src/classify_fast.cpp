@@ -2,6 +2,8 @@
 // once from the exact HSV boxes, and the per-frame kernel that reads it.
 #include "dsp/classify.hpp"
 
+#include "dsp/candidates.hpp"
+
 namespace mocapi::dsp {
 
 namespace {
@@ -63,24 +65,30 @@ inline ChromaRow chromaRow(const ImageView &s, int32_t r) {
 
 constexpr int32_t kBlockPairs = 256;  // candidate indices gathered per block (stack)
 
-// First pass over pairs [p0, p0 + n) of a row: the indices of candidate pairs, in order.
-inline int32_t candidatePairs(const ChromaRow &c, int32_t p0, int32_t n, const uint64_t *cand,
-			      uint16_t *out) {
-	int32_t k = 0;
-	const uint8_t *u = c.u + int64_t{p0} * c.step;
-	const uint8_t *v = c.v + int64_t{p0} * c.step;
-	for (int32_t i = 0; i < n; ++i) {
-		const uint32_t key = uint32_t{u[i * c.step]} << 8 | v[i * c.step];
-		// Branch-free append: the slot is written always, kept only for candidates.
-		out[k] = static_cast<uint16_t>(p0 + i);
-		k += static_cast<int32_t>((cand[key >> 6] >> (key & 63)) & 1u);
+using CandidateFn = int32_t (*)(const uint8_t *, const uint8_t *, int32_t, int32_t, const ChromaClassMap &,
+				uint16_t *);
+
+CandidateFn candidateKernel(SimdLevel level) {
+	switch (level) {
+#if defined(MOCAPI_DSP_X86_SIMD)
+	case SimdLevel::kSse41:
+		return candidatePairsSse41;
+	case SimdLevel::kAvx2:
+		return candidatePairsAvx2;
+#endif
+#if defined(MOCAPI_DSP_NEON)
+	case SimdLevel::kNeon:
+		return candidatePairsNeon;
+#endif
+	default:
+		return candidatePairsPortable;
 	}
-	return k;
 }
 
 template <PixelFormat F, YuvRange R>
 void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &t,
-		       const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1) {
+		       const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1,
+		       CandidateFn candidates) {
 	const int32_t w = src.width;
 	const int32_t nw = wordsPerRow(w);
 	const int32_t count = t.count;
@@ -99,9 +107,10 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 		const BackgroundPixel *bgRow = bg != nullptr ? bg->row(r) : nullptr;
 		for (int32_t p0 = 0; p0 < pairs; p0 += kBlockPairs) {
 			const int32_t n = pairs - p0 < kBlockPairs ? pairs - p0 : kBlockPairs;
-			const int32_t k = candidatePairs(cr, p0, n, map.candidate, idx);
+			const int32_t k = candidates(cr.u + int64_t{p0} * cr.step, cr.v + int64_t{p0} * cr.step,
+						     cr.step, n, map, idx);
 			for (int32_t j = 0; j < k; ++j) {
-				const int32_t p = idx[j];
+				const int32_t p = p0 + idx[j];
 				const uint8_t u = cr.u[int64_t{p} * cr.step];
 				const uint8_t v = cr.v[int64_t{p} * cr.step];
 				const ChromaClass e = map.entry[uint32_t{u} << 8 | v];
@@ -129,11 +138,12 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 
 template <PixelFormat F>
 void classifyRowsFastF(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &t,
-		       const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1) {
+		       const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1,
+		       CandidateFn fn) {
 	if (t.range == YuvRange::kFull)
-		classifyRowsFastT<F, YuvRange::kFull>(src, bg, t, map, planes, row0, row1);
+		classifyRowsFastT<F, YuvRange::kFull>(src, bg, t, map, planes, row0, row1, fn);
 	else
-		classifyRowsFastT<F, YuvRange::kLimited>(src, bg, t, map, planes, row0, row1);
+		classifyRowsFastT<F, YuvRange::kLimited>(src, bg, t, map, planes, row0, row1, fn);
 }
 
 } // namespace
@@ -151,6 +161,7 @@ bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 		w = 0;
 	const YuvMatrixQ16 &m = yuvMatrix(t.range);
 	uint8_t bits[256];
+	int32_t nearest = 128;  // min over candidates of max(|u - 128|, |v - 128|)
 	for (uint32_t k = 0; k < 65536; ++k) {
 		const int32_t u = static_cast<int32_t>(k >> 8);
 		const int32_t v = static_cast<int32_t>(k & 255);
@@ -173,12 +184,38 @@ bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 				e = ChromaClass{static_cast<uint8_t>(lo), static_cast<uint8_t>(hi), static_cast<uint8_t>(any),
 						static_cast<uint8_t>(oneSet ? 0 : 1)};
 				map->candidate[k >> 6] |= uint64_t{1} << (k & 63);
+				const int32_t du = u > 128 ? u - 128 : 128 - u;
+				const int32_t dv = v > 128 ? v - 128 : 128 - v;
+				const int32_t d = du > dv ? du : dv;
+				nearest = d < nearest ? d : nearest;
 				map->coarse[v >> 4] = static_cast<uint16_t>(map->coarse[v >> 4] | (1u << (u >> 4)));
 			}
 		}
 		map->entry[k] = e;
 	}
+	map->greyRadius = nearest - 1;
 	return true;
+}
+
+bool simdLevelBuilt(SimdLevel level) {
+	switch (level) {
+	case SimdLevel::kPortable:
+		return true;
+	case SimdLevel::kSse41:
+	case SimdLevel::kAvx2:
+#if defined(MOCAPI_DSP_X86_SIMD)
+		return true;
+#else
+		return false;
+#endif
+	case SimdLevel::kNeon:
+#if defined(MOCAPI_DSP_NEON)
+		return true;
+#else
+		return false;
+#endif
+	}
+	return false;
 }
 
 bool chromaMapMatches(const ClassTableQ &t, const ChromaClassMap &map) {
@@ -195,26 +232,28 @@ bool chromaMapMatches(const ClassTableQ &t, const ChromaClassMap &map) {
 }
 
 void classifyRowsFast(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
-		      const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1) {
+		      const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1,
+		      SimdLevel level) {
 	row0 = row0 < 0 ? 0 : row0;
 	row1 = row1 > src.height ? src.height : row1;
 	if (row0 >= row1 || src.width <= 0 || table.count <= 0)
 		return;
 	if (bg != nullptr && (!bg->ready() || bg->width() != src.width || bg->height() != src.height))
 		bg = nullptr;
+	const CandidateFn fn = candidateKernel(level);
 	switch (src.format) {
 	case PixelFormat::kYuyv:
-		return classifyRowsFastF<PixelFormat::kYuyv>(src, bg, table, map, planes, row0, row1);
+		return classifyRowsFastF<PixelFormat::kYuyv>(src, bg, table, map, planes, row0, row1, fn);
 	case PixelFormat::kUyvy:
-		return classifyRowsFastF<PixelFormat::kUyvy>(src, bg, table, map, planes, row0, row1);
+		return classifyRowsFastF<PixelFormat::kUyvy>(src, bg, table, map, planes, row0, row1, fn);
 	case PixelFormat::kNv12:
-		return classifyRowsFastF<PixelFormat::kNv12>(src, bg, table, map, planes, row0, row1);
+		return classifyRowsFastF<PixelFormat::kNv12>(src, bg, table, map, planes, row0, row1, fn);
 	case PixelFormat::kNv21:
-		return classifyRowsFastF<PixelFormat::kNv21>(src, bg, table, map, planes, row0, row1);
+		return classifyRowsFastF<PixelFormat::kNv21>(src, bg, table, map, planes, row0, row1, fn);
 	case PixelFormat::kI420:
-		return classifyRowsFastF<PixelFormat::kI420>(src, bg, table, map, planes, row0, row1);
+		return classifyRowsFastF<PixelFormat::kI420>(src, bg, table, map, planes, row0, row1, fn);
 	case PixelFormat::kI422:
-		return classifyRowsFastF<PixelFormat::kI422>(src, bg, table, map, planes, row0, row1);
+		return classifyRowsFastF<PixelFormat::kI422>(src, bg, table, map, planes, row0, row1, fn);
 	}
 }
 

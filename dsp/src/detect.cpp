@@ -150,7 +150,7 @@ uint32_t Detector::classifyStage(const ImageView &frame)
 			status |= kDetectNoBackground;
 	}
 	if (numClasses_ > 0)
-		classifyRowsFast(frame, bg, *table_, *map_, planes_, 0, frame.height);
+		classifyRowsFast(frame, bg, *table_, *map_, planes_, 0, frame.height, config_.simd);
 	return status;
 }
 

@@ -191,6 +191,85 @@ const Maps &testMaps() {
 	return m;
 }
 
+// The classification kernels this build has and this CPU runs.
+std::vector<SimdLevel> runnableLevels() {
+	std::vector<SimdLevel> l{SimdLevel::kPortable};
+#if defined(__x86_64__)
+	if (simdLevelBuilt(SimdLevel::kSse41) && __builtin_cpu_supports("sse4.1"))
+		l.push_back(SimdLevel::kSse41);
+	if (simdLevelBuilt(SimdLevel::kAvx2) && __builtin_cpu_supports("avx2"))
+		l.push_back(SimdLevel::kAvx2);
+#endif
+	if (simdLevelBuilt(SimdLevel::kNeon))
+		l.push_back(SimdLevel::kNeon);
+	return l;
+}
+
+// Grey walls with sensor noise (the vector kernels' skip path), small saturated discs,
+// every layout, odd widths, padded and negative strides, with and without background:
+// every kernel level gives the reference's bits.
+TEST(Classify, FastLevelsBitExactOnGreyScenes) {
+	const Maps &maps = testMaps();
+	const ClassTableQ t = table(3);
+	std::mt19937 rng(31);
+	std::uniform_int_distribution<int> noise(-5, 5);
+	int64_t setBits = 0;
+	for (PixelFormat f : kFormats) {
+		const bool v420 = is420(f);
+		for (int32_t w : {1, 17, 63, 65, 130, 257, 641}) {
+			const int32_t h = 7;
+			Logical l = makeLogical(w, h, v420);
+			for (auto &x : l.y)
+				x = uint8_t(110 + noise(rng));
+			for (auto &x : l.u)
+				x = uint8_t(128 + noise(rng));
+			for (auto &x : l.v)
+				x = uint8_t(128 + noise(rng));
+			// A few chroma samples of each class's colour (and random ones) along the rows.
+			const Code cols[4] = {yuvOf(255, 40, 30), yuvOf(240, 220, 40), yuvOf(60, 140, 255),
+					      {uint8_t(rng()), uint8_t(rng()), uint8_t(rng())}};
+			for (int k = 0; k < 3 * w / 8 + 1; ++k) {
+				const size_t i = size_t(rng()) % l.u.size();
+				const Code &c = cols[rng() % 4];
+				l.u[i] = c.u;
+				l.v[i] = c.v;
+				const size_t yi = size_t(rng()) % l.y.size();
+				l.y[yi] = c.y;
+			}
+			for (int variant = 0; variant < 4; ++variant) {
+				const int32_t pad = (variant & 1) ? 5 : 0;
+				const bool flip = variant & 2;
+				const Frame base = pack(l, f, pad, rng);
+				const Frame fr = flip ? flipRows(base) : base;
+				std::vector<uint64_t> mem(backgroundBytes(w, h) / 8 + 1);
+				BackgroundModel bg;
+				Logical lb = l;
+				for (size_t i = 0; i < lb.y.size(); i += 2)
+					lb.y[i] = uint8_t(lb.y[i] ^ 0x80);
+				Frame bf = pack(lb, f, pad, rng);
+				ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
+				ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view));
+				ASSERT_TRUE(bg.finish());
+				for (const BackgroundModel *bgp : {static_cast<const BackgroundModel *>(nullptr),
+								      static_cast<const BackgroundModel *>(&bg)}) {
+					Planes ref(w, h, 3);
+					classifyRowsReference(fr.view, bgp, t, ref.data(), 0, h);
+					for (int c = 0; c < 3; ++c)
+						setBits += ref.popcount(c);
+					for (SimdLevel level : runnableLevels()) {
+						Planes got(w, h, 3);
+						classifyRowsFast(fr.view, bgp, t, *maps.three, got.data(), 0, h, level);
+						ASSERT_EQ(got.store, ref.store) << "format " << int(f) << " w " << w << " variant "
+										<< variant << " level " << int(level);
+					}
+				}
+			}
+		}
+	}
+	EXPECT_GT(setBits, 500);
+}
+
+
 // Every (y, u, v): the map's entry, read the way the kernel reads it, gives exactly
 // classBits(hsvFromYuv); the candidate bits and coarse cells agree with the entries.
 TEST(Classify, ChromaMapIsExactOverAllYuv) {
@@ -284,16 +363,20 @@ TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 							ASSERT_TRUE(bg.finish());
 						}
 						const BackgroundModel *bgp = useBg ? &bg : nullptr;
-						Planes fast(w, h, count), ref(w, h, count), viaMap(w, h, count);
+						Planes fast(w, h, count), ref(w, h, count);
 						classifyRows(fr.view, bgp, t, fast.data(), 0, h);
 						classifyRowsReference(fr.view, bgp, t, ref.data(), 0, h);
 						ASSERT_EQ(fast.store, ref.store) << "format " << int(f) << " w " << w << " h " << h
 										 << " variant " << variant << " bg " << useBg;
 						const ChromaClassMap &map = variant == 1 ? *maps.three : variant == 3 ? *maps.full : *maps.eight;
 						ASSERT_TRUE(chromaMapMatches(t, map));
-						classifyRowsFast(fr.view, bgp, t, map, viaMap.data(), 0, h);
-						ASSERT_EQ(viaMap.store, ref.store) << "map: format " << int(f) << " w " << w << " h " << h
-										   << " variant " << variant << " bg " << useBg;
+						for (SimdLevel level : runnableLevels()) {
+							Planes viaMap(w, h, count);
+							classifyRowsFast(fr.view, bgp, t, map, viaMap.data(), 0, h, level);
+							ASSERT_EQ(viaMap.store, ref.store) << "map: format " << int(f) << " w " << w << " h " << h
+											   << " variant " << variant << " bg " << useBg
+											   << " level " << int(level);
+						}
 						EXPECT_EQ(countInvariantViolations(fast, 0, h), 0);
 						int wrong = 0;
 						for (int c = 0; c < count; ++c)

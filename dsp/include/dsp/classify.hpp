@@ -130,8 +130,10 @@ void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, cons
 //                 hue that wobbles across a box edge by the rounding of R, G, B); bits is
 //                 the OR of M over [yLo, yHi] and the kernel recomputes M(y) there.
 // candidate[] has bit k set iff entry[k].bits != 0 (8 KB, stays in L1); coarse[v >> 4]
-// has bit (u >> 4) set iff some candidate lies in that 16 x 16 chroma cell (a
-// conservative prefilter for the vector kernels).
+// has bit (u >> 4) set iff some candidate lies in that 16 x 16 chroma cell. greyRadius:
+// the largest r such that no candidate has |u - 128| <= r and |v - 128| <= r (-1 when
+// (128, 128) itself is a candidate): the vector kernels skip pairs in that grey square
+// without a table look-up (candidates.hpp).
 // Memory: sizeof(ChromaClassMap), about 264 KB; plain data, caller-owned, one map may
 // serve every detector built from the same table.
 struct ChromaClass {
@@ -145,6 +147,7 @@ struct ChromaClassMap {
 	int32_t count = 0;                   // of the source table
 	YuvRange range = YuvRange::kLimited;  // of the source table
 	HsvBoxQ box[kClassTableCapacity];    // of the source table (chromaMapMatches)
+	int32_t greyRadius = -1;
 	uint16_t coarse[16] = {};
 	uint64_t candidate[65536 / 64] = {};
 	ChromaClass entry[65536];
@@ -156,15 +159,23 @@ struct ChromaClassMap {
 // True when map was built from a table with t's count, range and boxes.
 [[nodiscard]] bool chromaMapMatches(const ClassTableQ &t, const ChromaClassMap &map);
 
+// Which first-pass kernel classifyRowsFast runs (candidates.hpp). The caller picks one
+// the CPU has: on x86-64 by its CPU features at start-up, on ARM kNeon when built for a
+// board with NEON. Every level gives the same bits; a level this build of the library
+// does not contain (simdLevelBuilt) runs the portable kernel.
+enum class SimdLevel : uint8_t { kPortable, kSse41, kAvx2, kNeon };
+[[nodiscard]] bool simdLevelBuilt(SimdLevel level);
+
 // The same contract and the same bits as classifyRows / classifyRowsReference, through
 // the chroma map (which must match table, chromaMapMatches): per chroma pair one
 // candidate-bit test; only candidate pixels get the luma interval test, the exact
 // recomputation where the entry says so, and the background test. Rows with no
-// candidate cost one pass over their chroma.
+// candidate cost one pass over their chroma; `level` picks that pass's kernel.
 // Scaling and overflow: table lookups and 8-bit compares; the exact recomputation and
 // the background distance are those of classifyRows.
 void classifyRowsFast(const ImageView &src, const BackgroundModel *bg, const ClassTableQ &table,
-		      const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1);
+		      const ChromaClassMap &map, const BitPlane *planes, int32_t row0, int32_t row1,
+		      SimdLevel level = SimdLevel::kPortable);
 
 // Y, U, V of pixel (col, row) of any view (the chroma sample rule of image.hpp).
 struct Yuv8 {

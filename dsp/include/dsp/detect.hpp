@@ -14,6 +14,7 @@
 
 #include "dsp/background.hpp"
 #include "dsp/bitplane.hpp"
+#include "dsp/classify.hpp"
 #include "dsp/image.hpp"
 #include "dsp/label.hpp"
 #include "dsp/morphology.hpp"
@@ -27,9 +28,6 @@ struct DetectResult {
 	uint8_t numClasses = 0;
 	uint32_t status = kDetectOk;
 };
-
-struct ClassTableQ;      // classify.hpp (which includes this header)
-struct ChromaClassMap;  // classify.hpp
 
 inline constexpr int32_t kMaxMorphIterations = 16;
 
@@ -45,6 +43,9 @@ struct DetectConfig {
 	// frame; not copied, must outlive the detector; one map may serve several detectors.
 	// nullptr: init() builds one into the detector's memory (about 0.2 s, see classify.hpp).
 	const ChromaClassMap *chromaMap = nullptr;
+	// Kernel of classification's first pass (classify.hpp), picked by the caller for the
+	// CPU at hand; every level gives the same bits.
+	SimdLevel simd = SimdLevel::kPortable;
 	bool useBackground = false;      // drop pixels matching the learned empty scene
 	BackgroundConfig background{};   // its tolerances (background.hpp)
 	int32_t openIterations = 1;      // 0..kMaxMorphIterations
@@ -88,6 +89,7 @@ public:
 	// The background model (initialised by init() when useBackground; otherwise
 	// an uninitialised model whose accumulate() returns false).
 	[[nodiscard]] BackgroundModel &background() { return background_; }
+	[[nodiscard]] const BackgroundModel &background() const { return background_; }
 
 	// Runs classify -> open/close -> label for every class into *out and returns
 	// the status bits (also stored in out->status):

@@ -1,6 +1,7 @@
 #include <cinttypes>
 #include <cstdio>
 
+#include "app/dsp_config.hpp"
 #include "app/replay.hpp"
 #include "hal/clock.hpp"
 #include "take/convert.hpp"
@@ -96,7 +97,8 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 	});
 	std::fprintf(out, "frames: %zu of %dx%d, layout %s, single thread\n", n, w, h,
 		     layoutName(opt.layout));
-	std::fprintf(out, "detect: one camera frame (classify, open/close, label)\n");
+	std::fprintf(out, "detect: one camera frame (classify, open/close, label), %s kernel\n",
+		     simdLevelName(simdLevelForThisCpu()));
 	std::fprintf(out, "pipeline: both cameras' detection + tracker (one stereo frame)\n");
 	if (sink & dsp::kDetectBadInput) {
 		*err = "detector rejected the frames (internal layout error)";

@@ -1,6 +1,8 @@
 #include "app/dsp_config.hpp"
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 
 namespace mocapi::fw {
 
@@ -12,6 +14,67 @@ int32_t toQ16(double x)
 	if (v <= -2147483648.0)
 		return INT32_MIN;
 	return int32_t(v);
+}
+
+namespace {
+
+bool cpuHas(dsp::SimdLevel level)
+{
+	if (!dsp::simdLevelBuilt(level))
+		return false;
+	switch (level) {
+	case dsp::SimdLevel::kPortable:
+		return true;
+#if defined(__x86_64__)
+	case dsp::SimdLevel::kSse41:
+		return __builtin_cpu_supports("sse4.1");
+	case dsp::SimdLevel::kAvx2:
+		return __builtin_cpu_supports("avx2");
+#endif
+	case dsp::SimdLevel::kNeon:
+		return true;  // built only for boards whose CPUs have NEON
+	default:
+		return false;
+	}
+}
+
+} // namespace
+
+dsp::SimdLevel simdLevelForThisCpu()
+{
+	static const dsp::SimdLevel level = [] {
+		if (const char *env = std::getenv("MOCAPI_SIMD")) {
+			const struct {
+				const char *name;
+				dsp::SimdLevel level;
+			} names[] = {{"portable", dsp::SimdLevel::kPortable},
+				     {"sse41", dsp::SimdLevel::kSse41},
+				     {"avx2", dsp::SimdLevel::kAvx2},
+				     {"neon", dsp::SimdLevel::kNeon}};
+			for (const auto &n : names)
+				if (std::strcmp(env, n.name) == 0 && cpuHas(n.level))
+					return n.level;
+		}
+		for (dsp::SimdLevel l : {dsp::SimdLevel::kAvx2, dsp::SimdLevel::kSse41, dsp::SimdLevel::kNeon})
+			if (cpuHas(l))
+				return l;
+		return dsp::SimdLevel::kPortable;
+	}();
+	return level;
+}
+
+const char *simdLevelName(dsp::SimdLevel level)
+{
+	switch (level) {
+	case dsp::SimdLevel::kSse41:
+		return "sse41";
+	case dsp::SimdLevel::kAvx2:
+		return "avx2";
+	case dsp::SimdLevel::kNeon:
+		return "neon";
+	default:
+		return "portable";
+	}
 }
 
 bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelFormat format,
@@ -46,6 +109,7 @@ bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelForm
 	d.openIterations = c.openIterations;
 	d.closeIterations = c.closeIterations;
 	d.minBlobArea = uint32_t(c.minAreaPx);
+	d.simd = simdLevelForThisCpu();
 	*out = d;
 	return true;
 }

@@ -16,6 +16,12 @@ namespace mocapi::fw {
 [[nodiscard]] bool makeDetectConfig(const TakeConfig &c, int width, int height,
 				    dsp::PixelFormat format, dsp::ClassTableQ *table,
 				    dsp::DetectConfig *out, std::string *err);
+// The classification kernel for this CPU (x86-64: AVX2, else SSE4.1, by its CPU features;
+// ARM: NEON when built for a NEON board; else portable), chosen once. The environment
+// variable MOCAPI_SIMD=portable|sse41|avx2|neon picks another one the CPU has (for
+// benchmarks and instruction counts). Every level gives the same bits.
+[[nodiscard]] dsp::SimdLevel simdLevelForThisCpu();
+[[nodiscard]] const char *simdLevelName(dsp::SimdLevel level);
 [[nodiscard]] dsp::TrackerConfig makeTrackerConfig(const TakeConfig &c);
 
 // round(x * 2^16), saturated to int32.
