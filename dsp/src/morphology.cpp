@@ -2,7 +2,7 @@
 // per-pixel reference they are tested against.
 //
 // Scaling and overflow: pure bit logic on uint64_t words; no arithmetic that
-// can overflow. Indices are int32 with row offsets widened to int64 (BitPlane::row).
+// can overflow. Empty rows are tracked for heights up to 32767 (4 KB of row bits on the stack). Indices are int32 with row offsets widened to int64 (BitPlane::row).
 #include "dsp/morphology.hpp"
 
 namespace mocapi::dsp {
@@ -31,11 +31,37 @@ void morph3x3(const BitPlane &src, const BitPlane &dst)
 	// Identity of the operation: what "outside the image" reads as.
 	const uint64_t outside = kErode ? ~uint64_t{0} : 0;
 
+	// Rows with no set pixel, found once: an output row whose erosion reads an empty row,
+	// or whose dilation reads only empty rows, is all zero without the word loop (marker
+	// masks are mostly empty rows). Bit y of rowSet: row y of src has a set pixel.
+	constexpr int32_t kMaxTracked = 32767;
+	uint64_t rowSet[(kMaxTracked + 63) / 64];
+	const bool tracked = h <= kMaxTracked;
+	for (int32_t y = 0; tracked && y < h; y++) {
+		const uint64_t *row = src.row(y);
+		uint64_t any = 0;
+		for (int32_t i = 0; i < n; i++)
+			any |= row[i];
+		const uint64_t bit = uint64_t{1} << (y & 63);
+		rowSet[y >> 6] = (y & 63) == 0 ? 0 : rowSet[y >> 6];
+		rowSet[y >> 6] |= any != 0 ? bit : 0;
+	}
+	auto isSet = [&](int32_t y) { return !tracked || ((rowSet[y >> 6] >> (y & 63)) & 1u) != 0; };
+
 	for (int32_t y = 0; y < h; y++) {
 		const uint64_t *up = y > 0 ? src.row(y - 1) : nullptr;
 		const uint64_t *mid = src.row(y);
 		const uint64_t *down = y + 1 < h ? src.row(y + 1) : nullptr;
 		uint64_t *out = dst.row(y);
+		const bool upSet = y > 0 && isSet(y - 1);
+		const bool downSet = y + 1 < h && isSet(y + 1);
+		const bool empty = kErode ? (!isSet(y) || (y > 0 && !upSet) || (y + 1 < h && !downSet))
+					  : (!isSet(y) && !upSet && !downSet);
+		if (empty) {
+			for (int32_t i = 0; i < n; i++)
+				out[i] = 0;
+			continue;
+		}
 
 		// Vertical combine of word i; pad bits of the last word read as outside.
 		auto vert = [&](int32_t i) -> uint64_t {

@@ -184,15 +184,18 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out)
 	constexpr int64_t tol = int64_t{kRimInsideTolQ16} >> (16 - 1 - kCentreFrac);  // px q16 -> half px q12
 	Fit f;
 	int64_t r = 0;
+	// Each point's distance to the current fit's centre, once per iteration (the root is
+	// the costly part); the last iteration's also serve the residuals below.
+	int64_t dist[kRimMaxPoints];
 	for (int it = 0; it < kRimIterations; ++it) {
 		f = kasa(pts, n, mask, ox, oy);
 		if (!f.ok)
 			return;
 		int64_t sum = 0, cnt = 0;
 		for (int i = 0; i < n; ++i) {
+			dist[i] = distQ12(pts[i], ox, oy, f);
 			if ((mask[i >> 6] >> (i & 63)) & 1) {
-				const int64_t d = distQ12(pts[i], ox, oy, f);
-				sum += d * d;
+				sum += dist[i] * dist[i];
 				++cnt;
 			}
 		}
@@ -200,7 +203,7 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out)
 		uint64_t next[kWords] = {};
 		bool same = true;
 		for (int i = 0; i < n; ++i) {
-			const bool in = distQ12(pts[i], ox, oy, f) >= r - tol;
+			const bool in = dist[i] >= r - tol;
 			next[i >> 6] |= uint64_t{in} << (i & 63);
 			same &= in == (((mask[i >> 6] >> (i & 63)) & 1) != 0);
 		}
@@ -214,7 +217,7 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out)
 	for (int i = 0; i < n; ++i) {
 		if (!((mask[i >> 6] >> (i & 63)) & 1))
 			continue;
-		const int64_t d = distQ12(pts[i], ox, oy, f) - r;
+		const int64_t d = dist[i] - r;
 		ss += d * d;
 		++cnt;
 		const int64_t dx = (int64_t{pts[i].xHalf - ox} << kCentreFrac) - f.cx;

@@ -51,6 +51,21 @@ struct Plane {
 					p.set(x, y, (x * 7 + y * 3) % 23 != 0);  // pin holes for closing
 		}
 	}
+	// Mostly empty rows: a few rectangles and isolated single pixels, no salt (the empty-row
+	// shortcut of the fast paths).
+	void fillSparse(std::mt19937 &rng)
+	{
+		fillAll(false);
+		std::uniform_int_distribution<int32_t> dx(0, p.width - 1), dy(0, p.height - 1);
+		std::uniform_int_distribution<int32_t> ds(1, 9);
+		for (int k = 0; k < 3; k++) {
+			const int32_t x0 = dx(rng), y0 = dy(rng), sw = ds(rng), sh = ds(rng);
+			for (int32_t y = y0; y < y0 + sh && y < p.height; y++)
+				for (int32_t x = x0; x < x0 + sw && x < p.width; x++)
+					p.set(x, y, true);
+			p.set(dx(rng), dy(rng), true);
+		}
+	}
 	void fillAll(bool v)
 	{
 		for (int32_t y = 0; y < p.height; y++)
@@ -96,7 +111,7 @@ TEST(Morphology, ErodeDilateMatchReferenceAllSizes)
 	for (int32_t w : kWidths) {
 		for (int32_t h : kHeights) {
 			for (int32_t pad : {0, 1, 3}) {
-				for (int variant = 0; variant < 4; variant++) {
+				for (int variant = 0; variant < 5; variant++) {
 					SCOPED_TRACE(::testing::Message() << "w=" << w << " h=" << h << " pad=" << pad
 									  << " variant=" << variant);
 					Plane src(w, h, pad), fast(w, h, pad + 1), ref(w, h, pad);
@@ -104,11 +119,17 @@ TEST(Morphology, ErodeDilateMatchReferenceAllSizes)
 					case 0: src.fillRandom(rng, 500); break;
 					case 1: src.fillRandom(rng, 900); break;
 					case 2: src.fillRandom(rng, 80); break;
-					default: src.fillBlobby(rng); break;
+					case 3: src.fillBlobby(rng); break;
+					default:
+						src.fillSparse(rng);
+						fast.fillAll(true);  // stale output: empty rows must be cleared
+						break;
 					}
 					erode3x3(src.p, fast.p);
 					erode3x3Reference(src.p, ref.p);
 					ASSERT_TRUE(samePlane(fast, ref)) << "erode";
+					if (variant == 4)
+						fast.fillAll(true);
 					dilate3x3(src.p, fast.p);
 					dilate3x3Reference(src.p, ref.p);
 					ASSERT_TRUE(samePlane(fast, ref)) << "dilate";

@@ -75,15 +75,30 @@ public:
 	}
 
 	// One frame: per class the two largest blobs (area >= minArea), largest first.
+	// Stage times of the last detect(), ns: colour, background, classes, morphology, labelling.
+	static constexpr int kStages = 5;
+	int64_t stageNs[kStages] = {};
+
 	void detect(const uint8_t *yuyv, int stride, int ccl, std::vector<BlobXY> out[dsp::kMaxClasses])
 	{
+		using Clock = std::chrono::steady_clock;
+		for (int64_t &t : stageNs)
+			t = 0;
+		auto t = Clock::now();
+		auto lap = [&](int stage) {
+			const auto now = Clock::now();
+			stageNs[stage] += int64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(now - t).count());
+			t = now;
+		};
 		const cv::Mat frame(h_, w_, CV_8UC2, const_cast<uint8_t *>(yuyv), size_t(stride));
 		cv::cvtColor(frame, bgr_, cv::COLOR_YUV2BGR_YUYV);
 		cv::cvtColor(bgr_, hsv_, cv::COLOR_BGR2HSV_FULL);
+		lap(0);
 		cv::absdiff(frame, bgYuyv_, diff_);
 		diff_.convertTo(diff16_, CV_16U);
 		cv::transform(diff16_.reshape(4, h_), dist_, distM_);
 		cv::compare(dist_.reshape(1, h_), tol_, fg_, cv::CMP_GT);
+		lap(1);
 		const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
 		for (int c = 0; c < count_; ++c) {
 			const CvBox &b = box_[c];
@@ -95,10 +110,12 @@ public:
 				cv::bitwise_or(mask_, mask2_, mask_);
 			}
 			cv::bitwise_and(mask_, fg_, mask_);
+			lap(2);
 			if (open_ > 0)
 				cv::morphologyEx(mask_, mask_, cv::MORPH_OPEN, k, cv::Point(-1, -1), open_);
 			if (close_ > 0)
 				cv::morphologyEx(mask_, mask_, cv::MORPH_CLOSE, k, cv::Point(-1, -1), close_);
+			lap(3);
 			const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, cents_, 8, CV_32S, ccl);
 			// The two largest (ties: lower top, then lower left), as the mocapi labeller keeps.
 			int best[2] = {-1, -1};
@@ -125,6 +142,7 @@ public:
 				if (i >= 0)
 					out[c].push_back(BlobXY{cents_.at<double>(i, 0), cents_.at<double>(i, 1),
 								stats_.at<int>(i, cv::CC_STAT_AREA)});
+			lap(4);
 		}
 	}
 
@@ -139,6 +157,11 @@ double medianMs(std::vector<int64_t> v)
 {
 	std::sort(v.begin(), v.end());
 	return v.empty() ? 0.0 : double(v[v.size() / 2]) / 1e6;
+}
+
+double minMs(const std::vector<int64_t> &v)
+{
+	return v.empty() ? 0.0 : double(*std::min_element(v.begin(), v.end())) / 1e6;
 }
 
 } // namespace
@@ -236,7 +259,7 @@ int main(int argc, char **argv)
 	const int algos[3] = {cv::CCL_BBDT, cv::CCL_SPAGHETTI, cv::CCL_DEFAULT};
 	const char *algoNames[3] = {"opencv (BBDT labelling)", "opencv (Spaghetti labelling)",
 				    "opencv (default labelling)"};
-	std::vector<int64_t> tCv[3], tMo;
+	std::vector<int64_t> tCv[3], tMo, tStage[CvDetector::kStages];
 	std::vector<BlobXY> cvBlobs[dsp::kMaxClasses];
 	dsp::DetectResult res;
 	int agree = 0, compared = 0, blobsSeen = 0;
@@ -252,6 +275,9 @@ int main(int argc, char **argv)
 				const auto t0 = Clock::now();
 				cvd.detect(f.data(), 2 * w, algos[a], cvBlobs);
 				tCv[a].push_back(ns(t0, Clock::now()));
+				if (a == 0)
+					for (int st = 0; st < CvDetector::kStages; ++st)
+						tStage[st].push_back(cvd.stageNs[st]);
 			}
 			const auto t0 = Clock::now();
 			const uint32_t st = mocapiDetect(v, &res);
@@ -290,12 +316,19 @@ int main(int argc, char **argv)
 		    "(3x3), 8-connected labelling, two largest per class\n",
 		    dc.table->count, dc.openIterations, dc.closeIterations);
 	for (int a = 0; a < 3; ++a)
-		std::printf("%-30s median %8.3f ms\n", algoNames[a], cvMs[a]);
-	std::printf("%-30s median %8.3f ms\n", "mocapi Detector::detect", mo);
+		std::printf("%-30s median %8.3f ms  fastest %8.3f ms\n", algoNames[a], cvMs[a], minMs(tCv[a]));
+	std::printf("  BBDT run by stage (medians, ms): colour %.3f, background %.3f, classes %.3f, "
+		    "morphology %.3f, labelling %.3f\n",
+		    medianMs(tStage[0]), medianMs(tStage[1]), medianMs(tStage[2]), medianMs(tStage[3]),
+		    medianMs(tStage[4]));
+	std::printf("%-30s median %8.3f ms  fastest %8.3f ms\n", "mocapi Detector::detect", mo, minMs(tMo));
 	std::printf("blobs: %d of %d class-frames agree (same count kept, centroids within 0.5 px), "
 		    "%d mocapi blobs, worst centroid difference %.3f px\n",
 		    agree, compared, blobsSeen, worst);
-	std::printf("ratio: %.1fx OpenCV best (%s), %.1fx OpenCV default\n", best / mo,
-		    cvMs[0] <= cvMs[1] ? "BBDT" : "Spaghetti", cvMs[2] / mo);
+	const double bestMin = std::min(minMs(tCv[0]), minMs(tCv[1]));
+	std::printf("ratio of medians: %.1fx OpenCV best (%s), %.1fx OpenCV default; of fastest frames: "
+		    "%.1fx best, %.1fx default\n",
+		    best / mo, cvMs[0] <= cvMs[1] ? "BBDT" : "Spaghetti", cvMs[2] / mo, bestMin / minMs(tMo),
+		    minMs(tCv[2]) / minMs(tMo));
 	return 0;
 }

@@ -9,7 +9,7 @@
 //
 // Memory: the caller owns everything. openClose() needs one scratch plane of
 // the same width and height as the mask (any strideWords >= wordsPerRow(width)),
-// i.e. 8 * strideWords * height bytes. No other memory is used.
+// i.e. 8 * strideWords * height bytes. Besides it only 4 KB of stack (one bit per row).
 //
 // Every output keeps the bit-plane invariant (bits at x >= width are zero),
 // and every input must satisfy it.
@@ -23,7 +23,9 @@ namespace mocapi::dsp {
 // planes of equal width and height; strides may differ.
 // Word-parallel: vertical AND/OR of three rows, then horizontal AND/OR of the
 // word with itself shifted one bit either way, carrying bit 63/bit 0 from the
-// neighbouring words. 64 pixels per few integer operations.
+// neighbouring words. 64 pixels per few integer operations; an output row whose
+// result must be empty (an empty row under the erosion, only empty rows under the
+// dilation) is cleared without the word loop.
 void erode3x3(const BitPlane &src, const BitPlane &dst);
 void dilate3x3(const BitPlane &src, const BitPlane &dst);
 
