@@ -1,3 +1,6 @@
 # Allocation guard: replaces every allocation entry point in this one test binary
-# and asserts that Detector::detect makes none on the processing thread.
-mocapi_add_test(alloc_guard SOURCES test_alloc_guard.cpp LIBS mocapi_dsp LABELS dsp)
+# and asserts that Detector::detect and the whole per-frame Pipeline::process (both
+# detections and the tracker) make none on the processing thread.
+mocapi_add_test(alloc_guard SOURCES test_alloc_guard.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp
+  LIBS mocapi_fw mocapi_dsp LABELS dsp firmware)
+target_include_directories(alloc_guard PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)

@@ -1,7 +1,8 @@
 // Counts malloc/calloc/realloc/free/aligned_alloc/posix_memalign/memalign/valloc/
 // pvalloc and every operator new/delete form made by the current thread while a
-// thread_local flag is on. After a warm-up, 300 frames through Detector::detect
-// must make zero such calls. The counter itself is proven by deliberate allocations.
+// thread_local flag is on. After a warm-up, 300 frames through Detector::detect and
+// 80 stereo frames through Pipeline::process (both detections and the tracker) must
+// make zero such calls. The counter itself is proven by deliberate allocations.
 //
 // The replacements forward to glibc's __libc_* entry points, so memory from any
 // path can be released by any other.
@@ -11,13 +12,19 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
 #include <malloc.h>
 #include <new>
 #include <random>
 #include <vector>
 
+#include "app/pipeline.hpp"
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
+#include "take/convert.hpp"
+#include "tiny_take.hpp"
 
 extern "C" {
 void *__libc_malloc(size_t);
@@ -317,4 +324,63 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 	EXPECT_EQ(statusOr, uint32_t(kDetectOk));
 	// The frames really carried markers through the whole chain.
 	EXPECT_GE(blobs, 300u * 3u);
+}
+
+TEST(AllocGuard, PipelineProcessMakesNoAllocationOver80Frames)
+{
+	// A tiny take on disk; opening it (config, calibration, background) may allocate.
+	const std::string dir = "/tmp/mocapi-alloc-guard-" + std::to_string(::getpid());
+	mocapi::test::TinyTakeOptions opt;
+	opt.width = 320;
+	opt.height = 240;
+	opt.frames = 12;
+	mocapi::test::writeTinyTake(dir, opt);
+	mocapi::fw::TakeInputs in;
+	in.dir = dir;
+	mocapi::fw::TakeSession s;
+	std::string err;
+	ASSERT_TRUE(mocapi::fw::openTakeSession(in, nullptr, &s, &err)) << err;
+	// Every frame pair copied out of the reader first, so the measured loop only processes.
+	std::vector<std::vector<uint8_t>> buf[2];
+	std::vector<ImageView> views[2];
+	for (;;) {
+		ImageView v[2];
+		uint64_t tUs = 0;
+		const auto r = s.reader.next(&v[0], &v[1], &tUs, &err);
+		ASSERT_NE(r, mocapi::fw::StereoReader::Result::kError) << err;
+		if (r == mocapi::fw::StereoReader::Result::kEnd)
+			break;
+		for (int i = 0; i < 2; i++) {
+			buf[i].emplace_back();
+			ImageView dummy;
+			mocapi::fw::convertFrame(v[i], s.reader.format(), &buf[i].back(), &dummy);
+		}
+	}
+	ASSERT_EQ(buf[0].size(), size_t(opt.frames));
+	for (int i = 0; i < 2; i++)
+		for (const auto &b : buf[i])
+			views[i].push_back(mocapi::fw::tightView(s.reader.format(), b.data(), opt.width, opt.height));
+	mocapi::fw::Pipeline &p = *s.pipeline;
+	PoseFrame pose;
+	const size_t n = views[0].size();
+	// Warm-up: one pass over the take (tracks start, bones are learned).
+	uint64_t t = 0;
+	for (size_t k = 0; k < n; k++, t += 16667)
+		(void)p.process(views[0][k], views[1][k], t, &pose);
+
+	uint32_t statusOr = 0;
+	int seen = 0;
+	begin();
+	for (int i = 0; i < 80; i++, t += 16667) {
+		const size_t k = size_t(i) % n;
+		statusOr |= p.process(views[0][k], views[1][k], t, &pose);
+		for (const MarkerEstimate &m : pose.markers)
+			seen += seenThisFrame(m) ? 1 : 0;
+	}
+	const uint64_t calls = end();
+	EXPECT_EQ(calls, 0u) << "allocation calls during 80 Pipeline::process frames";
+	EXPECT_EQ(statusOr & kDetectBadInput, 0u);
+	// The frames really went through detection and tracking to markers.
+	EXPECT_GE(seen, 80 * 3);
+	std::filesystem::remove_all(dir);
 }
