@@ -321,7 +321,8 @@ int main(int argc, char **argv)
 		    "morphology %.3f, labelling %.3f\n",
 		    medianMs(tStage[0]), medianMs(tStage[1]), medianMs(tStage[2]), medianMs(tStage[3]),
 		    medianMs(tStage[4]));
-	std::printf("%-30s median %8.3f ms  fastest %8.3f ms\n", "mocapi Detector::detect", mo, minMs(tMo));
+	const std::string moName = std::string("mocapi detect (") + fw::simdLevelName(dc.simd) + ")";
+	std::printf("%-30s median %8.3f ms  fastest %8.3f ms\n", moName.c_str(), mo, minMs(tMo));
 	std::printf("blobs: %d of %d class-frames agree (same count kept, centroids within 0.5 px), "
 		    "%d mocapi blobs, worst centroid difference %.3f px\n",
 		    agree, compared, blobsSeen, worst);
