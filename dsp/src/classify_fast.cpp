@@ -161,7 +161,14 @@ bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 		w = 0;
 	const YuvMatrixQ16 &m = yuvMatrix(t.range);
 	uint8_t bits[256];
+	// Per column u: the nearest candidate v at or below 128 (-1: none) and at or above
+	// (256: none), for the free box below.
+	int16_t below[256], above[256];
 	int32_t nearest = 128;  // min over candidates of max(|u - 128|, |v - 128|)
+	for (int32_t u = 0; u < 256; ++u) {
+		below[u] = -1;
+		above[u] = 256;
+	}
 	for (uint32_t k = 0; k < 65536; ++k) {
 		const int32_t u = static_cast<int32_t>(k >> 8);
 		const int32_t v = static_cast<int32_t>(k & 255);
@@ -186,14 +193,57 @@ bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 				map->candidate[k >> 6] |= uint64_t{1} << (k & 63);
 				const int32_t du = u > 128 ? u - 128 : 128 - u;
 				const int32_t dv = v > 128 ? v - 128 : 128 - v;
-				const int32_t d = du > dv ? du : dv;
-				nearest = d < nearest ? d : nearest;
+				nearest = (du > dv ? du : dv) < nearest ? (du > dv ? du : dv) : nearest;
+				if (v <= 128 && v > below[u])
+					below[u] = static_cast<int16_t>(v);
+				if (v >= 128 && v < above[u])
+					above[u] = static_cast<int16_t>(v);
 				map->coarse[v >> 4] = static_cast<uint16_t>(map->coarse[v >> 4] | (1u << (u >> 4)));
 			}
 		}
 		map->entry[k] = e;
 	}
-	map->greyRadius = nearest - 1;
+	// The free box: it contains the grey square [128 - r, 128 + r]^2, r = nearest - 1 (the
+	// largest free one, so sensor noise on greys stays inside), and of those boxes it has
+	// the largest area (first found on ties): for every column range [uLo, uHi] the widest
+	// v range free in all its columns.
+	map->hasFreeBox = false;
+	if (nearest > 0) {
+		const int32_t r = nearest - 1;
+		int32_t bestArea = -1;
+		for (int32_t uLo = 128 - r; uLo >= 0; --uLo) {
+			int32_t lo = -1, hi = 256;  // max of below, min of above over [uLo, uHi]
+			for (int32_t u = uLo; u < 128 + r; ++u) {
+				lo = below[u] > lo ? below[u] : lo;
+				hi = above[u] < hi ? above[u] : hi;
+			}
+			for (int32_t uHi = 128 + r; uHi < 256; ++uHi) {
+				lo = below[uHi] > lo ? below[uHi] : lo;
+				hi = above[uHi] < hi ? above[uHi] : hi;
+				if (lo >= 128 - r || hi <= 128 + r)
+					break;  // the grey square is no longer free in these columns
+				const int32_t area = (uHi - uLo + 1) * (hi - lo - 1);
+				if (area > bestArea) {
+					bestArea = area;
+					map->hasFreeBox = true;
+					map->freeULo = static_cast<uint8_t>(uLo);
+					map->freeUHi = static_cast<uint8_t>(uHi);
+					map->freeVLo = static_cast<uint8_t>(lo + 1);
+					map->freeVHi = static_cast<uint8_t>(hi - 1);
+				}
+			}
+		}
+	}
+	// period, byte of u, byte of v per pattern (-1: none).
+	const int32_t layout[ChromaClassMap::kFreePatterns][3] = {{4, 0, 2}, {2, 0, 1}, {2, 1, 0}, {1, 0, -1}, {1, -1, 0}};
+	for (int32_t q = 0; q < ChromaClassMap::kFreePatterns; ++q)
+		for (int32_t j = 0; j < 32; ++j) {
+			const int32_t r = j % layout[q][0];
+			const bool isU = r == layout[q][1], isV = r == layout[q][2];
+			map->freeLo[q][j] = isU ? map->freeULo : isV ? map->freeVLo : 0;
+			map->freeSpan[q][j] = static_cast<uint8_t>(isU ? map->freeUHi - map->freeULo
+								 : isV ? map->freeVHi - map->freeVLo : 255);
+		}
 	return true;
 }
 

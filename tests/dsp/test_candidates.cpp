@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <vector>
@@ -52,7 +53,13 @@ const ChromaClassMap &markerMap() {
 
 TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 	const ChromaClassMap &map = markerMap();
-	ASSERT_GE(map.greyRadius, 6);  // the marker boxes leave a grey square free (7 here)
+	// The marker boxes leave a box around grey free; the grey noise below is mostly inside.
+	ASSERT_TRUE(map.hasFreeBox);
+	std::printf("free box u %d..%d v %d..%d\n", map.freeULo, map.freeUHi, map.freeVLo, map.freeVHi);
+	ASSERT_LE(map.freeULo, 122);
+	ASSERT_GE(map.freeUHi, 134);
+	ASSERT_LE(map.freeVLo, 122);
+	ASSERT_GE(map.freeVHi, 134);
 	const std::vector<Named> ts = twins();
 #if defined(__x86_64__) || defined(__ARM_NEON)
 	EXPECT_FALSE(ts.empty()) << "no vector twin built or runnable here";
@@ -110,14 +117,14 @@ TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 }
 
 TEST(Candidates, NoGreySquareFallsBackToPortable) {
-	// A class of greys puts (128, 128) among the candidates: greyRadius -1, and every
-	// twin still returns the portable list.
+	// A class of greys puts (128, 128) among the candidates: no free box, and every twin
+	// still returns the portable list.
 	const ColourBoxDeg greys[1] = {{0, 360, 0, 10, 20, 100}};
 	ClassTableQ t;
 	ASSERT_EQ(makeClassTable(greys, 1, YuvRange::kLimited, &t), ClassTableStatus::kOk);
 	auto map = std::make_unique<ChromaClassMap>();
 	ASSERT_TRUE(buildChromaClassMap(t, map.get()));
-	EXPECT_EQ(map->greyRadius, -1);
+	EXPECT_FALSE(map->hasFreeBox);
 	std::vector<uint8_t> row(4 * 70 + 4);
 	std::mt19937 rng(5);
 	for (auto &x : row)

@@ -300,6 +300,17 @@ TEST(Classify, ChromaMapIsExactOverAllYuv) {
 		}
 		EXPECT_EQ(wrong, 0);
 		EXPECT_EQ(coarseWrong, 0);
+		// The free box holds no candidate and contains grey (the 8-class table has a grey
+		// class, so no box).
+		EXPECT_EQ(m.hasFreeBox, m.count == 3);
+		if (!m.hasFreeBox)
+			continue;
+		EXPECT_TRUE(m.freeULo <= 128 && 128 <= m.freeUHi && m.freeVLo <= 128 && 128 <= m.freeVHi);
+		int64_t inBoxCandidates = 0;
+		for (int u = m.freeULo; u <= m.freeUHi; ++u)
+			for (int v = m.freeVLo; v <= m.freeVHi; ++v)
+				inBoxCandidates += m.entry[uint32_t(u) << 8 | uint32_t(v)].bits != 0;
+		EXPECT_EQ(inBoxCandidates, 0);
 		EXPECT_GT(candidates, 1000);
 		EXPECT_LT(exact, candidates);
 		// Every coarse cell marked holds a candidate (the prefilter is not all ones).

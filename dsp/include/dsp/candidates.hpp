@@ -7,8 +7,8 @@
 //
 // Twins (same output for the same input; tests/dsp/test_candidates.cpp):
 //   candidatePairsPortable  one bitmap test per pair (candidates.cpp)
-//   candidatePairsSse41     16-byte vectors: pairs whose u and v both lie in the map's
-//   candidatePairsAvx2      grey square (|c - 128| <= greyRadius, which holds no
+//   candidatePairsSse41     16- or 32-byte vectors: pairs whose (u, v) lies in the map's
+//   candidatePairsAvx2      free box (classify.hpp: a box around grey that holds no
 //   candidatePairsNeon      candidate) are skipped without a look-up, the rest get the
 //                           bitmap test (candidates_sse41.cpp, _avx2.cpp, _neon.cpp)
 // The vector kernels read only bytes the portable one reads, or bytes between two of

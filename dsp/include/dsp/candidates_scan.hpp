@@ -1,8 +1,9 @@
 #pragma once
-// The driver the vector twins of candidatePairsPortable share (candidates.hpp): each
-// supplies GreyMask, whose operator()(p) returns a 32-bit mask, bit j set iff byte p[j]
-// (j < 32) lies in the grey square's range |p[j] - 128| <= greyRadius. Whole blocks of
-// pairs whose bytes are all grey are skipped; every other pair gets the bitmap test, so
+// The driver the vector twins of candidatePairsPortable share (candidates.hpp). Each twin
+// supplies InRange, built from two 32-byte patterns lo[] and span[], whose operator()(p)
+// returns a 32-bit mask: bit j set iff lo[j] <= p[j] <= lo[j] + span[j] (j < 32). The
+// map's patterns put its free box (classify.hpp) under the chroma bytes of each layout, so
+// whole blocks of pairs inside it are skipped; every other pair gets the bitmap test, and
 // the output is the portable kernel's by construction. Only included by *_sse41.cpp,
 // *_avx2.cpp and *_neon.cpp; no intrinsics here.
 // Scaling and overflow: bit operations on 32-bit masks; indices < n <= 65535.
@@ -28,30 +29,35 @@ inline int32_t appendChecked(uint32_t check, int32_t i0, const uint8_t *u, const
 	return k;
 }
 
-template <typename GreyMask>
+template <typename InRange>
 int32_t scanCandidates(const uint8_t *u, const uint8_t *v, int32_t step, int32_t n, const ChromaClassMap &map,
-		       uint16_t *out, const GreyMask &grey) {
+		       uint16_t *out) {
 	int32_t i = 0, k = 0;
+	using M = ChromaClassMap;
 	if (step == 4 && v == u + 2) {
 		// Packed 4:2:2 from u: u of pair j at byte 4j, v at 4j + 2. 32 bytes cover pairs
 		// i..i+7 and end at u + 4i + 31 <= u + 4(n - 1) + 2 while i + 9 <= n.
+		const InRange in(map.freeLo[M::kFreeYuv4], map.freeSpan[M::kFreeYuv4]);
 		for (; i + 9 <= n; i += 8) {
-			const uint32_t m = grey(u + int64_t{4} * i);
+			const uint32_t m = in(u + int64_t{4} * i);
 			const uint32_t check = ~(m & (m >> 2)) & 0x11111111u;
 			k = appendChecked<4>(check, i, u, v, 4, map, out, k);
 		}
 	} else if (step == 2 && (v == u + 1 || u == v + 1)) {
-		// Semi-planar: the pair's two bytes are 2j and 2j + 1 from the lower pointer, in
-		// either order (the grey square is symmetric in u and v).
+		// Semi-planar: the pair's two bytes are 2j and 2j + 1 from the lower pointer.
 		const uint8_t *base = u < v ? u : v;
+		const int q = u < v ? M::kFreeUv2 : M::kFreeVu2;
+		const InRange in(map.freeLo[q], map.freeSpan[q]);
 		for (; i + 16 <= n; i += 16) {
-			const uint32_t m = grey(base + int64_t{2} * i);
+			const uint32_t m = in(base + int64_t{2} * i);
 			const uint32_t check = ~(m & (m >> 1)) & 0x55555555u;
 			k = appendChecked<2>(check, i, u, v, 2, map, out, k);
 		}
 	} else if (step == 1) {
+		const InRange inU(map.freeLo[M::kFreeU1], map.freeSpan[M::kFreeU1]);
+		const InRange inV(map.freeLo[M::kFreeV1], map.freeSpan[M::kFreeV1]);
 		for (; i + 32 <= n; i += 32) {
-			const uint32_t check = ~(grey(u + i) & grey(v + i));
+			const uint32_t check = ~(inU(u + i) & inV(v + i));
 			k = appendChecked<1>(check, i, u, v, 1, map, out, k);
 		}
 	}

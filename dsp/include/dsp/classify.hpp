@@ -130,10 +130,11 @@ void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, cons
 //                 hue that wobbles across a box edge by the rounding of R, G, B); bits is
 //                 the OR of M over [yLo, yHi] and the kernel recomputes M(y) there.
 // candidate[] has bit k set iff entry[k].bits != 0 (8 KB, stays in L1); coarse[v >> 4]
-// has bit (u >> 4) set iff some candidate lies in that 16 x 16 chroma cell. greyRadius:
-// the largest r such that no candidate has |u - 128| <= r and |v - 128| <= r (-1 when
-// (128, 128) itself is a candidate): the vector kernels skip pairs in that grey square
-// without a table look-up (candidates.hpp).
+// has bit (u >> 4) set iff some candidate lies in that 16 x 16 chroma cell. The free
+// box [freeULo, freeUHi] x [freeVLo, freeVHi]: of the boxes that hold no candidate and
+// contain the largest candidate-free grey square [128 - r, 128 + r]^2, one of largest area
+// (hasFreeBox false when (128, 128) itself is a candidate); the vector kernels skip pairs inside it without a table look-up
+// (candidates.hpp). Walls, skin and most backdrops fall inside it.
 // Memory: sizeof(ChromaClassMap), about 264 KB; plain data, caller-owned, one map may
 // serve every detector built from the same table.
 struct ChromaClass {
@@ -147,7 +148,15 @@ struct ChromaClassMap {
 	int32_t count = 0;                   // of the source table
 	YuvRange range = YuvRange::kLimited;  // of the source table
 	HsvBoxQ box[kClassTableCapacity];    // of the source table (chromaMapMatches)
-	int32_t greyRadius = -1;
+	bool hasFreeBox = false;
+	uint8_t freeULo = 128, freeUHi = 128, freeVLo = 128, freeVHi = 128;
+	// The free box as 32-byte lo / span patterns under each layout's chroma bytes (byte j
+	// in the box iff lo[j] <= b <= lo[j] + span[j]; other bytes lo 0, span 255), for the
+	// vector kernels: kFreeYuv4 packed u at 4j and v at 4j + 2, kFreeUv2 / kFreeVu2
+	// semi-planar, kFreeU1 / kFreeV1 one plane each.
+	enum FreePattern { kFreeYuv4, kFreeUv2, kFreeVu2, kFreeU1, kFreeV1, kFreePatterns };
+	uint8_t freeLo[kFreePatterns][32] = {};
+	uint8_t freeSpan[kFreePatterns][32] = {};
 	uint16_t coarse[16] = {};
 	uint64_t candidate[65536 / 64] = {};
 	ChromaClass entry[65536];
