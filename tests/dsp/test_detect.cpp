@@ -637,6 +637,24 @@ TEST(Detect, BadInputAndOverflowStatus)
 	bad = cfg;
 	bad.closeIterations = kMaxMorphIterations + 1;
 	EXPECT_FALSE(d.init(bad, mem.data(), mem.size()));
+	// A chroma map built from another table is refused; one from this table is taken.
+	{
+		const ColourBoxDeg other[3] = {{180, 220, 35, 100, 30, 100}, {305, 340, 35, 100, 30, 100},
+					       {40, 65, 45, 100, 30, 100}};
+		ClassTableQ t2;
+		ASSERT_EQ(makeClassTable(other, 3, YuvRange::kLimited, &t2), ClassTableStatus::kOk);
+		const auto otherMap = std::make_unique<ChromaClassMap>();
+		ASSERT_TRUE(buildChromaClassMap(t2, otherMap.get()));
+		DetectConfig shared = cfg;
+		shared.chromaMap = otherMap.get();
+		Detector d2;
+		std::vector<uint8_t> mem2(detectorBytes(cfg));
+		EXPECT_FALSE(d2.init(shared, mem2.data(), mem2.size()));
+		const auto ownMap = std::make_unique<ChromaClassMap>();
+		ASSERT_TRUE(buildChromaClassMap(*cfg.table, ownMap.get()));
+		shared.chromaMap = ownMap.get();
+		EXPECT_TRUE(d2.init(shared, mem2.data(), mem2.size()));
+	}
 	EXPECT_EQ(d.detect(i420.view, &r), uint32_t(kDetectBadInput));
 }
 
