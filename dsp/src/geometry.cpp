@@ -18,8 +18,6 @@ constexpr int kMaxNewton = 12;
 // and a 4 LSB error in R moves f by |f'| * 1.5e-8 < 1.5e-7 relative, under 2e-4 px.
 constexpr int64_t kNewtonTolQ28 = 4;
 
-int64_t abs64(int64_t v) { return v < 0 ? -v : v; }
-
 bool fitsQ16(int64_t v) { return v > -(int64_t{1} << 31) && v < (int64_t{1} << 31); }
 
 // Distortion factor f(R) = 1 + k1' R + k2' R^2 in q30, R = r'^2 in q28.

@@ -11,15 +11,11 @@ namespace {
 constexpr int64_t kTauNumer = 10430378350;  // round(1e6 * 2^16 / (2 pi))
 constexpr int64_t kMaxVelQ16 = INT32_MAX;   // velocity clamp, 32767 mm/s
 
-int64_t clamp64(int64_t v, int64_t lo, int64_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
-
 // x + alpha (target - x). Scaling and overflow: |target - x| < 2^33, alpha <= 2^30 -> < 2^63.
 int64_t blend(int64_t x, int64_t target, int32_t alphaQ30)
 {
 	return x + roundShift(int64_t{alphaQ30} * (target - x), kQ30);
 }
-
-int32_t sat32(int64_t v) { return int32_t(clamp64(v, INT32_MIN, INT32_MAX)); }
 
 } // namespace
 

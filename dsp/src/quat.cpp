@@ -7,13 +7,6 @@ namespace mocapi::dsp {
 
 namespace {
 
-int64_t abs64(int64_t v) { return v < 0 ? -v : v; }
-
-int32_t sat32(int64_t v)
-{
-	return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : int32_t(v));
-}
-
 // Unit quaternion along a 4-vector of int64 in any one format (|component| < 2^62).
 QuatQ30 unit4(const int64_t v[4])
 {

@@ -1,6 +1,7 @@
 #include "dsp/tracker.hpp"
 
 #include "dsp/quat.hpp"
+#include "dsp/vec.hpp"
 
 // Scaling and overflow (whole file): positions mm q15_16 in int32; every difference is
 // taken in int64 and clamped to +-2^30 before squaring, so a squared 3D norm is below
@@ -40,53 +41,6 @@ constexpr int kFragmentKeepBand = 12;               // score (three outline poin
 constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
 constexpr int64_t kRimAgreeQ16 = 5243;             // round(0.08 * 2^16): rims of one ball differing more disagree
 constexpr int64_t kHugeCost = int64_t{1} << 60;
-
-int64_t clampDiff(int64_t d)
-{
-	constexpr int64_t lim = int64_t{1} << 30;
-	return d > lim ? lim : (d < -lim ? -lim : d);
-}
-
-// |a - b| in the inputs' format (mm q15_16).
-int32_t dist3(const Vec3i &a, const Vec3i &b)
-{
-	const int64_t dx = clampDiff(int64_t{a.x} - b.x);
-	const int64_t dy = clampDiff(int64_t{a.y} - b.y);
-	const int64_t dz = clampDiff(int64_t{a.z} - b.z);
-	return static_cast<int32_t>(isqrt64(static_cast<uint64_t>(dx * dx + dy * dy + dz * dz)));
-}
-
-int32_t sat32(int64_t v)
-{
-	return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<int32_t>(v));
-}
-
-int64_t absI(int64_t v) { return v < 0 ? -v : v; }
-
-// Point of the ray closest to p (never behind the origin). Ray direction q1_30, points q15_16:
-// the dot product (2^31 * 2^30 * 3) fits int64, t is mm q15_16.
-Vec3i closestOnRay(const RayQ &r, const Vec3i &p)
-{
-	const int64_t dx = clampDiff(int64_t{p.x} - r.originMmQ16.x);
-	const int64_t dy = clampDiff(int64_t{p.y} - r.originMmQ16.y);
-	const int64_t dz = clampDiff(int64_t{p.z} - r.originMmQ16.z);
-	int64_t t = roundShift(dx * r.dirQ30.x + dy * r.dirQ30.y + dz * r.dirQ30.z, kQ30);
-	if (t < 0)
-		t = 0;
-	return {sat32(r.originMmQ16.x + roundShift(t * r.dirQ30.x, kQ30)),
-		sat32(r.originMmQ16.y + roundShift(t * r.dirQ30.y, kQ30)),
-		sat32(r.originMmQ16.z + roundShift(t * r.dirQ30.z, kQ30))};
-}
-
-// origin + t dir, t in mm q15_16 (t <= 0 gives the origin).
-Vec3i pointAt(const RayQ &r, int64_t t)
-{
-	if (t < 0)
-		t = 0;
-	return {sat32(r.originMmQ16.x + roundShift(t * r.dirQ30.x, kQ30)),
-		sat32(r.originMmQ16.y + roundShift(t * r.dirQ30.y, kQ30)),
-		sat32(r.originMmQ16.z + roundShift(t * r.dirQ30.z, kQ30))};
-}
 
 TrackStatus weaker(TrackStatus a, TrackStatus b) { return a < b ? a : b; }
 
@@ -242,7 +196,7 @@ bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
 	if (r <= 0)
 		return false;
 	const int64_t rs = roundShift(int64_t{r} * radiusScaleQ16_[c], kQ16);  // segmented radius
-	return absI(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
+	return abs64(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
 }
 
 // How well a ball at p would explain blob bf of view f (its radius the model's times scaleQ16,
@@ -314,10 +268,7 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 	const RimOutlineKept &ol = bl.outline;
 	if (ol.count < kFragmentMinPoints)
 		return false;  // a speck of a few pixels has no shape to place a ball by
-	const int64_t t0 = roundShift(clampDiff(int64_t{start.x} - ray.originMmQ16.x) * ray.dirQ30.x +
-					      clampDiff(int64_t{start.y} - ray.originMmQ16.y) * ray.dirQ30.y +
-					      clampDiff(int64_t{start.z} - ray.originMmQ16.z) * ray.dirQ30.z,
-				      kQ30);
+	const int64_t t0 = rayParam(ray, start);
 	int score[2 * kFragmentSteps + 1];
 	int bestScore = -1;
 	for (int k = -kFragmentSteps; k <= kFragmentSteps; ++k) {
@@ -437,7 +388,7 @@ void Tracker::buildObs(int c)
 				}
 				const int64_t lo = s[0] < s[1] ? s[0] : s[1];
 				const int64_t hi = s[0] < s[1] ? s[1] : s[0];
-				const int odd = absI(s[0] - radiusScaleQ16_[c]) > absI(s[1] - radiusScaleQ16_[c]) ? 0 : 1;
+				const int odd = abs64(s[0] - radiusScaleQ16_[c]) > abs64(s[1] - radiusScaleQ16_[c]) ? 0 : 1;
 				int32_t ratio = 0;
 				if (lo > 0 && hi * kOneQ16 > lo * (kOneQ16 + kRimAgreeQ16) &&
 				    (judgeBlob(odd, c, odd == 0 ? i : j, t.pointMmQ16, &ratio) & kBlobSmall))
@@ -615,12 +566,12 @@ bool Tracker::fixedRadiusCentre(int v, int c, int b, int64_t rs, int32_t u0, int
 			const int64_t py = int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1);
 			const int64_t dx = px - cu, dy = py - cv;
 			const int64_t d = isqrt64(static_cast<uint64_t>(dx * dx + dy * dy));
-			if (d == 0 || absI(d - rs) > band)
+			if (d == 0 || abs64(d - rs) > band)
 				continue;
 			if (ors > 0) {
 				const int64_t ox = px - ou, oy = py - ov;
 				const int64_t dOther = isqrt64(static_cast<uint64_t>(ox * ox + oy * oy));
-				if (absI(d - rs) > absI(dOther - ors))
+				if (abs64(d - rs) > abs64(dOther - ors))
 					continue;  // the other ball's rim
 			}
 			su += px - dx * rs / d;
@@ -781,7 +732,7 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 		} else {
 			// The ray misses the sphere: accept the nearest ray point when it misses only slightly.
 			p = closestOnRay(ray, centre->pMmQ16);
-			if (absI(int64_t{dist3(p, centre->pMmQ16)} - radiusMmQ16) > cfg_.sphereSlackMmQ16)
+			if (abs64(int64_t{dist3(p, centre->pMmQ16)} - radiusMmQ16) > cfg_.sphereSlackMmQ16)
 				return false;
 		}
 		// Depth along the ray is ill-conditioned where the ray grazes the sphere: there, blend
@@ -790,7 +741,7 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 			const int64_t dx = clampDiff(int64_t{p.x} - centre->pMmQ16.x);
 			const int64_t dy = clampDiff(int64_t{p.y} - centre->pMmQ16.y);
 			const int64_t dz = clampDiff(int64_t{p.z} - centre->pMmQ16.z);
-			const int64_t along = absI(roundShift(dx * ray.dirQ30.x + dy * ray.dirQ30.y + dz * ray.dirQ30.z, kQ30));
+			const int64_t along = abs64(roundShift(dx * ray.dirQ30.x + dy * ray.dirQ30.y + dz * ray.dirQ30.z, kQ30));
 			const int64_t cosQ16 = (along << kQ16) / radiusMmQ16;
 			if (cosQ16 < kGrazeCosQ16) {
 				const Vec3i q = closestOnRay(ray, pred_[m]);
@@ -898,13 +849,13 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		const int mirror = bi ^ 2;  // the same bone of the other arm (kBoneLUpper <-> kBoneRUpper, ...)
 		const Bone &bone = bones_[bi];
 		if (bone.learned) {
-			const int64_t dev = absI(int64_t{len} - bone.lengthMmQ16);
+			const int64_t dev = abs64(int64_t{len} - bone.lengthMmQ16);
 			if (dev > boneTol(bi))
 				return false;
 			k += 2 * dev;
 		} else if (bones_[mirror].learned) {
 			// Arms are near symmetric: the other arm's bone, at twice the tolerance.
-			const int64_t dev = absI(int64_t{len} - bones_[mirror].lengthMmQ16);
+			const int64_t dev = abs64(int64_t{len} - bones_[mirror].lengthMmQ16);
 			if (dev > 2 * int64_t{boneTol(mirror)})
 				return false;
 			k += dev;
@@ -912,7 +863,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 			if (len < kTrackMinBoneMmQ16 || len > kTrackMaxBoneMmQ16)
 				return false;
 			if (!hasPred_[m])  // unknown identity: prefer the chain closest to a typical bone
-				k += absI(int64_t{len} - kTrackNominalBoneMmQ16) / 2;
+				k += abs64(int64_t{len} - kTrackNominalBoneMmQ16) / 2;
 		}
 	} else if (c > 0 && !hasPred_[m]) {
 		// No chain and no history: side of the body midline decides.
@@ -956,7 +907,7 @@ bool Tracker::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, in
 		const int32_t w = dist3(out[0].pMmQ16, out[1].pMmQ16);
 		const Bone &bone = bones_[kBoneWidth];
 		if (bone.learned) {
-			const int64_t dev = absI(int64_t{w} - bone.lengthMmQ16);
+			const int64_t dev = abs64(int64_t{w} - bone.lengthMmQ16);
 			if (dev > boneTol(kBoneWidth))
 				return false;
 			k += 2 * dev;
@@ -1059,7 +1010,7 @@ void Tracker::addBoneSample(int bone, int32_t len)
 	}
 	// Slow tracking afterwards; samples far from the learned length are outliers.
 	const int64_t dev = int64_t{len} - b.lengthMmQ16;
-	if (absI(dev) * 2 <= boneTol(bone))
+	if (abs64(dev) * 2 <= boneTol(bone))
 		b.lengthMmQ16 = static_cast<int32_t>(b.lengthMmQ16 + roundShift(dev, 6));  // 1/64 per sample
 }
 
@@ -1081,7 +1032,7 @@ void Tracker::learnArea()
 			const int64_t h = bl.y1 - bl.y0 + 1;
 			const int64_t hi = w < h ? h : w;
 			const int64_t fillQ16 = (int64_t{bl.area} << kQ16) / (w * h);
-			round &= absI(w - h) * 10 <= hi + 10 && fillQ16 >= kDiscFillLoQ16 && fillQ16 <= kDiscFillHiQ16;
+			round &= abs64(w - h) * 10 <= hi + 10 && fillQ16 >= kDiscFillLoQ16 && fillQ16 <= kDiscFillHiQ16;
 		}
 		if (!round)
 			continue;
@@ -1089,7 +1040,7 @@ void Tracker::learnArea()
 		(void)judgeBlob(0, c, o.blob[0], best_[m].pMmQ16, &ra);
 		(void)judgeBlob(1, c, o.blob[1], best_[m].pMmQ16, &rb);
 		const int64_t mean = (int64_t{ra} + rb) / 2;
-		if (mean <= 0 || absI(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
+		if (mean <= 0 || abs64(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
 			continue;
 		Bone &st = areaStat_[c];
 		if (!st.learned) {
@@ -1098,7 +1049,7 @@ void Tracker::learnArea()
 				st.lengthMmQ16 = median(st.samples, st.count);
 				st.learned = true;
 			}
-		} else if (absI(mean - st.lengthMmQ16) * 8 < st.lengthMmQ16) {
+		} else if (abs64(mean - st.lengthMmQ16) * 8 < st.lengthMmQ16) {
 			st.lengthMmQ16 = static_cast<int32_t>(st.lengthMmQ16 + roundShift(mean - st.lengthMmQ16, 7));
 		}
 	}

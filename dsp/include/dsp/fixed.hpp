@@ -37,6 +37,18 @@ inline constexpr int32_t kOneQ30 = 1 << kQ30;
 	return neg ? -int64_t(q) : int64_t(q);
 }
 
+// Saturating narrowing to int32 (any format: the value is clamped, not rescaled).
+[[nodiscard]] constexpr int32_t sat32(int64_t v)
+{
+	return v > INT32_MAX ? INT32_MAX : (v < INT32_MIN ? INT32_MIN : static_cast<int32_t>(v));
+}
+
+// |v| for v > INT64_MIN.
+[[nodiscard]] constexpr int64_t abs64(int64_t v) { return v < 0 ? -v : v; }
+
+// v clamped to [lo, hi] (lo <= hi).
+[[nodiscard]] constexpr int64_t clamp64(int64_t v, int64_t lo, int64_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
 // Product of two qX_F values in q(F) with rounding: (a * b) >> F.
 // Overflow: the 64-bit product must fit, i.e. |a*b| < 2^63.
 [[nodiscard]] constexpr int64_t mulQ(int64_t a, int64_t b, int fracBits) {
@@ -70,7 +82,7 @@ inline void unitBlockQ30(const int64_t *v, int n, int32_t *out)
 {
 	int64_t m = 0;
 	for (int i = 0; i < n; ++i) {
-		const int64_t a = v[i] < 0 ? -v[i] : v[i];
+		const int64_t a = abs64(v[i]);
 		m = a > m ? a : m;
 	}
 	if (m == 0) {
