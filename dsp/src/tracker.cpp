@@ -10,9 +10,9 @@
 
 namespace mocapi::dsp {
 
-namespace {
+using namespace trk;
 
-enum ObsKind : uint8_t { kObsNone = 0, kObsStereo = 1, kObsSingle = 2 };
+namespace {
 
 constexpr int64_t kPiQ16 = 205887;         // round(pi * 2^16)
 constexpr int64_t kBboxSlackQ16 = 183501;  // round(2.8 * 2^16): a disc's bbox side is <= 2r, allow 1.4x
@@ -77,19 +77,19 @@ void Tracker::init(const CameraQ &left, const CameraQ &right, const TrackerConfi
 void Tracker::reset()
 {
 	for (int m = 0; m < kNumMarkers; ++m) {
-		track_[m] = Track{};
-		euro_[m].configure(cfg_.oneEuro);
-		euro_[m].reset();
+		tracks_.track[m] = trk::Track{};
+		tracks_.euro[m].configure(cfg_.oneEuro);
+		tracks_.euro[m].reset();
 	}
-	for (Bone &b : bones_)
-		b = Bone{};
+	for (trk::SampleStat &b : body_.bones)
+		b = trk::SampleStat{};
 	for (int c = 0; c < kNumColours; ++c) {
-		areaStat_[c] = Bone{};
-		areaScaleQ16_[c] = kOneQ16;
-		radiusScaleQ16_[c] = kOneQ16;
-		areaKnown_[c] = false;
+		body_.areaStat[c] = trk::SampleStat{};
+		body_.areaScaleQ16[c] = kOneQ16;
+		body_.radiusScaleQ16[c] = kOneQ16;
+		body_.areaKnown[c] = false;
 	}
-	midlineXMmQ16_ = cfg_.midlineXMmQ16;
+	body_.midlineXMmQ16 = cfg_.midlineXMmQ16;
 	frame_ = 0;
 	debug_ = TrackerDebug{};
 }
@@ -103,7 +103,7 @@ bool Tracker::inVolume(const Vec3i &p) const
 
 int32_t Tracker::boneTol(int bone) const
 {
-	const int32_t t = static_cast<int32_t>(mulQ(bones_[bone].lengthMmQ16, cfg_.boneTolRatioQ16, kQ16));
+	const int32_t t = static_cast<int32_t>(mulQ(body_.bones[bone].lengthMmQ16, cfg_.boneTolRatioQ16, kQ16));
 	return t > cfg_.boneTolMinMmQ16 ? t : cfg_.boneTolMinMmQ16;
 }
 
@@ -114,21 +114,21 @@ void Tracker::prepareView(int v, const DetectResult &det)
 		for (int b = 0; b < kBlobsPerClass; ++b) {
 			const bool present = det.status == kDetectOk && c < det.numClasses &&
 					     b < det.cls[c].count && det.cls[c].blob[b].area > 0;
-			blobs_[v][c][b] = present ? &det.cls[c].blob[b] : nullptr;
-			shapeBits_[v][c][b] = 0;
+			views_.blob[v][c][b] = present ? &det.cls[c].blob[b] : nullptr;
+			views_.shapeBits[v][c][b] = 0;
 			debug_.blobBits[v][c][b] = 0;
 			debug_.areaRatioQ16[v][c][b] = 0;
 			if (!present)
 				continue;
 			const Blob &bl = det.cls[c].blob[b];
-			centroidRays_[v][c][b] = pixelRay(cam, bl.cxQ16, bl.cyQ16);
+			views_.centroidRay[v][c][b] = pixelRay(cam, bl.cxQ16, bl.cyQ16);
 			const RimCircle &rim = bl.rim;
-			useRim_[v][c][b] = ((cfg_.rimColourMask >> c) & 1) && rim.rQ16 > 0 &&
+			views_.useRim[v][c][b] = ((cfg_.rimColourMask >> c) & 1) && rim.rQ16 > 0 &&
 					   rim.rmsQ16 <= cfg_.rimMaxRmsPxQ16 && rim.inliers >= kRimMinPoints &&
 					   3 * rim.inliers >= rim.points &&  // a third of the outline on the circle
 					   rimOctantCount(rim.octants) >= cfg_.rimMinOctants;
-			rays_[v][c][b] = useRim_[v][c][b] ? pixelRay(cam, rim.cxQ16, rim.cyQ16)
-							  : centroidRays_[v][c][b];
+			views_.ray[v][c][b] = views_.useRim[v][c][b] ? pixelRay(cam, rim.cxQ16, rim.cyQ16)
+							  : views_.centroidRay[v][c][b];
 			const int w = bl.x1 - bl.x0 + 1;
 			const int h = bl.y1 - bl.y0 + 1;
 			const int lo = w < h ? w : h;
@@ -139,7 +139,7 @@ void Tracker::prepareView(int v, const DetectResult &det)
 				bits |= kBlobElongated;
 			if (bl.x0 <= 0 || bl.y0 <= 0 || bl.x1 >= cam.width - 1 || bl.y1 >= cam.height - 1)
 				bits |= kBlobBorder;
-			shapeBits_[v][c][b] = bits;
+			views_.shapeBits[v][c][b] = bits;
 			debug_.blobBits[v][c][b] = bits;
 		}
 	}
@@ -149,8 +149,8 @@ void Tracker::prepareView(int v, const DetectResult &det)
 // The ratio numerator area << 32 < 2^51.
 uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ16) const
 {
-	const Blob &bl = *blobs_[v][c][b];
-	uint8_t bits = shapeBits_[v][c][b];
+	const Blob &bl = *views_.blob[v][c][b];
+	uint8_t bits = views_.shapeBits[v][c][b];
 	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
 	if (r <= 0) {
 		*ratioQ16 = 0;
@@ -164,15 +164,15 @@ uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ1
 	// Relative to the learned segmentation scale of this colour (real blobs come out smaller
 	// or larger than pi r^2); until it is learned the bounds are twice as permissive.
 	// A borrowed scale (another colour's, same kind of ball) counts as known.
-	const bool known = areaKnown_[c];
-	const int64_t ratio = (raw << kQ16) / areaScaleQ16_[c];
+	const bool known = body_.areaKnown[c];
+	const int64_t ratio = (raw << kQ16) / body_.areaScaleQ16[c];
 	const int64_t lo = known ? cfg_.occlusionRatioQ16 : cfg_.occlusionRatioQ16 / 2;
 	const int64_t hiR = known ? cfg_.mergedRatioQ16 : cfg_.mergedRatioQ16 * 3 / 2;
 	if (ratio < lo)
 		bits |= kBlobSmall;
 	if (ratio > hiR)
 		bits |= kBlobLarge;
-	const int64_t rs = roundShift(int64_t{r} * radiusScaleQ16_[c], kQ16);  // segmented radius
+	const int64_t rs = roundShift(int64_t{r} * body_.radiusScaleQ16[c], kQ16);  // segmented radius
 	const int w = bl.x1 - bl.x0 + 1;
 	const int h = bl.y1 - bl.y0 + 1;
 	const int64_t longSide = w < h ? h : w;
@@ -191,11 +191,11 @@ uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ1
 // radius matches the ball's expected segmented radius at the candidate's depth.
 bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
 {
-	const RimCircle &rim = blobs_[v][c][b]->rim;
+	const RimCircle &rim = views_.blob[v][c][b]->rim;
 	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
 	if (r <= 0)
 		return false;
-	const int64_t rs = roundShift(int64_t{r} * radiusScaleQ16_[c], kQ16);  // segmented radius
+	const int64_t rs = roundShift(int64_t{r} * body_.radiusScaleQ16[c], kQ16);  // segmented radius
 	return abs64(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
 }
 
@@ -207,7 +207,7 @@ bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55.
 int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const
 {
-	const Blob &bl = *blobs_[f][c][bf];
+	const Blob &bl = *views_.blob[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
 	int32_t u = 0, v = 0;
 	if (!projectPoint(cam_[f], p, &u, &v))
@@ -217,7 +217,7 @@ int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16, 
 		return -1;
 	if (scaleQ16 > 0)  // the ball's size as another view measured it
 		r0 = sat32(roundShift(int64_t{r0} * scaleQ16, kQ16));
-	const int64_t rs = scaleQ16 > 0 ? r0 : roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
+	const int64_t rs = scaleQ16 > 0 ? r0 : roundShift(int64_t{r0} * body_.radiusScaleQ16[c], kQ16);
 	// Segmentation loses some of the shaded rim (rs < r0 on average), but a ball never shows
 	// past its geometric outline r0.
 	const int64_t outer = (rs > r0 ? rs : int64_t{r0}) + tolQ16;
@@ -248,7 +248,7 @@ int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16, 
 // The least outlineScore that counts as agreement: a third of the outline on the circle.
 int Tracker::outlineAgreement(int f, int bf, int c) const
 {
-	const int n = blobs_[f][c][bf]->outline.count;
+	const int n = views_.blob[f][c][bf]->outline.count;
 	return n < kRimMinPoints ? INT32_MAX : 4 * ((n + 2) / 3);
 }
 
@@ -263,8 +263,8 @@ int Tracker::outlineAgreement(int f, int bf, int c) const
 bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i &start, const Vec3i *keep,
 				Vec3i *out) const
 {
-	const RayQ &ray = rays_[g][c][bg];
-	const Blob &bl = *blobs_[f][c][bf];
+	const RayQ &ray = views_.ray[g][c][bg];
+	const Blob &bl = *views_.blob[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
 	if (ol.count < kFragmentMinPoints)
 		return false;  // a speck of a few pixels has no shape to place a ball by
@@ -282,7 +282,7 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		const int32_t rg = apparentRadiusPxQ16(cam_[g], p, cfg_.markerRadiusMmQ16[c]);
 		if (rg <= 0)
 			continue;
-		const int32_t scale = sat32((int64_t{blobs_[g][c][bg]->rim.rQ16} << kQ16) / rg);
+		const int32_t scale = sat32((int64_t{views_.blob[g][c][bg]->rim.rQ16} << kQ16) / rg);
 		sc = outlineScore(f, bf, c, p, kFragmentOutTolQ16, scale);
 		bestScore = sc > bestScore ? sc : bestScore;
 	}
@@ -295,7 +295,7 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		const int32_t rg = apparentRadiusPxQ16(cam_[g], q, cfg_.markerRadiusMmQ16[c]);
 		if (inVolume(q) && rg > 0 &&
 		    outlineScore(f, bf, c, q, kFragmentOutTolQ16,
-				 sat32((int64_t{blobs_[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
+				 sat32((int64_t{views_.blob[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
 			return false;
 	}
 	// A small fragment fits the circle over a stretch of depths (hugging its near or its far
@@ -313,8 +313,8 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 	int32_t predD = INT32_MAX;
 	for (int arm = 0; arm < 2; ++arm) {
 		const int m = arm * 3 + c;
-		if (hasPred_[m] && dist3(pred_[m], mid) < predD) {
-			predD = dist3(pred_[m], mid);
+		if (pred_.has[m] && dist3(pred_.posMmQ16[m], mid) < predD) {
+			predD = dist3(pred_.posMmQ16[m], mid);
 			predM = m;
 		}
 	}
@@ -330,7 +330,7 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		if (score[k + kFragmentSteps] < bestScore - 4)
 			continue;
 		const Vec3i p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
-		const int32_t d = dist3(p, pred_[predM]);
+		const int32_t d = dist3(p, pred_.posMmQ16[predM]);
 		if (d < bestD) {
 			bestD = d;
 			bestP = p;
@@ -342,7 +342,7 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 
 void Tracker::buildObs(int c)
 {
-	Obs *obs = obs_[c];
+	Obs *obs = obs_.obs[c];
 	int n = 0;
 	obs[n++] = Obs{kObsNone, 0, {-1, -1}, {}, 0, 0, cfg_.missPenaltyMmQ16};
 	for (int i = 0; i < kBlobsPerClass; ++i) {
@@ -350,14 +350,14 @@ void Tracker::buildObs(int c)
 			PairVerdict &verdict = debug_.pair[c][i][j];
 			debug_.pairGapMmQ16[c][i][j] = 0;
 			verdict = PairVerdict::kAbsent;
-			if (!blobs_[0][c][i] || !blobs_[1][c][j])
+			if (!views_.blob[0][c][i] || !views_.blob[1][c][j])
 				continue;
 			// Rim centres where the rims are clean; a rim whose radius does not fit the
 			// triangulated depth falls back to its centroid (then judged by area and box).
-			bool rim[2] = {useRim_[0][c][i], useRim_[1][c][j]};
+			bool rim[2] = {views_.useRim[0][c][i], views_.useRim[1][c][j]};
 			int32_t refU[2] = {}, refV[2] = {};  // refitted centres of bitten rims
 			bool hasRef[2] = {false, false};
-			TriangulationQ t = triangulate(rays_[0][c][i], rays_[1][c][j]);
+			TriangulationQ t = triangulate(views_.ray[0][c][i], views_.ray[1][c][j]);
 			for (int pass = 0; pass < 2 && t.valid && (rim[0] || rim[1]); ++pass) {
 				bool changed = false;
 				for (int v = 0; v < 2; ++v) {
@@ -369,8 +369,8 @@ void Tracker::buildObs(int c)
 				}
 				if (!changed)
 					break;
-				t = triangulate(rim[0] ? rays_[0][c][i] : centroidRays_[0][c][i],
-						rim[1] ? rays_[1][c][j] : centroidRays_[1][c][j]);
+				t = triangulate(rim[0] ? views_.ray[0][c][i] : views_.centroidRay[0][c][i],
+						rim[1] ? views_.ray[1][c][j] : views_.centroidRay[1][c][j]);
 			}
 			// Both views' rims measure the same ball: their radii over the model's agree within a
 			// few per cent on whole balls. A clear disagreement where the blob farther from the
@@ -383,12 +383,12 @@ void Tracker::buildObs(int c)
 				int64_t s[2] = {};
 				for (int v = 0; v < 2; ++v) {
 					const int32_t r0 = apparentRadiusPxQ16(cam_[v], t.pointMmQ16, cfg_.markerRadiusMmQ16[c]);
-					const RimCircle &rc = blobs_[v][c][v == 0 ? i : j]->rim;
+					const RimCircle &rc = views_.blob[v][c][v == 0 ? i : j]->rim;
 					s[v] = r0 > 0 ? (int64_t{rc.rQ16} << kQ16) / r0 : 0;  // < 2^40
 				}
 				const int64_t lo = s[0] < s[1] ? s[0] : s[1];
 				const int64_t hi = s[0] < s[1] ? s[1] : s[0];
-				const int odd = abs64(s[0] - radiusScaleQ16_[c]) > abs64(s[1] - radiusScaleQ16_[c]) ? 0 : 1;
+				const int odd = abs64(s[0] - body_.radiusScaleQ16[c]) > abs64(s[1] - body_.radiusScaleQ16[c]) ? 0 : 1;
 				int32_t ratio = 0;
 				if (lo > 0 && hi * kOneQ16 > lo * (kOneQ16 + kRimAgreeQ16) &&
 				    (judgeBlob(odd, c, odd == 0 ? i : j, t.pointMmQ16, &ratio) & kBlobSmall))
@@ -397,8 +397,8 @@ void Tracker::buildObs(int c)
 			// A bitten disc's free rim fit leans with its short arc: refit its centre at the
 			// radius the depth gives, then triangulate again.
 			if (t.valid && (rim[0] || rim[1])) {
-				RayQ rr[2] = {rim[0] ? rays_[0][c][i] : centroidRays_[0][c][i],
-					      rim[1] ? rays_[1][c][j] : centroidRays_[1][c][j]};
+				RayQ rr[2] = {rim[0] ? views_.ray[0][c][i] : views_.centroidRay[0][c][i],
+					      rim[1] ? views_.ray[1][c][j] : views_.centroidRay[1][c][j]};
 				bool refined = false;
 				for (int v = 0; v < 2; ++v) {
 					const int bi = v == 0 ? i : j;
@@ -406,9 +406,9 @@ void Tracker::buildObs(int c)
 					if (!rim[v] || !(judgeBlob(v, c, bi, t.pointMmQ16, &ratio) & kBlobSmall))
 						continue;
 					const int32_t r0 = apparentRadiusPxQ16(cam_[v], t.pointMmQ16, cfg_.markerRadiusMmQ16[c]);
-					const RimCircle &rc = blobs_[v][c][bi]->rim;
+					const RimCircle &rc = views_.blob[v][c][bi]->rim;
 					int32_t u = 0, w = 0;
-					if (r0 > 0 && fixedRadiusCentre(v, c, bi, roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16),
+					if (r0 > 0 && fixedRadiusCentre(v, c, bi, roundShift(int64_t{r0} * body_.radiusScaleQ16[c], kQ16),
 									rc.cxQ16, rc.cyQ16, 0, 0, 0, &u, &w)) {
 						refU[v] = u;
 						refV[v] = w;
@@ -437,7 +437,7 @@ void Tracker::buildObs(int c)
 				Vec3i p;
 				// Smaller than a whole ball at this depth, and not merged or clipped.
 				const uint8_t bits = judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
-				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{areaScaleQ16_[c]} * kFragmentMaxShareQ16;
+				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{body_.areaScaleQ16[c]} * kFragmentMaxShareQ16;
 				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
 				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p)) {
 					fragment[f] = true;
@@ -468,7 +468,7 @@ void Tracker::buildObs(int c)
 			const int64_t rmin = ra < rb ? ra : rb;
 			const int64_t rmax = ra < rb ? rb : ra;
 			if (rmin * 4 < rmax * 3) {
-				const bool largeIsMerge = (rmax << kQ16) / areaScaleQ16_[c] > kMergeHintQ16;
+				const bool largeIsMerge = (rmax << kQ16) / body_.areaScaleQ16[c] > kMergeHintQ16;
 				uint8_t &victim = (ra < rb) != largeIsMerge ? ba : bb;
 				victim = static_cast<uint8_t>(victim | (largeIsMerge ? kBlobLarge : kBlobSmall));
 			}
@@ -485,7 +485,7 @@ void Tracker::buildObs(int c)
 			const bool partial = (rim[0] && ba) || (rim[1] && bb) || fragment[0] || fragment[1];
 			const Vec3i pt = t.pointMmQ16;
 			const int32_t gap = t.gapMmQ16;
-			const Blob *bls[2] = {blobs_[0][c][i], blobs_[1][c][j]};
+			const Blob *bls[2] = {views_.blob[0][c][i], views_.blob[1][c][j]};
 			int32_t cu[2], cv[2];
 			for (int v = 0; v < 2; ++v) {
 				cu[v] = hasRef[v] ? refU[v] : (rim[v] ? bls[v]->rim.cxQ16 : bls[v]->cxQ16);
@@ -523,7 +523,7 @@ void Tracker::buildObs(int c)
 	}
 	for (int v = 0; v < 2; ++v) {
 		for (int b = 0; b < kBlobsPerClass; ++b) {
-			if (!blobs_[v][c][b] || (shapeBits_[v][c][b] && !useRim_[v][c][b]))
+			if (!views_.blob[v][c][b] || (views_.shapeBits[v][c][b] && !views_.useRim[v][c][b]))
 				continue;
 			Obs &o = obs[n++];
 			o = Obs{};
@@ -534,7 +534,7 @@ void Tracker::buildObs(int c)
 		}
 	}
 	splitMerged(c, &n);
-	numObs_[c] = n;
+	obs_.numObs[c] = n;
 }
 
 // Two balls of one colour touching in a view make one blob (hands clasped, arms crossed). Each
@@ -553,7 +553,7 @@ void Tracker::buildObs(int c)
 bool Tracker::fixedRadiusCentre(int v, int c, int b, int64_t rs, int32_t u0, int32_t v0, int32_t ou,
 				int32_t ov, int64_t ors, int32_t *uOut, int32_t *vOut) const
 {
-	const Blob &bl = *blobs_[v][c][b];
+	const Blob &bl = *views_.blob[v][c][b];
 	const RimOutlineKept &ol = bl.outline;
 	int64_t cu = u0, cv = v0;
 	for (int it = 0; it < kSplitIterations; ++it) {
@@ -600,21 +600,21 @@ bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t 
 	int32_t u[2] = {}, w[2] = {};
 	int64_t rs[2] = {};
 	const int ms[2] = {m, other};
-	const bool hasOther = hasPred_[other];
+	const bool hasOther = pred_.has[other];
 	for (int k = 0; k < (hasOther ? 2 : 1); ++k) {
-		if (!projectPoint(cam_[v], pred_[ms[k]], &u[k], &w[k]))
+		if (!projectPoint(cam_[v], pred_.posMmQ16[ms[k]], &u[k], &w[k]))
 			return false;
-		const int32_t r0 = apparentRadiusPxQ16(cam_[v], pred_[ms[k]], cfg_.markerRadiusMmQ16[c]);
+		const int32_t r0 = apparentRadiusPxQ16(cam_[v], pred_.posMmQ16[ms[k]], cfg_.markerRadiusMmQ16[c]);
 		if (r0 <= 0)
 			return false;
-		rs[k] = roundShift(int64_t{r0} * radiusScaleQ16_[c], kQ16);
+		rs[k] = roundShift(int64_t{r0} * body_.radiusScaleQ16[c], kQ16);
 	}
 	return fixedRadiusCentre(v, c, b, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
 }
 
 void Tracker::splitMerged(int c, int *numObs)
 {
-	if (!hasPred_[c] && !hasPred_[3 + c])
+	if (!pred_.has[c] && !pred_.has[3 + c])
 		return;
 	// The blob holding each arm's predicted ball, per view; a split only where both arms' balls
 	// fall in one blob of a view.
@@ -622,10 +622,10 @@ void Tracker::splitMerged(int c, int *numObs)
 	for (int v = 0; v < 2; ++v) {
 		for (int arm = 0; arm < 2; ++arm) {
 			int32_t u = 0, w = 0;
-			if (!hasPred_[arm * 3 + c] || !projectPoint(cam_[v], pred_[arm * 3 + c], &u, &w))
+			if (!pred_.has[arm * 3 + c] || !projectPoint(cam_[v], pred_.posMmQ16[arm * 3 + c], &u, &w))
 				continue;
 			for (int b = 0; b < kBlobsPerClass; ++b) {
-				const Blob *bl = blobs_[v][c][b];
+				const Blob *bl = views_.blob[v][c][b];
 				if (bl && u >= (int32_t{bl->x0} << kQ16) && u <= (int32_t{bl->x1} << kQ16) &&
 				    w >= (int32_t{bl->y0} << kQ16) && w <= (int32_t{bl->y1} << kQ16))
 					in[v][arm] = static_cast<int8_t>(b);
@@ -640,15 +640,15 @@ void Tracker::splitMerged(int c, int *numObs)
 		for (int arm = 0; arm < 2 && !shared[v]; ++arm) {
 			const int m = arm * 3 + c;
 			int32_t ratio = 0;
-			shared[v] = hasPred_[m] && !hasPred_[(1 - arm) * 3 + c] && in[v][arm] >= 0 &&
-				    (judgeBlob(v, c, in[v][arm], pred_[m], &ratio) & kBlobLarge) &&
-				    int64_t{ratio} * kOneQ16 > int64_t{areaScaleQ16_[c]} * kSplitLoneShareQ16;
+			shared[v] = pred_.has[m] && !pred_.has[(1 - arm) * 3 + c] && in[v][arm] >= 0 &&
+				    (judgeBlob(v, c, in[v][arm], pred_.posMmQ16[m], &ratio) & kBlobLarge) &&
+				    int64_t{ratio} * kOneQ16 > int64_t{body_.areaScaleQ16[c]} * kSplitLoneShareQ16;
 		}
 	}
 	if (!shared[0] && !shared[1])
 		return;
 	for (int arm = 0; arm < 2; ++arm) {
-		if (!hasPred_[arm * 3 + c] || in[0][arm] < 0 || in[1][arm] < 0)
+		if (!pred_.has[arm * 3 + c] || in[0][arm] < 0 || in[1][arm] < 0)
 			continue;
 		int32_t cu[2], cv[2];
 		RayQ rr[2];
@@ -659,16 +659,16 @@ void Tracker::splitMerged(int c, int *numObs)
 				ok = ballInMerged(v, c, b, arm, &cu[v], &cv[v]);
 				rr[v] = pixelRay(cam_[v], cu[v], cv[v]);
 			} else {
-				rr[v] = rays_[v][c][b];  // its own blob in this view
+				rr[v] = views_.ray[v][c][b];  // its own blob in this view
 			}
 		}
 		if (!ok)
 			continue;
 		const TriangulationQ t = triangulate(rr[0], rr[1]);
 		if (!t.valid || t.gapMmQ16 > cfg_.maxRayGapMmQ16 || !inVolume(t.pointMmQ16) ||
-		    dist3(t.pointMmQ16, pred_[arm * 3 + c]) > kFragmentPredGateMmQ16)
+		    dist3(t.pointMmQ16, pred_.posMmQ16[arm * 3 + c]) > kFragmentPredGateMmQ16)
 			continue;
-		Obs &o = obs_[c][(*numObs)++];
+		Obs &o = obs_.obs[c][(*numObs)++];
 		o = Obs{};
 		o.kind = kObsStereo;
 		o.blob[0] = in[0][arm];
@@ -683,11 +683,11 @@ void Tracker::splitMerged(int c, int *numObs)
 
 void Tracker::buildHyps(int c)
 {
-	const Obs *obs = obs_[c];
-	Hyp *hyps = hyps_[c];
+	const Obs *obs = obs_.obs[c];
+	Hyp *hyps = obs_.hyps[c];
 	int n = 0;
-	for (int a = 0; a < numObs_[c]; ++a) {
-		for (int b = 0; b < numObs_[c]; ++b) {
+	for (int a = 0; a < obs_.numObs[c]; ++a) {
+		for (int b = 0; b < obs_.numObs[c]; ++b) {
 			if (a == b && a != 0)
 				continue;
 			bool clash = false;
@@ -711,7 +711,7 @@ void Tracker::buildHyps(int c)
 			hyps[k] = Hyp{static_cast<uint8_t>(a), static_cast<uint8_t>(b), lb};
 		}
 	}
-	numHyps_[c] = n;
+	obs_.numHyps[c] = n;
 }
 
 bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out,
@@ -726,9 +726,9 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 		if (n == 1) {
 			p = pts[0];
 		} else if (n == 2) {
-			if (!hasPred_[m])
+			if (!pred_.has[m])
 				return false;  // two depths and nothing to choose by
-			p = dist3(pts[0], pred_[m]) <= dist3(pts[1], pred_[m]) ? pts[0] : pts[1];
+			p = dist3(pts[0], pred_.posMmQ16[m]) <= dist3(pts[1], pred_.posMmQ16[m]) ? pts[0] : pts[1];
 		} else {
 			// The ray misses the sphere: accept the nearest ray point when it misses only slightly.
 			p = closestOnRay(ray, centre->pMmQ16);
@@ -737,14 +737,14 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 		}
 		// Depth along the ray is ill-conditioned where the ray grazes the sphere: there, blend
 		// towards the prediction's depth. cos = |d . (p - c)| / R, mm q16 over mm q16 -> q16.
-		if (hasPred_[m] && radiusMmQ16 > 0) {
+		if (pred_.has[m] && radiusMmQ16 > 0) {
 			const int64_t dx = clampDiff(int64_t{p.x} - centre->pMmQ16.x);
 			const int64_t dy = clampDiff(int64_t{p.y} - centre->pMmQ16.y);
 			const int64_t dz = clampDiff(int64_t{p.z} - centre->pMmQ16.z);
 			const int64_t along = abs64(roundShift(dx * ray.dirQ30.x + dy * ray.dirQ30.y + dz * ray.dirQ30.z, kQ30));
 			const int64_t cosQ16 = (along << kQ16) / radiusMmQ16;
 			if (cosQ16 < kGrazeCosQ16) {
-				const Vec3i q = closestOnRay(ray, pred_[m]);
+				const Vec3i q = closestOnRay(ray, pred_.posMmQ16[m]);
 				const int64_t w = (cosQ16 << kQ16) / kGrazeCosQ16;  // q16 weight of the sphere point
 				*rayOnly = true;  // weak depth: must not anchor the track or its velocity
 				p = {sat32(q.x + roundShift((int64_t{p.x} - q.x) * w, kQ16)),
@@ -757,9 +757,9 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 	}
 	// No sphere: the prediction places the point along the ray. Only briefly after a firm
 	// position, since a ray-only estimate feeds the next prediction and would drift.
-	if (!hasPred_[m] || nowUs_ - track_[m].anchorUs > cfg_.predictUs)
+	if (!pred_.has[m] || nowUs_ - tracks_.track[m].anchorUs > cfg_.predictUs)
 		return false;
-	*out = closestOnRay(ray, pred_[m]);
+	*out = closestOnRay(ray, pred_.posMmQ16[m]);
 	*rayOnly = true;
 	*depthPredicted = true;
 	return true;
@@ -793,19 +793,19 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		const int b = o.blob[o.view];
 		const Cand *centre = nullptr;
 		int32_t radius = 0;
-		if (c > 0 && parentOk && bones_[boneOf(m)].learned) {
+		if (c > 0 && parentOk && body_.bones[boneOf(m)].learned) {
 			centre = parent;
-			radius = bones_[boneOf(m)].lengthMmQ16;
-		} else if (c == 0 && peer && peer->status != TrackStatus::kMissing && bones_[kBoneWidth].learned) {
+			radius = body_.bones[boneOf(m)].lengthMmQ16;
+		} else if (c == 0 && peer && peer->status != TrackStatus::kMissing && body_.bones[kBoneWidth].learned) {
 			centre = peer;
-			radius = bones_[kBoneWidth].lengthMmQ16;
+			radius = body_.bones[kBoneWidth].lengthMmQ16;
 		}
-		if (!singlePoint(m, rays_[o.view][c][b], centre, radius, &out->pMmQ16, &out->rayOnly,
+		if (!singlePoint(m, views_.ray[o.view][c][b], centre, radius, &out->pMmQ16, &out->rayOnly,
 				 &out->depthPredicted))
 			return false;
 		int32_t ratio = 0;
 		const uint8_t bits = judgeBlob(o.view, c, b, out->pMmQ16, &ratio);
-		if (useRim_[o.view][c][b] ? !rimFits(o.view, c, b, out->pMmQ16) : bits != 0)
+		if (views_.useRim[o.view][c][b] ? !rimFits(o.view, c, b, out->pMmQ16) : bits != 0)
 			return false;
 		out->status = TrackStatus::kSingleView;
 		// The other camera sees part of the ball (a sliver too small to pair) right where the
@@ -813,7 +813,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		if (!out->rayOnly) {
 			const int w = 1 - o.view;
 			for (int bo = 0; bo < kBlobsPerClass; ++bo) {
-				if (blobs_[w][c][bo] && outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16, 0) >= outlineAgreement(w, bo, c)) {
+				if (views_.blob[w][c][bo] && outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16, 0) >= outlineAgreement(w, bo, c)) {
 					out->status = TrackStatus::kMeasured;
 					break;
 				}
@@ -825,49 +825,49 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 	const Vec3i &p = out->pMmQ16;
 	if (!inVolume(p))
 		return false;
-	if (hasPred_[m]) {
-		const int32_t d = dist3(p, pred_[m]);
+	if (pred_.has[m]) {
+		const int32_t d = dist3(p, pred_.posMmQ16[m]);
 		// A fragment's depth is the weakest measurement: it must also agree with the track.
 		if (d > cfg_.predGateMmQ16 || (o.kind == kObsStereo && o.fragment && d > kFragmentPredGateMmQ16))
 			return false;
 		k += d / 2;
-	} else if (track_[m].anchored && cfg_.reacqMmPerS[c] > 0 && nowUs_ >= track_[m].anchorUs) {
+	} else if (tracks_.track[m].anchored && cfg_.reacqMmPerS[c] > 0 && nowUs_ >= tracks_.track[m].anchorUs) {
 		// Lost, not forgotten: a candidate farther from the last firm position than the marker
 		// could have moved is a ghost pairing or a stray blob. dt is capped at 100 s so that
 		// speed (< 2^15 mm/s) << 16 times dt (< 2^27 us) stays below 2^58.
-		uint64_t dt = nowUs_ - track_[m].anchorUs;
+		uint64_t dt = nowUs_ - tracks_.track[m].anchorUs;
 		if (dt > 100 * uint64_t{kUsPerS})
 			dt = 100 * uint64_t{kUsPerS};
 		const int64_t gate = cfg_.predGateMmQ16 +
 				     (int64_t{cfg_.reacqMmPerS[c]} << kQ16) * static_cast<int64_t>(dt) / kUsPerS;
-		if (dist3(p, track_[m].anchorMmQ16) > gate)
+		if (dist3(p, tracks_.track[m].anchorMmQ16) > gate)
 			return false;
 	}
 	if (c > 0 && parentOk) {
 		const int32_t len = dist3(p, parent->pMmQ16);
 		const int bi = boneOf(m);
 		const int mirror = bi ^ 2;  // the same bone of the other arm (kBoneLUpper <-> kBoneRUpper, ...)
-		const Bone &bone = bones_[bi];
+		const trk::SampleStat &bone = body_.bones[bi];
 		if (bone.learned) {
 			const int64_t dev = abs64(int64_t{len} - bone.lengthMmQ16);
 			if (dev > boneTol(bi))
 				return false;
 			k += 2 * dev;
-		} else if (bones_[mirror].learned) {
+		} else if (body_.bones[mirror].learned) {
 			// Arms are near symmetric: the other arm's bone, at twice the tolerance.
-			const int64_t dev = abs64(int64_t{len} - bones_[mirror].lengthMmQ16);
+			const int64_t dev = abs64(int64_t{len} - body_.bones[mirror].lengthMmQ16);
 			if (dev > 2 * int64_t{boneTol(mirror)})
 				return false;
 			k += dev;
 		} else {
 			if (len < kTrackMinBoneMmQ16 || len > kTrackMaxBoneMmQ16)
 				return false;
-			if (!hasPred_[m])  // unknown identity: prefer the chain closest to a typical bone
+			if (!pred_.has[m])  // unknown identity: prefer the chain closest to a typical bone
 				k += abs64(int64_t{len} - kTrackNominalBoneMmQ16) / 2;
 		}
-	} else if (c > 0 && !hasPred_[m]) {
+	} else if (c > 0 && !pred_.has[m]) {
 		// No chain and no history: side of the body midline decides.
-		const int64_t side = (int64_t{p.x} - midlineXMmQ16_) * cfg_.leftSign;
+		const int64_t side = (int64_t{p.x} - body_.midlineXMmQ16) * cfg_.leftSign;
 		if ((arm == 0) != (side > 0))
 			return false;
 	}
@@ -877,8 +877,8 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 
 bool Tracker::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost)
 {
-	const Obs &oa = obs_[c][h.a];
-	const Obs &ob = obs_[c][h.b];
+	const Obs &oa = obs_.obs[c][h.a];
+	const Obs &ob = obs_.obs[c][h.b];
 	int64_t ka = 0, kb = 0;
 	if (c > 0) {
 		if (!evalMarker(c, oa, &parents[0], nullptr, &out[0], &ka))
@@ -905,7 +905,7 @@ bool Tracker::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, in
 	const bool pb = out[1].status != TrackStatus::kMissing;
 	if (pa && pb) {
 		const int32_t w = dist3(out[0].pMmQ16, out[1].pMmQ16);
-		const Bone &bone = bones_[kBoneWidth];
+		const trk::SampleStat &bone = body_.bones[kBoneWidth];
 		if (bone.learned) {
 			const int64_t dev = abs64(int64_t{w} - bone.lengthMmQ16);
 			if (dev > boneTol(kBoneWidth))
@@ -917,13 +917,13 @@ bool Tracker::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, in
 	}
 	// Identity from the config: the left shoulder is on the leftSign side (shoulders never
 	// cross the body midline, so this holds for any shoulder without a history).
-	if (pa && pb && !hasPred_[0] && !hasPred_[3] &&
+	if (pa && pb && !pred_.has[0] && !pred_.has[3] &&
 	    (int64_t{out[0].pMmQ16.x} - out[1].pMmQ16.x) * cfg_.leftSign <= 0)
 		return false;
 	for (int arm = 0; arm < 2; ++arm) {
-		if (out[arm].status == TrackStatus::kMissing || hasPred_[arm * 3])
+		if (out[arm].status == TrackStatus::kMissing || pred_.has[arm * 3])
 			continue;
-		const int64_t side = (int64_t{out[arm].pMmQ16.x} - midlineXMmQ16_) * cfg_.leftSign;
+		const int64_t side = (int64_t{out[arm].pMmQ16.x} - body_.midlineXMmQ16) * cfg_.leftSign;
 		if ((arm == 0) != (side > 0))
 			return false;
 	}
@@ -941,12 +941,12 @@ bool Tracker::claimsTwin(int c, const Cand *out) const
 	for (int arm = 0; arm < 2; ++arm) {
 		const int m = arm * 3 + c;
 		const int twin = (1 - arm) * 3 + c;
-		if (out[arm].status == TrackStatus::kMissing || hasPred_[m] || !hasPred_[twin])
+		if (out[arm].status == TrackStatus::kMissing || pred_.has[m] || !pred_.has[twin])
 			continue;
-		const int32_t d = dist3(out[arm].pMmQ16, pred_[twin]);
+		const int32_t d = dist3(out[arm].pMmQ16, pred_.posMmQ16[twin]);
 		if (d >= cfg_.predGateMmQ16 / 2)
 			continue;
-		if (out[1 - arm].status == TrackStatus::kMissing || dist3(out[1 - arm].pMmQ16, pred_[twin]) > d)
+		if (out[1 - arm].status == TrackStatus::kMissing || dist3(out[1 - arm].pMmQ16, pred_.posMmQ16[twin]) > d)
 			return true;
 	}
 	return false;
@@ -956,25 +956,25 @@ void Tracker::search()
 {
 	int64_t best = kHugeCost;
 	uint32_t evaluated = 0;
-	const int64_t min1 = hyps_[1][0].lbQ16;
-	const int64_t min2 = hyps_[2][0].lbQ16;
+	const int64_t min1 = obs_.hyps[1][0].lbQ16;
+	const int64_t min2 = obs_.hyps[2][0].lbQ16;
 	Cand s[2], e[2], h[2];
-	for (int i0 = 0; i0 < numHyps_[0]; ++i0) {
-		const Hyp &h0 = hyps_[0][i0];
+	for (int i0 = 0; i0 < obs_.numHyps[0]; ++i0) {
+		const Hyp &h0 = obs_.hyps[0][i0];
 		if (h0.lbQ16 + min1 + min2 >= best)
 			break;
 		int64_t cs = 0;
 		if (!evalColour(0, h0, nullptr, s, &cs) || cs + min1 + min2 >= best)
 			continue;
-		for (int i1 = 0; i1 < numHyps_[1]; ++i1) {
-			const Hyp &h1 = hyps_[1][i1];
+		for (int i1 = 0; i1 < obs_.numHyps[1]; ++i1) {
+			const Hyp &h1 = obs_.hyps[1][i1];
 			if (cs + h1.lbQ16 + min2 >= best)
 				break;
 			int64_t ce = 0;
 			if (!evalColour(1, h1, s, e, &ce) || cs + ce + min2 >= best)
 				continue;
-			for (int i2 = 0; i2 < numHyps_[2]; ++i2) {
-				const Hyp &h2 = hyps_[2][i2];
+			for (int i2 = 0; i2 < obs_.numHyps[2]; ++i2) {
+				const Hyp &h2 = obs_.hyps[2][i2];
 				if (cs + ce + h2.lbQ16 >= best)
 					break;
 				int64_t ch = 0;
@@ -985,10 +985,10 @@ void Tracker::search()
 				const Hyp *hs[3] = {&h0, &h1, &h2};
 				const Cand *cs3[3] = {s, e, h};
 				for (int c = 0; c < 3; ++c) {
-					best_[c] = cs3[c][0];
-					best_[3 + c] = cs3[c][1];
-					bestObs_[c] = hs[c]->a;
-					bestObs_[3 + c] = hs[c]->b;
+					best_.best[c] = cs3[c][0];
+					best_.best[3 + c] = cs3[c][1];
+					best_.obs[c] = hs[c]->a;
+					best_.obs[3 + c] = hs[c]->b;
 				}
 			}
 		}
@@ -999,7 +999,7 @@ void Tracker::search()
 
 void Tracker::addBoneSample(int bone, int32_t len)
 {
-	Bone &b = bones_[bone];
+	trk::SampleStat &b = body_.bones[bone];
 	if (!b.learned) {
 		b.samples[b.count++] = len;
 		if (b.count >= cfg_.boneLearnFrames) {
@@ -1020,14 +1020,14 @@ void Tracker::learnArea()
 {
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const int c = m % 3;
-		const Obs &o = obs_[c][bestObs_[m]];
-		if (best_[m].status != TrackStatus::kMeasured || o.kind != kObsStereo || o.partial)
+		const Obs &o = obs_.obs[c][best_.obs[m]];
+		if (best_.best[m].status != TrackStatus::kMeasured || o.kind != kObsStereo || o.partial)
 			continue;
 		// Only round blobs that fill their box like a disc (pi/4): a ball bitten alike in both
 		// views (an elbow behind its forearm) would otherwise teach a too small scale.
 		bool round = true;
 		for (int v = 0; v < 2; ++v) {
-			const Blob &bl = *blobs_[v][c][o.blob[v]];
+			const Blob &bl = *views_.blob[v][c][o.blob[v]];
 			const int64_t w = bl.x1 - bl.x0 + 1;
 			const int64_t h = bl.y1 - bl.y0 + 1;
 			const int64_t hi = w < h ? h : w;
@@ -1037,12 +1037,12 @@ void Tracker::learnArea()
 		if (!round)
 			continue;
 		int32_t ra = 0, rb = 0;
-		(void)judgeBlob(0, c, o.blob[0], best_[m].pMmQ16, &ra);
-		(void)judgeBlob(1, c, o.blob[1], best_[m].pMmQ16, &rb);
+		(void)judgeBlob(0, c, o.blob[0], best_.best[m].pMmQ16, &ra);
+		(void)judgeBlob(1, c, o.blob[1], best_.best[m].pMmQ16, &rb);
 		const int64_t mean = (int64_t{ra} + rb) / 2;
 		if (mean <= 0 || abs64(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
 			continue;
-		Bone &st = areaStat_[c];
+		trk::SampleStat &st = body_.areaStat[c];
 		if (!st.learned) {
 			st.samples[st.count++] = static_cast<int32_t>(mean);
 			if (st.count >= cfg_.boneLearnFrames) {
@@ -1057,40 +1057,40 @@ void Tracker::learnArea()
 	// same segmentation) and its tight bounds: a bitten elbow must not pass as whole.
 	int64_t sum = 0;
 	int n = 0;
-	for (const Bone &st : areaStat_)
+	for (const trk::SampleStat &st : body_.areaStat)
 		if (st.learned && st.lengthMmQ16 > 0) {
 			sum += st.lengthMmQ16;
 			++n;
 		}
 	for (int c = 0; c < kNumColours; ++c) {
-		const Bone &st = areaStat_[c];
+		const trk::SampleStat &st = body_.areaStat[c];
 		const int64_t scale = st.learned && st.lengthMmQ16 > 0 ? st.lengthMmQ16 : (n ? sum / n : kOneQ16);
-		areaScaleQ16_[c] = static_cast<int32_t>(scale);
-		areaKnown_[c] = (st.learned && st.lengthMmQ16 > 0) || n > 0;
-		radiusScaleQ16_[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(scale) << kQ16));
+		body_.areaScaleQ16[c] = static_cast<int32_t>(scale);
+		body_.areaKnown[c] = (st.learned && st.lengthMmQ16 > 0) || n > 0;
+		body_.radiusScaleQ16[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(scale) << kQ16));
 	}
 }
 
 void Tracker::learnBones()
 {
 	auto confident = [&](int m) {
-		const Obs &o = obs_[m % 3][bestObs_[m]];
-		return best_[m].status == TrackStatus::kMeasured && o.kind == kObsStereo && !o.fragment &&
+		const Obs &o = obs_.obs[m % 3][best_.obs[m]];
+		return best_.best[m].status == TrackStatus::kMeasured && o.kind == kObsStereo && !o.fragment &&
 		       o.splitArm < 0 && o.gapMmQ16 * 2 <= cfg_.maxRayGapMmQ16;
 	};
 	for (int arm = 0; arm < 2; ++arm) {
 		for (int c = 1; c < 3; ++c) {
 			const int m = arm * 3 + c;
 			if (confident(m) && confident(m - 1))
-				addBoneSample(boneOf(m), dist3(best_[m].pMmQ16, best_[m - 1].pMmQ16));
+				addBoneSample(boneOf(m), dist3(best_.best[m].pMmQ16, best_.best[m - 1].pMmQ16));
 		}
 	}
 	if (confident(0) && confident(3)) {
-		addBoneSample(kBoneWidth, dist3(best_[0].pMmQ16, best_[3].pMmQ16));
-		midlineXMmQ16_ = static_cast<int32_t>((int64_t{best_[0].pMmQ16.x} + best_[3].pMmQ16.x) / 2);
+		addBoneSample(kBoneWidth, dist3(best_.best[0].pMmQ16, best_.best[3].pMmQ16));
+		body_.midlineXMmQ16 = static_cast<int32_t>((int64_t{best_.best[0].pMmQ16.x} + best_.best[3].pMmQ16.x) / 2);
 	}
 	bool all = true;
-	for (const Bone &b : bones_)
+	for (const trk::SampleStat &b : body_.bones)
 		all &= b.learned;
 	debug_.bonesLearned = all;
 }
@@ -1098,8 +1098,8 @@ void Tracker::learnBones()
 void Tracker::commit(uint64_t tUs, PoseFrame *out)
 {
 	for (int m = 0; m < kNumMarkers; ++m) {
-		const Cand &cd = best_[m];
-		const Obs &o = obs_[m % 3][bestObs_[m]];
+		const Cand &cd = best_.best[m];
+		const Obs &o = obs_.obs[m % 3][best_.obs[m]];
 		debug_.partial[m] = cd.status == TrackStatus::kMeasured && o.partial;
 		for (int v = 0; v < 2; ++v) {
 			debug_.blob[v][m] = -1;
@@ -1118,8 +1118,8 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 	learnBones();
 
 	for (int m = 0; m < kNumMarkers; ++m) {
-		const Cand &cd = best_[m];
-		Track &tr = track_[m];
+		const Cand &cd = best_.best[m];
+		Track &tr = tracks_.track[m];
 		MarkerEstimate &me = out->markers[m];
 		if (cd.status != TrackStatus::kMissing) {
 			if (cd.rayOnly) {
@@ -1141,7 +1141,7 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 			} else if (!tr.alive) {
 				tr.hasVel = false;
 				tr.velMmPerSQ16 = {};
-				euro_[m].reset();  // re-acquired after missing
+				tracks_.euro[m].reset();  // re-acquired after missing
 			}
 			tr.alive = true;
 			tr.posMmQ16 = cd.pMmQ16;
@@ -1151,7 +1151,7 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 				tr.anchorMmQ16 = cd.pMmQ16;
 				tr.anchored = true;
 			}
-			me.posMmQ16 = euro_[m].filter(cd.pMmQ16, tUs);
+			me.posMmQ16 = tracks_.euro[m].filter(cd.pMmQ16, tUs);
 			// A point whose depth is the prediction's alone (no bone sphere) is predicted.
 			me.status = cd.depthPredicted ? TrackStatus::kPredicted : cd.status;
 			// A single view at grazing incidence on its bone sphere takes its depth partly from
@@ -1161,8 +1161,8 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 			const bool slow = tr.hasVel && dist3(tr.velMmPerSQ16, Vec3i{}) <= kTrackSlowMmPerSQ16;
 			me.depthFromTrack = me.status != TrackStatus::kMeasured && cd.rayOnly && !slow;
 			me.reprojErrPxQ16 = cd.reprojPxQ16;
-		} else if (hasPred_[m]) {
-			me.posMmQ16 = pred_[m];
+		} else if (pred_.has[m]) {
+			me.posMmQ16 = pred_.posMmQ16[m];
 			me.status = TrackStatus::kPredicted;
 			me.depthFromTrack = true;
 			me.reprojErrPxQ16 = 0;
@@ -1193,7 +1193,7 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 		Vec3i hp = h.posMmQ16;
 		if (s.status == TrackStatus::kMissing) {
 			// Stand-in shoulder at rest above the elbow, so fore is the world forearm rotation.
-			const Bone &b = bones_[arm * 2];
+			const trk::SampleStat &b = body_.bones[arm * 2];
 			const int64_t len = b.learned ? b.lengthMmQ16 : int64_t{300} << kQ16;
 			sp = {sat32(e.posMmQ16.x - roundShift(len * cfg_.restQ30.x, kQ30)),
 			      sat32(e.posMmQ16.y - roundShift(len * cfg_.restQ30.y, kQ30)),
@@ -1216,8 +1216,8 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 	nowUs_ = tUs;
 	// Predictions: constant velocity, damped beyond dampUs since the last sighting.
 	for (int m = 0; m < kNumMarkers; ++m) {
-		Track &tr = track_[m];
-		hasPred_[m] = false;
+		Track &tr = tracks_.track[m];
+		pred_.has[m] = false;
 		if (!tr.alive || tUs < tr.seenUs || tUs - tr.seenUs > cfg_.predictUs) {
 			tr.alive = false;
 			continue;
@@ -1226,13 +1226,13 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 		const int64_t tau = cfg_.dampUs > 0 ? cfg_.dampUs : 1;
 		if (dt > tau)
 			dt = tau + (dt - tau) * tau / dt;  // tends to 2 tau: the marker slows to a stop
-		pred_[m] = tr.posMmQ16;
+		pred_.posMmQ16[m] = tr.posMmQ16;
 		if (tr.hasVel) {
-			pred_[m] = {sat32(tr.posMmQ16.x + int64_t{tr.velMmPerSQ16.x} * dt / kUsPerS),
+			pred_.posMmQ16[m] = {sat32(tr.posMmQ16.x + int64_t{tr.velMmPerSQ16.x} * dt / kUsPerS),
 				    sat32(tr.posMmQ16.y + int64_t{tr.velMmPerSQ16.y} * dt / kUsPerS),
 				    sat32(tr.posMmQ16.z + int64_t{tr.velMmPerSQ16.z} * dt / kUsPerS)};
 		}
-		hasPred_[m] = true;
+		pred_.has[m] = true;
 	}
 	prepareView(0, left);
 	prepareView(1, right);
@@ -1247,5 +1247,7 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 }
 
 static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");
+// The state grouped for the stages kept the layout: 8384 bytes on LP64 targets.
+static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8384, "Tracker changed size");
 
 } // namespace mocapi::dsp

@@ -35,6 +35,7 @@
 #include "dsp/geometry.hpp"
 #include "dsp/one_euro.hpp"
 #include "dsp/pose.hpp"
+#include "dsp/tracker_state.hpp"
 
 namespace mocapi::dsp {
 
@@ -60,7 +61,6 @@ inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from
 inline constexpr int32_t kTrackReacqShoulderMmPerS = 500;
 inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
 inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone
-inline constexpr int kBoneSamplesMax = 64;                       // upper bound of boneLearnFrames
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
 inline constexpr int32_t kTrackMinBoneMmQ16 = 100 << 16;         // plausible bones before learning
@@ -157,57 +157,20 @@ public:
 	void update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out);
 
 	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
-	[[nodiscard]] bool boneLearned(int bone) const { return bones_[bone].learned; }
-	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return bones_[bone].lengthMmQ16; }
+	[[nodiscard]] bool boneLearned(int bone) const { return body_.bones[bone].learned; }
+	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return body_.bones[bone].lengthMmQ16; }
 	// Blob area / (pi r^2) of a colour, q16: learned, else the mean of the learned colours, else 1.0.
-	[[nodiscard]] bool areaScaleLearned(int colour) const { return areaStat_[colour].learned; }
-	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return areaScaleQ16_[colour]; }
+	[[nodiscard]] bool areaScaleLearned(int colour) const { return body_.areaStat[colour].learned; }
+	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return body_.areaScaleQ16[colour]; }
 
 	// none + stereo pairings + single views + one split of a merged blob per arm
-	static constexpr int kMaxObs = 1 + kBlobsPerClass * kBlobsPerClass + 2 * kBlobsPerClass + 2;  // 11
-	static constexpr int kMaxHyps = kMaxObs * kMaxObs;                                              // 121
+	static constexpr int kMaxObs = trk::kMaxObs;    // 11
+	static constexpr int kMaxHyps = trk::kMaxHyps;  // 121
 
 private:
-	struct Obs {
-		uint8_t kind = 0;      // kObsNone, kObsStereo, kObsSingle
-		uint8_t view = 0;      // single: the view it came from
-		int8_t blob[2] = {-1, -1};
-		Vec3i pMmQ16;          // stereo point
-		int32_t gapMmQ16 = 0;
-		int32_t reprojPxQ16 = 0;
-		int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
-		bool partial = false;   // stereo located by rims of partial blobs or by a fragment
-		bool fragment = false;  // one view was a fragment (fragmentAlongRay): weak depth
-		int8_t splitArm = -1;   // >= 0: one ball of a merged blob, for this arm only (splitMerged)
-	};
-	struct Hyp {
-		uint8_t a = 0, b = 0;  // obs index for the left-arm and right-arm marker
-		int32_t lbQ16 = 0;
-	};
-	struct Cand {
-		Vec3i pMmQ16;
-		TrackStatus status = TrackStatus::kMissing;
-		int32_t reprojPxQ16 = 0;
-		bool rayOnly = false;  // single view whose depth leans on the prediction (no sphere, or grazing)
-		bool depthPredicted = false;  // no sphere at all: the depth is the prediction's (reported kPredicted)
-	};
-	struct Track {
-		bool alive = false;          // seen within predictUs
-		Vec3i posMmQ16;              // last measured/single-view position (raw)
-		Vec3i velMmPerSQ16;          // mm/s q15_16
-		uint64_t seenUs = 0;         // time of posMmQ16
-		uint64_t anchorUs = 0;       // last stereo or bone-sphere position (ray-only ones drift)
-		Vec3i anchorMmQ16;           // that position
-		bool anchored = false;       // anchorMmQ16 is set (kept after the track is lost)
-		bool hasVel = false;
-		TrackStatus last = TrackStatus::kMissing;
-	};
-	struct Bone {
-		int32_t samples[kBoneSamplesMax] = {};
-		int count = 0;
-		bool learned = false;
-		int32_t lengthMmQ16 = 0;
-	};
+	using Obs = trk::Obs;
+	using Hyp = trk::Hyp;
+	using Cand = trk::Cand;
 
 	void prepareView(int view, const DetectResult &det);
 	void buildObs(int colour);
@@ -242,30 +205,15 @@ private:
 	CameraQ cam_[2];
 	TrackerConfig cfg_;
 	TrackerDebug debug_ = {};
-	Track track_[kNumMarkers];
-	OneEuro3 euro_[kNumMarkers];
-	Bone bones_[kNumBones];
-	Bone areaStat_[kNumColours];            // raw area ratio samples (q16), "length" = median
-	int32_t areaScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};
-	int32_t radiusScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};  // sqrt of the above
-	bool areaKnown_[kNumColours] = {};      // own or borrowed scale: the tight bounds apply
-	int32_t midlineXMmQ16_ = 0;
+	trk::Tracks tracks_;
+	trk::BodyModel body_;
 	uint32_t frame_ = 0;
 
 	// Per-frame scratch.
-	const Blob *blobs_[2][kNumColours][kBlobsPerClass] = {};
-	RayQ rays_[2][kNumColours][kBlobsPerClass];          // through the rim centre if usable, else the centroid
-	RayQ centroidRays_[2][kNumColours][kBlobsPerClass];
-	bool useRim_[2][kNumColours][kBlobsPerClass] = {};
-	uint8_t shapeBits_[2][kNumColours][kBlobsPerClass] = {};
-	Vec3i pred_[kNumMarkers];
-	bool hasPred_[kNumMarkers] = {};
-	Obs obs_[kNumColours][kMaxObs];
-	int numObs_[kNumColours] = {};
-	Hyp hyps_[kNumColours][kMaxHyps];
-	int numHyps_[kNumColours] = {};
-	Cand best_[kNumMarkers];
-	uint8_t bestObs_[kNumMarkers] = {};
+	trk::ViewBlobs views_;
+	trk::Predictions pred_;
+	trk::Observations obs_;
+	trk::Assignment best_;
 	uint64_t nowUs_ = 0;
 };
 
