@@ -2,6 +2,8 @@
 
 #include "dsp/quat.hpp"
 #include "dsp/vec.hpp"
+#include "tracker_ball.hpp"
+#include "tracker_views.hpp"
 
 // Scaling and overflow (whole file): positions mm q15_16 in int32; every difference is
 // taken in int64 and clamped to +-2^30 before squaring, so a squared 3D norm is below
@@ -14,11 +16,7 @@ using namespace trk;
 
 namespace {
 
-constexpr int64_t kPiQ16 = 205887;         // round(pi * 2^16)
-constexpr int64_t kBboxSlackQ16 = 183501;  // round(2.8 * 2^16): a disc's bbox side is <= 2r, allow 1.4x
-constexpr int64_t kBboxShortQ16 = 104858;  // round(1.6 * 2^16): 0.8 of the diameter 2r
 constexpr int64_t kGrazeCosQ16 = 22938;   // round(0.35 * 2^16): below, the sphere depth is weak
-constexpr int64_t kBboxShortEarlyQ16 = 78643;  // round(1.2 * 2^16): before the area scale is learned
 constexpr int64_t kAreaAgreeQ16 = 9830;        // round(0.15 * 2^16): both views' ratios within 15 %
 constexpr int64_t kMergeHintQ16 = 85197;  // round(1.3 * 2^16): the larger of two disagreeing views is a merge
 constexpr int64_t kDiscFillLoQ16 = 40632;     // round(0.62 * 2^16): a disc fills ~pi/4 = 0.785 of its box
@@ -30,8 +28,6 @@ constexpr int64_t kFragmentOutTolQ16 = 81920;       // round(1.25 * 2^16) px: ou
 constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16; // a fragment farther from its prediction is not this marker
 constexpr int32_t kRefitGapMmQ16 = 2 << 16;         // mm: a refit may always bring the ray gap to this
 constexpr int32_t kTrackSlowMmPerSQ16 = 150 << 16;  // mm/s: a track this slow predicts its depth well
-constexpr int kSplitIterations = 4;                 // fixed-radius centre steps in a merged blob
-constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a predicted circle is its rim
 constexpr int64_t kSplitLoneShareQ16 = 98304;       // round(1.5 * 2^16): one ball's blob this large holds two
 constexpr int kFragmentMinPoints = 20;              // outline points (a fragment of about 5 x 5 px)
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
@@ -107,151 +103,6 @@ int32_t Tracker::boneTol(int bone) const
 	return t > cfg_.boneTolMinMmQ16 ? t : cfg_.boneTolMinMmQ16;
 }
 
-void Tracker::prepareView(int v, const DetectResult &det)
-{
-	const CameraQ &cam = cam_[v];
-	for (int c = 0; c < kNumColours; ++c) {
-		for (int b = 0; b < kBlobsPerClass; ++b) {
-			const bool present = det.status == kDetectOk && c < det.numClasses &&
-					     b < det.cls[c].count && det.cls[c].blob[b].area > 0;
-			views_.blob[v][c][b] = present ? &det.cls[c].blob[b] : nullptr;
-			views_.shapeBits[v][c][b] = 0;
-			debug_.blobBits[v][c][b] = 0;
-			debug_.areaRatioQ16[v][c][b] = 0;
-			if (!present)
-				continue;
-			const Blob &bl = det.cls[c].blob[b];
-			views_.centroidRay[v][c][b] = pixelRay(cam, bl.cxQ16, bl.cyQ16);
-			const RimCircle &rim = bl.rim;
-			views_.useRim[v][c][b] = ((cfg_.rimColourMask >> c) & 1) && rim.rQ16 > 0 &&
-					   rim.rmsQ16 <= cfg_.rimMaxRmsPxQ16 && rim.inliers >= kRimMinPoints &&
-					   3 * rim.inliers >= rim.points &&  // a third of the outline on the circle
-					   rimOctantCount(rim.octants) >= cfg_.rimMinOctants;
-			views_.ray[v][c][b] = views_.useRim[v][c][b] ? pixelRay(cam, rim.cxQ16, rim.cyQ16)
-							  : views_.centroidRay[v][c][b];
-			const int w = bl.x1 - bl.x0 + 1;
-			const int h = bl.y1 - bl.y0 + 1;
-			const int lo = w < h ? w : h;
-			const int hi = w < h ? h : w;
-			uint8_t bits = 0;
-			// Below 4 px the bbox aspect is pixel noise.
-			if (lo >= 4 && (int64_t{hi} << kQ16) > int64_t{lo} * cfg_.maxElongationQ16)
-				bits |= kBlobElongated;
-			if (bl.x0 <= 0 || bl.y0 <= 0 || bl.x1 >= cam.width - 1 || bl.y1 >= cam.height - 1)
-				bits |= kBlobBorder;
-			views_.shapeBits[v][c][b] = bits;
-			debug_.blobBits[v][c][b] = bits;
-		}
-	}
-}
-
-// Scaling: r px q15_16 (< 2^24 for any sane radius), r^2 >> 16 < 2^32, times pi q16 < 2^50.
-// The ratio numerator area << 32 < 2^51.
-uint8_t Tracker::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ16) const
-{
-	const Blob &bl = *views_.blob[v][c][b];
-	uint8_t bits = views_.shapeBits[v][c][b];
-	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
-	if (r <= 0) {
-		*ratioQ16 = 0;
-		return static_cast<uint8_t>(bits | kBlobSmall);
-	}
-	int64_t expQ16 = roundShift(roundShift(int64_t{r} * r, kQ16) * kPiQ16, kQ16);
-	if (expQ16 < (1 << 14))
-		expQ16 = 1 << 14;
-	const int64_t raw = (int64_t{bl.area} << 32) / expQ16;
-	*ratioQ16 = sat32(raw);
-	// Relative to the learned segmentation scale of this colour (real blobs come out smaller
-	// or larger than pi r^2); until it is learned the bounds are twice as permissive.
-	// A borrowed scale (another colour's, same kind of ball) counts as known.
-	const bool known = body_.areaKnown[c];
-	const int64_t ratio = (raw << kQ16) / body_.areaScaleQ16[c];
-	const int64_t lo = known ? cfg_.occlusionRatioQ16 : cfg_.occlusionRatioQ16 / 2;
-	const int64_t hiR = known ? cfg_.mergedRatioQ16 : cfg_.mergedRatioQ16 * 3 / 2;
-	if (ratio < lo)
-		bits |= kBlobSmall;
-	if (ratio > hiR)
-		bits |= kBlobLarge;
-	const int64_t rs = roundShift(int64_t{r} * body_.radiusScaleQ16[c], kQ16);  // segmented radius
-	const int w = bl.x1 - bl.x0 + 1;
-	const int h = bl.y1 - bl.y0 + 1;
-	const int64_t longSide = w < h ? h : w;
-	const int64_t shortSide = w < h ? w : h;
-	if ((longSide << kQ16) > roundShift(rs * kBboxSlackQ16, kQ16) + (int64_t{2} << kQ16))
-		bits |= kBlobLarge;
-	// A bite out of the disc shortens one side of its box below the expected diameter.
-	const int64_t shortQ16 = known ? kBboxShortQ16 : kBboxShortEarlyQ16;
-	if ((shortSide << kQ16) < roundShift(rs * shortQ16, kQ16) - kOneQ16)
-		bits |= kBlobSmall;
-	return bits;
-}
-
-// The rim (a circle fitted to the blob outline, rim.hpp) locates a ball's centre whether or
-// not a limb or the image border hides part of it; it is used when the fit is clean and its
-// radius matches the ball's expected segmented radius at the candidate's depth.
-bool Tracker::rimFits(int v, int c, int b, const Vec3i &p) const
-{
-	const RimCircle &rim = views_.blob[v][c][b]->rim;
-	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
-	if (r <= 0)
-		return false;
-	const int64_t rs = roundShift(int64_t{r} * body_.radiusScaleQ16[c], kQ16);  // segmented radius
-	return abs64(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
-}
-
-// How well a ball at p would explain blob bf of view f (its radius the model's times scaleQ16,
-// or the model's with the learned segmentation scale when scaleQ16 is 0): 4 per outline point on the ball's
-// expected circle (within 1 px inside), -8 per point outside it or well inside it with the
-// empty scene beyond (a true rim point); -1 when more than a tenth of the outline is such a
-// violation (the blob is not part of such a ball) or p does not project.
-// Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55.
-int Tracker::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const
-{
-	const Blob &bl = *views_.blob[f][c][bf];
-	const RimOutlineKept &ol = bl.outline;
-	int32_t u = 0, v = 0;
-	if (!projectPoint(cam_[f], p, &u, &v))
-		return -1;
-	int32_t r0 = apparentRadiusPxQ16(cam_[f], p, cfg_.markerRadiusMmQ16[c]);
-	if (r0 <= 0)
-		return -1;
-	if (scaleQ16 > 0)  // the ball's size as another view measured it
-		r0 = sat32(roundShift(int64_t{r0} * scaleQ16, kQ16));
-	const int64_t rs = scaleQ16 > 0 ? r0 : roundShift(int64_t{r0} * body_.radiusScaleQ16[c], kQ16);
-	// Segmentation loses some of the shaded rim (rs < r0 on average), but a ball never shows
-	// past its geometric outline r0.
-	const int64_t outer = (rs > r0 ? rs : int64_t{r0}) + tolQ16;
-	const int64_t inner = rs - kOneQ16 - tolQ16 > 0 ? rs - kOneQ16 - tolQ16 : 0;
-	// Squared distances against squared bounds (no root per point): all below 2^56 for the
-	// radii and offsets of a blob (< 2^8 px, q16).
-	const uint64_t outer2 = static_cast<uint64_t>(outer * outer);
-	const uint64_t inner2 = static_cast<uint64_t>(inner * inner);
-	const uint64_t deep2 = static_cast<uint64_t>(4 * rs * rs / 9);  // (2 rs / 3)^2
-	int on = 0, outside = 0;
-	for (int i = 0; i < ol.count; ++i) {
-		// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
-		const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
-		const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
-		const uint64_t d2 = static_cast<uint64_t>(px * px + py * py);
-		if (d2 > outer2)
-			++outside;
-		else if (d2 >= inner2)
-			++on;
-		else if ((ol.flags[i] & kRimBeyondIsBackground) && d2 < deep2)
-			++outside;  // the empty scene lies past this edge: rim, not deep inside the circle
-	}
-	if (outside * 10 > ol.count)
-		return -1;
-	return 4 * on - 8 * outside;
-}
-
-// The least outlineScore that counts as agreement: a third of the outline on the circle.
-int Tracker::outlineAgreement(int f, int bf, int c) const
-{
-	const int n = views_.blob[f][c][bf]->outline.count;
-	return n < kRimMinPoints ? INT32_MAX : 4 * ((n + 2) / 3);
-}
-
 // A fragment: a ball so hidden that its blob's rim no longer shows the ball's size (a forearm
 // pointing at the camera leaves a sliver of the elbow ball). The other view's ray through a
 // fitting rim holds the ball's centre; slide along it and keep the depth at which the circle
@@ -263,6 +114,7 @@ int Tracker::outlineAgreement(int f, int bf, int c) const
 bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i &start, const Vec3i *keep,
 				Vec3i *out) const
 {
+	const trk::BallModel ball(cam_, cfg_, views_, body_);
 	const RayQ &ray = views_.ray[g][c][bg];
 	const Blob &bl = *views_.blob[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
@@ -283,10 +135,10 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		if (rg <= 0)
 			continue;
 		const int32_t scale = sat32((int64_t{views_.blob[g][c][bg]->rim.rQ16} << kQ16) / rg);
-		sc = outlineScore(f, bf, c, p, kFragmentOutTolQ16, scale);
+		sc = ball.outlineScore(f, bf, c, p, kFragmentOutTolQ16, scale);
 		bestScore = sc > bestScore ? sc : bestScore;
 	}
-	if (bestScore < 0 || bestScore < outlineAgreement(f, bf, c))
+	if (bestScore < 0 || bestScore < ball.outlineAgreement(f, bf, c))
 		return false;
 	// A point the caller already has (two rims triangulated) that explains the fragment nearly as
 	// well as the best depth stays: it is pinned by both views, the search only by one.
@@ -294,7 +146,7 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 		const Vec3i q = closestOnRay(ray, *keep);
 		const int32_t rg = apparentRadiusPxQ16(cam_[g], q, cfg_.markerRadiusMmQ16[c]);
 		if (inVolume(q) && rg > 0 &&
-		    outlineScore(f, bf, c, q, kFragmentOutTolQ16,
+		    ball.outlineScore(f, bf, c, q, kFragmentOutTolQ16,
 				 sat32((int64_t{views_.blob[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
 			return false;
 	}
@@ -342,6 +194,7 @@ bool Tracker::fragmentAlongRay(int g, int bg, int f, int bf, int c, const Vec3i 
 
 void Tracker::buildObs(int c)
 {
+	const trk::BallModel ball(cam_, cfg_, views_, body_);
 	Obs *obs = obs_.obs[c];
 	int n = 0;
 	obs[n++] = Obs{kObsNone, 0, {-1, -1}, {}, 0, 0, cfg_.missPenaltyMmQ16};
@@ -362,7 +215,7 @@ void Tracker::buildObs(int c)
 				bool changed = false;
 				for (int v = 0; v < 2; ++v) {
 					const int bi = v == 0 ? i : j;
-					if (rim[v] && !rimFits(v, c, bi, t.pointMmQ16)) {
+					if (rim[v] && !ball.rimFits(v, c, bi, t.pointMmQ16)) {
 						rim[v] = false;
 						changed = true;
 					}
@@ -391,7 +244,7 @@ void Tracker::buildObs(int c)
 				const int odd = abs64(s[0] - body_.radiusScaleQ16[c]) > abs64(s[1] - body_.radiusScaleQ16[c]) ? 0 : 1;
 				int32_t ratio = 0;
 				if (lo > 0 && hi * kOneQ16 > lo * (kOneQ16 + kRimAgreeQ16) &&
-				    (judgeBlob(odd, c, odd == 0 ? i : j, t.pointMmQ16, &ratio) & kBlobSmall))
+				    (ball.judgeBlob(odd, c, odd == 0 ? i : j, t.pointMmQ16, &ratio) & kBlobSmall))
 					doubt = odd;
 			}
 			// A bitten disc's free rim fit leans with its short arc: refit its centre at the
@@ -403,12 +256,12 @@ void Tracker::buildObs(int c)
 				for (int v = 0; v < 2; ++v) {
 					const int bi = v == 0 ? i : j;
 					int32_t ratio = 0;
-					if (!rim[v] || !(judgeBlob(v, c, bi, t.pointMmQ16, &ratio) & kBlobSmall))
+					if (!rim[v] || !(ball.judgeBlob(v, c, bi, t.pointMmQ16, &ratio) & kBlobSmall))
 						continue;
 					const int32_t r0 = apparentRadiusPxQ16(cam_[v], t.pointMmQ16, cfg_.markerRadiusMmQ16[c]);
 					const RimCircle &rc = views_.blob[v][c][bi]->rim;
 					int32_t u = 0, w = 0;
-					if (r0 > 0 && fixedRadiusCentre(v, c, bi, roundShift(int64_t{r0} * body_.radiusScaleQ16[c], kQ16),
+					if (r0 > 0 && ball.fixedRadiusCentre(v, c, bi, roundShift(int64_t{r0} * body_.radiusScaleQ16[c], kQ16),
 									rc.cxQ16, rc.cyQ16, 0, 0, 0, &u, &w)) {
 						refU[v] = u;
 						refV[v] = w;
@@ -436,7 +289,7 @@ void Tracker::buildObs(int c)
 				int32_t ratio = 0;
 				Vec3i p;
 				// Smaller than a whole ball at this depth, and not merged or clipped.
-				const uint8_t bits = judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
+				const uint8_t bits = ball.judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
 				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{body_.areaScaleQ16[c]} * kFragmentMaxShareQ16;
 				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
 				    fragmentAlongRay(g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p)) {
@@ -461,8 +314,8 @@ void Tracker::buildObs(int c)
 				continue;
 			}
 			int32_t ra = 0, rb = 0;
-			uint8_t ba = judgeBlob(0, c, i, t.pointMmQ16, &ra);
-			uint8_t bb = judgeBlob(1, c, j, t.pointMmQ16, &rb);
+			uint8_t ba = ball.judgeBlob(0, c, i, t.pointMmQ16, &ra);
+			uint8_t bb = ball.judgeBlob(1, c, j, t.pointMmQ16, &rb);
 			// One marker seen from two sides shows the same relative size in both views; a
 			// clear disagreement means a bite (the smaller) or a merge (the larger, if big).
 			const int64_t rmin = ra < rb ? ra : rb;
@@ -537,65 +390,11 @@ void Tracker::buildObs(int c)
 	obs_.numObs[c] = n;
 }
 
-// Two balls of one colour touching in a view make one blob (hands clasped, arms crossed). Each
-// still shows an arc of its own rim: with both tracks predicted, each ball's centre in each
-// view is fitted to the outline points nearer its own predicted circle than the other's, at
-// the radius its depth gives; the two centres are triangulated. Needs both predictions: the
-// split only follows balls already tracked.
-// Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55, means of n <= 32.
-// Centre of a circle of known radius rs (px q16) through the outline points of blob b that
-// lie near it: start at (u0, v0), take the points within a band of the circle (4 px, then
-// 2 px) and, with another ball's circle (ou, ov, ors; ors 0 = none) in the same blob, nearer
-// this circle than that one; each step moves the centre to the mean of the positions that
-// would put each point exactly on the circle. False when fewer than kRimMinPoints points or
-// fewer than two quadrants of the circle hold one, or the centre moved more than rs.
-// Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55, means of n <= 32.
-bool Tracker::fixedRadiusCentre(int v, int c, int b, int64_t rs, int32_t u0, int32_t v0, int32_t ou,
-				int32_t ov, int64_t ors, int32_t *uOut, int32_t *vOut) const
-{
-	const Blob &bl = *views_.blob[v][c][b];
-	const RimOutlineKept &ol = bl.outline;
-	int64_t cu = u0, cv = v0;
-	for (int it = 0; it < kSplitIterations; ++it) {
-		int64_t su = 0, sv = 0;
-		int n = 0;
-		uint8_t quad = 0;  // quadrants around the centre holding a rim point
-		const int64_t band = it == 0 ? 2 * kSplitBandQ16 : kSplitBandQ16;
-		for (int i = 0; i < ol.count; ++i) {
-			const int64_t px = int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1);
-			const int64_t py = int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1);
-			const int64_t dx = px - cu, dy = py - cv;
-			const int64_t d = isqrt64(static_cast<uint64_t>(dx * dx + dy * dy));
-			if (d == 0 || abs64(d - rs) > band)
-				continue;
-			if (ors > 0) {
-				const int64_t ox = px - ou, oy = py - ov;
-				const int64_t dOther = isqrt64(static_cast<uint64_t>(ox * ox + oy * oy));
-				if (abs64(d - rs) > abs64(dOther - ors))
-					continue;  // the other ball's rim
-			}
-			su += px - dx * rs / d;
-			sv += py - dy * rs / d;
-			quad = static_cast<uint8_t>(quad | (1u << (((dx >= 0) ? 0 : 2) + ((dy >= 0) ? 0 : 1))));
-			++n;
-		}
-		if (n < kRimMinPoints || rimOctantCount(quad) < 2)
-			return false;
-		cu = su / n;
-		cv = sv / n;
-	}
-	const int64_t du = cu - u0, dv = cv - v0;
-	if (du * du + dv * dv > rs * rs)
-		return false;
-	*uOut = sat32(cu);
-	*vOut = sat32(cv);
-	return true;
-}
-
 // One of two same-colour balls in a merged blob: fixedRadiusCentre from its prediction, the
 // other ball's predicted circle (when tracked) claiming the points nearer it.
 bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t *vOut) const
 {
+	const trk::BallModel ball(cam_, cfg_, views_, body_);
 	const int m = arm * 3 + c, other = (1 - arm) * 3 + c;
 	int32_t u[2] = {}, w[2] = {};
 	int64_t rs[2] = {};
@@ -609,11 +408,12 @@ bool Tracker::ballInMerged(int v, int c, int b, int arm, int32_t *uOut, int32_t 
 			return false;
 		rs[k] = roundShift(int64_t{r0} * body_.radiusScaleQ16[c], kQ16);
 	}
-	return fixedRadiusCentre(v, c, b, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
+	return ball.fixedRadiusCentre(v, c, b, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
 }
 
 void Tracker::splitMerged(int c, int *numObs)
 {
+	const trk::BallModel ball(cam_, cfg_, views_, body_);
 	if (!pred_.has[c] && !pred_.has[3 + c])
 		return;
 	// The blob holding each arm's predicted ball, per view; a split only where both arms' balls
@@ -641,7 +441,7 @@ void Tracker::splitMerged(int c, int *numObs)
 			const int m = arm * 3 + c;
 			int32_t ratio = 0;
 			shared[v] = pred_.has[m] && !pred_.has[(1 - arm) * 3 + c] && in[v][arm] >= 0 &&
-				    (judgeBlob(v, c, in[v][arm], pred_.posMmQ16[m], &ratio) & kBlobLarge) &&
+				    (ball.judgeBlob(v, c, in[v][arm], pred_.posMmQ16[m], &ratio) & kBlobLarge) &&
 				    int64_t{ratio} * kOneQ16 > int64_t{body_.areaScaleQ16[c]} * kSplitLoneShareQ16;
 		}
 	}
@@ -767,6 +567,7 @@ bool Tracker::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t ra
 
 bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *peer, Cand *out, int64_t *cost)
 {
+	const trk::BallModel ball(cam_, cfg_, views_, body_);
 	const int c = m % 3;
 	const int arm = m / 3;
 	if (o.kind == kObsNone) {
@@ -804,8 +605,8 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 				 &out->depthPredicted))
 			return false;
 		int32_t ratio = 0;
-		const uint8_t bits = judgeBlob(o.view, c, b, out->pMmQ16, &ratio);
-		if (views_.useRim[o.view][c][b] ? !rimFits(o.view, c, b, out->pMmQ16) : bits != 0)
+		const uint8_t bits = ball.judgeBlob(o.view, c, b, out->pMmQ16, &ratio);
+		if (views_.useRim[o.view][c][b] ? !ball.rimFits(o.view, c, b, out->pMmQ16) : bits != 0)
 			return false;
 		out->status = TrackStatus::kSingleView;
 		// The other camera sees part of the ball (a sliver too small to pair) right where the
@@ -813,7 +614,7 @@ bool Tracker::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *pe
 		if (!out->rayOnly) {
 			const int w = 1 - o.view;
 			for (int bo = 0; bo < kBlobsPerClass; ++bo) {
-				if (views_.blob[w][c][bo] && outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16, 0) >= outlineAgreement(w, bo, c)) {
+				if (views_.blob[w][c][bo] && ball.outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16, 0) >= ball.outlineAgreement(w, bo, c)) {
 					out->status = TrackStatus::kMeasured;
 					break;
 				}
@@ -1018,6 +819,7 @@ void Tracker::addBoneSample(int bone, int32_t len)
 // views agree (an occlusion or merge rarely affects both views alike), then tracked slowly.
 void Tracker::learnArea()
 {
+	const trk::BallModel ball(cam_, cfg_, views_, body_);
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const int c = m % 3;
 		const Obs &o = obs_.obs[c][best_.obs[m]];
@@ -1037,8 +839,8 @@ void Tracker::learnArea()
 		if (!round)
 			continue;
 		int32_t ra = 0, rb = 0;
-		(void)judgeBlob(0, c, o.blob[0], best_.best[m].pMmQ16, &ra);
-		(void)judgeBlob(1, c, o.blob[1], best_.best[m].pMmQ16, &rb);
+		(void)ball.judgeBlob(0, c, o.blob[0], best_.best[m].pMmQ16, &ra);
+		(void)ball.judgeBlob(1, c, o.blob[1], best_.best[m].pMmQ16, &rb);
 		const int64_t mean = (int64_t{ra} + rb) / 2;
 		if (mean <= 0 || abs64(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
 			continue;
@@ -1097,6 +899,7 @@ void Tracker::learnBones()
 
 void Tracker::commit(uint64_t tUs, PoseFrame *out)
 {
+	const trk::BallModel ball(cam_, cfg_, views_, body_);
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const Cand &cd = best_.best[m];
 		const Obs &o = obs_.obs[m % 3][best_.obs[m]];
@@ -1110,7 +913,7 @@ void Tracker::commit(uint64_t tUs, PoseFrame *out)
 			debug_.blob[v][m] = o.blob[v];
 			int32_t ratio = 0;
 			debug_.blobBits[v][m % 3][o.blob[v]] = static_cast<uint8_t>(
-				judgeBlob(v, m % 3, o.blob[v], cd.pMmQ16, &ratio) | kBlobUsed);
+				ball.judgeBlob(v, m % 3, o.blob[v], cd.pMmQ16, &ratio) | kBlobUsed);
 			debug_.areaRatioQ16[v][m % 3][o.blob[v]] = ratio;
 		}
 	}
@@ -1234,8 +1037,8 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 		}
 		pred_.has[m] = true;
 	}
-	prepareView(0, left);
-	prepareView(1, right);
+	trk::prepareView(cam_[0], cfg_, 0, left, &views_, &debug_);
+	trk::prepareView(cam_[1], cfg_, 1, right, &views_, &debug_);
 	for (int c = 0; c < kNumColours; ++c) {
 		buildObs(c);
 		buildHyps(c);

@@ -10,7 +10,8 @@
 #   take a heap buffer), throws (<stdexcept>), does I/O, or is floating point (<cmath>);
 # plus, only in instruction-set files (*_sse41.cpp, *_avx2.cpp, *_neon.cpp), the
 #   intrinsics headers <immintrin.h> <smmintrin.h> <emmintrin.h> <tmmintrin.h> <arm_neon.h>;
-# and "dsp/..." headers that exist under DSP_DIR/include. Anything else (OS
+# "dsp/..." headers that exist under DSP_DIR/include, and, in DSP_DIR/src, headers that sit
+# in DSP_DIR/src itself ("tracker_views.hpp": private to the library). Anything else (OS
 # headers, hal/, firmware/, tools/, computed #include) fails.
 set -euo pipefail
 if [ $# -ne 1 ] || [ ! -d "$1" ]; then
@@ -40,6 +41,8 @@ while IFS= read -r -d '' f; do
 		elif [[ "$arg" =~ ^\"([^\"]+)\" ]]; then
 			h=${BASH_REMATCH[1]}
 			if [[ "$h" == dsp/* ]] && [[ "$h" != *..* ]] && [ -f "$dir/include/$h" ]; then continue; fi
+			# A source's private header beside it in src/ (a stage of a larger unit, say tracker_*.hpp).
+			if [[ "$f" == "$dir/src/"* ]] && [[ "$h" != */* ]] && [ -f "$dir/src/$h" ]; then continue; fi
 			echo "  $f:$n: \"$h\" is not a dsp/ header of this tree"
 			fail=1
 		else

@@ -172,7 +172,6 @@ private:
 	using Hyp = trk::Hyp;
 	using Cand = trk::Cand;
 
-	void prepareView(int view, const DetectResult &det);
 	void buildObs(int colour);
 	void buildHyps(int colour);
 	void search();
@@ -181,15 +180,7 @@ private:
 				      Cand *out, int64_t *cost);
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
 	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
-	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
-	[[nodiscard]] bool rimFits(int view, int colour, int blob, const Vec3i &p) const;
-	[[nodiscard]] int outlineScore(int view, int blob, int colour, const Vec3i &p, int32_t tolQ16,
-				       int32_t scaleQ16) const;
-	[[nodiscard]] int outlineAgreement(int view, int blob, int colour) const;
 	void splitMerged(int colour, int *numObs);
-	[[nodiscard]] bool fixedRadiusCentre(int view, int colour, int blob, int64_t rsQ16, int32_t u0, int32_t v0,
-					     int32_t otherU, int32_t otherV, int64_t otherRsQ16, int32_t *uOut,
-					     int32_t *vOut) const;
 	[[nodiscard]] bool ballInMerged(int view, int colour, int blob, int arm, int32_t *uQ16, int32_t *vQ16) const;
 	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
 					    const Vec3i &start, const Vec3i *keep, Vec3i *out) const;
