@@ -172,7 +172,6 @@ private:
 	using Hyp = trk::Hyp;
 	using Cand = trk::Cand;
 
-	void buildObs(int colour);
 	void buildHyps(int colour);
 	void search();
 	// Cost of explaining marker m with obs o; false when the explanation is impossible.
@@ -180,10 +179,6 @@ private:
 				      Cand *out, int64_t *cost);
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
 	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
-	void splitMerged(int colour, int *numObs);
-	[[nodiscard]] bool ballInMerged(int view, int colour, int blob, int arm, int32_t *uQ16, int32_t *vQ16) const;
-	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
-					    const Vec3i &start, const Vec3i *keep, Vec3i *out) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
 				       Vec3i *out, bool *rayOnly, bool *depthPredicted) const;
 	[[nodiscard]] bool inVolume(const Vec3i &p) const;

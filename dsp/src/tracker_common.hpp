@@ -1,0 +1,30 @@
+#pragma once
+// Definitions every tracker stage shares: the marker and bone numbering, the working volume
+// and the time unit. Owns nothing.
+//
+// Scaling and overflow (all tracker stages): positions mm q15_16 in int32; every difference
+// is taken in int64 and clamped to +-2^30 before squaring (vec.hpp), so a squared 3D norm is
+// below 3 * 2^60 < 2^62. Velocities are mm/s q15_16 (|v| < 32768 mm/s); v * dt with dt below
+// 2^32 us fits int64. Costs are mm q15_16 summed in int64 (a few thousand mm at most).
+#include <cstdint>
+
+#include "dsp/tracker.hpp"
+
+namespace mocapi::dsp::trk {
+
+inline constexpr int64_t kUsPerS = 1000000;
+// A fragment's or a merged blob's ball farther than this from its prediction is not this marker.
+inline constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16;
+
+// Marker m = arm * 3 + colour; the bone ending at a colour-1 marker is the arm's upper bone,
+// at a colour-2 marker its forearm (TrackBone order).
+[[nodiscard]] inline int boneOf(int m) { return (m / 3) * 2 + (m % 3) - 1; }
+
+[[nodiscard]] inline bool inVolume(const TrackerConfig &cfg, const Vec3i &p)
+{
+	const Vec3i &a = cfg.volumeMinMmQ16;
+	const Vec3i &b = cfg.volumeMaxMmQ16;
+	return p.x >= a.x && p.x <= b.x && p.y >= a.y && p.y <= b.y && p.z >= a.z && p.z <= b.z;
+}
+
+} // namespace mocapi::dsp::trk
