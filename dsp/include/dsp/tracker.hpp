@@ -168,24 +168,6 @@ public:
 	static constexpr int kMaxHyps = trk::kMaxHyps;  // 121
 
 private:
-	using Obs = trk::Obs;
-	using Hyp = trk::Hyp;
-	using Cand = trk::Cand;
-
-	void buildHyps(int colour);
-	void search();
-	// Cost of explaining marker m with obs o; false when the explanation is impossible.
-	[[nodiscard]] bool evalMarker(int m, const Obs &o, const Cand *parent, const Cand *peer,
-				      Cand *out, int64_t *cost);
-	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
-	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
-	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
-				       Vec3i *out, bool *rayOnly, bool *depthPredicted) const;
-	[[nodiscard]] bool inVolume(const Vec3i &p) const;
-	[[nodiscard]] int32_t boneTol(int bone) const;
-	void learnBones();
-	void learnArea();
-	void addBoneSample(int bone, int32_t lenMmQ16);
 	void commit(uint64_t tUs, PoseFrame *out);
 
 	CameraQ cam_[2];

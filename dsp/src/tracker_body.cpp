@@ -1,0 +1,148 @@
+// Body model learning (tracker_body.hpp).
+#include "tracker_body.hpp"
+
+#include "dsp/vec.hpp"
+#include "tracker_common.hpp"
+
+namespace mocapi::dsp::trk {
+
+namespace {
+
+constexpr int64_t kAreaAgreeQ16 = 9830;        // round(0.15 * 2^16): both views' ratios within 15 %
+constexpr int64_t kDiscFillLoQ16 = 40632;     // round(0.62 * 2^16): a disc fills ~pi/4 = 0.785 of its box
+constexpr int64_t kDiscFillHiQ16 = 62259;     // round(0.95 * 2^16) (small pixel discs vary)
+
+int32_t median(const int32_t *v, int n)
+{
+	int32_t tmp[kBoneSamplesMax];
+	for (int i = 0; i < n; ++i) {
+		int32_t x = v[i];
+		int j = i;
+		for (; j > 0 && tmp[j - 1] > x; --j)
+			tmp[j] = tmp[j - 1];
+		tmp[j] = x;
+	}
+	return (n & 1) ? tmp[n / 2] : static_cast<int32_t>((int64_t{tmp[n / 2 - 1]} + tmp[n / 2]) / 2);
+}
+
+void addBoneSample(const TrackerConfig &cfg, int bone, int32_t len, BodyModel *body)
+{
+	SampleStat &b = body->bones[bone];
+	if (!b.learned) {
+		b.samples[b.count++] = len;
+		if (b.count >= cfg.boneLearnFrames) {
+			b.lengthMmQ16 = median(b.samples, b.count);
+			b.learned = true;
+		}
+		return;
+	}
+	// Slow tracking afterwards; samples far from the learned length are outliers.
+	const int64_t dev = int64_t{len} - b.lengthMmQ16;
+	if (abs64(dev) * 2 <= boneTol(*body, cfg, bone))
+		b.lengthMmQ16 = static_cast<int32_t>(b.lengthMmQ16 + roundShift(dev, 6));  // 1/64 per sample
+}
+
+} // namespace
+
+void resetBody(const TrackerConfig &cfg, BodyModel *body)
+{
+	for (SampleStat &b : body->bones)
+		b = SampleStat{};
+	for (int c = 0; c < kNumColours; ++c) {
+		body->areaStat[c] = SampleStat{};
+		body->areaScaleQ16[c] = kOneQ16;
+		body->radiusScaleQ16[c] = kOneQ16;
+		body->areaKnown[c] = false;
+	}
+	body->midlineXMmQ16 = cfg.midlineXMmQ16;
+}
+
+int32_t boneTol(const BodyModel &body, const TrackerConfig &cfg, int bone)
+{
+	const int32_t t = static_cast<int32_t>(mulQ(body.bones[bone].lengthMmQ16, cfg.boneTolRatioQ16, kQ16));
+	return t > cfg.boneTolMinMmQ16 ? t : cfg.boneTolMinMmQ16;
+}
+
+// Segmentation scale per colour: the median raw area ratio of measured markers whose two
+// views agree (an occlusion or merge rarely affects both views alike), then tracked slowly.
+void learnArea(const BallModel &ball, const Observations &obs, const Assignment &asg, BodyModel *body)
+{
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const int c = m % 3;
+		const Obs &o = obs.obs[c][asg.obs[m]];
+		if (asg.best[m].status != TrackStatus::kMeasured || o.kind != kObsStereo || o.partial)
+			continue;
+		// Only round blobs that fill their box like a disc (pi/4): a ball bitten alike in both
+		// views (an elbow behind its forearm) would otherwise teach a too small scale.
+		bool round = true;
+		for (int v = 0; v < 2; ++v) {
+			const Blob &bl = *ball.views().blob[v][c][o.blob[v]];
+			const int64_t w = bl.x1 - bl.x0 + 1;
+			const int64_t h = bl.y1 - bl.y0 + 1;
+			const int64_t hi = w < h ? h : w;
+			const int64_t fillQ16 = (int64_t{bl.area} << kQ16) / (w * h);
+			round &= abs64(w - h) * 10 <= hi + 10 && fillQ16 >= kDiscFillLoQ16 && fillQ16 <= kDiscFillHiQ16;
+		}
+		if (!round)
+			continue;
+		int32_t ra = 0, rb = 0;
+		(void)ball.judgeBlob(0, c, o.blob[0], asg.best[m].pMmQ16, &ra);
+		(void)ball.judgeBlob(1, c, o.blob[1], asg.best[m].pMmQ16, &rb);
+		const int64_t mean = (int64_t{ra} + rb) / 2;
+		if (mean <= 0 || abs64(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
+			continue;
+		SampleStat &st = body->areaStat[c];
+		if (!st.learned) {
+			st.samples[st.count++] = static_cast<int32_t>(mean);
+			if (st.count >= ball.cfg().boneLearnFrames) {
+				st.lengthMmQ16 = median(st.samples, st.count);
+				st.learned = true;
+			}
+		} else if (abs64(mean - st.lengthMmQ16) * 8 < st.lengthMmQ16) {
+			st.lengthMmQ16 = static_cast<int32_t>(st.lengthMmQ16 + roundShift(mean - st.lengthMmQ16, 7));
+		}
+	}
+	// A colour not learned yet borrows the mean scale of the learned ones (same kind of ball,
+	// same segmentation) and its tight bounds: a bitten elbow must not pass as whole.
+	int64_t sum = 0;
+	int n = 0;
+	for (const SampleStat &st : body->areaStat)
+		if (st.learned && st.lengthMmQ16 > 0) {
+			sum += st.lengthMmQ16;
+			++n;
+		}
+	for (int c = 0; c < kNumColours; ++c) {
+		const SampleStat &st = body->areaStat[c];
+		const int64_t scale = st.learned && st.lengthMmQ16 > 0 ? st.lengthMmQ16 : (n ? sum / n : kOneQ16);
+		body->areaScaleQ16[c] = static_cast<int32_t>(scale);
+		body->areaKnown[c] = (st.learned && st.lengthMmQ16 > 0) || n > 0;
+		body->radiusScaleQ16[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(scale) << kQ16));
+	}
+}
+
+void learnBones(const TrackerConfig &cfg, const Observations &obs, const Assignment &asg, BodyModel *body,
+		TrackerDebug *debug)
+{
+	auto confident = [&](int m) {
+		const Obs &o = obs.obs[m % 3][asg.obs[m]];
+		return asg.best[m].status == TrackStatus::kMeasured && o.kind == kObsStereo && !o.fragment &&
+		       o.splitArm < 0 && o.gapMmQ16 * 2 <= cfg.maxRayGapMmQ16;
+	};
+	for (int arm = 0; arm < 2; ++arm) {
+		for (int c = 1; c < 3; ++c) {
+			const int m = arm * 3 + c;
+			if (confident(m) && confident(m - 1))
+				addBoneSample(cfg, boneOf(m), dist3(asg.best[m].pMmQ16, asg.best[m - 1].pMmQ16), body);
+		}
+	}
+	if (confident(0) && confident(3)) {
+		addBoneSample(cfg, kBoneWidth, dist3(asg.best[0].pMmQ16, asg.best[3].pMmQ16), body);
+		body->midlineXMmQ16 = static_cast<int32_t>((int64_t{asg.best[0].pMmQ16.x} + asg.best[3].pMmQ16.x) / 2);
+	}
+	bool all = true;
+	for (const SampleStat &b : body->bones)
+		all &= b.learned;
+	debug->bonesLearned = all;
+}
+
+} // namespace mocapi::dsp::trk
