@@ -1,27 +1,39 @@
 #pragma once
 // From per-camera blobs to six identified 3D markers and four joint rotations.
 //
-// One Tracker per stereo pair. Per frame: back-project every blob (through its rim centre,
-// rim.hpp, when the rim is clean, else its centroid), form every stereo pairing of
-// same-colour blobs (gated by ray gap, reprojection error, working volume and the blob's
-// expected image size at the triangulated depth; a rim whose radius fits the depth vouches
-// for a partly hidden or clipped blob), place a ball hidden down to a sliver in one view on
-// the other view's rim ray where its expected circle runs along the sliver's outline, split a
-// merged blob of two tracked same-colour balls by their predicted circles, add single-view
-// candidates (a good blob's ray against the bone-length sphere around its parent marker;
-// measured when the other view's sliver agrees with the point), then pick
-// the jointly cheapest assignment of candidates to the six markers (both arms, all three
-// colours at once, branch and bound). The cost mixes distance to the constant-velocity
-// prediction, bone-length consistency, the ray gap and status penalties; identity rules
-// (shoulders by side of the body midline, elbow/hand by kinematic chain) apply when a
-// marker has no prediction. Unseen markers are predicted (damped) for a short time, then
-// missing. Measured and single-view positions go through a One Euro filter.
+// One Tracker per stereo pair, a façade over nine stages (dsp/src/tracker_*.hpp, each stating
+// its inputs and outputs; the state they hand each other is in tracker_state.hpp). Per frame:
+//  8 tracks: predict every tracked marker (constant velocity, damped beyond dampUs; dropped
+//    after predictUs unseen);
+//  1 views: back-project every blob through its rim centre (rim.hpp) when the rim is clean,
+//    else its centroid; note the depth-independent shape verdicts (elongated, clipped);
+//  2 ball model: how a ball at a depth would look (area and box against pi r^2 times the
+//    learned segmentation scale, rim radius, outline agreement) - used by the stages below;
+//  3 stereo: form every pairing of same-colour blobs (gated by ray gap, reprojection error,
+//    working volume and the blobs' shape at the triangulated depth; a rim whose radius fits
+//    the depth vouches for a partly hidden or clipped blob, a bitten rim is refitted at the
+//    depth's radius), plus every usable blob as a single-view observation;
+//  4 fragment: place a ball hidden down to a sliver in one view (or whose rim disagrees with
+//    the other view's on the ball's size) on the other view's rim ray, where its expected
+//    circle runs along the sliver's outline;
+//  5 merged: split a blob holding two tracked same-colour balls by their predicted circles;
+//  6 assignment: pick the jointly cheapest explanation of the six markers (both arms, all three
+//    colours at once, branch and bound). The cost mixes distance to the prediction, bone-length
+//    consistency, the ray gap and status penalties; a single view is placed on the bone-length
+//    sphere around its parent marker (measured when the other view's sliver agrees); identity
+//    rules (shoulders by side of the body midline, elbow/hand by kinematic chain, re-acquisition
+//    within reach of the last firm position) apply when a marker has no prediction;
+//  7 body model: learn bone lengths, the body midline and each colour's segmentation scale;
+//  8 tracks: update positions and velocities, One Euro filter measured and single-view
+//    positions; unseen markers are reported predicted for a short time, then missing;
+//  9 joints: four joint rotations from the filtered markers.
 //
 // Memory: everything lives inside the Tracker object (fixed arrays, no heap):
 //   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
-//                     + 6 (sizeof(OneEuro3) + 72) + 8 (4 kBoneSamplesMax + 12) + ~4.2 KiB scratch
-// (kMaxObs = 11 candidates and kMaxHyps = 121 pairs of them per colour, rays, blob verdicts):
-// 8384 bytes on x86-64 (static_assert'ed below as <= kTrackerMaxBytes).
+//                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.2 KiB scratch
+//   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
+//   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
+// 8384 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
@@ -60,7 +72,7 @@ inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from
 // last firm position): a seated actor's shoulders barely move, limbs faster.
 inline constexpr int32_t kTrackReacqShoulderMmPerS = 500;
 inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
-inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone
+inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone (<= kBoneSamplesMax)
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
 inline constexpr int32_t kTrackMinBoneMmQ16 = 100 << 16;         // plausible bones before learning
@@ -124,7 +136,7 @@ enum TrackBlobBits : uint8_t {
 enum class PairVerdict : uint8_t {
 	kAbsent = 0,   // one of the blobs does not exist
 	kOk,           // a candidate
-	kPartial,      // a candidate after re-centring a partly hidden blob from its bbox
+	kPartial,      // a candidate located by the rim of a partly hidden or clipped blob, or by a fragment
 	kNoPoint,      // rays (near) parallel or meeting behind a camera
 	kGap,          // ray gap above the gate
 	kVolume,       // outside the working volume
@@ -141,7 +153,7 @@ struct TrackerDebug {
 	int64_t bestCostQ16;                                 // cost of the chosen assignment, mm q16
 	uint32_t evaluated;                                  // full assignments evaluated this frame
 	bool bonesLearned;                                   // all five lengths learned
-	bool partial[kNumMarkers];                           // measured from re-centred partial blobs
+	bool partial[kNumMarkers];                           // measured by rims of partial blobs, a fragment or a split
 };
 
 // Bones (learned lengths): per arm upper (shoulder-elbow) and fore (elbow-hand), plus width.
@@ -168,8 +180,6 @@ public:
 	static constexpr int kMaxHyps = trk::kMaxHyps;  // 121
 
 private:
-	void commit(uint64_t tUs, PoseFrame *out);
-
 	CameraQ cam_[2];
 	TrackerConfig cfg_;
 	TrackerDebug debug_ = {};
@@ -177,7 +187,7 @@ private:
 	trk::BodyModel body_;
 	uint32_t frame_ = 0;
 
-	// Per-frame scratch.
+	// Per-frame scratch, handed from stage to stage.
 	trk::ViewBlobs views_;
 	trk::Predictions pred_;
 	trk::Observations obs_;

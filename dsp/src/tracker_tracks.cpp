@@ -1,0 +1,110 @@
+// Tracks and filtering (tracker_tracks.hpp).
+#include "tracker_tracks.hpp"
+
+#include "dsp/vec.hpp"
+#include "tracker_common.hpp"
+
+namespace mocapi::dsp::trk {
+
+namespace {
+
+constexpr int32_t kTrackSlowMmPerSQ16 = 150 << 16;  // mm/s: a track this slow predicts its depth well
+
+} // namespace
+
+void resetTracks(const OneEuroParamsQ &params, Tracks *tracks)
+{
+	for (int m = 0; m < kNumMarkers; ++m) {
+		tracks->track[m] = Track{};
+		tracks->euro[m].configure(params);
+		tracks->euro[m].reset();
+	}
+}
+
+void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions *pred)
+{
+	// Predictions: constant velocity, damped beyond dampUs since the last sighting.
+	for (int m = 0; m < kNumMarkers; ++m) {
+		Track &tr = tracks->track[m];
+		pred->has[m] = false;
+		if (!tr.alive || tUs < tr.seenUs || tUs - tr.seenUs > cfg.predictUs) {
+			tr.alive = false;
+			continue;
+		}
+		int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
+		const int64_t tau = cfg.dampUs > 0 ? cfg.dampUs : 1;
+		if (dt > tau)
+			dt = tau + (dt - tau) * tau / dt;  // tends to 2 tau: the marker slows to a stop
+		pred->posMmQ16[m] = tr.posMmQ16;
+		if (tr.hasVel) {
+			pred->posMmQ16[m] = {sat32(tr.posMmQ16.x + int64_t{tr.velMmPerSQ16.x} * dt / kUsPerS),
+					     sat32(tr.posMmQ16.y + int64_t{tr.velMmPerSQ16.y} * dt / kUsPerS),
+					     sat32(tr.posMmQ16.z + int64_t{tr.velMmPerSQ16.z} * dt / kUsPerS)};
+		}
+		pred->has[m] = true;
+	}
+}
+
+void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, Tracks *tracks, PoseFrame *out)
+{
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const Cand &cd = asg.best[m];
+		Track &tr = tracks->track[m];
+		MarkerEstimate &me = out->markers[m];
+		if (cd.status != TrackStatus::kMissing) {
+			if (cd.rayOnly) {
+				// Keep the velocity: a ray-only point has no depth information of its own.
+			} else if (tr.alive && tUs > tr.seenUs) {
+				const int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
+				const Vec3i vn = {
+					sat32(clampDiff(int64_t{cd.pMmQ16.x} - tr.posMmQ16.x) * kUsPerS / dt),
+					sat32(clampDiff(int64_t{cd.pMmQ16.y} - tr.posMmQ16.y) * kUsPerS / dt),
+					sat32(clampDiff(int64_t{cd.pMmQ16.z} - tr.posMmQ16.z) * kUsPerS / dt)};
+				if (tr.hasVel) {
+					tr.velMmPerSQ16 = {sat32((int64_t{tr.velMmPerSQ16.x} + vn.x) / 2),
+							   sat32((int64_t{tr.velMmPerSQ16.y} + vn.y) / 2),
+							   sat32((int64_t{tr.velMmPerSQ16.z} + vn.z) / 2)};
+				} else {
+					tr.velMmPerSQ16 = vn;
+				}
+				tr.hasVel = true;
+			} else if (!tr.alive) {
+				tr.hasVel = false;
+				tr.velMmPerSQ16 = {};
+				tracks->euro[m].reset();  // re-acquired after missing
+			}
+			tr.alive = true;
+			tr.posMmQ16 = cd.pMmQ16;
+			tr.seenUs = tUs;
+			if (!cd.rayOnly) {
+				tr.anchorUs = tUs;
+				tr.anchorMmQ16 = cd.pMmQ16;
+				tr.anchored = true;
+			}
+			me.posMmQ16 = tracks->euro[m].filter(cd.pMmQ16, tUs);
+			// A point whose depth is the prediction's alone (no bone sphere) is predicted.
+			me.status = cd.depthPredicted ? TrackStatus::kPredicted : cd.status;
+			// A single view at grazing incidence on its bone sphere takes its depth partly from
+			// the prediction: trusted as seen only while the track moves slowly (a seated
+			// actor's shoulders), where the predicted depth cannot have drifted. A fragment's
+			// depth is its outline's: it stays measured.
+			const bool slow = tr.hasVel && dist3(tr.velMmPerSQ16, Vec3i{}) <= kTrackSlowMmPerSQ16;
+			me.depthFromTrack = me.status != TrackStatus::kMeasured && cd.rayOnly && !slow;
+			me.reprojErrPxQ16 = cd.reprojPxQ16;
+		} else if (pred.has[m]) {
+			me.posMmQ16 = pred.posMmQ16[m];
+			me.status = TrackStatus::kPredicted;
+			me.depthFromTrack = true;
+			me.reprojErrPxQ16 = 0;
+		} else {
+			tr.alive = false;
+			me.posMmQ16 = {};
+			me.status = TrackStatus::kMissing;
+			me.depthFromTrack = false;
+			me.reprojErrPxQ16 = 0;
+		}
+		tr.last = me.status;
+	}
+}
+
+} // namespace mocapi::dsp::trk

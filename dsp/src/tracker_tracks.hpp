@@ -1,0 +1,20 @@
+#pragma once
+// Stage 8, tracks and filtering: each marker's constant-velocity prediction (damped beyond
+// dampUs, dropped after predictUs unseen), and after the assignment its new position,
+// velocity and anchor (the last position with a depth of its own), One Euro filtered into the
+// pose frame; an unexplained marker is reported predicted while its prediction lasts, then
+// missing.
+// In: the config, the frame time; after the assignment, the Assignment (stage 6).
+// Out: Predictions for this frame's stages; the PoseFrame's markers. Owns the Tracks (kept
+// across frames by the façade): history and output filters.
+#include <cstdint>
+
+#include "dsp/tracker.hpp"
+
+namespace mocapi::dsp::trk {
+
+void resetTracks(const OneEuroParamsQ &params, Tracks *tracks);
+void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions *pred);
+void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, Tracks *tracks, PoseFrame *out);
+
+} // namespace mocapi::dsp::trk
