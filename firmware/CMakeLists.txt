@@ -10,6 +10,10 @@ endif()
 
 add_library(mocapi_fw STATIC ${MOCAPI_FW_SRC})
 target_include_directories(mocapi_fw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# include/mocapi/packet.h: the dependency-free C99 decoder of the wire protocol (PROTOCOL.md).
+add_library(mocapi_packet INTERFACE)
+target_include_directories(mocapi_packet INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mocapi_fw PUBLIC mocapi_packet)
 target_link_libraries(mocapi_fw PUBLIC mocapi_dsp mocapi_hal PRIVATE mocapi_warnings)
 if(PNG_FOUND)
   target_link_libraries(mocapi_fw PUBLIC PNG::PNG)

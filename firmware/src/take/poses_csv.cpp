@@ -79,6 +79,14 @@ std::string posesCsvHeader()
 	return h;
 }
 
+bool jointSeenThisFrame(const dsp::PoseFrame &p, int k)
+{
+	// Joint k of arm k / 2 turns the bone from marker 3 arm + k % 2 to the next one.
+	const int a = (k / 2) * 3 + k % 2;
+	return p.joints[k].status >= dsp::TrackStatus::kSingleView &&
+	       dsp::seenThisFrame(p.markers[a]) && dsp::seenThisFrame(p.markers[a + 1]);
+}
+
 void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p)
 {
 	appendUint(s, p.frame);
@@ -97,11 +105,7 @@ void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p)
 			s->push_back(',');
 			appendFixed(s, v, dsp::kQ30, 6);
 		}
-		// Joint k of arm k / 2 turns the bone from marker 3 arm + k % 2 to the next one.
-		const int a = (k / 2) * 3 + k % 2;
-		const bool ok = j.status >= dsp::TrackStatus::kSingleView && dsp::seenThisFrame(p.markers[a]) &&
-				dsp::seenThisFrame(p.markers[a + 1]);
-		s->append(ok ? ",1" : ",0");
+		s->append(jointSeenThisFrame(p, k) ? ",1" : ",0");
 	}
 	s->push_back('\n');
 }

@@ -19,6 +19,11 @@ namespace mocapi::fw {
 // as "0.00" (no "-0.00").
 void appendFixed(std::string *s, int64_t value, int fracBits, int decimals);
 
+// The CSV's J_ok of joint k (dsp::kJointNames order): the joint's status is single-view or
+// measured and both its markers were seen this frame (dsp::seenThisFrame). M_ok is
+// dsp::seenThisFrame of the marker. The wire protocol's states agree (wire/pose_packet.hpp).
+[[nodiscard]] bool jointSeenThisFrame(const dsp::PoseFrame &p, int k);
+
 [[nodiscard]] std::string posesCsvHeader();			 // ends with '\n'
 void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p); // ends with '\n'
 

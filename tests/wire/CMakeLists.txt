@@ -1,0 +1,37 @@
+# The wire protocol (firmware/PROTOCOL.md): encoder, C99 decoder, serial/UDP outputs,
+# replay --udp/--serial and decode end to end, an independent Python decoder.
+mocapi_add_test(wire_packet SOURCES test_packet.cpp LIBS mocapi_fw LABELS firmware wire)
+mocapi_add_test(wire_decoder SOURCES test_decoder.cpp LIBS mocapi_fw LABELS firmware wire)
+
+# The same decoder test under AddressSanitizer + UBSan (host builds; the decoder is
+# header-only, so the test's own translation unit holds all of it).
+include(CheckCXXSourceCompiles)
+if(NOT CMAKE_CROSSCOMPILING)
+  set(CMAKE_REQUIRED_FLAGS "-fsanitize=address,undefined")
+  set(CMAKE_REQUIRED_LINK_OPTIONS "-fsanitize=address,undefined")
+  check_cxx_source_compiles("int main() { return 0; }" MOCAPI_HAVE_ASAN)
+  unset(CMAKE_REQUIRED_FLAGS)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  if(MOCAPI_HAVE_ASAN)
+    mocapi_add_test(wire_decoder_asan SOURCES test_decoder.cpp LIBS mocapi_fw LABELS firmware wire)
+    target_compile_options(wire_decoder_asan PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    target_link_options(wire_decoder_asan PRIVATE -fsanitize=address,undefined)
+  endif()
+endif()
+
+# packet.h really compiled as C99, pedantic, warnings as errors.
+add_executable(wire_packet_c99 test_packet_c99.c)
+target_link_libraries(wire_packet_c99 PRIVATE mocapi_packet)
+set_target_properties(wire_packet_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(wire_packet_c99 PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
+add_test(NAME wire_packet_c99 COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:wire_packet_c99>)
+set_tests_properties(wire_packet_c99 PROPERTIES LABELS "firmware;wire" TIMEOUT 60)
+
+# The independent Python decoder (stdlib only) on the worked example of PROTOCOL.md.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME wire_python_golden
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/decode_packets.py
+      --golden ${PROJECT_SOURCE_DIR}/firmware/PROTOCOL.md)
+  set_tests_properties(wire_python_golden PROPERTIES LABELS "firmware;wire" TIMEOUT 60)
+endif()
