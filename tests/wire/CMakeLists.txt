@@ -35,3 +35,8 @@ if(Python3_Interpreter_FOUND)
       --golden ${PROJECT_SOURCE_DIR}/firmware/PROTOCOL.md)
   set_tests_properties(wire_python_golden PROPERTIES LABELS "firmware;wire" TIMEOUT 60)
 endif()
+
+# hal outputs through the OS: pseudo-terminal pairs and loopback UDP only (bounded in
+# count and time, safe on CI).
+mocapi_add_test(wire_hal SOURCES test_hal_serial.cpp test_hal_udp.cpp LIBS mocapi_fw mocapi_hal LABELS hal wire TIMEOUT 120)
+target_link_libraries(wire_hal PRIVATE util)
