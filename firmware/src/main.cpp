@@ -2,12 +2,14 @@
 //   calibrate  fit calib.txt from a take's calibration points (calib/calibrate_cmd)
 //   replay     run a recorded take through the pipeline, write poses.csv
 //   bench      time detection and the whole per-frame pipeline on a take
+//   decode     print the pose packets of a serial line, a UDP port or a capture file
 #include <cstdio>
 #include <cstring>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "app/decode.hpp"
 #include "app/replay.hpp"
 #include "calib/calibrate_cmd.hpp"
 #include "take/convert.hpp"
@@ -104,6 +106,33 @@ int main(int argc, char **argv)
 	rep->add_option("--trace", replay.tracePath,
 			"write a per-frame text log of blobs, pairings and marker decisions");
 	rep->add_flag("--no-progress", noProgress, "no progress bar even on a terminal");
+	rep->add_option("--udp", replay.wire.udp,
+			"send one pose packet per frame pair to HOST:PORT ([V6ADDR]:PORT; broadcast "
+			"and multicast addresses too)");
+	rep->add_option("--udp-bind", replay.wire.udpBind, "source address of the UDP packets");
+	rep->add_option("--serial", replay.wire.serial,
+			"send COBS-framed pose packets to DEV[@BAUD] (default 921600), e.g. "
+			"/dev/serial/by-id/...");
+	rep->add_option("--capture", replay.wire.capturePath,
+			"save the packets' serial byte stream to FILE");
+	std::string rate;
+	rep->add_option("--rate", rate,
+			"realtime: pace packets by the take's timestamps (default with --udp or "
+			"--serial); max: as fast as the pipeline runs")
+	    ->check(CLI::IsMember({"realtime", "max"}));
+
+	fw::DecodeOptions decode;
+	CLI::App *dec = app.add_subcommand(
+	    "decode", "print pose packets (serial, UDP or a capture file) as poses CSV + seq,state");
+	dec->add_option("--serial", decode.serial, "read DEV[@BAUD] (default 921600)");
+	dec->add_option("--udp", decode.udp,
+			"listen on PORT, or ADDR:PORT (a local address or a multicast group to join)");
+	dec->add_option("FILE", decode.file, "a capture file (replay/decode --capture)");
+	dec->add_option("--capture", decode.capturePath, "save the raw byte stream to FILE");
+	dec->add_option("--count", decode.count, "stop after N pose packets");
+	dec->add_option("--timeout", decode.idleSeconds,
+			"stop after SECONDS without a packet (serial, UDP; default: never)")
+	    ->check(CLI::NonNegativeNumber);
 
 	InputArgs benchIn;
 	fw::BenchOptions bench;
@@ -134,6 +163,10 @@ int main(int argc, char **argv)
 		if (!toInputs(replayIn, &replay.inputs, &err))
 			return fail(err);
 		replay.progress = !noProgress;
+		if (rate == "realtime")
+			replay.rate = fw::ReplayOptions::Rate::kRealtime;
+		else if (rate == "max")
+			replay.rate = fw::ReplayOptions::Rate::kMax;
 		const int rc = fw::runReplay(replay, stdout, &err);
 		return rc ? fail(err), rc : 0;
 	}
@@ -148,6 +181,11 @@ int main(int argc, char **argv)
 			return fail("bench: --seconds 0..3600, --passes >= 1, --frames >= 0");
 		bench.minTimeNs = uint64_t(seconds * 1e9);
 		const int rc = fw::runBench(bench, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (dec->parsed()) {
+		fw::DecodeStats st;
+		const int rc = fw::runDecode(decode, stdout, stderr, &st, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	return fail("no command (try --help)");

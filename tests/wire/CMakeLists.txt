@@ -40,3 +40,24 @@ endif()
 # count and time, safe on CI).
 mocapi_add_test(wire_hal SOURCES test_hal_serial.cpp test_hal_udp.cpp LIBS mocapi_fw mocapi_hal LABELS hal wire TIMEOUT 120)
 target_link_libraries(wire_hal PRIVATE util)
+
+# replay --udp/--serial/--capture and decode end to end (child processes; loopback UDP and
+# pseudo-terminals only), checked by the independent Python decoder too.
+if(TARGET mocapi AND Python3_Interpreter_FOUND)
+  set(_wire_cli_libs mocapi_fw util)
+  if(TARGET mocapi_synth_core)
+    list(APPEND _wire_cli_libs mocapi_synth_core)
+  endif()
+  mocapi_add_test(wire_cli SOURCES test_wire_cli.cpp ../firmware/tiny_take.cpp
+    LIBS ${_wire_cli_libs} LABELS firmware wire TIMEOUT 300)
+  target_compile_definitions(wire_cli PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>"
+    MOCAPI_PYTHON="${Python3_EXECUTABLE}")
+  if(TARGET mocapi_synth_core)
+    target_compile_definitions(wire_cli PRIVATE MOCAPI_HAVE_SYNTH=1)
+  endif()
+  add_dependencies(wire_cli mocapi)
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _wire_emu)
+    target_compile_definitions(wire_cli PRIVATE MOCAPI_RUN_PREFIX="${_wire_emu}")
+  endif()
+endif()

@@ -114,6 +114,33 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 			return 1;
 		callbacks.push_back(std::move(trace));
 	}
+	// Pose packets: flags tracking | calibrated | background (a take session always has its
+	// calibration and its learned background).
+	wire::PoseOutputs outputs;
+	if (!outputs.open(opt.wire, err))
+		return 2;
+	const bool realtime = opt.rate == ReplayOptions::Rate::kRealtime ||
+			      (opt.rate == ReplayOptions::Rate::kDefault && outputs.sends());
+	uint64_t wallT0 = 0, takeT0 = 0;
+	if (outputs.any()) {
+		callbacks.push_back([&](const FrameContext &ctx, std::string *e) {
+			if (realtime) {
+				if (ctx.index == 0) {
+					wallT0 = hal::monotonicNs();
+					takeT0 = ctx.tUs;
+				} else if (ctx.tUs > takeT0) {
+					hal::sleepUntilNs(wallT0 + (ctx.tUs - takeT0) * 1000u);
+				}
+			}
+			if (!outputs.sendPose(*ctx.pose,
+					      MC_FLAG_TRACKING | MC_FLAG_CALIBRATED | MC_FLAG_BACKGROUND,
+					      hal::monotonicNs())) {
+				*e = "--capture: write failed";
+				return false;
+			}
+			return true;
+		});
+	}
 	const bool bar = opt.progress && hal::isTerminal(2);
 	if (bar)
 		callbacks.push_back(progressBar(s.reader.expectedFrames()));
@@ -127,6 +154,8 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	if (!ok)
 		return 1; // AtomicFile's destructor removes PATH.tmp: no partial CSV
 	if (!csv.write(rows, err) || !csv.commit(err))
+		return 1;
+	if (!outputs.finish(2'000'000'000u, err))
 		return 1;
 
 	// With ground truth beside the take (synthesized takes), score the run and give the
@@ -176,6 +205,7 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 		std::fprintf(summary, "plot: %s\n", opt.plotPath.c_str());
 	if (!opt.overlayDir.empty())
 		std::fprintf(summary, "overlays: %s/\n", opt.overlayDir.c_str());
+	std::fputs(outputs.summary().c_str(), summary);
 	if (haveTruth)
 		std::fputs(formatScore(score, scoreOpt).c_str(), summary);
 	return 0;

@@ -6,6 +6,7 @@
 
 #include "app/pipeline.hpp"
 #include "take/take.hpp"
+#include "wire/outputs.hpp"
 
 namespace mocapi::fw {
 
@@ -17,6 +18,11 @@ struct ReplayOptions {
 	std::string plotPath;	// --plot FILE.svg: trajectories after the run
 	std::string tracePath;	// --trace FILE: per-frame blobs and tracker decisions (app/trace.hpp)
 	bool progress = true;	// draw a progress bar when stderr is a terminal
+	// --udp, --udp-bind, --serial, --capture: one pose packet per frame pair (PROTOCOL.md).
+	wire::OutputOptions wire;
+	// Pace the packets by the take's timestamps (--rate realtime) or not (max). Unset: realtime
+	// when --udp or --serial is given.
+	enum class Rate { kDefault, kRealtime, kMax } rate = Rate::kDefault;
 	// Extra per-frame observers (tests, future live tools); run after the built-in ones.
 	std::vector<FrameCallback> callbacks;
 };

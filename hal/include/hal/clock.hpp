@@ -8,3 +8,10 @@ namespace mocapi::hal {
 [[nodiscard]] uint64_t monotonicNs();
 
 } // namespace mocapi::hal
+
+namespace mocapi::hal {
+
+// Sleeps until CLOCK_MONOTONIC reaches tNs (returns at once when it has passed).
+void sleepUntilNs(uint64_t tNs);
+
+} // namespace mocapi::hal
