@@ -1,3 +1,3 @@
 # Allocation guard: replaces every allocation entry point in this one test binary
-# and asserts that Detector::detect makes none on the processing thread.
-mocapi_add_test(alloc_guard SOURCES test_alloc_guard.cpp LIBS mocapi_dsp LABELS dsp)
+# and asserts that Detector::detect and the wire outputs make none on the processing thread.
+mocapi_add_test(alloc_guard SOURCES test_alloc_guard.cpp LIBS mocapi_dsp mocapi_fw util LABELS dsp)

@@ -1,7 +1,9 @@
 // Counts malloc/calloc/realloc/free/aligned_alloc/posix_memalign/memalign/valloc/
 // pvalloc and every operator new/delete form made by the current thread while a
 // thread_local flag is on. After a warm-up, 300 frames through Detector::detect
-// must make zero such calls. The counter itself is proven by deliberate allocations.
+// must make zero such calls, and so must 300 pose packets through the wire outputs
+// (encoder, UDP, serial, capture file) and the packet.h decoder. The counter itself is
+// proven by deliberate allocations.
 //
 // The replacements forward to glibc's __libc_* entry points, so memory from any
 // path can be released by any other.
@@ -16,8 +18,17 @@
 #include <random>
 #include <vector>
 
+#include <pty.h>
+#include <unistd.h>
+
+#include <filesystem>
+
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
+#include "hal/clock.hpp"
+#include "hal/udp.hpp"
+#include "mocapi/packet.h"
+#include "wire/outputs.hpp"
 
 extern "C" {
 void *__libc_malloc(size_t);
@@ -317,4 +328,56 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 	EXPECT_EQ(statusOr, uint32_t(kDetectOk));
 	// The frames really carried markers through the whole chain.
 	EXPECT_GE(blobs, 300u * 3u);
+}
+
+TEST(AllocGuard, WireOutputsMakeNoAllocationPerPacket)
+{
+	// A pseudo-terminal nobody reads (the line fills: EAGAIN, superseded packets), a
+	// loopback UDP receiver, a capture file.
+	int master = -1, slave = -1;
+	char name[128] = {};
+	ASSERT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
+	mocapi::hal::UdpReceiver rx;
+	std::string err;
+	ASSERT_TRUE(rx.open("127.0.0.1:0", &err)) << err;
+	const std::string capture = (std::filesystem::temp_directory_path() /
+				     ("mocapi_alloc_" + std::to_string(::getpid()) + ".bin")).string();
+	mocapi::wire::OutputOptions opt;
+	opt.serial = std::string(name) + "@921600";
+	opt.udp = "127.0.0.1:" + std::to_string(rx.port());
+	opt.capturePath = capture;
+	mocapi::wire::PoseOutputs out;
+	ASSERT_TRUE(out.open(opt, &err)) << err;
+
+	PoseFrame pose;
+	for (int m = 0; m < kNumMarkers; ++m) {
+		pose.markers[m].posMmQ16 = {m * 6553600, -m * 65536, 131072000};
+		pose.markers[m].status = TrackStatus::kMeasured;
+	}
+	mc_pose got;
+	uint8_t buf[256];
+	uint32_t decoded = 0;
+	for (int warm = 0; warm < 3; ++warm) {
+		ASSERT_TRUE(out.sendPose(pose, MC_FLAG_TRACKING, mocapi::hal::monotonicNs()));
+		const long n = rx.receive(buf, sizeof(buf), 1000);
+		ASSERT_GT(n, 0);
+	}
+	begin();
+	bool ok = true;
+	for (int i = 0; i < 300; ++i) {
+		pose.tUs = uint64_t(i) * 16667u;
+		ok = out.sendPose(pose, MC_FLAG_TRACKING, mocapi::hal::monotonicNs()) && ok;
+		const long n = rx.receive(buf, sizeof(buf), 1000);
+		if (n > 0 && mc_parse(buf, size_t(n), &got) == MC_OK && got.t_us == pose.tUs)
+			++decoded;
+	}
+	const uint64_t calls = end();
+	EXPECT_EQ(calls, 0u) << "allocation calls during 300 packets";
+	EXPECT_TRUE(ok);
+	EXPECT_EQ(decoded, 300u);
+	EXPECT_EQ(out.packets(), 303u);
+	EXPECT_TRUE(out.finish(0, &err)) << err;
+	std::filesystem::remove(capture);
+	::close(master);
+	::close(slave);
 }
