@@ -2,8 +2,9 @@
 // The poses CSV (the output contract of `mocapi replay`, read by score/ and plots):
 //   frame,t_us, then per marker M in dsp::kMarkerNames order: M_x,M_y,M_z,M_ok
 //   (world mm, 2 decimals), then per joint J in dsp::kJointNames order:
-//   J_w,J_x,J_y,J_z,J_ok (unit quaternion, 6 decimals). ok = 1 when measured
-//   (triangulated from both views) in this frame, else 0. Numbers are formatted from
+//   J_w,J_x,J_y,J_z,J_ok (unit quaternion, 6 decimals). ok = 1 when seen in this
+//   frame (dsp::seenThisFrame; for a joint, jointSeenThisFrame), else 0: the wire
+//   protocol's states 1 and 2 (wire/pose_packet.hpp). Numbers are formatted from
 //   the fixed-point values with integer arithmetic: no locale, no float printing.
 #include <cstdint>
 #include <cstdio>
