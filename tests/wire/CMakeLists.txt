@@ -61,3 +61,13 @@ if(TARGET mocapi AND Python3_Interpreter_FOUND)
     target_compile_definitions(wire_cli PRIVATE MOCAPI_RUN_PREFIX="${_wire_emu}")
   endif()
 endif()
+
+# libFuzzer harness for packet.h (clang builds): a bounded ctest run over the golden seed.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND NOT CMAKE_CROSSCOMPILING)
+  add_executable(wire_fuzz_packet fuzz_packet.cpp)
+  target_link_libraries(wire_fuzz_packet PRIVATE mocapi_packet)
+  target_compile_options(wire_fuzz_packet PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+  target_link_options(wire_fuzz_packet PRIVATE -fsanitize=fuzzer,address,undefined)
+  add_test(NAME wire_fuzz_packet COMMAND wire_fuzz_packet -runs=200000 -seed=1)
+  set_tests_properties(wire_fuzz_packet PROPERTIES LABELS "firmware;wire" TIMEOUT 300)
+endif()
