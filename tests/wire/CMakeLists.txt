@@ -40,6 +40,9 @@ endif()
 # count and time, safe on CI).
 mocapi_add_test(wire_hal SOURCES test_hal_serial.cpp test_hal_udp.cpp LIBS mocapi_fw mocapi_hal LABELS hal wire TIMEOUT 120)
 target_link_libraries(wire_hal PRIVATE util)
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  target_compile_definitions(wire_hal PRIVATE MOCAPI_UNDER_EMULATOR=1)
+endif()
 
 # replay --udp/--serial/--capture and decode end to end (child processes; loopback UDP and
 # pseudo-terminals only), checked by the independent Python decoder too.

@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
@@ -121,6 +123,22 @@ private:
 	std::thread thread_;
 };
 
+// Under qemu-user (cross builds' tests) the emulator translates only the classic termios
+// speeds and has no TCGETS2/TCSETS2: rates above 460800 read back as 0 there. On a kernel
+// the rate reads back exactly.
+#ifdef MOCAPI_UNDER_EMULATOR
+constexpr bool kEmulated = true;
+#else
+constexpr bool kEmulated = false;
+#endif
+
+void expectBaud(uint32_t got, uint32_t want)
+{
+	if (kEmulated && got == 0)
+		return;
+	EXPECT_EQ(got, want);
+}
+
 void nonBlocking(int fd)
 {
 	termios t{};
@@ -152,7 +170,7 @@ TEST(HalSerial, OpensRaw8N1AtStandardAndOtherRates)
 	hal::SerialPort port;
 	std::string err;
 	ASSERT_TRUE(port.open(pty.name, 921600, &err)) << err;
-	EXPECT_EQ(port.baud(), 921600u);
+	expectBaud(port.baud(), 921600u);
 	termios t{};
 	ASSERT_EQ(tcgetattr(port.fd(), &t), 0);
 	EXPECT_EQ(t.c_cflag & CSIZE, tcflag_t(CS8));
@@ -160,8 +178,11 @@ TEST(HalSerial, OpensRaw8N1AtStandardAndOtherRates)
 	EXPECT_EQ(t.c_lflag & (ICANON | ECHO), 0u);
 	EXPECT_EQ(t.c_oflag & OPOST, 0u);
 	for (uint32_t b : {115200u, 1000000u, 2000000u, 250000u}) {
-		ASSERT_TRUE(port.open(pty.name, b, &err)) << b << ": " << err;
-		EXPECT_EQ(port.baud(), b);
+		const bool opened = port.open(pty.name, b, &err);
+		if (kEmulated && !opened && err.find(std::strerror(ENOSYS)) != std::string::npos)
+			continue; // qemu-user lacks TCSETS2: the open fails cleanly, as documented
+		ASSERT_TRUE(opened) << b << ": " << err;
+		expectBaud(port.baud(), b);
 	}
 	EXPECT_FALSE(port.open("/nonexistent/tty", 921600, &err));
 	EXPECT_NE(err.find("/nonexistent/tty"), std::string::npos);
@@ -176,7 +197,7 @@ TEST(HalSerial, SlowReceiverNeverBlocksTheSender)
 	hal::SerialSender s;
 	std::string err;
 	ASSERT_TRUE(s.open(pty.name, 921600, &err)) << err;
-	EXPECT_EQ(s.baud(), 921600u);
+	expectBaud(s.baud(), 921600u);
 	SlowReader reader(pty.master, 97, 1500);
 
 	const uint32_t kPackets = 3000;
