@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -534,5 +535,135 @@ TEST(SynthTake, ConfRangesAreDisjointAndHoldTheMarkerColours)
 			}
 		// The clothing (neutral grey) falls outside by saturation.
 		EXPECT_GT(conf.at(cls[k]).at("saturation").a, 15) << cls[k];
+	}
+}
+
+namespace {
+
+// Convex hull area of pixels (monotone chain), for the image share a calibration object covers.
+double hullArea(std::vector<mocapi::fw::Pixel> p)
+{
+	std::sort(p.begin(), p.end(), [](const auto &a, const auto &b) { return a.u < b.u || (a.u == b.u && a.v < b.v); });
+	auto cr = [](const auto &o, const auto &a, const auto &b) {
+		return (a.u - o.u) * (b.v - o.v) - (a.v - o.v) * (b.u - o.u);
+	};
+	std::vector<mocapi::fw::Pixel> h(2 * p.size());
+	size_t k = 0;
+	for (size_t i = 0; i < p.size(); ++i) {
+		while (k >= 2 && cr(h[k - 2], h[k - 1], p[i]) <= 0)
+			--k;
+		h[k++] = p[i];
+	}
+	for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
+		while (k >= t && cr(h[k - 2], h[k - 1], p[i]) <= 0)
+			--k;
+		h[k++] = p[i];
+	}
+	h.resize(k - 1);
+	double a = 0;
+	for (size_t i = 0; i < h.size(); ++i)
+		a += h[i].u * h[(i + 1) % h.size()].v - h[(i + 1) % h.size()].u * h[i].v;
+	return std::fabs(a) / 2;
+}
+
+} // namespace
+
+TEST(SynthTake, CompactCalibrationObjectsAndDifferingLenses)
+{
+	for (const char *object : {"box8", "box24"}) {
+		const std::string d = tmp(object);
+		SynthOptions o = smallTake(d);
+		o.width = 640;
+		o.height = 480;
+		o.focal = 550;
+		o.frames = 1;
+		o.camDistance = 2000;
+		o.calibObject = object;
+		o.k1 = -0.15;
+		o.k1Right = -0.08;
+		o.k2 = 0.02;
+		o.principalOffset[0][0] = 12;
+		o.principalOffset[1][1] = -9;
+		o.rollDeg[0] = 2;
+		o.camHeightRight = 150;
+		std::string err;
+		ASSERT_TRUE(writeTake(o, &err)) << err;
+		mocapi::fw::Calibration cal;
+		ASSERT_TRUE(readTruthCalib(d + "/truth_calib.txt", &cal, &err)) << err;
+		EXPECT_EQ(cal.cam[0].k1, -0.15);
+		EXPECT_EQ(cal.cam[1].k1, -0.08);
+		EXPECT_EQ(cal.cam[1].k2, 0.02);
+		EXPECT_EQ(cal.cam[0].cx, 319.5 + 12);
+		EXPECT_EQ(cal.cam[1].cy, 239.5 - 9);
+		double C[3];
+		ASSERT_TRUE(mocapi::fw::cameraCentre(cal.cam[1], C));
+		EXPECT_NEAR(C[1], 150, 1e-6);
+		ASSERT_TRUE(mocapi::fw::cameraCentre(cal.cam[0], C));
+		EXPECT_NEAR(C[1], 60, 1e-6);
+		// No calib.txt from the truth: the user calibrates.
+		EXPECT_FALSE(fs::exists(d + "/calib.txt"));
+		const Csv pts = readCsv(d + "/calib_points.csv");
+		const size_t n = std::string(object) == "box8" ? 8 : 24;
+		ASSERT_EQ(pts.rows.size(), n);
+		double lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9};
+		std::vector<mocapi::fw::Pixel> px[2];
+		for (const auto &r : pts.rows) {
+			for (int i = 0; i < 3; ++i)
+				lo[i] = std::min(lo[i], r[static_cast<size_t>(i)]), hi[i] = std::max(hi[i], r[static_cast<size_t>(i)]);
+			for (int c = 0; c < 2; ++c) {
+				px[c].push_back({r[static_cast<size_t>(3 + 2 * c)], r[static_cast<size_t>(4 + 2 * c)]});
+				mocapi::fw::Pixel p;
+				ASSERT_TRUE(mocapi::fw::project(cal.cam[c], r.data(), &p));
+				EXPECT_LT(std::hypot(p.u - px[c].back().u, p.v - px[c].back().v), 2.0);
+			}
+		}
+		EXPECT_DOUBLE_EQ(hi[0] - lo[0], 900);
+		EXPECT_DOUBLE_EQ(hi[1] - lo[1], 700);
+		EXPECT_DOUBLE_EQ(hi[2] - lo[2], 400);
+		for (int c = 0; c < 2; ++c) {
+			const double share = hullArea(px[c]) / (640.0 * 480.0);
+			std::printf("[ numbers  ] %s at 2 m, camera %d: hull %.1f %% of the image\n", object, c, 100 * share);
+			EXPECT_GT(share, 0.10);
+			EXPECT_LT(share, 0.25);
+		}
+	}
+}
+
+TEST(SynthTake, LensRandomDrawsRealisticDifferingLenses)
+{
+	SynthOptions o;
+	o.lensRandom = 3;
+	CameraSpec a[2], b[2];
+	V3 ca[2], cb[2];
+	cameraSpecs(o, a, ca);
+	cameraSpecs(o, b, cb);
+	for (int c = 0; c < 2; ++c) {
+		EXPECT_EQ(a[c].k1, b[c].k1);  // deterministic
+		EXPECT_LE(a[c].k1, -0.03);
+		EXPECT_GE(a[c].k1, -0.2);
+		EXPECT_LE(std::fabs(a[c].k2), 0.6 * std::fabs(a[c].k1));
+		EXPECT_LE(std::fabs(a[c].principalDx), 0.03 * 640);
+		EXPECT_LE(std::fabs(a[c].principalDy), 0.03 * 480);
+		EXPECT_NEAR(a[c].focal, 550, 0.06 * 550);
+	}
+	EXPECT_NE(a[0].k1, a[1].k1);
+	// Across seeds the draws cover the range, strong lenses included.
+	double lo = 0, hi = -1;
+	for (uint64_t s = 1; s <= 40; ++s) {
+		o.lensRandom = s;
+		cameraSpecs(o, a, ca);
+		for (const auto &sp : a)
+			lo = std::min(lo, sp.k1), hi = std::max(hi, sp.k1);
+	}
+	EXPECT_LT(lo, -0.17);
+	EXPECT_GT(hi, -0.06);
+	// Without it the defaults are today's lens (the default take stays byte-identical).
+	o.lensRandom = 0;
+	cameraSpecs(o, a, ca);
+	for (const auto &sp : a) {
+		EXPECT_EQ(sp.k1, -0.02);
+		EXPECT_EQ(sp.k2, 0.0);
+		EXPECT_EQ(sp.principalDx, 0.0);
+		EXPECT_EQ(sp.focal, 550.0);
 	}
 }

@@ -9,19 +9,42 @@ namespace mocapi::synth {
 SynthCamera SynthCamera::lookAt(const std::string &name, int w, int h, double focal, V3 centre,
 				V3 target, double k1, double k2)
 {
+	CameraSpec spec;
+	spec.focal = focal;
+	spec.k1 = k1;
+	spec.k2 = k2;
+	return make(name, w, h, spec, centre, target);
+}
+
+SynthCamera SynthCamera::make(const std::string &name, int w, int h, const CameraSpec &spec, V3 centre,
+			      V3 target)
+{
 	SynthCamera c;
 	c.name = name;
 	c.width = w;
 	c.height = h;
+	const double focal = spec.focal, k1 = spec.k1, k2 = spec.k2;
 	c.focal = focal;
 	c.cx = (w - 1) / 2.0;
 	c.cy = (h - 1) / 2.0;
+	if (spec.principalDx != 0 || spec.principalDy != 0) {
+		c.cx += spec.principalDx;
+		c.cy += spec.principalDy;
+	}
 	c.k1 = k1;
 	c.k2 = k2;
 	c.centre = centre;
-	const V3 fwd = normalize(target - centre);
-	const V3 right = normalize(cross(fwd, V3{0, 1, 0}));
-	const V3 down = cross(fwd, right);
+	V3 fwd = normalize(target - centre);
+	if (spec.panDeg != 0)
+		fwd = axisRotation(1, spec.panDeg) * fwd;
+	V3 right = normalize(cross(fwd, V3{0, 1, 0}));
+	V3 down = cross(fwd, right);
+	if (spec.rollDeg != 0) {
+		const double a = spec.rollDeg * M_PI / 180.0, ca = std::cos(a), sa = std::sin(a);
+		const V3 r2 = right * ca + down * sa, d2 = down * ca - right * sa;
+		right = r2;
+		down = d2;
+	}
 	const V3 rows[3] = {right, down, fwd};
 	for (int i = 0; i < 3; ++i) {
 		c.rot.m[i][0] = rows[i].x;

@@ -1,13 +1,24 @@
 #pragma once
 // A true synthetic camera: pinhole K[R|t] with square pixels and the principal point at
-// ((W-1)/2, (H-1)/2), plus calib_model's radial distortion about the principal point with
-// scale s = focal length. Also exposes the same camera in calib_model terms (DLT + distortion).
+// ((W-1)/2, (H-1)/2) (or offset from it), plus calib_model's radial distortion about the
+// principal point with scale s = focal length. Also exposes the same camera in calib_model
+// terms (DLT + distortion).
 #include <string>
 
 #include "calib/calib_model.hpp"
 #include "vec.hpp"
 
 namespace mocapi::synth {
+
+// Lens and mounting of one camera beyond its position and look-at target.
+struct CameraSpec {
+	double focal = 550;       // pixels
+	double k1 = 0, k2 = 0;    // radial distortion, scale s = focal
+	double principalDx = 0;   // principal point (and distortion centre) offset from the
+	double principalDy = 0;   //   image centre ((W-1)/2, (H-1)/2), pixels
+	double panDeg = 0;        // extra turn about world +y after looking at the target, degrees
+	double rollDeg = 0;       // roll about the optical axis, degrees
+};
 
 struct SynthCamera {
 	std::string name;
@@ -22,6 +33,9 @@ struct SynthCamera {
 	// Camera at `centre` looking at `target` with world +y up.
 	static SynthCamera lookAt(const std::string &name, int w, int h, double focal, V3 centre, V3 target,
 				  double k1, double k2);
+	// The same with a decentred principal point, pan and roll (spec).
+	static SynthCamera make(const std::string &name, int w, int h, const CameraSpec &spec, V3 centre,
+				V3 target);
 	// World ray direction (unit) through an observed (distorted) pixel.
 	[[nodiscard]] V3 rayDir(double u, double v) const;
 };

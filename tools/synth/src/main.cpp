@@ -1,6 +1,7 @@
 // mocapi-synth: renders a synthetic stereo take with ground truth (see README.md).
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "take.hpp"
@@ -19,6 +20,34 @@ bool parseTriple(const std::string &s, double out[3])
 	return static_cast<bool>(in >> out[0] >> out[1] >> out[2]);
 }
 
+// "A" or "A,B": one value for both cameras, or left and right. False on anything else.
+bool parsePair(const std::string &s, double *a, std::optional<double> *b)
+{
+	std::string t = s;
+	for (char &c : t)
+		if (c == ',')
+			c = ' ';
+	std::istringstream in(t);
+	double x, y;
+	if (!(in >> x))
+		return false;
+	*a = x;
+	if (in >> y)
+		*b = y;
+	std::string rest;
+	return !(in >> rest);
+}
+
+// "A" or "A,B" into both cameras' slots (A for both when B is absent).
+bool parsePerCamera(const std::string &s, double out[2])
+{
+	std::optional<double> b;
+	if (!parsePair(s, &out[0], &b))
+		return false;
+	out[1] = b ? *b : out[0];
+	return true;
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -28,6 +57,7 @@ int main(int argc, char **argv)
 		     "calibration points, mocapi.conf and ground truth)"};
 	std::string size = "640x480", chroma = "422", wbl = "1.06,1.0,0.93", wbr = "0.95,1.0,1.05";
 	std::string target = "0,-40,0";
+	std::string focal, camHeight, k1, k2, principal, pan, roll, box = "900x700x400", calibCentre = "0,-60,200";
 	app.add_option("-o,--out", o.outDir, "Output take directory (created)")->required();
 	app.add_option("--size", size, "Image size WxH")->capture_default_str();
 	app.add_option("--frames", o.frames, "Number of frames")->capture_default_str()->check(CLI::PositiveNumber);
@@ -40,13 +70,21 @@ int main(int argc, char **argv)
 	app.add_option("--background", o.background,
 		       "procedural, or a photo backdrop: coffee, chelsea (tools/synth/backgrounds/) or any PNG path")
 		->capture_default_str();
-	app.add_option("--focal", o.focal, "Focal length, pixels")->capture_default_str()->check(CLI::PositiveNumber);
+	app.add_option("--focal", focal, "Focal length, pixels: F (both cameras) or LEFT,RIGHT")->default_str("550");
 	app.add_option("--cam-distance", o.camDistance, "Camera centres' z, mm in front of the actor")->capture_default_str();
 	app.add_option("--baseline", o.baseline, "Camera separation along x, mm")->capture_default_str();
-	app.add_option("--cam-height", o.camHeight, "Camera centres' y, mm (0 = mid chest)")->capture_default_str();
+	app.add_option("--cam-height", camHeight, "Camera centres' y, mm (0 = mid chest): Y or LEFT,RIGHT")->default_str("60");
 	app.add_option("--target", target, "Point both cameras look at, x,y,z mm")->capture_default_str();
-	app.add_option("--k1", o.k1, "Radial distortion k1 (barrel < 0), scale s = focal")->capture_default_str();
-	app.add_option("--k2", o.k2, "Radial distortion k2")->capture_default_str();
+	app.add_option("--k1", k1, "Radial distortion k1 (barrel < 0), scale s = focal: K or LEFT,RIGHT")->default_str("-0.02");
+	app.add_option("--k2", k2, "Radial distortion k2: K or LEFT,RIGHT")->default_str("0");
+	app.add_option("--principal-offset", principal,
+		       "Principal point (and distortion centre) offset from the image centre, px: DX,DY (both) "
+		       "or LDX,LDY,RDX,RDY")->default_str("0,0");
+	app.add_option("--cam-pan", pan, "Extra pan about world +y after the look-at, degrees: A or LEFT,RIGHT")->default_str("0");
+	app.add_option("--cam-roll", roll, "Roll about the optical axis, degrees: A or LEFT,RIGHT")->default_str("0");
+	app.add_option("--lens-random", o.lensRandom,
+		       "Non-zero seed: draw each camera's lens (k1 -0.2..-0.03, k2, principal point, focal +-6 %), "
+		       "replacing --k1, --k2, --principal-offset and the focal length's exact value");
 	app.add_option("--wb-left", wbl, "Left camera white balance gains r,g,b")->capture_default_str();
 	app.add_option("--wb-right", wbr, "Right camera white balance gains r,g,b")->capture_default_str();
 	app.add_option("--noise", o.noise, "Sensor noise sigma, 8-bit RGB code values")->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -58,6 +96,12 @@ int main(int argc, char **argv)
 	app.add_option("--supersample", o.supersample, "Samples per axis on edge pixels")->capture_default_str()->check(CLI::Range(1, 8));
 	app.add_option("--calib-points", o.calibPoints, "Calibration object points (8 = box corners, 24, or N >= 6)")
 		->capture_default_str()->check(CLI::Range(6, 10000));
+	app.add_option("--calib-object", o.calibObject,
+		       "spread (--calib-points on a box shrunk to fit the views), box8 (the corners of a --calib-box "
+		       "box), box24 (its corners, edge midpoints and 4 side face centres)")
+		->capture_default_str()->check(CLI::IsMember({"spread", "box8", "box24"}));
+	app.add_option("--calib-box", box, "Compact calibration box size WxHxD, mm")->capture_default_str();
+	app.add_option("--calib-centre", calibCentre, "Compact calibration box centre x,y,z, mm")->capture_default_str();
 	app.add_option("--calib-noise", o.calibNoise, "Gaussian noise on calibration projections, px")
 		->capture_default_str()->check(CLI::NonNegativeNumber);
 	app.add_option("--seed", o.seed, "Random seed (noise, calibration noise)")->capture_default_str();
@@ -86,6 +130,52 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	o.target = {t[0], t[1], t[2]};
+	const auto bad = [](const char *what) {
+		std::fprintf(stderr, "mocapi-synth: bad %s\n", what);
+		return 2;
+	};
+	if (!focal.empty() && !parsePair(focal, &o.focal, &o.focalRight))
+		return bad("--focal");
+	if (!(o.focal > 0) || (o.focalRight && !(*o.focalRight > 0)))
+		return bad("--focal (must be positive)");
+	if (!camHeight.empty() && !parsePair(camHeight, &o.camHeight, &o.camHeightRight))
+		return bad("--cam-height");
+	if (!k1.empty() && !parsePair(k1, &o.k1, &o.k1Right))
+		return bad("--k1");
+	if (!k2.empty() && !parsePair(k2, &o.k2, &o.k2Right))
+		return bad("--k2");
+	if (!pan.empty() && !parsePerCamera(pan, o.panDeg))
+		return bad("--cam-pan");
+	if (!roll.empty() && !parsePerCamera(roll, o.rollDeg))
+		return bad("--cam-roll");
+	if (!principal.empty()) {
+		std::string spaced = principal;
+		for (char &c : spaced)
+			if (c == ',')
+				c = ' ';
+		std::istringstream in(spaced);
+		double v[4];
+		int n = 0;
+		while (n < 4 && in >> v[n])
+			++n;
+		std::string rest;
+		if ((n != 2 && n != 4) || in >> rest)
+			return bad("--principal-offset (want DX,DY or LDX,LDY,RDX,RDY)");
+		o.principalOffset[0][0] = v[0];
+		o.principalOffset[0][1] = v[1];
+		o.principalOffset[1][0] = n == 4 ? v[2] : v[0];
+		o.principalOffset[1][1] = n == 4 ? v[3] : v[1];
+	}
+	{
+		int bw = 0, bh = 0, bd = 0;
+		char tail = 0;
+		if (std::sscanf(box.c_str(), "%dx%dx%d%c", &bw, &bh, &bd, &tail) != 3 || bw <= 0 || bh <= 0 || bd <= 0)
+			return bad("--calib-box (want WxHxD in mm)");
+		o.calibBoxMm = {double(bw), double(bh), double(bd)};
+		if (!parseTriple(calibCentre, t))
+			return bad("--calib-centre");
+		o.calibCentre = {t[0], t[1], t[2]};
+	}
 	o.chroma = chroma == "422" ? mocapi::fw::Y4mChroma::k422 : mocapi::fw::Y4mChroma::k420jpeg;
 	std::string err;
 	SynthStats st;

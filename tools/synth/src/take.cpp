@@ -162,6 +162,41 @@ std::vector<V3> calibObject(int n, const SynthCamera cams[2], uint64_t seed)
 	return {};
 }
 
+// A compact calibration object: the first n of the box's corners, edge midpoints and side
+// face centres (n = 8 or 24), at its nominal size; empty when a point falls outside either
+// image (15 px margin), since a user's box does not shrink to fit.
+std::vector<V3> compactCalibObject(int n, V3 size, V3 centre, const SynthCamera cams[2])
+{
+	std::vector<V3> unit;
+	for (int k = 0; k < 8; ++k)
+		unit.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
+	for (int axis = 0; axis < 3; ++axis)
+		for (int k = 0; k < 4; ++k) {
+			double c[3];
+			c[axis] = 0.5;
+			c[(axis + 1) % 3] = k & 1;
+			c[(axis + 2) % 3] = (k >> 1) & 1;
+			unit.push_back({c[0], c[1], c[2]});
+		}
+	const V3 sides[4] = {{0.5, 0.5, 1}, {0.5, 0.5, 0}, {1, 0.5, 0.5}, {0, 0.5, 0.5}};
+	for (const V3 &f : sides)
+		unit.push_back(f);
+	unit.resize(static_cast<size_t>(n));
+	std::vector<V3> pts;
+	for (const V3 &u : unit) {
+		const V3 p = centre + V3{(u.x - 0.5) * size.x, (u.y - 0.5) * size.y, (u.z - 0.5) * size.z};
+		for (int c = 0; c < 2; ++c) {
+			fw::Pixel px;
+			const double X[3] = {p.x, p.y, p.z};
+			if (!fw::project(cams[c].calib, X, &px) || px.u <= 15 || px.v <= 15 ||
+			    px.u >= cams[c].width - 16 || px.v >= cams[c].height - 16)
+				return {};
+		}
+		pts.push_back(p);
+	}
+	return pts;
+}
+
 double gaussPair(uint64_t *s)
 {
 	// Box-Muller from a 64-bit LCG; used for the few calibration-point noise samples.
@@ -182,7 +217,68 @@ uint64_t frameSeed(uint64_t seed, int cam, int frame, int kind)
 	return x ^ (x >> 32);
 }
 
+// Uniform in [0, 1) from a splitmix64 stream.
+double uniform01(uint64_t *s)
+{
+	uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+	z ^= z >> 31;
+	return (z >> 11) / double(1ull << 53);
+}
+
+// Slope of the radial map r -> r (1 + k1 r^2 + k2 r^4) (units of the focal length).
+double radialSlope(double k1, double k2, double r)
+{
+	const double r2 = r * r;
+	return 1 + 3 * k1 * r2 + 5 * k2 * r2 * r2;
+}
+
 } // namespace
+
+void cameraSpecs(const SynthOptions &opt, CameraSpec spec[2], V3 centre[2])
+{
+	for (int c = 0; c < 2; ++c) {
+		CameraSpec &s = spec[c];
+		const bool right = c == 1;
+		s.focal = right && opt.focalRight ? *opt.focalRight : opt.focal;
+		s.k1 = right && opt.k1Right ? *opt.k1Right : opt.k1;
+		s.k2 = right && opt.k2Right ? *opt.k2Right : opt.k2;
+		s.principalDx = opt.principalOffset[c][0];
+		s.principalDy = opt.principalOffset[c][1];
+		s.panDeg = opt.panDeg[c];
+		s.rollDeg = opt.rollDeg[c];
+		const double h = right && opt.camHeightRight ? *opt.camHeightRight : opt.camHeight;
+		centre[c] = {(c == 0 ? -0.5 : 0.5) * opt.baseline, h, opt.camDistance};
+	}
+	if (opt.lensRandom == 0)
+		return;
+	// Webcam-like lenses, drawn per camera: barrel k1 in [-0.2, -0.03], k2 in [-0.4, 0.6] |k1|
+	// (either sign, as real lens fits give), the principal point up to 3 % of the image size
+	// off centre, the focal length within +-6 % of --focal. Draws whose radial map is not
+	// clearly monotone out to the farthest corner (slope < 0.35) are drawn again.
+	uint64_t st = opt.lensRandom * 0x2545f4914f6cdd1dull;
+	for (int c = 0; c < 2; ++c) {
+		CameraSpec &s = spec[c];
+		for (int tries = 0; tries < 100; ++tries) {
+			s.k1 = -0.03 - 0.17 * uniform01(&st);
+			s.k2 = std::fabs(s.k1) * (-0.4 + 1.0 * uniform01(&st));
+			s.principalDx = opt.width * 0.03 * (2 * uniform01(&st) - 1);
+			s.principalDy = opt.height * 0.03 * (2 * uniform01(&st) - 1);
+			s.focal = opt.focal * (0.94 + 0.12 * uniform01(&st));
+			const double cx = (opt.width - 1) / 2.0 + s.principalDx, cy = (opt.height - 1) / 2.0 + s.principalDy;
+			const double far = std::max(std::hypot(std::max(cx + 0.5, opt.width - 0.5 - cx), cy + 0.5),
+						    std::hypot(std::max(cx + 0.5, opt.width - 0.5 - cx), opt.height - 0.5 - cy));
+			// Barrel lenses pull the corner in: the undistorted radius is larger; check 20 % beyond.
+			const double rMax = 1.2 * far / s.focal;
+			bool ok = true;
+			for (int i = 1; i <= 50 && ok; ++i)
+				ok = radialSlope(s.k1, s.k2, rMax * i / 50) >= 0.35;
+			if (ok)
+				break;
+		}
+	}
+}
 
 std::string resolveBackground(const std::string &name)
 {
@@ -246,10 +342,14 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	// Cameras: left at -x (the viewer's left, the actor's right), both converging on the target.
 	SynthCamera cams[2];
-	for (int c = 0; c < 2; ++c)
-		cams[c] = SynthCamera::lookAt(c == 0 ? "left" : "right", opt.width, opt.height, opt.focal,
-					      {(c == 0 ? -0.5 : 0.5) * opt.baseline, opt.camHeight, opt.camDistance},
-					      opt.target, opt.k1, opt.k2);
+	{
+		CameraSpec spec[2];
+		V3 centre[2];
+		cameraSpecs(opt, spec, centre);
+		for (int c = 0; c < 2; ++c)
+			cams[c] = SynthCamera::make(c == 0 ? "left" : "right", opt.width, opt.height, spec[c], centre[c],
+						    opt.target);
+	}
 	// Static set.
 	StaticScene scene;
 	if (opt.background != "procedural") {
@@ -287,7 +387,15 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	// Calibration points.
 	{
-		const std::vector<V3> pts = calibObject(opt.calibPoints, cams, opt.seed);
+		std::vector<V3> pts;
+		if (opt.calibObject == "spread") {
+			pts = calibObject(opt.calibPoints, cams, opt.seed);
+		} else if (opt.calibObject == "box8" || opt.calibObject == "box24") {
+			pts = compactCalibObject(opt.calibObject == "box8" ? 8 : 24, opt.calibBoxMm, opt.calibCentre, cams);
+		} else {
+			*err = "unknown calibration object " + opt.calibObject;
+			return false;
+		}
 		if (pts.empty()) {
 			*err = "calibration object does not fit the views";
 			return false;
