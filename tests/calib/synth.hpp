@@ -2,6 +2,7 @@
 // Synthetic stereo rigs for the calibration tests: pinhole K[R|t] cameras looking at the
 // origin, f ~ 550 px, 640x480, principal point at the image centre, radial distortion in
 // the calib_model.hpp model (what tools/synth renders).
+#include <array>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -109,6 +110,51 @@ inline std::vector<CalibPoint> makePoints(const Rig &rig, int n, double sigma, u
 		}
 		if (ok)
 			pts.push_back(p);
+	}
+	return pts;
+}
+
+} // namespace mocapi::fw::test
+
+namespace mocapi::fw::test {
+
+// A compact calibration object: the first n (8 or 24) of a box's corners, edge midpoints and
+// side face centres, box size sx x sy x sz mm centred at (cx, cy, cz), observed with noise.
+inline std::vector<CalibPoint> makeBoxPoints(const Rig &rig, int n, double sigma, unsigned seed,
+					     double sx = 900, double sy = 700, double sz = 400,
+					     double cx = 0, double cy = -60, double cz = 200)
+{
+	std::vector<std::array<double, 3>> unit;
+	for (int k = 0; k < 8; ++k)
+		unit.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
+	for (int axis = 0; axis < 3; ++axis)
+		for (int k = 0; k < 4; ++k) {
+			std::array<double, 3> c;
+			c[axis] = 0.5;
+			c[(axis + 1) % 3] = k & 1;
+			c[(axis + 2) % 3] = (k >> 1) & 1;
+			unit.push_back(c);
+		}
+	unit.push_back({0.5, 0.5, 1});
+	unit.push_back({0.5, 0.5, 0});
+	unit.push_back({1, 0.5, 0.5});
+	unit.push_back({0, 0.5, 0.5});
+	unit.resize(static_cast<size_t>(n));
+	std::mt19937 rng(seed);
+	std::normal_distribution<double> noise(0.0, sigma);
+	std::vector<CalibPoint> pts;
+	for (const auto &u : unit) {
+		CalibPoint p;
+		p.X[0] = cx + (u[0] - 0.5) * sx;
+		p.X[1] = cy + (u[1] - 0.5) * sy;
+		p.X[2] = cz + (u[2] - 0.5) * sz;
+		for (int v = 0; v < 2; ++v) {
+			if (!project(rig.cam[v].cal, p.X, &p.obs[v]))
+				return {};
+			p.obs[v].u += noise(rng);
+			p.obs[v].v += noise(rng);
+		}
+		pts.push_back(p);
 	}
 	return pts;
 }

@@ -4,13 +4,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
+#include "calib/camera_q.hpp"
 #include "calib/dlt_fit.hpp"
 #include "synth.hpp"
 
 namespace mocapi::fw {
 namespace {
 
+using test::makeBoxPoints;
 using test::makePoints;
 using test::makeRig;
 using test::Rig;
@@ -225,13 +228,14 @@ TEST(CalibDlt, AdvisesOnPoorSpread)
 	EXPECT_NE(text.find("camera left: rms"), std::string::npos);
 }
 
-// The model kept is the one with the lowest leave-one-out RMS among none, k1, k1+k2.
+// The model kept is the one with the lowest leave-one-out RMS among no distortion and the
+// distortion models the points support (lensSupport).
 void expectDecisionFollowsLoo(const CameraFitReport &r, const CalibCamera &c)
 {
 	ASSERT_GE(r.looRmsPx[0], 0);
 	int best = 0;
 	for (int t = 1; t <= kMaxDistortionTerms; ++t)
-		if (r.looRmsPx[t] >= 0 && r.looRmsPx[t] < r.looRmsPx[best])
+		if (r.supported[t] && r.looRmsPx[t] >= 0 && r.looRmsPx[t] < r.looRmsPx[best])
 			best = t;
 	EXPECT_EQ(r.distortionTerms, best) << r.decision;
 	EXPECT_EQ(r.distortionKept, best > 0) << r.decision;
@@ -265,6 +269,7 @@ TEST(CalibDistortion, KeptWithTwentyFourPointsAndReducesHeldOutError)
 		none.tryDistortion = false;
 		ASSERT_TRUE(calibrateStereo(pts, 640, 480, none, &withoutK, &rep0, &err)) << err;
 		for (int v = 0; v < 2; ++v) {
+			std::printf("[ numbers  ] 24 points seed %u view %d: %s\n", seed, v, rep.cam[v].decision.c_str());
 			expectDecisionFollowsLoo(rep.cam[v], withK.cam[v]);
 			kept += rep.cam[v].distortionKept;
 			if (rep.cam[v].distortionTerms == 1) {
@@ -315,6 +320,93 @@ TEST(CalibDistortion, EightPointsDecisionFollowsLeaveOneOut)
 	}
 	// 8 points leave 3 to 5 degrees of freedom: overfitting should be the rule.
 	EXPECT_GE(rejected, 4);
+}
+
+// 3D RMS (mm) of held-out points triangulated from their noisy observations.
+double heldOutRms(const Calibration &cal, const std::vector<CalibPoint> &held)
+{
+	double ss = 0;
+	for (const auto &p : held) {
+		double X[3];
+		if (!triangulate(cal, p.obs[0], p.obs[1], X))
+			return 1e9;
+		ss += std::pow(dist3(X, p.X), 2);
+	}
+	return std::sqrt(ss / held.size());
+}
+
+// What the leave-one-out rule alone would keep (the lowest LOO among none, k1, k1+k2).
+Calibration looOnly(const std::vector<CalibPoint> &pts, const StereoFitReport &rep)
+{
+	Calibration cal;
+	for (int v = 0; v < 2; ++v) {
+		int best = 0;
+		for (int t = 1; t <= kMaxDistortionTerms; ++t)
+			if (rep.cam[v].looRmsPx[t] >= 0 && rep.cam[v].looRmsPx[t] < rep.cam[v].looRmsPx[best])
+				best = t;
+		std::string err;
+		EXPECT_TRUE(fitCamera(pts, v, 640, 480, best, &cal.cam[v], &err)) << err;
+	}
+	return cal;
+}
+
+// Compact covers (a 900 x 700 x 400 mm box, 24 or 8 points, about 20 % of each image) with
+// strong barrel lenses: what is written must load (makeCameraQ), keep no pincushion k1, and
+// triangulate points spread over the whole working volume no worse than plain DLT.
+void compactCase(int n, double k1, double k2, unsigned seeds, int *looFolds, int *keptViews)
+{
+	Rig rig = makeRig(k1, k2);
+	const auto held = makePoints(rig, 300, 0.3, 99, 800, 600, 400);
+	for (unsigned seed = 1; seed <= seeds; ++seed) {
+		const auto pts = makeBoxPoints(rig, n, 0.3, seed);
+		ASSERT_EQ(pts.size(), static_cast<size_t>(n));
+		Calibration cal, plain;
+		StereoFitReport rep, rep0;
+		std::string err;
+		ASSERT_TRUE(calibrateStereo(pts, 640, 480, FitOptions{}, &cal, &rep, &err)) << err;
+		FitOptions none;
+		none.tryDistortion = false;
+		ASSERT_TRUE(calibrateStereo(pts, 640, 480, none, &plain, &rep0, &err)) << err;
+		const Calibration loo = looOnly(pts, rep);
+		for (int v = 0; v < 2; ++v) {
+			dsp::CameraQ q;
+			EXPECT_TRUE(makeCameraQ(cal.cam[v], &q, &err)) << err;
+			std::string why;
+			EXPECT_TRUE(lensMapSound(cal.cam[v], &why)) << why;
+			EXPECT_LE(cal.cam[v].k1, 0.0) << "pincushion kept for a barrel lens: " << rep.cam[v].decision;
+			*looFolds += !makeCameraQ(loo.cam[v], &q, &err);
+			*keptViews += rep.cam[v].distortionKept;
+			if (std::getenv("CALIB_VERBOSE"))
+				std::printf("    view %d: %s\n", v, rep.cam[v].decision.c_str());
+			expectDecisionFollowsLoo(rep.cam[v], cal.cam[v]);
+		}
+		const double e = heldOutRms(cal, held), e0 = heldOutRms(plain, held), el = heldOutRms(loo, held);
+		std::printf("[ numbers  ] box %d k1 %.3f k2 %.3f seed %u: cover %.0f/%.0f %%, terms %d %d (LOO alone %d %d), "
+			    "held-out 3D RMS %.2f mm (plain DLT %.2f, LOO alone %.2f)\n",
+			    n, k1, k2, seed, 100 * rep.cam[0].hullShare, 100 * rep.cam[1].hullShare,
+			    rep.cam[0].distortionTerms, rep.cam[1].distortionTerms, loo.cam[0].k1 != 0 ? (loo.cam[0].k2 != 0 ? 2 : 1) : 0,
+			    loo.cam[1].k1 != 0 ? (loo.cam[1].k2 != 0 ? 2 : 1) : 0, e, e0, el);
+		EXPECT_LE(e, e0 * 1.02 + 0.05) << "worse than plain DLT";
+	}
+}
+
+TEST(CalibDistortion, CompactCoverStrongBarrelNeverFoldsAndBeatsPlainDlt)
+{
+	// k1 with s = W/2: -0.05 is tools/synth's k1 = -0.15 (s = f = 550), 40 px at the corners.
+	int looFolds = 0, kept = 0;
+	for (double k1 : {-0.02, -0.035, -0.05, -0.065})
+		compactCase(24, k1, k1 == -0.05 ? 0.004 : 0.0, 3, &looFolds, &kept);
+	std::printf("[ numbers  ] 24-point box: LOO alone would write %d camera(s) replay refuses; kept distortion "
+		    "in %d of 24 views\n", looFolds, kept);
+}
+
+TEST(CalibDistortion, EightPointBoxKeepsPlainDlt)
+{
+	int looFolds = 0, kept = 0;
+	for (double k1 : {-0.02, -0.05})
+		compactCase(8, k1, 0.0, 3, &looFolds, &kept);
+	EXPECT_EQ(kept, 0);
+	std::printf("[ numbers  ] 8-point box: LOO alone would write %d camera(s) replay refuses\n", looFolds);
 }
 
 TEST(CalibDistortion, SixPointsCannotTestDistortion)

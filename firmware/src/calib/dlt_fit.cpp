@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "calib/camera_q.hpp"
 #include "calib/lm.hpp"
 
 namespace mocapi::fw {
@@ -12,6 +13,12 @@ namespace mocapi::fw {
 namespace {
 
 const char *kViewName[2] = {"left", "right"};
+
+// Radial slope d(r f)/dr below which a lens map counts as folding: 2.5 x makeCameraQ's 0.1,
+// so what calibrate keeps loads with a margin.
+constexpr double kMinLensSlope = 0.25;
+// A distortion model's corner shift must reach this many of its standard deviations.
+constexpr double kCornerShiftSigmas = 1.5;
 
 std::string pointName(const CalibPoint &p, size_t i)
 {
@@ -326,6 +333,96 @@ bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int heig
 	return true;
 }
 
+bool lensMapSound(const CalibCamera &c, std::string *why)
+{
+	if (c.k1 == 0 && c.k2 == 0)
+		return true;
+	double corner = 0;
+	for (double u : {-0.5, c.width - 0.5})
+		for (double v : {-0.5, c.height - 0.5})
+			corner = std::max(corner, std::hypot(u - c.cx, v - c.cy));
+	const double target = 1.05 * corner / c.scale;  // observed radius to reach, units of s
+	// Walk the undistorted radius outwards until the observed radius passes the target.
+	const double step = target / 2000;
+	for (int i = 1; i <= 6000; ++i) {
+		const double r = i * step, r2 = r * r;
+		const double f = 1 + c.k1 * r2 + c.k2 * r2 * r2;
+		const double slope = f + 2 * r2 * (c.k1 + 2 * c.k2 * r2);  // d(r f)/dr
+		const double rd = r * f;
+		if (slope < kMinLensSlope || f < 0.5 || f > 1.5) {
+			*why = "the lens map " + std::string(slope < kMinLensSlope ? "stops being monotone" : "is out of bounds") +
+			       " at " + fmt("%.0f", rd * c.scale) + " px from the centre, inside the image (corner at " +
+			       fmt("%.0f", corner) + " px)";
+			return false;
+		}
+		if (rd >= target)
+			return true;
+	}
+	*why = "the lens map does not reach the image corners";
+	return false;
+}
+
+LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width, int height, int terms,
+			const CalibCamera &c)
+{
+	LensSupport ls;
+	const int n = static_cast<int>(pts.size());
+	if (n < kMinDistortionPoints) {
+		ls.why = "too few points to pin a lens down beyond them (" + std::to_string(n) + ", need " +
+			 std::to_string(kMinDistortionPoints) + ")";
+		return ls;
+	}
+	std::string why;
+	if (!lensMapSound(c, &why)) {
+		ls.why = why;
+		return ls;
+	}
+	// Corner shift and its standard deviation: covariance sigma^2 (J^T J)^-1 of the fit
+	// (columns scaled for conditioning), propagated to the radial shift at the corner.
+	double corner = 0;
+	for (double u : {-0.5, width - 0.5})
+		for (double v : {-0.5, height - 0.5})
+			corner = std::max(corner, std::hypot(u - c.cx, v - c.cy));
+	const double rho = corner / c.scale;
+	const int np = 11 + terms;
+	Eigen::MatrixXd J(2 * n, np);
+	double ss = 0;
+	for (int i = 0; i < n; ++i) {
+		double r[2], jj[2][13];
+		if (!pointResidual(c, pts[i].X, pts[i].obs[view], r, jj)) {
+			ls.why = "a point is behind the camera";
+			return ls;
+		}
+		ss += r[0] * r[0] + r[1] * r[1];
+		for (int k = 0; k < np; ++k) {
+			J(2 * i, k) = jj[0][k];
+			J(2 * i + 1, k) = jj[1][k];
+		}
+	}
+	const double sigma2 = std::max(ss / (2 * n - np), 0.05 * 0.05);
+	Eigen::VectorXd d(np);
+	for (int k = 0; k < np; ++k)
+		d(k) = J.col(k).norm() > 0 ? J.col(k).norm() : 1.0;
+	const Eigen::MatrixXd Js = J * d.cwiseInverse().asDiagonal();
+	const Eigen::MatrixXd cov = (Js.transpose() * Js).ldlt().solve(Eigen::MatrixXd::Identity(np, np));
+	Eigen::VectorXd g = Eigen::VectorXd::Zero(np);
+	g(11) = c.scale * std::pow(rho, 3) / d(11);
+	if (terms >= 2)
+		g(12) = c.scale * std::pow(rho, 5) / d(12);
+	ls.cornerShiftPx = c.scale * rho * (c.k1 * rho * rho + c.k2 * std::pow(rho, 4));
+	ls.cornerSigmaPx = std::sqrt(std::max(0.0, sigma2 * g.dot(cov * g)));
+	// Kept, the model's expected squared error at the corner is sigma^2; dropped, it is the
+	// shift^2 itself: keep it only where it is clearly the smaller (|shift| >= 1.5 sigma).
+	if (!(std::fabs(ls.cornerShiftPx) >= kCornerShiftSigmas * ls.cornerSigmaPx)) {
+		ls.why = "the points cannot pin the lens down at the image corners: shift there " +
+			 fmt("%.1f", ls.cornerShiftPx) + " +- " + fmt("%.1f", ls.cornerSigmaPx) + " px";
+		return ls;
+	}
+	ls.ok = true;
+	ls.why = "corner shift " + fmt("%.1f", ls.cornerShiftPx) + " +- " + fmt("%.1f", ls.cornerSigmaPx) + " px";
+	return ls;
+}
+
 double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width, int height, int terms)
 {
 	const int n = static_cast<int>(pts.size());
@@ -410,40 +507,76 @@ bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height, 
 			for (int t = 0; t <= kMaxDistortionTerms; ++t)
 				cr.looRmsPx[t] = leaveOneOutRms(pts, view, width, height, t);
 			cr.looRmsNoDistortionPx = cr.looRmsPx[0];
-			int best = 0;
+			CalibCamera fitted[kMaxDistortionTerms + 1];
+			fitted[0] = c;
 			for (int t = 1; t <= kMaxDistortionTerms; ++t) {
 				if (cr.looRmsPx[t] < 0)
 					continue;
 				if (cr.looRmsDistortionPx < 0 || cr.looRmsPx[t] < cr.looRmsDistortionPx)
 					cr.looRmsDistortionPx = cr.looRmsPx[t];
-				if (cr.looRmsPx[0] >= 0 && cr.looRmsPx[t] < cr.looRmsPx[best])
-					best = t;
+				std::string e2;
+				if (!fitCamera(pts, view, width, height, t, &fitted[t], &e2)) {
+					cr.supportWhy[t] = "the fit failed (" + e2 + ")";
+					continue;
+				}
+				const LensSupport ls = lensSupport(pts, view, width, height, t, fitted[t]);
+				cr.supported[t] = ls.ok;
+				cr.supportWhy[t] = ls.why;
 			}
+			int best = 0;
+			for (int t = 1; t <= kMaxDistortionTerms; ++t)
+				if (cr.supported[t] && cr.looRmsPx[0] >= 0 && cr.looRmsPx[t] < cr.looRmsPx[best])
+					best = t;
 			const std::string figures = "leave-one-out RMS " + fmt("%.3f", cr.looRmsPx[0]) +
 						    " px without, " + fmt("%.3f", cr.looRmsPx[1]) + " px with k1, " +
 						    fmt("%.3f", cr.looRmsPx[2]) + " px with k1+k2";
+			std::string support;
+			for (int t = 1; t <= kMaxDistortionTerms; ++t)
+				if (!cr.supportWhy[t].empty())
+					support += std::string("; ") + (t == 1 ? "k1" : "k1+k2") +
+						   (cr.supported[t] ? ": " : " not supported: ") + cr.supportWhy[t];
 			if (cr.looRmsPx[0] < 0 || cr.looRmsDistortionPx < 0) {
 				cr.decision = "distortion rejected: too few points for a leave-one-out test (need " +
 					      std::to_string(kMinCalibPoints + 2) + ")";
 			} else if (best > 0) {
-				CalibCamera cd = c;
-				std::string e2;
-				if (fitCamera(pts, view, width, height, best, &cd, &e2)) {
-					c = cd;
-					cr.distortionKept = true;
-					cr.distortionTerms = best;
-					cr.decision = std::string("distortion kept (") + (best == 1 ? "k1" : "k1, k2") +
-						      "): " + figures;
-				} else {
-					cr.decision = "distortion rejected: the fit with distortion failed (" + e2 + ")";
-				}
+				c = fitted[best];
+				cr.distortionKept = true;
+				cr.distortionTerms = best;
+				cr.decision = std::string("distortion kept (") + (best == 1 ? "k1" : "k1, k2") +
+					      "): " + figures + support;
 			} else {
-				cr.decision = "distortion rejected (overfits): " + figures;
+				bool anyLooBetter = false;
+				for (int t = 1; t <= kMaxDistortionTerms; ++t)
+					anyLooBetter = anyLooBetter || (cr.looRmsPx[t] >= 0 && cr.looRmsPx[t] < cr.looRmsPx[0]);
+				cr.decision = std::string("distortion rejected (") +
+					      (anyLooBetter ? "not supported beyond the points" : "overfits") + "): " + figures +
+					      support;
+				if (anyLooBetter)
+					rep->advice.push_back(cam + ": lens distortion not fitted, the points cannot pin it down "
+								    "over the whole image; plain DLT kept. Points nearer the "
+								    "image corners (a bigger object, or the box moved between "
+								    "shots) would let it be fitted");
 			}
 		} else {
 			cr.decision = "distortion not fitted (--no-distortion)";
 			if (opt.leaveOneOut)
 				cr.looRmsPx[0] = cr.looRmsNoDistortionPx = leaveOneOutRms(pts, view, width, height, 0);
+		}
+		// The per-frame geometry must accept what is written; distortion it refuses is dropped.
+		{
+			dsp::CameraQ q;
+			std::string qe;
+			if (cr.distortionTerms > 0 && !makeCameraQ(c, &q, &qe)) {
+				if (!fitCamera(pts, view, width, height, 0, &c, err))
+					return false;
+				cr.decision += "; then dropped: the per-frame geometry refuses it (" + qe + ")";
+				cr.distortionKept = false;
+				cr.distortionTerms = 0;
+			}
+			if (!makeCameraQ(c, &q, &qe)) {
+				*err = cam + ": the fitted camera cannot be used: " + qe;
+				return false;
+			}
 		}
 		c.looRmsPx = std::max(0.0, cr.looRmsPx[cr.distortionTerms]);
 		for (const auto &p : pts)

@@ -9,8 +9,13 @@
 //  3. Levenberg-Marquardt on observed-pixel residuals: 11 DLT parameters without
 //     distortion, 13 (DLT + k1, k2 about the image centre, s = W/2) with distortion.
 //  4. Leave-one-out (refit without point i, residual of point i) for no distortion, k1
-//     alone, and k1 + k2; the model with the lowest LOO RMS is kept, so distortion is kept
-//     only when it lowers the LOO residual (with few points it overfits and is rejected).
+//     alone, and k1 + k2. A distortion model is a candidate only where the points can
+//     support it beyond their own cover (lensSupport below): at least 12 points, a lens map
+//     that is monotone and bounded over the whole image, and a distortion at the image
+//     corner that is significant against its own uncertainty. Among no distortion and the
+//     candidates, the lowest LOO RMS wins.
+//  5. The kept model must be representable by the per-frame geometry (makeCameraQ); if
+//     a distortion model is not, plain DLT is kept instead.
 #include <array>
 #include <string>
 #include <vector>
@@ -23,6 +28,9 @@ namespace mocapi::fw {
 inline constexpr int kMinCalibPoints = 6;
 // Distortion terms fitted: 0 none (k1 = k2 = 0 kept), 1 k1 only, 2 k1 and k2.
 inline constexpr int kMaxDistortionTerms = 2;
+// Fewest points for which distortion is considered: with 8 points the 12 or 13 parameters
+// leave 3 or 4 residual degrees of freedom and the fits extrapolate wildly (tests/calib).
+inline constexpr int kMinDistortionPoints = 12;
 
 struct CameraFitReport {
 	std::vector<double> residualPx;  // per point, |observed - projected|, pixels
@@ -32,6 +40,9 @@ struct CameraFitReport {
 	double looRmsPx[kMaxDistortionTerms + 1] = {-1, -1, -1};
 	double looRmsNoDistortionPx = -1;  // = looRmsPx[0]
 	double looRmsDistortionPx = -1;    // the better of looRmsPx[1], looRmsPx[2]
+	// Per distortion model (index = terms, 1 or 2): whether it passed lensSupport, and why not.
+	bool supported[kMaxDistortionTerms + 1] = {true, false, false};
+	std::string supportWhy[kMaxDistortionTerms + 1];
 	bool distortionTried = false;
 	bool distortionKept = false;
 	int distortionTerms = 0;         // terms kept: 0, 1 or 2
@@ -74,6 +85,26 @@ struct FitOptions {
 // Linear DLT + LM with `terms` distortion coefficients for one view, image size w x h.
 [[nodiscard]] bool fitCamera(const std::vector<CalibPoint> &pts, int view, int width, int height,
 			     int terms, CalibCamera *c, std::string *err);
+
+// What the points say about a fitted distortion model with `terms` coefficients.
+struct LensSupport {
+	bool ok = false;
+	std::string why;               // the first failed check, or the figures when ok
+	double cornerShiftPx = 0;      // radial shift the model puts at the farthest image corner
+	double cornerSigmaPx = 0;      // its standard deviation from the fit's covariance
+};
+
+// The lens map of c over the whole image (to the farthest corner and 5 % beyond): false
+// with *why when it stops being monotone (radial slope below 0.25) or bounded (scale outside
+// 0.5..1.5) there.
+[[nodiscard]] bool lensMapSound(const CalibCamera &c, std::string *why);
+
+// Checks a distortion model fitted to all points (c, with `terms` coefficients) against what
+// the points can constrain: enough points, lensMapSound, and the radial shift it puts at the
+// farthest image corner at least 1.5 standard deviations (from the fit's covariance, the DLT's
+// correlation included), i.e. extrapolating the model to the corners is expected to help.
+[[nodiscard]] LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width, int height,
+				      int terms, const CalibCamera &c);
 
 // Leave-one-out RMS (pixels) of fitCamera; -1 when N - 1 points cannot determine the
 // model (fewer than 6, or no more residuals than parameters).
