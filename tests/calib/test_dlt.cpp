@@ -376,6 +376,8 @@ void compactCase(int n, double k1, double k2, unsigned seeds, int *looFolds, int
 			EXPECT_LE(cal.cam[v].k1, 0.0) << "pincushion kept for a barrel lens: " << rep.cam[v].decision;
 			*looFolds += !makeCameraQ(loo.cam[v], &q, &err);
 			*keptViews += rep.cam[v].distortionKept;
+			if (n < kMinK2Points)
+				EXPECT_LE(rep.cam[v].distortionTerms, 1) << rep.cam[v].decision;
 			if (std::getenv("CALIB_VERBOSE"))
 				std::printf("    view %d: %s\n", v, rep.cam[v].decision.c_str());
 			expectDecisionFollowsLoo(rep.cam[v], cal.cam[v]);
@@ -400,12 +402,11 @@ TEST(CalibDistortion, CompactCoverStrongBarrelNeverFoldsAndBeatsPlainDlt)
 		    "in %d of 24 views\n", looFolds, kept);
 }
 
-TEST(CalibDistortion, EightPointBoxKeepsPlainDlt)
+TEST(CalibDistortion, EightPointBoxKeepsPlainDltOrABoundedK1)
 {
 	int looFolds = 0, kept = 0;
 	for (double k1 : {-0.02, -0.05})
 		compactCase(8, k1, 0.0, 3, &looFolds, &kept);
-	EXPECT_EQ(kept, 0);
 	std::printf("[ numbers  ] 8-point box: LOO alone would write %d camera(s) replay refuses\n", looFolds);
 }
 

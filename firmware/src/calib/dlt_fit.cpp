@@ -19,6 +19,8 @@ const char *kViewName[2] = {"left", "right"};
 constexpr double kMinLensSlope = 0.25;
 // A distortion model's corner shift must reach this many of its standard deviations.
 constexpr double kCornerShiftSigmas = 1.5;
+// Floor of the per-coordinate point noise used for the distortion's uncertainty, pixels.
+constexpr double kMinPointSigmaPx = 0.2;
 
 std::string pointName(const CalibPoint &p, size_t i)
 {
@@ -349,7 +351,7 @@ bool lensMapSound(const CalibCamera &c, std::string *why)
 		const double f = 1 + c.k1 * r2 + c.k2 * r2 * r2;
 		const double slope = f + 2 * r2 * (c.k1 + 2 * c.k2 * r2);  // d(r f)/dr
 		const double rd = r * f;
-		if (slope < kMinLensSlope || f < 0.5 || f > 1.5) {
+		if (slope < kMinLensSlope || f < 0.6 || f > 1.25) {
 			*why = "the lens map " + std::string(slope < kMinLensSlope ? "stops being monotone" : "is out of bounds") +
 			       " at " + fmt("%.0f", rd * c.scale) + " px from the centre, inside the image (corner at " +
 			       fmt("%.0f", corner) + " px)";
@@ -367,9 +369,10 @@ LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width,
 {
 	LensSupport ls;
 	const int n = static_cast<int>(pts.size());
-	if (n < kMinDistortionPoints) {
-		ls.why = "too few points to pin a lens down beyond them (" + std::to_string(n) + ", need " +
-			 std::to_string(kMinDistortionPoints) + ")";
+	const int need = terms >= 2 ? kMinK2Points : kMinDistortionPoints;
+	if (n < need) {
+		ls.why = "too few points to pin it down beyond them (" + std::to_string(n) + ", need " +
+			 std::to_string(need) + ")";
 		return ls;
 	}
 	std::string why;
@@ -399,7 +402,9 @@ LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width,
 			J(2 * i + 1, k) = jj[1][k];
 		}
 	}
-	const double sigma2 = std::max(ss / (2 * n - np), 0.05 * 0.05);
+	// Residual variance per coordinate, floored at 0.2 px: with few degrees of freedom the
+	// estimate is itself noisy, and no hand-measured point is better than that.
+	const double sigma2 = std::max(ss / (2 * n - np), kMinPointSigmaPx * kMinPointSigmaPx);
 	Eigen::VectorXd d(np);
 	for (int k = 0; k < np; ++k)
 		d(k) = J.col(k).norm() > 0 ? J.col(k).norm() : 1.0;

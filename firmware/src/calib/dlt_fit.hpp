@@ -28,9 +28,11 @@ namespace mocapi::fw {
 inline constexpr int kMinCalibPoints = 6;
 // Distortion terms fitted: 0 none (k1 = k2 = 0 kept), 1 k1 only, 2 k1 and k2.
 inline constexpr int kMaxDistortionTerms = 2;
-// Fewest points for which distortion is considered: with 8 points the 12 or 13 parameters
-// leave 3 or 4 residual degrees of freedom and the fits extrapolate wildly (tests/calib).
-inline constexpr int kMinDistortionPoints = 12;
+// Fewest points for which k1 alone (12 parameters, 4 residual degrees of freedom with 8
+// points) and k1 + k2 are considered: with fewer than 12 points k2 fits the noise and
+// extrapolates wildly (tests/calib: corner shifts of 170 px "significant" at 8 points).
+inline constexpr int kMinDistortionPoints = 8;
+inline constexpr int kMinK2Points = 12;
 
 struct CameraFitReport {
 	std::vector<double> residualPx;  // per point, |observed - projected|, pixels
@@ -96,11 +98,12 @@ struct LensSupport {
 
 // The lens map of c over the whole image (to the farthest corner and 5 % beyond): false
 // with *why when it stops being monotone (radial slope below 0.25) or bounded (scale outside
-// 0.5..1.5) there.
+// 0.6..1.25: stronger barrel or any strong pincushion is not a webcam lens) there.
 [[nodiscard]] bool lensMapSound(const CalibCamera &c, std::string *why);
 
 // Checks a distortion model fitted to all points (c, with `terms` coefficients) against what
-// the points can constrain: enough points, lensMapSound, and the radial shift it puts at the
+// the points can constrain: enough points (kMinDistortionPoints, kMinK2Points for k2),
+// lensMapSound, and the radial shift it puts at the
 // farthest image corner at least 1.5 standard deviations (from the fit's covariance, the DLT's
 // correlation included), i.e. extrapolating the model to the corners is expected to help.
 [[nodiscard]] LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width, int height,
