@@ -402,11 +402,12 @@ TEST(CalibDistortion, CompactCoverStrongBarrelNeverFoldsAndBeatsPlainDlt)
 		    "in %d of 24 views\n", looFolds, kept);
 }
 
-TEST(CalibDistortion, EightPointBoxKeepsPlainDltOrABoundedK1)
+TEST(CalibDistortion, EightPointBoxKeepsPlainDlt)
 {
 	int looFolds = 0, kept = 0;
 	for (double k1 : {-0.02, -0.05})
 		compactCase(8, k1, 0.0, 3, &looFolds, &kept);
+	EXPECT_EQ(kept, 0);
 	std::printf("[ numbers  ] 8-point box: LOO alone would write %d camera(s) replay refuses\n", looFolds);
 }
 

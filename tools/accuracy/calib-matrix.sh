@@ -62,7 +62,7 @@ printf '%-8s %-6s %-15s | %s\n' take calib "k1 (s=W/2) L,R" "scores"
 for t in "${takes[@]}"; do
 	read -r name obj motion bg dist frames seed lens <<<"$t"
 	dir=$out/$name
-	if [ ! -f "$dir/truth.csv" ]; then
+	if [ ! -f "$dir/mocapi.conf" ]; then  # written last: a complete take
 		if [[ $motion == 0* ]]; then mo=(--bvh "$motion"); else mo=(--motion "$motion"); fi
 		# shellcheck disable=SC2086
 		"$synth" -o "$dir" "${mo[@]}" --background "$bg" --calib-object "$obj" --cam-distance "$dist" \

@@ -17,8 +17,10 @@ const char *kViewName[2] = {"left", "right"};
 // Radial slope d(r f)/dr below which a lens map counts as folding: 2.5 x makeCameraQ's 0.1,
 // so what calibrate keeps loads with a margin.
 constexpr double kMinLensSlope = 0.25;
-// A distortion model's corner shift must reach this many of its standard deviations.
-constexpr double kCornerShiftSigmas = 1.5;
+// A distortion model's corner shift must reach this many of its standard deviations. Kept,
+// the model's expected squared error at the corner is sigma^2; dropped, it is the true
+// shift^2, estimated without bias by shift^2 - sigma^2: keeping wins when shift^2 > 2 sigma^2.
+constexpr double kCornerShiftSigmas = 1.41421356237309515;
 // Floor of the per-coordinate point noise used for the distortion's uncertainty, pixels.
 constexpr double kMinPointSigmaPx = 0.2;
 
@@ -416,8 +418,6 @@ LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width,
 		g(12) = c.scale * std::pow(rho, 5) / d(12);
 	ls.cornerShiftPx = c.scale * rho * (c.k1 * rho * rho + c.k2 * std::pow(rho, 4));
 	ls.cornerSigmaPx = std::sqrt(std::max(0.0, sigma2 * g.dot(cov * g)));
-	// Kept, the model's expected squared error at the corner is sigma^2; dropped, it is the
-	// shift^2 itself: keep it only where it is clearly the smaller (|shift| >= 1.5 sigma).
 	if (!(std::fabs(ls.cornerShiftPx) >= kCornerShiftSigmas * ls.cornerSigmaPx)) {
 		ls.why = "the points cannot pin the lens down at the image corners: shift there " +
 			 fmt("%.1f", ls.cornerShiftPx) + " +- " + fmt("%.1f", ls.cornerSigmaPx) + " px";

@@ -28,10 +28,11 @@ namespace mocapi::fw {
 inline constexpr int kMinCalibPoints = 6;
 // Distortion terms fitted: 0 none (k1 = k2 = 0 kept), 1 k1 only, 2 k1 and k2.
 inline constexpr int kMaxDistortionTerms = 2;
-// Fewest points for which k1 alone (12 parameters, 4 residual degrees of freedom with 8
-// points) and k1 + k2 are considered: with fewer than 12 points k2 fits the noise and
-// extrapolates wildly (tests/calib: corner shifts of 170 px "significant" at 8 points).
-inline constexpr int kMinDistortionPoints = 8;
+// Fewest points for which distortion is considered. With 8 points (4 residual degrees of
+// freedom for k1) k2 fits the noise (tests/calib: corner shifts of 170 px passing as
+// significant), and even a significant k1 made the rendered 8-point box takes worse in 3D
+// than plain DLT on two of three (tools/accuracy/calib-matrix.sh), so 8 points keep plain DLT.
+inline constexpr int kMinDistortionPoints = 12;
 inline constexpr int kMinK2Points = 12;
 
 struct CameraFitReport {
@@ -104,7 +105,7 @@ struct LensSupport {
 // Checks a distortion model fitted to all points (c, with `terms` coefficients) against what
 // the points can constrain: enough points (kMinDistortionPoints, kMinK2Points for k2),
 // lensMapSound, and the radial shift it puts at the
-// farthest image corner at least 1.5 standard deviations (from the fit's covariance, the DLT's
+// farthest image corner at least sqrt(2) standard deviations (from the fit's covariance, the DLT's
 // correlation included), i.e. extrapolating the model to the corners is expected to help.
 [[nodiscard]] LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width, int height,
 				      int terms, const CalibCamera &c);
