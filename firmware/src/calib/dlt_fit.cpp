@@ -371,10 +371,9 @@ LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width,
 {
 	LensSupport ls;
 	const int n = static_cast<int>(pts.size());
-	const int need = terms >= 2 ? kMinK2Points : kMinDistortionPoints;
-	if (n < need) {
+	if (n < kMinDistortionPoints) {
 		ls.why = "too few points to pin it down beyond them (" + std::to_string(n) + ", need " +
-			 std::to_string(need) + ")";
+			 std::to_string(kMinDistortionPoints) + ")";
 		return ls;
 	}
 	std::string why;

@@ -28,12 +28,11 @@ namespace mocapi::fw {
 inline constexpr int kMinCalibPoints = 6;
 // Distortion terms fitted: 0 none (k1 = k2 = 0 kept), 1 k1 only, 2 k1 and k2.
 inline constexpr int kMaxDistortionTerms = 2;
-// Fewest points for which distortion is considered. With 8 points (4 residual degrees of
-// freedom for k1) k2 fits the noise (tests/calib: corner shifts of 170 px passing as
-// significant), and even a significant k1 made the rendered 8-point box takes worse in 3D
-// than plain DLT on two of three (tools/accuracy/calib-matrix.sh), so 8 points keep plain DLT.
+// Fewest points for which distortion (k1, or k1 and k2) is considered. With 8 points (4
+// residual degrees of freedom for k1) k2 fits the noise (tests/calib: corner shifts of 170 px
+// passing as significant), and even a significant k1 made the rendered 8-point box takes
+// worse in 3D than plain DLT on two of three (tools/accuracy/calib-matrix.sh).
 inline constexpr int kMinDistortionPoints = 12;
-inline constexpr int kMinK2Points = 12;
 
 struct CameraFitReport {
 	std::vector<double> residualPx;  // per point, |observed - projected|, pixels
@@ -103,10 +102,10 @@ struct LensSupport {
 [[nodiscard]] bool lensMapSound(const CalibCamera &c, std::string *why);
 
 // Checks a distortion model fitted to all points (c, with `terms` coefficients) against what
-// the points can constrain: enough points (kMinDistortionPoints, kMinK2Points for k2),
-// lensMapSound, and the radial shift it puts at the
-// farthest image corner at least sqrt(2) standard deviations (from the fit's covariance, the DLT's
-// correlation included), i.e. extrapolating the model to the corners is expected to help.
+// the points can constrain: kMinDistortionPoints, lensMapSound, and the radial shift it puts
+// at the farthest image corner at least sqrt(2) standard deviations (from the fit's
+// covariance, the DLT's correlation included): extrapolated to the corners, the model is
+// expected to do better than no distortion.
 [[nodiscard]] LensSupport lensSupport(const std::vector<CalibPoint> &pts, int view, int width, int height,
 				      int terms, const CalibCamera &c);
 
