@@ -376,8 +376,9 @@ void compactCase(int n, double k1, double k2, unsigned seeds, int *looFolds, int
 			EXPECT_LE(cal.cam[v].k1, 0.0) << "pincushion kept for a barrel lens: " << rep.cam[v].decision;
 			*looFolds += !makeCameraQ(loo.cam[v], &q, &err);
 			*keptViews += rep.cam[v].distortionKept;
-			if (n < kMinDistortionPoints)
+			if (n < kMinDistortionPoints) {
 				EXPECT_EQ(rep.cam[v].distortionTerms, 0) << rep.cam[v].decision;
+			}
 			if (std::getenv("CALIB_VERBOSE"))
 				std::printf("    view %d: %s\n", v, rep.cam[v].decision.c_str());
 			expectDecisionFollowsLoo(rep.cam[v], cal.cam[v]);

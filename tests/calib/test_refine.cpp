@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <random>
 
+#include "calib/camera_q.hpp"
 #include "calib/dlt_fit.hpp"
 #include "calib/refine.hpp"
 #include "synth.hpp"
@@ -107,6 +108,12 @@ TEST(CalibRefine, RecoversAPoorCalibrationFromBoneLengths)
 		    "(truth %.4f %.4f)\n",
 		    before, after, refined.cam[0].k1, refined.cam[1].k1, rig.cam[0].cal.k1, rig.cam[1].cal.k1);
 	EXPECT_TRUE(rep.accepted) << rep.reason;
+	for (int v = 0; v < 2; ++v) {  // what is accepted loads in replay
+		dsp::CameraQ q;
+		std::string e;
+		EXPECT_TRUE(makeCameraQ(refined.cam[v], &q, &e)) << e;
+		EXPECT_TRUE(lensMapSound(refined.cam[v], &e)) << e;
+	}
 	EXPECT_GT(rep.framesTraining, 100);
 	EXPECT_GT(rep.framesHeldOut, 100);
 	EXPECT_LT(rep.after.heldOutBoneSpreadMm, rep.before.heldOutBoneSpreadMm);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "calib/camera_q.hpp"
 #include "calib/dlt_fit.hpp"
 #include "calib/lm.hpp"
 
@@ -332,24 +333,34 @@ bool refineCalibration(const Calibration &cal, const std::vector<CalibPoint> &pt
 	}
 	report->candidate = refined;
 	const RefineMeasures &b = report->before, &a = report->after;
-	// Accept rules: held-out bone spread must drop, held-out reprojection must not grow by
-	// more than 5 % + 0.02 px, and the calibration points' leave-one-out RMS over both views
-	// must drop (the held-out check of the world frame: biased marker centroids can lower
-	// both marker figures while dragging the cameras away from the true world).
+	// Accept rules: both refined cameras load in replay with the margin calibrate keeps (a
+	// lens map monotone and bounded over the whole image, lensMapSound and makeCameraQ),
+	// held-out bone spread must drop, held-out reprojection must not grow by more than
+	// 5 % + 0.02 px, and the calibration points' leave-one-out RMS over both views must drop
+	// (the held-out check of the world frame: biased marker centroids can lower both marker
+	// figures while dragging the cameras away from the true world).
 	std::string why;
+	for (int v = 0; v < 2 && why.empty(); ++v) {
+		std::string e;
+		dsp::CameraQ q;
+		if (!lensMapSound(refined.cam[v], &e) || !makeCameraQ(refined.cam[v], &q, &e))
+			why = "camera " + refined.cam[v].name + ": " + e;
+	}
 	const auto both = [](const double v[2]) { return std::sqrt((v[0] * v[0] + v[1] * v[1]) / 2); };
-	if (!(a.heldOutBoneSpreadMm < b.heldOutBoneSpreadMm))
-		why = "held-out bone-length spread did not drop (" + fmt("%.2f", b.heldOutBoneSpreadMm) +
-		      " -> " + fmt("%.2f", a.heldOutBoneSpreadMm) + " mm)";
-	else if (!(a.heldOutMarkerRmsPx <= 1.05 * b.heldOutMarkerRmsPx + 0.02))
-		why = "held-out marker reprojection grew (" + fmt("%.3f", b.heldOutMarkerRmsPx) + " -> " +
-		      fmt("%.3f", a.heldOutMarkerRmsPx) + " px)";
-	else if (b.calibLooRmsPx[0] < 0 || a.calibLooRmsPx[0] < 0)
-		why = "too few calibration points for the leave-one-out check (need " +
-		      std::to_string(kMinCalibPoints + 1) + ")";
-	else if (!(both(a.calibLooRmsPx) < both(b.calibLooRmsPx)))
-		why = "calibration-point leave-one-out RMS did not drop (" + fmt("%.3f", both(b.calibLooRmsPx)) +
-		      " -> " + fmt("%.3f", both(a.calibLooRmsPx)) + " px)";
+	if (why.empty()) {
+		if (!(a.heldOutBoneSpreadMm < b.heldOutBoneSpreadMm))
+			why = "held-out bone-length spread did not drop (" + fmt("%.2f", b.heldOutBoneSpreadMm) +
+			      " -> " + fmt("%.2f", a.heldOutBoneSpreadMm) + " mm)";
+		else if (!(a.heldOutMarkerRmsPx <= 1.05 * b.heldOutMarkerRmsPx + 0.02))
+			why = "held-out marker reprojection grew (" + fmt("%.3f", b.heldOutMarkerRmsPx) + " -> " +
+			      fmt("%.3f", a.heldOutMarkerRmsPx) + " px)";
+		else if (b.calibLooRmsPx[0] < 0 || a.calibLooRmsPx[0] < 0)
+			why = "too few calibration points for the leave-one-out check (need " +
+			      std::to_string(kMinCalibPoints + 1) + ")";
+		else if (!(both(a.calibLooRmsPx) < both(b.calibLooRmsPx)))
+			why = "calibration-point leave-one-out RMS did not drop (" + fmt("%.3f", both(b.calibLooRmsPx)) +
+			      " -> " + fmt("%.3f", both(a.calibLooRmsPx)) + " px)";
+	}
 	if (!why.empty()) {
 		report->reason = "refinement rejected: " + why;
 		return true;
