@@ -2,12 +2,13 @@
 # Installs the Debian 12 / Raspberry Pi OS packages mocapi needs to build and test.
 # Idempotent: installs only what is missing. Usage: tools/deps.sh [host|cross]
 #   host   compilers, CMake, GoogleTest sources, Google Benchmark, libpng,
-#          header-only CLI11 and Eigen (also used by cross builds, see tools/cmake/MocapiThirdParty.cmake)
+#          header-only CLI11 and Eigen (also used by cross builds, see tools/cmake/MocapiThirdParty.cmake),
+#          libturbojpeg (the synthesizer's MJPEG round trip)
 #   cross  host + aarch64/armhf cross compilers and qemu-user (to run ARM tests here)
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev)
+      libeigen3-dev libturbojpeg0-dev)
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu
          binutils-arm-linux-gnueabihf)

@@ -180,6 +180,8 @@ bool scoreTake(const CsvTable &truth, const CsvTable &poses, const ScoreOptions 
 			const double e = norm(sub(pp[m], tp[m]));
 			errs.push_back(e);
 			pf.worstErrMm = std::max(pf.worstErrMm, e);
+			if (e > opt.grossErrMm)
+				++r.grossErrors;
 			const int other = (m + 3) % kNumMarkers;  // same colour, other arm
 			if (vis[other] && norm(sub(pp[m], tp[other])) < e)
 				++r.identitySwaps;
@@ -237,10 +239,12 @@ std::string formatScore(const ScoreReport &r, const ScoreOptions &opt)
 		      "  3D error      RMS %.2f mm, 95th percentile %.2f mm, worst %.2f mm\n"
 		      "  reported      %zu of %zu visible markers (%.1f %%)\n"
 		      "  correct pose  %zu of %zu frames (%.1f %%; every visible bone within %.0f deg)\n"
-		      "  identity      %zu swapped marker-frames\n",
+		      "  identity      %zu swapped marker-frames\n"
+		      "  ok=1 beyond %.0f mm  %zu marker-frames\n",
 		      r.frames, opt.minVisiblePx, r.rmsMm, r.p95Mm, r.maxMm, r.reportedMarkers,
 		      r.visibleMarkers, 100.0 * r.reportedShare(), r.correctPoseFrames, r.poseFrames,
-		      100.0 * r.correctPoseShare(), opt.maxBoneErrDeg, r.identitySwaps);
+		      100.0 * r.correctPoseShare(), opt.maxBoneErrDeg, r.identitySwaps,
+		      opt.grossErrMm, r.grossErrors);
 	return buf;
 }
 

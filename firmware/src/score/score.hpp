@@ -14,6 +14,8 @@
 //    bone do not count either way.
 //  - An *identity swap*: a reported marker closer to the true position of the other
 //    arm's marker of the same colour than to its own (both visible).
+//  - A *gross error*: a visible marker reported ok = 1 more than `grossErrMm` from its
+//    true position (a confidently wrong marker; the target is none).
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -36,6 +38,7 @@ private:
 struct ScoreOptions {
 	double minVisiblePx = 40;
 	double maxBoneErrDeg = 10;
+	double grossErrMm = 50;
 	double rest[3] = {0, -1, 0};
 };
 
@@ -53,6 +56,7 @@ struct ScoreReport {
 	size_t poseFrames = 0;         // frames with at least one visible bone
 	size_t correctPoseFrames = 0;
 	size_t identitySwaps = 0;      // marker-frames
+	size_t grossErrors = 0;        // visible, reported, more than grossErrMm off (marker-frames)
 	std::vector<PerFrameScore> perFrame;
 
 	[[nodiscard]] double reportedShare() const

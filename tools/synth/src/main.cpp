@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "hostile_cli.hpp"
 #include "take.hpp"
 
 using namespace mocapi::synth;
@@ -64,7 +65,10 @@ int main(int argc, char **argv)
 	app.add_option("--chroma", chroma, "Y4M chroma: 422 (I422) or 420jpeg")->capture_default_str()
 		->check(CLI::IsMember({"422", "420jpeg"}));
 	app.add_flag("-q,--quiet", o.quiet, "No progress output");
+	HostileCli hostile;
+	addHostileOptions(app, &o, &hostile);
 	CLI11_PARSE(app, argc, argv);
+	applyHostile(app, &o, hostile);
 
 	if (std::sscanf(size.c_str(), "%dx%d", &o.width, &o.height) != 2) {
 		std::fprintf(stderr, "mocapi-synth: bad --size %s (want WxH)\n", size.c_str());

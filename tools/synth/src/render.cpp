@@ -113,10 +113,15 @@ V3 Renderer::subRay(double u, double v) const
 	return normalize(camToWorld_ * V3{(pu - cam_.cx) / cam_.focal, (pv - cam_.cy) / cam_.focal, 1.0});
 }
 
-Rgb Renderer::shadeHit(const std::vector<Prim> &prims, const Hit &h) const
+Rgb Renderer::shadeHit(const std::vector<Prim> &prims, const Hit &h, V3 d) const
 {
 	const Prim &p = prims[static_cast<size_t>(h.prim)];
 	const double k = light_.shade(h.n);
+	if (light_.specular > 0 && p.id >= 0) {
+		// Glossy marker: the highlight is the light's own (white) colour on top of the Lambert term.
+		const double s = light_.highlight(h.n, d);
+		return {p.albedo.r * k + s, p.albedo.g * k + s, p.albedo.b * k + s};
+	}
 	return {p.albedo.r * k, p.albedo.g * k, p.albedo.b * k};
 }
 
@@ -176,7 +181,7 @@ void Renderer::render(const std::vector<Prim> *prims, std::vector<Rgb> *rad, std
 					Hit hit;
 					if (intersect(*prims, list.data(), static_cast<int>(list.size()), o, centreDir_[i], &hit)) {
 						(*ids)[i] = hit.prim;
-						(*rad)[i] = shadeHit(*prims, hit);
+						(*rad)[i] = shadeHit(*prims, hit, centreDir_[i]);
 					}
 				}
 		}
@@ -211,7 +216,7 @@ void Renderer::render(const std::vector<Prim> *prims, std::vector<Rgb> *rad, std
 							const V3 d = subRay(c + (sx + 0.5) * inv - 0.5, r + (sy + 0.5) * inv - 0.5);
 							Hit hit;
 							const Rgb x = intersect(*prims, list.data(), static_cast<int>(list.size()), o, d, &hit)
-									      ? shadeHit(*prims, hit)
+									      ? shadeHit(*prims, hit, d)
 									      : scene_.trace(o, d, light_);
 							acc.r += x.r;
 							acc.g += x.g;

@@ -28,7 +28,7 @@ public:
 	[[nodiscard]] int edgePixels() const { return edgePixels_; }
 
 private:
-	[[nodiscard]] Rgb shadeHit(const std::vector<Prim> &prims, const Hit &h) const;
+	[[nodiscard]] Rgb shadeHit(const std::vector<Prim> &prims, const Hit &h, V3 d) const;
 	// Ray through observed position (u, v) inside the image: the undistorted position is
 	// interpolated bilinearly from calib_model::undistort at the surrounding pixel centres
 	// (interpolation error < 1e-4 px for the mild distortions used here).

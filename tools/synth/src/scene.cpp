@@ -80,6 +80,12 @@ bool hitEllipsoid(V3 c, V3 s, V3 o, V3 d, double *t)
 	return true;
 }
 
+// Ellipsoid with semi-axes s along the rows of rot (world -> local), centred at c.
+bool hitOrientedEllipsoid(V3 c, V3 s, const M3 &rot, V3 o, V3 d, double *t)
+{
+	return hitEllipsoid({0, 0, 0}, s, rot * (o - c), rot * d, t);
+}
+
 V3 primNormal(const Prim &p, V3 x)
 {
 	switch (p.kind) {
@@ -94,6 +100,11 @@ V3 primNormal(const Prim &p, V3 x)
 		const V3 q = x - p.a;
 		return normalize(V3{q.x / (p.semi.x * p.semi.x), q.y / (p.semi.y * p.semi.y),
 				    q.z / (p.semi.z * p.semi.z)});
+	}
+	case PrimKind::kOrientedEllipsoid: {
+		const V3 q = p.rot * (x - p.a);
+		return normalize(transpose(p.rot) * V3{q.x / (p.semi.x * p.semi.x), q.y / (p.semi.y * p.semi.y),
+						       q.z / (p.semi.z * p.semi.z)});
 	}
 	}
 	return {0, 0, 1};
@@ -190,6 +201,12 @@ void primBounds(const Prim &p, V3 *lo, V3 *hi)
 		*lo = p.a - p.semi;
 		*hi = p.a + p.semi;
 		return;
+	case PrimKind::kOrientedEllipsoid: {
+		const double r = std::max({p.semi.x, p.semi.y, p.semi.z});
+		*lo = p.a - V3{r, r, r};
+		*hi = p.a + V3{r, r, r};
+		return;
+	}
 	}
 }
 
@@ -210,6 +227,9 @@ bool intersect(const std::vector<Prim> &prims, const int *list, int count, V3 o,
 			break;
 		case PrimKind::kEllipsoid:
 			ok = hitEllipsoid(p.a, p.semi, o, d, &t);
+			break;
+		case PrimKind::kOrientedEllipsoid:
+			ok = hitOrientedEllipsoid(p.a, p.semi, p.rot, o, d, &t);
 			break;
 		}
 		if (ok && t < best) {
@@ -285,11 +305,81 @@ std::vector<Prim> Actor::build(const ArmsPose &pose) const
 	for (int s = 0; s < 2; ++s) {
 		capsule(m[3 * s], m[3 * s + 1], upperArmRadius, shirt);
 		capsule(m[3 * s + 1], m[3 * s + 2], foreArmRadius, shirt);
-		for (int k = 0; k < 3; ++k)
-			sphere(m[3 * s + k], k == 2 ? gloveRadius : markerRadius,
-			       linearFromSrgb8(col[k][0], col[k][1], col[k][2]), 3 * s + k);
+		for (int k = 0; k < 3; ++k) {
+			const Rgb c = linearFromSrgb8(col[k][0], col[k][1], col[k][2]);
+			if (k == 2 && irregularGlove)
+				addGlove(m[3 * s + 1], m[3 * s + 2], c, 3 * s + 2, &p);
+			else
+				sphere(m[3 * s + k], k == 2 ? gloveRadius : markerRadius, c, 3 * s + k);
+		}
+		if (sleeveFolds)
+			addSleeveFolds(m + 3 * s, s, shirt, &p);
 	}
 	return p;
+}
+
+namespace {
+
+// A unit vector perpendicular to unit u, built from the world axis least aligned with it.
+V3 perpendicular(V3 u)
+{
+	const double ax = std::fabs(u.x), ay = std::fabs(u.y), az = std::fabs(u.z);
+	const V3 e = ax <= ay && ax <= az ? V3{1, 0, 0} : (ay <= az ? V3{0, 1, 0} : V3{0, 0, 1});
+	return normalize(cross(u, e));
+}
+
+} // namespace
+
+void Actor::addGlove(V3 elbow, V3 centre, Rgb albedo, int id, std::vector<Prim> *out) const
+{
+	// A loose fist in a glove: longest along the forearm, flattest across the palm; the
+	// thumb a bump on one side. Both carry the marker id (they are the same yellow glove).
+	const V3 a0 = normalize(centre - elbow);
+	const V3 a1 = perpendicular(a0);
+	const V3 a2 = cross(a0, a1);
+	Prim e;
+	e.kind = PrimKind::kOrientedEllipsoid;
+	e.a = centre;
+	e.semi = V3{1.12, 0.94, 0.86} * gloveRadius;
+	for (int j = 0; j < 3; ++j) {
+		const V3 row = j == 0 ? a0 : (j == 1 ? a1 : a2);
+		e.rot.m[j][0] = row.x;
+		e.rot.m[j][1] = row.y;
+		e.rot.m[j][2] = row.z;
+	}
+	e.albedo = albedo;
+	e.id = id;
+	out->push_back(e);
+	Prim thumb;
+	thumb.kind = PrimKind::kSphere;
+	thumb.a = centre + a1 * (0.72 * gloveRadius) - a0 * (0.25 * gloveRadius);
+	thumb.radius = 0.36 * gloveRadius;
+	thumb.albedo = albedo;
+	thumb.id = id;
+	out->push_back(thumb);
+}
+
+void Actor::addSleeveFolds(const V3 m[3], int side, Rgb cloth, std::vector<Prim> *out) const
+{
+	// Per attachment (ball centre c, unit direction u into the limb): a bunched fold of cloth,
+	// a short capsule along u whose inner end sits inside the ball (0.6 radii from its centre), pushed sideways off the
+	// limb axis by a quarter radius so that one side of the ball is covered more than the other.
+	auto fold = [&](V3 c, V3 u, double ballR, double foldR, double reach, int k) {
+		const V3 w0 = perpendicular(u), w1 = cross(u, w0);
+		const double ang = 2.1 * k + 1.3 * side;  // a different lopsidedness per ball
+		const V3 w = w0 * std::cos(ang) + w1 * std::sin(ang);
+		Prim q;
+		q.kind = PrimKind::kCapsule;
+		q.a = c + u * (0.6 * ballR) + w * (0.25 * ballR);
+		q.b = c + u * (reach * ballR) + w * (0.25 * ballR);
+		q.radius = foldR;
+		q.albedo = cloth;
+		out->push_back(q);
+	};
+	const V3 up = normalize(m[1] - m[0]), fore = normalize(m[2] - m[1]);
+	fold(m[0], up, markerRadius, 0.5 * markerRadius, 1.5, 0);
+	fold(m[1], fore, markerRadius, 0.5 * markerRadius, 1.5, 1);  // the sleeve bunches in the elbow's crook
+	fold(m[2], -fore, gloveRadius, 0.42 * gloveRadius, 1.3, 2);  // the cuff over the glove's wrist
 }
 
 bool StaticScene::loadPhoto(const std::string &pngPath, std::string *err)
@@ -326,6 +416,61 @@ void StaticScene::fitPhoto(double x0, double y0, double x1, double y1)
 	photoY1 = cy + 0.5 * k * photoH;
 }
 
+Rgb StaticScene::wallRadiance(V3 x, const Light &light) const
+{
+	const double sh = light.shade({0, 0, 1});
+	if (!procedural) {
+		if (x.x >= photoX0 && x.x <= photoX1 && x.y >= photoY0 && x.y <= photoY1 && photoW > 0) {
+			// Bilinear sample; the photo's top row is at photoY1.
+			const double u = (x.x - photoX0) / (photoX1 - photoX0) * photoW - 0.5;
+			const double v = (photoY1 - x.y) / (photoY1 - photoY0) * photoH - 0.5;
+			const int u0 = std::clamp(static_cast<int>(std::floor(u)), 0, photoW - 1);
+			const int v0 = std::clamp(static_cast<int>(std::floor(v)), 0, photoH - 1);
+			const int u1 = std::min(u0 + 1, photoW - 1), v1 = std::min(v0 + 1, photoH - 1);
+			const double fu = std::clamp(u - u0, 0.0, 1.0), fv = std::clamp(v - v0, 0.0, 1.0);
+			double c[3];
+			for (int ch = 0; ch < 3; ++ch) {
+				auto px = [&](int uu, int vv) {
+					return photo[(static_cast<size_t>(vv) * static_cast<size_t>(photoW) +
+						      static_cast<size_t>(uu)) * 3 + static_cast<size_t>(ch)] / 255.0;
+				};
+				const double s = (px(u0, v0) * (1 - fu) + px(u1, v0) * fu) * (1 - fv) +
+						 (px(u0, v1) * (1 - fu) + px(u1, v1) * fu) * fv;
+				c[ch] = std::pow(s, 2.2);
+			}
+			// The backdrop is lit evenly (a print under room light), slightly brighter than the wall.
+			return {c[0] * 0.95, c[1] * 0.95, c[2] * 0.95};
+		}
+		return scale(linearFromSrgb8(150, 150, 148), sh);
+	}
+	// Plaster wall: fbm blotches plus faint wallpaper stripes.
+	const double n = fbm(x.x / 160.0, x.y / 160.0, 11);
+	const double stripe = 0.5 + 0.5 * std::sin(x.x * (2 * M_PI / 140.0));
+	const double k = 0.86 + 0.22 * n + 0.05 * stripe;
+	return scale(linearFromSrgb8(196, 188, 172), k * sh);
+}
+
+Rgb StaticScene::paintPatches(V3 x, Rgb wall, const Light &light) const
+{
+	// Each patch: a superellipse (exponent 4, a rounded rectangle) with an edge that fades
+	// over about 7 % of its size, its paint mottled +-10 % by value noise, lit like the wall.
+	const double sh = light.shade({0, 0, 1});
+	Rgb c = wall;
+	for (const WallPatch &p : patches) {
+		const double dx = std::fabs(x.x - p.x) / p.halfW, dy = std::fabs(x.y - p.y) / p.halfH;
+		if (dx > 1.1 || dy > 1.1)
+			continue;
+		const double q = dx * dx * dx * dx + dy * dy * dy * dy;
+		const double alpha = std::clamp((1.15 - q) / 0.3, 0.0, 1.0);
+		if (alpha <= 0)
+			continue;
+		const double k = sh * (0.9 + 0.2 * fbm(x.x / 45.0, x.y / 45.0, 51 + p.salt));
+		c = {c.r + (p.albedo.r * k - c.r) * alpha, c.g + (p.albedo.g * k - c.g) * alpha,
+		     c.b + (p.albedo.b * k - c.b) * alpha};
+	}
+	return c;
+}
+
 Rgb StaticScene::trace(V3 o, V3 d, const Light &light) const
 {
 	double best = 1e300;
@@ -354,38 +499,8 @@ Rgb StaticScene::trace(V3 o, V3 d, const Light &light) const
 	if (what < 0)
 		return {0.02, 0.02, 0.02};
 	const V3 x = o + d * best;
-	if (what == 0) {
-		const double sh = light.shade({0, 0, 1});
-		if (!procedural) {
-			if (x.x >= photoX0 && x.x <= photoX1 && x.y >= photoY0 && x.y <= photoY1 && photoW > 0) {
-				// Bilinear sample; the photo's top row is at photoY1.
-				const double u = (x.x - photoX0) / (photoX1 - photoX0) * photoW - 0.5;
-				const double v = (photoY1 - x.y) / (photoY1 - photoY0) * photoH - 0.5;
-				const int u0 = std::clamp(static_cast<int>(std::floor(u)), 0, photoW - 1);
-				const int v0 = std::clamp(static_cast<int>(std::floor(v)), 0, photoH - 1);
-				const int u1 = std::min(u0 + 1, photoW - 1), v1 = std::min(v0 + 1, photoH - 1);
-				const double fu = std::clamp(u - u0, 0.0, 1.0), fv = std::clamp(v - v0, 0.0, 1.0);
-				double c[3];
-				for (int ch = 0; ch < 3; ++ch) {
-					auto px = [&](int uu, int vv) {
-						return photo[(static_cast<size_t>(vv) * static_cast<size_t>(photoW) +
-							      static_cast<size_t>(uu)) * 3 + static_cast<size_t>(ch)] / 255.0;
-					};
-					const double s = (px(u0, v0) * (1 - fu) + px(u1, v0) * fu) * (1 - fv) +
-							 (px(u0, v1) * (1 - fu) + px(u1, v1) * fu) * fv;
-					c[ch] = std::pow(s, 2.2);
-				}
-				// The backdrop is lit evenly (a print under room light), slightly brighter than the wall.
-				return {c[0] * 0.95, c[1] * 0.95, c[2] * 0.95};
-			}
-			return scale(linearFromSrgb8(150, 150, 148), sh);
-		}
-		// Plaster wall: fbm blotches plus faint wallpaper stripes.
-		const double n = fbm(x.x / 160.0, x.y / 160.0, 11);
-		const double stripe = 0.5 + 0.5 * std::sin(x.x * (2 * M_PI / 140.0));
-		const double k = 0.86 + 0.22 * n + 0.05 * stripe;
-		return scale(linearFromSrgb8(196, 188, 172), k * sh);
-	}
+	if (what == 0)
+		return patches.empty() ? wallRadiance(x, light) : paintPatches(x, wallRadiance(x, light), light);
 	if (what == 1) {
 		const double n = fbm(x.x / 40.0, x.z / 40.0, 23);
 		return scale(linearFromSrgb8(104, 106, 100), (0.8 + 0.35 * n) * light.shade({0, 1, 0}));

@@ -75,10 +75,23 @@ bool writeConf(const std::string &path, const HsvStats st[3], const SynthOptions
 	std::FILE *f = std::fopen(path.c_str(), "w");
 	if (!f)
 		return false;
+	const char *names[3] = {"shoulder", "elbow", "hand"};
+	if (opt.hostile.genericBoxes) {
+		// As a user writes it by hand: a generic box per colour name and the balls' sizes
+		// measured with a ruler (diameter / 2, whole millimetres).
+		std::fprintf(f, "# Marker colours by name (light blue, pink, yellow), sizes measured with a ruler.\n");
+		for (int k = 0; k < 3; ++k) {
+			const HsvBox &b = kGenericBox[k];
+			const double radius = k == 2 ? actor.gloveRadius : actor.markerRadius;
+			std::fprintf(f, "\n[marker.%s]\nhue = %d..%d\nsaturation = %d..%d\nvalue = %d..%d\nradius_mm = %s\n",
+				     names[k], b.h0, b.h1, b.s0, b.s1, b.v0, b.v1, num(radius).c_str());
+		}
+		std::fprintf(f, "\n[body]\nleft = +x\nrest = 0,-1,0\n");
+		return std::fclose(f) == 0;
+	}
 	std::fprintf(f, "# Written by mocapi-synth (seed %llu). HSV ranges: 0.5..99.5 percentiles of the\n"
 			"# rendered marker pixels over the whole take (both cameras), widened by a margin.\n",
 		     static_cast<unsigned long long>(opt.seed));
-	const char *names[3] = {"shoulder", "elbow", "hand"};
 	for (int k = 0; k < 3; ++k) {
 		int h0, h1, s0, s1, v0, v1;
 		if (st[k].count >= 50) {
@@ -276,10 +289,35 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 		const double mx = 0.02 * (x1 - x0), my = 0.02 * (y1 - y0);
 		scene.fitPhoto(x0 - mx, y0 - my, x1 + mx, y1 + my);
 	}
-	const Light light;
-	const Actor actor;
+	const HostileOptions &hs = opt.hostile;
+	if (hs.blurSamples < 1 || hs.blurSamples % 2 == 0 || hs.blurExposure < 0 || !(hs.motionSpeed > 0) ||
+	    hs.jpegQuality < 0 || hs.jpegQuality > 100 || !(hs.markerMm > 0) || !(hs.gloveMm > 0)) {
+		*err = "bad hostile option (blur samples odd >= 1, exposure >= 0, speed > 0, JPEG quality 0..100, sizes > 0)";
+		return false;
+	}
+	Light light;
+	light.specular = hs.specular;
+	light.shininess = hs.shininess;
+	Actor actor;
+	actor.markerRadius = hs.markerMm / 2;
+	actor.gloveRadius = hs.gloveMm / 2;
+	actor.irregularGlove = hs.irregularGlove;
+	actor.sleeveFolds = hs.sleeveFolds;
+	if (hs.backdropPatches)
+		scene.patches = markerPatches(cams, *motion, actor, opt.frames / opt.fps, hs.motionSpeed, scene.wallZ);
+	if (hs.jpegQuality > 0 && !haveJpeg()) {
+		*err = "--jpeg needs libturbojpeg, and this build has none";
+		return false;
+	}
+	JpegRoundTrip jpeg;
+	std::string jpegErr;
 	Renderer rend[2] = {Renderer(cams[0], scene, light, opt.supersample),
 			    Renderer(cams[1], scene, light, opt.supersample)};
+	// Blur sub-frames away from t: edge supersampling at most 2 x 2 (the sub-frames average each other).
+	std::unique_ptr<Renderer> subRend[2];
+	if (hs.blurExposure > 0 && hs.blurSamples > 1)
+		for (int c = 0; c < 2; ++c)
+			subRend[c] = std::make_unique<Renderer>(cams[c], scene, light, std::min(2, opt.supersample));
 	const std::string dir = opt.outDir + "/";
 	if (!writeTruthCalib(dir + "truth_calib.txt", cams)) {
 		*err = "cannot write truth_calib.txt";
@@ -317,8 +355,8 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	const int fpsDen = std::fabs(opt.fps - std::round(opt.fps)) < 1e-9 ? 1 : 1000;
 	const int fpsNum = static_cast<int>(std::lround(opt.fps * fpsDen));
-	std::vector<Rgb> rad;
-	std::vector<int> ids;
+	std::vector<Rgb> rad, blurSum, subRad;
+	std::vector<int> ids, subIds;
 	YuvFrame yuv;
 	// Background frames: the empty set, exposure of frame 0.
 	for (int c = 0; c < 2; ++c) {
@@ -329,8 +367,10 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 		}
 		rend[c].render(nullptr, &rad, &ids);
 		for (int k = 0; k < opt.bgFrames; ++k) {
-			develop(rad, opt.width, opt.height, exposureGain(opt, c, 0.0), opt.wb[c], opt.noise,
-				frameSeed(opt.seed, c, k, 1), opt.chroma, &yuv);
+			develop(rad, opt.width, opt.height, exposureGain(opt, c, 0.0), whiteBalance(hs, opt.wb[c], c, 0.0),
+				opt.noise, frameSeed(opt.seed, c, k, 1), opt.chroma, &yuv);
+			if (hs.jpegQuality > 0 && !jpeg.run(&yuv, hs.jpegQuality, err))
+				return false;
 			if (!w.writeFrame(yuv.y.data(), yuv.width, yuv.u.data(), yuv.chromaWidth(), yuv.v.data(),
 					  yuv.chromaWidth())) {
 				*err = "write failed";
@@ -380,16 +420,43 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	for (int k = 0; k < opt.frames && ok; ++k) {
 		const double t = k / opt.fps;
 		const long long tUs = std::llround(k * 1e6 / opt.fps);
-		const ArmsPose pose = motion->at(t);
+		const ArmsPose pose = motion->at(t * hs.motionSpeed);
 		const std::vector<Prim> prims = actor.build(pose);
+		// Motion blur: the shutter stays open blurExposure around t; blurSamples poses over
+		// that time, the middle one at t itself (its hits are the truth's pixel counts).
+		const int nSub = hs.blurExposure > 0 ? hs.blurSamples : 1;
+		std::vector<std::vector<Prim>> sub(static_cast<size_t>(nSub));
+		for (int j = 0; j < nSub; ++j)
+			if (j != nSub / 2)
+				sub[static_cast<size_t>(j)] = actor.build(motion->at(
+					(t + hs.blurExposure * ((j + 0.5) / nSub - 0.5)) * hs.motionSpeed));
 		V3 m[kMarkers];
 		actor.markers(pose, m);
 		int px[2][kMarkers] = {};
 		for (int c = 0; c < 2 && ok; ++c) {
 			rend[c].render(&prims, &rad, &ids);
 			edges += rend[c].edgePixels();
-			develop(rad, opt.width, opt.height, exposureGain(opt, c, t), opt.wb[c], opt.noise,
-				frameSeed(opt.seed, c, k, 0), opt.chroma, &yuv);
+			if (nSub > 1) {
+				blurSum = rad;
+				for (int j = 0; j < nSub; ++j) {
+					if (j == nSub / 2)
+						continue;
+					subRend[c]->render(&sub[static_cast<size_t>(j)], &subRad, &subIds);
+					for (size_t i = 0; i < rad.size(); ++i) {
+						blurSum[i].r += subRad[i].r;
+						blurSum[i].g += subRad[i].g;
+						blurSum[i].b += subRad[i].b;
+					}
+				}
+				for (size_t i = 0; i < rad.size(); ++i)
+					rad[i] = {blurSum[i].r / nSub, blurSum[i].g / nSub, blurSum[i].b / nSub};
+			}
+			develop(rad, opt.width, opt.height, exposureGain(opt, c, t), whiteBalance(hs, opt.wb[c], c, t),
+				opt.noise, frameSeed(opt.seed, c, k, 0), opt.chroma, &yuv);
+			if (hs.jpegQuality > 0 && !jpeg.run(&yuv, hs.jpegQuality, &jpegErr)) {
+				ok = false;
+				break;
+			}
 			const int w = opt.width, h = opt.height;
 			const int ys = opt.chroma == fw::Y4mChroma::k422 ? 0 : 1;
 			for (int r = 0; r < h; ++r)
@@ -446,7 +513,7 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	ok = std::fclose(truth) == 0 && ok;
 	if (!ok) {
-		*err = "write failed";
+		*err = jpegErr.empty() ? "write failed" : jpegErr;
 		return false;
 	}
 	if (!writeConf(dir + "mocapi.conf", hsv, opt, actor)) {

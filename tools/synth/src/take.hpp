@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <string>
 
+#include "hostile.hpp"
 #include "scene.hpp"
 #include "take/y4m_writer.hpp"
 
@@ -34,6 +35,7 @@ struct SynthOptions {
 	uint64_t seed = 1;
 	fw::Y4mChroma chroma = fw::Y4mChroma::k422;
 	bool quiet = false;
+	HostileOptions hostile;  // all off: the clean scene
 };
 
 struct SynthStats {
