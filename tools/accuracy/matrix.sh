@@ -4,13 +4,21 @@
 # calibration points, replays it through the board's pipeline and prints one line of scores
 # per take (markers counted where >= 40 px show in both views; definitions in
 # firmware/src/score/score.hpp).
-#   tools/accuracy/matrix.sh [BUILD_DIR [OUT_DIR]]   (defaults build/host, build/accuracy)
+#   tools/accuracy/matrix.sh [--hostile] [BUILD_DIR [OUT_DIR]]   (defaults build/host, build/accuracy)
+# --hostile renders the same list with mocapi-synth --hostile (glossy, blurred, MJPEG-compressed
+# takes with backdrop regions in the markers' colours and generic HSV boxes; tools/synth/README.md)
+# into build/accuracy-hostile by default.
 # Needs mocapi and mocapi-synth built (cmake --build --preset host). Takes are kept in
 # OUT_DIR and reused on a second run; delete it to render afresh.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+hostile=()
+if [ "${1:-}" = --hostile ]; then
+	hostile=(--hostile)
+	shift
+fi
 build=${1:-build/host}
-out=${2:-build/accuracy}
+out=${2:-build/accuracy${hostile:+-hostile}}
 synth=$build/tools/synth/mocapi-synth
 mocapi=$build/firmware/mocapi
 for b in "$synth" "$mocapi"; do
@@ -42,11 +50,11 @@ for t in "${takes[@]}"; do
 		if [[ $motion == 0* ]]; then mo=(--bvh "$motion"); else mo=(--motion "$motion"); fi
 		# shellcheck disable=SC2086
 		"$synth" -o "$dir" "${mo[@]}" --background "$bg" --calib-points "$pts" --cam-distance "$dist" \
-			--seed "$seed" --chroma "$chroma" --frames 300 -q $extra
+			--seed "$seed" --chroma "$chroma" --frames 300 -q "${hostile[@]}" $extra
 	fi
 	"$mocapi" calibrate "$dir" >/dev/null
 	"$mocapi" replay "$dir" --no-progress >"$dir/replay.txt"
-	scores=$(grep -E 'RMS|reported|correct pose|identity' "$dir/replay.txt" | tr -s ' ' | tr '\n' ' ' |
-		sed -E 's/3D error RMS/RMS/; s/95th percentile/p95/; s/ visible markers//; s/; every visible bone within 10 deg//; s/swapped marker-frames/swaps/')
+	scores=$(grep -E 'RMS|reported|correct pose|identity|ok=1 beyond' "$dir/replay.txt" | tr -s ' ' | tr '\n' ' ' |
+		sed -E 's/3D error RMS/RMS/; s/95th percentile/p95/; s/ visible markers//; s/; every visible bone within 10 deg//; s/swapped marker-frames/swaps/; s/ok=1 beyond 50 mm ([0-9]+) marker-frames/ok=1 >50mm \1/')
 	printf '%-10s %-7s %-10s %3s %5s | %s\n' "$name" "$motion" "$bg" "$pts" "$dist" "$scores"
 done

@@ -362,24 +362,24 @@ void Actor::addGlove(V3 elbow, V3 centre, Rgb albedo, int id, std::vector<Prim> 
 void Actor::addSleeveFolds(const V3 m[3], int side, Rgb cloth, std::vector<Prim> *out) const
 {
 	// Per attachment (ball centre c, unit direction u into the limb): a bunched fold of cloth,
-	// a short capsule along u whose inner end sits inside the ball (0.6 radii from its centre), pushed sideways off the
-	// limb axis by a quarter radius so that one side of the ball is covered more than the other.
+	// a short capsule along u whose inner end sits inside the ball (half a radius from its centre), pushed sideways off the
+	// limb axis by 0.3 radii so that one side of the ball is covered more than the other.
 	auto fold = [&](V3 c, V3 u, double ballR, double foldR, double reach, int k) {
 		const V3 w0 = perpendicular(u), w1 = cross(u, w0);
 		const double ang = 2.1 * k + 1.3 * side;  // a different lopsidedness per ball
 		const V3 w = w0 * std::cos(ang) + w1 * std::sin(ang);
 		Prim q;
 		q.kind = PrimKind::kCapsule;
-		q.a = c + u * (0.6 * ballR) + w * (0.25 * ballR);
-		q.b = c + u * (reach * ballR) + w * (0.25 * ballR);
+		q.a = c + u * (0.5 * ballR) + w * (0.3 * ballR);
+		q.b = c + u * (reach * ballR) + w * (0.3 * ballR);
 		q.radius = foldR;
 		q.albedo = cloth;
 		out->push_back(q);
 	};
 	const V3 up = normalize(m[1] - m[0]), fore = normalize(m[2] - m[1]);
-	fold(m[0], up, markerRadius, 0.5 * markerRadius, 1.5, 0);
-	fold(m[1], fore, markerRadius, 0.5 * markerRadius, 1.5, 1);  // the sleeve bunches in the elbow's crook
-	fold(m[2], -fore, gloveRadius, 0.42 * gloveRadius, 1.3, 2);  // the cuff over the glove's wrist
+	fold(m[0], up, markerRadius, 0.62 * markerRadius, 1.6, 0);
+	fold(m[1], fore, markerRadius, 0.62 * markerRadius, 1.6, 1);  // the sleeve bunches in the elbow's crook
+	fold(m[2], -fore, gloveRadius, 0.5 * gloveRadius, 1.3, 2);    // the cuff over the glove's wrist
 }
 
 bool StaticScene::loadPhoto(const std::string &pngPath, std::string *err)

@@ -1,0 +1,85 @@
+// Scoring against truth: the count of confidently wrong markers (ok = 1, more than 50 mm off).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "dsp/pose.hpp"
+#include "score/score.hpp"
+
+namespace {
+
+using namespace mocapi;
+
+// Three frames, every marker visible; the poses put l_hand 60 mm off (ok = 1) in frame 1,
+// r_elbow 80 mm off but ok = 0 in frame 2, l_shoulder exactly 50 mm off (ok = 1) in frame 0.
+void writeFiles(const std::string &truth, const std::string &poses)
+{
+	std::ofstream t(truth), p(poses);
+	t << "frame,t_us";
+	p << "frame,t_us";
+	for (int m = 0; m < dsp::kNumMarkers; ++m) {
+		const std::string n = dsp::kMarkerNames[m];
+		t << "," << n << "_x," << n << "_y," << n << "_z," << n << "_lpx," << n << "_rpx";
+		p << "," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
+	}
+	for (int j = 0; j < dsp::kNumJoints; ++j) {
+		const std::string n = dsp::kJointNames[j];
+		p << "," << n << "_w," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
+	}
+	t << "\n";
+	p << "\n";
+	for (int f = 0; f < 3; ++f) {
+		t << f << "," << f * 16667;
+		p << f << "," << f * 16667;
+		for (int m = 0; m < dsp::kNumMarkers; ++m) {
+			const double x = 100.0 * m, y = -50.0 * m, z = 10.0;
+			t << "," << x << "," << y << "," << z << ",200,200";
+			double dx = 0;
+			int ok = 1;
+			if (f == 0 && m == 0)
+				dx = 50;
+			if (f == 1 && m == 2)
+				dx = 60;
+			if (f == 2 && m == 4) {
+				dx = 80;
+				ok = 0;
+			}
+			p << "," << x + dx << "," << y << "," << z << "," << ok;
+		}
+		for (int j = 0; j < dsp::kNumJoints; ++j)
+			p << ",1,0,0,0,1";
+		t << "\n";
+		p << "\n";
+	}
+}
+
+} // namespace
+
+TEST(Score, CountsReportedMarkersBeyondTheGrossLimit)
+{
+	const std::string dir = testing::TempDir() + "mocapi_score_" + std::to_string(::getpid());
+	std::filesystem::create_directories(dir);
+	writeFiles(dir + "/truth.csv", dir + "/poses.csv");
+	fw::CsvTable truth, poses;
+	std::string err;
+	ASSERT_TRUE(truth.load(dir + "/truth.csv", &err)) << err;
+	ASSERT_TRUE(poses.load(dir + "/poses.csv", &err)) << err;
+	fw::ScoreOptions opt;
+	fw::ScoreReport r;
+	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
+	EXPECT_EQ(r.reportedMarkers, 17u);
+	EXPECT_EQ(r.grossErrors, 1u);  // 60 mm counts; exactly 50 mm and an ok = 0 marker do not
+	EXPECT_DOUBLE_EQ(r.maxMm, 60.0);
+	const std::string text = fw::formatScore(r, opt);
+	EXPECT_NE(text.find("  ok=1 beyond 50 mm  1 marker-frames\n"), std::string::npos) << text;
+	EXPECT_NE(text.find("  identity      0 swapped marker-frames\n"), std::string::npos) << text;
+	opt.grossErrMm = 40;
+	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
+	EXPECT_EQ(r.grossErrors, 2u);
+	std::filesystem::remove_all(dir);
+}
