@@ -215,7 +215,6 @@ TEST(SynthHostile, SpecularHighlightWashesOutOfTheColourBox)
 
 TEST(SynthHostile, JpegRoundTripLosesAWebcamsWorth)
 {
-	ASSERT_TRUE(haveJpeg());
 	BallShot s = shootBall(0.9, true);
 	// A textured backdrop and sensor noise as a camera has: develop again with sigma 2.
 	develop(s.rad, 160, 120, 1.0, {1, 1, 1}, 2.0, 7, mocapi::fw::Y4mChroma::k422, &s.yuv);

@@ -31,8 +31,9 @@ if [ -n "$(ls -A "$out")" ] && [ ! -e "$out/.mocapi-sysroot" ] && [ ! -d "$out/.
 fi
 find "$out" -mindepth 1 -maxdepth 1 ! -name .apt -exec rm -rf {} +
 
-# What the project needs on the target (hal: libcamera, libgpiod; tools/firmware: libpng, zlib).
-pkgs=(${MOCAPI_SYSROOT_PACKAGES:-libcamera-dev libgpiod-dev libpng-dev zlib1g-dev})
+# What the project needs on the target (hal: libcamera, libgpiod; tools/firmware: libpng, zlib;
+# tools/synth: libturbojpeg).
+pkgs=(${MOCAPI_SYSROOT_PACKAGES:-libcamera-dev libgpiod-dev libpng-dev zlib1g-dev libturbojpeg0-dev})
 # Supplied by the Debian cross toolchain (libc6-dev-*-cross, libstdc++-12-dev-*-cross, ...).
 skip=(libc6 libc6-dev libc-dev-bin libgcc-s1 libgcc-12-dev libstdc++6 libstdc++-12-dev gcc-12-base
       linux-libc-dev libcrypt1 libcrypt-dev libnsl2 libnsl-dev libtirpc3 libtirpc-dev libtirpc-common
@@ -117,7 +118,7 @@ done < <(find "$out" -path "$apt_dir" -prune -o -type l -print0)
 
 printf '%s\n' "arch=$arch" "triple=$triple" "mirror=$mirror" "packages=${want[*]}" >"$out/.mocapi-sysroot"
 echo "sysroot: done ($fixed absolute symlinks made relative); use it with -DMOCAPI_SYSROOT=$out"
-for pc in libgpiod libpng zlib libcamera; do
+for pc in libgpiod libpng zlib libcamera libturbojpeg; do
 	f=$(ls "$out"/usr/lib/"$triple"/pkgconfig/$pc.pc "$out"/usr/share/pkgconfig/$pc.pc 2>/dev/null | head -n1 || true)
 	echo "  $pc: ${f:-MISSING}"
 done

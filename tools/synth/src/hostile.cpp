@@ -2,9 +2,7 @@
 
 #include <cmath>
 
-#ifdef MOCAPI_SYNTH_HAVE_TURBOJPEG
 #include <turbojpeg.h>
-#endif
 
 namespace mocapi::synth {
 
@@ -47,10 +45,6 @@ std::vector<WallPatch> markerPatches(const SynthCamera cams[2], const Motion &mo
 	return out;
 }
 
-#ifdef MOCAPI_SYNTH_HAVE_TURBOJPEG
-
-bool haveJpeg() { return true; }
-
 JpegRoundTrip::~JpegRoundTrip()
 {
 	if (enc_)
@@ -79,7 +73,7 @@ bool JpegRoundTrip::run(YuvFrame *f, int quality, std::string *err)
 	int strides[3] = {f->width, cw, cw};
 	unsigned char *jpeg = nullptr;
 	unsigned long size = 0;
-	// Accurate (integer, islow) DCT both ways: the same bytes with or without SIMD.
+	// Accurate (integer, islow) DCT both ways.
 	if (tjCompressFromYUVPlanes(enc_, src, f->width, strides, f->height, samp, &jpeg, &size, quality,
 				    TJFLAG_ACCURATEDCT) != 0) {
 		*err = std::string("libturbojpeg compress: ") + tjGetErrorStr2(enc_);
@@ -97,18 +91,5 @@ bool JpegRoundTrip::run(YuvFrame *f, int quality, std::string *err)
 	return true;
 }
 
-#else
-
-bool haveJpeg() { return false; }
-
-JpegRoundTrip::~JpegRoundTrip() = default;
-
-bool JpegRoundTrip::run(YuvFrame *, int, std::string *err)
-{
-	*err = "this mocapi-synth was built without libturbojpeg (Debian libturbojpeg0-dev): no --jpeg";
-	return false;
-}
-
-#endif
 
 } // namespace mocapi::synth

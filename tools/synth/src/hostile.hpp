@@ -86,7 +86,7 @@ public:
 	~JpegRoundTrip();
 	JpegRoundTrip(const JpegRoundTrip &) = delete;
 	JpegRoundTrip &operator=(const JpegRoundTrip &) = delete;
-	// False (with err) when the codec fails or the build has no libturbojpeg.
+	// False (with err) when the codec fails.
 	[[nodiscard]] bool run(YuvFrame *f, int quality, std::string *err);
 	[[nodiscard]] unsigned long lastSize() const { return lastSize_; }
 
@@ -94,8 +94,5 @@ private:
 	void *enc_ = nullptr, *dec_ = nullptr;
 	unsigned long lastSize_ = 0;
 };
-
-// True when this build can do the JPEG round trip.
-[[nodiscard]] bool haveJpeg();
 
 } // namespace mocapi::synth

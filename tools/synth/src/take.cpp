@@ -305,10 +305,6 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	actor.sleeveFolds = hs.sleeveFolds;
 	if (hs.backdropPatches)
 		scene.patches = markerPatches(cams, *motion, actor, opt.frames / opt.fps, hs.motionSpeed, scene.wallZ);
-	if (hs.jpegQuality > 0 && !haveJpeg()) {
-		*err = "--jpeg needs libturbojpeg, and this build has none";
-		return false;
-	}
 	JpegRoundTrip jpeg;
 	std::string jpegErr;
 	Renderer rend[2] = {Renderer(cams[0], scene, light, opt.supersample),
