@@ -16,6 +16,7 @@
 #include "calib/calib_model.hpp"
 #include "camera.hpp"
 #include "hostile.hpp"
+#include "hostile_cli.hpp"
 #include "render.hpp"
 #include "take.hpp"
 #include "take/config.hpp"
@@ -478,4 +479,43 @@ TEST(SynthHostile, HostileTakesAreByteIdenticalRunAfterRun)
 	EXPECT_EQ(files, 10);
 	EXPECT_NE(slurp(dir[0] + "/left.y4m"), slurp(dir[2] + "/left.y4m"));
 	EXPECT_EQ(slurp(dir[0] + "/truth.csv"), slurp(dir[2] + "/truth.csv"));
+}
+
+TEST(SynthHostile, HostileSwitchSetsEveryOptionAndExplicitOnesWin)
+{
+	auto parse = [](std::vector<std::string> args, SynthOptions *o) {
+		CLI::App app;
+		app.add_option("--noise", o->noise);
+		app.add_option("--exposure-drift", o->exposureDrift);
+		HostileCli cli;
+		addHostileOptions(app, o, &cli);
+		std::vector<const char *> argv{"mocapi-synth"};
+		for (const std::string &a : args)
+			argv.push_back(a.c_str());
+		app.parse(static_cast<int>(argv.size()), argv.data());
+		applyHostile(app, o, cli);
+	};
+	SynthOptions plain, all, mixed;
+	parse({}, &plain);
+	EXPECT_EQ(plain.hostile.specular, 0);
+	EXPECT_EQ(plain.hostile.jpegQuality, 0);
+	EXPECT_EQ(plain.hostile.blurExposure, 0);
+	EXPECT_FALSE(plain.hostile.genericBoxes);
+	EXPECT_EQ(plain.noise, SynthOptions{}.noise);
+	parse({"--hostile"}, &all);
+	const HostileOptions p = hostilePreset();
+	EXPECT_EQ(all.hostile.specular, p.specular);
+	EXPECT_EQ(all.hostile.jpegQuality, p.jpegQuality);
+	EXPECT_EQ(all.hostile.blurExposure, p.blurExposure);
+	EXPECT_EQ(all.hostile.markerMm, 48);
+	EXPECT_TRUE(all.hostile.genericBoxes && all.hostile.backdropPatches && all.hostile.sleeveFolds &&
+		    all.hostile.irregularGlove);
+	EXPECT_EQ(all.noise, kHostileNoise);
+	EXPECT_EQ(all.exposureDrift, kHostileExposureDrift);
+	parse({"--hostile", "--jpeg", "0", "--noise", "1", "--marker-mm", "40"}, &mixed);
+	EXPECT_EQ(mixed.hostile.jpegQuality, 0);
+	EXPECT_EQ(mixed.noise, 1);
+	EXPECT_EQ(mixed.hostile.markerMm, 40);
+	EXPECT_EQ(mixed.hostile.specular, p.specular);
+	EXPECT_EQ(mixed.exposureDrift, kHostileExposureDrift);
 }
