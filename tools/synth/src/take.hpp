@@ -3,8 +3,8 @@
 #include <cstdint>
 #include <string>
 
-#include "hostile.hpp"
 #include "scene.hpp"
+#include "hostile.hpp"
 #include "take/y4m_writer.hpp"
 
 namespace mocapi::synth {
