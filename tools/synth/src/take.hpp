@@ -6,6 +6,7 @@
 
 #include "camera.hpp"
 #include "scene.hpp"
+#include "hostile.hpp"
 #include "take/y4m_writer.hpp"
 
 namespace mocapi::synth {
@@ -51,6 +52,7 @@ struct SynthOptions {
 	uint64_t seed = 1;
 	fw::Y4mChroma chroma = fw::Y4mChroma::k422;
 	bool quiet = false;
+	HostileOptions hostile;  // all off: the clean scene
 };
 
 struct SynthStats {
