@@ -75,10 +75,23 @@ bool writeConf(const std::string &path, const HsvStats st[3], const SynthOptions
 	std::FILE *f = std::fopen(path.c_str(), "w");
 	if (!f)
 		return false;
+	const char *names[3] = {"shoulder", "elbow", "hand"};
+	if (opt.hostile.genericBoxes) {
+		// As a user writes it by hand: a generic box per colour name and the balls' sizes
+		// measured with a ruler (diameter / 2, whole millimetres).
+		std::fprintf(f, "# Marker colours by name (light blue, pink, yellow), sizes measured with a ruler.\n");
+		for (int k = 0; k < 3; ++k) {
+			const HsvBox &b = kGenericBox[k];
+			const double radius = k == 2 ? actor.gloveRadius : actor.markerRadius;
+			std::fprintf(f, "\n[marker.%s]\nhue = %d..%d\nsaturation = %d..%d\nvalue = %d..%d\nradius_mm = %s\n",
+				     names[k], b.h0, b.h1, b.s0, b.s1, b.v0, b.v1, num(radius).c_str());
+		}
+		std::fprintf(f, "\n[body]\nleft = +x\nrest = 0,-1,0\n");
+		return std::fclose(f) == 0;
+	}
 	std::fprintf(f, "# Written by mocapi-synth (seed %llu). HSV ranges: 0.5..99.5 percentiles of the\n"
 			"# rendered marker pixels over the whole take (both cameras), widened by a margin.\n",
 		     static_cast<unsigned long long>(opt.seed));
-	const char *names[3] = {"shoulder", "elbow", "hand"};
 	for (int k = 0; k < 3; ++k) {
 		int h0, h1, s0, s1, v0, v1;
 		if (st[k].count >= 50) {
@@ -162,6 +175,41 @@ std::vector<V3> calibObject(int n, const SynthCamera cams[2], uint64_t seed)
 	return {};
 }
 
+// A compact calibration object: the first n of the box's corners, edge midpoints and side
+// face centres (n = 8 or 24), at its nominal size; empty when a point falls outside either
+// image (15 px margin), since a user's box does not shrink to fit.
+std::vector<V3> compactCalibObject(int n, V3 size, V3 centre, const SynthCamera cams[2])
+{
+	std::vector<V3> unit;
+	for (int k = 0; k < 8; ++k)
+		unit.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
+	for (int axis = 0; axis < 3; ++axis)
+		for (int k = 0; k < 4; ++k) {
+			double c[3];
+			c[axis] = 0.5;
+			c[(axis + 1) % 3] = k & 1;
+			c[(axis + 2) % 3] = (k >> 1) & 1;
+			unit.push_back({c[0], c[1], c[2]});
+		}
+	const V3 sides[4] = {{0.5, 0.5, 1}, {0.5, 0.5, 0}, {1, 0.5, 0.5}, {0, 0.5, 0.5}};
+	for (const V3 &f : sides)
+		unit.push_back(f);
+	unit.resize(static_cast<size_t>(n));
+	std::vector<V3> pts;
+	for (const V3 &u : unit) {
+		const V3 p = centre + V3{(u.x - 0.5) * size.x, (u.y - 0.5) * size.y, (u.z - 0.5) * size.z};
+		for (int c = 0; c < 2; ++c) {
+			fw::Pixel px;
+			const double X[3] = {p.x, p.y, p.z};
+			if (!fw::project(cams[c].calib, X, &px) || px.u <= 15 || px.v <= 15 ||
+			    px.u >= cams[c].width - 16 || px.v >= cams[c].height - 16)
+				return {};
+		}
+		pts.push_back(p);
+	}
+	return pts;
+}
+
 double gaussPair(uint64_t *s)
 {
 	// Box-Muller from a 64-bit LCG; used for the few calibration-point noise samples.
@@ -182,7 +230,68 @@ uint64_t frameSeed(uint64_t seed, int cam, int frame, int kind)
 	return x ^ (x >> 32);
 }
 
+// Uniform in [0, 1) from a splitmix64 stream.
+double uniform01(uint64_t *s)
+{
+	uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+	z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+	z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+	z ^= z >> 31;
+	return (z >> 11) / double(1ull << 53);
+}
+
+// Slope of the radial map r -> r (1 + k1 r^2 + k2 r^4) (units of the focal length).
+double radialSlope(double k1, double k2, double r)
+{
+	const double r2 = r * r;
+	return 1 + 3 * k1 * r2 + 5 * k2 * r2 * r2;
+}
+
 } // namespace
+
+void cameraSpecs(const SynthOptions &opt, CameraSpec spec[2], V3 centre[2])
+{
+	for (int c = 0; c < 2; ++c) {
+		CameraSpec &s = spec[c];
+		const bool right = c == 1;
+		s.focal = right && opt.focalRight ? *opt.focalRight : opt.focal;
+		s.k1 = right && opt.k1Right ? *opt.k1Right : opt.k1;
+		s.k2 = right && opt.k2Right ? *opt.k2Right : opt.k2;
+		s.principalDx = opt.principalOffset[c][0];
+		s.principalDy = opt.principalOffset[c][1];
+		s.panDeg = opt.panDeg[c];
+		s.rollDeg = opt.rollDeg[c];
+		const double h = right && opt.camHeightRight ? *opt.camHeightRight : opt.camHeight;
+		centre[c] = {(c == 0 ? -0.5 : 0.5) * opt.baseline, h, opt.camDistance};
+	}
+	if (opt.lensRandom == 0)
+		return;
+	// Webcam-like lenses, drawn per camera: barrel k1 in [-0.2, -0.03], k2 in [-0.4, 0.6] |k1|
+	// (either sign, as real lens fits give), the principal point up to 3 % of the image size
+	// off centre, the focal length within +-6 % of --focal. Draws whose radial map is not
+	// clearly monotone out to the farthest corner (slope < 0.35) are drawn again.
+	uint64_t st = opt.lensRandom * 0x2545f4914f6cdd1dull;
+	for (int c = 0; c < 2; ++c) {
+		CameraSpec &s = spec[c];
+		for (int tries = 0; tries < 100; ++tries) {
+			s.k1 = -0.03 - 0.17 * uniform01(&st);
+			s.k2 = std::fabs(s.k1) * (-0.4 + 1.0 * uniform01(&st));
+			s.principalDx = opt.width * 0.03 * (2 * uniform01(&st) - 1);
+			s.principalDy = opt.height * 0.03 * (2 * uniform01(&st) - 1);
+			s.focal = opt.focal * (0.94 + 0.12 * uniform01(&st));
+			const double cx = (opt.width - 1) / 2.0 + s.principalDx, cy = (opt.height - 1) / 2.0 + s.principalDy;
+			const double far = std::max(std::hypot(std::max(cx + 0.5, opt.width - 0.5 - cx), cy + 0.5),
+						    std::hypot(std::max(cx + 0.5, opt.width - 0.5 - cx), opt.height - 0.5 - cy));
+			// Barrel lenses pull the corner in: the undistorted radius is larger; check 20 % beyond.
+			const double rMax = 1.2 * far / s.focal;
+			bool ok = true;
+			for (int i = 1; i <= 50 && ok; ++i)
+				ok = radialSlope(s.k1, s.k2, rMax * i / 50) >= 0.35;
+			if (ok)
+				break;
+		}
+	}
+}
 
 std::string resolveBackground(const std::string &name)
 {
@@ -246,10 +355,14 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	// Cameras: left at -x (the viewer's left, the actor's right), both converging on the target.
 	SynthCamera cams[2];
-	for (int c = 0; c < 2; ++c)
-		cams[c] = SynthCamera::lookAt(c == 0 ? "left" : "right", opt.width, opt.height, opt.focal,
-					      {(c == 0 ? -0.5 : 0.5) * opt.baseline, opt.camHeight, opt.camDistance},
-					      opt.target, opt.k1, opt.k2);
+	{
+		CameraSpec spec[2];
+		V3 centre[2];
+		cameraSpecs(opt, spec, centre);
+		for (int c = 0; c < 2; ++c)
+			cams[c] = SynthCamera::make(c == 0 ? "left" : "right", opt.width, opt.height, spec[c], centre[c],
+						    opt.target);
+	}
 	// Static set.
 	StaticScene scene;
 	if (opt.background != "procedural") {
@@ -276,10 +389,31 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 		const double mx = 0.02 * (x1 - x0), my = 0.02 * (y1 - y0);
 		scene.fitPhoto(x0 - mx, y0 - my, x1 + mx, y1 + my);
 	}
-	const Light light;
-	const Actor actor;
+	const HostileOptions &hs = opt.hostile;
+	if (hs.blurSamples < 1 || hs.blurSamples % 2 == 0 || hs.blurExposure < 0 || !(hs.motionSpeed > 0) ||
+	    hs.jpegQuality < 0 || hs.jpegQuality > 100 || !(hs.markerMm > 0) || !(hs.gloveMm > 0)) {
+		*err = "bad hostile option (blur samples odd >= 1, exposure >= 0, speed > 0, JPEG quality 0..100, sizes > 0)";
+		return false;
+	}
+	Light light;
+	light.specular = hs.specular;
+	light.shininess = hs.shininess;
+	Actor actor;
+	actor.markerRadius = hs.markerMm / 2;
+	actor.gloveRadius = hs.gloveMm / 2;
+	actor.irregularGlove = hs.irregularGlove;
+	actor.sleeveFolds = hs.sleeveFolds;
+	if (hs.backdropPatches)
+		scene.patches = markerPatches(cams, *motion, actor, opt.frames / opt.fps, hs.motionSpeed, scene.wallZ);
+	JpegRoundTrip jpeg;
+	std::string jpegErr;
 	Renderer rend[2] = {Renderer(cams[0], scene, light, opt.supersample),
 			    Renderer(cams[1], scene, light, opt.supersample)};
+	// Blur sub-frames away from t: edge supersampling at most 2 x 2 (the sub-frames average each other).
+	std::unique_ptr<Renderer> subRend[2];
+	if (hs.blurExposure > 0 && hs.blurSamples > 1)
+		for (int c = 0; c < 2; ++c)
+			subRend[c] = std::make_unique<Renderer>(cams[c], scene, light, std::min(2, opt.supersample));
 	const std::string dir = opt.outDir + "/";
 	if (!writeTruthCalib(dir + "truth_calib.txt", cams)) {
 		*err = "cannot write truth_calib.txt";
@@ -287,7 +421,15 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	// Calibration points.
 	{
-		const std::vector<V3> pts = calibObject(opt.calibPoints, cams, opt.seed);
+		std::vector<V3> pts;
+		if (opt.calibObject == "spread") {
+			pts = calibObject(opt.calibPoints, cams, opt.seed);
+		} else if (opt.calibObject == "box8" || opt.calibObject == "box24") {
+			pts = compactCalibObject(opt.calibObject == "box8" ? 8 : 24, opt.calibBoxMm, opt.calibCentre, cams);
+		} else {
+			*err = "unknown calibration object " + opt.calibObject;
+			return false;
+		}
 		if (pts.empty()) {
 			*err = "calibration object does not fit the views";
 			return false;
@@ -317,8 +459,8 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	const int fpsDen = std::fabs(opt.fps - std::round(opt.fps)) < 1e-9 ? 1 : 1000;
 	const int fpsNum = static_cast<int>(std::lround(opt.fps * fpsDen));
-	std::vector<Rgb> rad;
-	std::vector<int> ids;
+	std::vector<Rgb> rad, blurSum, subRad;
+	std::vector<int> ids, subIds;
 	YuvFrame yuv;
 	// Background frames: the empty set, exposure of frame 0.
 	for (int c = 0; c < 2; ++c) {
@@ -329,8 +471,10 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 		}
 		rend[c].render(nullptr, &rad, &ids);
 		for (int k = 0; k < opt.bgFrames; ++k) {
-			develop(rad, opt.width, opt.height, exposureGain(opt, c, 0.0), opt.wb[c], opt.noise,
-				frameSeed(opt.seed, c, k, 1), opt.chroma, &yuv);
+			develop(rad, opt.width, opt.height, exposureGain(opt, c, 0.0), whiteBalance(hs, opt.wb[c], c, 0.0),
+				opt.noise, frameSeed(opt.seed, c, k, 1), opt.chroma, &yuv);
+			if (hs.jpegQuality > 0 && !jpeg.run(&yuv, hs.jpegQuality, err))
+				return false;
 			if (!w.writeFrame(yuv.y.data(), yuv.width, yuv.u.data(), yuv.chromaWidth(), yuv.v.data(),
 					  yuv.chromaWidth())) {
 				*err = "write failed";
@@ -380,16 +524,43 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	for (int k = 0; k < opt.frames && ok; ++k) {
 		const double t = k / opt.fps;
 		const long long tUs = std::llround(k * 1e6 / opt.fps);
-		const ArmsPose pose = motion->at(t);
+		const ArmsPose pose = motion->at(t * hs.motionSpeed);
 		const std::vector<Prim> prims = actor.build(pose);
+		// Motion blur: the shutter stays open blurExposure around t; blurSamples poses over
+		// that time, the middle one at t itself (its hits are the truth's pixel counts).
+		const int nSub = hs.blurExposure > 0 ? hs.blurSamples : 1;
+		std::vector<std::vector<Prim>> sub(static_cast<size_t>(nSub));
+		for (int j = 0; j < nSub; ++j)
+			if (j != nSub / 2)
+				sub[static_cast<size_t>(j)] = actor.build(motion->at(
+					(t + hs.blurExposure * ((j + 0.5) / nSub - 0.5)) * hs.motionSpeed));
 		V3 m[kMarkers];
 		actor.markers(pose, m);
 		int px[2][kMarkers] = {};
 		for (int c = 0; c < 2 && ok; ++c) {
 			rend[c].render(&prims, &rad, &ids);
 			edges += rend[c].edgePixels();
-			develop(rad, opt.width, opt.height, exposureGain(opt, c, t), opt.wb[c], opt.noise,
-				frameSeed(opt.seed, c, k, 0), opt.chroma, &yuv);
+			if (nSub > 1) {
+				blurSum = rad;
+				for (int j = 0; j < nSub; ++j) {
+					if (j == nSub / 2)
+						continue;
+					subRend[c]->render(&sub[static_cast<size_t>(j)], &subRad, &subIds);
+					for (size_t i = 0; i < rad.size(); ++i) {
+						blurSum[i].r += subRad[i].r;
+						blurSum[i].g += subRad[i].g;
+						blurSum[i].b += subRad[i].b;
+					}
+				}
+				for (size_t i = 0; i < rad.size(); ++i)
+					rad[i] = {blurSum[i].r / nSub, blurSum[i].g / nSub, blurSum[i].b / nSub};
+			}
+			develop(rad, opt.width, opt.height, exposureGain(opt, c, t), whiteBalance(hs, opt.wb[c], c, t),
+				opt.noise, frameSeed(opt.seed, c, k, 0), opt.chroma, &yuv);
+			if (hs.jpegQuality > 0 && !jpeg.run(&yuv, hs.jpegQuality, &jpegErr)) {
+				ok = false;
+				break;
+			}
 			const int w = opt.width, h = opt.height;
 			const int ys = opt.chroma == fw::Y4mChroma::k422 ? 0 : 1;
 			for (int r = 0; r < h; ++r)
@@ -446,7 +617,7 @@ bool writeTake(const SynthOptions &opt, std::string *err, SynthStats *stats)
 	}
 	ok = std::fclose(truth) == 0 && ok;
 	if (!ok) {
-		*err = "write failed";
+		*err = jpegErr.empty() ? "write failed" : jpegErr;
 		return false;
 	}
 	if (!writeConf(dir + "mocapi.conf", hsv, opt, actor)) {
