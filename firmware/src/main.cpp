@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/replay.hpp"
+#include "io/input_file.hpp"
 #include "calib/calibrate_cmd.hpp"
 #include "take/convert.hpp"
 #include "take/y4m.hpp"
@@ -67,7 +68,7 @@ bool toInputs(const InputArgs &a, fw::TakeInputs *in, std::string *err)
 
 int fail(const std::string &err)
 {
-	std::fprintf(stderr, "mocapi: %s\n", err.c_str());
+	std::fprintf(stderr, "mocapi: %s\n", fw::printable(err).c_str());
 	return 1;
 }
 
@@ -99,7 +100,7 @@ int main(int argc, char **argv)
 	rep->add_option("--csv", replay.csvPath, "poses CSV to write (default TAKE/poses.csv)");
 	rep->add_option("--overlay", replay.overlayDir, "write one overlay PNG per frame into DIR");
 	rep->add_option("--overlay-every", replay.overlayEvery, "overlay only every Nth frame")
-	    ->check(CLI::PositiveNumber);
+	    ->check(CLI::Range(1u, 1000000u));
 	rep->add_option("--plot", replay.plotPath, "write the marker trajectories as an SVG");
 	rep->add_option("--trace", replay.tracePath,
 			"write a per-frame text log of blobs, pairings and marker decisions");
@@ -123,6 +124,18 @@ int main(int argc, char **argv)
 			"minimum passes over the frames per measurement")
 	    ->capture_default_str();
 
+	// Name an unknown command (CLI11 would only say that a subcommand is required).
+	if (argc >= 2 && argv[1][0] != '-') {
+		bool known = false;
+		std::string names;
+		for (const CLI::App *sub : app.get_subcommands({})) {
+			known = known || sub->get_name() == argv[1];
+			names += (names.empty() ? "" : ", ") + sub->get_name();
+		}
+		if (!known)
+			return fail(std::string("unknown command '") + argv[1] + "' (commands: " +
+				    names + "; try --help)");
+	}
 	try {
 		app.parse(argc, argv);
 	} catch (const CLI::ParseError &e) {

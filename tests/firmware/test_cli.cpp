@@ -292,7 +292,8 @@ TEST(Cli, VersionHelpAndUsageErrors)
 	EXPECT_NE(mocapi("frobnicate").code, 0);
 	r = mocapi("replay /nonexistent/take");
 	EXPECT_EQ(r.code, 1);
-	EXPECT_NE(r.err.find("/nonexistent/take/mocapi.conf: cannot open"), std::string::npos)
+	EXPECT_NE(r.err.find("/nonexistent/take: cannot open the take directory: No such file"),
+		  std::string::npos)
 	    << r.err;
 }
 

@@ -193,7 +193,7 @@ TEST(TakeConfig, LoadNamesTheFile)
 	fw::TakeConfig c;
 	std::string err;
 	EXPECT_FALSE(fw::loadTakeConfig("/nonexistent/mocapi.conf", &c, &err));
-	EXPECT_EQ(err, "/nonexistent/mocapi.conf: cannot open");
+	EXPECT_EQ(err, "/nonexistent/mocapi.conf: cannot open: No such file or directory");
 }
 
 } // namespace

@@ -4,6 +4,7 @@
 #include "calib/calib_file.hpp"
 #include "calib/camera_q.hpp"
 #include "hal/clock.hpp"
+#include "io/input_file.hpp"
 
 namespace mocapi::fw {
 
@@ -97,21 +98,35 @@ void Pipeline::resetTracking()
 
 namespace {
 
-bool learnBackground(const TakeInputs &in, const TakeConfig &config, Pipeline *p, std::string *err)
+// Opens the empty-scene files and checks their size against the take's frames, before
+// anything is sized from either.
+bool openBackgrounds(const TakeInputs &in, const StereoReader &take,
+		     std::unique_ptr<FrameReader> bg[2], std::string *err)
+{
+	const std::string paths[2] = {in.leftBgPath(), in.rightBgPath()};
+	for (int v = 0; v < 2; ++v) {
+		bg[v] =
+		    openFrameReader(paths[v], in.rawWidth, in.rawHeight, in.fpsNum, in.fpsDen, err);
+		if (!bg[v])
+			return false;
+		if (bg[v]->width() != take.width() || bg[v]->height() != take.height()) {
+			*err = "size mismatch: " + paths[v] + " is " +
+			       std::to_string(bg[v]->width()) + "x" +
+			       std::to_string(bg[v]->height()) + ", the take's frames are " +
+			       std::to_string(take.width()) + "x" + std::to_string(take.height());
+			return false;
+		}
+	}
+	return true;
+}
+
+bool learnBackground(const TakeInputs &in, const TakeConfig &config,
+		     std::unique_ptr<FrameReader> bg[2], Pipeline *p, std::string *err)
 {
 	const std::string paths[2] = {in.leftBgPath(), in.rightBgPath()};
 	const int limit = config.bgFrames > 0 ? config.bgFrames : dsp::kMaxBackgroundFrames;
 	for (int v = 0; v < 2; ++v) {
-		auto r =
-		    openFrameReader(paths[v], in.rawWidth, in.rawHeight, in.fpsNum, in.fpsDen, err);
-		if (!r)
-			return false;
-		if (r->width() != p->width() || r->height() != p->height()) {
-			*err = "size mismatch: " + paths[v] + " is " + std::to_string(r->width()) +
-			       "x" + std::to_string(r->height()) + ", the take's frames are " +
-			       std::to_string(p->width()) + "x" + std::to_string(p->height());
-			return false;
-		}
+		FrameReader *r = bg[v].get();
 		dsp::ImageView view;
 		int n = 0;
 		for (; n < limit; ++n) {
@@ -129,6 +144,7 @@ bool learnBackground(const TakeInputs &in, const TakeConfig &config, Pipeline *p
 			*err = paths[v] + ": no frames of the empty scene";
 			return false;
 		}
+		bg[v].reset();
 	}
 	return p->finishBackground(err);
 }
@@ -138,6 +154,8 @@ bool learnBackground(const TakeInputs &in, const TakeConfig &config, Pipeline *p
 bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, TakeSession *s,
 		     std::string *err, const dsp::PixelFormat *layout)
 {
+	if (!in.dir.empty() && !checkTakeDir(in.dir, err))
+		return false;
 	if (!loadTakeConfig(in.configPath(), &s->config, err))
 		return false;
 	if (calibOverride)
@@ -146,6 +164,9 @@ bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, Tak
 		return false;
 	if (!s->reader.open(in, err))
 		return false;
+	std::unique_ptr<FrameReader> bg[2];
+	if (!openBackgrounds(in, s->reader, bg, err))
+		return false;
 	s->pipeline = std::make_unique<Pipeline>();
 	std::string why;
 	if (!s->pipeline->init(s->config, s->calib, s->reader.width(), s->reader.height(),
@@ -153,7 +174,7 @@ bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, Tak
 		*err = in.dir + ": " + why;
 		return false;
 	}
-	return learnBackground(in, s->config, s->pipeline.get(), err);
+	return learnBackground(in, s->config, bg, s->pipeline.get(), err);
 }
 
 bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunStats *stats,

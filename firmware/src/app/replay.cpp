@@ -4,9 +4,14 @@
 #include <cinttypes>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
+#include "calib/sanity.hpp"
 #include "hal/clock.hpp"
+#include "hal/files.hpp"
 #include "hal/terminal.hpp"
+#include "io/input_file.hpp"
+#include "io/output_guard.hpp"
 #include "pictures/plot.hpp"
 #include "score/score.hpp"
 #include "take/poses_csv.hpp"
@@ -46,9 +51,9 @@ FrameCallback progressBar(int64_t expected)
 }
 
 #ifdef MOCAPI_HAVE_PNG
-FrameCallback overlayWriter(const std::string &dir, unsigned every)
+FrameCallback overlayWriter(const std::string &dir, unsigned every, RunOutputs *outs)
 {
-	return [dir, every](const FrameContext &ctx, std::string *err) {
+	return [dir, every, outs](const FrameContext &ctx, std::string *err) {
 		if (ctx.index % every != 0)
 			return true;
 		OverlayView ov[2];
@@ -66,7 +71,9 @@ FrameCallback overlayWriter(const std::string &dir, unsigned every)
 		}
 		char name[32];
 		std::snprintf(name, sizeof(name), "/frame_%06u.png", unsigned(ctx.index));
-		return writeOverlayPng(dir + name, ov[0], ov[1], err);
+		std::string tmp;
+		return outs->add(dir + name, &tmp, err, "--overlay") &&
+		       writeOverlayPng(tmp, ov[0], ov[1], err);
 	};
 }
 #endif
@@ -77,43 +84,67 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 {
 	const std::string csvPath =
 	    opt.csvPath.empty() ? opt.inputs.dir + "/poses.csv" : opt.csvPath;
-	TakeSession s;
-	if (!openTakeSession(opt.inputs, nullptr, &s, err))
+	// Every output goes to a temporary and is renamed only when the whole run succeeded;
+	// none may name an input (io/output_guard.hpp).
+	RunOutputs outs;
+	for (const std::string &f : opt.inputs.files())
+		outs.protect(f);
+	if (!opt.inputs.dir.empty() && !checkTakeDir(opt.inputs.dir, err))
 		return 1;
-
-	std::vector<FrameCallback> callbacks;
-	AtomicFile csv;
-	if (!csv.open(csvPath, err))
+	std::string csvTmp, plotTmp;
+	if (!outs.add(csvPath, &csvTmp, err, opt.csvPath.empty() ? "" : "--csv"))
 		return 1;
-	std::string rows = posesCsvHeader();
-	callbacks.push_back([&](const FrameContext &ctx, std::string *e) {
-		appendPosesCsvRow(&rows, *ctx.pose);
-		if (rows.size() < (1u << 20))
-			return true;
-		const bool ok = csv.write(rows, e);
-		rows.clear();
-		return ok;
-	});
+	std::FILE *csv = std::fopen(csvTmp.c_str(), "wb");
+	if (!csv) {
+		*err = csvTmp + ": cannot write";
+		return 1;
+	}
+	std::unique_ptr<std::FILE, int (*)(std::FILE *)> csvClose(csv, std::fclose);
+	if (!opt.plotPath.empty() && !outs.add(opt.plotPath, &plotTmp, err, "--plot"))
+		return 1;
+	std::FILE *traceFile = nullptr;
+	if (!opt.tracePath.empty() && !(traceFile = outs.openFile(opt.tracePath, err, "--trace")))
+		return 1;
 	if (!opt.overlayDir.empty()) {
 #ifdef MOCAPI_HAVE_PNG
-		std::error_code ec;
-		std::filesystem::create_directories(opt.overlayDir, ec);
-		if (ec) {
-			*err = opt.overlayDir + ": cannot create: " + ec.message();
+		if (!outs.addDirectory(opt.overlayDir, err, "--overlay"))
 			return 1;
-		}
-		callbacks.push_back(overlayWriter(opt.overlayDir, opt.overlayEvery ? opt.overlayEvery : 1));
 #else
 		*err = "--overlay: this build has no libpng";
 		return 2;
 #endif
 	}
-	if (!opt.tracePath.empty()) {
-		FrameCallback trace = traceWriter(opt.tracePath, err);
-		if (!trace)
-			return 1;
-		callbacks.push_back(std::move(trace));
-	}
+	if (hal::FileInfo l = hal::fileInfo(opt.inputs.leftPath()),
+	    r = hal::fileInfo(opt.inputs.rightPath());
+	    l.kind == hal::FileKind::kRegular && l.device == r.device && l.inode == r.inode)
+		printWarning(opt.inputs.rightPath() + ": the right view is the same file as the left (" +
+			     opt.inputs.leftPath() + "): nothing can be triangulated");
+
+	TakeSession s;
+	if (!openTakeSession(opt.inputs, nullptr, &s, err))
+		return 1;
+	if (const std::string w = swappedCamerasWarning(s.calib, opt.inputs.calibPath()); !w.empty())
+		printWarning(w);
+
+	std::vector<FrameCallback> callbacks;
+	std::string rows = posesCsvHeader();
+	callbacks.push_back([&](const FrameContext &ctx, std::string *e) {
+		appendPosesCsvRow(&rows, *ctx.pose);
+		if (rows.size() < (1u << 20))
+			return true;
+		const bool ok = std::fwrite(rows.data(), 1, rows.size(), csv) == rows.size();
+		rows.clear();
+		if (!ok)
+			*e = csvPath + ": write failed";
+		return ok;
+	});
+#ifdef MOCAPI_HAVE_PNG
+	if (!opt.overlayDir.empty())
+		callbacks.push_back(
+		    overlayWriter(opt.overlayDir, opt.overlayEvery ? opt.overlayEvery : 1, &outs));
+#endif
+	if (traceFile)
+		callbacks.push_back(traceWriter(traceFile));
 	const bool bar = opt.progress && hal::isTerminal(2);
 	if (bar)
 		callbacks.push_back(progressBar(s.reader.expectedFrames()));
@@ -125,9 +156,17 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	if (bar)
 		std::fputs("\n", stderr);
 	if (!ok)
-		return 1; // AtomicFile's destructor removes PATH.tmp: no partial CSV
-	if (!csv.write(rows, err) || !csv.commit(err))
+		return 1; // RunOutputs' destructor removes the temporaries: old outputs stay
+	if (st.frames == 0) {
+		*err = opt.inputs.leftPath() + " and " + opt.inputs.rightPath() +
+		       " hold no frames (only a header): nothing to replay, outputs left unchanged";
 		return 1;
+	}
+	const bool written = std::fwrite(rows.data(), 1, rows.size(), csv) == rows.size();
+	if (!written || std::fclose(csvClose.release()) != 0) {
+		*err = csvPath + ": write failed";
+		return 1;
+	}
 
 	// With ground truth beside the take (synthesized takes), score the run and give the
 	// plot its error panel.
@@ -137,16 +176,22 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	const std::string truthPath = opt.inputs.dir + "/truth.csv";
 	const bool haveTruth = !opt.inputs.dir.empty() && std::filesystem::exists(truthPath);
 	if (haveTruth || !opt.plotPath.empty()) {
-		if (!poses.load(csvPath, err))
+		if (!poses.load(csvTmp, err))
 			return 1;
 	}
 	if (haveTruth) {
-		if (!truth.load(truthPath, err) || !scoreTake(truth, poses, scoreOpt, &score, err))
+		if (!truth.load(truthPath, err))
 			return 1;
+		if (!scoreTake(truth, poses, scoreOpt, &score, err)) {
+			*err = truthPath + " against " + csvPath + ": " + *err;
+			return 1;
+		}
 	}
 	if (!opt.plotPath.empty() &&
-	    !writeTrajectorySvg(opt.plotPath, poses, haveTruth ? &truth : nullptr,
+	    !writeTrajectorySvg(plotTmp, poses, haveTruth ? &truth : nullptr,
 				haveTruth ? &score : nullptr, err))
+		return 1;
+	if (!outs.commit(err))
 		return 1;
 
 	const uint64_t markerSlots = st.frames * dsp::kNumMarkers;

@@ -43,16 +43,9 @@ std::string q16(int64_t v, int decimals = 2)
 
 } // namespace
 
-FrameCallback traceWriter(const std::string &path, std::string *err)
+FrameCallback traceWriter(std::FILE *out)
 {
-	std::FILE *f = std::fopen(path.c_str(), "w");
-	if (!f) {
-		*err = path + ": cannot open for writing";
-		return nullptr;
-	}
-	std::shared_ptr<std::FILE> file(f, [](std::FILE *p) { std::fclose(p); });
-	return [file](const FrameContext &ctx, std::string *e) {
-		std::FILE *out = file.get();
+	return [out](const FrameContext &ctx, std::string *e) {
 		const dsp::TrackerDebug &dbg = ctx.pipeline->tracker().debug();
 		std::fprintf(out, "frame %u t_us %" PRIu64 "\n", ctx.index, ctx.tUs);
 		for (int v = 0; v < 2; ++v) {

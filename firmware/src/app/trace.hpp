@@ -15,8 +15,7 @@
 
 namespace mocapi::fw {
 
-// Opens FILE (truncating) and returns a callback that appends each frame; null with *err
-// on failure. The file is closed when the last copy of the callback is destroyed.
-[[nodiscard]] FrameCallback traceWriter(const std::string &path, std::string *err);
+// A callback that appends each frame to `out` (owned by the caller, e.g. RunOutputs).
+[[nodiscard]] FrameCallback traceWriter(std::FILE *out);
 
 } // namespace mocapi::fw

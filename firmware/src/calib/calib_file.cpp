@@ -1,5 +1,7 @@
 #include "calib/calib_file.hpp"
 
+#include "io/input_file.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -204,14 +206,10 @@ bool parseCalibration(const std::string &text, const std::string &name, Calibrat
 
 bool loadCalibration(const std::string &path, Calibration *cal, std::string *err)
 {
-	std::ifstream in(path, std::ios::binary);
-	if (!in) {
-		*err = path + ": cannot open";
+	std::string text;
+	if (!readTextFile(path, &text, err))
 		return false;
-	}
-	std::ostringstream ss;
-	ss << in.rdbuf();
-	return parseCalibration(ss.str(), path, cal, err);
+	return parseCalibration(text, path, cal, err);
 }
 
 bool saveCalibration(const std::string &path, const Calibration &cal, std::string *err)

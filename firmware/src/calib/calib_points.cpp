@@ -1,5 +1,7 @@
 #include "calib/calib_points.hpp"
 
+#include "io/input_file.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -67,11 +69,10 @@ bool parseInt(const std::string &s, int *out)
 bool loadCalibPoints(const std::string &path, std::vector<CalibPoint> *points, std::string *err)
 {
 	static const char *kColumns[7] = {"x", "y", "z", "left_u", "left_v", "right_u", "right_v"};
-	std::ifstream in(path);
-	if (!in) {
-		*err = path + ": cannot open";
+	std::string text;
+	if (!readTextFile(path, &text, err))
 		return false;
-	}
+	std::istringstream in(text);
 	points->clear();
 	std::string raw;
 	int lineNo = 0;
@@ -140,15 +141,14 @@ bool loadCalibPoints(const std::string &path, std::vector<CalibPoint> *points, s
 
 bool readY4mSize(const std::string &path, int *width, int *height, std::string *err)
 {
-	std::ifstream in(path, std::ios::binary);
-	if (!in) {
-		*err = path + ": cannot open";
+	std::FILE *f = openInput(path, err);
+	if (!f)
 		return false;
-	}
 	std::string line;
-	char ch;
-	while (line.size() < 256 && in.get(ch) && ch != '\n')
-		line += ch;
+	int ch = 0;
+	while (line.size() < 256 && (ch = std::fgetc(f)) != EOF && ch != '\n')
+		line += char(ch);
+	std::fclose(f);
 	std::istringstream ss(line);
 	std::string tok;
 	ss >> tok;

@@ -3,6 +3,8 @@
 #include <filesystem>
 
 #include "calib/calib_file.hpp"
+#include "calib/sanity.hpp"
+#include "take/take.hpp"
 
 namespace mocapi::fw {
 
@@ -50,16 +52,40 @@ bool takeImageSize(const CalibrateOptions &opt, int *width, int *height, std::st
 	return true;
 }
 
+std::string calibrationOutputPath(const CalibrateOptions &opt)
+{
+	namespace fs = std::filesystem;
+	return opt.output.empty() ? (fs::path(opt.takeDir) / "calib.txt").string() : opt.output;
+}
+
+bool declareCalibrationOutput(const CalibrateOptions &opt, RunOutputs *outs, std::string *tmpPath,
+			      std::string *err)
+{
+	TakeInputs in;
+	in.dir = opt.takeDir;
+	// calib.txt is what calibrate writes (and what --refine starts from and rewrites).
+	for (const std::string &f : in.files())
+		if (f != in.calibPath())
+			outs->protect(f);
+	return outs->add(calibrationOutputPath(opt), tmpPath, err, opt.output.empty() ? "" : "-o");
+}
+
 bool calibrateTake(const CalibrateOptions &opt, Calibration *cal, std::vector<CalibPoint> *points,
 		   std::string *log, std::string *err)
 {
 	namespace fs = std::filesystem;
+	RunOutputs outs;
+	std::string tmp;
+	if (!declareCalibrationOutput(opt, &outs, &tmp, err))
+		return false;
 	int w = 0, h = 0;
 	if (!takeImageSize(opt, &w, &h, err))
 		return false;
 	const std::string csv = (fs::path(opt.takeDir) / "calib_points.csv").string();
 	if (!loadCalibPoints(csv, points, err))
 		return false;
+	if (const std::string warn = unitsWarning(*points, csv); !warn.empty())
+		*log += "warning: " + warn + "\n";
 	FitOptions fo;
 	fo.tryDistortion = opt.distortion;
 	StereoFitReport rep;
@@ -70,8 +96,10 @@ bool calibrateTake(const CalibrateOptions &opt, Calibration *cal, std::vector<Ca
 	}
 	*log += "image size " + std::to_string(w) + "x" + std::to_string(h) + "\n";
 	*log += formatReport(*points, *cal, rep);
-	const std::string outPath = opt.output.empty() ? (fs::path(opt.takeDir) / "calib.txt").string() : opt.output;
-	if (!saveCalibration(outPath, *cal, err))
+	if (const std::string warn = swappedCamerasWarning(*cal, csv); !warn.empty())
+		*log += "warning: " + warn + "\n";
+	const std::string outPath = calibrationOutputPath(opt);
+	if (!writeText(tmp, formatCalibration(*cal), err) || !outs.commit(err))
 		return false;
 	*log += "wrote " + outPath + "\n";
 	return true;

@@ -9,6 +9,7 @@
 #include "calib/calibrate.hpp"
 #include "calib/observations.hpp"
 #include "calib/refine.hpp"
+#include "io/input_file.hpp"
 
 namespace mocapi::fw {
 
@@ -17,31 +18,38 @@ namespace {
 int refineTake(const CalibrateOptions &opt)
 {
 	namespace fs = std::filesystem;
-	const std::string outPath = opt.output.empty() ? (fs::path(opt.takeDir) / "calib.txt").string() : opt.output;
+	const std::string outPath = calibrationOutputPath(opt);
 	std::string err, log;
+	RunOutputs outs;
+	std::string tmp;
+	if (!declareCalibrationOutput(opt, &outs, &tmp, &err)) {
+		std::cerr << "mocapi calibrate: " << printable(err) << "\n";
+		return 1;
+	}
+	outs.discard(); // checked up front; declared again below once there is something to write
 	Calibration cal;
 	std::vector<CalibPoint> pts;
 	std::error_code ec;
 	if (fs::exists(outPath, ec)) {
 		if (!loadCalibration(outPath, &cal, &err)) {
-			std::cerr << "mocapi calibrate: " << err << "\n";
+			std::cerr << "mocapi calibrate: " << printable(err) << "\n";
 			return 1;
 		}
 		if (!loadCalibPoints((fs::path(opt.takeDir) / "calib_points.csv").string(), &pts, &err)) {
-			std::cerr << "mocapi calibrate: " << err << "\n";
+			std::cerr << "mocapi calibrate: " << printable(err) << "\n";
 			return 1;
 		}
 		std::cout << "refining " << outPath << "\n";
 	} else {
 		if (!calibrateTake(opt, &cal, &pts, &log, &err)) {
-			std::cerr << "mocapi calibrate: " << err << "\n";
+			std::cerr << "mocapi calibrate: " << printable(err) << "\n";
 			return 1;
 		}
 		std::cout << log << "refining the fresh calibration\n";
 	}
 	std::vector<MarkerObservationFrame> frames;
 	if (!collectObservations(opt.takeDir, cal, &frames, &err)) {
-		std::cerr << "mocapi calibrate: collecting marker observations: " << err << "\n";
+		std::cerr << "mocapi calibrate: collecting marker observations: " << printable(err) << "\n";
 		return 1;
 	}
 	Calibration refined;
@@ -55,8 +63,9 @@ int refineTake(const CalibrateOptions &opt)
 	}
 	std::cout << formatRefineReport(rep);
 	if (rep.accepted) {
-		if (!saveCalibration(outPath, refined, &err)) {
-			std::cerr << "mocapi calibrate: " << err << "\n";
+		if (!declareCalibrationOutput(opt, &outs, &tmp, &err) ||
+		    !writeText(tmp, formatCalibration(refined), &err) || !outs.commit(&err)) {
+			std::cerr << "mocapi calibrate: " << printable(err) << "\n";
 			return 1;
 		}
 		std::cout << "wrote " << outPath << "\n";
@@ -88,14 +97,13 @@ int runCalibrate(int argc, char **argv)
 	if (!size.empty()) {
 		std::string err;
 		if (!parseSize(size, &opt.width, &opt.height, &err)) {
-			std::cerr << "mocapi calibrate: --size: " << err << "\n";
+			std::cerr << "mocapi calibrate: --size: " << printable(err) << "\n";
 			return 2;
 		}
 	}
 	opt.distortion = !noDistortion;
-	std::error_code ec;
-	if (!std::filesystem::is_directory(opt.takeDir, ec)) {
-		std::cerr << "mocapi calibrate: " << opt.takeDir << ": not a directory\n";
+	if (std::string err; !checkTakeDir(opt.takeDir, &err)) {
+		std::cerr << "mocapi calibrate: " << printable(err) << "\n";
 		return 1;
 	}
 	if (refine)
@@ -104,7 +112,7 @@ int runCalibrate(int argc, char **argv)
 	std::vector<CalibPoint> pts;
 	std::string log, err;
 	if (!calibrateTake(opt, &cal, &pts, &log, &err)) {
-		std::cerr << "mocapi calibrate: " << err << "\n";
+		std::cerr << "mocapi calibrate: " << printable(err) << "\n";
 		return 1;
 	}
 	std::cout << log;

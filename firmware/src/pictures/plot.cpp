@@ -161,17 +161,11 @@ bool writeTrajectorySvg(const std::string &path, const CsvTable &poses, const Cs
 	o << "<text x='" << (kW - kRight) << "' y='" << (height - 6)
 	  << "' font-size='11' text-anchor='end'>time (s)</text>\n</svg>\n";
 
-	const std::string tmp = path + ".tmp";
-	{
-		std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-		out << o.str();
-		if (!out.good()) {
-			*err = path + ": cannot write";
-			return false;
-		}
-	}
-	if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-		*err = path + ": cannot rename from " + tmp;
+	std::ofstream out(path, std::ios::binary | std::ios::trunc);
+	out << o.str();
+	out.flush();
+	if (!out.good()) {
+		*err = path + ": cannot write";
 		return false;
 	}
 	return true;

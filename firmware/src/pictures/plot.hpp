@@ -9,7 +9,8 @@
 
 namespace mocapi::fw {
 
-// truth and score may be null. False with *err set when the file cannot be written.
+// truth and score may be null. Writes path directly (replay hands it a RunOutputs
+// temporary). False with *err set when the file cannot be written.
 [[nodiscard]] bool writeTrajectorySvg(const std::string &path, const CsvTable &poses,
 				      const CsvTable *truth, const ScoreReport *score, std::string *err);
 

@@ -1,5 +1,7 @@
 #include "score/score.hpp"
 
+#include "io/input_file.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -52,11 +54,10 @@ double angleDeg(const V3 &a, const V3 &b)
 
 bool CsvTable::load(const std::string &path, std::string *err)
 {
-	std::ifstream in(path);
-	if (!in) {
-		*err = path + ": cannot open";
+	std::string text;
+	if (!readTextFile(path, &text, err))
 		return false;
-	}
+	std::istringstream in(text);
 	names_.clear();
 	rows_.clear();
 	std::string line;

@@ -1,5 +1,7 @@
 #include "take/config.hpp"
 
+#include "io/input_file.hpp"
+
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -432,14 +434,10 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 
 bool loadTakeConfig(const std::string &path, TakeConfig *out, std::string *err)
 {
-	std::ifstream f(path, std::ios::binary);
-	if (!f) {
-		*err = path + ": cannot open";
+	std::string text;
+	if (!readTextFile(path, &text, err))
 		return false;
-	}
-	std::ostringstream s;
-	s << f.rdbuf();
-	return parseTakeConfig(s.str(), path, out, err);
+	return parseTakeConfig(text, path, out, err);
 }
 
 } // namespace mocapi::fw

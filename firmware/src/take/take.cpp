@@ -3,6 +3,9 @@
 #include <charconv>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+
+#include "io/input_file.hpp"
 
 namespace mocapi::fw {
 
@@ -68,11 +71,10 @@ std::unique_ptr<FrameReader> openFrameReader(const std::string &path, int rawWid
 
 bool loadTimestamps(const std::string &path, std::vector<uint64_t> *out, std::string *err)
 {
-	std::ifstream f(path, std::ios::binary);
-	if (!f) {
-		*err = path + ": cannot open";
+	std::string text;
+	if (!readTextFile(path, &text, err))
 		return false;
-	}
+	std::istringstream f(text);
 	out->clear();
 	std::string line;
 	int n = 0;

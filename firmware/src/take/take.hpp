@@ -39,6 +39,18 @@ struct TakeInputs {
 	}
 	[[nodiscard]] std::string configPath() const { return dir + "/mocapi.conf"; }
 	[[nodiscard]] std::string calibPath() const { return dir + "/calib.txt"; }
+	// Every file of the take a command may read (frames, backgrounds, timestamps, config,
+	// calibration, ground truth, calibration points), present or not: the inputs no
+	// output may name.
+	[[nodiscard]] std::vector<std::string> files() const
+	{
+		std::vector<std::string> f = {leftPath(), rightPath(), leftBgPath(), rightBgPath()};
+		if (!dir.empty())
+			for (const char *n : {"left.ts", "right.ts", "mocapi.conf", "calib.txt",
+					      "truth.csv", "calib_points.csv"})
+				f.push_back(dir + "/" + n);
+		return f;
+	}
 };
 
 // Opens a Y4M file, or a raw YUYV dump when width > 0 and the name does not end in .y4m.

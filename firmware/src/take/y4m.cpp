@@ -1,5 +1,7 @@
 #include "take/y4m.hpp"
 
+#include "io/input_file.hpp"
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -183,6 +185,22 @@ bool parseY4mHeader(const std::string &line, Y4mHeader *out, std::string *err)
 	return true;
 }
 
+namespace {
+
+// Bytes from the current position to the end of an open regular file (-1 if unknown).
+int64_t fileBytesAfter(std::FILE *f)
+{
+	const long here = std::ftell(f);
+	if (here < 0 || std::fseek(f, 0, SEEK_END) != 0)
+		return -1;
+	const long end = std::ftell(f);
+	if (std::fseek(f, here, SEEK_SET) != 0 || end < 0)
+		return -1;
+	return int64_t(end) - int64_t(here);
+}
+
+} // namespace
+
 Y4mReader::~Y4mReader()
 {
 	if (file_)
@@ -193,11 +211,9 @@ bool Y4mReader::open(const std::string &path, std::string *err)
 {
 	path_ = path;
 	frames_ = 0;
-	file_ = std::fopen(path.c_str(), "rb");
-	if (!file_) {
-		*err = path + ": cannot open: " + std::strerror(errno);
+	file_ = openInput(path, err);
+	if (!file_)
 		return false;
-	}
 	std::string line;
 	if (readLine(file_, &line, kMaxHeaderLine) != 1) {
 		*err =
@@ -209,7 +225,19 @@ bool Y4mReader::open(const std::string &path, std::string *err)
 		*err = path + ": " + why;
 		return false;
 	}
-	buf_.resize(size_t(frameBytes(header_.format, header_.width, header_.height)));
+	// The header's word is checked against the file before a frame buffer is sized from
+	// it: after the header there must be nothing (no frames) or at least one whole frame.
+	const int64_t bytes = frameBytes(header_.format, header_.width, header_.height);
+	const int64_t after = fileBytesAfter(file_);
+	if (after > 0 && after < bytes + 6) {
+		*err = path + ": the header says " + std::to_string(header_.width) + "x" +
+		       std::to_string(header_.height) + " (" + std::to_string(bytes + 6) +
+		       " bytes a frame) but only " + std::to_string(after) +
+		       " bytes follow it: truncated, or the header is wrong";
+		return false;
+	}
+	if (after != 0)
+		buf_.resize(size_t(bytes));
 	return true;
 }
 
@@ -227,6 +255,8 @@ FrameReader::Result Y4mReader::next(dsp::ImageView *view, std::string *err)
 		return Result::kError;
 	}
 	frameParams_.erase(0, frameParams_.size() > 5 ? 6 : 5);
+	if (buf_.empty())
+		buf_.resize(size_t(frameBytes(header_.format, header_.width, header_.height)));
 	const size_t got = std::fread(buf_.data(), 1, buf_.size(), file_);
 	if (got != buf_.size()) {
 		*err = where() + "truncated (" + std::to_string(got) + " of " +
@@ -259,21 +289,30 @@ bool RawYuyvReader::open(const std::string &path, int width, int height, int fps
 		       std::to_string(height) + " (width must be even)";
 		return false;
 	}
-	file_ = std::fopen(path.c_str(), "rb");
-	if (!file_) {
-		*err = path + ": cannot open: " + std::strerror(errno);
+	file_ = openInput(path, err);
+	if (!file_)
+		return false;
+	const int64_t bytes = frameBytes(dsp::PixelFormat::kYuyv, width, height);
+	const int64_t size = fileBytesAfter(file_);
+	if (size > 0 && size < bytes) {
+		*err = path + ": " + std::to_string(size) + " bytes, less than one " +
+		       std::to_string(width) + "x" + std::to_string(height) + " YUYV frame (" +
+		       std::to_string(bytes) + " bytes): truncated, or the wrong --size";
 		return false;
 	}
 	width_ = width;
 	height_ = height;
 	fpsNum_ = fpsNum;
 	fpsDen_ = fpsDen;
-	buf_.resize(size_t(frameBytes(dsp::PixelFormat::kYuyv, width, height)));
+	if (size != 0)
+		buf_.resize(size_t(bytes));
 	return true;
 }
 
 FrameReader::Result RawYuyvReader::next(dsp::ImageView *view, std::string *err)
 {
+	if (buf_.empty())
+		buf_.resize(size_t(frameBytes(dsp::PixelFormat::kYuyv, width_, height_)));
 	const size_t got = std::fread(buf_.data(), 1, buf_.size(), file_);
 	if (got == 0 && std::feof(file_))
 		return Result::kEnd;

@@ -1,6 +1,7 @@
 #pragma once
 // Streaming readers for recorded camera frames: YUV4MPEG2 (Y4M) files and raw
-// `v4l2-ctl --stream-to` YUYV dumps. One frame buffer is allocated at open; next()
+// `v4l2-ctl --stream-to` YUYV dumps. One frame buffer is allocated at open, after the
+// header's size is checked against the file's (a file with no frames gets none); next()
 // reads into it and hands out a dsp::ImageView, so the steady state allocates nothing.
 //
 // Y4M: header "YUV4MPEG2" followed by space-separated tags W<int> H<int> F<n>:<d>
