@@ -7,6 +7,10 @@ if(TARGET mocapi)
   mocapi_add_test(firmware_cli SOURCES test_cli.cpp tiny_take.cpp LIBS mocapi_fw LABELS firmware e2e)
   target_compile_definitions(firmware_cli PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(firmware_cli mocapi)
+  # Bad inputs, hostile command lines, interrupted runs; also checks io/README.md's table.
+  mocapi_add_test(firmware_bad_input SOURCES test_bad_input.cpp tiny_take.cpp LIBS mocapi_fw LABELS firmware e2e)
+  target_compile_definitions(firmware_bad_input PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
+  add_dependencies(firmware_bad_input mocapi)
   # Cross builds: the test (under qemu-user) starts the ARM mocapi through the same emulator.
   if(CMAKE_CROSSCOMPILING_EMULATOR)
     list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _mocapi_emu)

@@ -1,9 +1,11 @@
 #include "calib/dlt_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 
 #include "calib/lm.hpp"
 
@@ -100,16 +102,50 @@ bool checkPointSet(const std::vector<CalibPoint> &pts, std::string *err)
 		       " calibration points for the 11-parameter DLT, got " + std::to_string(pts.size());
 		return false;
 	}
-	for (size_t i = 0; i < pts.size(); ++i) {
-		for (size_t j = i + 1; j < pts.size(); ++j) {
-			const double d = std::hypot(pts[i].X[0] - pts[j].X[0], pts[i].X[1] - pts[j].X[1],
-						    pts[i].X[2] - pts[j].X[2]);
-			if (d < 0.01) {
-				*err = "duplicated point: " + pointName(pts[i], i) + " and " +
-				       pointName(pts[j], j) +
-				       " have the same world position; remove one of them";
-				return false;
-			}
+	// Duplicates (closer than 0.01 mm): points hashed into 0.01 mm cells, each compared
+	// with the points of its own and the 26 neighbouring cells only (N log N); the pair
+	// reported is the first in (i, j) order, as a full pairwise scan would find it.
+	{
+		constexpr double kCell = 0.01;
+		using Cell = std::array<int64_t, 3>;
+		std::map<Cell, std::vector<size_t>> grid;
+		auto cellOf = [&](const CalibPoint &p) {
+			Cell c;
+			for (int k = 0; k < 3; ++k)
+				c[size_t(k)] = int64_t(std::floor(std::clamp(p.X[k] / kCell, -4e15, 4e15)));
+			return c;
+		};
+		for (size_t i = 0; i < pts.size(); ++i)
+			grid[cellOf(pts[i])].push_back(i);
+		size_t bestI = pts.size(), bestJ = pts.size();
+		for (size_t i = 0; i < pts.size(); ++i) {
+			if (i > bestI)
+				break;
+			const Cell c = cellOf(pts[i]);
+			for (int64_t dx = -1; dx <= 1; ++dx)
+				for (int64_t dy = -1; dy <= 1; ++dy)
+					for (int64_t dz = -1; dz <= 1; ++dz) {
+						const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+						if (it == grid.end())
+							continue;
+						for (size_t j : it->second) {
+							if (j <= i)
+								continue;
+							const double d = std::hypot(pts[i].X[0] - pts[j].X[0],
+										    pts[i].X[1] - pts[j].X[1],
+										    pts[i].X[2] - pts[j].X[2]);
+							if (d < kCell && (i < bestI || (i == bestI && j < bestJ))) {
+								bestI = i;
+								bestJ = j;
+							}
+						}
+					}
+		}
+		if (bestI < pts.size()) {
+			*err = "duplicated point: " + pointName(pts[bestI], bestI) + " and " +
+			       pointName(pts[bestJ], bestJ) +
+			       " have the same world position; remove one of them";
+			return false;
 		}
 	}
 	Eigen::MatrixXd C(pts.size(), 3);
@@ -332,19 +368,24 @@ double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width, i
 	const int params = 11 + terms;
 	if (n - 1 < kMinCalibPoints || 2 * (n - 1) < params + 1)
 		return -1;
+	// Fold f holds out the points i with i % folds == f; with folds = n that is one point
+	// each (exact leave-one-out).
+	const int folds = n <= kLooExactMaxPoints ? n : kCrossFolds;
 	double ss = 0;
 	std::vector<CalibPoint> sub;
-	for (int i = 0; i < n; ++i) {
+	for (int f = 0; f < folds; ++f) {
 		sub.clear();
 		for (int j = 0; j < n; ++j)
-			if (j != i)
+			if (j % folds != f)
 				sub.push_back(pts[j]);
 		CalibCamera c;
 		std::string err;
 		if (!fitCamera(sub, view, width, height, terms, &c, &err))
 			return std::numeric_limits<double>::infinity();
-		const double d = residualDistance(c, pts[i], view);
-		ss += d * d;
+		for (int i = f; i < n; i += folds) {
+			const double d = residualDistance(c, pts[i], view);
+			ss += d * d;
+		}
 	}
 	return std::sqrt(ss / n);
 }
@@ -475,7 +516,12 @@ std::string formatReport(const std::vector<CalibPoint> &pts, const Calibration &
 			      c.name.c_str(), c.rmsPx, 100 * r.hullShare, 100 * r.bboxShare, c.k1, c.k2);
 		s += buf;
 		if (r.looRmsPx[0] >= 0) {
-			std::snprintf(buf, sizeof(buf), "  leave-one-out rms: %.3f px without distortion", r.looRmsPx[0]);
+			if (pts.size() > size_t(kLooExactMaxPoints))
+				std::snprintf(buf, sizeof(buf), "  %d-fold cross-validated rms: %.3f px without distortion",
+					      kCrossFolds, r.looRmsPx[0]);
+			else
+				std::snprintf(buf, sizeof(buf), "  leave-one-out rms: %.3f px without distortion",
+					      r.looRmsPx[0]);
 			s += buf;
 			if (r.looRmsPx[1] >= 0) {
 				std::snprintf(buf, sizeof(buf), ", %.3f px with k1", r.looRmsPx[1]);

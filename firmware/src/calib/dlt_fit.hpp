@@ -76,7 +76,12 @@ struct FitOptions {
 			     int terms, CalibCamera *c, std::string *err);
 
 // Leave-one-out RMS (pixels) of fitCamera; -1 when N - 1 points cannot determine the
-// model (fewer than 6, or no more residuals than parameters).
+// model (fewer than 6, or no more residuals than parameters). Exact (N fits of N - 1
+// points) up to kLooExactMaxPoints points; above, kCrossFolds-fold cross-validation (point
+// i held out in fold i % kCrossFolds), so the cost is kCrossFolds fits instead of N: linear
+// in N rather than quadratic.
+inline constexpr int kLooExactMaxPoints = 200;
+inline constexpr int kCrossFolds = 10;
 [[nodiscard]] double leaveOneOutRms(const std::vector<CalibPoint> &pts, int view, int width,
 				    int height, int terms);
 
