@@ -21,6 +21,9 @@
 #include "calib/calib_file.hpp"
 #include "calib/dlt_fit.hpp"
 #include "calib/sanity.hpp"
+#include "hal/files.hpp"
+#include "io/input_file.hpp"
+#include "io/output_guard.hpp"
 #include "tiny_take.hpp"
 
 namespace {
@@ -421,6 +424,7 @@ TEST_F(Reliability, InterruptedRunLeavesNoTemporaries)
 	o.frames = 400;
 	test::writeTinyTake(take_, o);
 	test::writeFile(take_ + "/poses.csv", kOldPoses);
+	int interrupted = 0;
 	for (int sig : {SIGINT, SIGTERM}) {
 		const pid_t pid = ::fork();
 		ASSERT_GE(pid, 0);
@@ -448,6 +452,7 @@ TEST_F(Reliability, InterruptedRunLeavesNoTemporaries)
 			fs::remove(take_ + "/trace.txt");
 			continue;
 		}
+		++interrupted;
 		EXPECT_TRUE(WIFSIGNALED(st));
 		EXPECT_EQ(WTERMSIG(st), sig);
 		const auto tmps = temporaries(take_);
@@ -455,6 +460,9 @@ TEST_F(Reliability, InterruptedRunLeavesNoTemporaries)
 		EXPECT_EQ(test::readFile(take_ + "/poses.csv"), kOldPoses);
 		EXPECT_FALSE(fs::exists(take_ + "/trace.txt"));
 	}
+	// The temporaries exist from before the background is learnt, so the signal lands
+	// mid-run: at least one of the two runs must have been stopped by it.
+	EXPECT_GT(interrupted, 0);
 }
 
 // calibrate is linear in the points: 10000 finish in seconds (a quadratic leave-one-out
@@ -497,6 +505,57 @@ TEST(CalibPointSet, DuplicateNamedLikeAPairwiseScan)
 	EXPECT_FALSE(fw::checkPointSet(pts, &err));
 	EXPECT_NE(err.find("line 102"), std::string::npos) << err;
 	EXPECT_NE(err.find("line 2902"), std::string::npos) << err;
+}
+
+} // namespace
+
+namespace {
+
+TEST(Printable, EscapesControlBytesAndCutsLongQuotedValues)
+{
+	EXPECT_EQ(fw::printable("a: 'x\x1b[1m\x07y' bad"), "a: 'x\\x1b[1m\\x07y' bad");
+	EXPECT_EQ(fw::printable(std::string("nul '\0' here", 12)), "nul '\\x00' here");
+	EXPECT_EQ(fw::printable("caf\xC3\xA9 \xFF"), "caf\xC3\xA9 \\xff"); // UTF-8 kept, stray byte escaped
+	const std::string cut = fw::printable("v '" + std::string(5000, 'a') + "' is bad");
+	EXPECT_EQ(cut, "v '" + std::string(fw::kMaxQuoted, 'a') + "...' (5000 bytes) is bad");
+	EXPECT_LE(fw::printable(std::string(100000, 'b')).size(), fw::kMaxMessage + 20);
+}
+
+TEST(RunOutputs, CommitReplacesDiscardKeepsAndNoTemporaryOutlivesEither)
+{
+	const std::string dir = caseDir(2000);
+	fs::remove_all(dir);
+	fs::create_directories(dir);
+	test::writeFile(dir + "/in.txt", "input");
+	test::writeFile(dir + "/out.txt", "old");
+	{
+		fw::RunOutputs outs;
+		outs.protect(dir + "/in.txt");
+		std::string err, tmp;
+		EXPECT_FALSE(outs.add(dir + "/in.txt", &tmp, &err));
+		EXPECT_NE(err.find("is an input of this run"), std::string::npos) << err;
+		std::FILE *f = outs.openFile(dir + "/out.txt", &err);
+		ASSERT_NE(f, nullptr) << err;
+		std::fputs("new", f);
+		EXPECT_EQ(hal::pendingTemps(), 1);
+		// Destroyed without commit: the old output stays, the temporary goes.
+	}
+	EXPECT_EQ(test::readFile(dir + "/out.txt"), "old");
+	EXPECT_EQ(hal::pendingTemps(), 0);
+	EXPECT_TRUE(temporaries(dir).empty());
+	{
+		fw::RunOutputs outs;
+		std::string err;
+		std::FILE *f = outs.openFile(dir + "/out.txt", &err);
+		ASSERT_NE(f, nullptr) << err;
+		std::fputs("new", f);
+		EXPECT_EQ(test::readFile(dir + "/out.txt"), "old"); // nothing visible before commit
+		ASSERT_TRUE(outs.commit(&err)) << err;
+	}
+	EXPECT_EQ(test::readFile(dir + "/out.txt"), "new");
+	EXPECT_EQ(hal::pendingTemps(), 0);
+	EXPECT_TRUE(temporaries(dir).empty());
+	fs::remove_all(dir);
 }
 
 } // namespace

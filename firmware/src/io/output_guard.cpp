@@ -69,14 +69,10 @@ bool RunOutputs::add(const std::string &path, std::string *tmpPath, std::string 
 			return false;
 		}
 	}
-	for (const Output &o : outs_) {
-		const hal::FileInfo oi = hal::fileInfo(o.target);
-		if (o.target == target ||
-		    (i.kind != hal::FileKind::kMissing && oi.kind != hal::FileKind::kMissing &&
-		     oi.device == i.device && oi.inode == i.inode)) {
-			*err = label(what, path) + ": named twice as an output of this run";
-			return false;
-		}
+	if (targets_.count(target) ||
+	    (i.kind != hal::FileKind::kMissing && existing_.count({i.device, i.inode}))) {
+		*err = label(what, path) + ": named twice as an output of this run";
+		return false;
 	}
 	const fs::path tp(target);
 	const std::string dir = tp.parent_path().string();
@@ -94,6 +90,9 @@ bool RunOutputs::add(const std::string &path, std::string *tmpPath, std::string 
 		return false;
 	}
 	outs_.push_back({target, tmp, nullptr});
+	targets_.insert(target);
+	if (i.kind != hal::FileKind::kMissing)
+		existing_.insert({i.device, i.inode});
 	*tmpPath = tmp;
 	return true;
 }
@@ -157,6 +156,8 @@ bool RunOutputs::commit(std::string *err)
 		}
 	}
 	outs_.clear();
+	targets_.clear();
+	existing_.clear();
 	return true;
 }
 
@@ -168,6 +169,8 @@ void RunOutputs::discard()
 		hal::discardTemp(o.tmp);
 	}
 	outs_.clear();
+	targets_.clear();
+	existing_.clear();
 }
 
 bool writeText(const std::string &path, const std::string &text, std::string *err)

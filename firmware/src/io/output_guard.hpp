@@ -17,6 +17,7 @@
 // adopts it the same way: openFile() up front, fwrite() per packet, commit() at a clean stop.
 #include <cstdint>
 #include <cstdio>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -62,6 +63,8 @@ private:
 	};
 	std::vector<std::pair<uint64_t, uint64_t>> inputs_; // (device, inode)
 	std::vector<Output> outs_;
+	std::set<std::string> targets_;			     // resolved target paths
+	std::set<std::pair<uint64_t, uint64_t>> existing_; // (device, inode) of targets that exist
 };
 
 // Writes text to path (a temporary from RunOutputs::add), truncating. False with *err set.
