@@ -21,7 +21,8 @@ struct ReplayOptions {
 	std::vector<FrameCallback> callbacks;
 };
 
-// Runs the take, writes the CSV atomically (PATH.tmp, renamed on success) and prints the
+// Runs the take, writes the CSV and the other outputs through RunOutputs (temporaries
+// renamed only when the whole run succeeded; no output may name an input) and prints the
 // summary to `summary`. Returns the process exit code (0 on success); errors go to *err.
 [[nodiscard]] int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err);
 
