@@ -7,7 +7,7 @@
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev)
+      libeigen3-dev clang-14 libclang-rt-14-dev)
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu
          binutils-arm-linux-gnueabihf)

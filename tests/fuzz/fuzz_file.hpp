@@ -1,0 +1,29 @@
+#pragma once
+// The readers that take a path get the fuzzer's bytes through one scratch file.
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+namespace mocapi::fuzz {
+
+inline const std::string &scratchPath(const char *suffix)
+{
+	static const std::string p = "/tmp/mocapi_fuzz_" + std::to_string(::getpid()) + suffix;
+	return p;
+}
+
+inline const std::string &writeScratch(const uint8_t *data, size_t size, const char *suffix = "")
+{
+	const std::string &p = scratchPath(suffix);
+	std::FILE *f = std::fopen(p.c_str(), "wb");
+	if (f) {
+		if (size)
+			std::fwrite(data, 1, size, f);
+		std::fclose(f);
+	}
+	return p;
+}
+
+} // namespace mocapi::fuzz
