@@ -1,27 +1,39 @@
 #pragma once
 // From per-camera blobs to six identified 3D markers and four joint rotations.
 //
-// One Tracker per stereo pair. Per frame: back-project every blob (through its rim centre,
-// rim.hpp, when the rim is clean, else its centroid), form every stereo pairing of
-// same-colour blobs (gated by ray gap, reprojection error, working volume and the blob's
-// expected image size at the triangulated depth; a rim whose radius fits the depth vouches
-// for a partly hidden or clipped blob), place a ball hidden down to a sliver in one view on
-// the other view's rim ray where its expected circle runs along the sliver's outline, split a
-// merged blob of two tracked same-colour balls by their predicted circles, add single-view
-// candidates (a good blob's ray against the bone-length sphere around its parent marker;
-// measured when the other view's sliver agrees with the point), then pick
-// the jointly cheapest assignment of candidates to the six markers (both arms, all three
-// colours at once, branch and bound). The cost mixes distance to the constant-velocity
-// prediction, bone-length consistency, the ray gap and status penalties; identity rules
-// (shoulders by side of the body midline, elbow/hand by kinematic chain) apply when a
-// marker has no prediction. Unseen markers are predicted (damped) for a short time, then
-// missing. Measured and single-view positions go through a One Euro filter.
+// One Tracker per stereo pair, a façade over nine stages (dsp/src/tracker_*.hpp, each stating
+// its inputs and outputs; the state they hand each other is in tracker_state.hpp). Per frame:
+//  8 tracks: predict every tracked marker (constant velocity, damped beyond dampUs; dropped
+//    after predictUs unseen);
+//  1 views: back-project every blob through its rim centre (rim.hpp) when the rim is clean,
+//    else its centroid; note the depth-independent shape verdicts (elongated, clipped);
+//  2 ball model: how a ball at a depth would look (area and box against pi r^2 times the
+//    learned segmentation scale, rim radius, outline agreement) - used by the stages below;
+//  3 stereo: form every pairing of same-colour blobs (gated by ray gap, reprojection error,
+//    working volume and the blobs' shape at the triangulated depth; a rim whose radius fits
+//    the depth vouches for a partly hidden or clipped blob, a bitten rim is refitted at the
+//    depth's radius), plus every usable blob as a single-view observation;
+//  4 fragment: place a ball hidden down to a sliver in one view (or whose rim disagrees with
+//    the other view's on the ball's size) on the other view's rim ray, where its expected
+//    circle runs along the sliver's outline;
+//  5 merged: split a blob holding two tracked same-colour balls by their predicted circles;
+//  6 assignment: pick the jointly cheapest explanation of the six markers (both arms, all three
+//    colours at once, branch and bound). The cost mixes distance to the prediction, bone-length
+//    consistency, the ray gap and status penalties; a single view is placed on the bone-length
+//    sphere around its parent marker (measured when the other view's sliver agrees); identity
+//    rules (shoulders by side of the body midline, elbow/hand by kinematic chain, re-acquisition
+//    within reach of the last firm position) apply when a marker has no prediction;
+//  7 body model: learn bone lengths, the body midline and each colour's segmentation scale;
+//  8 tracks: update positions and velocities, One Euro filter measured and single-view
+//    positions; unseen markers are reported predicted for a short time, then missing;
+//  9 joints: four joint rotations from the filtered markers.
 //
 // Memory: everything lives inside the Tracker object (fixed arrays, no heap):
 //   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
-//                     + 6 (sizeof(OneEuro3) + 72) + 8 (4 kBoneSamplesMax + 12) + ~4.2 KiB scratch
-// (kMaxObs = 11 candidates and kMaxHyps = 121 pairs of them per colour, rays, blob verdicts):
-// 8384 bytes on x86-64 (static_assert'ed below as <= kTrackerMaxBytes).
+//                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.2 KiB scratch
+//   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
+//   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
+// 8384 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
@@ -35,6 +47,7 @@
 #include "dsp/geometry.hpp"
 #include "dsp/one_euro.hpp"
 #include "dsp/pose.hpp"
+#include "dsp/tracker_state.hpp"
 
 namespace mocapi::dsp {
 
@@ -59,8 +72,7 @@ inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from
 // last firm position): a seated actor's shoulders barely move, limbs faster.
 inline constexpr int32_t kTrackReacqShoulderMmPerS = 500;
 inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
-inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone
-inline constexpr int kBoneSamplesMax = 64;                       // upper bound of boneLearnFrames
+inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone (<= kBoneSamplesMax)
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
 inline constexpr int32_t kTrackMinBoneMmQ16 = 100 << 16;         // plausible bones before learning
@@ -124,7 +136,7 @@ enum TrackBlobBits : uint8_t {
 enum class PairVerdict : uint8_t {
 	kAbsent = 0,   // one of the blobs does not exist
 	kOk,           // a candidate
-	kPartial,      // a candidate after re-centring a partly hidden blob from its bbox
+	kPartial,      // a candidate located by the rim of a partly hidden or clipped blob, or by a fragment
 	kNoPoint,      // rays (near) parallel or meeting behind a camera
 	kGap,          // ray gap above the gate
 	kVolume,       // outside the working volume
@@ -141,7 +153,7 @@ struct TrackerDebug {
 	int64_t bestCostQ16;                                 // cost of the chosen assignment, mm q16
 	uint32_t evaluated;                                  // full assignments evaluated this frame
 	bool bonesLearned;                                   // all five lengths learned
-	bool partial[kNumMarkers];                           // measured from re-centred partial blobs
+	bool partial[kNumMarkers];                           // measured by rims of partial blobs, a fragment or a split
 };
 
 // Bones (learned lengths): per arm upper (shoulder-elbow) and fore (elbow-hand), plus width.
@@ -157,115 +169,29 @@ public:
 	void update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out);
 
 	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
-	[[nodiscard]] bool boneLearned(int bone) const { return bones_[bone].learned; }
-	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return bones_[bone].lengthMmQ16; }
+	[[nodiscard]] bool boneLearned(int bone) const { return body_.bones[bone].learned; }
+	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return body_.bones[bone].lengthMmQ16; }
 	// Blob area / (pi r^2) of a colour, q16: learned, else the mean of the learned colours, else 1.0.
-	[[nodiscard]] bool areaScaleLearned(int colour) const { return areaStat_[colour].learned; }
-	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return areaScaleQ16_[colour]; }
+	[[nodiscard]] bool areaScaleLearned(int colour) const { return body_.areaStat[colour].learned; }
+	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return body_.areaScaleQ16[colour]; }
 
 	// none + stereo pairings + single views + one split of a merged blob per arm
-	static constexpr int kMaxObs = 1 + kBlobsPerClass * kBlobsPerClass + 2 * kBlobsPerClass + 2;  // 11
-	static constexpr int kMaxHyps = kMaxObs * kMaxObs;                                              // 121
+	static constexpr int kMaxObs = trk::kMaxObs;    // 11
+	static constexpr int kMaxHyps = trk::kMaxHyps;  // 121
 
 private:
-	struct Obs {
-		uint8_t kind = 0;      // kObsNone, kObsStereo, kObsSingle
-		uint8_t view = 0;      // single: the view it came from
-		int8_t blob[2] = {-1, -1};
-		Vec3i pMmQ16;          // stereo point
-		int32_t gapMmQ16 = 0;
-		int32_t reprojPxQ16 = 0;
-		int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
-		bool partial = false;   // stereo located by rims of partial blobs or by a fragment
-		bool fragment = false;  // one view was a fragment (fragmentAlongRay): weak depth
-		int8_t splitArm = -1;   // >= 0: one ball of a merged blob, for this arm only (splitMerged)
-	};
-	struct Hyp {
-		uint8_t a = 0, b = 0;  // obs index for the left-arm and right-arm marker
-		int32_t lbQ16 = 0;
-	};
-	struct Cand {
-		Vec3i pMmQ16;
-		TrackStatus status = TrackStatus::kMissing;
-		int32_t reprojPxQ16 = 0;
-		bool rayOnly = false;  // single view whose depth leans on the prediction (no sphere, or grazing)
-		bool depthPredicted = false;  // no sphere at all: the depth is the prediction's (reported kPredicted)
-	};
-	struct Track {
-		bool alive = false;          // seen within predictUs
-		Vec3i posMmQ16;              // last measured/single-view position (raw)
-		Vec3i velMmPerSQ16;          // mm/s q15_16
-		uint64_t seenUs = 0;         // time of posMmQ16
-		uint64_t anchorUs = 0;       // last stereo or bone-sphere position (ray-only ones drift)
-		Vec3i anchorMmQ16;           // that position
-		bool anchored = false;       // anchorMmQ16 is set (kept after the track is lost)
-		bool hasVel = false;
-		TrackStatus last = TrackStatus::kMissing;
-	};
-	struct Bone {
-		int32_t samples[kBoneSamplesMax] = {};
-		int count = 0;
-		bool learned = false;
-		int32_t lengthMmQ16 = 0;
-	};
-
-	void prepareView(int view, const DetectResult &det);
-	void buildObs(int colour);
-	void buildHyps(int colour);
-	void search();
-	// Cost of explaining marker m with obs o; false when the explanation is impossible.
-	[[nodiscard]] bool evalMarker(int m, const Obs &o, const Cand *parent, const Cand *peer,
-				      Cand *out, int64_t *cost);
-	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost);
-	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
-	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int blob, const Vec3i &p, int32_t *ratioQ16) const;
-	[[nodiscard]] bool rimFits(int view, int colour, int blob, const Vec3i &p) const;
-	[[nodiscard]] int outlineScore(int view, int blob, int colour, const Vec3i &p, int32_t tolQ16,
-				       int32_t scaleQ16) const;
-	[[nodiscard]] int outlineAgreement(int view, int blob, int colour) const;
-	void splitMerged(int colour, int *numObs);
-	[[nodiscard]] bool fixedRadiusCentre(int view, int colour, int blob, int64_t rsQ16, int32_t u0, int32_t v0,
-					     int32_t otherU, int32_t otherV, int64_t otherRsQ16, int32_t *uOut,
-					     int32_t *vOut) const;
-	[[nodiscard]] bool ballInMerged(int view, int colour, int blob, int arm, int32_t *uQ16, int32_t *vQ16) const;
-	[[nodiscard]] bool fragmentAlongRay(int goodView, int goodBlob, int fragView, int fragBlob, int colour,
-					    const Vec3i &start, const Vec3i *keep, Vec3i *out) const;
-	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16,
-				       Vec3i *out, bool *rayOnly, bool *depthPredicted) const;
-	[[nodiscard]] bool inVolume(const Vec3i &p) const;
-	[[nodiscard]] int32_t boneTol(int bone) const;
-	void learnBones();
-	void learnArea();
-	void addBoneSample(int bone, int32_t lenMmQ16);
-	void commit(uint64_t tUs, PoseFrame *out);
-
 	CameraQ cam_[2];
 	TrackerConfig cfg_;
 	TrackerDebug debug_ = {};
-	Track track_[kNumMarkers];
-	OneEuro3 euro_[kNumMarkers];
-	Bone bones_[kNumBones];
-	Bone areaStat_[kNumColours];            // raw area ratio samples (q16), "length" = median
-	int32_t areaScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};
-	int32_t radiusScaleQ16_[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};  // sqrt of the above
-	bool areaKnown_[kNumColours] = {};      // own or borrowed scale: the tight bounds apply
-	int32_t midlineXMmQ16_ = 0;
+	trk::Tracks tracks_;
+	trk::BodyModel body_;
 	uint32_t frame_ = 0;
 
-	// Per-frame scratch.
-	const Blob *blobs_[2][kNumColours][kBlobsPerClass] = {};
-	RayQ rays_[2][kNumColours][kBlobsPerClass];          // through the rim centre if usable, else the centroid
-	RayQ centroidRays_[2][kNumColours][kBlobsPerClass];
-	bool useRim_[2][kNumColours][kBlobsPerClass] = {};
-	uint8_t shapeBits_[2][kNumColours][kBlobsPerClass] = {};
-	Vec3i pred_[kNumMarkers];
-	bool hasPred_[kNumMarkers] = {};
-	Obs obs_[kNumColours][kMaxObs];
-	int numObs_[kNumColours] = {};
-	Hyp hyps_[kNumColours][kMaxHyps];
-	int numHyps_[kNumColours] = {};
-	Cand best_[kNumMarkers];
-	uint8_t bestObs_[kNumMarkers] = {};
+	// Per-frame scratch, handed from stage to stage.
+	trk::ViewBlobs views_;
+	trk::Predictions pred_;
+	trk::Observations obs_;
+	trk::Assignment best_;
 	uint64_t nowUs_ = 0;
 };
 

@@ -145,6 +145,33 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 #endif
 	if (traceFile)
 		callbacks.push_back(traceWriter(traceFile));
+	// Pose packets: flags tracking | calibrated | background (a take session always has its
+	// calibration and its learned background).
+	wire::PoseOutputs outputs;
+	if (!outputs.open(opt.wire, err))
+		return 2;
+	const bool realtime = opt.rate == ReplayOptions::Rate::kRealtime ||
+			      (opt.rate == ReplayOptions::Rate::kDefault && outputs.sends());
+	uint64_t wallT0 = 0, takeT0 = 0;
+	if (outputs.any()) {
+		callbacks.push_back([&](const FrameContext &ctx, std::string *e) {
+			if (realtime) {
+				if (ctx.index == 0) {
+					wallT0 = hal::monotonicNs();
+					takeT0 = ctx.tUs;
+				} else if (ctx.tUs > takeT0) {
+					hal::sleepUntilNs(wallT0 + (ctx.tUs - takeT0) * 1000u);
+				}
+			}
+			if (!outputs.sendPose(*ctx.pose,
+					      MC_FLAG_TRACKING | MC_FLAG_CALIBRATED | MC_FLAG_BACKGROUND,
+					      hal::monotonicNs())) {
+				*e = "--capture: write failed";
+				return false;
+			}
+			return true;
+		});
+	}
 	const bool bar = opt.progress && hal::isTerminal(2);
 	if (bar)
 		callbacks.push_back(progressBar(s.reader.expectedFrames()));
@@ -167,6 +194,8 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 		*err = csvPath + ": write failed";
 		return 1;
 	}
+	if (!outputs.finish(2'000'000'000u, err))
+		return 1;
 
 	// With ground truth beside the take (synthesized takes), score the run and give the
 	// plot its error panel.
@@ -221,6 +250,7 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 		std::fprintf(summary, "plot: %s\n", opt.plotPath.c_str());
 	if (!opt.overlayDir.empty())
 		std::fprintf(summary, "overlays: %s/\n", opt.overlayDir.c_str());
+	std::fputs(outputs.summary().c_str(), summary);
 	if (haveTruth)
 		std::fputs(formatScore(score, scoreOpt).c_str(), summary);
 	return 0;
