@@ -1,17 +1,21 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 / Raspberry Pi OS packages mocapi needs to build and test.
-# Idempotent: installs only what is missing. Usage: tools/deps.sh [host|cross]
-#   host   compilers, CMake, GoogleTest sources, Google Benchmark, libpng,
-#          header-only CLI11 and Eigen (also used by cross builds, see tools/cmake/MocapiThirdParty.cmake),
-#          python3 (tests/wire/decode_packets.py, stdlib only),
-#          libturbojpeg (the synthesizer's MJPEG round trip),
-#          and two development-only tools: OpenCV for the side-by-side benchmark
-#          (tools/bench, never linked into mocapi) and valgrind for instruction counts
-#   cross  host + aarch64/armhf cross compilers and qemu-user (to run ARM tests here)
+# Idempotent: installs only what is missing. Usage: tools/deps.sh [host|dev|cross]
+#   host   what building and running needs (tools/demo.sh): compilers, CMake, GoogleTest
+#          sources, Google Benchmark, libpng, header-only CLI11 and Eigen (also used by cross
+#          builds, see tools/cmake/MocapiThirdParty.cmake), libturbojpeg (the synthesizer's
+#          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only)
+#   dev    host + development-only tools, never linked into mocapi: OpenCV for the
+#          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
+#          with its runtime for the fuzzers and sanitizers (tools/fuzz)
+#   cross  dev + aarch64/armhf cross compilers and qemu-user (to run ARM tests here)
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev python3 libturbojpeg0-dev libopencv-dev valgrind)
+      libeigen3-dev python3 libturbojpeg0-dev)
+if [ "$what" = dev ] || [ "$what" = cross ]; then
+  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev)
+fi
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu
          binutils-arm-linux-gnueabihf)

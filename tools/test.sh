@@ -16,7 +16,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
-bash tools/deps.sh "$([ "${MOCAPI_NO_CROSS:-0}" = 1 ] && echo host || echo cross)"
+bash tools/deps.sh "$([ "${MOCAPI_NO_CROSS:-0}" = 1 ] && echo dev || echo cross)"
 
 timings=()
 stage_start=$SECONDS
