@@ -5,6 +5,7 @@
 #include "tracker_assign.hpp"
 #include "tracker_ball.hpp"
 #include "tracker_body.hpp"
+#include "tracker_confidence.hpp"
 #include "tracker_joints.hpp"
 #include "tracker_merged.hpp"
 #include "tracker_stereo.hpp"
@@ -54,11 +55,12 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 	trk::learnArea(ball, obs_, best_, &body_);
 	trk::learnBones(cfg_, obs_, best_, &body_, &debug_);
 	trk::updateTracks(best_, pred_, tUs, &tracks_, out);
+	trk::estimateErrors(ball, obs_, best_, tracks_, tUs, out);
 	trk::armJointsFromMarkers(cfg_, body_, out);
 }
 
 static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");
-// The split into stages kept the façade's layout: 8384 bytes on LP64 targets.
-static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8384, "Tracker changed size");
+// 8520 bytes on LP64 targets (sizeof(Obs) = 36: locator views and fragment stretch per observation).
+static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8520, "Tracker changed size");
 
 } // namespace mocapi::dsp

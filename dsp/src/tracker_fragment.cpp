@@ -28,7 +28,7 @@ constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally 
 // caller keeps its point.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55; t in mm q15_16.
 bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, int g, int bg, int f, int bf, int c,
-		      const Vec3i &start, const Vec3i *keep, Vec3i *out)
+		      const Vec3i &start, const Vec3i *keep, Vec3i *out, int *stretchSteps)
 {
 	const TrackerConfig &cfg = ball.cfg();
 	const ViewBlobs &vb = ball.views();
@@ -89,6 +89,7 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, int g, int
 	}
 	if (hi - lo > (predM < 0 ? kFragmentMaxStretch : kFragmentMaxStretchPred))
 		return false;
+	*stretchSteps = hi - lo;
 	if (predM < 0) {
 		*out = mid;
 		return true;

@@ -5,7 +5,8 @@
 // In: the ball model (stage 2) for cameras, blobs and outline scores; this frame's predictions
 // (to choose among equally good depths); the good blob (g, bg), the fragment (f, bf), the
 // colour, a start point on the ray and optionally a point to keep (both rims' triangulation).
-// Out: true and the ball's centre, or false (no depth explains the fragment, the stretch of
+// Out: true, the ball's centre and the stretch of depths (2 mm steps) that explain the
+// fragment within one outline point of the best, or false (no depth explains the fragment, the stretch of
 // good depths is too long to trust, or the kept point explains it nearly as well).
 // Owns nothing; its stack holds 151 scores.
 #include "dsp/tracker.hpp"
@@ -15,6 +16,6 @@ namespace mocapi::dsp::trk {
 
 [[nodiscard]] bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, int goodView, int goodBlob,
 				    int fragView, int fragBlob, int colour, const Vec3i &start, const Vec3i *keep,
-				    Vec3i *out);
+				    Vec3i *out, int *stretchSteps);
 
 } // namespace mocapi::dsp::trk

@@ -108,6 +108,7 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 			// One rim fits, the other blob is a fragment of the ball (or its rim is in doubt):
 			// place the ball on the good view's ray by the fragment's outline.
 			bool fragment[2] = {false, false};
+			int stretch = 0;
 			const int fv = rim[0] != rim[1] ? (rim[0] ? 1 : 0) : doubt;
 			if (t.valid && fv >= 0) {
 				const int f = fv, g = 1 - f;
@@ -118,7 +119,7 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				const uint8_t bits = ball.judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
 				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{body.areaScaleQ16[c]} * kFragmentMaxShareQ16;
 				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
-				    fragmentAlongRay(ball, pred, g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p)) {
+				    fragmentAlongRay(ball, pred, g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p, &stretch)) {
 					fragment[f] = true;
 					rim[f] = false;
 					hasRef[f] = false;
@@ -197,6 +198,8 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 			o.reprojPxQ16 = static_cast<int32_t>(err);
 			o.partial = partial;
 			o.fragment = fragment[0] || fragment[1];
+			o.rimViews = static_cast<uint8_t>((rim[0] || hasRef[0] ? 1 : 0) | (rim[1] || hasRef[1] ? 2 : 0));
+			o.fragmentStretch = static_cast<uint8_t>(stretch);
 			o.lbQ16 = partial ? sat32(int64_t{gap} + cfg.partialPenaltyMmQ16) : gap;
 		}
 	}

@@ -43,12 +43,22 @@ struct MarkerEstimate {
 	// The depth along the camera ray comes from the track, not this frame's views: predicted
 	// markers, and single views at grazing incidence on their bone sphere.
 	bool depthFromTrack = false;
+	// Estimated 3D error of posMmQ16, mm q15_16 (tracker_confidence.hpp): an upper bound the
+	// true error stays below for about 95 % of seen markers. 0 when missing.
+	int32_t errMmQ16 = 0;
 };
 
-// Seen in this frame, position and depth: what the poses CSV reports as ok = 1.
+// A seen marker whose estimated error exceeds this is not trusted as a measurement: the
+// estimate flags a doubtful locator (rim and centroid disagreeing on a whole blob, a fragment
+// whose depth is ambiguous, a grazing bone sphere), where a wrong position is likelier than
+// a slightly inaccurate one.
+inline constexpr int32_t kTrustedErrMmQ16 = 40 << 16;
+
+// Seen in this frame, position and depth, and trusted: what the poses CSV reports as ok = 1.
 [[nodiscard]] constexpr bool seenThisFrame(const MarkerEstimate &m)
 {
-	return (m.status == TrackStatus::kMeasured || m.status == TrackStatus::kSingleView) && !m.depthFromTrack;
+	return (m.status == TrackStatus::kMeasured || m.status == TrackStatus::kSingleView) && !m.depthFromTrack &&
+	       m.errMmQ16 <= kTrustedErrMmQ16;
 }
 
 struct JointEstimate {

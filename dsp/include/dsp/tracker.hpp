@@ -30,10 +30,10 @@
 //
 // Memory: everything lives inside the Tracker object (fixed arrays, no heap):
 //   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
-//                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.2 KiB scratch
+//                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.3 KiB scratch
 //   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
 //   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
-// 8384 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
+// 8520 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared

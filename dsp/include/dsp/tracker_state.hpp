@@ -91,6 +91,8 @@ struct Obs {
 	bool partial = false;   // stereo located by rims of partial blobs or by a fragment
 	bool fragment = false;  // one view was a fragment (fragmentAlongRay): weak depth
 	int8_t splitArm = -1;   // >= 0: one ball of a merged blob, for this arm only (splitMerged)
+	uint8_t rimViews = 0;   // stereo: bit v set when view v was located by its rim (or a refit)
+	uint8_t fragmentStretch = 0;  // fragment: depths explaining it as well as the chosen one, 2 mm steps
 };
 
 // Obs index for the left-arm and right-arm marker of one colour.

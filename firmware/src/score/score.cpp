@@ -118,7 +118,7 @@ bool scoreTake(const CsvTable &truth, const CsvTable &poses, const ScoreOptions 
 	using dsp::kNumMarkers;
 	constexpr int kJ = dsp::kNumJoints;
 	struct MarkerCols {
-		int tx, ty, tz, lpx, rpx, px, py, pz, ok;
+		int tx, ty, tz, lpx, rpx, px, py, pz, ok, err;
 	} mc[kNumMarkers];
 	struct JointCols {
 		int w, x, y, z, ok;
@@ -140,6 +140,7 @@ bool scoreTake(const CsvTable &truth, const CsvTable &poses, const ScoreOptions 
 		    !need(poses, n + "_x", "poses", &mc[m].px) || !need(poses, n + "_y", "poses", &mc[m].py) ||
 		    !need(poses, n + "_z", "poses", &mc[m].pz) || !need(poses, n + "_ok", "poses", &mc[m].ok))
 			return false;
+		mc[m].err = poses.column(n + "_err");  // optional: older CSVs have none
 	}
 	for (int j = 0; j < kJ; ++j) {
 		const std::string n = dsp::kJointNames[j];
@@ -182,6 +183,11 @@ bool scoreTake(const CsvTable &truth, const CsvTable &poses, const ScoreOptions 
 			pf.worstErrMm = std::max(pf.worstErrMm, e);
 			if (e > opt.grossErrMm)
 				++r.grossErrors;
+			if (mc[m].err >= 0) {
+				++r.errEstimated;
+				if (e <= poses.at(f, mc[m].err))
+					++r.errCovered;
+			}
 			const int other = (m + 3) % kNumMarkers;  // same colour, other arm
 			if (vis[other] && norm(sub(pp[m], tp[other])) < e)
 				++r.identitySwaps;
@@ -233,18 +239,23 @@ bool scoreTake(const CsvTable &truth, const CsvTable &poses, const ScoreOptions 
 
 std::string formatScore(const ScoreReport &r, const ScoreOptions &opt)
 {
-	char buf[768];
+	char cover[128] = "";
+	if (r.errEstimated > 0)
+		std::snprintf(cover, sizeof cover, "  M_err covers  %zu of %zu reported markers (%.1f %%)\n", r.errCovered,
+			      r.errEstimated, 100.0 * double(r.errCovered) / double(r.errEstimated));
+	char buf[896];
 	std::snprintf(buf, sizeof buf,
 		      "accuracy vs truth (%zu frames; markers counted where >= %.0f px show in both views):\n"
 		      "  3D error      RMS %.2f mm, 95th percentile %.2f mm, worst %.2f mm\n"
 		      "  reported      %zu of %zu visible markers (%.1f %%)\n"
 		      "  correct pose  %zu of %zu frames (%.1f %%; every visible bone within %.0f deg)\n"
 		      "  identity      %zu swapped marker-frames\n"
-		      "  ok=1 beyond %.0f mm  %zu marker-frames\n",
+		      "  ok=1 beyond %.0f mm  %zu marker-frames\n"
+		      "%s",
 		      r.frames, opt.minVisiblePx, r.rmsMm, r.p95Mm, r.maxMm, r.reportedMarkers,
 		      r.visibleMarkers, 100.0 * r.reportedShare(), r.correctPoseFrames, r.poseFrames,
 		      100.0 * r.correctPoseShare(), opt.maxBoneErrDeg, r.identitySwaps,
-		      opt.grossErrMm, r.grossErrors);
+		      opt.grossErrMm, r.grossErrors, cover);
 	return buf;
 }
 

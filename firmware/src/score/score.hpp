@@ -16,6 +16,8 @@
 //    arm's marker of the same colour than to its own (both visible).
 //  - A *gross error*: a visible marker reported ok = 1 more than `grossErrMm` from its
 //    true position (a confidently wrong marker; the target is none).
+//  - *Error cover*: where the poses CSV has M_err columns, the share of visible reported
+//    markers whose 3D error is at most their M_err (the estimate is meant to cover ~95 %).
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -57,6 +59,8 @@ struct ScoreReport {
 	size_t correctPoseFrames = 0;
 	size_t identitySwaps = 0;      // marker-frames
 	size_t grossErrors = 0;        // visible, reported, more than grossErrMm off (marker-frames)
+	size_t errEstimated = 0;       // visible, reported, with an M_err column
+	size_t errCovered = 0;         // of those, error <= M_err
 	std::vector<PerFrameScore> perFrame;
 
 	[[nodiscard]] double reportedShare() const

@@ -70,7 +70,7 @@ std::string posesCsvHeader()
 {
 	std::string h = "frame,t_us";
 	for (const char *m : dsp::kMarkerNames)
-		for (const char *c : {"_x", "_y", "_z", "_ok"})
+		for (const char *c : {"_x", "_y", "_z", "_ok", "_err"})
 			h += std::string(",") + m + c;
 	for (const char *j : dsp::kJointNames)
 		for (const char *c : {"_w", "_x", "_y", "_z", "_ok"})
@@ -90,6 +90,11 @@ void appendPosesCsvRow(std::string *s, const dsp::PoseFrame &p)
 			appendFixed(s, v, dsp::kQ16, 2);
 		}
 		s->append(dsp::seenThisFrame(m) ? ",1" : ",0");
+		s->push_back(',');
+		if (m.status == dsp::TrackStatus::kMissing)
+			s->append("-1");
+		else
+			appendFixed(s, m.errMmQ16, dsp::kQ16, 2);
 	}
 	for (int k = 0; k < dsp::kNumJoints; ++k) {
 		const dsp::JointEstimate &j = p.joints[k];

@@ -1,0 +1,205 @@
+// Confidence: each marker's estimated 3D error (tracker_confidence.hpp).
+#include "tracker_confidence.hpp"
+
+#include "dsp/vec.hpp"
+#include "tracker_common.hpp"
+
+namespace mocapi::dsp::trk {
+
+namespace {
+
+constexpr int32_t kBasePxQ16 = 1 << 14;              // 1/4 px: a whole blob's centre under noise and compression
+constexpr int32_t kOutlinePxQ16 = 81920;             // round(1.25 * 2^16): a fragment's outline tolerance (tracker_fragment)
+constexpr int kRimWellCoveredOctants = 6;            // of 8: fewer leave the centre less pinned down
+constexpr int32_t kBoneSigmaMmQ16 = 5 << 16;         // learned bone length against the true one
+constexpr int32_t kShoulderCentreErrMmQ16 = 5 << 16;   // peer shoulder's error, when on its width sphere
+constexpr int32_t kRayOnlyMmQ16 = 30 << 16;          // depth leaning on the prediction
+constexpr int32_t kPredBaseMmQ16 = 20 << 16;         // a prediction's error at no age
+constexpr int32_t kMinCosQ16 = kOneQ16 / 4;          // incidence on a sphere: cos clamped here
+constexpr int32_t kMinSinQ16 = kOneQ16 / 16;         // angle between lines of sight: sin clamped here
+constexpr int64_t kMaxPxQ16 = int64_t{1} << 24;      // pixel uncertainties clamped (256 px)
+constexpr int64_t kMaxErrMmQ16 = int64_t{4000} << 16;  // estimates clamped (beyond any use)
+constexpr int32_t kFragmentStepMmQ16 = 2 << 16;      // tracker_fragment's step along the ray
+constexpr int64_t kSizeSlackQ16 = 75366;             // round(1.15 * 2^16): blob radius over the expected one tolerated
+
+int popcount8(uint8_t b)
+{
+	int n = 0;
+	for (; b; b = static_cast<uint8_t>(b & (b - 1)))
+		++n;
+	return n;
+}
+
+// Pixel uncertainty of view v's locator for blob b judged at p (see the header's model).
+int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, bool usedRim, int32_t rPxQ16,
+		     int32_t reprojPxQ16)
+{
+	const Blob &bl = ball.blob(v, c, b);
+	int32_t ratio = 0;
+	const uint8_t bits = ball.judgeBlob(v, c, b, p, &ratio);
+	int64_t u = kBasePxQ16 + int64_t{reprojPxQ16};
+	if (bl.rim.rQ16 > 0) {
+		if (usedRim)
+			u += int64_t{bl.rim.rmsQ16} * (popcount8(bl.rim.octants) >= kRimWellCoveredOctants ? 1 : 2);
+		const int64_t du = clampDiff(int64_t{bl.rim.cxQ16} - bl.cxQ16);
+		const int64_t dv = clampDiff(int64_t{bl.rim.cyQ16} - bl.cyQ16);
+		const int64_t d = isqrt64(static_cast<uint64_t>(du * du + dv * dv));
+		u += bits == 0 ? d : d / 8;
+	}
+	if (!usedRim && (bits & kBlobSmall))
+		u += rPxQ16 / 2;
+	return u < kMaxPxQ16 ? u : kMaxPxQ16;
+}
+
+// A blob larger than a ball at p would show (beyond kSizeSlack; a smaller one may be hidden
+// in part) puts the ball nearer its camera: the apparent radius scales as 1 / distance, so the
+// depth its size implies differs from p's by distance * (1 - slack * expected / seen radius).
+int64_t sizeDepthMmQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, int32_t rPxQ16)
+{
+	const Blob &bl = ball.blob(v, c, b);
+	// Seen equal-area radius, q16: sqrt(area / pi) = sqrt(area * 2^32 * 20861 / 2^16) with
+	// 20861 = round(2^16 / pi); area < 2^20 keeps the product below 2^52.
+	const int64_t seen = isqrt64(static_cast<uint64_t>(bl.area) * 20861u << 16);
+	const int64_t expected = (int64_t{rPxQ16} * ball.body().radiusScaleQ16[c]) >> kQ16;
+	const int64_t tolerated = (expected * kSizeSlackQ16) >> kQ16;
+	if (seen <= tolerated || seen <= 0)
+		return 0;
+	const int64_t d = dist3(p, ball.views().ray[v][c][b].originMmQ16);
+	return d - d * tolerated / seen;
+}
+
+// mm per pixel at p in view v (marker radius over its apparent radius), q16; 0 if not projectable.
+int64_t mmPerPxQ16(const BallModel &ball, int v, int c, const Vec3i &p, int32_t *rPxQ16)
+{
+	const int32_t r = ball.cfg().markerRadiusMmQ16[c];
+	*rPxQ16 = apparentRadiusPxQ16(ball.cam(v), p, r);
+	if (*rPxQ16 <= 0)
+		return 0;
+	const int64_t m = (int64_t{r} << kQ16) / *rPxQ16;
+	return m < kMaxPxQ16 ? m : kMaxPxQ16;
+}
+
+// sin of the angle at p between the lines of sight from the two origins, q16, clamped below.
+int32_t sinBetweenQ16(const Vec3i &p, const Vec3i &o0, const Vec3i &o1)
+{
+	const int64_t ax = clampDiff(int64_t{p.x} - o0.x) >> kQ16, ay = clampDiff(int64_t{p.y} - o0.y) >> kQ16,
+		      az = clampDiff(int64_t{p.z} - o0.z) >> kQ16;
+	const int64_t bx = clampDiff(int64_t{p.x} - o1.x) >> kQ16, by = clampDiff(int64_t{p.y} - o1.y) >> kQ16,
+		      bz = clampDiff(int64_t{p.z} - o1.z) >> kQ16;
+	const int64_t cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
+	const int64_t cross = isqrt64(static_cast<uint64_t>(cx * cx + cy * cy + cz * cz));
+	const int64_t la = isqrt64(static_cast<uint64_t>(ax * ax + ay * ay + az * az));
+	const int64_t lb = isqrt64(static_cast<uint64_t>(bx * bx + by * by + bz * bz));
+	if (la == 0 || lb == 0)
+		return kMinSinQ16;
+	const int64_t s = (cross << kQ16) / (la * lb);
+	return s < kMinSinQ16 ? kMinSinQ16 : static_cast<int32_t>(s > kOneQ16 ? kOneQ16 : s);
+}
+
+int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &p)
+{
+	const ViewBlobs &vb = ball.views();
+	int64_t lat[2] = {0, 0};
+	int32_t rPx[2] = {0, 0};
+	int64_t mpp[2] = {0, 0};
+	for (int v = 0; v < 2; ++v) {
+		mpp[v] = mmPerPxQ16(ball, v, c, p, &rPx[v]);
+		if (mpp[v] == 0)
+			return kMaxErrMmQ16;
+	}
+	const int32_t s = sinBetweenQ16(p, vb.ray[0][c][o.blob[0]].originMmQ16, vb.ray[1][c][o.blob[1]].originMmQ16);
+	const int64_t stretchQ16 = kOneQ16 + (int64_t{kOneQ16} << kQ16) / s;  // 1 + 1 / sin
+	const int32_t radius = ball.cfg().markerRadiusMmQ16[c];
+	if (o.fragment) {
+		// The good view's ray holds the centre; the fragment's outline sets the depth.
+		const int g = (o.rimViews & 1) ? 0 : 1, f = 1 - g;
+		const int64_t lg = (locatorPxQ16(ball, g, c, o.blob[g], p, true, rPx[g], 0) * mpp[g]) >> kQ16;
+		const int64_t lf = (int64_t{kBasePxQ16 + kOutlinePxQ16} * mpp[f]) >> kQ16;
+		int64_t e = lg + ((lf * (stretchQ16 - kOneQ16)) >> kQ16);
+		e += int64_t{o.fragmentStretch} * kFragmentStepMmQ16 / 2 + radius / 2;
+		return e;
+	}
+	for (int v = 0; v < 2; ++v) {
+		const bool rim = (o.rimViews >> v) & 1;
+		lat[v] = (locatorPxQ16(ball, v, c, o.blob[v], p, rim, rPx[v], o.reprojPxQ16) * mpp[v]) >> kQ16;
+	}
+	int64_t e = int64_t{o.gapMmQ16} + ((((lat[0] + lat[1]) / 2) * stretchQ16) >> kQ16);
+	if (o.splitArm >= 0) {
+		e += radius;
+	} else {
+		// A centroid-located view of a blob too large for this depth: a ghost pairing or a
+		// merge; the depth its size implies weighs in at half.
+		for (int v = 0; v < 2; ++v)
+			if (!((o.rimViews >> v) & 1))
+				e += sizeDepthMmQ16(ball, v, c, o.blob[v], p, rPx[v]) / 2;
+	}
+	return e;
+}
+
+int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &asg, int m, const PoseFrame &out)
+{
+	const int c = m % 3;
+	const int v = o.view;
+	const int b = o.blob[v];
+	const Cand &cd = asg.best[m];
+	int32_t rPx = 0;
+	const int64_t mpp = mmPerPxQ16(ball, v, c, cd.pMmQ16, &rPx);
+	if (mpp == 0)
+		return kMaxErrMmQ16;
+	const RayQ &ray = ball.views().ray[v][c][b];
+	const int64_t lat =
+		(locatorPxQ16(ball, v, c, b, cd.pMmQ16, ball.views().useRim[v][c][b], rPx, 0) * mpp) >> kQ16;
+	// The sphere: a colour-1/2 marker's around its parent (same arm), a shoulder's around the
+	// other shoulder. Its radial uncertainty, stretched along the ray by the incidence.
+	const int centreM = c > 0 ? m - 1 : (m + 3) % kNumMarkers;
+	const int64_t centreErr = c > 0 ? int64_t{out.markers[centreM].errMmQ16} : kShoulderCentreErrMmQ16;
+	const Vec3i &centre = asg.best[centreM].pMmQ16;
+	const int64_t nx = clampDiff(int64_t{cd.pMmQ16.x} - centre.x) >> kQ16;
+	const int64_t ny = clampDiff(int64_t{cd.pMmQ16.y} - centre.y) >> kQ16;
+	const int64_t nz = clampDiff(int64_t{cd.pMmQ16.z} - centre.z) >> kQ16;
+	const int64_t n = isqrt64(static_cast<uint64_t>(nx * nx + ny * ny + nz * nz));
+	int64_t cosQ16 = kMinCosQ16;
+	if (n > 0) {
+		int64_t dot = int64_t{ray.dirQ30.x} * nx + int64_t{ray.dirQ30.y} * ny + int64_t{ray.dirQ30.z} * nz;
+		dot = dot < 0 ? -dot : dot;
+		cosQ16 = (dot / n) >> (kQ30 - kQ16);
+		cosQ16 = cosQ16 < kMinCosQ16 ? kMinCosQ16 : cosQ16;
+	}
+	int64_t e = lat + ((kBoneSigmaMmQ16 + centreErr) << kQ16) / cosQ16;
+	if (!ball.views().useRim[v][c][b])
+		e += sizeDepthMmQ16(ball, v, c, b, cd.pMmQ16, rPx) / 2;
+	if (cd.rayOnly)
+		e += kRayOnlyMmQ16;
+	return e;
+}
+
+} // namespace
+
+void estimateErrors(const BallModel &ball, const Observations &obs, const Assignment &asg, const Tracks &tracks,
+		    uint64_t tUs, PoseFrame *out)
+{
+	// In marker order: a parent (same arm, one colour lower) is estimated before its child.
+	for (int m = 0; m < kNumMarkers; ++m) {
+		MarkerEstimate &me = out->markers[m];
+		const Track &tr = tracks.track[m];
+		const Cand &cd = asg.best[m];
+		int64_t e = 0;
+		if (me.status == TrackStatus::kMissing) {
+			e = 0;
+		} else if (me.status == TrackStatus::kPredicted) {
+			const uint64_t since = tr.anchored && tUs > tr.anchorUs ? tUs - tr.anchorUs : 0;
+			const uint64_t age = since < uint64_t{1} << 32 ? since : uint64_t{1} << 32;
+			const int64_t speed = dist3(tr.velMmPerSQ16, Vec3i{});
+			e = kPredBaseMmQ16 + speed * static_cast<int64_t>(age) / kUsPerS;
+		} else {
+			const Obs &o = obs.obs[m % 3][asg.obs[m]];
+			e = o.kind == kObsStereo ? stereoErrMmQ16(ball, o, m % 3, cd.pMmQ16)
+						 : singleErrMmQ16(ball, o, asg, m, *out);
+			// The reported position is the filtered one.
+			e += dist3(me.posMmQ16, cd.pMmQ16);
+		}
+		me.errMmQ16 = sat32(e < kMaxErrMmQ16 ? e : kMaxErrMmQ16);
+	}
+}
+
+} // namespace mocapi::dsp::trk
