@@ -51,7 +51,8 @@ int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p,
 	return u < kMaxPxQ16 ? u : kMaxPxQ16;
 }
 
-// A blob larger than a ball at p would show (beyond kSizeSlack; a smaller one may be hidden
+// A blob larger than a ball at p would show (its radius times the learned segmentation scale,
+// capped at 1, plus kSizeSlack; a smaller one may be hidden
 // in part) puts the ball nearer its camera: the apparent radius scales as 1 / distance, so the
 // depth its size implies differs from p's by distance * (1 - slack * expected / seen radius).
 int64_t sizeDepthMmQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, int32_t rPxQ16)
@@ -60,7 +61,11 @@ int64_t sizeDepthMmQ16(const BallModel &ball, int v, int c, int b, const Vec3i &
 	// Seen equal-area radius, q16: sqrt(area / pi) = sqrt(area * 2^32 * 20861 / 2^16) with
 	// 20861 = round(2^16 / pi); area < 2^20 keeps the product below 2^52.
 	const int64_t seen = isqrt64(static_cast<uint64_t>(bl.area) * 20861u << 16);
-	const int64_t expected = (int64_t{rPxQ16} * ball.body().radiusScaleQ16[c]) >> kQ16;
+	// The learned segmentation scale, but never above the silhouette itself: a ball cannot
+	// show more than pi r^2 beyond edge and blur slack, and a scale above 1 was learned from
+	// something that is not a ball (a backdrop patch the tracker followed).
+	const int32_t scale = ball.body().radiusScaleQ16[c] < kOneQ16 ? ball.body().radiusScaleQ16[c] : kOneQ16;
+	const int64_t expected = (int64_t{rPxQ16} * scale) >> kQ16;
 	const int64_t tolerated = (expected * kSizeSlackQ16) >> kQ16;
 	if (seen <= tolerated || seen <= 0)
 		return 0;
@@ -127,11 +132,10 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 	if (o.splitArm >= 0) {
 		e += radius;
 	} else {
-		// A centroid-located view of a blob too large for this depth: a ghost pairing or a
-		// merge; the depth its size implies weighs in at half.
+		// A blob too large for this depth (whatever located it): a ghost pairing or a merge;
+		// the depth its size implies weighs in at half.
 		for (int v = 0; v < 2; ++v)
-			if (!((o.rimViews >> v) & 1))
-				e += sizeDepthMmQ16(ball, v, c, o.blob[v], p, rPx[v]) / 2;
+			e += sizeDepthMmQ16(ball, v, c, o.blob[v], p, rPx[v]) / 2;
 	}
 	return e;
 }
@@ -166,11 +170,46 @@ int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &as
 		cosQ16 = cosQ16 < kMinCosQ16 ? kMinCosQ16 : cosQ16;
 	}
 	int64_t e = lat + ((kBoneSigmaMmQ16 + centreErr) << kQ16) / cosQ16;
-	if (!ball.views().useRim[v][c][b])
-		e += sizeDepthMmQ16(ball, v, c, b, cd.pMmQ16, rPx) / 2;
+	e += sizeDepthMmQ16(ball, v, c, b, cd.pMmQ16, rPx) / 2;
 	if (cd.rayOnly)
 		e += kRayOnlyMmQ16;
 	return e;
+}
+
+// How far the distance between markers a and b misses the learned bone beyond its tolerance,
+// mm q16; -1 when the bone is not learned or b was not seen this frame.
+int64_t boneMissMmQ16(const BallModel &ball, const PoseFrame &out, int a, int b, int bone)
+{
+	const SampleStat &st = ball.body().bones[bone];
+	if (!st.learned || !seenThisFrame(out.markers[b]))
+		return -1;
+	const TrackerConfig &cfg = ball.cfg();
+	const int64_t len = st.lengthMmQ16;
+	int64_t tol = len * cfg.boneTolRatioQ16 >> kQ16;
+	tol = tol > cfg.boneTolMinMmQ16 ? tol : cfg.boneTolMinMmQ16;
+	const int64_t d = dist3(out.markers[a].posMmQ16, out.markers[b].posMmQ16);
+	const int64_t miss = (d > len ? d - len : len - d) - tol;
+	return miss > 0 ? miss : 0;
+}
+
+// A seen marker that misses the learned bone to every seen neighbour (both ends of its bones,
+// the other shoulder for a shoulder) is the likelier culprit of the inconsistency: the least
+// miss joins its error. A marker agreeing with one neighbour keeps its estimate.
+int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
+{
+	const int c = m % 3;
+	int64_t least = -1;
+	const auto take = [&](int64_t miss) {
+		if (miss >= 0 && (least < 0 || miss < least))
+			least = miss;
+	};
+	if (c > 0)
+		take(boneMissMmQ16(ball, out, m, m - 1, boneOf(m)));
+	if (c < 2)
+		take(boneMissMmQ16(ball, out, m, m + 1, boneOf(m + 1)));
+	if (c == 0)
+		take(boneMissMmQ16(ball, out, m, (m + 3) % kNumMarkers, kBoneWidth));
+	return least > 0 ? least : 0;
 }
 
 } // namespace
@@ -199,6 +238,15 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 			e += dist3(me.posMmQ16, cd.pMmQ16);
 		}
 		me.errMmQ16 = sat32(e < kMaxErrMmQ16 ? e : kMaxErrMmQ16);
+	}
+	// Bone consistency, judged on the estimates above (all markers first, then the terms, so
+	// the order of the markers does not matter).
+	int64_t bone[kNumMarkers] = {};
+	for (int m = 0; m < kNumMarkers; ++m)
+		bone[m] = seenThisFrame(out->markers[m]) ? boneTermMmQ16(ball, *out, m) : 0;
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const int64_t e = int64_t{out->markers[m].errMmQ16} + bone[m];
+		out->markers[m].errMmQ16 = sat32(e < kMaxErrMmQ16 ? e : kMaxErrMmQ16);
 	}
 }
 

@@ -22,14 +22,17 @@
 //    views' lines of sight to the point (a shallow angle stretches every lateral error along
 //    the depth); a fragment adds half its stretch of equally good depths and half the ball's
 //    radius (its depth rests on one view's outline); one ball of a split merged blob adds the
-//    ball's radius; a view located by its centroid whose blob is larger than a ball at the
-//    point would show (by more than 15 %) adds half the depth difference its size implies
+//    ball's radius; a view whose blob is larger than a ball at the point would show (by more than 15 %) adds half the depth difference its size implies
 //    (a ghost pairing of two unrelated blobs, a backdrop patch, a merge);
 //  - single view on a bone sphere: the lateral error plus (kBoneSigmaMm + the parent's error)
 //    / cos of the incidence on the sphere (grazing incidence stretches the sphere's radial
 //    uncertainty along the ray, cos clamped at 1/4); the depth leaning on the prediction adds
 //    kRayOnlyMm, a blob too large for the depth the same size term as for stereo;
-//  - predicted: kPredBaseMm + speed * time since the last position with its own depth.
+//  - predicted: kPredBaseMm + speed * time since the last position with its own depth;
+//  - then, once bone lengths are learned, a seen marker that misses the learned length (beyond
+//    the bone tolerance) to every seen neighbour (both ends of its bones, the other shoulder
+//    for a shoulder) adds the least of those misses: a ghost pairing or a wrong depth breaks
+//    the skeleton, and the marker agreeing with no neighbour is the likelier culprit.
 // Constants were set on rendered takes (hostile and clean, dsp/README.md states the coverage):
 // the true error is below the estimate for about 95 % of markers reported ok = 1.
 //
