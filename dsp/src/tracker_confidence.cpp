@@ -9,7 +9,7 @@ namespace mocapi::dsp::trk {
 namespace {
 
 constexpr int32_t kBasePxQ16 = 1 << 14;              // 1/4 px: a whole blob's centre under noise and compression
-constexpr int32_t kOutlinePxQ16 = 81920;             // round(1.25 * 2^16): a fragment's outline tolerance (tracker_fragment)
+constexpr int32_t kOutlinePxQ16 = 1 << 15;           // 1/2 px: a fragment's outline against its circle
 constexpr int kRimWellCoveredOctants = 6;            // of 8: fewer leave the centre less pinned down
 constexpr int32_t kBoneSigmaMmQ16 = 5 << 16;         // learned bone length against the true one
 constexpr int32_t kShoulderCentreErrMmQ16 = 5 << 16;   // peer shoulder's error, when on its width sphere
@@ -121,7 +121,7 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 		const int64_t lg = (locatorPxQ16(ball, g, c, o.blob[g], p, true, rPx[g], 0) * mpp[g]) >> kQ16;
 		const int64_t lf = (int64_t{kBasePxQ16 + kOutlinePxQ16} * mpp[f]) >> kQ16;
 		int64_t e = lg + ((lf * (stretchQ16 - kOneQ16)) >> kQ16);
-		e += int64_t{o.fragmentStretch} * kFragmentStepMmQ16 / 2 + radius / 2;
+		e += int64_t{o.fragmentStretch} * kFragmentStepMmQ16 / 2 + radius / 4;
 		return e;
 	}
 	for (int v = 0; v < 2; ++v) {

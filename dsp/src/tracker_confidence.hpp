@@ -20,8 +20,8 @@
 //    times mm per px at the marker (marker radius / apparent radius, geometry.hpp);
 //  - stereo: ray gap + (l_0 + l_1) / 2 * (1 + 1 / sin theta), theta the angle between the two
 //    views' lines of sight to the point (a shallow angle stretches every lateral error along
-//    the depth); a fragment adds half its stretch of equally good depths and half the ball's
-//    radius (its depth rests on one view's outline); one ball of a split merged blob adds the
+//    the depth); a fragment adds half its stretch of equally good depths and a quarter of the
+//    ball's radius (its depth rests on one view's outline); one ball of a split merged blob adds the
 //    ball's radius; a view whose blob is larger than a ball at the point would show (by more than 15 %) adds half the depth difference its size implies
 //    (a ghost pairing of two unrelated blobs, a backdrop patch, a merge);
 //  - single view on a bone sphere: the lateral error plus (kBoneSigmaMm + the parent's error)
