@@ -91,17 +91,21 @@ TEST_F(CliTest, ReplayWritesTheContractCsvAndIsDeterministic)
 	EXPECT_EQ(rows[0].substr(0, 40), "frame,t_us,l_shoulder_x,l_shoulder_y,l_s");
 	int measured = 0;
 	for (size_t i = 1; i < rows.size(); ++i) {
-		// 2 + 6 * 4 + 4 * 5 = 46 cells; frame index and t = k / 30 s.
+		// 2 + 6 * 5 + 4 * 5 = 52 cells; frame index and t = k / 30 s.
 		std::vector<std::string> cells;
 		std::stringstream ss(rows[i]);
 		std::string c;
 		while (std::getline(ss, c, ','))
 			cells.push_back(c);
-		ASSERT_EQ(cells.size(), 46u) << rows[i];
+		ASSERT_EQ(cells.size(), 52u) << rows[i];
 		EXPECT_EQ(cells[0], std::to_string(i - 1));
 		EXPECT_EQ(cells[1], std::to_string(((i - 1) * 1000000 + 15) / 30));
-		for (int m = 0; m < 6; ++m)
-			measured += cells[size_t(2 + 4 * m + 3)] == "1";
+		for (int m = 0; m < 6; ++m) {
+			measured += cells[size_t(2 + 5 * m + 3)] == "1";
+			// M_err: -1 for a missing marker, else a non-negative estimate.
+			const std::string &e = cells[size_t(2 + 5 * m + 4)];
+			EXPECT_TRUE(e == "-1" || (!e.empty() && e[0] != '-')) << rows[i];
+		}
 	}
 	// The discs are plain and big: the pipeline must measure most of them.
 	EXPECT_GT(measured, opt_.frames * 6 / 2) << csvA;

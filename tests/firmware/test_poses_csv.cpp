@@ -44,33 +44,37 @@ TEST(PosesCsv, HeaderAndRow)
 {
 	const std::string h = fw::posesCsvHeader();
 	EXPECT_EQ(h.substr(0, 60), "frame,t_us,l_shoulder_x,l_shoulder_y,l_shoulder_z,l_shoulder");
-	EXPECT_NE(h.find(",r_hand_x,r_hand_y,r_hand_z,r_hand_ok,l_upper_w,l_upper_x,l_upper_y,l_"
+	EXPECT_NE(h.find(",r_hand_x,r_hand_y,r_hand_z,r_hand_ok,r_hand_err,l_upper_w,l_upper_x,l_upper_y,l_"
 			 "upper_z,l_upper_ok,"),
 		  std::string::npos);
 	EXPECT_EQ(h.substr(h.size() - 28), "r_fore_y,r_fore_z,r_fore_ok\n");
-	EXPECT_EQ(std::count(h.begin(), h.end(), ','), 45);
+	EXPECT_EQ(std::count(h.begin(), h.end(), ','), 51);
 
 	dsp::PoseFrame p;
 	p.frame = 7;
 	p.tUs = 1234567890123ull;
 	p.markers[0].posMmQ16 = {65536, -32768, 100 << 16};
 	p.markers[0].status = dsp::TrackStatus::kMeasured;
+	p.markers[0].errMmQ16 = 819200;  // 12.5 mm
 	p.markers[1].status = dsp::TrackStatus::kSingleView;
 	p.markers[1].posMmQ16 = {-1, 0, 655};
+	p.markers[1].errMmQ16 = dsp::kTrustedErrMmQ16 + 65536;  // beyond the trusted error: ok = 0
 	p.markers[2].status = dsp::TrackStatus::kSingleView;  // grazing: depth from the track
 	p.markers[2].depthFromTrack = true;
 	p.markers[3].status = dsp::TrackStatus::kMeasured;
 	p.markers[4].status = dsp::TrackStatus::kMeasured;
+	p.markers[4].errMmQ16 = dsp::kTrustedErrMmQ16;  // at the bound: still trusted
 	p.joints[2].q = {0, dsp::kOneQ30, 0, -dsp::kOneQ30 / 2};
 	p.joints[2].status = dsp::TrackStatus::kMeasured;  // r_upper: markers 3 and 4
 	p.joints[3].status = dsp::TrackStatus::kPredicted;
-	// ok = 1 for markers seen this frame (both views, or one on the bone sphere), 0 when the
-	// depth came from the track; a joint when both its markers are.
+	// ok = 1 for markers seen this frame (both views, or one on the bone sphere) whose M_err is
+	// within the trusted bound, 0 when the depth came from the track or M_err exceeds it; a
+	// joint when both its markers are. M_err follows each marker's ok, -1 when missing.
 	std::string row;
 	fw::appendPosesCsvRow(&row, p);
 	EXPECT_EQ(row,
-		  "7,1234567890123,1.00,-0.50,100.00,1,0.00,0.00,0.01,1,"
-		  "0.00,0.00,0.00,0,0.00,0.00,0.00,1,0.00,0.00,0.00,1,0.00,0.00,0.00,0,"
+		  "7,1234567890123,1.00,-0.50,100.00,1,12.50,0.00,0.00,0.01,0,41.00,"
+		  "0.00,0.00,0.00,0,0.00,0.00,0.00,0.00,1,0.00,0.00,0.00,0.00,1,40.00,0.00,0.00,0.00,0,-1,"
 		  "1.000000,0.000000,0.000000,0.000000,0,1.000000,0.000000,0.000000,0.000000,0,"
 		  "0.000000,1.000000,0.000000,-0.500000,1,1.000000,0.000000,0.000000,0.000000,0\n");
 }

@@ -17,7 +17,8 @@ using namespace mocapi;
 
 // Three frames, every marker visible; the poses put l_hand 60 mm off (ok = 1) in frame 1,
 // r_elbow 80 mm off but ok = 0 in frame 2, l_shoulder exactly 50 mm off (ok = 1) in frame 0.
-void writeFiles(const std::string &truth, const std::string &poses)
+// With errMm > 0 the poses carry M_err columns, errMm for every marker.
+void writeFiles(const std::string &truth, const std::string &poses, double errMm = 0)
 {
 	std::ofstream t(truth), p(poses);
 	t << "frame,t_us";
@@ -26,6 +27,8 @@ void writeFiles(const std::string &truth, const std::string &poses)
 		const std::string n = dsp::kMarkerNames[m];
 		t << "," << n << "_x," << n << "_y," << n << "_z," << n << "_lpx," << n << "_rpx";
 		p << "," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
+		if (errMm > 0)
+			p << "," << n << "_err";
 	}
 	for (int j = 0; j < dsp::kNumJoints; ++j) {
 		const std::string n = dsp::kJointNames[j];
@@ -50,6 +53,8 @@ void writeFiles(const std::string &truth, const std::string &poses)
 				ok = 0;
 			}
 			p << "," << x + dx << "," << y << "," << z << "," << ok;
+			if (errMm > 0)
+				p << "," << errMm;
 		}
 		for (int j = 0; j < dsp::kNumJoints; ++j)
 			p << ",1,0,0,0,1";
@@ -81,5 +86,27 @@ TEST(Score, CountsReportedMarkersBeyondTheGrossLimit)
 	opt.grossErrMm = 40;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
 	EXPECT_EQ(r.grossErrors, 2u);
+	EXPECT_EQ(r.errEstimated, 0u);  // no M_err columns: no cover line
+	EXPECT_EQ(fw::formatScore(r, opt).find("M_err"), std::string::npos);
+	std::filesystem::remove_all(dir);
+}
+
+TEST(Score, MeasuresHowOftenMErrCoversTheError)
+{
+	const std::string dir = testing::TempDir() + "mocapi_score_err_" + std::to_string(::getpid());
+	std::filesystem::create_directories(dir);
+	writeFiles(dir + "/truth.csv", dir + "/poses.csv", 55);
+	fw::CsvTable truth, poses;
+	std::string err;
+	ASSERT_TRUE(truth.load(dir + "/truth.csv", &err)) << err;
+	ASSERT_TRUE(poses.load(dir + "/poses.csv", &err)) << err;
+	fw::ScoreOptions opt;
+	fw::ScoreReport r;
+	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
+	// 17 reported: the 60 mm one exceeds its 55 mm M_err, the 50 mm one and the exact ones do not.
+	EXPECT_EQ(r.errEstimated, 17u);
+	EXPECT_EQ(r.errCovered, 16u);
+	const std::string text = fw::formatScore(r, opt);
+	EXPECT_NE(text.find("  M_err covers  16 of 17 reported markers (94.1 %)\n"), std::string::npos) << text;
 	std::filesystem::remove_all(dir);
 }

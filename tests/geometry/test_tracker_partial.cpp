@@ -271,6 +271,7 @@ void render(const std::vector<Disc> &discsIn, const std::vector<Bar> &bars, cons
 
 struct Occlusion {
 	std::vector<Bar> bars[2];
+	std::vector<Disc> patches[2];  // marker-coloured backdrop patches, drawn behind the markers
 };
 
 struct Step {
@@ -355,7 +356,9 @@ struct Rig {
 		Step s;
 		for (int v = 0; v < 2; ++v) {
 			discsOf(v, p, s.disc[v]);
-			render(std::vector<Disc>(s.disc[v], s.disc[v] + 6), occ.bars[v], wallPlanes, &frame);
+			std::vector<Disc> discs(s.disc[v], s.disc[v] + 6);
+			discs.insert(discs.end(), occ.patches[v].begin(), occ.patches[v].end());
+			render(discs, occ.bars[v], wallPlanes, &frame);
 			const uint32_t st = det[v].detect(frame.view(), &s.det[v]);
 			EXPECT_EQ(st, uint32_t(dsp::kDetectOk));
 		}
@@ -529,6 +532,8 @@ TEST(TrackerPartial, HalfHiddenBallLocatedByRim)
 			EXPECT_EQ(s.pf.markers[ph.marker].status, TrackStatus::kMeasured) << ph.name << " frame " << f;
 			EXPECT_TRUE(rig.tracker.debug().partial[ph.marker]) << "located by the rim of a partial blob, frame " << f;
 			EXPECT_LT(eTr, 6.0) << ph.name << " frame " << f;
+			EXPECT_TRUE(dsp::seenThisFrame(s.pf.markers[ph.marker])) << "reported ok, frame " << f;
+			EXPECT_LE(eTr, s.pf.markers[ph.marker].errMmQ16 / kQ16) << "M_err covers the error, frame " << f;
 			for (int m = 0; m < 6; ++m)
 				if (m != ph.marker) {
 					EXPECT_EQ(s.pf.markers[m].status, TrackStatus::kMeasured) << "frame " << f << " marker " << m;
@@ -592,6 +597,7 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 			    statusName(s.pf.markers[m].status), e, pairError(rig, s, p, m, false));
 		EXPECT_EQ(s.pf.markers[m].status, TrackStatus::kMeasured) << "frame " << f;
 		EXPECT_LT(e, 10.0) << "frame " << f;
+		EXPECT_LE(e, s.pf.markers[m].errMmQ16 / kQ16) << "M_err covers the error, frame " << f;
 		for (int o = 0; o < 6; ++o)
 			if (o != m) {
 				EXPECT_EQ(s.pf.markers[o].status, TrackStatus::kMeasured) << "frame " << f << " marker " << o;
@@ -784,6 +790,59 @@ TEST(TrackerPartial, SliverWithoutGoodViewMakesNoGhost)
 		}
 	}
 	std::printf("[d] l_elbow measured in %d of 16 frames, never farther than 30 mm\n", measured);
+}
+
+// (e) Confidence: a whole ball merged in one view with a marker-coloured backdrop patch
+// behind it (a blob too large for the ball, whose rim and centroid no longer agree on the
+// ball's centre). Whatever locates it, the marker must not be reported ok = 1 far from the
+// truth, and every reported marker's M_err must cover its error.
+TEST(TrackerPartial, PatchMergedWithWholeBallIsNotReportedAtIt)
+{
+	Rig rig;
+	ASSERT_TRUE(rig.ok);
+	warmUp(rig);
+	if (HasFatalFailure())
+		return;
+	constexpr int m = 4;  // r_elbow
+	constexpr int view = 1;
+	double cleanErr = 0;
+	int doubted = 0;
+	for (int k = 0; k < 16; ++k) {
+		const int f = kWarmup + k;
+		const double t = f * kFrameUs * 1e-6;
+		V3 l, r;
+		baseHands(t, &l, &r);
+		const Pose p = actor(t, l, r);
+		Disc d[6];
+		rig.discsOf(view, p, d);
+		Occlusion occ;
+		// Frames 0-3 clean; then a patch 1.3 times the ball's radius, overlapping it by a third
+		// of its radius, far behind it (drawn first, the ball stays whole in front).
+		if (k >= 4)
+			occ.patches[view].push_back(Disc{d[m].u + 1.97 * d[m].r, d[m].v - 0.5 * d[m].r, 1.3 * d[m].r,
+							  d[m].depth + 1500, m % 3});
+		const Step s = rig.step(p, occ);
+		const dsp::MarkerEstimate &me = s.pf.markers[m];
+		const double e = me.status == TrackStatus::kMissing ? 0.0 : err(s, p, m);
+		const double mErr = me.errMmQ16 / double(kQ16);
+		std::printf("[e] frame %d%s: r_elbow %s, ok %d, error %.2f mm, M_err %.2f mm\n", f,
+			    k >= 4 ? " (patch merged in view 1)" : "", statusName(me.status), int(dsp::seenThisFrame(me)),
+			    e, mErr);
+		if (k < 4)
+			cleanErr = std::max(cleanErr, mErr);
+		else
+			doubted += mErr > 2 * cleanErr;
+		for (int o = 0; o < 6; ++o) {
+			const dsp::MarkerEstimate &mo = s.pf.markers[o];
+			if (!dsp::seenThisFrame(mo))
+				continue;
+			const double eo = err(s, p, o);
+			EXPECT_LT(eo, 50.0) << "confidently wrong: frame " << f << " marker " << o;
+			EXPECT_LE(eo, mo.errMmQ16 / double(kQ16)) << "M_err covers the error: frame " << f << " marker " << o;
+		}
+	}
+	// The merged blob's centroid and rim disagree: the estimate says so.
+	EXPECT_GT(doubted, 0) << "M_err never rose above twice its clean value";
 }
 
 } // namespace
