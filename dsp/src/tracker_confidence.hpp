@@ -20,10 +20,11 @@
 //    times mm per px at the marker (marker radius / apparent radius, geometry.hpp);
 //  - stereo: ray gap + (l_0 + l_1) / 2 * (1 + 1 / sin theta), theta the angle between the two
 //    views' lines of sight to the point (a shallow angle stretches every lateral error along
-//    the depth); a fragment adds half its stretch of equally good depths and a quarter of the
-//    ball's radius (its depth rests on one view's outline); one ball of a split merged blob adds the
-//    ball's radius; a view whose blob is larger than a ball at the point would show (by more than 15 %) adds half the depth difference its size implies
-//    (a ghost pairing of two unrelated blobs, a backdrop patch, a merge);
+//    the depth); a fragment adds half its stretch of equally good depths and a quarter of
+//    the ball's radius (its depth rests on one view's outline); one ball of a split merged
+//    blob adds the ball's radius; a view whose blob is larger than a ball at the point would
+//    show (by more than 15 %) adds half the depth difference its size implies (a ghost
+//    pairing of two unrelated blobs, a backdrop patch, a merge);
 //  - single view on a bone sphere: the lateral error plus (kBoneSigmaMm + the parent's error)
 //    / cos of the incidence on the sphere (grazing incidence stretches the sphere's radial
 //    uncertainty along the ray, cos clamped at 1/4); the depth leaning on the prediction adds
@@ -33,8 +34,8 @@
 //    the bone tolerance) to every seen neighbour (both ends of its bones, the other shoulder
 //    for a shoulder) adds the least of those misses: a ghost pairing or a wrong depth breaks
 //    the skeleton, and the marker agreeing with no neighbour is the likelier culprit.
-// Constants were set on rendered takes (hostile and clean, dsp/README.md states the coverage):
-// the true error is below the estimate for about 95 % of markers reported ok = 1.
+// Constants were set on rendered takes (hostile and clean; dsp/README.md states how often the
+// estimate covers the true error of markers reported ok = 1).
 //
 // Scaling and overflow: pixel uncertainties px q15_16 below 2^24 (clamped), mm per px q15_16
 // below 2^24, their product in int64 shifted back to mm q15_16; the sine from integer mm

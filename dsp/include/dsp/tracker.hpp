@@ -1,7 +1,7 @@
 #pragma once
 // From per-camera blobs to six identified 3D markers and four joint rotations.
 //
-// One Tracker per stereo pair, a façade over nine stages (dsp/src/tracker_*.hpp, each stating
+// One Tracker per stereo pair, a façade over ten stages (dsp/src/tracker_*.hpp, each stating
 // its inputs and outputs; the state they hand each other is in tracker_state.hpp). Per frame:
 //  8 tracks: predict every tracked marker (constant velocity, damped beyond dampUs; dropped
 //    after predictUs unseen);
@@ -27,6 +27,10 @@
 //  8 tracks: update positions and velocities, One Euro filter measured and single-view
 //    positions; unseen markers are reported predicted for a short time, then missing;
 //  9 joints: four joint rotations from the filtered markers.
+// 10 confidence: each marker's estimated 3D error (ray geometry, ray gap, rim fit and its
+//    agreement with the centroid, blob size against the depth, fragment stretch, split,
+//    bone-sphere incidence, prediction age, bone consistency); seen markers above
+//    kTrustedErrMmQ16 (pose.hpp) are not reported ok = 1.
 //
 // Memory: everything lives inside the Tracker object (fixed arrays, no heap):
 //   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
