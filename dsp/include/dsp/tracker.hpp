@@ -1,7 +1,7 @@
 #pragma once
 // From per-camera blobs to six identified 3D markers and four joint rotations.
 //
-// One Tracker per stereo pair, a façade over nine stages (dsp/src/tracker_*.hpp, each stating
+// One Tracker per stereo pair, a façade over ten stages (dsp/src/tracker_*.hpp, each stating
 // its inputs and outputs; the state they hand each other is in tracker_state.hpp). Per frame:
 //  8 tracks: predict every tracked marker (constant velocity, damped beyond dampUs; dropped
 //    after predictUs unseen);
@@ -27,13 +27,17 @@
 //  8 tracks: update positions and velocities, One Euro filter measured and single-view
 //    positions; unseen markers are reported predicted for a short time, then missing;
 //  9 joints: four joint rotations from the filtered markers.
+// 10 confidence: each marker's estimated 3D error (ray geometry, ray gap, rim fit and its
+//    agreement with the centroid, blob size against the depth, fragment stretch, split,
+//    bone-sphere incidence, prediction age, bone consistency); seen markers above
+//    kTrustedErrMmQ16 (pose.hpp) are not reported ok = 1.
 //
 // Memory: everything lives inside the Tracker object (fixed arrays, no heap):
 //   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
-//                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.2 KiB scratch
+//                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.3 KiB scratch
 //   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
 //   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
-// 8384 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
+// 8520 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
