@@ -143,14 +143,14 @@ TEST(WirePacket, AgreesWithThePosesCsvRow)
 		std::string cell;
 		while (std::getline(in, cell, ','))
 			csv.push_back(std::strtod(cell.c_str(), nullptr));
-		ASSERT_EQ(csv.size(), 2u + 6 * 4 + 4 * 5);
+		ASSERT_EQ(csv.size(), 2u + 6 * 5 + 4 * 5); // markers x,y,z,ok,err; joints w,x,y,z,ok
 		uint8_t buf[wire::kPosePacketBytes];
 		wire::encodePosePacket(f, uint32_t(trial), 0, buf);
 		mc_pose p;
 		ASSERT_EQ(mc_parse(buf, sizeof(buf), &p), MC_OK);
 		EXPECT_EQ(p.t_us, uint64_t(csv[1]));
 		for (int m = 0; m < 6; ++m) {
-			const double *c = &csv[2 + 4 * m];
+			const double *c = &csv[2 + 5 * m];
 			const int16_t v[3] = {p.markers[m].x, p.markers[m].y, p.markers[m].z};
 			for (int a = 0; a < 3; ++a) {
 				const double expect = std::max(-32768.0, std::min(32767.0, c[a]));
@@ -161,7 +161,7 @@ TEST(WirePacket, AgreesWithThePosesCsvRow)
 			EXPECT_EQ(p.markers[m].state == 0, f.markers[m].status == dsp::TrackStatus::kMissing);
 		}
 		for (int k = 0; k < 4; ++k) {
-			const double *c = &csv[2 + 24 + 5 * k];
+			const double *c = &csv[2 + 30 + 5 * k];
 			const int16_t v[4] = {p.joints[k].w, p.joints[k].x, p.joints[k].y, p.joints[k].z};
 			for (int a = 0; a < 4; ++a)
 				EXPECT_LE(std::fabs(v[a] / 16384.0 - c[a]), 0.5 / 16384 + 0.5e-6 + 1e-12);

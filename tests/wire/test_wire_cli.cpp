@@ -100,46 +100,54 @@ std::vector<std::vector<std::string>> readCsv(const std::string &path, std::vect
 	return rows;
 }
 
-// decode's CSV against replay's poses CSV: same columns plus seq,state; one row per frame.
+// decode's CSV against replay's poses CSV: the same columns but M_err (packets carry no
+// error estimate), plus seq,state; one row per frame. Columns are matched by name.
 void expectDecodeAgrees(const std::string &decoded, const std::string &poses)
 {
 	std::vector<std::string> hd, hp;
 	const auto d = readCsv(decoded, &hd);
 	const auto p = readCsv(poses, &hp);
 	ASSERT_FALSE(p.empty());
-	ASSERT_EQ(hd.size(), hp.size() + 2);
-	for (size_t i = 0; i < hp.size(); ++i)
-		ASSERT_EQ(hd[i], hp[i]);
-	EXPECT_EQ(hd[hp.size()], "seq");
-	EXPECT_EQ(hd[hp.size() + 1], "state");
+	std::vector<size_t> poseCol; // decode column -> poses column
+	for (const std::string &name : hp)
+		if (name.size() < 4 || name.compare(name.size() - 4, 4, "_err") != 0) {
+			poseCol.push_back(size_t(&name - hp.data()));
+			ASSERT_LT(poseCol.size(), hd.size() + 1);
+			EXPECT_EQ(hd[poseCol.size() - 1], name);
+		}
+	const size_t n = poseCol.size();
+	ASSERT_EQ(hd.size(), n + 2);
+	EXPECT_EQ(hd[n], "seq");
+	EXPECT_EQ(hd[n + 1], "state");
 	ASSERT_EQ(d.size(), p.size()) << "one packet per frame pair";
 	for (size_t r = 0; r < p.size(); ++r) {
 		ASSERT_EQ(d[r].size(), hd.size());
 		EXPECT_EQ(d[r][0], std::to_string(r)); // frame = seq, from 0 without gaps
-		EXPECT_EQ(d[r][hp.size()], std::to_string(r));
+		EXPECT_EQ(d[r][n], std::to_string(r));
 		EXPECT_EQ(d[r][1], p[r][1]);           // t_us
-		const std::string &states = d[r][hp.size() + 1];
+		const std::string &states = d[r][n + 1];
 		ASSERT_EQ(states.size(), 10u);
-		for (size_t c = 2; c < hp.size(); ++c) {
-			const std::string &name = hp[c];
+		int entry = 0; // markers then joints, in column order: each ends with its _ok column
+		for (size_t c = 2; c < n; ++c) {
+			const std::string &name = hd[c];
+			const std::string &pv = p[r][poseCol[c]];
 			if (name.size() > 3 && name.compare(name.size() - 3, 3, "_ok") == 0) {
-				EXPECT_EQ(d[r][c], p[r][c]) << name << " row " << r;
+				EXPECT_EQ(d[r][c], pv) << name << " row " << r;
+				// ok = 1 <=> state 1 or 2.
+				const bool seen = states[size_t(entry)] == '1' || states[size_t(entry)] == '2';
+				EXPECT_EQ(seen, pv == "1") << "row " << r << " entry " << entry;
+				++entry;
 				continue;
 			}
 			const double dv = std::strtod(d[r][c].c_str(), nullptr);
-			const double pv = std::strtod(p[r][c].c_str(), nullptr);
-			const bool quat = c >= 2 + 6 * 4;
+			const double pd = std::strtod(pv.c_str(), nullptr);
+			const bool quat = entry >= 6;
 			const double tol = quat ? 0.5 / 16384 + 1e-6 + 1e-9 : 0.5 + 0.005 + 1e-9;
-			const double want = quat ? pv : std::max(-32768.0, std::min(32767.0, pv));
+			const double want = quat ? pd : std::max(-32768.0, std::min(32767.0, pd));
 			EXPECT_LE(std::fabs(dv - want), tol) << name << " row " << r << ": " << d[r][c]
-							     << " vs " << p[r][c];
+							     << " vs " << pv;
 		}
-		// ok = 1 <=> state 1 or 2 (markers first, then joints).
-		for (int k = 0; k < 10; ++k) {
-			const size_t okCol = k < 6 ? 2 + 4 * size_t(k) + 3 : 2 + 24 + 5 * size_t(k - 6) + 4;
-			const bool seen = states[size_t(k)] == '1' || states[size_t(k)] == '2';
-			EXPECT_EQ(seen, p[r][okCol] == "1") << "row " << r << " entry " << k;
-		}
+		EXPECT_EQ(entry, 10);
 	}
 }
 

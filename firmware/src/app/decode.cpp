@@ -146,9 +146,20 @@ private:
 
 std::string decodeCsvHeader()
 {
-	std::string h = posesCsvHeader();
-	h.pop_back();
-	return h + ",seq,state\n";
+	// The poses CSV's columns without the M_err ones (v1 packets carry no error estimate).
+	const std::string poses = posesCsvHeader();
+	std::string h;
+	size_t start = 0;
+	while (start < poses.size()) {
+		size_t end = poses.find_first_of(",\n", start);
+		const std::string name = poses.substr(start, end - start);
+		if (name.size() < 4 || name.compare(name.size() - 4, 4, "_err") != 0) {
+			h += name;
+			h += ',';
+		}
+		start = end + 1;
+	}
+	return h + "seq,state\n";
 }
 
 int runDecode(const DecodeOptions &opt, std::FILE *out, std::FILE *log, DecodeStats *stats,

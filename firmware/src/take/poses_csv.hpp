@@ -1,7 +1,7 @@
 #pragma once
 // The poses CSV (the output contract of `mocapi replay`, read by score/ and plots):
-//   frame,t_us, then per marker M in dsp::kMarkerNames order: M_x,M_y,M_z,M_ok
-//   (world mm, 2 decimals), then per joint J in dsp::kJointNames order:
+//   frame,t_us, then per marker M in dsp::kMarkerNames order: M_x,M_y,M_z,M_ok,M_err
+//   (world mm, 2 decimals; M_err the estimated 3D error, -1 when missing), then per joint J in dsp::kJointNames order:
 //   J_w,J_x,J_y,J_z,J_ok (unit quaternion, 6 decimals). ok = 1 when seen in this
 //   frame (dsp::seenThisFrame; for a joint, jointSeenThisFrame), else 0: the wire
 //   protocol's states 1 and 2 (wire/pose_packet.hpp). Numbers are formatted from
