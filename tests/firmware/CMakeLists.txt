@@ -15,6 +15,7 @@ if(TARGET mocapi)
   if(CMAKE_CROSSCOMPILING_EMULATOR)
     list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _mocapi_emu)
     target_compile_definitions(firmware_cli PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
+    target_compile_definitions(firmware_bad_input PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
   endif()
 endif()
 # Overlay PNGs and the trajectory SVG on a small rendered take (the synthesizer requires libpng,

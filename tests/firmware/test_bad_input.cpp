@@ -408,6 +408,10 @@ TEST_F(Reliability, TheTinyRigIsNotReportedSwapped)
 // under a 400 MB address-space limit the run still ends with the message, not a bad_alloc.
 TEST_F(Reliability, HugeHeadersAllocateNothingBeforeTheCheck)
 {
+#ifdef MOCAPI_RUN_PREFIX
+	GTEST_SKIP() << "under qemu-user the address-space limit bounds the emulator, not mocapi; "
+			"the host run checks this";
+#endif
 	test::writeTinyTake(take_);
 	for (const char *v : {"left", "right"})
 		test::writeFile(take_ + "/" + v + ".y4m",
@@ -429,9 +433,18 @@ TEST_F(Reliability, InterruptedRunLeavesNoTemporaries)
 		const pid_t pid = ::fork();
 		ASSERT_GE(pid, 0);
 		if (pid == 0) {
-			::chdir(cwd_.c_str());
+			if (::chdir(cwd_.c_str()) != 0)
+				::_exit(126);
+#ifdef MOCAPI_RUN_PREFIX
+			// Cross builds: exec keeps the pid, so the signal reaches the emulator, which
+			// delivers it to the ARM mocapi.
+			const std::string cmd = std::string("exec ") + MOCAPI_RUN_PREFIX + " '" + MOCAPI_BIN +
+						"' replay T --no-progress --trace T/trace.txt";
+			::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char *>(nullptr));
+#else
 			::execl(MOCAPI_BIN, MOCAPI_BIN, "replay", "T", "--no-progress", "--trace",
 				"T/trace.txt", static_cast<char *>(nullptr));
+#endif
 			::_exit(127);
 		}
 		// Wait until the run's temporaries exist, then stop it.
@@ -481,7 +494,11 @@ TEST_F(Reliability, CalibrateTenThousandPointsInSeconds)
 	EXPECT_NE(r.out.find(std::to_string(fw::kCrossFolds) + "-fold cross-validated rms"),
 		  std::string::npos)
 	    << r.out.substr(r.out.size() > 2000 ? r.out.size() - 2000 : 0);
+#ifdef MOCAPI_RUN_PREFIX
+	EXPECT_LT(s, 300.0); // qemu-user runs the ARM code 10-30x slower than the host
+#else
 	EXPECT_LT(s, 20.0);
+#endif
 }
 
 // The duplicate check finds the same first pair as a pairwise scan would.
