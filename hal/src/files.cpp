@@ -188,11 +188,20 @@ bool createTempBeside(const std::string &dir, const std::string &base, std::stri
 {
 	std::string name = (dir.empty() ? std::string(".") : dir) + "/." + base + ".XXXXXX";
 	std::string buf = name + ".tmp";
+	// The stop signals wait until the new file is registered: one landing between
+	// mkstemps and registerTemp would leave the file behind.
+	sigset_t stops, old;
+	sigemptyset(&stops);
+	for (int sig : {SIGINT, SIGTERM, SIGHUP})
+		sigaddset(&stops, sig);
+	::pthread_sigmask(SIG_BLOCK, &stops, &old);
 	// mkstemps keeps the ".tmp" suffix after the random part.
 	const int fd = ::mkstemps(buf.data(), 4);
 	if (fd < 0) {
+		const int e = errno;
+		::pthread_sigmask(SIG_SETMASK, &old, nullptr);
 		*err = dir + "/" + base + ": cannot create a file in " + (dir.empty() ? "." : dir) +
-		       ": " + errorText(errno);
+		       ": " + errorText(e);
 		return false;
 	}
 	// mkstemp makes 0600; outputs get the usual 0666 less the umask.
@@ -201,6 +210,7 @@ bool createTempBeside(const std::string &dir, const std::string &base, std::stri
 	(void)::fchmod(fd, 0666 & ~mask);
 	::close(fd);
 	registerTemp(buf);
+	::pthread_sigmask(SIG_SETMASK, &old, nullptr);
 	*tmpPath = buf;
 	return true;
 }

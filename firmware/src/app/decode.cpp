@@ -6,7 +6,9 @@
 #include <cstring>
 
 #include "dsp/pose.hpp"
+#include "io/output_guard.hpp"
 #include "hal/clock.hpp"
+#include "hal/files.hpp"
 #include "hal/serial.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
@@ -173,6 +175,21 @@ int runDecode(const DecodeOptions &opt, std::FILE *out, std::FILE *log, DecodeSt
 	*stats = {};
 	std::FILE *capture = nullptr;
 	if (!opt.capturePath.empty()) {
+		// The capture grows as packets arrive (a live stream ends by a signal), so it is
+		// written in place, but never over the input or anything but a regular file.
+		RunOutputs guard;
+		if (!opt.file.empty())
+			guard.protect(opt.file);
+		const hal::FileInfo info = hal::fileInfo(opt.capturePath);
+		if (guard.isInput(opt.capturePath)) {
+			*err = "--capture: " + opt.capturePath + " is the input of this run; name a new file";
+			return 1;
+		}
+		if (info.kind != hal::FileKind::kMissing && info.kind != hal::FileKind::kRegular) {
+			*err = "--capture: " + opt.capturePath + " is a " + hal::kindName(info.kind) +
+			       ", not a regular file";
+			return 1;
+		}
 		capture = std::fopen(opt.capturePath.c_str(), "wb");
 		if (!capture) {
 			*err = "--capture: " + opt.capturePath + ": " + std::strerror(errno);

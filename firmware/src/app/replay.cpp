@@ -148,7 +148,11 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	// Pose packets: flags tracking | calibrated | background (a take session always has its
 	// calibration and its learned background).
 	wire::PoseOutputs outputs;
-	if (!outputs.open(opt.wire, err))
+	wire::OutputOptions wireOpt = opt.wire;
+	if (!wireOpt.capturePath.empty() &&
+	    !outs.add(wireOpt.capturePath, &wireOpt.captureFile, err, "--capture"))
+		return 1;
+	if (!outputs.open(wireOpt, err))
 		return 2;
 	const bool realtime = opt.rate == ReplayOptions::Rate::kRealtime ||
 			      (opt.rate == ReplayOptions::Rate::kDefault && outputs.sends());

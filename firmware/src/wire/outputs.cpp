@@ -37,7 +37,8 @@ bool PoseOutputs::open(const OutputOptions &opt, std::string *err)
 		udpOn_ = true;
 	}
 	if (!opt.capturePath.empty()) {
-		capture_ = std::fopen(opt.capturePath.c_str(), "wb");
+		const std::string &file = opt.captureFile.empty() ? opt.capturePath : opt.captureFile;
+		capture_ = std::fopen(file.c_str(), "wb");
 		if (!capture_) {
 			*err = "--capture: " + opt.capturePath + ": " + std::strerror(errno);
 			return false;

@@ -21,6 +21,8 @@ struct OutputOptions {
 	std::string udp;         // "HOST:PORT" ("" = none)
 	std::string udpBind;     // source address for udp ("" = any)
 	std::string capturePath; // write the serial byte stream of every packet ("" = none)
+	std::string captureFile; // where the bytes go when not capturePath itself (a temporary
+				 // renamed over capturePath later, io/output_guard.hpp); messages name capturePath
 };
 
 inline constexpr uint32_t kDefaultBaud = 921600;
