@@ -1,6 +1,6 @@
 #pragma once
 // Stage 8, tracks and filtering: each marker's constant-velocity prediction (damped beyond
-// dampUs, dropped after predictUs unseen), and after the assignment its new position,
+// dampUs, dropped after predictUs unseen), and after the assignment its updated position,
 // velocity and anchor (the last position with a depth of its own), One Euro filtered into the
 // pose frame; an unexplained marker is reported predicted while its prediction lasts, then
 // missing.

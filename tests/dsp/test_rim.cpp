@@ -5,7 +5,7 @@
 // bitten, hollowed and border-clipped discs (rim centre against the plain centroid; a table
 // is printed), degenerate inputs, and the Detector's Blob::rim and Blob::outline
 // (background marks, overlapping boxes, a stray component inside a box:
-// RimDetector.StrayComponentInsideTheBoxIsNotTrusted, a Detector bug fixed in b274e73).
+// RimDetector.StrayComponentInsideTheBoxIsNotTrusted).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -1591,13 +1591,12 @@ TEST(RimDetector, OutlineMarksTheTrueRimAgainstTheBackground)
 	EXPECT_LT(std::hypot(q16(b.rim.cxQ16) - ball.cx, q16(b.rim.cyQ16) - ball.cy), 0.5);
 }
 
-// A Detector bug (detect.cpp, Detector::labelStage), fixed in b274e73; this test keeps it
-// fixed. Before: only the two kept blobs' boxes were checked for overlap, so a dropped
-// third component of the class inside a kept ball's box (a speck, a fragment) entered its
-// outline. Its pixels
+// Detector::labelStage (detect.cpp) checks every component of the class for overlap with a
+// kept blob's box, not only the two kept ones: a dropped third component inside a kept
+// ball's box (a speck, a fragment) would otherwise enter its outline. Its pixels
 // lie outside the circle, where trimming cannot drop them; the fit grows and shifts and
 // may then trim the true rim instead. With a 30 px ball and a 3 px speck in a box corner
-// the rim was 5.5 px off with an rms of 0.69-0.71 px and 6 octants: it passes the tracker's
+// the rim would land 5.5 px off with an rms of 0.69-0.71 px and 6 octants, passing the tracker's
 // gates (rms <= 0.75 px, >= 3 octants; radius 35.2 vs 30.1 is within its 25 %). Right
 // behaviour: no rim (rQ16 == 0) when any other component's box overlaps the blob's box (or
 // an outline of the blob's own pixels only), so: either no rim, or a residual failing the

@@ -127,12 +127,10 @@ bool writeConf(const std::string &path, const HsvStats st[3], const SynthOptions
 	return std::fclose(f) == 0;
 }
 
-// Calibration object: a box frame of points (corners, edge midpoints, face centres, then
-// seeded random interior points), scaled about its centre until every point lies inside
-// both images with a margin.
-std::vector<V3> calibObject(int n, const SynthCamera cams[2], uint64_t seed)
+// The points of a unit box, in the order the calibration objects take them: 8 corners, 12
+// edge midpoints, then the face centres (the four sides first, then top and bottom).
+std::vector<V3> unitBoxPoints()
 {
-	const V3 lo0{-560, -470, -260}, hi0{560, 430, 460};
 	std::vector<V3> unit;  // in [0,1]^3
 	for (int k = 0; k < 8; ++k)
 		unit.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
@@ -147,6 +145,28 @@ std::vector<V3> calibObject(int n, const SynthCamera cams[2], uint64_t seed)
 	const V3 faces[6] = {{0.5, 0.5, 1}, {0.5, 0.5, 0}, {1, 0.5, 0.5}, {0, 0.5, 0.5}, {0.5, 1, 0.5}, {0.5, 0, 0.5}};
 	for (const V3 &f : faces)
 		unit.push_back(f);
+	return unit;
+}
+
+// True when p projects into both images at least 16 px inside their borders.
+bool insideBothImages(const V3 &p, const SynthCamera cams[2])
+{
+	for (int c = 0; c < 2; ++c) {
+		fw::Pixel px;
+		const double X[3] = {p.x, p.y, p.z};
+		if (!fw::project(cams[c].calib, X, &px) || px.u <= 15 || px.v <= 15 ||
+		    px.u >= cams[c].width - 16 || px.v >= cams[c].height - 16)
+			return false;
+	}
+	return true;
+}
+
+// Calibration object: a box frame of points (unitBoxPoints, then seeded random interior
+// points), scaled about its centre until every point lies inside both images with a margin.
+std::vector<V3> calibObject(int n, const SynthCamera cams[2], uint64_t seed)
+{
+	const V3 lo0{-560, -470, -260}, hi0{560, 430, 460};
+	std::vector<V3> unit = unitBoxPoints();
 	uint64_t s = seed ^ 0xca11b0a7ull;
 	auto rnd = [&s]() {
 		s = s * 6364136223846793005ull + 1442695040888963407ull;
@@ -161,12 +181,7 @@ std::vector<V3> calibObject(int n, const SynthCamera cams[2], uint64_t seed)
 		bool ok = true;
 		for (const V3 &u : unit) {
 			const V3 p = mid + V3{(2 * u.x - 1) * half.x, (2 * u.y - 1) * half.y, (2 * u.z - 1) * half.z};
-			for (int c = 0; c < 2 && ok; ++c) {
-				fw::Pixel px;
-				const double X[3] = {p.x, p.y, p.z};
-				ok = fw::project(cams[c].calib, X, &px) && px.u > 15 && px.v > 15 &&
-				     px.u < cams[c].width - 16 && px.v < cams[c].height - 16;
-			}
+			ok = ok && insideBothImages(p, cams);
 			pts.push_back(p);
 		}
 		if (ok)
@@ -180,31 +195,13 @@ std::vector<V3> calibObject(int n, const SynthCamera cams[2], uint64_t seed)
 // image (15 px margin), since a user's box does not shrink to fit.
 std::vector<V3> compactCalibObject(int n, V3 size, V3 centre, const SynthCamera cams[2])
 {
-	std::vector<V3> unit;
-	for (int k = 0; k < 8; ++k)
-		unit.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
-	for (int axis = 0; axis < 3; ++axis)
-		for (int k = 0; k < 4; ++k) {
-			double c[3];
-			c[axis] = 0.5;
-			c[(axis + 1) % 3] = k & 1;
-			c[(axis + 2) % 3] = (k >> 1) & 1;
-			unit.push_back({c[0], c[1], c[2]});
-		}
-	const V3 sides[4] = {{0.5, 0.5, 1}, {0.5, 0.5, 0}, {1, 0.5, 0.5}, {0, 0.5, 0.5}};
-	for (const V3 &f : sides)
-		unit.push_back(f);
+	std::vector<V3> unit = unitBoxPoints();
 	unit.resize(static_cast<size_t>(n));
 	std::vector<V3> pts;
 	for (const V3 &u : unit) {
 		const V3 p = centre + V3{(u.x - 0.5) * size.x, (u.y - 0.5) * size.y, (u.z - 0.5) * size.z};
-		for (int c = 0; c < 2; ++c) {
-			fw::Pixel px;
-			const double X[3] = {p.x, p.y, p.z};
-			if (!fw::project(cams[c].calib, X, &px) || px.u <= 15 || px.v <= 15 ||
-			    px.u >= cams[c].width - 16 || px.v >= cams[c].height - 16)
-				return {};
-		}
+		if (!insideBothImages(p, cams))
+			return {};
 		pts.push_back(p);
 	}
 	return pts;
