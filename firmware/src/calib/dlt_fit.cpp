@@ -572,7 +572,10 @@ bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height, 
 			for (int t = 1; t <= kMaxDistortionTerms; ++t)
 				if (cr.supported[t] && cr.looRmsPx[0] >= 0 && cr.looRmsPx[t] < cr.looRmsPx[best])
 					best = t;
-			const std::string figures = "leave-one-out RMS " + fmt("%.3f", cr.looRmsPx[0]) +
+			const std::string test = pts.size() > size_t(kLooExactMaxPoints)
+							 ? std::to_string(kCrossFolds) + "-fold cross-validated"
+							 : std::string("leave-one-out");
+			const std::string figures = test + " RMS " + fmt("%.3f", cr.looRmsPx[0]) +
 						    " px without, " + fmt("%.3f", cr.looRmsPx[1]) + " px with k1, " +
 						    fmt("%.3f", cr.looRmsPx[2]) + " px with k1+k2";
 			std::string support;
@@ -581,7 +584,7 @@ bool calibrateStereo(const std::vector<CalibPoint> &pts, int width, int height, 
 					support += std::string("; ") + (t == 1 ? "k1" : "k1+k2") +
 						   (cr.supported[t] ? ": " : " not supported: ") + cr.supportWhy[t];
 			if (cr.looRmsPx[0] < 0 || cr.looRmsDistortionPx < 0) {
-				cr.decision = "distortion rejected: too few points for a leave-one-out test (need " +
+				cr.decision = "distortion rejected: too few points for a held-out test (need " +
 					      std::to_string(kMinCalibPoints + 2) + ")";
 			} else if (best > 0) {
 				c = fitted[best];
