@@ -1,6 +1,6 @@
 # mocapi — low-cost optical motion capture for Raspberry-Pi-class boards.
 #
-# Target graph (enforced here, checked by tests/layering):
+# Target graph (enforced by the target links here; dsp's side also by tools/checks):
 #   mocapi_dsp   <- nothing in the tree, no OS headers, integer only
 #   mocapi_hal   <- OS only (V4L2, libcamera, libgpiod, termios, sockets, clocks)
 #   mocapi_fw    <- mocapi_dsp, mocapi_hal      (firmware library)
@@ -37,3 +37,5 @@ if(MOCAPI_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+include(MocapiInstall)

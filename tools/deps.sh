@@ -7,14 +7,15 @@
 #          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only)
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
-#          with its runtime for the fuzzers and sanitizers (tools/fuzz)
+#          with its runtime for the fuzzers and sanitizers (tools/fuzz), help2man, lintian and
+#          systemd-analyze for the Debian package and its test (tools/packaging)
 #   cross  dev + aarch64/armhf cross compilers and qemu-user (to run ARM tests here)
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
       libeigen3-dev python3 libturbojpeg0-dev)
 if [ "$what" = dev ] || [ "$what" = cross ]; then
-  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev)
+  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev help2man lintian systemd)
 fi
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu

@@ -7,7 +7,7 @@
 #   arm64  preset rpi4: build everything, run ALL tests except label `slow` under
 #          qemu-aarch64 -cpu cortex-a72 (the Pi 4's core: Armv8.2 code traps)
 #   armhf  preset rpi3-armhf: build everything (32-bit size_t, plain char unsigned), run the
-#          tests labelled dsp, checks and board (MOCAPI_ARMHF_LABELS, a ctest -L regex) under
+#          tests labelled dsp, checks, board and packaging (MOCAPI_ARMHF_LABELS, a ctest -L regex) under
 #          qemu-arm -cpu max. MOCAPI_ARMHF_LABELS=all runs every test but `slow` there too.
 # Both replay a take the host build rendered and replayed, and must write the same CSV bytes
 # (tests/board, MOCAPI_REPLAY_REFERENCE).
@@ -57,7 +57,7 @@ build/host/firmware/mocapi replay "$ref/take" --csv "$ref/host.csv" --no-progres
 
 if [ "${MOCAPI_SYSROOT_AUTO:-1}" = 1 ]; then
 	for arch in arm64 armhf; do
-		if [ ! -e "sysroots/$arch/.mocapi-sysroot" ]; then
+		if [ ! -e "sysroots/$arch/.mocapi-sysroot" ] || [ ! -e "sysroots/$arch/.mocapi-shlibs" ]; then
 			stage "sysroot $arch (tools/sysroot/make-sysroot.sh)"
 			bash tools/sysroot/make-sysroot.sh "$arch"
 		fi
@@ -73,7 +73,7 @@ ctest --preset rpi4 -j "$jobs"
 stage "armhf cross build (preset rpi3-armhf, arm-linux-gnueabihf)"
 cmake --preset rpi3-armhf -DMOCAPI_REPLAY_REFERENCE="$ref" >/dev/null
 cmake --build --preset rpi3-armhf -j "$jobs"
-labels=${MOCAPI_ARMHF_LABELS:-^(dsp|checks|board)$}
+labels=${MOCAPI_ARMHF_LABELS:-^(dsp|checks|board|packaging)$}
 if [ "$labels" = all ]; then
 	stage "armhf tests under qemu-arm (all except label slow)"
 	ctest --preset rpi3-armhf -j "$jobs"

@@ -80,6 +80,9 @@ if(_sysroot)
     string(APPEND CMAKE_EXE_LINKER_FLAGS_INIT " -Wl,-rpath-link,${_d}")
     string(APPEND CMAKE_SHARED_LINKER_FLAGS_INIT " -Wl,-rpath-link,${_d}")
   endforeach()
+  # No build RPATH into the sysroot: the emulator gets LD_LIBRARY_PATH, and an installed or
+  # packaged binary must find its libraries where the target keeps them.
+  set(CMAKE_SKIP_BUILD_RPATH ON)
   if(MOCAPI_QEMU)
     list(JOIN _libdirs ":" _ldpath)
     list(APPEND CMAKE_CROSSCOMPILING_EMULATOR -E "LD_LIBRARY_PATH=${_ldpath}")

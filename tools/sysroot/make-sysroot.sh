@@ -116,6 +116,21 @@ while IFS= read -r -d '' link; do
 	esac
 done < <(find "$out" -path "$apt_dir" -prune -o -type l -print0)
 
+# The target packages' shlibs control files (soname -> dependency), for the Depends of the
+# Debian package (tools/packaging/make-deb.sh feeds them to dpkg-shlibdeps as shlibs.local).
+# The runtime libraries the cross toolchain supplies are downloaded for their control files
+# only; their data never enters the sysroot.
+runtime=(libc6 libgcc-s1 libstdc++6)
+(cd "$apt_dir/debs" && mkdir -p control && cd control && rm -f ./*.deb &&
+	apt-get "${apt_opts[@]}" -q download "${runtime[@]/%/:$arch}")
+: >"$out/.mocapi-shlibs"
+for deb in "$apt_dir"/debs/*.deb "$apt_dir"/debs/control/*.deb; do
+	ctl=$(mktemp -d)
+	dpkg-deb -e "$deb" "$ctl"
+	[ -f "$ctl/shlibs" ] && grep -v '^[[:space:]]*\(#\|$\|udeb:\)' "$ctl/shlibs" >>"$out/.mocapi-shlibs"
+	rm -rf "$ctl"
+done
+
 printf '%s\n' "arch=$arch" "triple=$triple" "mirror=$mirror" "packages=${want[*]}" >"$out/.mocapi-sysroot"
 echo "sysroot: done ($fixed absolute symlinks made relative); use it with -DMOCAPI_SYSROOT=$out"
 for pc in libgpiod libpng zlib libcamera libturbojpeg; do
