@@ -1,0 +1,160 @@
+#!/bin/busybox sh
+# /init of the test VM (tools/vm/README.md). tools/vm/run.sh appends it to the initramfs that
+# tools/vm/prepare.sh made (busybox, modules, <set>.load files listing each module set in load
+# order) and shares a job folder over virtio-9p (tag "job"):
+#   setup      shell variables: setup (module sets), param_<module> (insmod parameters),
+#              root_mode (host: the share "root" is the whole root; arm64: "root" is the guest's
+#              root and the share "host" is the host's /), binds (file, one folder a line),
+#              gpio_label, gpio_lines
+#   job.sh     the command, run by /bin/sh inside the chroot, stdout and stderr on the virtio
+#              console ports "out" and "err"
+#   rc         written here: the command's exit status
+# Everything this script reports goes to stderr (the "err" port once it exists) prefixed "vm:".
+/bin/busybox mkdir -p /usr/bin /usr/sbin /sbin
+/bin/busybox --install -s
+export PATH=/bin:/sbin:/usr/bin:/usr/sbin
+
+mount -t proc proc /proc
+mount -t sysfs sysfs /sys
+mount -t devtmpfs devtmpfs /dev
+
+status=1
+finish() {
+	echo "$status" >/job/rc 2>/dev/null
+	sync
+	poweroff -f
+	reboot -f
+}
+say() { echo "vm: $*" >&2; }
+fail() { say "$*"; status=1; finish; }
+
+loaded=" "
+# load SET: insmods the set's modules in order (each module once), with param_<module>.
+load() {
+	local m p
+	[ -r "/lib/modules/$1.load" ] || fail "no module set $1 in this initramfs"
+	for m in $(cat "/lib/modules/$1.load"); do
+		case "$loaded" in *" $m "*) continue ;; esac
+		eval "p=\${param_$m:-}"
+		# shellcheck disable=SC2086
+		insmod "/lib/modules/$m.ko" $p || fail "insmod $m $p failed"
+		loaded="$loaded$m "
+	done
+}
+
+load base
+mkdir -p /job
+mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 job /job || fail "cannot mount the job share"
+. /job/setup
+
+# The command's output ports, found by name (udev would make /dev/virtio-ports/NAME).
+port() {
+	local p
+	for p in /sys/class/virtio-ports/*; do
+		[ "$(cat "$p/name" 2>/dev/null)" = "$1" ] && { echo "/dev/${p##*/}"; return 0; }
+	done
+	return 1
+}
+out=$(port out) && err=$(port err) || fail "no virtio console ports out/err"
+# A port opens once at a time: fd 3 and 4 hold them for this script and the command.
+exec 3>"$out" 4>"$err" 2>&4
+
+mount -t configfs configfs /sys/kernel/config
+ip link set lo up 2>/dev/null
+hostname mocapi-vm
+
+# ---- the root: a read-only 9p share with a tmpfs overlay ----
+mkdir -p /mnt/lower /mnt/rw /mnt/root
+mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000,ro,cache=loose root /mnt/lower ||
+	fail "cannot mount the root share"
+mount -t tmpfs -o mode=755 tmpfs /mnt/rw
+mkdir -p /mnt/rw/root /mnt/rw/root.work
+mount -t overlay overlay -o lowerdir=/mnt/lower,upperdir=/mnt/rw/root,workdir=/mnt/rw/root.work /mnt/root ||
+	fail "cannot mount the overlay root"
+r=/mnt/root
+if [ "$root_mode" = arm64 ]; then
+	# Host folders (the build and source trees) at their own paths, writable through overlays.
+	mkdir -p /mnt/host
+	mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000,ro,cache=loose host /mnt/host ||
+		fail "cannot mount the host share"
+	i=0
+	while IFS= read -r d; do
+		[ -n "$d" ] || continue
+		[ -d "/mnt/host$d" ] || fail "bind: $d is not a folder on the host"
+		i=$((i + 1))
+		mkdir -p "/mnt/rw/b$i" "/mnt/rw/b$i.work" "$r$d"
+		mount -t overlay overlay -o "lowerdir=/mnt/host$d,upperdir=/mnt/rw/b$i,workdir=/mnt/rw/b$i.work" "$r$d" ||
+			fail "bind: cannot mount $d"
+	done </job/binds
+fi
+mount -t proc proc "$r/proc"
+mount -t sysfs sysfs "$r/sys"
+mount -t configfs configfs "$r/sys/kernel/config"
+mount -o bind /dev "$r/dev"
+mkdir -p "$r/dev/pts" "$r/dev/shm"
+mount -t devpts -o gid=5,mode=620,ptmxmode=666 devpts "$r/dev/pts"
+mount -t tmpfs -o mode=1777 tmpfs "$r/dev/shm"
+mount -t tmpfs -o mode=755 tmpfs "$r/run"
+mkdir -p "$r/run/mocapi-vm" "$r/run/udev/data"
+mount -o bind /job "$r/run/mocapi-vm"
+
+# ---- drivers ----
+genv=/job/guest.env
+: >"$genv"
+for s in $setup; do
+	load "$s"
+	case "$s" in
+	gpio-sim)
+		c=/sys/kernel/config/gpio-sim/mocapi
+		mkdir "$c" "$c/bank0" || fail "gpio-sim: configfs"
+		echo "$gpio_label" >"$c/bank0/label"
+		n=0
+		for name in $gpio_lines; do
+			mkdir "$c/bank0/line$n" && echo "$name" >"$c/bank0/line$n/name" || fail "gpio-sim: line $name"
+			n=$((n + 1))
+		done
+		echo "$n" >"$c/bank0/num_lines"
+		echo 1 >"$c/live" || fail "gpio-sim: cannot enable the chip"
+		chip=$(cat "$c/bank0/chip_name")
+		dev=$(cat "$c/dev_name")
+		{
+			echo "MOCAPI_VM_GPIO_CHIP=$chip"
+			echo "MOCAPI_VM_GPIO_LABEL=$gpio_label"
+			echo "MOCAPI_VM_GPIO_SIM=/sys/devices/platform/$dev/$chip"
+		} >>"$genv"
+		;;
+	esac
+done
+
+# What udev would have done: the persistent V4L2 paths, and the device database entries that
+# libcamera's enumerator waits for (empty files say "initialised"). All vivid instances hang
+# off one platform device, so their by-path names collide: they get by-id names from the
+# instance instead (vivid-000-video-index0 is instance 0's capture node, index1 its output).
+links() {
+	local v path id name
+	rm -rf /dev/v4l
+	for v in /sys/class/video4linux/video*; do
+		[ -e "$v" ] || break
+		path=$(readlink -f "$v/device")
+		name=$(cat "$v/name")
+		case "$name" in
+		vivid-[0-9][0-9][0-9]-*)
+			mkdir -p /dev/v4l/by-id
+			ln -sfn "../../${v##*/}" "/dev/v4l/by-id/${name%%-vid-*}-video-index$(cat "$v/index")"
+			continue
+			;;
+		esac
+		case "$path" in /sys/devices/platform/*) id="platform-${path##*/}" ;; *) continue ;; esac
+		mkdir -p /dev/v4l/by-path
+		ln -sfn "../../${v##*/}" "/dev/v4l/by-path/$id-video-index$(cat "$v/index")"
+	done
+	for c in /sys/dev/char/*; do
+		: >"$r/run/udev/data/c${c##*/}"
+	done
+}
+links
+
+# ---- the command ----
+env -i chroot "$r" /bin/sh /run/mocapi-vm/job.sh </dev/null >&3 2>&4 3>&- 4>&-
+status=$?
+finish
