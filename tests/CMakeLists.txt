@@ -9,7 +9,7 @@ include(GoogleTest)
 
 # mocapi_add_test(NAME SOURCES a.cpp b.cpp LIBS x y [LABELS l1 l2] [TIMEOUT s])
 # One executable per call; its tests are discovered at test time (works under an emulator).
-# Labels: dsp, geometry, firmware, hal, e2e, slow — CI picks subsets by label.
+# Labels: dsp, geometry, firmware, hal, e2e, vm, slow — CI picks subsets by label.
 function(mocapi_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -20,6 +20,53 @@ function(mocapi_add_test name)
   endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
+# mocapi_add_vm_test(NAME COMMAND <target or program> [args...] [SETUP vivid gpio-sim vimc]
+#                    [LABELS l1 l2] [TIMEOUT s])
+# Runs the command inside the test VM with real kernel drivers (tools/vm/README.md): the amd64
+# guest for a host build, the arm64 guest (on the board's qemu_cpu) for an arm64 cross build,
+# never under qemu-user. A target as COMMAND runs its built file; the whole program is one
+# test (one boot). Label `vm`, RUN_SERIAL (one VM at a time), exit 77 = skipped (qemu-system
+# missing, or no VM assets and no archive to make them). TIMEOUT bounds the guest; the test's
+# own timeout adds 300 s for a first tools/vm/prepare.sh. No guest for armhf: nothing is added.
+function(mocapi_add_vm_test name)
+  cmake_parse_arguments(T "" "TIMEOUT" "COMMAND;SETUP;LABELS" ${ARGN})
+  if(NOT T_COMMAND)
+    message(FATAL_ERROR "mocapi_add_vm_test(${name}): COMMAND is required")
+  endif()
+  if(CMAKE_CROSSCOMPILING)
+    set(_arch "${MOCAPI_BOARD_ARCH}")
+  elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    set(_arch amd64)
+  elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+    set(_arch arm64)
+  else()
+    set(_arch "${CMAKE_SYSTEM_PROCESSOR}")
+  endif()
+  if(NOT _arch MATCHES "^(amd64|arm64)$")
+    return()
+  endif()
+  set(_vm bash ${PROJECT_SOURCE_DIR}/tools/vm/run.sh --arch ${_arch})
+  if(CMAKE_CROSSCOMPILING AND DEFINED MOCAPI_BOARD_target_qemu_cpu)
+    list(APPEND _vm --cpu ${MOCAPI_BOARD_target_qemu_cpu})
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  list(JOIN T_SETUP "," _setup)
+  if(_setup)
+    list(APPEND _vm --setup ${_setup})
+  endif()
+  list(POP_FRONT T_COMMAND _cmd)
+  if(TARGET ${_cmd})
+    set(_cmd $<TARGET_FILE:${_cmd}>)
+  endif()
+  math(EXPR _ctest_timeout "${T_TIMEOUT} + 300")
+  add_test(NAME ${name} COMMAND ${_vm} --timeout ${T_TIMEOUT} --bind ${PROJECT_SOURCE_DIR}
+    --bind ${CMAKE_BINARY_DIR} -- ${_cmd} ${T_COMMAND})
+  set_tests_properties(${name} PROPERTIES LABELS "vm;${T_LABELS}" RUN_SERIAL TRUE
+    SKIP_RETURN_CODE 77 TIMEOUT ${_ctest_timeout})
 endfunction()
 
 file(GLOB MOCAPI_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)

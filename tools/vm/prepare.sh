@@ -52,8 +52,7 @@ deb [arch=$native,arm64 signed-by=$keyring] $mirror bookworm main
 deb [arch=$native,arm64 signed-by=$keyring] $mirror bookworm-updates main
 deb [arch=$native,arm64 signed-by=$keyring] $security bookworm-security main
 LIST
-apt_opts=(
-	-o "APT::Architecture=$native" -o "APT::Architectures::=$native" -o "APT::Architectures::=arm64"
+apt_common=(
 	-o "Dir::Etc::SourceList=$apt_dir/etc/sources.list"
 	-o "Dir::Etc::SourceParts=$apt_dir/etc/sources.list.d"
 	-o "Dir::Etc::Preferences=$apt_dir/etc/preferences"
@@ -62,7 +61,11 @@ apt_opts=(
 	-o "Dir::Cache=$apt_dir/cache"
 	-o "Debug::NoLocking=1" -o "APT::Install-Recommends=0" -o "APT::Get::List-Cleanup=0"
 )
-[ "$(id -u)" -eq 0 ] && apt_opts+=(-o "APT::Sandbox::User=root")
+[ "$(id -u)" -eq 0 ] && apt_common+=(-o "APT::Sandbox::User=root")
+# Both architectures (the kernel packages of either, kbuild for this host) ...
+apt_opts=(-o "APT::Architecture=$native" -o "APT::Architectures::=$native" -o "APT::Architectures::=arm64" "${apt_common[@]}")
+# ... and arm64 alone, to resolve the arm64 guest root (no host packages in its closure).
+apt_arm64=(-o "APT::Architecture=arm64" -o "APT::Architectures::=arm64" "${apt_common[@]}")
 aptq() { apt-get "${apt_opts[@]}" "$@"; }
 aptc() { apt-cache "${apt_opts[@]}" "$@"; }
 
@@ -92,28 +95,32 @@ pkgver() { aptc show "$1" 2>/dev/null | sed -n 's/^Version: //p' | head -n1; }
 kdebver=$(pkgver "$kpkg:$arch")
 out=$cache/$kver
 stamp="kernel=$kpkg $kdebver"
-if [ -e "$out/.complete" ] && [ "$(cat "$out/.complete")" = "$stamp" ] &&
-	{ [ "$arch" != arm64 ] || [ -e "$cache/root/.complete" ]; }; then
-	ln -sfn "$kver" "$cache/current"
-	log "up to date ($kver, Debian $kdebver), $((SECONDS - t0)) s"
-	exit 0
-fi
-log "kernel $kver (Debian $kdebver)"
 
-# Downloads PKG[:ARCH]=VERSION into the shared deb cache (once) and prints the file's path.
+# fetch PKG:ARCH=VERSION [apt options...]: downloads the package into the shared deb cache
+# (once) and prints the file's path (apt's name for it: the epoch's colon as %3a).
 fetch() {
 	local spec=$1 name ver a file
+	shift
 	name=${spec%%=*}; ver=${spec#*=}; a=${name#*:}; name=${name%%:*}
 	file=$cache_root/debs/${name}_${ver//:/%3a}_$a.deb
 	if [ ! -s "$file" ]; then
-		(cd "$cache_root/debs" && aptq -qq download "$name:$a=$ver" >/dev/null) || die "download of $spec failed"
-		ls "$cache_root/debs/${name}_"*"_$a.deb" >/dev/null 2>&1 || die "download of $spec left no file"
-		# apt names the file with the epoch escaped as %3a; find what it wrote.
-		[ -s "$file" ] || file=$(ls -t "$cache_root/debs/${name}_"*"_$a.deb" | head -n1)
+		if [ $# -gt 0 ]; then
+			(cd "$cache_root/debs" && apt-get "$@" -qq download "$name=$ver" >/dev/null)
+		else
+			(cd "$cache_root/debs" && aptq -qq download "$name:$a=$ver" >/dev/null)
+		fi || die "download of $spec failed"
+		[ -s "$file" ] || die "download of $spec did not make $file"
 	fi
 	echo "$file"
 }
 
+kernel_ready() { [ -e "$out/.complete" ] && [ "$(cat "$out/.complete")" = "$stamp" ]; }
+deb_busybox=$(fetch "busybox-static:$arch=$(pkgver "busybox-static:$arch")")
+if kernel_ready; then
+	ln -sfn "$kver" "$cache/current"
+	log "kernel $kver (Debian $kdebver): up to date"
+else
+log "kernel $kver (Debian $kdebver)"
 work=$cache/build
 rm -rf "$work"
 mkdir -p "$work"
@@ -123,7 +130,6 @@ deb_headers=$(fetch "linux-headers-$kver:$arch=$kdebver")
 deb_common=$(fetch "linux-headers-$kabi-common:all=$kdebver")
 deb_kbuild=$(fetch "linux-kbuild-$kseries:$native=$kdebver")
 deb_source=$(fetch "linux-source-$kseries:all=$kdebver")
-deb_busybox=$(fetch "busybox-static:$arch=$(pkgver "busybox-static:$arch")")
 log "downloads ready, $((SECONDS - t0)) s"
 
 # ---- the kernel and its modules ----
@@ -223,46 +229,7 @@ done
 (cd "$ird" && find . | LC_ALL=C sort | cpio -o -H newc --quiet -R 0:0 | gzip -1) >"$work/assets/initramfs.gz"
 echo "$kver" >"$work/assets/kernel-version"
 
-# ---- arm64: the guest's root file system (the amd64 guest shares the host's) ----
-# Debian's runtime packages of what the project links (tools/sysroot) plus a shell, the usual
-# tools and the drivers' user-space tools, so test scripts run as on a Pi.
-if [ "$arch" = arm64 ]; then
-	root_pkgs=(${MOCAPI_VM_ROOT_PACKAGES:-libc6 libstdc++6 dash bash coreutils grep sed findutils gawk
-		util-linux procps libcamera0.0.3 libcamera-tools libgpiod2 gpiod v4l-utils libpng16-16 zlib1g
-		libturbojpeg0 python3 socat})
-	mapfile -t rclosure < <(aptq -s -q install "${root_pkgs[@]/%/:arm64}" | awk '/^Inst /{print $2 "=" substr($3, 2)}' | sort -u)
-	[ ${#rclosure[@]} -gt 0 ] || die "dependency resolution of the arm64 root found nothing"
-	rstamp=$(printf '%s\n' "${rclosure[@]}")
-	root=$cache/root
-	if [ ! -e "$root/.complete" ] || [ "$(cat "$root/.complete")" != "$rstamp" ]; then
-		log "arm64 root: ${#rclosure[@]} packages"
-		rm -rf "$root.new"
-		mkdir -p "$root.new"
-		for spec in "${rclosure[@]}"; do
-			n=${spec%%=*}; n=${n%%:*}
-			a=arm64; aptc show "$n:arm64" 2>/dev/null | grep -q '^Architecture: all' && a=all
-			dpkg-deb -x "$(fetch "$n:$a=${spec#*=}")" "$root.new"
-		done
-		for d in lib bin sbin; do
-			if [ -d "$root.new/$d" ] && [ ! -L "$root.new/$d" ]; then
-				mkdir -p "$root.new/usr/$d"
-				cp -a "$root.new/$d/." "$root.new/usr/$d/"
-				rm -rf "${root.new:?}/$d"
-			fi
-			[ -e "$root.new/$d" ] || ln -s "usr/$d" "$root.new/$d"
-		done
-		[ -e "$root.new/usr/bin/sh" ] || ln -s dash "$root.new/usr/bin/sh"
-		mkdir -p "$root.new"/{proc,sys,dev,run,tmp,root,home,mnt,etc}
-		chmod 1777 "$root.new/tmp"
-		echo 'root:x:0:0:root:/root:/bin/sh' >"$root.new/etc/passwd"
-		echo 'root:x:0:' >"$root.new/etc/group"
-		echo "$rstamp" >"$root.new/.complete"
-		rm -rf "$root"
-		mv "$root.new" "$root"
-	fi
-fi
-
-# ---- done: publish atomically, drop older kernels and their downloads ----
+# ---- publish atomically, drop older kernels ----
 echo "$stamp" >"$work/assets/.complete"
 rm -rf "$out"
 mv "$work/assets" "$out"
@@ -272,4 +239,63 @@ for old in "$cache"/*/.complete; do
 	d=$(dirname "$old")
 	case "${d##*/}" in "$kver" | current | root) ;; *) rm -rf "$d" ;; esac
 done
-log "ready: $out ($(du -sh "$out" | cut -f1)), $((SECONDS - t0)) s"
+for f in "$cache_root"/debs/linux-*.deb; do
+	case "${f##*/}" in *_"$kdebver"_*) ;; *) rm -f "$f" ;; esac
+done
+log "kernel assets ready: $out ($(du -sh "$out" | cut -f1)), $((SECONDS - t0)) s"
+fi
+
+
+# ---- arm64: the guest's root file system (the amd64 guest shares the host's) ----
+# Debian's runtime packages of what the project links (tools/sysroot) plus a shell, the usual
+# tools and the drivers' user-space tools, so test scripts run as on a Pi.
+if [ "$arch" = arm64 ]; then
+	root_pkgs=(${MOCAPI_VM_ROOT_PACKAGES:-libc6 libstdc++6 dash bash coreutils grep sed findutils
+		libcamera0.0.3 libgpiod2 gpiod v4l-utils libpng16-16 zlib1g libturbojpeg0 python3 socat})
+	# "Inst NAME (VERSION ... [ARCH])": NAME:ARCH=VERSION of each package of the closure.
+	mapfile -t rclosure < <(apt-get "${apt_arm64[@]}" -s -q install "${root_pkgs[@]}" |
+		sed -n 's/^Inst \([^ ]*\) (\([^ ]*\) .*\[\([a-z0-9]*\)\]).*/\1:\3=\2/p' | sort -u)
+	[ ${#rclosure[@]} -gt 0 ] || die "dependency resolution of the arm64 root found nothing"
+	rstamp=$(printf '%s\n' "${rclosure[@]}")
+	root=$cache/root
+	if [ ! -e "$root/.complete" ] || [ "$(cat "$root/.complete")" != "$rstamp" ]; then
+		log "arm64 root: ${#rclosure[@]} packages"
+		rm -rf "$root.new"
+		mkdir -p "$root.new"
+		for spec in "${rclosure[@]}"; do
+			dpkg-deb -x "$(fetch "$spec" "${apt_arm64[@]}")" "$root.new"
+		done
+		for d in lib bin sbin; do
+			if [ -d "$root.new/$d" ] && [ ! -L "$root.new/$d" ]; then
+				mkdir -p "$root.new/usr/$d"
+				cp -a "$root.new/$d/." "$root.new/usr/$d/"
+				rm -rf "${root:?}.new/$d"
+			fi
+			[ -e "$root.new/$d" ] || ln -s "usr/$d" "$root.new/$d"
+		done
+		[ -e "$root.new/usr/bin/sh" ] || ln -s dash "$root.new/usr/bin/sh"
+		# busybox for the tools no package above brings (ps, awk, ip, ...), linked only where
+		# the root has no program of that name.
+		dpkg-deb --fsys-tarfile "$deb_busybox" | tar -x -O ./bin/busybox >"$root.new/usr/bin/busybox"
+		chmod 755 "$root.new/usr/bin/busybox"
+		applets=$(busybox --list-full 2>/dev/null || qemu-aarch64 "$root.new/usr/bin/busybox" --list-full) ||
+			die "cannot list busybox's applets (install busybox-static or qemu-user)"
+		for applet in $applets; do
+			applet=usr/${applet#usr/}
+			b=${applet##*/}
+			[ -e "$root.new/usr/bin/$b" ] || [ -e "$root.new/usr/sbin/$b" ] || ln -s /usr/bin/busybox "$root.new/$applet"
+		done
+		mkdir -p "$root.new"/{proc,sys,dev,run,tmp,root,home,mnt,etc}
+		chmod 1777 "$root.new/tmp"
+		echo 'root:x:0:0:root:/root:/bin/sh' >"$root.new/etc/passwd"
+		echo 'root:x:0:' >"$root.new/etc/group"
+		echo "$rstamp" >"$root.new/.complete"
+		rm -rf "$root"
+		mv "$root.new" "$root"
+		log "arm64 root ready: $root ($(du -sh "$root" | cut -f1)), $((SECONDS - t0)) s"
+	else
+		log "arm64 root: up to date"
+	fi
+fi
+log "done, $((SECONDS - t0)) s"
+
