@@ -8,17 +8,21 @@
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
 #          with its runtime for the fuzzers and sanitizers (tools/fuzz)
-#   cross  dev + aarch64/armhf cross compilers and qemu-user (to run ARM tests here)
+#          and the test VM (tools/vm/README.md): qemu-system-x86, busybox-static, kmod (modinfo),
+#          cpio, xz-utils, the archive keyring; v4l-utils and gpiod for test scripts in the guest
+#   cross  dev + aarch64/armhf cross compilers and qemu-user (to run ARM tests here), and
+#          qemu-system-arm for the arm64 test VM
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
       libeigen3-dev python3 libturbojpeg0-dev)
 if [ "$what" = dev ] || [ "$what" = cross ]; then
-  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev)
+  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev
+         qemu-system-x86 busybox-static kmod cpio xz-utils debian-archive-keyring v4l-utils gpiod)
 fi
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu
-         binutils-arm-linux-gnueabihf)
+         binutils-arm-linux-gnueabihf qemu-system-arm)
 fi
 missing=()
 for p in "${pkgs[@]}"; do

@@ -11,6 +11,9 @@
 #          qemu-arm -cpu max. MOCAPI_ARMHF_LABELS=all runs every test but `slow` there too.
 # Both replay a take the host build rendered and replayed, and must write the same CSV bytes
 # (tests/board, MOCAPI_REPLAY_REFERENCE).
+# The test VM (tools/vm/README.md): its assets are prepared from Debian's archive before the
+# host tests (amd64 guest) and the arm64 tests (arm64 guest); the tests labelled vm run in it.
+# MOCAPI_NO_VM=1 leaves the VM out (no preparing, label vm excluded).
 # Target-library sysroots (tools/sysroot/, needed by the cross builds: libpng, libgpiod,
 # libcamera) are made first if sysroots/<arch> is missing (MOCAPI_SYSROOT_AUTO=0 to skip).
 set -euo pipefail
@@ -40,8 +43,15 @@ trap 'rc=$?; [ $rc -ne 0 ] && echo "== FAILED in stage: ${stage_name:-?} (exit $
 stage "host build"
 cmake --preset host >/dev/null
 cmake --build --preset host -j "$jobs"
+vm_filter=()
+if [ "${MOCAPI_NO_VM:-0}" = 1 ]; then
+	vm_filter=(-LE '^vm$')
+else
+	stage "VM assets amd64 (tools/vm/prepare.sh)"
+	bash tools/vm/prepare.sh amd64
+fi
 stage "host tests"
-ctest --preset host -j "$jobs"
+ctest --preset host -j "$jobs" "${vm_filter[@]}"
 
 [ "${MOCAPI_NO_CROSS:-0}" = 1 ] && exit 0
 
@@ -67,8 +77,12 @@ fi
 stage "arm64 cross build (preset rpi4, aarch64-linux-gnu)"
 cmake --preset rpi4 -DMOCAPI_REPLAY_REFERENCE="$ref" >/dev/null
 cmake --build --preset rpi4 -j "$jobs"
-stage "arm64 tests under qemu-aarch64 (all except label slow)"
-ctest --preset rpi4 -j "$jobs"
+if [ "${MOCAPI_NO_VM:-0}" != 1 ]; then
+	stage "VM assets arm64 (tools/vm/prepare.sh)"
+	bash tools/vm/prepare.sh arm64
+fi
+stage "arm64 tests under qemu-aarch64, label vm in the arm64 VM (all except label slow)"
+ctest --preset rpi4 -j "$jobs" "${vm_filter[@]}"
 
 stage "armhf cross build (preset rpi3-armhf, arm-linux-gnueabihf)"
 cmake --preset rpi3-armhf -DMOCAPI_REPLAY_REFERENCE="$ref" >/dev/null

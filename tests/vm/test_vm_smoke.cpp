@@ -137,7 +137,7 @@ bool controlByName(int fd, const std::string &name, v4l2_queryctrl *out)
 }
 
 // The 640x480 DV timings at 60 Hz that vivid lists for its HDMI input or output.
-bool timings640x480p60(int fd, bool output, v4l2_dv_timings *out)
+bool timings640x480p60(int fd, v4l2_dv_timings *out)
 {
 	for (uint32_t i = 0;; ++i) {
 		v4l2_enum_dv_timings e{};
@@ -151,7 +151,6 @@ bool timings640x480p60(int fd, bool output, v4l2_dv_timings *out)
 		if (bt.width == 640 && bt.height == 480 && !bt.interlaced && total &&
 		    bt.pixelclock * 10 >= total * 599 && bt.pixelclock * 10 <= total * 601) {
 			*out = e.timings;
-			(void)output;
 			return true;
 		}
 	}
@@ -232,7 +231,7 @@ void setupHdmi640x480(int fd, bool output, v4l2_format *fmt)
 			<< "input 0 is " << in.name;
 	}
 	v4l2_dv_timings t{};
-	ASSERT_TRUE(timings640x480p60(fd, output, &t)) << "no 640x480p60 DV timings";
+	ASSERT_TRUE(timings640x480p60(fd, &t)) << "no 640x480p60 DV timings";
 	ASSERT_EQ(xioctl(fd, VIDIOC_S_DV_TIMINGS, &t), 0) << std::strerror(errno);
 	*fmt = {};
 	fmt->type = output ? V4L2_BUF_TYPE_VIDEO_OUTPUT : V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -318,6 +317,85 @@ TEST(VmSmoke, VividStreamsFramesFromHdmi)
 		ASSERT_EQ(xioctl(fd.get(), VIDIOC_QBUF, &b), 0) << std::strerror(errno);
 	}
 	ASSERT_EQ(xioctl(fd.get(), VIDIOC_STREAMOFF, &type), 0) << std::strerror(errno);
+}
+
+bool setControl(int fd, const std::string &name, int32_t value)
+{
+	v4l2_queryctrl q{};
+	if (!controlByName(fd, name, &q))
+		return false;
+	v4l2_control c{};
+	c.id = q.id;
+	c.value = value;
+	return xioctl(fd, VIDIOC_S_CTRL, &c) == 0;
+}
+
+void queueAll(int fd, v4l2_buf_type type, const MappedBuffers &bufs, size_t bytes)
+{
+	for (unsigned i = 0; i < bufs.count(); ++i) {
+		v4l2_buffer b{};
+		b.type = type;
+		b.memory = V4L2_MEMORY_MMAP;
+		b.index = i;
+		b.bytesused = static_cast<uint32_t>(bytes);
+		ASSERT_EQ(xioctl(fd, VIDIOC_QBUF, &b), 0) << std::strerror(errno);
+	}
+}
+
+// What README promises for the loopback: a frame written to instance 0's HDMI output comes
+// back on its HDMI capture bit for bit (same format, "Loop Video" on, OSD text off).
+TEST(VmSmoke, VividHdmiOutputLoopsBackBitExact)
+{
+	const auto instances = vividInstances();
+	ASSERT_FALSE(instances.empty());
+	const VividNode *capNode = findNode(instances.begin()->second, V4L2_CAP_VIDEO_CAPTURE);
+	const VividNode *outNode = findNode(instances.begin()->second, V4L2_CAP_VIDEO_OUTPUT);
+	ASSERT_TRUE(capNode && outNode);
+	Fd cap(capNode->path, O_RDWR | O_NONBLOCK);
+	Fd out(outNode->path, O_RDWR | O_NONBLOCK);
+	ASSERT_TRUE(cap.ok() && out.ok()) << std::strerror(errno);
+	v4l2_format capFmt{}, outFmt{};
+	ASSERT_NO_FATAL_FAILURE(setupHdmi640x480(out.get(), true, &outFmt));
+	ASSERT_NO_FATAL_FAILURE(setupHdmi640x480(cap.get(), false, &capFmt));
+	ASSERT_EQ(capFmt.fmt.pix.sizeimage, outFmt.fmt.pix.sizeimage);
+	ASSERT_TRUE(setControl(cap.get(), "Loop Video", 1)) << "control Loop Video";
+	ASSERT_TRUE(setControl(cap.get(), "OSD Text Mode", 2)) << "control OSD Text Mode";
+	const size_t bytes = outFmt.fmt.pix.sizeimage;
+
+	MappedBuffers outBufs(out.get(), V4L2_BUF_TYPE_VIDEO_OUTPUT, 3);
+	MappedBuffers capBufs(cap.get(), V4L2_BUF_TYPE_VIDEO_CAPTURE, 4);
+	ASSERT_TRUE(outBufs.ok() && capBufs.ok()) << std::strerror(errno);
+	std::vector<uint8_t> pattern(bytes);
+	for (size_t i = 0; i < bytes; ++i)
+		pattern[i] = static_cast<uint8_t>(16 + (i * 7 + i / 1280) % 220);
+	for (unsigned i = 0; i < outBufs.count(); ++i)
+		std::memcpy(outBufs.data(i), pattern.data(), bytes);
+	ASSERT_NO_FATAL_FAILURE(queueAll(out.get(), V4L2_BUF_TYPE_VIDEO_OUTPUT, outBufs, bytes));
+	ASSERT_NO_FATAL_FAILURE(queueAll(cap.get(), V4L2_BUF_TYPE_VIDEO_CAPTURE, capBufs, 0));
+	int outType = V4L2_BUF_TYPE_VIDEO_OUTPUT, capType = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+	ASSERT_EQ(xioctl(out.get(), VIDIOC_STREAMON, &outType), 0) << std::strerror(errno);
+	ASSERT_EQ(xioctl(cap.get(), VIDIOC_STREAMON, &capType), 0) << std::strerror(errno);
+	bool matched = false;
+	for (int frame = 0; frame < 30 && !matched; ++frame) {
+		// Written frames go back to the output queue as they are shown.
+		v4l2_buffer ob{};
+		ob.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+		ob.memory = V4L2_MEMORY_MMAP;
+		while (xioctl(out.get(), VIDIOC_DQBUF, &ob) == 0) {
+			ob.bytesused = static_cast<uint32_t>(bytes);
+			ASSERT_EQ(xioctl(out.get(), VIDIOC_QBUF, &ob), 0) << std::strerror(errno);
+		}
+		ASSERT_TRUE(waitReadable(cap.get(), POLLIN, 5000)) << "no frame " << frame << " within 5 s";
+		v4l2_buffer b{};
+		b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+		b.memory = V4L2_MEMORY_MMAP;
+		ASSERT_EQ(xioctl(cap.get(), VIDIOC_DQBUF, &b), 0) << std::strerror(errno);
+		matched = b.bytesused == bytes && std::memcmp(capBufs.data(b.index), pattern.data(), bytes) == 0;
+		ASSERT_EQ(xioctl(cap.get(), VIDIOC_QBUF, &b), 0) << std::strerror(errno);
+	}
+	EXPECT_TRUE(matched) << "no captured frame equal to the written one in 30 frames";
+	xioctl(cap.get(), VIDIOC_STREAMOFF, &capType);
+	xioctl(out.get(), VIDIOC_STREAMOFF, &outType);
 }
 
 // GPIO chips by label: the way the hal finds a board file's chip.
