@@ -308,9 +308,11 @@ TEST(VmSmoke, VividStreamsFramesFromHdmi)
 		EXPECT_EQ(b.bytesused, fmt.fmt.pix.sizeimage);
 		EXPECT_TRUE(b.flags & V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC);
 		const uint64_t us = uint64_t(b.timestamp.tv_sec) * 1000000u + uint64_t(b.timestamp.tv_usec);
+		// vivid derives sequence and timestamp from jiffies; a starved guest can get the same
+		// pair twice (README), never a smaller one.
 		if (frame > 0) {
-			EXPECT_GT(b.sequence, lastSeq);
-			EXPECT_GT(us, lastUs);
+			EXPECT_GE(b.sequence, lastSeq);
+			EXPECT_GE(us, lastUs);
 		}
 		lastSeq = b.sequence;
 		lastUs = us;

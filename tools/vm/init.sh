@@ -4,16 +4,113 @@
 # order) and shares a job folder over virtio-9p (tag "job"):
 #   setup      shell variables: setup (module sets), param_<module> (insmod parameters),
 #              root_mode (host: the share "root" is the whole root; arm64: "root" is the guest's
-#              root and the share "host" is the host's /), binds (file, one folder a line),
-#              gpio_label, gpio_lines
+#              root and the share "host" is the host's /), gpio_label, gpio_lines
+#   binds      host folders to mount at their own paths (arm64), one a line
 #   job.sh     the command, run by /bin/sh inside the chroot, stdout and stderr on the virtio
 #              console ports "out" and "err"
 #   rc         written here: the command's exit status
-# Everything this script reports goes to stderr (the "err" port once it exists) prefixed "vm:".
+# Inside the chroot the same script is /run/mocapi-vm/driver (see driver() below), so tests can
+# remove and bring back a driver. Everything it reports goes to stderr, prefixed "vm:".
+say() { echo "vm: $*" >&2; }
+
+# load SET: insmods the set's modules in order (each module once), with param_<module>.
+load() {
+	local m p
+	[ -r "$moddir/$1.load" ] || { say "no module set $1"; return 1; }
+	for m in $(cat "$moddir/$1.load"); do
+		[ -d "/sys/module/$m" ] && continue
+		eval "p=\${param_$m:-}"
+		# shellcheck disable=SC2086
+		$bb insmod "$moddir/$m.ko" $p || { say "insmod $m $p failed"; return 1; }
+	done
+	case "$1" in gpio-sim) gpio_sim_up || return 1 ;; esac
+}
+
+# unload SET: removes the set's own driver (its shared dependencies stay).
+unload() {
+	case "$1" in
+	vivid) $bb rmmod vivid ;;
+	vimc) $bb rmmod vimc ;;
+	gpio-sim)
+		local c=/sys/kernel/config/gpio-sim/mocapi l
+		if [ -d "$c" ]; then
+			echo 0 >"$c/live"
+			for l in "$c"/bank0/line*; do [ -d "$l" ] && rmdir "$l"; done
+			rmdir "$c/bank0" "$c"
+		fi
+		$bb rmmod gpio_sim
+		;;
+	*) say "unload: unknown set $1"; return 1 ;;
+	esac
+}
+
+# One simulated chip with named lines (configfs), described in $genv.
+gpio_sim_up() {
+	local c=/sys/kernel/config/gpio-sim/mocapi n=0 name chip dev
+	mkdir "$c" "$c/bank0" || { say "gpio-sim: configfs"; return 1; }
+	echo "$gpio_label" >"$c/bank0/label"
+	for name in $gpio_lines; do
+		mkdir "$c/bank0/line$n" && echo "$name" >"$c/bank0/line$n/name" || { say "gpio-sim: line $name"; return 1; }
+		n=$((n + 1))
+	done
+	echo "$n" >"$c/bank0/num_lines"
+	echo 1 >"$c/live" || { say "gpio-sim: cannot enable the chip"; return 1; }
+	chip=$(cat "$c/bank0/chip_name")
+	dev=$(cat "$c/dev_name")
+	{
+		echo "MOCAPI_VM_GPIO_CHIP=$chip"
+		echo "MOCAPI_VM_GPIO_LABEL=$gpio_label"
+		echo "MOCAPI_VM_GPIO_SIM=/sys/devices/platform/$dev/$chip"
+	} >>"$genv"
+}
+
+# What udev would have done: the persistent V4L2 paths, and the device database entries that
+# libcamera's enumerator waits for (empty files say "initialised"). All vivid instances hang
+# off one platform device, so their by-path names would collide: they get by-id names from the
+# instance instead (vivid-000-video-index0 is instance 0's capture node, index1 its output).
+links() {
+	local v path id name c
+	rm -rf /dev/v4l
+	for v in /sys/class/video4linux/video*; do
+		[ -e "$v" ] || break
+		path=$(readlink -f "$v/device")
+		name=$(cat "$v/name")
+		case "$name" in
+		vivid-[0-9][0-9][0-9]-*)
+			mkdir -p /dev/v4l/by-id
+			ln -sfn "../../${v##*/}" "/dev/v4l/by-id/${name%%-vid-*}-video-index$(cat "$v/index")"
+			continue
+			;;
+		esac
+		case "$path" in /sys/devices/platform/*) id="platform-${path##*/}" ;; *) continue ;; esac
+		mkdir -p /dev/v4l/by-path
+		ln -sfn "../../${v##*/}" "/dev/v4l/by-path/$id-video-index$(cat "$v/index")"
+	done
+	mkdir -p "$r/run/udev/data"
+	for c in /sys/dev/char/*; do
+		: >"$r/run/udev/data/c${c##*/}"
+	done
+}
+
+# Inside the chroot: /run/mocapi-vm/driver load|unload|reload SET, or links.
+driver() {
+	bb=/run/mocapi-vm/busybox moddir=/run/mocapi-vm/modules r="" genv=/dev/null
+	. /run/mocapi-vm/setup
+	case "${1:-} ${2:-}" in
+	"load "?*) load "$2" && links ;;
+	"unload "?*) unload "$2" && links ;;
+	"reload "?*) unload "$2" && load "$2" && links ;;
+	"links "*) links ;;
+	*) say "usage: /run/mocapi-vm/driver load|unload|reload vivid|gpio-sim|vimc, or links"; return 2 ;;
+	esac
+}
+case "$0" in */driver) driver "$@"; exit ;; esac
+
+# ---- boot ----
 /bin/busybox mkdir -p /usr/bin /usr/sbin /sbin
 /bin/busybox --install -s
 export PATH=/bin:/sbin:/usr/bin:/usr/sbin
-
+bb="" moddir=/lib/modules genv=/job/guest.env
 mount -t proc proc /proc
 mount -t sysfs sysfs /sys
 mount -t devtmpfs devtmpfs /dev
@@ -25,24 +122,9 @@ finish() {
 	poweroff -f
 	reboot -f
 }
-say() { echo "vm: $*" >&2; }
 fail() { say "$*"; status=1; finish; }
 
-loaded=" "
-# load SET: insmods the set's modules in order (each module once), with param_<module>.
-load() {
-	local m p
-	[ -r "/lib/modules/$1.load" ] || fail "no module set $1 in this initramfs"
-	for m in $(cat "/lib/modules/$1.load"); do
-		case "$loaded" in *" $m "*) continue ;; esac
-		eval "p=\${param_$m:-}"
-		# shellcheck disable=SC2086
-		insmod "/lib/modules/$m.ko" $p || fail "insmod $m $p failed"
-		loaded="$loaded$m "
-	done
-}
-
-load base
+load base || fail "the base modules did not load"
 mkdir -p /job
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 job /job || fail "cannot mount the job share"
 . /job/setup
@@ -95,64 +177,21 @@ mkdir -p "$r/dev/pts" "$r/dev/shm"
 mount -t devpts -o gid=5,mode=620,ptmxmode=666 devpts "$r/dev/pts"
 mount -t tmpfs -o mode=1777 tmpfs "$r/dev/shm"
 mount -t tmpfs -o mode=755 tmpfs "$r/run"
-mkdir -p "$r/run/mocapi-vm" "$r/run/udev/data"
-mount -o bind /job "$r/run/mocapi-vm"
 
 # ---- drivers ----
-genv=/job/guest.env
 : >"$genv"
 for s in $setup; do
-	load "$s"
-	case "$s" in
-	gpio-sim)
-		c=/sys/kernel/config/gpio-sim/mocapi
-		mkdir "$c" "$c/bank0" || fail "gpio-sim: configfs"
-		echo "$gpio_label" >"$c/bank0/label"
-		n=0
-		for name in $gpio_lines; do
-			mkdir "$c/bank0/line$n" && echo "$name" >"$c/bank0/line$n/name" || fail "gpio-sim: line $name"
-			n=$((n + 1))
-		done
-		echo "$n" >"$c/bank0/num_lines"
-		echo 1 >"$c/live" || fail "gpio-sim: cannot enable the chip"
-		chip=$(cat "$c/bank0/chip_name")
-		dev=$(cat "$c/dev_name")
-		{
-			echo "MOCAPI_VM_GPIO_CHIP=$chip"
-			echo "MOCAPI_VM_GPIO_LABEL=$gpio_label"
-			echo "MOCAPI_VM_GPIO_SIM=/sys/devices/platform/$dev/$chip"
-		} >>"$genv"
-		;;
-	esac
+	load "$s" || fail "setup $s failed"
 done
-
-# What udev would have done: the persistent V4L2 paths, and the device database entries that
-# libcamera's enumerator waits for (empty files say "initialised"). All vivid instances hang
-# off one platform device, so their by-path names collide: they get by-id names from the
-# instance instead (vivid-000-video-index0 is instance 0's capture node, index1 its output).
-links() {
-	local v path id name
-	rm -rf /dev/v4l
-	for v in /sys/class/video4linux/video*; do
-		[ -e "$v" ] || break
-		path=$(readlink -f "$v/device")
-		name=$(cat "$v/name")
-		case "$name" in
-		vivid-[0-9][0-9][0-9]-*)
-			mkdir -p /dev/v4l/by-id
-			ln -sfn "../../${v##*/}" "/dev/v4l/by-id/${name%%-vid-*}-video-index$(cat "$v/index")"
-			continue
-			;;
-		esac
-		case "$path" in /sys/devices/platform/*) id="platform-${path##*/}" ;; *) continue ;; esac
-		mkdir -p /dev/v4l/by-path
-		ln -sfn "../../${v##*/}" "/dev/v4l/by-path/$id-video-index$(cat "$v/index")"
-	done
-	for c in /sys/dev/char/*; do
-		: >"$r/run/udev/data/c${c##*/}"
-	done
-}
 links
+
+# /run/mocapi-vm in the chroot: the command, what it may read about the guest, the driver tool.
+g=$r/run/mocapi-vm
+mkdir -p "$g/modules"
+cp /job/job.sh /job/setup "$genv" /bin/busybox "$g/"
+sed '1s|.*|#!/run/mocapi-vm/busybox sh|' /init >"$g/driver"
+chmod 755 "$g/driver"
+mount -o bind,ro /lib/modules "$g/modules"
 
 # ---- the command ----
 env -i chroot "$r" /bin/sh /run/mocapi-vm/job.sh </dev/null >&3 2>&4 3>&- 4>&-
