@@ -25,7 +25,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 cache_root=${MOCAPI_VM_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/mocapi-vm}
 cache=$cache_root/$arch
 mkdir -p "$cache" "$cache_root/debs"
-exec 9>"$cache/.lock"
+exec 9>"$cache_root/.lock"
 flock 9
 log() { echo "vm-prepare($arch): $*" >&2; }
 die() { log "$*"; exit 1; }
@@ -46,7 +46,8 @@ keyring=/usr/share/keyrings/debian-archive-keyring.gpg
 [ -r "$keyring" ] || die "$keyring missing (package debian-archive-keyring)"
 apt_dir=$cache_root/apt
 mkdir -p "$apt_dir"/{etc/sources.list.d,etc/preferences.d,state/lists/partial,cache/archives/partial}
-: >"$apt_dir/state/status"
+# (Touching the status would make apt rebuild its package cache on every call.)
+[ -e "$apt_dir/state/status" ] || : >"$apt_dir/state/status"
 cat >"$apt_dir/etc/sources.list" <<LIST
 deb [arch=$native,arm64 signed-by=$keyring] $mirror bookworm main
 deb [arch=$native,arm64 signed-by=$keyring] $mirror bookworm-updates main
@@ -63,9 +64,12 @@ apt_common=(
 )
 [ "$(id -u)" -eq 0 ] && apt_common+=(-o "APT::Sandbox::User=root")
 # Both architectures (the kernel packages of either, kbuild for this host) ...
-apt_opts=(-o "APT::Architecture=$native" -o "APT::Architectures::=$native" -o "APT::Architectures::=arm64" "${apt_common[@]}")
+# Each has its own package cache files (named: some hosts' apt.conf.d disable the default ones).
+apt_opts=(-o "APT::Architecture=$native" -o "APT::Architectures::=$native" -o "APT::Architectures::=arm64" "${apt_common[@]}"
+	-o "Dir::Cache::pkgcache=pkgcache-both.bin" -o "Dir::Cache::srcpkgcache=srcpkgcache-both.bin")
 # ... and arm64 alone, to resolve the arm64 guest root (no host packages in its closure).
-apt_arm64=(-o "APT::Architecture=arm64" -o "APT::Architectures::=arm64" "${apt_common[@]}")
+apt_arm64=(-o "APT::Architecture=arm64" -o "APT::Architectures::=arm64" "${apt_common[@]}"
+	-o "Dir::Cache::pkgcache=pkgcache-arm64.bin" -o "Dir::Cache::srcpkgcache=srcpkgcache-arm64.bin")
 aptq() { apt-get "${apt_opts[@]}" "$@"; }
 aptc() { apt-cache "${apt_opts[@]}" "$@"; }
 
@@ -82,6 +86,13 @@ if [ $online = 0 ]; then
 		exit 0
 	fi
 	die "no cached assets and the archive cannot be reached"
+fi
+# The same package lists as at the last complete run, and its assets still there: nothing to do.
+lists=$(cd "$apt_dir/state/lists" && find . -maxdepth 1 -type f ! -name lock -printf '%f %s %T@\n' | sort | md5sum)
+assets_ready() { [ -e "$cache/current/.complete" ] && { [ "$arch" != arm64 ] || [ -e "$cache/root/.complete" ]; }; }
+if assets_ready && [ "$(cat "$cache/.lists" 2>/dev/null)" = "$lists" ]; then
+	log "up to date ($(readlink "$cache/current"); the archive has not changed), $((SECONDS - t0)) s"
+	exit 0
 fi
 
 # ---- the kernel version: what linux-image-<flavour> depends on now ----
@@ -297,5 +308,6 @@ if [ "$arch" = arm64 ]; then
 		log "arm64 root: up to date"
 	fi
 fi
+echo "$lists" >"$cache/.lists"
 log "done, $((SECONDS - t0)) s"
 
