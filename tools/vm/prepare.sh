@@ -262,7 +262,7 @@ fi
 # tools and the drivers' user-space tools, so test scripts run as on a Pi.
 if [ "$arch" = arm64 ]; then
 	root_pkgs=(${MOCAPI_VM_ROOT_PACKAGES:-libc6 libstdc++6 dash bash coreutils grep sed findutils
-		libcamera0.0.3 libgpiod2 gpiod v4l-utils libpng16-16 zlib1g libturbojpeg0 python3 socat})
+		libcamera0.0.3 libcamera-ipa libgpiod2 gpiod v4l-utils libpng16-16 zlib1g libturbojpeg0 python3 socat})
 	# "Inst NAME (VERSION ... [ARCH])": NAME:ARCH=VERSION of each package of the closure.
 	mapfile -t rclosure < <(apt-get "${apt_arm64[@]}" -s -q install "${root_pkgs[@]}" |
 		sed -n 's/^Inst \([^ ]*\) (\([^ ]*\) .*\[\([a-z0-9]*\)\]).*/\1:\3=\2/p' | sort -u)
