@@ -6,6 +6,7 @@
 #              root_mode (host: the share "root" is the whole root; arm64: "root" is the guest's
 #              root and the share "host" is the host's /), gpio_label, gpio_lines
 #   binds      host folders to mount at their own paths (arm64), one a line
+#   rw         "TAG FOLDER" lines: host folders shared read-write (9p tag TAG) at their paths
 #   job.sh     the command, run by /bin/sh inside the chroot, stdout and stderr on the virtio
 #              console ports "out" and "err"
 #   rc         written here: the command's exit status
@@ -169,6 +170,12 @@ if [ "$root_mode" = arm64 ]; then
 			fail "bind: cannot mount $d"
 	done </job/binds
 fi
+# --rw folders: the host's own, read-write, at their paths.
+while read -r tag d; do
+	[ -n "$tag" ] || continue
+	mkdir -p "$r$d"
+	mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 "$tag" "$r$d" || fail "rw: cannot mount $d"
+done </job/rw
 mount -t proc proc "$r/proc"
 mount -t sysfs sysfs "$r/sys"
 mount -t configfs configfs "$r/sys/kernel/config"

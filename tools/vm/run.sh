@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Runs one command inside the test VM, with real kernel drivers (tools/vm/README.md):
 #   tools/vm/run.sh [--arch amd64|arm64] [--timeout S] [--setup vivid,gpio-sim,vimc]
-#                   [--param MODULE.KEY=VALUE]... [--bind DIR]... [--mem MB] [--cpu MODEL]
-#                   [--console] -- CMD ARGS...
+#                   [--param MODULE.KEY=VALUE]... [--bind DIR]... [--rw DIR]... [--mem MB]
+#                   [--smp N] [--cpu MODEL] [--console] -- CMD ARGS...
 # Boots Debian's kernel under qemu-system, loads the requested drivers, runs CMD in a chroot of
 # the host's root (amd64) or of a Debian arm64 root with the host folders CMD needs (arm64),
 # in the same working directory and environment, prints its stdout and stderr, and exits with
@@ -13,9 +13,9 @@ here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/../.." && pwd)
 
 case "$(uname -m)" in aarch64) arch=arm64 ;; *) arch=amd64 ;; esac
-timeout=300 setup="" mem=512 cpu="" console=0
-params=() binds=()
-usage() { sed -n '2,10s/^# \{0,1\}//p' "$0" >&2; exit 2; }
+timeout=300 setup="" mem=512 smp=1 cpu="" console=0
+params=() binds=() rws=()
+usage() { sed -n '2,14s/^# \{0,1\}//p' "$0" >&2; exit 2; }
 while [ $# -gt 0 ]; do
 	case "$1" in
 	--arch) arch=$2; shift 2 ;;
@@ -23,6 +23,8 @@ while [ $# -gt 0 ]; do
 	--setup) setup="$setup ${2//,/ }"; shift 2 ;;
 	--param) params+=("$2"); shift 2 ;;
 	--bind) binds+=("$(cd "$2" && pwd)"); shift 2 ;;
+	--rw) rws+=("$(cd "$2" && pwd)"); shift 2 ;;
+	--smp) smp=$2; shift 2 ;;
 	--mem) mem=$2; shift 2 ;;
 	--cpu) cpu=$2; shift 2 ;;
 	--console) console=1; shift ;;
@@ -106,6 +108,14 @@ fi
 	echo
 } >"$job/job.sh"
 
+# Folders the guest writes through to the host (--rw), each its own read-write share.
+: >"$job/rw"
+rwfs=()
+for i in "${!rws[@]}"; do
+	echo "rw$i ${rws[$i]}" >>"$job/rw"
+	rwfs+=(-virtfs "local,path=${rws[$i]},mount_tag=rw$i,security_model=none,multidevs=remap")
+done
+
 # ---- the initramfs: prepare.sh's (busybox, modules) with this /init appended ----
 mkdir "$tmp/init"
 cp "$here/init.sh" "$tmp/init/init"
@@ -115,13 +125,13 @@ cp "$assets/initramfs.gz" "$tmp/initrd"
 
 # ---- qemu ----
 virtfs() { echo "local,path=$1,mount_tag=$2,security_model=none,multidevs=remap${3:+,$3}"; }
-q=("$qemu" -nodefaults -no-reboot -display none -m "$mem" -smp 1
+q=("$qemu" -nodefaults -no-reboot -display none -m "$mem" -smp "$smp"
 	-serial "file:$tmp/console.log"
 	-initrd "$tmp/initrd"
 	-device virtio-serial-pci
 	-chardev "file,id=out,path=/proc/self/fd/1,append=on" -device virtserialport,chardev=out,name=out
 	-chardev "file,id=err,path=/proc/self/fd/2,append=on" -device virtserialport,chardev=err,name=err
-	-virtfs "$(virtfs "$job" job)")
+	-virtfs "$(virtfs "$job" job)" "${rwfs[@]}")
 append="${MOCAPI_VM_KERNEL_ARGS:-quiet} panic=-1 rdinit=/init"
 if [ "$arch" = amd64 ]; then
 	if [ -w /dev/kvm ] && [ -r /dev/kvm ]; then
