@@ -31,6 +31,11 @@ struct FrameFormat {
 	PixelFormat wire = PixelFormat::kYuyv;   // what the device sends (kMjpeg, or = format)
 	int32_t fpsNum = 0;			  // frames per second as fpsNum / fpsDen
 	int32_t fpsDen = 1;
+	// As the source really set them (0 in a request: not asked): bytes per row of plane 0
+	// as next() delivers it, and bytes of one frame as the device sends it (V4L2 sizeimage;
+	// for MJPEG the largest compressed frame).
+	int32_t stride = 0;
+	uint32_t wireBytes = 0;
 };
 
 // One frame, valid until release(). Plane 0 is the packed image for kYuyv/kUyvy, else Y;
