@@ -3,12 +3,14 @@
 //   replay     run a recorded take through the pipeline, write poses.csv
 //   bench      time detection and the whole per-frame pipeline on a take
 //   decode     print the pose packets of a serial line, a UDP port or a capture file
+//   cameras    list the V4L2 capture devices with their formats, sizes, rates and controls
 #include <cstdio>
 #include <cstring>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "app/cameras.hpp"
 #include "app/decode.hpp"
 #include "app/replay.hpp"
 #include "io/input_file.hpp"
@@ -153,6 +155,11 @@ int main(int argc, char **argv)
 			"minimum passes over the frames per measurement")
 	    ->capture_default_str();
 
+	std::string camerasDev = "/dev";
+	CLI::App *cams = app.add_subcommand(
+	    "cameras", "list V4L2 capture devices: formats, sizes, frame rates, controls");
+	cams->add_option("--dev", camerasDev, "device folder to look in")->capture_default_str();
+
 	// Name an unknown command (CLI11 would only say that a subcommand is required).
 	if (argc >= 2 && argv[1][0] != '-') {
 		bool known = false;
@@ -199,6 +206,10 @@ int main(int argc, char **argv)
 	if (dec->parsed()) {
 		fw::DecodeStats st;
 		const int rc = fw::runDecode(decode, stdout, stderr, &st, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (cams->parsed()) {
+		const int rc = fw::runCameras(hal::systemV4l2Io(), camerasDev, stdout, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	return fail("no command (try --help)");

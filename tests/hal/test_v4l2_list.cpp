@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "app/cameras.hpp"
 #include "fake_v4l2.hpp"
 #include "hal/v4l2_source.hpp"
 
@@ -69,6 +70,22 @@ TEST(V4l2List, ListsCaptureNodesWithStableNamesFormatsRatesAndControls)
 	}
 	EXPECT_TRUE(sawAe && sawGain && sawWb);
 	EXPECT_EQ(fake.openDescriptors(), 0);
+
+	// What `mocapi cameras` prints of it.
+	std::FILE *f = std::tmpfile();
+	std::string err;
+	ASSERT_EQ(fw::runCameras(fake, dev.string(), f, &err), 0) << err;
+	std::rewind(f);
+	std::string printed(8192, '\0');
+	printed.resize(std::fread(printed.data(), 1, printed.size(), f));
+	std::fclose(f);
+	for (const char *want : {"stable name   ", "by-id/usb-Cam-video-index0",
+				 "driver fake, card \"Fake Camera\", bus platform:fake",
+				 "YUYV fake format\n       640x480 @ 30, 15 fps",
+				 "MJPG fake format, compressed\n       640x480 @ 60, 30 fps\n       1280x720 @ 30 fps",
+				 "gain                     20 (0..100 step 1, default 10)",
+				 "white balance (K)        absent", "3: item 3", "cannot use it: "})
+		EXPECT_NE(printed.find(want), std::string::npos) << want << "\n--\n" << printed;
 
 	// An output-only node is left out.
 	fake.caps = V4L2_CAP_VIDEO_OUTPUT | V4L2_CAP_STREAMING;
