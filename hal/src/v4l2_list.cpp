@@ -16,7 +16,7 @@ std::string fourccName(uint32_t fourcc)
 {
 	std::string s;
 	for (int i = 0; i < 4; ++i) {
-		const char c = char((fourcc >> (8 * i)) & 0xff);
+		const char c = char((fourcc >> (8 * i)) & (i == 3 ? 0x7f : 0xff));
 		s += (c >= 0x20 && c < 0x7f) ? c : '.';
 	}
 	while (!s.empty() && s.back() == ' ')

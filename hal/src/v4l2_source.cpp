@@ -275,6 +275,19 @@ bool V4l2Source::chooseDvTimings(const FrameFormat &want, std::string *err)
 	dvWidth_ = cur.bt.width;
 	dvHeight_ = cur.bt.height;
 	dvPixelClock_ = cur.bt.pixelclock;
+	// A receiver that can say what the source sends must agree, or the frames are garbage.
+	v4l2_dv_timings sig{};
+	const int r = io_->ioctl(fd_, VIDIOC_QUERY_DV_TIMINGS, &sig);
+	if (r < 0 && r != -ENOTTY && r != -EINVAL) {
+		*err = name_ + ": the input has no usable signal (" + sysText(r) + ")";
+		return false;
+	}
+	if (r == 0 && (sig.bt.width != dvWidth_ || sig.bt.height != dvHeight_)) {
+		*err = name_ + ": the input's signal is " +
+		       sizeText(int32_t(sig.bt.width), int32_t(sig.bt.height)) + ", not " +
+		       sizeText(int32_t(dvWidth_), int32_t(dvHeight_));
+		return false;
+	}
 	return true;
 }
 
@@ -867,7 +880,7 @@ bool V4l2Source::formatStillOurs(std::string *why)
 	if (dv_) {
 		v4l2_dv_timings t{};
 		const int r = io_->ioctl(fd_, VIDIOC_QUERY_DV_TIMINGS, &t);
-		if (r < 0 && r != -ENOTTY) {
+		if (r < 0 && r != -ENOTTY && r != -EINVAL) {
 			*why = name_ + ": the input lost its signal (" + sysText(r) + ")";
 			return false;
 		}

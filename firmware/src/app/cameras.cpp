@@ -39,10 +39,15 @@ void printCamera(const hal::CameraInfo &c, std::FILE *out)
 	for (const hal::CameraInputInfo &in : c.inputs)
 		std::fprintf(out, "  input %d: %s%s\n", in.index, in.name.c_str(),
 			     in.dvTimings ? " (DV timings: size and rate set by the timings)" : "");
+	std::string unread;
+	for (const hal::CameraPixelFormat &f : c.formats)
+		if (!readable(f.fourcc))
+			unread += (unread.empty() ? "" : " ") + hal::fourccName(f.fourcc);
 	for (const hal::CameraPixelFormat &f : c.formats) {
-		std::fprintf(out, "  %-4s %s%s%s\n", hal::fourccName(f.fourcc).c_str(),
-			     f.description.c_str(), f.compressed ? ", compressed" : "",
-			     readable(f.fourcc) ? "" : " (mocapi cannot read it)");
+		if (!readable(f.fourcc))
+			continue;
+		std::fprintf(out, "  %-4s %s%s\n", hal::fourccName(f.fourcc).c_str(),
+			     f.description.c_str(), f.compressed ? ", compressed" : "");
 		for (const hal::CameraFrameSize &s : f.sizes) {
 			std::string line = s.stepwise ? std::to_string(s.minWidth) + "x" +
 							    std::to_string(s.minHeight) + " to " +
@@ -59,6 +64,8 @@ void printCamera(const hal::CameraInfo &c, std::FILE *out)
 			std::fprintf(out, "       %s\n", line.c_str());
 		}
 	}
+	if (!unread.empty())
+		std::fprintf(out, "  also offered, not read by mocapi: %s\n", unread.c_str());
 	if (c.controls.empty())
 		return;
 	std::fprintf(out, "  controls mocapi sets:\n");
