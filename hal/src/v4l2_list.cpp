@@ -69,6 +69,7 @@ constexpr Known kControls[] = {
     {V4L2_CID_AUTO_WHITE_BALANCE, "auto white balance"},
     {V4L2_CID_WHITE_BALANCE_TEMPERATURE, "white balance (K)"},
     {V4L2_CID_POWER_LINE_FREQUENCY, "power-line frequency"},
+    {V4L2_CID_FOCUS_AUTO, "auto focus"},
     {V4L2_CID_BRIGHTNESS, "brightness"},
     {V4L2_CID_CONTRAST, "contrast"},
     {V4L2_CID_SATURATION, "saturation"},

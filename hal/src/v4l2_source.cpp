@@ -79,6 +79,30 @@ bool fpsAtLeast(uint64_t a, uint64_t b, uint64_t c, uint64_t d)
 	return a * d >= c * b;
 }
 
+const char *extraName(uint32_t id)
+{
+	switch (id) {
+	case V4L2_CID_BRIGHTNESS:
+		return "brightness";
+	case V4L2_CID_CONTRAST:
+		return "contrast";
+	case V4L2_CID_SATURATION:
+		return "saturation";
+	case V4L2_CID_HUE:
+		return "hue";
+	case V4L2_CID_GAMMA:
+		return "gamma";
+	case V4L2_CID_SHARPNESS:
+		return "sharpness";
+	case V4L2_CID_BACKLIGHT_COMPENSATION:
+		return "backlight compensation";
+	case V4L2_CID_FOCUS_ABSOLUTE:
+		return "focus";
+	default:
+		return "control";
+	}
+}
+
 } // namespace
 
 const char *controlStatusName(ControlStatus s)
@@ -624,11 +648,11 @@ void V4l2Source::applyControls()
 	const CameraSettings &s = opt_.settings;
 	controlCount_ = 0;
 	if (s.manual) {
-		applyControl(V4L2_CID_EXPOSURE_AUTO, "auto exposure (1 = manual)",
-			     V4L2_EXPOSURE_MANUAL);
+		applyControl(V4L2_CID_EXPOSURE_AUTO, "auto exposure", V4L2_EXPOSURE_MANUAL);
 		applyControl(V4L2_CID_EXPOSURE_AUTO_PRIORITY, "exposure auto-priority", 0);
 		applyControl(V4L2_CID_AUTOGAIN, "auto gain", 0);
 		applyControl(V4L2_CID_AUTO_WHITE_BALANCE, "auto white balance", 0);
+		applyControl(V4L2_CID_FOCUS_AUTO, "auto focus", 0); // refocusing moves the image
 	}
 	if (s.exposure >= 0)
 		applyControl(V4L2_CID_EXPOSURE_ABSOLUTE, "exposure (100 us)", s.exposure);
@@ -642,7 +666,8 @@ void V4l2Source::applyControls()
 			     s.powerLineHz == 50 ? V4L2_CID_POWER_LINE_FREQUENCY_50HZ
 						 : V4L2_CID_POWER_LINE_FREQUENCY_60HZ);
 	for (int i = 0; i < std::min<int>(s.extraCount, CameraSettings::kMaxExtra); ++i)
-		applyControl(s.extra[size_t(i)].id, "control", s.extra[size_t(i)].value);
+		applyControl(s.extra[size_t(i)].id, extraName(s.extra[size_t(i)].id),
+			     s.extra[size_t(i)].value);
 }
 
 bool V4l2Source::mapBuffers(std::string *err)

@@ -340,7 +340,9 @@ TEST(V4l2Source, SetsEveryControlAutoModesFirstAndReadsThemBack)
 	// This camera has no auto gain: a warning, everything else still applied.
 	ASSERT_NE(find(src, V4L2_CID_AUTOGAIN), nullptr);
 	EXPECT_EQ(find(src, V4L2_CID_AUTOGAIN)->status, ControlStatus::kMissing);
-	EXPECT_EQ(src.controls().size(), 8u);
+	ASSERT_NE(find(src, V4L2_CID_FOCUS_AUTO), nullptr);
+	EXPECT_EQ(find(src, V4L2_CID_FOCUS_AUTO)->status, ControlStatus::kMissing);
+	EXPECT_EQ(src.controls().size(), 9u);
 }
 
 TEST(V4l2Source, ReportsReadOnlyAndStubbornControls)

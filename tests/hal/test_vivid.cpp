@@ -236,7 +236,7 @@ TEST_F(Vivid, ControlsAreSetByIdAndReadBack)
 	for (uint32_t id : {uint32_t(V4L2_CID_EXPOSURE_AUTO), uint32_t(V4L2_CID_EXPOSURE_ABSOLUTE),
 			    uint32_t(V4L2_CID_AUTO_WHITE_BALANCE),
 			    uint32_t(V4L2_CID_WHITE_BALANCE_TEMPERATURE),
-			    uint32_t(V4L2_CID_EXPOSURE_AUTO_PRIORITY),
+			    uint32_t(V4L2_CID_EXPOSURE_AUTO_PRIORITY), uint32_t(V4L2_CID_FOCUS_AUTO),
 			    uint32_t(V4L2_CID_POWER_LINE_FREQUENCY)})
 		EXPECT_EQ(byId[id].status, ControlStatus::kMissing) << id;
 	// What the driver holds, seen through another descriptor.

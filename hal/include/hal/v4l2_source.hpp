@@ -23,7 +23,9 @@
 // 4:2:0) and one TurboJPEG handle, allocated in open(). next()/release() allocate nothing.
 //
 // Frames still held when the device goes away stay readable until released; the source
-// reopens only once all of them are released.
+// reopens only once all of them are released. A caller holding every buffer starves the
+// driver: next() then times out (and the driver counts the frames it could not deliver).
+// pollFd() is -1 while the device is away: poll with a timeout and call next() meanwhile.
 #include <array>
 #include <cstdint>
 #include <span>
@@ -38,8 +40,8 @@ namespace mocapi::hal {
 // Camera settings applied by control ID so marker colours stay stable. -1 (0 for the
 // power-line frequency): leave the camera's value.
 struct CameraSettings {
-	// Auto exposure (V4L2_CID_EXPOSURE_AUTO = manual), exposure auto-priority, auto gain and
-	// auto white balance off.
+	// Auto exposure (V4L2_CID_EXPOSURE_AUTO = manual), exposure auto-priority, auto gain,
+	// auto white balance and auto focus off.
 	bool manual = true;
 	int32_t exposure = -1;	    // V4L2_CID_EXPOSURE_ABSOLUTE, in 100 us units
 	int32_t gain = -1;	    // V4L2_CID_GAIN
@@ -88,7 +90,7 @@ class MjpegDecoder;
 class V4l2Source final : public FrameSource {
 public:
 	static constexpr int kMaxBuffers = 8;
-	static constexpr int kMaxControls = 8 + CameraSettings::kMaxExtra;
+	static constexpr int kMaxControls = 9 + CameraSettings::kMaxExtra;
 
 	explicit V4l2Source(V4l2Options options);
 	~V4l2Source() override;
