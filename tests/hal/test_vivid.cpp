@@ -144,6 +144,33 @@ TEST_F(Vivid, NegotiatesSizeLayoutAndRateOnTheHdmiInput)
 	EXPECT_NE(err.find("no progressive DV timings of 641x480"), std::string::npos) << err;
 }
 
+TEST_F(Vivid, TheWebcamInputGivesTheRateItListsForTheSize)
+{
+	hal::V4l2Options o = hdmi(1);
+	o.input = 1; // vivid's webcam: discrete sizes, each with its own frame intervals
+	FrameFormat got;
+	std::string err;
+	{
+		hal::V4l2Source src(o);
+		ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+		EXPECT_EQ(got.width, 640);
+		EXPECT_EQ(got.height, 480);
+		EXPECT_LT(double(got.fpsNum) / got.fpsDen, 59.0) << "640x480 is slower on this input";
+		std::printf("vivid webcam 640x480: %d/%d fps\n", got.fpsNum, got.fpsDen);
+	}
+	hal::V4l2Source fast(o);
+	ASSERT_TRUE(fast.open(want(320, 180, 60), &got, &err)) << err;
+	EXPECT_EQ(got.width, 320);
+	EXPECT_EQ(got.height, 180);
+	EXPECT_NEAR(double(got.fpsNum) / got.fpsDen, 60.0, 0.01);
+	ASSERT_TRUE(fast.start(&err)) << err;
+	Frame f;
+	ASSERT_EQ(fast.next(1000, &f, &err), SourceEvent::kFrame) << err;
+	EXPECT_EQ(f.width, 320);
+	EXPECT_EQ(f.stride[0], 640);
+	fast.release(f);
+}
+
 TEST_F(Vivid, SixtyFramesASecondWithMonotonicTimestamps)
 {
 	hal::V4l2Source src(hdmi(0));
@@ -530,11 +557,13 @@ TEST_F(Vivid, DroppedFramesAreCountedAsSequenceGaps)
 	ASSERT_TRUE(src.start(&err)) << err;
 	Frame f;
 	uint32_t first = 0, last = 0;
+	int repeats = 0; // a starved guest's vivid may stamp two frames with one number
 	constexpr int kFrames = 150;
 	for (int i = 0; i < kFrames; ++i) {
 		ASSERT_EQ(src.next(1000, &f, &err), SourceEvent::kFrame) << err;
 		if (i == 0)
 			first = f.sequence;
+		repeats += i > 0 && f.sequence == last;
 		last = f.sequence;
 		src.release(f);
 	}
@@ -542,7 +571,7 @@ TEST_F(Vivid, DroppedFramesAreCountedAsSequenceGaps)
 	const double share = double(gaps) / double(gaps + kFrames);
 	std::printf("25%% dropped by vivid: %llu gaps in %u sequence numbers (%.1f%%)\n",
 		    (unsigned long long)gaps, last - first + 1, 100 * share);
-	EXPECT_EQ(uint64_t(last - first + 1), kFrames + gaps);
+	EXPECT_EQ(uint64_t(last - first + 1) + uint64_t(repeats), kFrames + gaps);
 	EXPECT_GT(share, 0.12);
 	EXPECT_LT(share, 0.60); // the drops plus what a starved guest loses
 	ASSERT_EQ(setControl(captureNode(1), kPercDropped, 0), 0);
