@@ -106,6 +106,35 @@ int32_t getControl(const std::string &node, uint32_t id)
 	return c.value;
 }
 
+TEST_F(Vivid, CamerasListsBothCaptureNodesWithTheirStableNames)
+{
+	const std::vector<hal::CameraInfo> cams = hal::listCameras(hal::systemV4l2Io());
+	ASSERT_EQ(cams.size(), 2u) << "the two output nodes are left out";
+	for (int n = 0; n < 2; ++n) {
+		const hal::CameraInfo &c = cams[size_t(n)];
+		EXPECT_EQ(c.error, "");
+		EXPECT_EQ(c.driver, "vivid");
+		EXPECT_EQ(c.bus, "platform:vivid-00" + std::to_string(n));
+		ASSERT_EQ(c.stableNames.size(), 1u);
+		EXPECT_EQ(c.stableNames[0], captureNode(n));
+		ASSERT_GE(c.inputs.size(), 2u);
+		EXPECT_TRUE(c.inputs[0].dvTimings);
+		EXPECT_FALSE(c.inputs[1].dvTimings);
+		const bool yuyv = std::any_of(c.formats.begin(), c.formats.end(), [](const auto &f) {
+			return f.fourcc == V4L2_PIX_FMT_YUYV && !f.sizes.empty();
+		});
+		EXPECT_TRUE(yuyv);
+		for (const hal::CameraControlInfo &k : c.controls) {
+			if (k.id == V4L2_CID_GAIN || k.id == V4L2_CID_AUTOGAIN || k.id == V4L2_CID_BRIGHTNESS) {
+				EXPECT_TRUE(k.present) << k.name;
+			}
+			if (k.id == V4L2_CID_EXPOSURE_ABSOLUTE || k.id == V4L2_CID_WHITE_BALANCE_TEMPERATURE) {
+				EXPECT_FALSE(k.present) << k.name;
+			}
+		}
+	}
+}
+
 TEST_F(Vivid, NegotiatesSizeLayoutAndRateOnTheHdmiInput)
 {
 	hal::V4l2Source src(hdmi(0));
