@@ -721,7 +721,7 @@ struct Jpeg {
 Jpeg makeJpeg(int w, int h, int subsamp, int seed, int quality = 90)
 {
 	Jpeg j;
-	const int cw = subsamp == TJSAMP_GRAY ? 0 : w / 2;
+	const int cw = subsamp == TJSAMP_GRAY ? 0 : subsamp == TJSAMP_444 ? w : w / 2;
 	const int ch = subsamp == TJSAMP_420 ? h / 2 : subsamp == TJSAMP_GRAY ? 0 : h;
 	j.y.resize(size_t(w) * h);
 	j.u.resize(size_t(cw) * ch);
