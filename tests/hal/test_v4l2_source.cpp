@@ -855,6 +855,45 @@ TEST(V4l2Mjpeg, CorruptJpegIsCountedAndDroppedNeverACrash)
 	EXPECT_EQ(o.src->stats().frames, 1u);
 }
 
+TEST(V4l2Mjpeg, MutatedJpegsEitherDecodeOrAreCounted)
+{
+	FakeV4l2 fake = mjpegCamera();
+	const Jpeg good = makeJpeg(640, 480, TJSAMP_422, 7);
+	uint32_t rng = 12345;
+	const auto next = [&rng] { return rng = rng * 1664525u + 1013904223u; };
+	constexpr int kCases = 300;
+	for (int i = 0; i < kCases; ++i) {
+		std::vector<uint8_t> b = good.bytes;
+		switch (i % 3) {
+		case 0: // flipped bits anywhere, the headers included
+			for (int k = 0; k < 1 + i % 7; ++k)
+				b[next() % b.size()] ^= uint8_t(1u << (next() % 8));
+			break;
+		case 1: // cut short
+			b.resize(next() % b.size());
+			break;
+		case 2: // a run of garbage
+			for (size_t k = next() % b.size(), e = std::min(b.size(), k + 64); k < e; ++k)
+				b[k] = uint8_t(next());
+			break;
+		}
+		fake.frame(b);
+	}
+	Opened o = openAndStart(want(640, 480, 60), options(&fake));
+	std::string err;
+	Frame f;
+	SourceEvent e;
+	while ((e = o.src->next(10, &f, &err)) == SourceEvent::kFrame) {
+		EXPECT_EQ(f.width, 640);
+		o.src->release(f);
+	}
+	EXPECT_EQ(e, SourceEvent::kTimeout);
+	EXPECT_EQ(o.src->stats().frames + o.src->stats().corrupt, uint64_t(kCases));
+	EXPECT_GT(o.src->stats().corrupt, uint64_t(kCases) / 2);
+	std::printf("%d mutated JPEGs: %llu decoded, %llu dropped as corrupt\n", kCases,
+		    (unsigned long long)o.src->stats().frames, (unsigned long long)o.src->stats().corrupt);
+}
+
 TEST(V4l2Mjpeg, DecodingAllocatesNothingPerFrame)
 {
 	FakeV4l2 fake = mjpegCamera();
