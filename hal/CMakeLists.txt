@@ -4,3 +4,37 @@ file(GLOB MOCAPI_HAL_SRC CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
 add_library(mocapi_hal STATIC ${MOCAPI_HAL_SRC})
 target_include_directories(mocapi_hal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocapi_hal PRIVATE mocapi_warnings)
+
+# GPIO lines (src/gpio.cpp) through libgpiod, found with pkg-config: 1.x (Debian 12, Raspberry
+# Pi OS bookworm) and 2.x have different APIs, so the major version picks the code path
+# (MOCAPI_GPIOD_API 1 or 2). Without it (or with -DMOCAPI_GPIOD=OFF) MOCAPI_GPIOD_API is 0 and
+# opening a line fails with "built without libgpiod"; the in-process "fake" chip still works.
+set(MOCAPI_GPIOD "AUTO" CACHE STRING "Use libgpiod for hal GPIO lines: AUTO, ON (required) or OFF")
+set_property(CACHE MOCAPI_GPIOD PROPERTY STRINGS AUTO ON OFF)
+set(MOCAPI_GPIOD_API 0)
+if(NOT MOCAPI_GPIOD STREQUAL "OFF")
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(MOCAPI_LIBGPIOD QUIET IMPORTED_TARGET libgpiod)
+  endif()
+  if(MOCAPI_LIBGPIOD_FOUND)
+    string(REGEX MATCH "^[0-9]+" _gpiod_major "${MOCAPI_LIBGPIOD_VERSION}")
+    if(_gpiod_major EQUAL 1 OR _gpiod_major EQUAL 2)
+      set(MOCAPI_GPIOD_API ${_gpiod_major})
+      target_link_libraries(mocapi_hal PRIVATE PkgConfig::MOCAPI_LIBGPIOD)
+    else()
+      message(WARNING "libgpiod ${MOCAPI_LIBGPIOD_VERSION}: unknown major version, GPIO disabled")
+    endif()
+  endif()
+  if(MOCAPI_GPIOD STREQUAL "ON" AND MOCAPI_GPIOD_API EQUAL 0)
+    message(FATAL_ERROR "MOCAPI_GPIOD=ON but libgpiod 1.x or 2.x was not found by pkg-config (install libgpiod-dev)")
+  endif()
+endif()
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/gpio.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  MOCAPI_GPIOD_API=${MOCAPI_GPIOD_API})
+set(MOCAPI_GPIOD_API ${MOCAPI_GPIOD_API} PARENT_SCOPE)
+if(MOCAPI_GPIOD_API)
+  message(STATUS "hal GPIO: libgpiod ${MOCAPI_LIBGPIOD_VERSION} (API ${MOCAPI_GPIOD_API})")
+else()
+  message(STATUS "hal GPIO: built without libgpiod (install libgpiod-dev for GPIO lines)")
+endif()

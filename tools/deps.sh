@@ -4,7 +4,8 @@
 #   host   what building and running needs (tools/demo.sh): compilers, CMake, GoogleTest
 #          sources, Google Benchmark, libpng, header-only CLI11 and Eigen (also used by cross
 #          builds, see tools/cmake/MocapiThirdParty.cmake), libturbojpeg (the synthesizer's
-#          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only)
+#          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only), libgpiod-dev
+#          (hal GPIO lines: the status LED and the button)
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
 #          with its runtime for the fuzzers and sanitizers (tools/fuzz)
@@ -12,7 +13,7 @@
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev python3 libturbojpeg0-dev)
+      libeigen3-dev python3 libturbojpeg0-dev libgpiod-dev)
 if [ "$what" = dev ] || [ "$what" = cross ]; then
   pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev)
 fi
