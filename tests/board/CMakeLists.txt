@@ -1,6 +1,6 @@
 # Board and toolchain wiring (tools/cmake/MocapiBoard.cmake, tools/cross/): runs on the target,
 # i.e. under qemu-user in cross builds, and natively on the Pi.
-mocapi_add_test(board_target SOURCES test_board.cpp LIBS mocapi::board LABELS board)
+mocapi_add_test(board_target SOURCES test_board.cpp LIBS mocapi::board mocapi_fw LABELS board)
 if(DEFINED MOCAPI_BOARD_target_cpu_part)
   # The core the board.conf names must be the one executing the tests (qemu -cpu, or the Pi).
   target_compile_definitions(board_target PRIVATE MOCAPI_TEST_CPU_PART=${MOCAPI_BOARD_target_cpu_part})

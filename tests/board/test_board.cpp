@@ -5,10 +5,11 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <string>
 #include <type_traits>
+
+#include "live/board.hpp"
 
 #if defined(__ARM_NEON)
 #include <arm_neon.h>
@@ -16,44 +17,14 @@
 
 namespace {
 
-// A small reader for the format of boards/README.md: "[section]" and "key = value" lines,
-// '#' comments. Keys come back as "section.key". The firmware has its own parser; this one
-// only pins down that every board.conf in the tree stays that trivial.
+// Every board.conf through the firmware's own reader (live/board.hpp); keys come back as
+// "section.key".
 std::map<std::string, std::string> readBoardConf(const std::string &path, std::string &error)
 {
-	std::map<std::string, std::string> out;
-	std::ifstream in(path);
-	if (!in) {
-		error = "cannot open " + path;
-		return out;
-	}
-	auto trim = [](std::string s) {
-		const char *ws = " \t\r";
-		s.erase(0, s.find_first_not_of(ws));
-		s.erase(s.find_last_not_of(ws) + 1);
-		return s;
-	};
-	std::string section, line;
-	for (int n = 1; std::getline(in, line); ++n) {
-		line = trim(line);
-		if (line.empty() || line[0] == '#')
-			continue;
-		if (line.front() == '[' && line.back() == ']') {
-			section = line.substr(1, line.size() - 2);
-			continue;
-		}
-		const auto eq = line.find('=');
-		if (eq == std::string::npos || section.empty()) {
-			error = path + ":" + std::to_string(n) + ": not a key = value line in a section";
-			return {};
-		}
-		const std::string key = section + "." + trim(line.substr(0, eq));
-		if (!out.emplace(key, trim(line.substr(eq + 1))).second) {
-			error = path + ":" + std::to_string(n) + ": duplicate " + key;
-			return {};
-		}
-	}
-	return out;
+	mocapi::fw::BoardConf conf;
+	if (!mocapi::fw::loadBoardConf(path, &conf, &error))
+		return {};
+	return conf.values;
 }
 
 std::map<std::string, std::string> boardConf()
