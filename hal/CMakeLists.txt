@@ -38,3 +38,31 @@ if(MOCAPI_GPIOD_API)
 else()
   message(STATUS "hal GPIO: built without libgpiod (install libgpiod-dev for GPIO lines)")
 endif()
+
+# libcamera cameras (src/libcamera_source.cpp): an optional part, built when pkg-config finds
+# libcamera (Debian 12's 0.0.3, the Raspberry Pi fork); the source guards API differences with
+# <libcamera/version.h>. Without it (or -DMOCAPI_LIBCAMERA=OFF) makeLibcameraSource() says
+# "built without libcamera".
+set(MOCAPI_LIBCAMERA "AUTO" CACHE STRING "Build the libcamera frame source: AUTO, ON (required) or OFF")
+set_property(CACHE MOCAPI_LIBCAMERA PROPERTY STRINGS AUTO ON OFF)
+set(MOCAPI_HAVE_LIBCAMERA 0)
+if(NOT MOCAPI_LIBCAMERA STREQUAL "OFF")
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(MOCAPI_LIBCAMERA_PC QUIET IMPORTED_TARGET libcamera)
+  endif()
+  if(MOCAPI_LIBCAMERA_PC_FOUND)
+    set(MOCAPI_HAVE_LIBCAMERA 1)
+    target_link_libraries(mocapi_hal PRIVATE PkgConfig::MOCAPI_LIBCAMERA_PC)
+  elseif(MOCAPI_LIBCAMERA STREQUAL "ON")
+    message(FATAL_ERROR "MOCAPI_LIBCAMERA=ON but pkg-config found no libcamera (install libcamera-dev)")
+  endif()
+endif()
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/libcamera_source.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  MOCAPI_HAVE_LIBCAMERA=${MOCAPI_HAVE_LIBCAMERA})
+set(MOCAPI_HAVE_LIBCAMERA ${MOCAPI_HAVE_LIBCAMERA} PARENT_SCOPE)
+if(MOCAPI_HAVE_LIBCAMERA)
+  message(STATUS "hal libcamera source: libcamera ${MOCAPI_LIBCAMERA_PC_VERSION}")
+else()
+  message(STATUS "hal libcamera source: built without libcamera (install libcamera-dev)")
+endif()

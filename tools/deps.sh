@@ -5,7 +5,8 @@
 #          sources, Google Benchmark, libpng, header-only CLI11 and Eigen (also used by cross
 #          builds, see tools/cmake/MocapiThirdParty.cmake), libturbojpeg (the synthesizer's
 #          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only), libgpiod-dev
-#          (hal GPIO lines: the status LED and the button)
+#          (hal GPIO lines: the status LED and the button), libcamera-dev and libcamera-ipa
+#          (the libcamera frame source; the IPA modules hold the vimc pipeline the VM tests use)
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
 #          with its runtime for the fuzzers and sanitizers (tools/fuzz)
@@ -13,7 +14,7 @@
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev python3 libturbojpeg0-dev libgpiod-dev)
+      libeigen3-dev python3 libturbojpeg0-dev libgpiod-dev libcamera-dev libcamera-ipa)
 if [ "$what" = dev ] || [ "$what" = cross ]; then
   pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev)
 fi

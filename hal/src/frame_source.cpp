@@ -19,6 +19,10 @@ const char *pixelFormatName(PixelFormat f)
 		return "I422";
 	case PixelFormat::kMjpeg:
 		return "MJPEG";
+	case PixelFormat::kRgb24:
+		return "RGB24";
+	case PixelFormat::kBgr24:
+		return "BGR24";
 	}
 	return "?";
 }

@@ -19,8 +19,10 @@
 namespace mocapi::hal {
 
 // Pixel layouts, with the same meaning as dsp::PixelFormat (dsp/image.hpp); the firmware
-// maps one to the other. kMjpeg never reaches a caller of next(): sources decode it.
-enum class PixelFormat : uint8_t { kYuyv, kUyvy, kNv12, kNv21, kI420, kI422, kMjpeg };
+// maps one to the other. kMjpeg never reaches a caller of next(): sources decode it. Nor do
+// kRgb24 / kBgr24 (packed 8-bit R,G,B / B,G,R in memory, as some libcamera pipelines give):
+// sources convert them to YUYV.
+enum class PixelFormat : uint8_t { kYuyv, kUyvy, kNv12, kNv21, kI420, kI422, kMjpeg, kRgb24, kBgr24 };
 
 [[nodiscard]] const char *pixelFormatName(PixelFormat f);
 

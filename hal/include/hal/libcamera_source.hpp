@@ -1,0 +1,48 @@
+#pragma once
+// libcamera cameras (Raspberry Pi camera modules; vimc in the test VM) behind hal::FrameSource.
+// An optional part of hal, built when pkg-config finds libcamera (Debian 12's 0.0.3 or the
+// Raspberry Pi fork); without it makeLibcameraSource() returns null with "built without
+// libcamera".
+//
+// Buffers and requests are made once in open(): bufferCount buffers (at least 4), one request
+// each, reused for the life of the source. libcamera completes requests on its own thread; the
+// callback only puts the request's index into a lock-free ring and bumps an eventfd
+// (pollFd()), next() does the rest on the caller's thread. A pipeline that gives packed RGB
+// (vimc) is converted to YUYV (BT.601, limited range) in next(), into one buffer per request
+// (2 * width * height bytes each) allocated in open().
+//
+// Exposure and white balance: the camera's own AE/AWB run for the first kSettleFrames frames
+// (or until its metadata says AE has converged, after at least kMinSettleFrames); then the
+// exposure time, analogue gain and colour gains it reached are set as fixed values with AE
+// and AWB off, so marker colours stay stable. Cameras without those controls (vimc) are
+// left as they are; exposureState() says which happened.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hal/frame_source.hpp"
+
+namespace mocapi::hal {
+
+enum class ExposureState : uint8_t { kSettling, kLocked, kNotAdjustable };
+
+class LibcameraSource : public FrameSource {
+public:
+	static constexpr int kSettleFrames = 30;
+	static constexpr int kMinSettleFrames = 5;
+	[[nodiscard]] virtual ExposureState exposureState() const = 0;
+};
+
+// A source for the camera with libcamera id `cameraId` ("" = the first one). Opening happens in
+// open(): "libcamera found no camera" when there is none.
+[[nodiscard]] std::unique_ptr<LibcameraSource> makeLibcameraSource(const std::string &cameraId,
+								   std::string *err);
+
+// The ids of the cameras libcamera sees (for `mocapi cameras`). False with *err when libcamera
+// cannot start or is not built in.
+[[nodiscard]] bool listLibcameraCameras(std::vector<std::string> *ids, std::string *err);
+
+// "libcamera 0.0.3" (the library's own version) or "none (built without libcamera)".
+[[nodiscard]] std::string libcameraBackend();
+
+} // namespace mocapi::hal
