@@ -27,6 +27,7 @@ struct Capture {
 	bool increasing = true;
 	bool recent = true; // every capture time before the moment next() returned, within 1 s
 	int yMin = 255, yMax = 0;
+	int bar[8][3] = {}; // Y, U, V at the centre of each eighth of the middle row (last frame)
 };
 
 Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
@@ -59,6 +60,13 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 		for (int x = 0; x < f.width; ++x) {
 			r.yMin = std::min<int>(r.yMin, row[2 * x]);
 			r.yMax = std::max<int>(r.yMax, row[2 * x]);
+		}
+		for (int b = 0; b < 8; ++b) {
+			const int x =
+			    ((2 * b + 1) * f.width / 16) & ~1; // even: the pair's first pixel
+			r.bar[b][0] = row[2 * x];
+			r.bar[b][1] = row[2 * x + 1];
+			r.bar[b][2] = row[2 * x + 3];
 		}
 		src.release(f);
 		++r.frames;
@@ -120,6 +128,23 @@ TEST(LibcameraVm, CapturesFromVimc)
 	EXPECT_GE(r.yMin, 16);
 	EXPECT_LE(r.yMax, 235);
 	EXPECT_EQ(src->exposureState(), ExposureState::kNotAdjustable);
+	// Its default pattern is 75% colour bars: white, yellow, cyan, green, magenta, red, blue,
+	// black, softened by vimc's debayering. White and black come through exactly (BT.601
+	// limited range: Y 180 and 16, no chroma); in the coloured bars red and blue show on the
+	// right side (V > U where red is strong, U > V where blue is), so R and B are not swapped.
+	std::printf("bars (Y,U,V):");
+	for (const auto &b : r.bar)
+		std::printf(" (%d,%d,%d)", b[0], b[1], b[2]);
+	std::printf("\n");
+	constexpr int kWhite[3] = {180, 128, 128}, kBlack[3] = {16, 128, 128};
+	for (int c = 0; c < 3; ++c) {
+		EXPECT_NEAR(r.bar[0][c], kWhite[c], 3) << "white, component " << c;
+		EXPECT_NEAR(r.bar[7][c], kBlack[c], 3) << "black, component " << c;
+	}
+	EXPECT_GT(r.bar[1][2] - r.bar[1][1], 60) << "yellow: V above U";
+	EXPECT_GT(r.bar[2][1] - r.bar[2][2], 30) << "cyan: U above V";
+	EXPECT_GT(r.bar[5][2] - r.bar[5][1], 60) << "red: V above U";
+	EXPECT_GT(r.bar[6][1] - r.bar[6][2], 60) << "blue: U above V";
 
 	// Stop and start again: the same requests and buffers go round once more.
 	src->stop();
