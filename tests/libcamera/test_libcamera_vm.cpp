@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,25 @@
 #include "hal/libcamera_source.hpp"
 
 using namespace mocapi::hal;
+
+// Allocations made on this test's thread (libcamera's own threads are not counted).
+thread_local long tAllocs = 0;
+
+void *operator new(std::size_t n)
+{
+	++tAllocs;
+	if (void *p = std::malloc(n ? n : 1))
+		return p;
+	throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept
+{
+	std::free(p);
+}
+void operator delete(void *p, std::size_t) noexcept
+{
+	std::free(p);
+}
 
 namespace {
 
@@ -26,6 +46,7 @@ struct Capture {
 	uint32_t firstSeq = 0, lastSeq = 0;
 	bool increasing = true;
 	bool recent = true; // every capture time before the moment next() returned, within 1 s
+	long nextAllocs = 0, releaseAllocs = 0;
 	int yMin = 255, yMax = 0;
 	int bar[8][3] = {}; // Y, U, V at the centre of each eighth of the middle row (last frame)
 };
@@ -36,7 +57,9 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 	for (int i = 0; i < n; ++i) {
 		Frame f;
 		std::string err;
+		const long a0 = tAllocs;
 		const SourceEvent e = src.next(2000, &f, &err);
+		r.nextAllocs += tAllocs - a0;
 		EXPECT_EQ(e, SourceEvent::kFrame) << err;
 		if (e != SourceEvent::kFrame)
 			break;
@@ -68,7 +91,9 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 			r.bar[b][1] = row[2 * x + 1];
 			r.bar[b][2] = row[2 * x + 3];
 		}
+		const long a1 = tAllocs;
 		src.release(f);
+		r.releaseAllocs += tAllocs - a1;
 		++r.frames;
 	}
 	return r;
@@ -128,6 +153,11 @@ TEST(LibcameraVm, CapturesFromVimc)
 	EXPECT_GE(r.yMin, 16);
 	EXPECT_LE(r.yMax, 235);
 	EXPECT_EQ(src->exposureState(), ExposureState::kNotAdjustable);
+	// next() (waiting, taking the request over, converting) allocates nothing; release()
+	// requeues the request, and what libcamera allocates inside queueRequest() is its own.
+	std::printf("allocations on the caller's thread per frame: next() %.2f, release() %.2f\n",
+		    double(r.nextAllocs) / r.frames, double(r.releaseAllocs) / r.frames);
+	EXPECT_EQ(r.nextAllocs, 0);
 	// Its default pattern is 75% colour bars: white, yellow, cyan, green, magenta, red, blue,
 	// black, softened by vimc's debayering. White and black come through exactly (BT.601
 	// limited range: Y 180 and 16, no chroma); in the coloured bars red and blue show on the
