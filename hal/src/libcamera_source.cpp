@@ -449,8 +449,16 @@ SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 				++stats_.timeouts;
 				return SourceEvent::kTimeout;
 			}
-			uint64_t count;
-			(void)!read(eventFd_, &count, sizeof count);
+			// The callback fills the ring before it counts, so a count seen here has
+			// its entry (or is the disconnect's); the count is taken with the entry
+			// below. A count with neither (none is expected) is dropped so the wait
+			// cannot spin.
+			if (ringTail_.load(std::memory_order_relaxed) ==
+				ringHead_.load(std::memory_order_acquire) &&
+			    !disconnected_.load(std::memory_order_acquire)) {
+				uint64_t count;
+				(void)!read(eventFd_, &count, sizeof count);
+			}
 			continue;
 		}
 		const uint32_t index = ring_[tail % ring_.size()];

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <poll.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -183,6 +184,34 @@ TEST(LibcameraVm, CapturesFromVimc)
 	ASSERT_TRUE(src->start(&err)) << err;
 	const Capture again = capture(*src, got, 10);
 	EXPECT_EQ(again.frames, 10);
+
+	// Frames held, none released: every request completes once, pollFd() is readable exactly
+	// while completed frames wait, and then next() times out.
+	std::vector<Frame> held;
+	for (;;) {
+		Frame h;
+		const SourceEvent e = src->next(1500, &h, &err);
+		if (e != SourceEvent::kFrame) {
+			EXPECT_EQ(e, SourceEvent::kTimeout) << err;
+			break;
+		}
+		held.push_back(h);
+		ASSERT_LE(held.size(), 64u);
+		if (held.size() == 1)
+			usleep(1000 * 1000); // the rest complete meanwhile
+		pollfd q{src->pollFd(), POLLIN, 0};
+		const int ready = poll(&q, 1, 0);
+		// Readable now unless this was the last request.
+		if (ready == 0) {
+			EXPECT_EQ(src->next(0, &h, &err), SourceEvent::kTimeout);
+			break;
+		}
+	}
+	std::printf("requests in flight: %zu\n", held.size());
+	EXPECT_GE(held.size(), 4u);
+	for (const Frame &h : held)
+		src->release(h);
+	EXPECT_EQ(capture(*src, got, 5).frames, 5);
 	src->stop();
 }
 
