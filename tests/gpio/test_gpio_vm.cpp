@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <new>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,6 +28,28 @@
 
 using namespace mocapi;
 using hal::GpioLineSpec;
+
+// Allocations made on the counting thread (the LED loop and the button loop).
+thread_local long tAllocs = 0;
+
+// The replacements below pair malloc with free; GCC cannot see that once it inlines them.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void *operator new(std::size_t n)
+{
+	++tAllocs;
+	if (void *p = std::malloc(n ? n : 1))
+		return p;
+	throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept
+{
+	std::free(p);
+}
+void operator delete(void *p, std::size_t) noexcept
+{
+	std::free(p);
+}
 
 namespace {
 
@@ -154,6 +177,7 @@ struct Classified {
 	std::vector<std::pair<fw::Press, uint64_t>> presses; // and when reported
 	std::vector<hal::GpioEdge> edges;
 	std::vector<uint64_t> writeNs; // when each pull was written (just before)
+	long readAllocs = 0;	       // allocations inside readEdge()
 	bool writesOk = true;
 };
 
@@ -191,7 +215,12 @@ Classified classify(const Vm &v, int offset, hal::GpioInput &in, const std::vect
 		(void)::poll(&p, 1, timeoutMs);
 		hal::GpioEdge e;
 		std::string err;
-		while (in.readEdge(&e, &err)) {
+		for (;;) {
+			const long a0 = tAllocs;
+			const bool got = in.readEdge(&e, &err);
+			out.readAllocs += tAllocs - a0;
+			if (!got)
+				break;
 			out.edges.push_back(e);
 			const fw::Press r = button.onEdge(e.active, e.tNs);
 			if (r != fw::Press::kNone)
@@ -231,6 +260,44 @@ std::string printPresses(const Classified &c, uint64_t t0)
 		s += std::string(" ") + (e.active ? "+" : "-") +
 		     std::to_string(double(e.tNs - t0) / 1e6) + "ms";
 	return s;
+}
+
+// Whether the kernel saw the script as written: one edge per pull, and every step meant to be
+// shorter than the debounce time (a bounce) shorter in the kernel's timestamps too. On a
+// loaded host the VM may be descheduled mid-train, which stretches a bounce into a real level.
+bool asWritten(const Classified &c, const std::vector<Step> &script, std::string *why)
+{
+	if (c.edges.size() != script.size()) {
+		*why = std::to_string(c.edges.size()) + " edges for " +
+		       std::to_string(script.size()) + " pulls";
+		return false;
+	}
+	for (size_t i = 0; i + 1 < script.size(); ++i) {
+		const uint64_t gap = c.edges[i + 1].tNs - c.edges[i].tNs;
+		if (script[i].holdNs < fw::ButtonClassifier::kDebounceNs &&
+		    gap >= fw::ButtonClassifier::kDebounceNs) {
+			*why = "a bounce lasted " + std::to_string(double(gap) / 1e6) + " ms";
+			return false;
+		}
+	}
+	return true;
+}
+
+// classify(), tried up to three times until the kernel saw the script as written.
+Classified classifyAsWritten(const Vm &v, int offset, hal::GpioInput &in,
+			     const std::vector<Step> &script, uint64_t tailNs, const char *what)
+{
+	Classified c;
+	for (int attempt = 1; attempt <= 3; ++attempt) {
+		c = classify(v, offset, in, script, tailNs);
+		std::string why;
+		if (asWritten(c, script, &why))
+			return c;
+		std::printf("%s: attempt %d disturbed (%s), again\n", what, attempt, why.c_str());
+		hal::sleepUntilNs(hal::monotonicNs() + 200 * kMs);
+	}
+	ADD_FAILURE() << what << ": the stimulus never reached the line as written";
+	return c;
 }
 
 } // namespace
@@ -324,11 +391,15 @@ TEST_F(GpioVm, LedPatternsTimedOnTheLine)
 
 	// The daemon's LED loop: sleep until the pattern's next change, write the level.
 	fw::StatusLed status;
+	long setAllocs = 0, sets = 0;
 	auto runFor = [&](fw::LedPattern p, uint64_t durNs) -> uint64_t {
 		const uint64_t t0 = hal::monotonicNs();
 		status.setPattern(p, t0);
 		for (uint64_t t = t0; t < t0 + durNs;) {
+			const long a0 = tAllocs;
 			EXPECT_TRUE(out->set(status.levelAt(t), &err)) << err;
+			setAllocs += tAllocs - a0;
+			++sets;
 			const uint64_t next = std::min(status.nextChangeNs(t), t0 + durNs);
 			hal::sleepUntilNs(next);
 			t = std::max(next, hal::monotonicNs());
@@ -387,6 +458,7 @@ TEST_F(GpioVm, LedPatternsTimedOnTheLine)
 	checkBlink(fastAt, endAt, 100 * kMs, 9, "fast blink (5 Hz)");
 	ASSERT_FALSE(seen.empty());
 	EXPECT_FALSE(seen.back().second) << "off at the end";
+	EXPECT_EQ(setAllocs, 0) << "set() allocates nothing, " << sets << " calls";
 }
 
 TEST_F(GpioVm, ButtonEdgesAreLogicalWithMonotonicKernelTimestamps)
@@ -467,43 +539,33 @@ TEST_F(GpioVm, ButtonPressesClassified)
 	}
 	{
 		// Bounce trains at press and release (edges ~2 ms apart), held 400 ms between: one
-		// short press. The kernel's own timestamps show the bounces really were shorter
-		// than the debounce time.
+		// short press.
 		const uint64_t t0 = hal::monotonicNs();
 		std::vector<Step> s = bounceTrain(kDown, 9, 2 * kMs);
 		s.back().holdNs = 400 * kMs;
 		for (const Step &r : bounceTrain(kUp, 7, 2 * kMs))
 			s.push_back(r);
-		const Classified c = classify(v_, off, *in, s, 300 * kMs);
+		const Classified c = classifyAsWritten(v_, off, *in, s, 300 * kMs, "bounce trains");
 		ASSERT_TRUE(c.writesOk);
 		ASSERT_EQ(c.presses.size(), 1u) << printPresses(c, t0);
 		EXPECT_EQ(c.presses[0].first, fw::Press::kShort) << printPresses(c, t0);
-		ASSERT_GE(c.edges.size(), 4u) << printPresses(c, t0);
 		uint64_t maxBounceGap = 0;
-		for (size_t i = 1; i < c.edges.size(); ++i) {
-			const uint64_t gap = c.edges[i].tNs - c.edges[i - 1].tNs;
-			if (gap < 200 * kMs)
-				maxBounceGap = std::max(maxBounceGap, gap);
-		}
-		std::printf("bounce trains: %zu pulls written, %zu edges seen, longest bounce gap "
-			    "%.1f ms\n",
-			    s.size(), c.edges.size(), double(maxBounceGap) / 1e6);
-		EXPECT_LT(maxBounceGap, fw::ButtonClassifier::kDebounceNs) << printPresses(c, t0);
+		for (size_t i = 1; i < c.edges.size(); ++i)
+			if (s[i - 1].holdNs < fw::ButtonClassifier::kDebounceNs)
+				maxBounceGap =
+				    std::max(maxBounceGap, c.edges[i].tNs - c.edges[i - 1].tNs);
+		std::printf(
+		    "bounce trains: %zu pulls written, %zu edges seen, longest bounce %.1f ms\n",
+		    s.size(), c.edges.size(), double(maxBounceGap) / 1e6);
+		EXPECT_EQ(c.readAllocs, 0) << "readEdge() allocates nothing";
 	}
 	{
 		// Glitches alone (pressed for ~5 ms, three times): no press at all.
 		const uint64_t t0 = hal::monotonicNs();
-		const Classified c = classify(v_, off, *in,
-					      {{kDown, 5 * kMs},
-					       {kUp, 200 * kMs},
-					       {kDown, 5 * kMs},
-					       {kUp, 200 * kMs},
-					       {kDown, 5 * kMs},
-					       {kUp, 0}},
-					      300 * kMs);
+		const std::vector<Step> s = {{kDown, 5 * kMs}, {kUp, 200 * kMs}, {kDown, 5 * kMs},
+					     {kUp, 200 * kMs}, {kDown, 5 * kMs}, {kUp, 0}};
+		const Classified c = classifyAsWritten(v_, off, *in, s, 300 * kMs, "glitches");
 		EXPECT_TRUE(c.presses.empty()) << printPresses(c, t0);
-		EXPECT_GE(c.edges.size(), 2u)
-		    << "the glitches reached the line: " << printPresses(c, t0);
 	}
 	{
 		// Long press with bounces at both ends, then a short press: long, then short; the
@@ -516,7 +578,8 @@ TEST_F(GpioVm, ButtonPressesClassified)
 		s.back().holdNs = 500 * kMs;
 		s.push_back({kDown, 300 * kMs});
 		s.push_back({kUp, 0});
-		const Classified c = classify(v_, off, *in, s, 300 * kMs);
+		const Classified c =
+		    classifyAsWritten(v_, off, *in, s, 300 * kMs, "long then short");
 		ASSERT_EQ(c.presses.size(), 2u) << printPresses(c, t0);
 		EXPECT_EQ(c.presses[0].first, fw::Press::kLong) << printPresses(c, t0);
 		EXPECT_EQ(c.presses[1].first, fw::Press::kShort) << printPresses(c, t0);

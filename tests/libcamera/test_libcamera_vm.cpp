@@ -21,6 +21,9 @@ using namespace mocapi::hal;
 // Allocations made on this test's thread (libcamera's own threads are not counted).
 thread_local long tAllocs = 0;
 
+// The replacements below pair malloc with free; GCC cannot see that once it inlines them.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void *operator new(std::size_t n)
 {
 	++tAllocs;
