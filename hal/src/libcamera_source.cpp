@@ -264,6 +264,8 @@ bool Source::open(const FrameFormat &want, FrameFormat *got, std::string *err)
 	got_.height = int32_t(sc.size.height);
 	got_.wire = wire_;
 	got_.format = isRgb(wire_) ? PixelFormat::kYuyv : wire_;
+	got_.stride = isRgb(wire_) ? got_.width * 2 : int32_t(sc.stride);
+	got_.wireBytes = sc.frameSize;
 	stride_[0] = int(sc.stride);
 	const bool halfChroma = wire_ == PixelFormat::kI420 || wire_ == PixelFormat::kI422;
 	stride_[1] = stride_[2] = halfChroma ? int(sc.stride) / 2 : int(sc.stride);

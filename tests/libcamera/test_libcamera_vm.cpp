@@ -49,7 +49,8 @@ struct Capture {
 	uint64_t firstNs = 0, lastNs = 0;
 	uint32_t firstSeq = 0, lastSeq = 0;
 	bool increasing = true;
-	bool recent = true; // every capture time before the moment next() returned, within 1 s
+	bool future = false;   // a capture time after the moment next() returned it
+	uint64_t maxAgeNs = 0; // the oldest frame next() returned, by its capture time
 	long nextAllocs = 0, releaseAllocs = 0;
 	int yMin = 255, yMax = 0;
 	int bar[8][3] = {}; // Y, U, V at the centre of each eighth of the middle row (last frame)
@@ -71,9 +72,11 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 		EXPECT_EQ(f.format, PixelFormat::kYuyv);
 		EXPECT_EQ(f.width, got.width);
 		EXPECT_EQ(f.height, got.height);
-		EXPECT_GE(f.stride[0], 2 * f.width);
-		if (f.captureNs > now || f.captureNs + 1000 * kMs < now)
-			r.recent = false;
+		EXPECT_EQ(f.stride[0], got.stride);
+		if (f.captureNs > now)
+			r.future = true;
+		else
+			r.maxAgeNs = std::max(r.maxAgeNs, now - f.captureNs);
 		if (r.frames > 0 && (f.captureNs <= r.lastNs || f.sequence <= r.lastSeq))
 			r.increasing = false;
 		if (r.frames == 0) {
@@ -133,6 +136,8 @@ TEST(LibcameraVm, CapturesFromVimc)
 	EXPECT_GT(got.height, 0);
 	EXPECT_LE(std::abs(got.width - 640), 8);
 	EXPECT_EQ(got.height, 480);
+	EXPECT_EQ(got.stride, 2 * got.width); // YUYV converted from RGB
+	EXPECT_GE(got.wireBytes, uint32_t(3 * got.width * got.height)) << "packed RGB from vimc";
 	EXPECT_EQ(src->pollFd() >= 0, true);
 
 	ASSERT_TRUE(src->start(&err)) << err;
@@ -141,7 +146,11 @@ TEST(LibcameraVm, CapturesFromVimc)
 	const Capture r = capture(*src, got, 60);
 	ASSERT_EQ(r.frames, 60);
 	EXPECT_TRUE(r.increasing);
-	EXPECT_TRUE(r.recent);
+	EXPECT_FALSE(r.future) << "capture times are CLOCK_MONOTONIC, before their delivery";
+	// Four requests at ~20 fps: a frame waits at most a few periods (more if the host stalls
+	// the VM, hence the wide bound).
+	EXPECT_LT(r.maxAgeNs, 2000 * kMs);
+	std::printf("oldest frame delivered %.1f ms after its capture\n", double(r.maxAgeNs) / 1e6);
 	const double fps = (r.frames - 1) / (double(r.lastNs - r.firstNs) / 1e9);
 	std::printf(
 	    "60 frames at %.1f fps, sequence %u..%u, gaps %llu, luma %d..%d on the middle row\n",
