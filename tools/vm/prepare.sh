@@ -87,8 +87,13 @@ if [ $online = 0 ]; then
 	fi
 	die "no cached assets and the archive cannot be reached"
 fi
-# The same package lists as at the last complete run, and its assets still there: nothing to do.
-lists=$(cd "$apt_dir/state/lists" && find . -maxdepth 1 -type f ! -name lock -printf '%f %s %T@\n' | sort | md5sum)
+# The arm64 guest root's packages (see below).
+root_pkgs=(${MOCAPI_VM_ROOT_PACKAGES:-libc6 libstdc++6 dash bash coreutils grep sed findutils
+	libcamera0.0.3 libcamera-ipa libgpiod2 gpiod v4l-utils libpng16-16 zlib1g libturbojpeg0 python3 socat})
+# The same package lists and root package list as at the last complete run, and its assets
+# still there: nothing to do.
+lists=$({ cd "$apt_dir/state/lists" && find . -maxdepth 1 -type f ! -name lock -printf '%f %s %T@\n' | sort
+	echo "root: ${root_pkgs[*]}"; } | md5sum)
 assets_ready() { [ -e "$cache/current/.complete" ] && { [ "$arch" != arm64 ] || [ -e "$cache/root/.complete" ]; }; }
 if assets_ready && [ "$(cat "$cache/.lists" 2>/dev/null)" = "$lists" ]; then
 	log "up to date ($(readlink "$cache/current"); the archive has not changed), $((SECONDS - t0)) s"
@@ -261,8 +266,6 @@ fi
 # Debian's runtime packages of what the project links (tools/sysroot) plus a shell, the usual
 # tools and the drivers' user-space tools, so test scripts run as on a Pi.
 if [ "$arch" = arm64 ]; then
-	root_pkgs=(${MOCAPI_VM_ROOT_PACKAGES:-libc6 libstdc++6 dash bash coreutils grep sed findutils
-		libcamera0.0.3 libgpiod2 gpiod v4l-utils libpng16-16 zlib1g libturbojpeg0 python3 socat})
 	# "Inst NAME (VERSION ... [ARCH])": NAME:ARCH=VERSION of each package of the closure.
 	mapfile -t rclosure < <(apt-get "${apt_arm64[@]}" -s -q install "${root_pkgs[@]}" |
 		sed -n 's/^Inst \([^ ]*\) (\([^ ]*\) .*\[\([a-z0-9]*\)\]).*/\1:\3=\2/p' | sort -u)
