@@ -368,51 +368,72 @@ TEST_F(GpioVm, LedPatternsTimedOnTheLine)
 	auto out = hal::openGpioOutput({v_.label, "GPIO17"}, &err);
 	ASSERT_TRUE(out) << err;
 
-	std::atomic<bool> stop{false};
+	// The daemon's LED loop: sleep until the pattern's next change, write the level. A run in
+	// which the host stalled the VM (the loop woke more than 20 ms late, or the sampler looked
+	// more than 30 ms after its last look) says nothing about the LED's timing: it is played
+	// again, up to five times.
 	std::vector<std::pair<uint64_t, bool>> seen; // sampler: (time, level) at each change
-	std::thread sampler([&] {
-		const std::string path =
-		    v_.sim + "/sim_gpio" + std::to_string(led.offset) + "/value";
-		const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-		if (fd < 0)
-			return;
-		int last = -1;
-		while (!stop) {
-			char c = 0;
-			if (::pread(fd, &c, 1, 0) == 1 && (c == '0' || c == '1') &&
-			    c - '0' != last) {
-				last = c - '0';
-				seen.emplace_back(hal::monotonicNs(), last == 1);
-			}
-			::usleep(1000);
-		}
-		::close(fd);
-	});
-
-	// The daemon's LED loop: sleep until the pattern's next change, write the level.
-	fw::StatusLed status;
 	long setAllocs = 0, sets = 0;
-	auto runFor = [&](fw::LedPattern p, uint64_t durNs) -> uint64_t {
-		const uint64_t t0 = hal::monotonicNs();
-		status.setPattern(p, t0);
-		for (uint64_t t = t0; t < t0 + durNs;) {
-			const long a0 = tAllocs;
-			EXPECT_TRUE(out->set(status.levelAt(t), &err)) << err;
-			setAllocs += tAllocs - a0;
-			++sets;
-			const uint64_t next = std::min(status.nextChangeNs(t), t0 + durNs);
-			hal::sleepUntilNs(next);
-			t = std::max(next, hal::monotonicNs());
-		}
-		return t0;
-	};
-	const uint64_t offAt = runFor(fw::LedPattern::kOff, 300 * kMs);
-	const uint64_t onAt = runFor(fw::LedPattern::kOn, 300 * kMs);
-	const uint64_t slowAt = runFor(fw::LedPattern::kSlowBlink, 3000 * kMs);
-	const uint64_t fastAt = runFor(fw::LedPattern::kFastBlink, 1000 * kMs);
-	const uint64_t endAt = runFor(fw::LedPattern::kOff, 200 * kMs);
-	stop = true;
-	sampler.join();
+	uint64_t offAt = 0, onAt = 0, slowAt = 0, fastAt = 0, endAt = 0;
+	const uint64_t kStall = 20 * kMs, kSampleGap = 30 * kMs;
+	bool steady = false;
+	for (int attempt = 1; attempt <= 5 && !steady; ++attempt) {
+		seen.clear();
+		std::atomic<bool> stop{false};
+		uint64_t sampleGap = 0, late = 0;
+		std::thread sampler([&] {
+			const std::string path =
+			    v_.sim + "/sim_gpio" + std::to_string(led.offset) + "/value";
+			const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+			if (fd < 0)
+				return;
+			int last = -1;
+			uint64_t prev = hal::monotonicNs();
+			while (!stop) {
+				char c = 0;
+				const uint64_t now = hal::monotonicNs();
+				sampleGap = std::max(sampleGap, now - prev);
+				prev = now;
+				if (::pread(fd, &c, 1, 0) == 1 && (c == '0' || c == '1') &&
+				    c - '0' != last) {
+					last = c - '0';
+					seen.emplace_back(now, last == 1);
+				}
+				::usleep(1000);
+			}
+			::close(fd);
+		});
+		fw::StatusLed status;
+		auto runFor = [&](fw::LedPattern p, uint64_t durNs) -> uint64_t {
+			const uint64_t t0 = hal::monotonicNs();
+			status.setPattern(p, t0);
+			for (uint64_t t = t0; t < t0 + durNs;) {
+				const long a0 = tAllocs;
+				EXPECT_TRUE(out->set(status.levelAt(t), &err)) << err;
+				setAllocs += tAllocs - a0;
+				++sets;
+				const uint64_t next = std::min(status.nextChangeNs(t), t0 + durNs);
+				hal::sleepUntilNs(next);
+				const uint64_t woke = hal::monotonicNs();
+				late = std::max(late, woke > next ? woke - next : 0);
+				t = std::max(next, woke);
+			}
+			return t0;
+		};
+		offAt = runFor(fw::LedPattern::kOff, 300 * kMs);
+		onAt = runFor(fw::LedPattern::kOn, 300 * kMs);
+		slowAt = runFor(fw::LedPattern::kSlowBlink, 3000 * kMs);
+		fastAt = runFor(fw::LedPattern::kFastBlink, 1000 * kMs);
+		endAt = runFor(fw::LedPattern::kOff, 200 * kMs);
+		stop = true;
+		sampler.join();
+		steady = late <= kStall && sampleGap <= kSampleGap;
+		if (!steady)
+			std::printf("LED run %d disturbed (loop %.1f ms late, sampler gap %.1f "
+				    "ms), again\n",
+				    attempt, double(late) / 1e6, double(sampleGap) / 1e6);
+	}
+	ASSERT_TRUE(steady) << "the host stalled the VM in every run";
 
 	// Changes seen within [from, to) and the intervals between them.
 	auto window = [&](uint64_t from, uint64_t to) {
@@ -422,7 +443,7 @@ TEST_F(GpioVm, LedPatternsTimedOnTheLine)
 				w.push_back(s);
 		return w;
 	};
-	const uint64_t lag = 30 * kMs; // a change may be seen this late (1 ms sampling, TCG guest)
+	const uint64_t lag = kSampleGap; // a change may be seen this late
 	EXPECT_TRUE(window(offAt + lag, onAt).empty()) << "off stays off";
 	ASSERT_EQ(window(onAt, onAt + lag).size(), 1u) << "lit at once";
 	EXPECT_TRUE(window(onAt, onAt + lag)[0].second);
@@ -449,8 +470,9 @@ TEST_F(GpioVm, LedPatternsTimedOnTheLine)
 		    what, w.size(), double(gaps.front()) / 1e6, double(median) / 1e6,
 		    double(gaps.back()) / 1e6, double(halfNs) / 1e6);
 		EXPECT_NEAR(double(median), double(halfNs), 10.0 * kMs) << what;
-		EXPECT_GE(gaps.front() + 40 * kMs, halfNs) << what;
-		EXPECT_LE(gaps.back(), halfNs + 40 * kMs) << what;
+		// Each change is written at most kStall late and seen at most lag later.
+		EXPECT_GE(gaps.front() + kStall + lag, halfNs) << what;
+		EXPECT_LE(gaps.back(), halfNs + kStall + lag) << what;
 	};
 	// Slow: from "on", first change (off) at 0.5 s, then every 0.5 s up to 2.5 s. Fast: starts
 	// lit, changes at 0.1 .. 0.9 s.
