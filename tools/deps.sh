@@ -4,17 +4,22 @@
 #   host   what building and running needs (tools/demo.sh): compilers, CMake, GoogleTest
 #          sources, Google Benchmark, libpng, header-only CLI11 and Eigen (also used by cross
 #          builds, see tools/cmake/MocapiThirdParty.cmake), libturbojpeg (the synthesizer's
-#          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only)
+#          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only),
+#          libcivetweb-dev (`mocapi bridge`'s HTTP/WebSocket server, hal/web_server.hpp),
+#          nodejs + npm (tools/viewer: the page is bundled from npm packages at build time)
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
-#          with its runtime for the fuzzers and sanitizers (tools/fuzz)
+#          with its runtime for the fuzzers and sanitizers (tools/fuzz), chromium (the viewer's
+#          headless test, tests/viewer), liblo-tools (oscdump: the VMC output's real receiver)
 #   cross  dev + aarch64/armhf cross compilers and qemu-user (to run ARM tests here)
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev python3 libturbojpeg0-dev)
+      libeigen3-dev python3 libturbojpeg0-dev libcivetweb-dev)
+# node and npm from Debian unless some node (e.g. NodeSource's, which bundles npm) is there.
+{ command -v node && command -v npm; } >/dev/null 2>&1 || pkgs+=(nodejs npm)
 if [ "$what" = dev ] || [ "$what" = cross ]; then
-  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev)
+  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev chromium liblo-tools)
 fi
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu

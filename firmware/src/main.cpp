@@ -3,12 +3,14 @@
 //   replay     run a recorded take through the pipeline, write poses.csv
 //   bench      time detection and the whole per-frame pipeline on a take
 //   decode     print the pose packets of a serial line, a UDP port or a capture file
+//   bridge     forward a serial line's or UDP port's packets to web viewers (tools/viewer)
 #include <cstdio>
 #include <cstring>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "app/bridge.hpp"
 #include "app/decode.hpp"
 #include "app/replay.hpp"
 #include "io/input_file.hpp"
@@ -135,6 +137,25 @@ int main(int argc, char **argv)
 			"stop after SECONDS without a packet (serial, UDP; default: never)")
 	    ->check(CLI::NonNegativeNumber);
 
+	fw::BridgeOptions bridge;
+	CLI::App *bri = nullptr;
+	if (fw::bridgeAvailable()) {
+		bri = app.add_subcommand("bridge", "serve the avatar viewer and forward a serial "
+						   "line's or UDP port's pose packets to it over WebSocket");
+		bri->add_option("--serial", bridge.serial, "read DEV[@BAUD] (default 921600)");
+		bri->add_option("--udp", bridge.udp,
+				"listen on PORT, or ADDR:PORT (a local address or a multicast group; 0 "
+				"picks a free port)");
+		bri->add_option("--http", bridge.httpPort, "HTTP and WebSocket port (0 picks a free one)")
+		    ->capture_default_str();
+		bri->add_option("--bind", bridge.bind,
+				"address to serve on (0.0.0.0: every interface; default localhost only)")
+		    ->capture_default_str();
+		bri->add_option("--www", bridge.www, "serve this built viewer instead of the build's");
+		bri->add_option("--seconds", bridge.seconds, "stop after SECONDS (default: at SIGINT/SIGTERM)")
+		    ->check(CLI::NonNegativeNumber);
+	}
+
 	InputArgs benchIn;
 	fw::BenchOptions bench;
 	std::string layout = "yuyv";
@@ -199,6 +220,10 @@ int main(int argc, char **argv)
 	if (dec->parsed()) {
 		fw::DecodeStats st;
 		const int rc = fw::runDecode(decode, stdout, stderr, &st, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (bri && bri->parsed()) {
+		const int rc = fw::runBridge(bridge, stderr, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	return fail("no command (try --help)");

@@ -39,8 +39,8 @@ const scene = new THREE.Scene();
 scene.background = new THREE.Color(0x1b1f24);
 const camera = new THREE.PerspectiveCamera(40, 1, 0.05, 50);
 // The viewer stands in front of the actor (world +z, where the cameras are) looking back.
-camera.position.set(0, -0.2, 2.6);
-camera.lookAt(0, -0.3, 0);
+camera.position.set(0, -0.05, 2.6);
+camera.lookAt(0, -0.12, 0);
 scene.add(new THREE.HemisphereLight(0xffffff, 0x303030, 2.2));
 const sun = new THREE.DirectionalLight(0xffffff, 1.5);
 sun.position.set(1, 2, 3);

@@ -1,0 +1,27 @@
+# The avatar viewer (tools/viewer): its JavaScript decoder and playout in node's test runner,
+# on PROTOCOL.md's golden bytes and on a `mocapi replay --capture` file compared with
+# `mocapi decode`; and the page in headless Chromium fed by `mocapi bridge`.
+if(NOT TARGET mocapi_viewer OR NOT TARGET mocapi OR NOT TARGET mocapi-synth)
+  return()
+endif()
+set(_vdir ${CMAKE_CURRENT_BINARY_DIR}/take)
+add_test(NAME viewer_take
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_take.sh $<TARGET_FILE:mocapi> $<TARGET_FILE:mocapi-synth> ${_vdir})
+set_tests_properties(viewer_take PROPERTIES FIXTURES_SETUP viewer_take LABELS "viewer" TIMEOUT 600)
+
+add_test(NAME viewer_node
+  COMMAND ${CMAKE_COMMAND} -E env MOCAPI_CAPTURE=${_vdir}/capture.bin MOCAPI_DECODE_CSV=${_vdir}/decode.csv
+    MOCAPI_PROTOCOL_MD=${PROJECT_SOURCE_DIR}/firmware/PROTOCOL.md
+    ${MOCAPI_NODE} --test ${PROJECT_SOURCE_DIR}/tools/viewer/test/)
+set_tests_properties(viewer_node PROPERTIES FIXTURES_REQUIRED viewer_take LABELS "viewer" TIMEOUT 120)
+
+if(MOCAPI_HAVE_WEB_SERVER)
+  find_program(MOCAPI_CHROMIUM NAMES chromium chromium-browser google-chrome)
+  # The test runs whether or not chromium exists; run_headless.sh skips (77) only without it.
+  add_test(NAME viewer_headless
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_headless.sh "${MOCAPI_CHROMIUM}" ${MOCAPI_NODE}
+      ${PROJECT_SOURCE_DIR}/tools/viewer/e2e/headless.mjs $<TARGET_FILE:mocapi> ${_vdir}/take
+      ${CMAKE_CURRENT_BINARY_DIR}/headless ${MOCAPI_VIEWER_NODE_MODULES})
+  set_tests_properties(viewer_headless PROPERTIES FIXTURES_REQUIRED viewer_take LABELS "viewer"
+    TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+endif()
