@@ -108,6 +108,8 @@ int main(int argc, char **argv)
 	rep->add_option("--plot", replay.plotPath, "write the marker trajectories as an SVG");
 	rep->add_option("--trace", replay.tracePath,
 			"write a per-frame text log of blobs, pairings and marker decisions");
+	rep->add_option("--bvh", replay.bvhPath,
+			"write the motion as BVH (upper-body skeleton, Y up, metres; Blender, three.js)");
 	rep->add_flag("--no-progress", noProgress, "no progress bar even on a terminal");
 	rep->add_option("--udp", replay.wire.udp,
 			"send one pose packet per frame pair to HOST:PORT ([V6ADDR]:PORT; broadcast "
@@ -116,12 +118,15 @@ int main(int argc, char **argv)
 	rep->add_option("--serial", replay.wire.serial,
 			"send COBS-framed pose packets to DEV[@BAUD] (default 921600), e.g. "
 			"/dev/serial/by-id/...");
+	rep->add_option("--vmc", replay.wire.vmc,
+			"send one VMC (OSC) bundle per frame pair to HOST:PORT (VMC receivers listen on "
+			"39539), Unity axes; see PROTOCOL.md");
 	rep->add_option("--capture", replay.wire.capturePath,
 			"save the packets' serial byte stream to FILE");
 	std::string rate;
 	rep->add_option("--rate", rate,
-			"realtime: pace packets by the take's timestamps (default with --udp or "
-			"--serial); max: as fast as the pipeline runs")
+			"realtime: pace packets by the take's timestamps (default with --udp, "
+			"--serial or --vmc); max: as fast as the pipeline runs")
 	    ->check(CLI::IsMember({"realtime", "max"}));
 
 	fw::DecodeOptions decode;

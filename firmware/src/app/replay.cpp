@@ -14,6 +14,7 @@
 #include "io/output_guard.hpp"
 #include "pictures/plot.hpp"
 #include "score/score.hpp"
+#include "take/bvh_writer.hpp"
 #include "take/poses_csv.hpp"
 #ifdef MOCAPI_HAVE_PNG
 #include "pictures/overlay.hpp"
@@ -102,6 +103,9 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	std::unique_ptr<std::FILE, int (*)(std::FILE *)> csvClose(csv, std::fclose);
 	if (!opt.plotPath.empty() && !outs.add(opt.plotPath, &plotTmp, err, "--plot"))
 		return 1;
+	std::string bvhTmp;
+	if (!opt.bvhPath.empty() && !outs.add(opt.bvhPath, &bvhTmp, err, "--bvh"))
+		return 1;
 	std::FILE *traceFile = nullptr;
 	if (!opt.tracePath.empty() && !(traceFile = outs.openFile(opt.tracePath, err, "--trace")))
 		return 1;
@@ -145,10 +149,19 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 #endif
 	if (traceFile)
 		callbacks.push_back(traceWriter(traceFile));
+	BvhWriter bvh;
+	if (!opt.bvhPath.empty())
+		callbacks.push_back([&bvh](const FrameContext &ctx, std::string *) {
+			bvh.add(*ctx.pose);
+			return true;
+		});
 	// Pose packets: flags tracking | calibrated | background (a take session always has its
 	// calibration and its learned background).
 	wire::PoseOutputs outputs;
 	wire::OutputOptions wireOpt = opt.wire;
+	wireOpt.vmcBody.leftSign = s.config.leftSign;
+	for (int i = 0; i < 3; ++i)
+		wireOpt.vmcBody.rest[i] = s.config.rest[i];
 	if (!wireOpt.capturePath.empty() &&
 	    !outs.add(wireOpt.capturePath, &wireOpt.captureFile, err, "--capture"))
 		return 1;
@@ -200,6 +213,18 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	}
 	if (!outputs.finish(2'000'000'000u, err))
 		return 1;
+	if (!opt.bvhPath.empty()) {
+		BvhBody body;
+		body.leftSign = s.config.leftSign;
+		for (int i = 0; i < 3; ++i)
+			body.rest[i] = s.config.rest[i];
+		const dsp::Tracker &tr = s.pipeline->tracker();
+		for (int b = 0; b < 5; ++b)
+			body.boneMm[b] = tr.boneLearned(b) ? tr.boneLengthMmQ16(b) / 65536.0 : 0.0;
+		std::string text;
+		if (!bvh.write(body, &text) || !writeText(bvhTmp, text, err))
+			return 1;
+	}
 
 	// With ground truth beside the take (synthesized takes), score the run and give the
 	// plot its error panel.
@@ -252,6 +277,8 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	std::fprintf(summary, "poses: %s\n", csvPath.c_str());
 	if (!opt.plotPath.empty())
 		std::fprintf(summary, "plot: %s\n", opt.plotPath.c_str());
+	if (!opt.bvhPath.empty())
+		std::fprintf(summary, "bvh: %s (%zu frames)\n", opt.bvhPath.c_str(), bvh.frames());
 	if (!opt.overlayDir.empty())
 		std::fprintf(summary, "overlays: %s/\n", opt.overlayDir.c_str());
 	std::fputs(outputs.summary().c_str(), summary);

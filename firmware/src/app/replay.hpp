@@ -17,6 +17,7 @@ struct ReplayOptions {
 	unsigned overlayEvery = 1; // --overlay-every N: only frames 0, N, 2N, ...
 	std::string plotPath;	// --plot FILE.svg: trajectories after the run
 	std::string tracePath;	// --trace FILE: per-frame blobs and tracker decisions (app/trace.hpp)
+	std::string bvhPath;	// --bvh FILE: the motion as BVH (take/bvh_writer.hpp)
 	bool progress = true;	// draw a progress bar when stderr is a terminal
 	// --udp, --udp-bind, --serial, --capture: one pose packet per frame pair (PROTOCOL.md).
 	wire::OutputOptions wire;

@@ -36,6 +36,15 @@ bool PoseOutputs::open(const OutputOptions &opt, std::string *err)
 		udpDest_ = opt.udp;
 		udpOn_ = true;
 	}
+	if (!opt.vmc.empty()) {
+		if (!vmc_.open(opt.vmc, hal::UdpSenderOptions{}, err)) {
+			*err = "--vmc: " + *err;
+			return false;
+		}
+		vmcDest_ = opt.vmc;
+		vmcBody_ = opt.vmcBody;
+		vmcOn_ = true;
+	}
 	if (!opt.capturePath.empty()) {
 		const std::string &file = opt.captureFile.empty() ? opt.capturePath : opt.captureFile;
 		capture_ = std::fopen(file.c_str(), "wb");
@@ -53,6 +62,11 @@ bool PoseOutputs::sendPose(const dsp::PoseFrame &pose, uint16_t flags, uint64_t 
 	const size_t n = encoder_.encode(pose, flags, raw_);
 	if (udpOn_)
 		(void)udp_.send(raw_, n);
+	if (vmcOn_) {
+		const size_t b = encodeVmcBundle(pose, vmcBody_, vmcBundle_, sizeof(vmcBundle_));
+		if (b)
+			(void)vmc_.send(vmcBundle_, b);
+	}
 	if (!serialOn_ && !capture_)
 		return true;
 	const size_t f = cobsFrame(raw_, n, framed_, sizeof(framed_));
@@ -90,6 +104,13 @@ std::string PoseOutputs::summary() const
 			      " (socket busy %" PRIu64 ", refused %" PRIu64 ", error %" PRIu64 ")\n",
 			      udpDest_.c_str(), u.sent, u.dropBusy + u.dropRefused + u.dropError,
 			      u.dropBusy, u.dropRefused, u.dropError);
+		s += line;
+	}
+	if (vmcOn_) {
+		const hal::UdpStats &u = vmc_.stats();
+		std::snprintf(line, sizeof(line),
+			      "vmc %s: %" PRIu64 " bundles sent, dropped %" PRIu64 "\n", vmcDest_.c_str(), u.sent,
+			      u.dropBusy + u.dropRefused + u.dropError);
 		s += line;
 	}
 	if (serialOn_) {

@@ -1,7 +1,7 @@
 #pragma once
 // Where pose packets go: a serial line (COBS-framed, hal::SerialSender), a UDP destination
 // (one raw packet per datagram, hal::UdpSender), a capture file (the serial byte stream),
-// any combination. Used by `mocapi replay` and, later, the live command.
+// a VMC receiver (one OSC bundle per frame over UDP, wire/vmc.hpp), any combination. Used by `mocapi replay` and, later, the live command.
 //
 // open() allocates (paths, sockets, the capture file's stdio buffer on its first write);
 // sendPose() allocates nothing: the packet and its framing live in fixed members.
@@ -13,6 +13,7 @@
 #include "hal/serial.hpp"
 #include "hal/udp.hpp"
 #include "wire/pose_packet.hpp"
+#include "wire/vmc.hpp"
 
 namespace mocapi::wire {
 
@@ -23,6 +24,8 @@ struct OutputOptions {
 	std::string capturePath; // write the serial byte stream of every packet ("" = none)
 	std::string captureFile; // where the bytes go when not capturePath itself (a temporary
 				 // renamed over capturePath later, io/output_guard.hpp); messages name capturePath
+	std::string vmc;         // "HOST:PORT" of a VMC receiver ("" = none)
+	VmcBody vmcBody;         // the take's [body] for the VMC axes and rest direction
 };
 
 inline constexpr uint32_t kDefaultBaud = 921600;
@@ -36,7 +39,7 @@ public:
 
 	[[nodiscard]] bool open(const OutputOptions &opt, std::string *err);
 	// A serial or UDP destination (not counting the capture file).
-	[[nodiscard]] bool sends() const { return serialOn_ || udpOn_; }
+	[[nodiscard]] bool sends() const { return serialOn_ || udpOn_ || vmcOn_; }
 	[[nodiscard]] bool any() const { return sends() || capture_; }
 
 	// Encodes `pose` as the next packet (seq + 1) and hands it to every output. nowNs:
@@ -55,10 +58,13 @@ private:
 	PoseEncoder encoder_;
 	uint8_t raw_[kPosePacketBytes] = {};
 	uint8_t framed_[kFramedPoseBytes] = {};
-	bool serialOn_ = false, udpOn_ = false;
-	std::string serialPath_, udpDest_, capturePath_;
+	bool serialOn_ = false, udpOn_ = false, vmcOn_ = false;
+	std::string serialPath_, udpDest_, capturePath_, vmcDest_;
 	hal::SerialSender serial_;
 	hal::UdpSender udp_;
+	hal::UdpSender vmc_;
+	VmcBody vmcBody_;
+	uint8_t vmcBundle_[kVmcBundleMax] = {};
 	std::FILE *capture_ = nullptr;
 	bool captureFailed_ = false;
 };
