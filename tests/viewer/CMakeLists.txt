@@ -25,3 +25,24 @@ if(MOCAPI_HAVE_WEB_SERVER)
   set_tests_properties(viewer_headless PROPERTIES FIXTURES_REQUIRED viewer_take LABELS "viewer"
     TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
 endif()
+
+# VMC (OSC) from `mocapi replay --vmc` received by liblo's oscdump: four arm bones in every
+# bundle, their rotated T-pose directions within 2 deg of the poses CSV.
+find_program(MOCAPI_OSCDUMP oscdump)
+find_package(Python3 COMPONENTS Interpreter)
+if(MOCAPI_OSCDUMP AND Python3_Interpreter_FOUND)
+  add_test(NAME viewer_vmc_oscdump
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_vmc.py $<TARGET_FILE:mocapi>
+      ${MOCAPI_OSCDUMP} ${_vdir}/take ${CMAKE_CURRENT_BINARY_DIR}/vmc)
+  set_tests_properties(viewer_vmc_oscdump PROPERTIES FIXTURES_REQUIRED viewer_take LABELS "viewer;wire" TIMEOUT 120)
+else()
+  message(STATUS "viewer: oscdump (liblo-tools) or python3 not found: viewer_vmc_oscdump not run")
+endif()
+
+# BVH from `mocapi replay --bvh` read by three.js's BVHLoader: bone directions within 2 deg
+# of the poses CSV, frame count and frame time of the take.
+add_test(NAME viewer_bvh
+  COMMAND ${CMAKE_COMMAND} -E env MOCAPI_NODE_MODULES=${MOCAPI_VIEWER_NODE_MODULES}
+    ${CMAKE_CURRENT_SOURCE_DIR}/check_bvh.sh $<TARGET_FILE:mocapi> ${MOCAPI_NODE}
+    ${PROJECT_SOURCE_DIR}/tools/viewer/e2e/bvh_check.mjs ${_vdir}/take ${CMAKE_CURRENT_BINARY_DIR}/bvh)
+set_tests_properties(viewer_bvh PROPERTIES FIXTURES_REQUIRED viewer_take LABELS "viewer" TIMEOUT 120)

@@ -2,6 +2,7 @@
 # replay --udp/--serial and decode end to end, an independent Python decoder.
 mocapi_add_test(wire_packet SOURCES test_packet.cpp LIBS mocapi_fw LABELS firmware wire)
 mocapi_add_test(wire_decoder SOURCES test_decoder.cpp LIBS mocapi_fw LABELS firmware wire)
+mocapi_add_test(wire_vmc SOURCES test_vmc.cpp LIBS mocapi_fw LABELS firmware wire)
 
 # The same decoder test under AddressSanitizer + UBSan (host builds; the decoder is
 # header-only, so the test's own translation unit holds all of it).
