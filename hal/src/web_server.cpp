@@ -69,7 +69,7 @@ struct WebServer::Impl {
 			if (r <= 0) {
 				std::lock_guard<std::mutex> lk(c->m);
 				c->dead = true;
-				st.slowDisconnects++;
+				st.writeFailures++;
 			} else {
 				st.messagesSent++;
 			}

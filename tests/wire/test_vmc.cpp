@@ -138,7 +138,7 @@ TEST(Vmc, BundleLayoutAndSize)
 	uint8_t buf[wire::kVmcBundleMax];
 	const size_t n = wire::encodeVmcBundle(pose, wire::VmcBody{}, buf, sizeof(buf));
 	ASSERT_GT(n, 0u);
-	EXPECT_LT(n, 1500u);
+	EXPECT_EQ(n, 832u); // PROTOCOL.md, "VMC output"
 	const std::vector<Msg> m = parseBundle(buf, n);
 	ASSERT_EQ(m.size(), 3u + wire::kVmcBones);
 	EXPECT_EQ(m[0].addr, "/VMC/Ext/OK");

@@ -31,9 +31,9 @@ if [ -n "$(ls -A "$out")" ] && [ ! -e "$out/.mocapi-sysroot" ] && [ ! -d "$out/.
 fi
 find "$out" -mindepth 1 -maxdepth 1 ! -name .apt -exec rm -rf {} +
 
-# What the project needs on the target (hal: libcamera, libgpiod; tools/firmware: libpng, zlib;
-# tools/synth: libturbojpeg).
-pkgs=(${MOCAPI_SYSROOT_PACKAGES:-libcamera-dev libgpiod-dev libpng-dev zlib1g-dev libturbojpeg0-dev})
+# What the project needs on the target (hal: libcamera, libgpiod, civetweb for `mocapi bridge`;
+# tools/firmware: libpng, zlib; tools/synth: libturbojpeg).
+pkgs=(${MOCAPI_SYSROOT_PACKAGES:-libcamera-dev libgpiod-dev libpng-dev zlib1g-dev libturbojpeg0-dev libcivetweb-dev})
 # Supplied by the Debian cross toolchain (libc6-dev-*-cross, libstdc++-12-dev-*-cross, ...).
 skip=(libc6 libc6-dev libc-dev-bin libgcc-s1 libgcc-12-dev libstdc++6 libstdc++-12-dev gcc-12-base
       linux-libc-dev libcrypt1 libcrypt-dev libnsl2 libnsl-dev libtirpc3 libtirpc-dev libtirpc-common

@@ -6,8 +6,8 @@
 // A slow viewer never slows the others or the caller: broadcast() only copies the message
 // into each client's own bounded queue (kQueueDepth messages) and returns; one writer thread
 // per client drains its queue. When a client's queue is full its OLDEST message is dropped
-// (the newest wins) and counted for that client. A client whose socket accepts nothing for
-// kWriteTimeoutMs is disconnected.
+// (the newest wins) and counted. civetweb's read/write timeout is kWriteTimeoutMs; a client
+// whose write fails gets no more messages.
 //
 // Memory: per client kQueueDepth x kMaxMessage bytes (16 x 512 = 8 KiB) allocated when it
 // connects; broadcast() allocates nothing.
@@ -35,7 +35,7 @@ struct WebServerStats {
 	uint64_t messagesQueued = 0;   // broadcast() x clients at that moment
 	uint64_t messagesSent = 0;
 	uint64_t messagesDropped = 0;  // oldest messages replaced in a full client queue
-	uint64_t slowDisconnects = 0;  // clients closed after kWriteTimeoutMs without progress
+	uint64_t writeFailures = 0;    // clients whose write failed (closed, or timed out)
 };
 
 class WebServer {
