@@ -24,6 +24,14 @@ if(MOCAPI_HAVE_WEB_SERVER)
       ${CMAKE_CURRENT_BINARY_DIR}/headless ${MOCAPI_VIEWER_NODE_MODULES})
   set_tests_properties(viewer_headless PROPERTIES FIXTURES_REQUIRED viewer_take LABELS "viewer"
     TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
+  # The bridge on a serial line (a pseudo-terminal): two clients get every packet byte for byte.
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME viewer_bridge_serial
+      COMMAND ${MOCAPI_NODE} ${PROJECT_SOURCE_DIR}/tools/viewer/e2e/bridge_serial.mjs $<TARGET_FILE:mocapi>
+        ${Python3_EXECUTABLE} ${_vdir}/capture.bin)
+    set_tests_properties(viewer_bridge_serial PROPERTIES FIXTURES_REQUIRED viewer_take LABELS "viewer;hal" TIMEOUT 120)
+  endif()
 endif()
 
 # VMC (OSC) from `mocapi replay --vmc` received by liblo's oscdump: four arm bones in every
