@@ -146,7 +146,9 @@ bool WebServer::start(const WebServerOptions &opt, std::string *err)
 	impl_ = std::make_unique<Impl>();
 	impl_->opt = opt;
 	mg_init_library(0);
-	const std::string ports = opt.bindAddress + ":" + std::to_string(opt.port);
+	// civetweb's syntax: ADDR:PORT for IPv4, [ADDR]:PORT for IPv6.
+	const bool v6 = opt.bindAddress.find(':') != std::string::npos;
+	const std::string ports = (v6 ? "[" + opt.bindAddress + "]" : opt.bindAddress) + ":" + std::to_string(opt.port);
 	// One civetweb worker per connection: the WebSocket clients, plus a few for HTTP.
 	const std::string threads = std::to_string(opt.maxClients + 4);
 	const std::string timeout = std::to_string(kWriteTimeoutMs);

@@ -75,3 +75,9 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND NOT CMAKE_CROSSCOMPILING)
   add_test(NAME wire_fuzz_packet COMMAND wire_fuzz_packet -runs=200000 -seed=1)
   set_tests_properties(wire_fuzz_packet PROPERTIES LABELS "firmware;wire" TIMEOUT 300)
 endif()
+
+# hal::WebServer (civetweb) on loopback, with civetweb's own client as the viewers.
+if(MOCAPI_HAVE_WEB_SERVER AND NOT CMAKE_CROSSCOMPILING)
+  mocapi_add_test(wire_web_server SOURCES test_web_server.cpp LIBS mocapi_hal ${CIVETWEB_LIBRARY} LABELS hal wire TIMEOUT 120)
+  target_include_directories(wire_web_server PRIVATE ${CIVETWEB_INCLUDE_DIR})
+endif()
