@@ -163,9 +163,14 @@ for (let i = 0; i < 6000; ++i) {
 	if (i % 200 === 0) await sleep(2);
 }
 await sleep(300);
-const lastPkt = Buffer.from(makePacket(123456));
+// Stamped like the live board stamps its packets: CLOCK_MONOTONIC (node's hrtime), so the
+// page can show the end-to-end latency against the bridge's clock.
+const lastPkt = Buffer.from(makePacket(123456, process.hrtime.bigint() / 1000n));
 sock.send(lastPkt, udpPort, '127.0.0.1');
 await waitFor('the newest packet after the burst', () => page.evaluate(() => window.mocapiViewer.lastSeq === 123456), 5000);
+const latency = await page.evaluate(() => window.mocapiViewer.latencyMs);
+console.log(`end-to-end latency of a CLOCK_MONOTONIC-stamped packet: ${latency} ms`);
+assert.ok(latency !== null && latency > -20 && latency < 1000, `latency ${latency} ms`);
 const status = await waitFor('a bridge status after the burst', async () => {
 	const b = await page.evaluate(() => window.mocapiViewer.bridge);
 	return b.frames > rows.length + 100 ? b : null;
@@ -182,12 +187,13 @@ await new Promise((r) => bridge.on('exit', r));
 console.log(bridgeLog.trim());
 console.log('viewer_headless: OK');
 
-// A valid pose packet with sequence number seq (identity joints, missing markers).
-function makePacket(seq) {
+// A valid pose packet with sequence number seq and time tUs (identity joints, missing markers).
+function makePacket(seq, tUs) {
 	const p = new Uint8Array(110);
 	const dv = new DataView(p.buffer);
 	p.set([0x4d, 0x43, 1, 1]);
 	dv.setUint32(4, seq, true);
+	dv.setBigUint64(8, tUs, true);
 	p[18] = 4;
 	p[19] = 6;
 	for (let k = 0; k < 4; ++k) {
