@@ -146,8 +146,14 @@ bool WebServer::start(const WebServerOptions &opt, std::string *err)
 	impl_ = std::make_unique<Impl>();
 	impl_->opt = opt;
 	mg_init_library(0);
-	// civetweb's syntax: ADDR:PORT for IPv4, [ADDR]:PORT for IPv6.
+	// civetweb's syntax: ADDR:PORT for IPv4, [ADDR]:PORT for IPv6 (where civetweb was built
+	// with IPv6: Debian 12's is not).
 	const bool v6 = opt.bindAddress.find(':') != std::string::npos;
+	if (v6 && !mg_check_feature(8)) {
+		*err = "web server: this civetweb has no IPv6; bind an IPv4 address";
+		impl_.reset();
+		return false;
+	}
 	const std::string ports = (v6 ? "[" + opt.bindAddress + "]" : opt.bindAddress) + ":" + std::to_string(opt.port);
 	// One civetweb worker per connection: the WebSocket clients, plus a few for HTTP.
 	const std::string threads = std::to_string(opt.maxClients + 4);

@@ -78,8 +78,12 @@ int runBridge(const BridgeOptions &opt, std::FILE *log, std::string *err)
 		return 1;
 	}
 	hal::WebServer server;
-	if (!server.start(wo, err))
+	if (!server.start(wo, err)) {
+		if (opt.www.empty() && err->find("not a directory") != std::string::npos)
+			*err += " (the viewer page is built by the mocapi_viewer target, which needs node and "
+				"npm; or give --www DIR)";
 		return 1;
+	}
 	const std::string host = opt.bind == "0.0.0.0" ? "HOST" : opt.bind;
 	std::fprintf(log, "bridge: %s -> http://%s:%u/ (viewers on ws://%s:%u/ws)\n", source.c_str(),
 		     host.c_str(), unsigned(server.port()), host.c_str(), unsigned(server.port()));

@@ -22,7 +22,7 @@
 namespace mocapi::hal {
 
 struct WebServerOptions {
-	std::string bindAddress = "127.0.0.1"; // "0.0.0.0" = every IPv4 interface; an IPv6 address too
+	std::string bindAddress = "127.0.0.1"; // "0.0.0.0" = every IPv4 interface; IPv6 where civetweb has it
 	uint16_t port = 8080;                  // 0 picks a free port (see WebServer::port())
 	std::string documentRoot;              // served at /; must be a directory
 	unsigned maxClients = 16;              // WebSocket clients at once (more are refused)
