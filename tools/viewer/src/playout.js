@@ -4,13 +4,17 @@
 // packet arriving up to delayUs late still lands before it is needed and interpolates.
 //
 // Clocks: each keyframe carries the sender's t_us. The receiver's clock (performance.now()
-// in µs) runs at the same rate but from another origin; offset = min over recent packets
-// of (arrival - t_us), the least-delayed packet's transit, so display time in the
-// sender's clock is now - offset - delayUs. No dependencies (tested in node).
+// in µs) runs from another origin and, on another machine, at a slightly different rate;
+// offset tracks the least-delayed packet's transit (arrival - t_us): it drops to any smaller
+// transit at once and otherwise creeps up by DRIFT of the sender time elapsed, so a receiver
+// clock running fast by up to 1000 ppm (crystals are within 100) cannot carry the display
+// past the newest packet (which would hold frames instead of interpolating). Display time in the sender's clock is now - offset - delayUs. No dependencies
+// (tested in node).
 
 export const DEFAULT_DELAY_US = 100000; // 100 ms: a few frames at 30-60 fps plus jitter
 const KEEP = 256;                        // keyframes kept (> delay x the highest frame rate)
 const RESET_US = 2000000;                // t_us jumping back by more than 2 s: a new stream
+const DRIFT = 1e-3;                      // offset creep per µs of sender time
 
 // Hamilton quaternions as [w, x, y, z].
 export function slerp(a, b, f) {
@@ -55,6 +59,7 @@ export class Playout {
 		}
 		if (last && frame.t <= last.t) return; // duplicate or reordered: keep time monotonic
 		const transit = arrivalUs - frame.t;
+		if (this.offset !== null && last) this.offset += (frame.t - last.t) * DRIFT;
 		if (this.offset === null || transit < this.offset) this.offset = transit;
 		this.frames.push(frame);
 		if (this.frames.length > KEEP) this.frames.shift();

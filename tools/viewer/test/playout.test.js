@@ -31,7 +31,8 @@ test('a packet late by less than the delay still interpolates; past the newest i
 	p.push(frame(0, 0), 1000);
 	p.push(frame(33333, 10), 1000 + 33333 + 60000); // 60 ms late: transit offset stays 1000
 	const s = p.sample(1000 + 100000 + 16667);
-	assert.ok(Math.abs(angle(s.joints[0]) - (16667 / 33333) * 10) < 1e-6);
+	// (The offset crept by 33 us, 0.1 % of the interval: 0.01 deg here.)
+	assert.ok(Math.abs(angle(s.joints[0]) - (16667 / 33333) * 10) < 0.02);
 	const h = p.sample(1000 + 100000 + 50000);
 	assert.equal(h.f, 1);
 	assert.ok(Math.abs(angle(h.joints[0]) - 10) < 1e-9);
@@ -44,4 +45,19 @@ test('a stream that restarts (t jumps back) starts a new timeline', () => {
 	p.push(frame(0, 20), 6e6);
 	assert.equal(p.frames.length, 1);
 	assert.ok(Math.abs(angle(p.sample(6e6).joints[0]) - 20) < 1e-9);
+});
+
+test('a receiver clock running fast does not carry the display past the packets', () => {
+	const p = new Playout(100000);
+	// 60 fps for 10 minutes; the receiver's clock runs 300 ppm fast; 0..8 ms of jitter.
+	let behind = 0;
+	for (let k = 0; k < 36000; ++k) {
+		const t = k * 16667;
+		const arrival = t * 1.0003 + ((k * 7919) % 8000) + 5e6;
+		p.push(frame(t, 0), arrival);
+		if (k === 35999) behind = t - p.sample(arrival).t; // newest keyframe to display time
+	}
+	// Without the creep the display would run 300 ppm x 600 s = 180 ms ahead of where the
+	// delay puts it, past the newest packet; with it, it stays about the delay behind.
+	assert.ok(behind > 100000 - 20000 && behind < 100000 + 10000, `behind ${behind} us`);
 });
