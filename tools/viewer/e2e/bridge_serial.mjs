@@ -18,6 +18,9 @@ const fail = (m) => {
 	process.exit(1);
 };
 process.on('unhandledRejection', (e) => fail(e && e.stack ? e.stack : String(e)));
+process.on('uncaughtException', (e) => fail(e && e.stack ? e.stack : String(e)));
+// Whatever ends this script (a failed assertion included) ends the programs it started.
+process.on('exit', () => children.forEach((c) => c.exitCode === null && c.kill('SIGTERM')));
 async function waitFor(what, fn, ms = 10000) {
 	const end = Date.now() + ms;
 	for (;;) {

@@ -33,6 +33,9 @@ const fail = (msg) => {
 	process.exit(1);
 };
 process.on('unhandledRejection', (e) => fail(e && e.stack ? e.stack : String(e)));
+process.on('uncaughtException', (e) => fail(e && e.stack ? e.stack : String(e)));
+// Whatever ends this script (a failed assertion included) ends the programs it started.
+process.on('exit', () => children.forEach((c) => c.exitCode === null && c.kill('SIGTERM')));
 
 async function waitFor(what, fn, ms = 15000) {
 	const end = Date.now() + ms;
