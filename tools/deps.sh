@@ -9,8 +9,9 @@
 #          nodejs + npm (tools/viewer: the page is bundled from npm packages at build time)
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
-#          with its runtime for the fuzzers and sanitizers (tools/fuzz), chromium (the viewer's
-#          headless test, tests/viewer), liblo-tools (oscdump: the VMC output's real receiver)
+#          with its runtime for the fuzzers and sanitizers (tools/fuzz), help2man, lintian and
+#          systemd-analyze for the Debian package and its test (tools/packaging), chromium (the
+#          viewer's headless test, tests/viewer), liblo-tools (oscdump: the VMC output's receiver)
 #   cross  dev + aarch64/armhf cross compilers and qemu-user (to run ARM tests here)
 set -euo pipefail
 what=${1:-host}
@@ -19,7 +20,8 @@ pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-confi
 # node and npm from Debian unless some node (e.g. NodeSource's, which bundles npm) is there.
 { command -v node && command -v npm; } >/dev/null 2>&1 || pkgs+=(nodejs npm)
 if [ "$what" = dev ] || [ "$what" = cross ]; then
-  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev chromium liblo-tools)
+  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev help2man lintian systemd chromium
+         liblo-tools)
 fi
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu
