@@ -47,6 +47,3 @@ else()
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
   target_link_libraries(mocapi_fw PRIVATE Eigen3::Eigen)
 endif()
-
-# `mocapi bridge` serves the viewer page built by tools/viewer (when node and npm are found).
-target_compile_definitions(mocapi_fw PRIVATE MOCAPI_VIEWER_DIR="${PROJECT_BINARY_DIR}/tools/viewer/dist")

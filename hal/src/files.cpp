@@ -236,4 +236,21 @@ int pendingTemps()
 	return gPending.load();
 }
 
+std::string executableDir()
+{
+	char buf[4096];
+	const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+	if (n <= 0)
+		return "";
+	std::string p(buf, size_t(n));
+	const size_t slash = p.rfind('/');
+	return slash == std::string::npos ? "" : p.substr(0, slash);
+}
+
+bool isDirectory(const std::string &path)
+{
+	struct stat sb {};
+	return ::stat(path.c_str(), &sb) == 0 && S_ISDIR(sb.st_mode);
+}
+
 } // namespace mocapi::hal

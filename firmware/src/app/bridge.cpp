@@ -4,17 +4,15 @@
 #include <cinttypes>
 #include <csignal>
 #include <cstring>
+#include <initializer_list>
 
 #include "hal/clock.hpp"
+#include "hal/files.hpp"
 #include "hal/serial.hpp"
 #include "hal/udp.hpp"
 #include "hal/web_server.hpp"
 #include "mocapi/packet.h"
 #include "wire/outputs.hpp"
-
-#ifndef MOCAPI_VIEWER_DIR
-#define MOCAPI_VIEWER_DIR ""
-#endif
 
 namespace mocapi::fw {
 
@@ -72,18 +70,25 @@ int runBridge(const BridgeOptions &opt, std::FILE *log, std::string *err)
 	hal::WebServerOptions wo;
 	wo.bindAddress = opt.bind;
 	wo.port = uint16_t(opt.httpPort);
-	wo.documentRoot = opt.www.empty() ? std::string(MOCAPI_VIEWER_DIR) : opt.www;
+	wo.documentRoot = opt.www;
 	if (wo.documentRoot.empty()) {
-		*err = "bridge: no viewer page in this build; give --www DIR (tools/viewer: node build.mjs DIR)";
-		return 1;
+		// Beside the program: the build tree's page (build/X/firmware/mocapi ->
+		// build/X/tools/viewer/dist), else an installed one (/usr/bin -> /usr/share/mocapi/viewer).
+		const std::string exe = hal::executableDir();
+		for (const char *rel : {"/../tools/viewer/dist", "/../share/mocapi/viewer"})
+			if (!exe.empty() && hal::isDirectory(exe + rel)) {
+				wo.documentRoot = exe + rel;
+				break;
+			}
+		if (wo.documentRoot.empty()) {
+			*err = "bridge: no viewer page beside " + (exe.empty() ? std::string("mocapi") : exe) +
+			       " (the mocapi_viewer target builds it, with node and npm); give --www DIR";
+			return 1;
+		}
 	}
 	hal::WebServer server;
-	if (!server.start(wo, err)) {
-		if (opt.www.empty() && err->find("not a directory") != std::string::npos)
-			*err += " (the viewer page is built by the mocapi_viewer target, which needs node and "
-				"npm; or give --www DIR)";
+	if (!server.start(wo, err))
 		return 1;
-	}
 	const std::string host = opt.bind == "0.0.0.0" ? "HOST" : opt.bind;
 	std::fprintf(log, "bridge: %s -> http://%s:%u/ (viewers on ws://%s:%u/ws)\n", source.c_str(),
 		     host.c_str(), unsigned(server.port()), host.c_str(), unsigned(server.port()));

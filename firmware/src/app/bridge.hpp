@@ -19,7 +19,7 @@ struct BridgeOptions {
 	std::string udp;            // "PORT" or "ADDR:PORT"; 0 picks a free port
 	unsigned httpPort = 8080;   // 0 picks a free port
 	std::string bind = "127.0.0.1";
-	std::string www;            // the viewer's built page (empty: the build's tools/viewer dist)
+	std::string www;            // the viewer's built page (empty: beside the program, bridge.cpp)
 	double seconds = 0;         // stop after this long (0 = until SIGINT/SIGTERM)
 };
 

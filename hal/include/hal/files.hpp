@@ -24,6 +24,10 @@ struct FileInfo {
 [[nodiscard]] const char *kindName(FileKind kind);
 // strerror(err) as a string.
 [[nodiscard]] std::string errorText(int err);
+// The directory of the running program (/proc/self/exe), "" when unknown.
+[[nodiscard]] std::string executableDir();
+// True when path is a directory.
+[[nodiscard]] bool isDirectory(const std::string &path);
 
 // Opens an existing regular file for reading with O_NONBLOCK, so a FIFO or device put in
 // its place cannot block open(); refuses anything that fstat() does not call a regular
