@@ -396,19 +396,22 @@ TEST(AllocGuard, PipelineProcessMakesNoAllocationOver80Frames)
 TEST(AllocGuard, WireOutputsMakeNoAllocationPerPacket)
 {
 	// A pseudo-terminal nobody reads (the line fills: EAGAIN, superseded packets), a
-	// loopback UDP receiver, a capture file.
+	// loopback UDP receiver, a capture file, a VMC receiver (its bundles counted).
 	int master = -1, slave = -1;
 	char name[128] = {};
 	ASSERT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
 	mocapi::hal::UdpReceiver rx;
 	std::string err;
 	ASSERT_TRUE(rx.open("127.0.0.1:0", &err)) << err;
+	mocapi::hal::UdpReceiver vmcRx;
+	ASSERT_TRUE(vmcRx.open("127.0.0.1:0", &err)) << err;
 	const std::string capture = (std::filesystem::temp_directory_path() /
 				     ("mocapi_alloc_" + std::to_string(::getpid()) + ".bin")).string();
 	mocapi::wire::OutputOptions opt;
 	opt.serial = std::string(name) + "@921600";
 	opt.udp = "127.0.0.1:" + std::to_string(rx.port());
 	opt.capturePath = capture;
+	opt.vmc = "127.0.0.1:" + std::to_string(vmcRx.port());
 	mocapi::wire::PoseOutputs out;
 	ASSERT_TRUE(out.open(opt, &err)) << err;
 
@@ -419,25 +422,31 @@ TEST(AllocGuard, WireOutputsMakeNoAllocationPerPacket)
 	}
 	mc_pose got;
 	uint8_t buf[256];
+	uint8_t vmcBuf[mocapi::wire::kVmcBundleMax];
 	uint32_t decoded = 0;
 	for (int warm = 0; warm < 3; ++warm) {
 		ASSERT_TRUE(out.sendPose(pose, MC_FLAG_TRACKING, mocapi::hal::monotonicNs()));
 		const long n = rx.receive(buf, sizeof(buf), 1000);
 		ASSERT_GT(n, 0);
+		ASSERT_GT(vmcRx.receive(vmcBuf, sizeof(vmcBuf), 1000), 0);
 	}
 	begin();
 	bool ok = true;
+	uint32_t bundles = 0;
 	for (int i = 0; i < 300; ++i) {
 		pose.tUs = uint64_t(i) * 16667u;
 		ok = out.sendPose(pose, MC_FLAG_TRACKING, mocapi::hal::monotonicNs()) && ok;
 		const long n = rx.receive(buf, sizeof(buf), 1000);
 		if (n > 0 && mc_parse(buf, size_t(n), &got) == MC_OK && got.t_us == pose.tUs)
 			++decoded;
+		if (vmcRx.receive(vmcBuf, sizeof(vmcBuf), 1000) > 0 && std::memcmp(vmcBuf, "#bundle", 8) == 0)
+			++bundles;
 	}
 	const uint64_t calls = end();
 	EXPECT_EQ(calls, 0u) << "allocation calls during 300 packets";
 	EXPECT_TRUE(ok);
 	EXPECT_EQ(decoded, 300u);
+	EXPECT_EQ(bundles, 300u);
 	EXPECT_EQ(out.packets(), 303u);
 	EXPECT_TRUE(out.finish(0, &err)) << err;
 	std::filesystem::remove(capture);
