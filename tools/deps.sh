@@ -6,22 +6,29 @@
 #          builds, see tools/cmake/MocapiThirdParty.cmake), libturbojpeg (the synthesizer's
 #          MJPEG round trip), python3 (tests/wire/decode_packets.py, stdlib only), libgpiod-dev
 #          (hal GPIO lines: the status LED and the button), libcamera-dev and libcamera-ipa
-#          (the libcamera frame source; the IPA modules hold the vimc pipeline the VM tests use)
+#          (the libcamera frame source; the IPA modules hold the vimc pipeline the VM tests use),
+#          libcivetweb-dev (`mocapi bridge`'s HTTP/WebSocket server, hal/web_server.hpp),
+#          nodejs + npm (tools/viewer: the page is bundled from npm packages at build time)
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
 #          with its runtime for the fuzzers and sanitizers (tools/fuzz), help2man, lintian and
-#          systemd-analyze for the Debian package and its test (tools/packaging), and the test
-#          VM (tools/vm/README.md): qemu-system-x86, busybox-static, kmod (modinfo), cpio,
-#          xz-utils, the archive keyring; v4l-utils and gpiod for test scripts in the guest
+#          systemd-analyze for the Debian package and its test (tools/packaging), chromium (the
+#          viewer's headless test, tests/viewer), liblo-tools (oscdump: the VMC output's
+#          receiver), and the test VM (tools/vm/README.md): qemu-system-x86, busybox-static,
+#          kmod (modinfo), cpio, xz-utils, the archive keyring; v4l-utils and gpiod for test
+#          scripts in the guest
 #   cross  dev + aarch64/armhf cross compilers and qemu-user (to run ARM tests here), and
 #          qemu-system-arm for the arm64 test VM
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev python3 libturbojpeg0-dev libgpiod-dev libcamera-dev libcamera-ipa)
+      libeigen3-dev python3 libturbojpeg0-dev libgpiod-dev libcamera-dev libcamera-ipa libcivetweb-dev)
+# node and npm from Debian unless some node (e.g. NodeSource's, which bundles npm) is there.
+{ command -v node && command -v npm; } >/dev/null 2>&1 || pkgs+=(nodejs npm)
 if [ "$what" = dev ] || [ "$what" = cross ]; then
-  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev help2man lintian systemd
-         qemu-system-x86 busybox-static kmod cpio xz-utils debian-archive-keyring v4l-utils gpiod)
+  pkgs+=(libopencv-dev valgrind clang-14 libclang-rt-14-dev help2man lintian systemd chromium
+         liblo-tools qemu-system-x86 busybox-static kmod cpio xz-utils debian-archive-keyring
+         v4l-utils gpiod)
 fi
 if [ "$what" = cross ]; then
   pkgs+=(g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user binutils-aarch64-linux-gnu

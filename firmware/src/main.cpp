@@ -4,6 +4,7 @@
 //   bench      time detection and the whole per-frame pipeline on a take
 //   decode     print the pose packets of a serial line, a UDP port or a capture file
 //   cameras    list the V4L2 capture devices with their formats, sizes, rates and controls
+//   bridge     forward a serial line's or UDP port's packets to web viewers (tools/viewer)
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -11,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/cameras.hpp"
+#include "app/bridge.hpp"
 #include "app/decode.hpp"
 #include "app/replay.hpp"
 #include "io/input_file.hpp"
@@ -108,6 +110,8 @@ int main(int argc, char **argv)
 	rep->add_option("--plot", replay.plotPath, "write the marker trajectories as an SVG");
 	rep->add_option("--trace", replay.tracePath,
 			"write a per-frame text log of blobs, pairings and marker decisions");
+	rep->add_option("--bvh", replay.bvhPath,
+			"write the motion as BVH (upper-body skeleton, Y up, metres; Blender, three.js)");
 	rep->add_flag("--no-progress", noProgress, "no progress bar even on a terminal");
 	rep->add_option("--udp", replay.wire.udp,
 			"send one pose packet per frame pair to HOST:PORT ([V6ADDR]:PORT; broadcast "
@@ -116,12 +120,15 @@ int main(int argc, char **argv)
 	rep->add_option("--serial", replay.wire.serial,
 			"send COBS-framed pose packets to DEV[@BAUD] (default 921600), e.g. "
 			"/dev/serial/by-id/...");
+	rep->add_option("--vmc", replay.wire.vmc,
+			"send one VMC (OSC) bundle per frame pair to HOST:PORT (VMC receivers listen on "
+			"39539), Unity axes; see PROTOCOL.md");
 	rep->add_option("--capture", replay.wire.capturePath,
 			"save the packets' serial byte stream to FILE");
 	std::string rate;
 	rep->add_option("--rate", rate,
-			"realtime: pace packets by the take's timestamps (default with --udp or "
-			"--serial); max: as fast as the pipeline runs")
+			"realtime: pace packets by the take's timestamps (default with --udp, "
+			"--serial or --vmc); max: as fast as the pipeline runs")
 	    ->check(CLI::IsMember({"realtime", "max"}));
 
 	fw::DecodeOptions decode;
@@ -136,6 +143,25 @@ int main(int argc, char **argv)
 	dec->add_option("--timeout", decode.idleSeconds,
 			"stop after SECONDS without a packet (serial, UDP; default: never)")
 	    ->check(CLI::NonNegativeNumber);
+
+	fw::BridgeOptions bridge;
+	CLI::App *bri = nullptr;
+	if (fw::bridgeAvailable()) {
+		bri = app.add_subcommand("bridge", "serve the avatar viewer and forward a serial "
+						   "line's or UDP port's pose packets to it over WebSocket");
+		bri->add_option("--serial", bridge.serial, "read DEV[@BAUD] (default 921600)");
+		bri->add_option("--udp", bridge.udp,
+				"listen on PORT, or ADDR:PORT (a local address or a multicast group; 0 "
+				"picks a free port)");
+		bri->add_option("--http", bridge.httpPort, "HTTP and WebSocket port (0 picks a free one)")
+		    ->capture_default_str();
+		bri->add_option("--bind", bridge.bind,
+				"address to serve on (0.0.0.0: every interface; default localhost only)")
+		    ->capture_default_str();
+		bri->add_option("--www", bridge.www, "serve this built viewer instead of the build's");
+		bri->add_option("--seconds", bridge.seconds, "stop after SECONDS (default: at SIGINT/SIGTERM)")
+		    ->check(CLI::NonNegativeNumber);
+	}
 
 	InputArgs benchIn;
 	fw::BenchOptions bench;
@@ -210,6 +236,10 @@ int main(int argc, char **argv)
 	}
 	if (cams->parsed()) {
 		const int rc = fw::runCameras(hal::systemV4l2Io(), camerasDev, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (bri && bri->parsed()) {
+		const int rc = fw::runBridge(bridge, stderr, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	return fail("no command (try --help)");

@@ -2,6 +2,7 @@
 # replay --udp/--serial and decode end to end, an independent Python decoder.
 mocapi_add_test(wire_packet SOURCES test_packet.cpp LIBS mocapi_fw LABELS firmware wire)
 mocapi_add_test(wire_decoder SOURCES test_decoder.cpp LIBS mocapi_fw LABELS firmware wire)
+mocapi_add_test(wire_vmc SOURCES test_vmc.cpp LIBS mocapi_fw LABELS firmware wire)
 
 # The same decoder test under AddressSanitizer + UBSan (host builds; the decoder is
 # header-only, so the test's own translation unit holds all of it).
@@ -73,4 +74,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND NOT CMAKE_CROSSCOMPILING)
   target_link_options(wire_fuzz_packet PRIVATE -fsanitize=fuzzer,address,undefined)
   add_test(NAME wire_fuzz_packet COMMAND wire_fuzz_packet -runs=200000 -seed=1)
   set_tests_properties(wire_fuzz_packet PROPERTIES LABELS "firmware;wire" TIMEOUT 300)
+endif()
+
+# hal::WebServer (civetweb) on loopback, with civetweb's own client as the viewers.
+if(MOCAPI_HAVE_WEB_SERVER AND NOT CMAKE_CROSSCOMPILING)
+  mocapi_add_test(wire_web_server SOURCES test_web_server.cpp LIBS mocapi_hal ${CIVETWEB_LIBRARY} LABELS hal wire TIMEOUT 120)
+  target_include_directories(wire_web_server PRIVATE ${CIVETWEB_INCLUDE_DIR})
 endif()
