@@ -3,6 +3,7 @@
 //   replay     run a recorded take through the pipeline, write poses.csv
 //   bench      time detection and the whole per-frame pipeline on a take
 //   decode     print the pose packets of a serial line, a UDP port or a capture file
+//   run, background, record   the live daemon and its helpers (live/daemon)
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -13,6 +14,7 @@
 #include "app/replay.hpp"
 #include "io/input_file.hpp"
 #include "calib/calibrate_cmd.hpp"
+#include "live/daemon.hpp"
 #include "take/convert.hpp"
 #include "take/y4m.hpp"
 
@@ -153,6 +155,22 @@ int main(int argc, char **argv)
 			"minimum passes over the frames per measurement")
 	    ->capture_default_str();
 
+	// The live commands (live/README.md).
+	fw::LiveOptions live;
+	std::string liveConfig = "/etc/mocapi/run.conf";
+	CLI::App *run = app.add_subcommand("run", "the daemon: capture both cameras, track, stream poses");
+	run->add_option("--config", liveConfig, "run configuration (live/run.conf.example)")
+	    ->capture_default_str();
+	run->add_option("--frames", live.frames, "stop after N processed frame pairs");
+	CLI::App *bg = app.add_subcommand(
+	    "background", "learn the empty scene from the cameras, write the background files");
+	bg->add_option("--config", liveConfig, "run configuration")->capture_default_str();
+	CLI::App *rec = app.add_subcommand(
+	    "record", "run and record the tracked frame pairs as a take replay reads");
+	rec->add_option("TAKE", live.recordDir, "take directory to write")->required();
+	rec->add_option("--config", liveConfig, "run configuration")->capture_default_str();
+	rec->add_option("--frames", live.frames, "stop after N recorded frame pairs");
+
 	// Name an unknown command (CLI11 would only say that a subcommand is required).
 	if (argc >= 2 && argv[1][0] != '-') {
 		bool known = false;
@@ -194,6 +212,13 @@ int main(int argc, char **argv)
 			return fail("bench: --seconds 0..3600, --passes >= 1, --frames >= 0");
 		bench.minTimeNs = uint64_t(seconds * 1e9);
 		const int rc = fw::runBench(bench, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (run->parsed() || bg->parsed() || rec->parsed()) {
+		live.configPath = liveConfig;
+		const int rc = run->parsed()  ? fw::runLive(live, stderr, &err)
+			       : bg->parsed() ? fw::runBackgroundCommand(live, stderr, &err)
+					      : fw::runRecord(live, stderr, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	if (dec->parsed()) {

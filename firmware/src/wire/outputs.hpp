@@ -43,6 +43,13 @@ public:
 	// hal::monotonicNs(), for the serial line's reopen back-off. False only when the
 	// capture file cannot be written.
 	[[nodiscard]] bool sendPose(const dsp::PoseFrame &pose, uint16_t flags, uint64_t nowNs);
+	// Writes pending serial bytes and retries a lost serial device (the live main loop calls
+	// this between packets; never blocks, allocates nothing).
+	void service(uint64_t nowNs)
+	{
+		if (serialOn_)
+			serial_.service(nowNs);
+	}
 	// Writes what the serial line still holds (up to timeoutNs) and closes the capture
 	// file. False with *err when the capture file failed.
 	[[nodiscard]] bool finish(uint64_t timeoutNs, std::string *err);

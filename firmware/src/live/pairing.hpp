@@ -1,0 +1,86 @@
+#pragma once
+// Stereo pairing of two cameras' frames by capture timestamp, as pure logic (no threads, no
+// I/O), so tests drive it with made-up timestamps.
+//
+// Frames are offered one at a time, in the order the main loop receives them. At most one
+// frame waits for a partner at any time (the invariant below), so nothing grows: a frame is
+// either paired, kept as the one waiting frame, or handed back as dropped with its cause.
+//   - a frame within maxSkewNs of the waiting frame of the other camera: the pair;
+//   - a waiting frame older than the new frame of the other camera by more than the bound:
+//     dropped (kNoPartner), the new frame waits instead;
+//   - a new frame older than the other camera's waiting frame by more than the bound:
+//     dropped (kNoPartner);
+//   - a new frame while a frame of the same camera still waits (the other camera delivered
+//     nothing in between: stalled or slower): the waiting one is dropped (kSuperseded);
+//   - a timestamp not after that camera's previous one: dropped (kBackwards).
+// Sequence numbers that jump count the frames the camera lost (lost[view]); they are not
+// frames this pairer ever saw.
+//
+// Memory: fixed members only.
+#include <cstdint>
+
+namespace mocapi::fw {
+
+struct PairFrame {
+	uint64_t tNs = 0;      // capture timestamp, CLOCK_MONOTONIC ns
+	uint32_t sequence = 0; // the source's frame counter
+	int32_t token = -1;    // the caller's handle (e.g. its frame slot)
+};
+
+enum class PairDrop : uint8_t { kNoPartner, kSuperseded, kBackwards };
+inline constexpr int kPairDropCauses = 3;
+
+[[nodiscard]] const char *pairDropName(PairDrop c);
+
+struct PairStats {
+	uint64_t pairs = 0;
+	uint64_t dropped[2][kPairDropCauses] = {}; // [view][cause]
+	uint64_t lost[2] = {};			    // sequence gaps per view
+	uint64_t skewSumNs = 0;			    // |left - right| over the pairs
+	uint64_t skewMaxNs = 0;
+};
+
+// What one offer() did: a pair (left, right) and/or up to two frames dropped, each to be given
+// back to its source by the caller.
+struct PairResult {
+	bool paired = false;
+	PairFrame left, right;
+	int dropped = 0;
+	PairFrame drop[2];
+	int dropView[2] = {0, 0};
+	PairDrop dropCause[2] = {PairDrop::kNoPartner, PairDrop::kNoPartner};
+};
+
+class StereoPairer {
+public:
+	// maxSkewNs: the largest |left - right| capture-time difference of a pair.
+	explicit StereoPairer(uint64_t maxSkewNs = 0) : maxSkewNs_(maxSkewNs) {}
+	void setMaxSkewNs(uint64_t ns) { maxSkewNs_ = ns; }
+	[[nodiscard]] uint64_t maxSkewNs() const { return maxSkewNs_; }
+
+	// Offers a frame of view 0 (left) or 1 (right).
+	[[nodiscard]] PairResult offer(int view, const PairFrame &f);
+	// Hands back the waiting frame, if any (shutdown, restart): true with *f and *view.
+	[[nodiscard]] bool takeWaiting(PairFrame *f, int *view);
+	[[nodiscard]] bool waiting(int view) const { return has_[view]; }
+
+	[[nodiscard]] const PairStats &stats() const { return stats_; }
+	// Forgets the timestamps and sequence numbers seen (a source restarted), keeps the counts.
+	void resetHistory();
+
+private:
+	void dropInto(PairResult *r, int view, const PairFrame &f, PairDrop cause);
+
+	uint64_t maxSkewNs_;
+	PairFrame pending_[2];
+	bool has_[2] = {false, false};
+	bool seen_[2] = {false, false};
+	uint64_t lastT_[2] = {0, 0};
+	uint32_t lastSeq_[2] = {0, 0};
+	PairStats stats_;
+};
+
+// Half a frame period at fpsNum / fpsDen frames per second, in ns (the default skew bound).
+[[nodiscard]] uint64_t halfFramePeriodNs(int fpsNum, int fpsDen);
+
+} // namespace mocapi::fw
