@@ -163,6 +163,7 @@ struct Live {
 	hal::Waker waker;
 	std::unique_ptr<Pipeline> pipeline;
 	uint64_t maxSkewNs = 0;
+	uint64_t replayEpochNs = 0; // set just before the capture threads start
 };
 
 bool setUp(const LiveOptions &opt, Scene scene, Live *L, std::string *err)
@@ -171,11 +172,9 @@ bool setUp(const LiveOptions &opt, Scene scene, Live *L, std::string *err)
 	    !loadTakeConfig(L->cfg.detection, &L->detect, err) ||
 	    !loadCalibration(L->cfg.calibration, &L->calib, err) || !L->waker.open(err))
 		return false;
-	// Frame 0 of replay cameras a little after now, on a whole microsecond, so their
-	// timestamps in µs keep the recording's spacing exactly.
-	const uint64_t epoch = (hal::monotonicNs() / 1000u + 50'000u) * 1000u;
 	for (int v = 0; v < 2; ++v) {
-		std::unique_ptr<hal::FrameSource> src = makeFrameSource(L->cfg, v, scene, epoch, err);
+		std::unique_ptr<hal::FrameSource> src =
+		    makeFrameSource(L->cfg, v, scene, &L->replayEpochNs, err);
 		if (!src || !L->cap[v].open(std::move(src), L->cfg.video, &L->fmt[v], err))
 			return false;
 	}
@@ -651,6 +650,9 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 #endif
 
 	const bool lossless = !L.cfg.realtime;
+	// Frame 0 of replay cameras 20 ms from now, on a whole microsecond, so their
+	// timestamps in µs keep the recording's spacing exactly.
+	L.replayEpochNs = (hal::monotonicNs() / 1000u + 20'000u) * 1000u;
 	for (int v = 0; v < 2; ++v)
 		if (!L.cap[v].start(&L.waker, lossless, err))
 			return 1;

@@ -108,7 +108,7 @@ bool ReplayFrameSource::open(const hal::FrameFormat &want, hal::FrameFormat *got
 bool ReplayFrameSource::start(std::string *)
 {
 	if (!started_) {
-		epochNs_ = opt_.epochNs ? opt_.epochNs : hal::monotonicNs();
+		epochNs_ = opt_.epochNs && *opt_.epochNs ? *opt_.epochNs : hal::monotonicNs();
 		started_ = true;
 	}
 	return true;

@@ -25,7 +25,9 @@ struct ReplaySourceOptions {
 	std::string timestamps; // .ts sidecar; "" = the frame rate
 	bool realtime = true;
 	bool loop = false;
-	uint64_t epochNs = 0; // capture time of the first frame; 0 = the time of start()
+	// Capture time of the first frame, read at start(): shared by the cameras of one take
+	// (null or 0: the time of start()).
+	const uint64_t *epochNs = nullptr;
 };
 
 class ReplayFrameSource final : public hal::FrameSource {

@@ -5,7 +5,7 @@
 namespace mocapi::fw {
 
 std::unique_ptr<hal::FrameSource> makeFrameSource(const RunConfig &cfg, int view, Scene scene,
-						  uint64_t epochNs, std::string *err)
+						  const uint64_t *epochNs, std::string *err)
 {
 	const CameraConfig &c = cfg.camera[view];
 	switch (c.kind) {

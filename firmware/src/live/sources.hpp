@@ -13,9 +13,10 @@ namespace mocapi::fw {
 // scene while the background is learned. Live cameras see whatever is there.
 enum class Scene : uint8_t { kLive, kEmpty };
 
-// epochNs: the shared capture time of frame 0 of replay cameras (so two of them pair).
+// epochNs: the shared capture time of frame 0 of replay cameras (so two of them pair), read
+// when they start; it must outlive the source.
 [[nodiscard]] std::unique_ptr<hal::FrameSource> makeFrameSource(const RunConfig &cfg, int view,
-								  Scene scene, uint64_t epochNs,
+								  Scene scene, const uint64_t *epochNs,
 								  std::string *err);
 
 } // namespace mocapi::fw
