@@ -365,6 +365,11 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	formatMs(p50, sizeof(p50), core_->latency().percentileNs(50));
 	formatMs(p99, sizeof(p99), core_->latency().percentileNs(99));
 	const uint64_t pairsMilli = c.pairs * 1'000'000'000'000ull / span;
+	// Frames the cameras lost before the hand-off: the sequence jumps the pairer saw, less the
+	// frames the hand-off itself replaced (they jump the sequence too).
+	uint64_t lost[2];
+	for (int v = 0; v < 2; ++v)
+		lost[v] = ps.lost[v] > cc[v].busyDrops ? ps.lost[v] - cc[v].busyDrops : 0;
 	char line[768];
 	const int n = std::snprintf(
 	    line, sizeof(line),
@@ -379,13 +384,12 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	    p99, cc[0].busyDrops, cc[1].busyDrops, ps.dropped[0][int(PairDrop::kNoPartner)],
 	    ps.dropped[1][int(PairDrop::kNoPartner)], ps.dropped[0][int(PairDrop::kSuperseded)],
 	    ps.dropped[1][int(PairDrop::kSuperseded)], ps.dropped[0][int(PairDrop::kBackwards)],
-	    ps.dropped[1][int(PairDrop::kBackwards)], ps.lost[0] + cc[0].sequenceGaps,
-	    ps.lost[1] + cc[1].sequenceGaps, core_->total().packets);
+	    ps.dropped[1][int(PairDrop::kBackwards)], lost[0], lost[1], core_->total().packets);
 	std::fprintf(log_, "mocapi: %s\n", line);
 	std::fflush(log_);
 	char status[800];
 	const int m = std::snprintf(status, sizeof(status), "STATUS=%s", line);
-	if (n > 0 && m > 0)
+	if (n > 0 && m > 0 && !final)
 		(void)notify_->send(status, size_t(m) < sizeof(status) ? size_t(m) : sizeof(status) - 1);
 	lastCounters_[0] = cc[0];
 	lastCounters_[1] = cc[1];
@@ -401,6 +405,7 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 	lastStatusNs_ = now;
 	uint64_t faultSince = 0;
 	LiveState resume = core_->state();
+	LiveState announced = LiveState(0xff);
 	int fds[3] = {L_->waker.fd(), sig_->fd(), -1};
 #ifdef MOCAPI_HAVE_GPIOD
 	if (button)
@@ -537,6 +542,13 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		if (now >= nextWatchdog) {
 			(void)notify_->send("WATCHDOG=1");
 			nextWatchdog = now + watchdogNs;
+		}
+		if (core_->state() != announced) {
+			// STATUS=<state> on every change (and at start), between the periodic lines.
+			announced = core_->state();
+			char st[64];
+			std::snprintf(st, sizeof(st), "STATUS=%s", liveStateName(announced));
+			(void)notify_->send(st);
 		}
 		if (now >= lastStatusNs_ + L_->cfg.statusIntervalNs)
 			statusLine(now, false);

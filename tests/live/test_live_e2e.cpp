@@ -1,0 +1,431 @@
+// `mocapi run` end to end on the host: two replay cameras playing a synthesized take stand in
+// for the live cameras; pose packets go over UDP and a pseudo-terminal serial line and are
+// decoded with packet.h, then compared with `mocapi replay` of the same take. Also: the
+// background learned by `mocapi background`, systemd notification (READY, STATUS, WATCHDOG,
+// STOPPING on an abstract socket), a clean exit 0 on SIGTERM, and `mocapi record` giving a
+// take whose replay equals the original's.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <pty.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "hal/udp.hpp"
+#include "mocapi/packet.h"
+#include "take.hpp"
+
+extern char **environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kMocapi = MOCAPI_BIN;
+constexpr int kFrames = 48;
+
+std::string slurp(const std::string &path)
+{
+	std::ifstream in(path, std::ios::binary);
+	std::stringstream ss;
+	ss << in.rdbuf();
+	return ss.str();
+}
+
+void spit(const std::string &path, const std::string &text)
+{
+	std::ofstream(path, std::ios::binary) << text;
+}
+
+// Starts `sh -c cmd` with extra environment variables.
+pid_t spawn(const std::string &cmd, const std::vector<std::string> &env = {})
+{
+	std::vector<std::string> envStore(env);
+	std::vector<char *> envp;
+	for (char **e = environ; *e; ++e)
+		envp.push_back(*e);
+	for (std::string &s : envStore)
+		envp.push_back(s.data());
+	envp.push_back(nullptr);
+	const char *argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
+	pid_t pid = -1;
+	if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv), envp.data()) != 0)
+		return -1;
+	return pid;
+}
+
+// Exit status, or -1 (killed at the deadline, or by a signal).
+int waitExit(pid_t pid, int timeoutSeconds)
+{
+	const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutSeconds);
+	for (;;) {
+		int st = 0;
+		if (waitpid(pid, &st, WNOHANG) == pid)
+			return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+		if (std::chrono::steady_clock::now() > end) {
+			kill(pid, SIGKILL);
+			waitpid(pid, &st, 0);
+			return -1;
+		}
+		std::this_thread::sleep_for(std::chrono::milliseconds(5));
+	}
+}
+
+int run(const std::string &cmd, int timeoutSeconds = 180)
+{
+	const pid_t pid = spawn(cmd);
+	return pid < 0 ? -1 : waitExit(pid, timeoutSeconds);
+}
+
+std::vector<mc_pose> deframe(const std::string &bytes, int *rejected)
+{
+	mc_deframer d;
+	mc_deframer_init(&d);
+	std::vector<mc_pose> out;
+	*rejected = 0;
+	for (char c : bytes) {
+		const int r = mc_deframer_push(&d, uint8_t(c));
+		if (r == MC_FRAME) {
+			mc_pose p;
+			if (mc_parse(d.buf, d.len, &p) == MC_OK)
+				out.push_back(p);
+			else
+				++*rejected;
+		} else if (r < 0) {
+			++*rejected;
+		}
+	}
+	return out;
+}
+
+// Everything a run sends, gathered while it runs: UDP datagrams, serial bytes from the
+// pty master, notification datagrams.
+class Listeners {
+public:
+	void open()
+	{
+		std::string err;
+		ASSERT_TRUE(udp_.open("127.0.0.1:0", &err)) << err;
+		char name[128] = {};
+		ASSERT_EQ(openpty(&master_, &slave_, name, nullptr, nullptr), 0);
+		termios t{};
+		tcgetattr(master_, &t);
+		cfmakeraw(&t);
+		tcsetattr(master_, TCSANOW, &t);
+		fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
+		ptyName_ = name;
+		notifyName_ = "@mocapi-live-e2e-" + std::to_string(::getpid()) + "-" + std::to_string(++serial_);
+		notify_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+		sockaddr_un a{};
+		a.sun_family = AF_UNIX;
+		std::memcpy(a.sun_path, notifyName_.data(), notifyName_.size());
+		a.sun_path[0] = '\0';
+		ASSERT_EQ(::bind(notify_, reinterpret_cast<sockaddr *>(&a),
+				 socklen_t(offsetof(sockaddr_un, sun_path) + notifyName_.size())),
+			  0);
+		thread_ = std::thread([this] { loop(); });
+	}
+	void close()
+	{
+		stop_ = true;
+		if (thread_.joinable())
+			thread_.join();
+		if (master_ >= 0)
+			::close(master_);
+		if (slave_ >= 0)
+			::close(slave_);
+		if (notify_ >= 0)
+			::close(notify_);
+		master_ = slave_ = notify_ = -1;
+	}
+	~Listeners() { close(); }
+	std::string udpSpec() const { return "127.0.0.1:" + std::to_string(udp_.port()); }
+	const std::string &ptyName() const { return ptyName_; }
+	const std::string &notifyName() const { return notifyName_; }
+
+	std::vector<mc_pose> udp;
+	std::atomic<size_t> udpCount{0};
+	int udpRejected = 0;
+	std::string serial;
+	std::vector<std::string> notes;
+
+private:
+	void loop()
+	{
+		uint8_t buf[4096];
+		// Keep reading a little after stop_ so nothing sent before the exit is missed.
+		int idleAfterStop = 0;
+		while (idleAfterStop < 20) {
+			bool any = false;
+			const long n = udp_.receive(buf, sizeof(buf), 1);
+			if (n > 0) {
+				mc_pose p;
+				if (mc_parse(buf, size_t(n), &p) == MC_OK) {
+					udp.push_back(p);
+					udpCount.store(udp.size());
+				}
+				else
+					++udpRejected;
+				any = true;
+			}
+			const ssize_t m = ::read(master_, buf, sizeof(buf));
+			if (m > 0) {
+				serial.append(reinterpret_cast<char *>(buf), size_t(m));
+				any = true;
+			}
+			char note[1024];
+			const ssize_t k = ::recv(notify_, note, sizeof(note), 0);
+			if (k > 0) {
+				notes.emplace_back(note, size_t(k));
+				any = true;
+			}
+			if (stop_ && !any)
+				++idleAfterStop;
+		}
+	}
+	mocapi::hal::UdpReceiver udp_;
+	int master_ = -1, slave_ = -1, notify_ = -1;
+	std::string ptyName_, notifyName_;
+	std::thread thread_;
+	std::atomic<bool> stop_{false};
+	static inline int serial_ = 0;
+};
+
+int countNotes(const std::vector<std::string> &notes, const std::string &prefix)
+{
+	int n = 0;
+	for (const std::string &s : notes)
+		n += s.compare(0, prefix.size(), prefix) == 0 ? 1 : 0;
+	return n;
+}
+
+class LiveE2e : public ::testing::Test {
+protected:
+	static void SetUpTestSuite()
+	{
+		dir_ = (fs::temp_directory_path() / ("mocapi_live_e2e_" + std::to_string(::getpid()))).string();
+		fs::remove_all(dir_);
+		fs::create_directories(dir_);
+		take_ = dir_ + "/take";
+		mocapi::synth::SynthOptions so;
+		so.outDir = take_;
+		so.frames = kFrames;
+		so.width = 320;
+		so.height = 240;
+		so.motion = "reach";
+		so.calibPoints = 24;
+		so.quiet = true;
+		std::string err;
+		ASSERT_TRUE(mocapi::synth::writeTake(so, &err)) << err;
+		ASSERT_EQ(run("'" + kMocapi + "' calibrate '" + take_ + "' >/dev/null 2>&1"), 0);
+		// The reference: replay's packets (capture file) and poses CSV.
+		ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ + "' --no-progress --rate max --csv '" +
+			      dir_ + "/ref.csv' --capture '" + dir_ + "/ref.bin' >'" + dir_ +
+			      "/ref.out' 2>&1"),
+			  0)
+		    << slurp(dir_ + "/ref.out");
+		int rejected = 0;
+		ref_ = deframe(slurp(dir_ + "/ref.bin"), &rejected);
+		ASSERT_EQ(rejected, 0);
+		ASSERT_EQ(ref_.size(), size_t(kFrames));
+		// The background from the replay cameras' empty scenes.
+		writeConfig("bg.conf", "[replay]\npace = max\n");
+		ASSERT_EQ(run("'" + kMocapi + "' background --config '" + dir_ + "/bg.conf' >'" + dir_ +
+			      "/bg.out' 2>&1"),
+			  0)
+		    << slurp(dir_ + "/bg.out");
+	}
+	static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+	static void writeConfig(const std::string &name, const std::string &extra)
+	{
+		spit(dir_ + "/" + name, "[run]\nbackground = bg\nstatus_interval_s = 0.5\n"
+					"[replay]\ntake = take\n" + extra.substr(extra.find('\n') + 1));
+		// `extra` starts with "[replay]\n" so its keys join that section.
+	}
+
+	// Markers and joints of two packets: the same states, positions within tolMm.
+	static void expectSamePose(const mc_pose &a, const mc_pose &b, int tolMm, const std::string &what)
+	{
+		ASSERT_EQ(a.marker_count, b.marker_count) << what;
+		for (unsigned m = 0; m < a.marker_count; ++m) {
+			EXPECT_EQ(a.markers[m].state, b.markers[m].state) << what << " marker " << m;
+			EXPECT_LE(std::abs(a.markers[m].x - b.markers[m].x), tolMm) << what << " marker " << m;
+			EXPECT_LE(std::abs(a.markers[m].y - b.markers[m].y), tolMm) << what << " marker " << m;
+			EXPECT_LE(std::abs(a.markers[m].z - b.markers[m].z), tolMm) << what << " marker " << m;
+		}
+		for (unsigned j = 0; j < a.joint_count; ++j)
+			EXPECT_EQ(a.joints[j].state, b.joints[j].state) << what << " joint " << j;
+	}
+
+	static inline std::string dir_, take_;
+	static inline std::vector<mc_pose> ref_;
+};
+
+} // namespace
+
+TEST_F(LiveE2e, BackgroundCommandWritesTheEmptySceneFiles)
+{
+	// The replay cameras played the take's empty scene: the files hold the same frames.
+	for (const char *v : {"left", "right"}) {
+		const std::string got = slurp(dir_ + "/bg/" + std::string(v) + "_bg.y4m");
+		const std::string want = slurp(take_ + "/" + std::string(v) + "_bg.y4m");
+		ASSERT_FALSE(got.empty()) << v;
+		const size_t gh = got.find("FRAME"), wh = want.find("FRAME");
+		EXPECT_EQ(got.substr(gh), want.substr(wh)) << v << ": frames differ";
+	}
+	EXPECT_NE(slurp(dir_ + "/bg.out").find("background learned"), std::string::npos);
+}
+
+TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
+{
+	Listeners ls;
+	ASSERT_NO_FATAL_FAILURE(ls.open());
+	writeConfig("lossless.conf", "[replay]\npace = max\n[output]\nudp = " + ls.udpSpec() +
+					     "\nserial = " + ls.ptyName() + "@921600\n");
+	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ + "/lossless.conf' 2>'" +
+				    dir_ + "/lossless.out'",
+				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=100000"});
+	ASSERT_GT(pid, 0);
+	const int rc = waitExit(pid, 120);
+	ls.close();
+	const std::string log = slurp(dir_ + "/lossless.out");
+	ASSERT_EQ(rc, 0) << log;
+	EXPECT_NE(log.find("stopped (the recorded sources ended)"), std::string::npos) << log;
+
+	int rejected = 0;
+	const std::vector<mc_pose> serial = deframe(ls.serial, &rejected);
+	EXPECT_EQ(rejected, 0);
+	EXPECT_EQ(ls.udpRejected, 0);
+	ASSERT_EQ(ls.udp.size(), size_t(kFrames)) << log;
+	ASSERT_EQ(serial.size(), size_t(kFrames)) << log;
+	for (size_t k = 0; k < size_t(kFrames); ++k) {
+		const std::string what = "packet " + std::to_string(k);
+		EXPECT_EQ(ls.udp[k].seq, k) << "no gaps";
+		EXPECT_EQ(serial[k].seq, k) << "no gaps";
+		EXPECT_EQ(ls.udp[k].flags, ref_[k].flags);
+		// Live times are CLOCK_MONOTONIC; their spacing is the take's exactly.
+		EXPECT_EQ(ls.udp[k].t_us - ls.udp[0].t_us, ref_[k].t_us - ref_[0].t_us) << what;
+		// Every pair processed: the same pose as replay's, to the millimetre and Q14.
+		expectSamePose(ls.udp[k], ref_[k], 0, what + " (udp)");
+		expectSamePose(serial[k], ref_[k], 0, what + " (serial)");
+		for (unsigned j = 0; j < ref_[k].joint_count; ++j) {
+			EXPECT_EQ(ls.udp[k].joints[j].w, ref_[k].joints[j].w) << what;
+			EXPECT_EQ(ls.udp[k].joints[j].x, ref_[k].joints[j].x) << what;
+		}
+	}
+	// systemd: READY first, a watchdog ping, status lines, STOPPING last.
+	ASSERT_FALSE(ls.notes.empty());
+	EXPECT_EQ(ls.notes.front(), "READY=1");
+	EXPECT_EQ(ls.notes.back(), "STOPPING=1");
+	EXPECT_GE(countNotes(ls.notes, "WATCHDOG=1"), 1);
+	EXPECT_GE(countNotes(ls.notes, "STATUS="), 1);
+	EXPECT_NE(log.find("final tracking: fps L"), std::string::npos) << log;
+	EXPECT_NE(log.find("drops: busy L0 R0, no partner L0 R0, superseded L0 R0"), std::string::npos)
+	    << log;
+}
+
+TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
+{
+	Listeners ls;
+	ASSERT_NO_FATAL_FAILURE(ls.open());
+	writeConfig("realtime.conf", "[replay]\npace = realtime\nloop = on\n[output]\nudp = " +
+					     ls.udpSpec() + "\nserial = " + ls.ptyName() + "\n");
+	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ + "/realtime.conf' 2>'" +
+				    dir_ + "/realtime.out'",
+				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=400000"});
+	ASSERT_GT(pid, 0);
+	// 48 frames at 60 fps play in 0.8 s: wait for a pass and a half of packets.
+	const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+	while (ls.udpCount.load() < size_t(kFrames + kFrames / 2) &&
+	       std::chrono::steady_clock::now() < deadline)
+		std::this_thread::sleep_for(std::chrono::milliseconds(10));
+	ASSERT_EQ(kill(pid, SIGTERM), 0);
+	const auto t0 = std::chrono::steady_clock::now();
+	const int rc = waitExit(pid, 10);
+	const double stopS = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	ls.close();
+	const std::string log = slurp(dir_ + "/realtime.out");
+	ASSERT_EQ(rc, 0) << log;
+	EXPECT_LT(stopS, 1.0) << "stopped promptly";
+	EXPECT_NE(log.find("stopped (SIGTERM)"), std::string::npos) << log;
+	EXPECT_NE(log.find("status tracking: fps L"), std::string::npos) << log;
+	EXPECT_EQ(ls.notes.front(), "READY=1");
+	EXPECT_EQ(ls.notes.back(), "STOPPING=1");
+	EXPECT_GE(countNotes(ls.notes, "WATCHDOG=1"), 3);
+
+	int rejected = 0;
+	const std::vector<mc_pose> serial = deframe(ls.serial, &rejected);
+	EXPECT_EQ(rejected, 0);
+	ASSERT_GE(ls.udp.size(), size_t(kFrames + kFrames / 2)) << log;
+	for (size_t k = 0; k < ls.udp.size(); ++k)
+		ASSERT_EQ(ls.udp[k].seq, k) << "no gaps";
+	// The serial line carries the same packets (the newest wins if the line lags; a pty
+	// never does at these rates).
+	ASSERT_GE(serial.size(), ls.udp.size() - 1);
+	for (size_t k = 0; k < serial.size() && k < ls.udp.size(); ++k)
+		EXPECT_EQ(serial[k].seq, k);
+	// First pass: each packet is the take frame its time says; the same markers measured,
+	// positions within a few mm of replay's (a frame dropped as late would change the
+	// tracker's time steps a little).
+	const uint64_t t0us = ls.udp[0].t_us;
+	int compared = 0;
+	for (const mc_pose &p : ls.udp) {
+		const uint64_t dt = p.t_us - t0us;
+		const size_t k = size_t((dt + 8333) / 16667);
+		if (k >= size_t(kFrames))
+			break;
+		expectSamePose(p, ref_[k], 3, "frame " + std::to_string(k));
+		++compared;
+	}
+	EXPECT_GE(compared, kFrames - 2);
+}
+
+TEST_F(LiveE2e, RecordedTakeReplaysLikeTheOriginal)
+{
+	writeConfig("record.conf", "[replay]\npace = max\n[output]\nudp = off\n");
+	const std::string rec = dir_ + "/recorded";
+	ASSERT_EQ(run("'" + kMocapi + "' record '" + rec + "' --config '" + dir_ + "/record.conf' >'" +
+		      dir_ + "/record.out' 2>&1"),
+		  0)
+	    << slurp(dir_ + "/record.out");
+	for (const char *f : {"left.y4m", "right.y4m", "left.ts", "right.ts", "left_bg.y4m",
+			      "right_bg.y4m", "mocapi.conf", "calib.txt", "run.conf"})
+		EXPECT_TRUE(fs::exists(rec + "/" + f)) << f;
+	ASSERT_EQ(run("'" + kMocapi + "' replay '" + rec + "' --no-progress --csv '" + dir_ +
+		      "/rec.csv' >'" + dir_ + "/rec.out' 2>&1"),
+		  0)
+	    << slurp(dir_ + "/rec.out");
+	// Row for row the same poses; only t_us differs (CLOCK_MONOTONIC vs the take's times).
+	std::istringstream a(slurp(dir_ + "/rec.csv")), b(slurp(dir_ + "/ref.csv"));
+	std::string la, lb;
+	int rows = 0;
+	while (std::getline(b, lb)) {
+		ASSERT_TRUE(std::getline(a, la)) << "row " << rows;
+		auto dropTime = [](const std::string &s) {
+			const size_t c1 = s.find(','), c2 = s.find(',', c1 + 1);
+			return s.substr(0, c1) + s.substr(c2);
+		};
+		EXPECT_EQ(dropTime(la), dropTime(lb)) << "row " << rows;
+		++rows;
+	}
+	EXPECT_FALSE(std::getline(a, la));
+	EXPECT_EQ(rows, kFrames + 1);
+	// The recording's frames are the take's, byte for byte.
+	const std::string got = slurp(rec + "/left.y4m"), want = slurp(take_ + "/left.y4m");
+	EXPECT_EQ(got.substr(got.find("FRAME")), want.substr(want.find("FRAME")));
+}
