@@ -1,6 +1,7 @@
 # Allocation guard: replaces every allocation entry point in this one test binary
 # and asserts that Detector::detect, the whole per-frame Pipeline::process (both
-# detections and the tracker) and the wire outputs make none on the processing thread.
+# detections and the tracker), the wire outputs and the live path (hand-off, pairing,
+# pipeline, packets) make none on the processing thread.
 # Not under the sanitizers (presets asan, fuzz): ASan owns the allocator.
 if(MOCAPI_SANITIZE)
   return()

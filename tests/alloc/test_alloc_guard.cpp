@@ -3,8 +3,9 @@
 // thread_local flag is on. After a warm-up, 300 frames through Detector::detect, 80
 // stereo frames through Pipeline::process (both detections and the tracker), and 300
 // pose packets through the wire outputs (encoder, UDP, serial, capture file) and the
-// packet.h decoder must make zero such calls. The counter itself is proven by
-// deliberate allocations.
+// packet.h decoder, and 110 live frame pairs (replay cameras, the capture hand-off, stereo
+// pairing, pipeline, packet, outputs, frames back to their sources) must make zero such
+// calls. The counter itself is proven by deliberate allocations.
 //
 // The replacements forward to glibc's __libc_* entry points, so memory from any
 // path can be released by any other.
@@ -443,4 +444,116 @@ TEST(AllocGuard, WireOutputsMakeNoAllocationPerPacket)
 	std::filesystem::remove(capture);
 	::close(master);
 	::close(slave);
+}
+
+// The live per-frame path: replay cameras' frames through the capture hand-off, stereo
+// pairing, the pipeline, the packet encoder and the outputs (UDP, a serial pty, a capture
+// file), and back to their sources: no allocation per frame.
+#include "live/core.hpp"
+#include "live/handoff.hpp"
+#include "live/replay_source.hpp"
+
+namespace {
+
+class ToSources final : public mocapi::fw::FrameReturn {
+public:
+	explicit ToSources(mocapi::hal::FrameSource **src) : src_(src) {}
+	void giveBack(int view, const mocapi::hal::Frame &f) override { src_[view]->release(f); }
+
+private:
+	mocapi::hal::FrameSource **src_;
+};
+
+} // namespace
+
+TEST(AllocGuard, LivePathMakesNoAllocationPerFramePair)
+{
+	const std::string dir = "/tmp/mocapi-alloc-live-" + std::to_string(::getpid());
+	mocapi::test::TinyTakeOptions opt;
+	opt.frames = 140;
+	opt.timestamps = true;
+	mocapi::test::writeTinyTake(dir, opt);
+	mocapi::fw::TakeInputs in;
+	in.dir = dir;
+	mocapi::fw::TakeSession s; // the pipeline with its background learned
+	std::string err;
+	ASSERT_TRUE(mocapi::fw::openTakeSession(in, nullptr, &s, &err)) << err;
+
+	const uint64_t epoch = 1'000'000'000;
+	std::unique_ptr<mocapi::fw::ReplayFrameSource> cam[2];
+	mocapi::hal::FrameSource *src[2];
+	for (int v = 0; v < 2; ++v) {
+		mocapi::fw::ReplaySourceOptions ro;
+		ro.file = dir + (v ? "/right.y4m" : "/left.y4m");
+		ro.timestamps = dir + (v ? "/right.ts" : "/left.ts");
+		ro.realtime = false;
+		ro.epochNs = &epoch;
+		cam[v] = std::make_unique<mocapi::fw::ReplayFrameSource>(ro);
+		mocapi::hal::FrameFormat got;
+		ASSERT_TRUE(cam[v]->open({}, &got, &err)) << err;
+		ASSERT_TRUE(cam[v]->start(&err)) << err;
+		src[v] = cam[v].get();
+	}
+	int master = -1, slave = -1;
+	char name[128] = {};
+	ASSERT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
+	mocapi::hal::UdpReceiver rx;
+	ASSERT_TRUE(rx.open("127.0.0.1:0", &err)) << err;
+	mocapi::wire::OutputOptions wo;
+	wo.serial = std::string(name) + "@921600";
+	wo.udp = "127.0.0.1:" + std::to_string(rx.port());
+	wo.capturePath = dir + "/live.bin";
+	mocapi::wire::PoseOutputs out;
+	ASSERT_TRUE(out.open(wo, &err)) << err;
+	ToSources ret(src);
+	auto core = std::make_unique<mocapi::fw::LiveCore>();
+	core->init(s.pipeline.get(), &out, &ret, mocapi::fw::halfFramePeriodNs(30, 1), true);
+	core->setState(mocapi::fw::LiveState::kTracking);
+	mocapi::fw::FrameHandoff<mocapi::hal::Frame> handoff[2];
+
+	// One frame pair: source -> hand-off -> core (pairing, pipeline, packet) -> back.
+	bool ok = true;
+	auto step = [&] {
+		for (int v = 0; v < 2; ++v) {
+			mocapi::hal::Frame f, d;
+			while (handoff[v].takeReturned(&d))
+				src[v]->release(d);
+			if (src[v]->next(0, &f, &err) != mocapi::hal::SourceEvent::kFrame) {
+				ok = false;
+				return;
+			}
+			if (handoff[v].publish(f, &d))
+				src[v]->release(d);
+			mocapi::hal::Frame t;
+			if (!handoff[v].take(&t) || !core->offer(v, t, &err))
+				ok = false;
+		}
+		out.service(mocapi::hal::monotonicNs());
+	};
+	for (int warm = 0; warm < 20; ++warm)
+		step();
+	ASSERT_TRUE(ok) << err;
+	uint8_t buf[256];
+	while (rx.receive(buf, sizeof(buf), 0) > 0) {
+	}
+	int seen = 0;
+	begin();
+	for (int i = 0; i < 110; ++i) {
+		step();
+		for (const MarkerEstimate &m : core->lastPose().markers)
+			seen += seenThisFrame(m) ? 1 : 0;
+	}
+	const uint64_t calls = end();
+	EXPECT_EQ(calls, 0u) << "allocation calls during 110 live frame pairs";
+	EXPECT_TRUE(ok) << err;
+	// Every pair went all the way: pipeline, packets, markers seen.
+	EXPECT_EQ(core->total().pairs, 130u);
+	EXPECT_EQ(core->total().packets, 130u);
+	EXPECT_EQ(out.packets(), 130u);
+	EXPECT_GE(seen, 110 * 3);
+	EXPECT_TRUE(out.finish(0, &err)) << err;
+	core.reset();
+	::close(master);
+	::close(slave);
+	std::filesystem::remove_all(dir);
 }
