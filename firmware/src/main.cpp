@@ -157,7 +157,7 @@ int main(int argc, char **argv)
 
 	// The live commands (live/README.md).
 	fw::LiveOptions live;
-	std::string liveConfig = "/etc/mocapi/run.conf";
+	std::string liveConfig = "/etc/mocapi/mocapi.conf";
 	CLI::App *run = app.add_subcommand("run", "the daemon: capture both cameras, track, stream poses");
 	run->add_option("--config", liveConfig, "run configuration (live/run.conf.example)")
 	    ->capture_default_str();

@@ -160,7 +160,6 @@ hal::SourceEvent ReplayFrameSource::next(int timeoutMs, hal::Frame *frame, std::
 				ended_ = true;
 				return hal::SourceEvent::kEnd;
 			}
-			passFrames_ = index_;
 			// The next pass starts one frame period after this pass's last frame.
 			loopOffsetUs_ += frameUs(index_);
 			index_ = 0;

@@ -62,7 +62,6 @@ private:
 	bool started_ = false, ended_ = false;
 	uint64_t epochNs_ = 0;
 	uint64_t loopOffsetUs_ = 0; // added to the times of the current pass
-	int64_t passFrames_ = 0;    // frames of one pass, once known
 	int64_t index_ = 0;	    // frames handed out in this pass
 	uint32_t sequence_ = 0;
 	bool havePending_ = false; // a frame read but not yet due (realtime)
