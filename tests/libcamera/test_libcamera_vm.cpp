@@ -1,0 +1,180 @@
+// The libcamera source on the kernel's vimc driver in the test VM (tools/vm/README.md,
+// --setup vimc): libcamera 0.0.3's vimc pipeline gives packed RGB, which the source converts
+// to YUYV; vimc has no exposure controls, so the source leaves it as it is.
+#include <gtest/gtest.h>
+
+#include <poll.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "hal/clock.hpp"
+#include "hal/libcamera_source.hpp"
+
+using namespace mocapi::hal;
+
+namespace {
+
+constexpr uint64_t kMs = 1'000'000;
+
+struct Capture {
+	int frames = 0;
+	uint64_t firstNs = 0, lastNs = 0;
+	uint32_t firstSeq = 0, lastSeq = 0;
+	bool increasing = true;
+	bool recent = true; // every capture time before the moment next() returned, within 1 s
+	int yMin = 255, yMax = 0;
+	int bar[8][3] = {}; // Y, U, V at the centre of each eighth of the middle row (last frame)
+};
+
+Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
+{
+	Capture r;
+	for (int i = 0; i < n; ++i) {
+		Frame f;
+		std::string err;
+		const SourceEvent e = src.next(2000, &f, &err);
+		EXPECT_EQ(e, SourceEvent::kFrame) << err;
+		if (e != SourceEvent::kFrame)
+			break;
+		const uint64_t now = monotonicNs();
+		EXPECT_EQ(f.format, PixelFormat::kYuyv);
+		EXPECT_EQ(f.width, got.width);
+		EXPECT_EQ(f.height, got.height);
+		EXPECT_GE(f.stride[0], 2 * f.width);
+		if (f.captureNs > now || f.captureNs + 1000 * kMs < now)
+			r.recent = false;
+		if (r.frames > 0 && (f.captureNs <= r.lastNs || f.sequence <= r.lastSeq))
+			r.increasing = false;
+		if (r.frames == 0) {
+			r.firstNs = f.captureNs;
+			r.firstSeq = f.sequence;
+		}
+		r.lastNs = f.captureNs;
+		r.lastSeq = f.sequence;
+		// Luma along the middle row.
+		const uint8_t *row = f.plane[0] + size_t(f.height / 2) * size_t(f.stride[0]);
+		for (int x = 0; x < f.width; ++x) {
+			r.yMin = std::min<int>(r.yMin, row[2 * x]);
+			r.yMax = std::max<int>(r.yMax, row[2 * x]);
+		}
+		for (int b = 0; b < 8; ++b) {
+			const int x =
+			    ((2 * b + 1) * f.width / 16) & ~1; // even: the pair's first pixel
+			r.bar[b][0] = row[2 * x];
+			r.bar[b][1] = row[2 * x + 1];
+			r.bar[b][2] = row[2 * x + 3];
+		}
+		src.release(f);
+		++r.frames;
+	}
+	return r;
+}
+
+} // namespace
+
+TEST(LibcameraVm, CapturesFromVimc)
+{
+	ASSERT_NE(std::getenv("MOCAPI_VM"), nullptr)
+	    << "runs inside the test VM only (tools/vm/run.sh --setup vimc)";
+	std::vector<std::string> ids;
+	std::string err;
+	ASSERT_TRUE(listLibcameraCameras(&ids, &err)) << err;
+	ASSERT_FALSE(ids.empty());
+	std::printf("%s, cameras:", libcameraBackend().c_str());
+	for (const auto &id : ids)
+		std::printf(" '%s'", id.c_str());
+	std::printf("\n");
+
+	auto src = makeLibcameraSource(ids[0], &err);
+	ASSERT_TRUE(src) << err;
+	FrameFormat want;
+	want.width = 640;
+	want.height = 480;
+	want.format = PixelFormat::kYuyv;
+	FrameFormat got;
+	ASSERT_TRUE(src->open(want, &got, &err)) << err;
+	std::printf("negotiated %dx%d %s from %s\n", got.width, got.height,
+		    pixelFormatName(got.format), pixelFormatName(got.wire));
+	EXPECT_EQ(got.format, PixelFormat::kYuyv);
+	EXPECT_GT(got.width, 0);
+	EXPECT_GT(got.height, 0);
+	EXPECT_LE(std::abs(got.width - 640), 8);
+	EXPECT_EQ(got.height, 480);
+	EXPECT_EQ(src->pollFd() >= 0, true);
+
+	ASSERT_TRUE(src->start(&err)) << err;
+	pollfd p{src->pollFd(), POLLIN, 0};
+	EXPECT_EQ(poll(&p, 1, 3000), 1) << "pollFd readable when a frame waits";
+	const Capture r = capture(*src, got, 60);
+	ASSERT_EQ(r.frames, 60);
+	EXPECT_TRUE(r.increasing);
+	EXPECT_TRUE(r.recent);
+	const double fps = (r.frames - 1) / (double(r.lastNs - r.firstNs) / 1e9);
+	std::printf(
+	    "60 frames at %.1f fps, sequence %u..%u, gaps %llu, luma %d..%d on the middle row\n",
+	    fps, r.firstSeq, r.lastSeq, (unsigned long long)src->stats().sequenceGaps, r.yMin,
+	    r.yMax);
+	EXPECT_GT(fps, 5.0);
+	EXPECT_LT(fps, 70.0);
+	EXPECT_EQ(src->stats().frames, 60u);
+	EXPECT_EQ(src->stats().sequenceGaps, uint64_t(r.lastSeq - r.firstSeq + 1) - 60u);
+	EXPECT_EQ(src->stats().backwardsTime, 0u);
+	// vimc's sensor draws a test pattern: the row is not flat, and stays in the limited range.
+	EXPECT_GT(r.yMax - r.yMin, 40);
+	EXPECT_GE(r.yMin, 16);
+	EXPECT_LE(r.yMax, 235);
+	EXPECT_EQ(src->exposureState(), ExposureState::kNotAdjustable);
+	// Its default pattern is 75% colour bars: white, yellow, cyan, green, magenta, red, blue,
+	// black, softened by vimc's debayering. White and black come through exactly (BT.601
+	// limited range: Y 180 and 16, no chroma); in the coloured bars red and blue show on the
+	// right side (V > U where red is strong, U > V where blue is), so R and B are not swapped.
+	std::printf("bars (Y,U,V):");
+	for (const auto &b : r.bar)
+		std::printf(" (%d,%d,%d)", b[0], b[1], b[2]);
+	std::printf("\n");
+	constexpr int kWhite[3] = {180, 128, 128}, kBlack[3] = {16, 128, 128};
+	for (int c = 0; c < 3; ++c) {
+		EXPECT_NEAR(r.bar[0][c], kWhite[c], 3) << "white, component " << c;
+		EXPECT_NEAR(r.bar[7][c], kBlack[c], 3) << "black, component " << c;
+	}
+	EXPECT_GT(r.bar[1][2] - r.bar[1][1], 60) << "yellow: V above U";
+	EXPECT_GT(r.bar[2][1] - r.bar[2][2], 30) << "cyan: U above V";
+	EXPECT_GT(r.bar[5][2] - r.bar[5][1], 60) << "red: V above U";
+	EXPECT_GT(r.bar[6][1] - r.bar[6][2], 60) << "blue: U above V";
+
+	// Stop and start again: the same requests and buffers go round once more.
+	src->stop();
+	Frame f;
+	EXPECT_EQ(src->next(0, &f, &err), SourceEvent::kError) << "next() after stop()";
+	ASSERT_TRUE(src->start(&err)) << err;
+	const Capture again = capture(*src, got, 10);
+	EXPECT_EQ(again.frames, 10);
+	src->stop();
+}
+
+TEST(LibcameraVm, UnknownCameraIdNamesTheOnesFound)
+{
+	ASSERT_NE(std::getenv("MOCAPI_VM"), nullptr);
+	std::string err;
+	auto src = makeLibcameraSource("no-such-camera", &err);
+	ASSERT_TRUE(src) << err;
+	FrameFormat got;
+	EXPECT_FALSE(src->open(FrameFormat{}, &got, &err));
+	EXPECT_NE(err.find("has no camera of that id (found: "), std::string::npos) << err;
+}
+
+TEST(LibcameraVm, SecondOpenOfTheSameCameraIsBusy)
+{
+	ASSERT_NE(std::getenv("MOCAPI_VM"), nullptr);
+	std::string err;
+	auto a = makeLibcameraSource("", &err);
+	auto b = makeLibcameraSource("", &err);
+	FrameFormat got;
+	ASSERT_TRUE(a->open(FrameFormat{}, &got, &err)) << err;
+	EXPECT_FALSE(b->open(FrameFormat{}, &got, &err));
+	EXPECT_NE(err.find("in use"), std::string::npos) << err;
+}
