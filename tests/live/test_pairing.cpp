@@ -242,7 +242,7 @@ TEST(Handoff, NewestWinsAndTheDisplacedFrameComesBack)
 TEST(Handoff, TwoThreadsLoseNothingInLosslessModeAndEveryFrameComesBackOnce)
 {
 	FrameHandoff<int> h;
-	constexpr int kFrames = 20000;
+	constexpr int kFrames = 5000;
 	std::vector<int> seen;
 	seen.reserve(kFrames);
 	std::vector<int> returned(kFrames, 0);

@@ -119,13 +119,14 @@ TEST(RunConfig, BoardSuppliesDefaultsAndTheRunFileOverrides)
 	EXPECT_TRUE(c.udp.empty()) << "turned off";
 	EXPECT_EQ(c.serial, "/dev/serial0@115200");
 	EXPECT_EQ(c.led.chip, "pinctrl-bcm2711");
-	// host-sim's fake GPIO and serial are no lines at all.
+	// host-sim's GPIO lines are the in-process fake chip; its fake serial is no output.
 	ASSERT_TRUE(parseRunConfig("[run]\nboard = " + std::string(MOCAPI_SOURCE_DIR) +
 				       "/boards/host-sim/board.conf\nbackground = /b\n[replay]\ntake = /t\n",
 				   "/x/run.conf", &c, &err))
 	    << err;
-	EXPECT_FALSE(c.haveLed);
-	EXPECT_FALSE(c.haveButton);
+	EXPECT_TRUE(c.haveLed);
+	EXPECT_EQ(c.led.chip, "fake");
+	EXPECT_TRUE(c.haveButton);
 	EXPECT_TRUE(c.serial.empty());
 	EXPECT_EQ(c.camera[0].kind, SourceKind::kReplay);
 	EXPECT_EQ(c.camera[0].file, "/t/left.y4m");

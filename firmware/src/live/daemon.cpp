@@ -25,10 +25,8 @@
 #include "take/y4m.hpp"
 #include "take/y4m_writer.hpp"
 #include "wire/outputs.hpp"
-#ifdef MOCAPI_HAVE_GPIOD
 #include "hal/gpio.hpp"
 #include "live/indicators.hpp"
-#endif
 
 namespace mocapi::fw {
 
@@ -308,7 +306,7 @@ private:
 	uint64_t lastStatusNs_ = 0;
 	CaptureCounters lastCounters_[2];
 	std::string lastFault_;
-#ifdef MOCAPI_HAVE_GPIOD
+
 public:
 	std::unique_ptr<hal::GpioOutput> led;
 	std::unique_ptr<hal::GpioInput> button;
@@ -316,12 +314,10 @@ public:
 private:
 	StatusLed statusLed_;
 	ButtonClassifier classifier_;
-#endif
 };
 
 void MainLoop::setLed(uint64_t now)
 {
-#ifdef MOCAPI_HAVE_GPIOD
 	if (!led)
 		return;
 	LedPattern p = LedPattern::kOff;
@@ -343,9 +339,6 @@ void MainLoop::setLed(uint64_t now)
 		statusLed_.setPattern(p, now);
 	std::string e;
 	(void)led->set(statusLed_.levelAt(now), &e);
-#else
-	(void)now;
-#endif
 }
 
 void MainLoop::statusLine(uint64_t now, bool final)
@@ -407,10 +400,8 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 	LiveState resume = core_->state();
 	LiveState announced = LiveState(0xff);
 	int fds[3] = {L_->waker.fd(), sig_->fd(), -1};
-#ifdef MOCAPI_HAVE_GPIOD
 	if (button)
 		fds[2] = button->pollFd();
-#endif
 	bool ready[3];
 	setLed(now);
 	for (;;) {
@@ -418,12 +409,10 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		uint64_t wakeAt = lastStatusNs_ + L_->cfg.statusIntervalNs;
 		if (nextWatchdog < wakeAt)
 			wakeAt = nextWatchdog;
-#ifdef MOCAPI_HAVE_GPIOD
 		if (led && statusLed_.nextChangeNs(now) < wakeAt)
 			wakeAt = statusLed_.nextChangeNs(now);
-		if (classifier_.nextDeadlineNs() < wakeAt)
+		if (button && classifier_.nextDeadlineNs() < wakeAt)
 			wakeAt = classifier_.nextDeadlineNs();
-#endif
 		int timeoutMs = wakeAt > now ? int((wakeAt - now + 999'999u) / 1'000'000u) : 0;
 		const bool endedBefore = L_->cap[0].ended() && L_->cap[1].ended();
 		if (timeoutMs > 200)
@@ -443,7 +432,6 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 				return true;
 			}
 		}
-#ifdef MOCAPI_HAVE_GPIOD
 		Press press = Press::kNone;
 		if (button && pr > 0 && ready[2]) {
 			hal::GpioEdge e;
@@ -452,8 +440,9 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 				if (const Press p = classifier_.onEdge(e.active, e.tNs); p != Press::kNone)
 					press = p;
 		}
-		if (const Press p = classifier_.onTick(now); p != Press::kNone)
-			press = p;
+		if (button)
+			if (const Press p = classifier_.onTick(now); p != Press::kNone)
+				press = p;
 		if (press == Press::kShort && core_->state() != LiveState::kLearning) {
 			core_->setState(core_->state() == LiveState::kTracking ? LiveState::kIdle
 									     : LiveState::kTracking);
@@ -466,7 +455,6 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 				return false;
 			std::fprintf(log_, "mocapi: button: learning the background\n");
 		}
-#endif
 		// Frames: both cameras' newest, the older first, so the pair formed is the newest.
 		L_->waker.drain();
 		bool any = false;
@@ -647,19 +635,15 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 	loop.stopWhenLearned = cmd == Command::kBackground;
 	loop.stopAfterPairs = opt.frames;
 	loop.lossless = !L.cfg.realtime;
-#ifdef MOCAPI_HAVE_GPIOD
+	// The LED and the button are optional: a board without the lines, or a build without
+	// libgpiod, runs without them (a warning says why).
 	if (cmd == Command::kRun) {
 		std::string ge;
 		if (L.cfg.haveLed && !(loop.led = hal::openGpioOutput(L.cfg.led, &ge)))
-			printWarning("status LED: " + ge);
+			printWarning(L.cfg.boardPath + ": status LED: " + ge);
 		if (L.cfg.haveButton && !(loop.button = hal::openGpioInput(L.cfg.button, &ge)))
-			printWarning("button: " + ge);
+			printWarning(L.cfg.boardPath + ": button: " + ge);
 	}
-#else
-	if (cmd == Command::kRun && (L.cfg.haveLed || L.cfg.haveButton))
-		printWarning(L.cfg.boardPath + " names GPIO lines, but this build has no libgpiod: no "
-					       "status LED, no button");
-#endif
 
 	const bool lossless = !L.cfg.realtime;
 	// Frame 0 of replay cameras 20 ms from now, on a whole microsecond, so their

@@ -29,6 +29,8 @@ bool toDspFormat(hal::PixelFormat f, dsp::PixelFormat *out)
 		*out = dsp::PixelFormat::kI422;
 		return true;
 	case hal::PixelFormat::kMjpeg:
+	case hal::PixelFormat::kRgb24:
+	case hal::PixelFormat::kBgr24:
 		return false;
 	}
 	return false;

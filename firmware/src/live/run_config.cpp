@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "io/input_file.hpp"
+#include "live/board.hpp"
 #include "take/y4m.hpp"
 
 namespace mocapi::fw {
@@ -45,10 +46,10 @@ std::string trim(const std::string &s)
 	return s.substr(a, b - a);
 }
 
-// INI lines: "[section]", "key = value", comments from '#' (and ';' when semicolons) to the
-// end of the line. Duplicate sections or keys are errors.
-bool splitIni(const std::string &text, const std::string &file, bool semicolons, bool wholeLineComments,
-	      std::vector<Item> *items, std::string *err)
+// INI lines: "[section]", "key = value", comments from '#' or ';' to the end of the line.
+// Duplicate sections or keys are errors.
+bool splitIni(const std::string &text, const std::string &file, std::vector<Item> *items,
+	      std::string *err)
 {
 	std::istringstream in(text);
 	std::string raw, section;
@@ -57,14 +58,9 @@ bool splitIni(const std::string &text, const std::string &file, bool semicolons,
 	while (std::getline(in, raw)) {
 		++n;
 		std::string line = raw;
-		if (wholeLineComments) {
-			if (!trim(line).empty() && trim(line)[0] == '#')
-				line.clear();
-		} else {
-			const size_t c = line.find_first_of(semicolons ? "#;" : "#");
-			if (c != std::string::npos)
-				line.erase(c);
-		}
+		const size_t c = line.find_first_of("#;");
+		if (c != std::string::npos)
+			line.erase(c);
 		line = trim(line);
 		if (line.empty())
 			continue;
@@ -164,7 +160,7 @@ bool parsePixelFormat(std::string v, hal::PixelFormat *out)
 	return true;
 }
 
-// What a board file contributes (boards/README.md; unknown keys are ignored there).
+// What a board file contributes (boards/README.md, read by live/board.hpp).
 struct Board {
 	std::string cameraKind[2], cameraValue[2]; // "device" | "libcamera" | "replay"
 	std::map<std::string, std::string> video;
@@ -175,62 +171,38 @@ struct Board {
 
 bool loadBoard(const std::string &path, Board *b, std::string *err)
 {
-	std::string text;
-	if (!readTextFile(path, &text, err))
+	BoardConf conf;
+	if (!loadBoardConf(path, &conf, err))
 		return false;
-	std::vector<Item> items;
-	if (!splitIni(text, path, false, true, &items, err))
-		return false;
-	std::map<std::string, std::map<std::string, Item>> sec;
-	for (const Item &it : items)
-		sec[it.section][it.key] = it;
 	const char *cams[2] = {"camera.left", "camera.right"};
 	for (int v = 0; v < 2; ++v)
 		for (const char *k : {"device", "libcamera", "replay"})
-			if (sec[cams[v]].count(k)) {
+			if (const std::string *x = conf.find(std::string(cams[v]) + "." + k)) {
 				b->cameraKind[v] = k;
-				b->cameraValue[v] = sec[cams[v]][k].value;
+				b->cameraValue[v] = *x;
 			}
-	for (const auto &[k, it] : sec["video"])
-		b->video[k] = it.value;
-	const char *roles[2] = {"gpio.status-led", "gpio.button"};
+	for (const char *k : {"width", "height", "fps", "format"})
+		if (const std::string *x = conf.find(std::string("video.") + k))
+			b->video[k] = *x;
+	// The roles in use; chip "fake" gives in-process lines (hal/gpio.hpp).
+	const char *roles[2] = {"status-led", "button"};
 	for (int r = 0; r < 2; ++r) {
-		auto &s = sec[roles[r]];
-		if (!s.count("chip") || !s.count("line") || s["chip"].value == "fake")
+		if (!conf.find(std::string("gpio.") + roles[r] + ".chip") &&
+		    !conf.find(std::string("gpio.") + roles[r] + ".line"))
 			continue;
+		if (!boardGpioLine(conf, roles[r], &b->gpio[r], err))
+			return false;
 		b->haveGpio[r] = true;
-		b->gpio[r].chip = s["chip"].value;
-		b->gpio[r].line = s["line"].value;
-		if (s.count("active")) {
-			if (s["active"].value != "high" && s["active"].value != "low") {
-				*err = path + ":" + std::to_string(s["active"].line) + ": [" + roles[r] +
-				       "] active: 'high' or 'low'";
-				return false;
-			}
-			b->gpio[r].activeLow = s["active"].value == "low";
-		}
-		if (s.count("bias")) {
-			const std::string &v = s["bias"].value;
-			if (v == "pull-up")
-				b->gpio[r].bias = hal::GpioLineSpec::Bias::kPullUp;
-			else if (v == "pull-down")
-				b->gpio[r].bias = hal::GpioLineSpec::Bias::kPullDown;
-			else if (v == "disable")
-				b->gpio[r].bias = hal::GpioLineSpec::Bias::kDisabled;
-			else {
-				*err = path + ":" + std::to_string(s["bias"].line) + ": [" + roles[r] +
-				       "] bias: pull-up, pull-down or disable";
-				return false;
-			}
-		}
 	}
-	if (sec["serial"].count("device") && sec["serial"]["device"].value != "fake") {
-		b->serial = sec["serial"]["device"].value;
-		if (sec["serial"].count("baud"))
-			b->serial += "@" + sec["serial"]["baud"].value;
+	const std::string *dev = conf.find("serial.device");
+	if (dev && *dev != "fake") {
+		b->serial = *dev;
+		if (const std::string *baud = conf.find("serial.baud"))
+			b->serial += "@" + *baud;
 	}
-	if (sec["udp"].count("host") && sec["udp"].count("port"))
-		b->udp = sec["udp"]["host"].value + ":" + sec["udp"]["port"].value;
+	const std::string *host = conf.find("udp.host"), *port = conf.find("udp.port");
+	if (host && port)
+		b->udp = *host + ":" + *port;
 	return true;
 }
 
@@ -259,7 +231,7 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 	*out = RunConfig{};
 	out->path = file;
 	std::vector<Item> items;
-	if (!splitIni(text, file, true, false, &items, err))
+	if (!splitIni(text, file, &items, err))
 		return false;
 	std::map<std::string, std::map<std::string, Item>> sec;
 	for (const Item &it : items) {

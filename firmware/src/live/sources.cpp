@@ -1,8 +1,42 @@
 #include "live/sources.hpp"
 
+#include "hal/libcamera_source.hpp"
+#include "hal/v4l2_source.hpp"
 #include "live/replay_source.hpp"
 
 namespace mocapi::fw {
+
+namespace {
+
+// V4L2_CID_POWER_LINE_FREQUENCY = V4L2_CID_BASE (0x00980900) + 24; value 0 = disabled.
+constexpr uint32_t kV4l2CidPowerLineFrequency = 0x00980900u + 24u;
+
+hal::CameraSettings v4l2Settings(const CameraControls &c)
+{
+	hal::CameraSettings s;
+	// The driver's unit is 100 us; rounded, at least 1.
+	if (c.exposureUs > 0)
+		s.exposure = (c.exposureUs + 50) / 100 > 0 ? (c.exposureUs + 50) / 100 : 1;
+	s.gain = c.gain;
+	s.whiteBalanceK = c.whiteBalanceK;
+	switch (c.powerLine) {
+	case CameraControls::PowerLine::kAsIs:
+		break;
+	case CameraControls::PowerLine::k50Hz:
+		s.powerLineHz = 50;
+		break;
+	case CameraControls::PowerLine::k60Hz:
+		s.powerLineHz = 60;
+		break;
+	case CameraControls::PowerLine::kOff:
+		s.extra[0] = {kV4l2CidPowerLineFrequency, 0};
+		s.extraCount = 1;
+		break;
+	}
+	return s;
+}
+
+} // namespace
 
 std::unique_ptr<hal::FrameSource> makeFrameSource(const RunConfig &cfg, int view, Scene scene,
 						  const uint64_t *epochNs, std::string *err)
@@ -24,12 +58,16 @@ std::unique_ptr<hal::FrameSource> makeFrameSource(const RunConfig &cfg, int view
 		}
 		return std::make_unique<ReplayFrameSource>(o);
 	}
-	case SourceKind::kV4l2:
-	case SourceKind::kLibcamera:
-		break;
+	case SourceKind::kV4l2: {
+		hal::V4l2Options o;
+		o.path = c.device;
+		o.settings = v4l2Settings(cfg.controls);
+		return std::make_unique<hal::V4l2Source>(o);
 	}
-	*err = std::string(view ? "right" : "left") + " camera: this build has no " +
-	       sourceKindName(c.kind) + " source";
+	case SourceKind::kLibcamera:
+		return hal::makeLibcameraSource(c.device, err);
+	}
+	*err = std::string(view ? "right" : "left") + " camera: unknown source type";
 	return nullptr;
 }
 
