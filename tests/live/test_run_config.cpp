@@ -166,3 +166,28 @@ TEST(RunConfig, BadInputNamesFileLineSectionAndKey)
 	EXPECT_EQ(parseError(noBg), "/etc/mocapi/run.conf: missing [run] background (the directory of "
 				    "left_bg.y4m, right_bg.y4m)");
 }
+
+TEST(RunConfig, V4l2InputAndExtraControls)
+{
+	RunConfig c;
+	std::string err;
+	ASSERT_TRUE(parseRunConfig("[run]\ncalibration = /c\ndetection = /d\nbackground = /b\n"
+				   "[camera.left]\nsource = v4l2\ndevice = /dev/video0\ninput = 0\n"
+				   "[camera.right]\nsource = v4l2\ndevice = /dev/video2\n"
+				   "[controls]\nextra = 0xf0f025=1, 10094873 = -3\n",
+				   "/x/run.conf", &c, &err))
+	    << err;
+	EXPECT_EQ(c.camera[0].input, 0);
+	EXPECT_EQ(c.camera[1].input, -1);
+	ASSERT_EQ(c.controls.extraCount, 2);
+	EXPECT_EQ(c.controls.extra[0].id, 0xf0f025u);
+	EXPECT_EQ(c.controls.extra[0].value, 1);
+	EXPECT_EQ(c.controls.extra[1].id, 10094873u);
+	EXPECT_EQ(c.controls.extra[1].value, -3);
+	EXPECT_EQ(parseError("[controls]\nextra = brightness=3\n"),
+		  "/etc/mocapi/run.conf:2: [controls] extra: ID=VALUE, ... (IDs decimal or 0x hexadecimal) "
+		  "(got 'brightness=3')");
+	EXPECT_EQ(parseError("[camera.left]\nsource = replay\nfile = a.y4m\ninput = 1\n"),
+		  "/etc/mocapi/run.conf:4: [camera.left] input: a replay camera has a file, not a device "
+		  "(got '1')");
+}

@@ -1,6 +1,8 @@
 #include "live/run_config.hpp"
 
 #include <charconv>
+#include <climits>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -212,11 +214,11 @@ const std::map<std::string, std::set<std::string>> &schema()
 	    {"run",
 	     {"board", "calibration", "detection", "background", "start", "background_frames",
 	      "status_interval_s"}},
-	    {"camera.left", {"source", "device", "file", "timestamps", "empty"}},
-	    {"camera.right", {"source", "device", "file", "timestamps", "empty"}},
+	    {"camera.left", {"source", "device", "input", "file", "timestamps", "empty"}},
+	    {"camera.right", {"source", "device", "input", "file", "timestamps", "empty"}},
 	    {"replay", {"take", "pace", "loop"}},
 	    {"video", {"width", "height", "fps", "format"}},
-	    {"controls", {"exposure_us", "gain", "white_balance_k", "power_line"}},
+	    {"controls", {"exposure_us", "gain", "white_balance_k", "power_line", "extra"}},
 	    {"pairing", {"max_skew_ms"}},
 	    {"output", {"udp", "udp_bind", "serial"}},
 	};
@@ -375,6 +377,28 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 			return bad(*it, "50, 60 or off");
 	}
 
+	if (const Item *it = get("controls", "extra")) {
+		// "ID=VALUE, ID=VALUE": IDs decimal or 0x hexadecimal.
+		std::stringstream list(it->value);
+		std::string entry;
+		while (std::getline(list, entry, ',')) {
+			entry = trim(entry);
+			const size_t eq = entry.find('=');
+			long long id = 0, v = 0;
+			const std::string ids = eq == std::string::npos ? "" : trim(entry.substr(0, eq));
+			const bool hex = ids.size() > 2 && ids[0] == '0' && (ids[1] == 'x' || ids[1] == 'X');
+			const char *b = ids.data() + (hex ? 2 : 0), *e = ids.data() + ids.size();
+			const auto r = std::from_chars(b, e, id, hex ? 16 : 10);
+			if (eq == std::string::npos || r.ec != std::errc() || r.ptr != e || id <= 0 ||
+			    id > 0xFFFFFFFFll ||
+			    !parseInt(trim(entry.substr(eq + 1)), INT32_MIN, INT32_MAX, &v))
+				return bad(*it, "ID=VALUE, ... (IDs decimal or 0x hexadecimal)");
+			if (out->controls.extraCount >= CameraControls::kMaxExtra)
+				return bad(*it, "at most " + std::to_string(CameraControls::kMaxExtra) + " controls");
+			out->controls.extra[out->controls.extraCount++] = {uint32_t(id), int32_t(v)};
+		}
+	}
+
 	// [pairing]
 	if (const Item *it = get("pairing", "max_skew_ms")) {
 		double v = 0;
@@ -457,10 +481,18 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 				c.empty = take + "/" + stream + "_bg.y4m";
 			if (dev)
 				return bad(*dev, "a replay camera has a file, not a device");
+			if (const Item *in = get(cams[v], "input"))
+				return bad(*in, "a replay camera has a file, not a device");
 		} else {
 			for (const char *k : {"file", "timestamps", "empty"})
 				if (const Item *it = get(cams[v], k))
 					return bad(*it, std::string("only a replay camera has a ") + k);
+			if (const Item *in = get(cams[v], "input")) {
+				long long n = 0;
+				if (c.kind != SourceKind::kV4l2 || !parseInt(in->value, 0, 255, &n))
+					return bad(*in, "a V4L2 input index 0..255");
+				c.input = int32_t(n);
+			}
 			if (dev)
 				c.device = dev->value;
 			else if (board.cameraKind[v] == (c.kind == SourceKind::kV4l2 ? "device" : "libcamera"))

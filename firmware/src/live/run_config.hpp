@@ -21,6 +21,7 @@ enum class SourceKind : uint8_t { kReplay, kV4l2, kLibcamera };
 struct CameraConfig {
 	SourceKind kind = SourceKind::kReplay;
 	std::string device;	// v4l2: device node (by-path / by-id); libcamera: camera id
+	int32_t input = -1;	// v4l2: input index (VIDIOC_S_INPUT); -1 = the current one
 	std::string file;	// replay: Y4M stream
 	std::string timestamps; // replay: .ts sidecar ("" = the frame rate)
 	std::string empty;	// replay: the empty scene, played while learning the background
@@ -32,6 +33,13 @@ struct CameraControls {
 	int32_t gain = -1;	    // analogue gain, driver units
 	int32_t whiteBalanceK = -1; // manual white balance temperature, kelvin (auto off)
 	enum class PowerLine : uint8_t { kAsIs, kOff, k50Hz, k60Hz } powerLine = PowerLine::kAsIs;
+	// Further V4L2 controls by ID, applied last (a driver's own controls).
+	static constexpr int kMaxExtra = 6;
+	struct Extra {
+		uint32_t id = 0;
+		int32_t value = 0;
+	} extra[kMaxExtra];
+	int extraCount = 0;
 };
 
 struct RunConfig {

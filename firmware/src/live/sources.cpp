@@ -29,10 +29,11 @@ hal::CameraSettings v4l2Settings(const CameraControls &c)
 		s.powerLineHz = 60;
 		break;
 	case CameraControls::PowerLine::kOff:
-		s.extra[0] = {kV4l2CidPowerLineFrequency, 0};
-		s.extraCount = 1;
+		s.extra[size_t(s.extraCount++)] = {kV4l2CidPowerLineFrequency, 0};
 		break;
 	}
+	for (int i = 0; i < c.extraCount && s.extraCount < hal::CameraSettings::kMaxExtra; ++i)
+		s.extra[size_t(s.extraCount++)] = {c.extra[i].id, c.extra[i].value};
 	return s;
 }
 
@@ -61,6 +62,7 @@ std::unique_ptr<hal::FrameSource> makeFrameSource(const RunConfig &cfg, int view
 	case SourceKind::kV4l2: {
 		hal::V4l2Options o;
 		o.path = c.device;
+		o.input = c.input;
 		o.settings = v4l2Settings(cfg.controls);
 		return std::make_unique<hal::V4l2Source>(o);
 	}
