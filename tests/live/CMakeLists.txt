@@ -9,3 +9,16 @@ if(TARGET mocapi AND TARGET mocapi_synth_core)
   target_compile_definitions(live_e2e PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_e2e mocapi)
 endif()
+
+# `mocapi run` capturing a take played through two vivid instances, inside the test VM.
+if(TARGET mocapi)
+  add_executable(live_vivid test_live_vivid.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp)
+  target_include_directories(live_vivid PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
+  target_link_libraries(live_vivid PRIVATE mocapi_fw mocapi_hal mocapi_packet util GTest::gtest
+    GTest::gtest_main mocapi_warnings)
+  target_compile_definitions(live_vivid PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
+  add_dependencies(live_vivid mocapi)
+  if(COMMAND mocapi_add_vm_test)
+    mocapi_add_vm_test(live_vivid COMMAND live_vivid SETUP vivid LABELS live e2e TIMEOUT 400)
+  endif()
+endif()
