@@ -47,7 +47,8 @@ StopSignals::~StopSignals()
 	if (fd_ >= 0)
 		::close(fd_);
 	if (masked_)
-		::pthread_sigmask(SIG_SETMASK, reinterpret_cast<const sigset_t *>(oldMask_), nullptr);
+		::pthread_sigmask(SIG_SETMASK, reinterpret_cast<const sigset_t *>(oldMask_),
+				  nullptr);
 }
 
 bool StopSignals::open(std::string *err)

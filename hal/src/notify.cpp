@@ -1,8 +1,8 @@
 #include "hal/notify.hpp"
 
 #include <cerrno>
-#include <cstdlib>
 #include <cstddef>
+#include <cstdlib>
 #include <cstring>
 
 #include <sys/socket.h>
@@ -36,7 +36,8 @@ bool SystemdNotifier::openFromEnvironment(std::string *err)
 		usec = std::strtoull(w, &end, 10);
 		if (end == w || *end)
 			usec = 0;
-		// WATCHDOG_PID names the process the watchdog is for; another process's is not ours.
+		// WATCHDOG_PID names the process the watchdog is for; another process's is not
+		// ours.
 		if (const char *p = std::getenv("WATCHDOG_PID");
 		    p && *p && std::strtol(p, nullptr, 10) != long(::getpid()))
 			usec = 0;
@@ -49,14 +50,18 @@ bool SystemdNotifier::open(const std::string &name, uint64_t watchdogUsec, std::
 	close();
 	sockaddr_un a{};
 	a.sun_family = AF_UNIX;
-	if (name.empty() || (name[0] != '/' && name[0] != '@') || name.size() >= sizeof(a.sun_path)) {
-		*err = "NOTIFY_SOCKET '" + name + "': not an absolute path or @abstract name that fits a socket address";
+	if (name.empty() || (name[0] != '/' && name[0] != '@') ||
+	    name.size() >= sizeof(a.sun_path)) {
+		*err = "NOTIFY_SOCKET '" + name +
+		       "': not an absolute path or @abstract name that fits a socket address";
 		return false;
 	}
 	std::memcpy(a.sun_path, name.data(), name.size());
 	if (name[0] == '@')
-		a.sun_path[0] = '\0'; // abstract namespace: no terminating NUL, the length says it all
-	addrLen_ = unsigned(offsetof(sockaddr_un, sun_path) + name.size() + (name[0] == '@' ? 0 : 1));
+		a.sun_path[0] =
+		    '\0'; // abstract namespace: no terminating NUL, the length says it all
+	addrLen_ =
+	    unsigned(offsetof(sockaddr_un, sun_path) + name.size() + (name[0] == '@' ? 0 : 1));
 	std::memcpy(addr_, &a, sizeof(a));
 	fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
 	if (fd_ < 0) {

@@ -63,7 +63,8 @@ pid_t spawn(const std::string &cmd, const std::vector<std::string> &env = {})
 	envp.push_back(nullptr);
 	const char *argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
 	pid_t pid = -1;
-	if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv), envp.data()) != 0)
+	if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv),
+			envp.data()) != 0)
 		return -1;
 	return pid;
 }
@@ -128,7 +129,8 @@ public:
 		tcsetattr(master_, TCSANOW, &t);
 		fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
 		ptyName_ = name;
-		notifyName_ = "@mocapi-live-e2e-" + std::to_string(::getpid()) + "-" + std::to_string(++serial_);
+		notifyName_ = "@mocapi-live-e2e-" + std::to_string(::getpid()) + "-" +
+			      std::to_string(++serial_);
 		notify_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
 		sockaddr_un a{};
 		a.sun_family = AF_UNIX;
@@ -177,8 +179,7 @@ private:
 				if (mc_parse(buf, size_t(n), &p) == MC_OK) {
 					udp.push_back(p);
 					udpCount.store(udp.size());
-				}
-				else
+				} else
 					++udpRejected;
 				any = true;
 			}
@@ -217,7 +218,9 @@ class LiveE2e : public ::testing::Test {
 protected:
 	static void SetUpTestSuite()
 	{
-		dir_ = (fs::temp_directory_path() / ("mocapi_live_e2e_" + std::to_string(::getpid()))).string();
+		dir_ =
+		    (fs::temp_directory_path() / ("mocapi_live_e2e_" + std::to_string(::getpid())))
+			.string();
 		fs::remove_all(dir_);
 		fs::create_directories(dir_);
 		take_ = dir_ + "/take";
@@ -233,8 +236,9 @@ protected:
 		ASSERT_TRUE(mocapi::synth::writeTake(so, &err)) << err;
 		ASSERT_EQ(run("'" + kMocapi + "' calibrate '" + take_ + "' >/dev/null 2>&1"), 0);
 		// The reference: replay's packets (capture file) and poses CSV.
-		ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ + "' --no-progress --rate max --csv '" +
-			      dir_ + "/ref.csv' --capture '" + dir_ + "/ref.bin' >'" + dir_ +
+		ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ +
+			      "' --no-progress --rate max --csv '" + dir_ +
+			      "/ref.csv' --capture '" + dir_ + "/ref.bin' >'" + dir_ +
 			      "/ref.out' 2>&1"),
 			  0)
 		    << slurp(dir_ + "/ref.out");
@@ -244,8 +248,8 @@ protected:
 		ASSERT_EQ(ref_.size(), size_t(kFrames));
 		// The background from the replay cameras' empty scenes.
 		writeConfig("bg.conf", "[replay]\npace = max\n");
-		ASSERT_EQ(run("'" + kMocapi + "' background --config '" + dir_ + "/bg.conf' >'" + dir_ +
-			      "/bg.out' 2>&1"),
+		ASSERT_EQ(run("'" + kMocapi + "' background --config '" + dir_ + "/bg.conf' >'" +
+			      dir_ + "/bg.out' 2>&1"),
 			  0)
 		    << slurp(dir_ + "/bg.out");
 	}
@@ -254,19 +258,25 @@ protected:
 	static void writeConfig(const std::string &name, const std::string &extra)
 	{
 		spit(dir_ + "/" + name, "[run]\nbackground = bg\nstatus_interval_s = 0.5\n"
-					"[replay]\ntake = take\n" + extra.substr(extra.find('\n') + 1));
+					"[replay]\ntake = take\n" +
+					    extra.substr(extra.find('\n') + 1));
 		// `extra` starts with "[replay]\n" so its keys join that section.
 	}
 
 	// Markers and joints of two packets: the same states, positions within tolMm.
-	static void expectSamePose(const mc_pose &a, const mc_pose &b, int tolMm, const std::string &what)
+	static void expectSamePose(const mc_pose &a, const mc_pose &b, int tolMm,
+				   const std::string &what)
 	{
 		ASSERT_EQ(a.marker_count, b.marker_count) << what;
 		for (unsigned m = 0; m < a.marker_count; ++m) {
-			EXPECT_EQ(a.markers[m].state, b.markers[m].state) << what << " marker " << m;
-			EXPECT_LE(std::abs(a.markers[m].x - b.markers[m].x), tolMm) << what << " marker " << m;
-			EXPECT_LE(std::abs(a.markers[m].y - b.markers[m].y), tolMm) << what << " marker " << m;
-			EXPECT_LE(std::abs(a.markers[m].z - b.markers[m].z), tolMm) << what << " marker " << m;
+			EXPECT_EQ(a.markers[m].state, b.markers[m].state)
+			    << what << " marker " << m;
+			EXPECT_LE(std::abs(a.markers[m].x - b.markers[m].x), tolMm)
+			    << what << " marker " << m;
+			EXPECT_LE(std::abs(a.markers[m].y - b.markers[m].y), tolMm)
+			    << what << " marker " << m;
+			EXPECT_LE(std::abs(a.markers[m].z - b.markers[m].z), tolMm)
+			    << what << " marker " << m;
 		}
 		for (unsigned j = 0; j < a.joint_count; ++j)
 			EXPECT_EQ(a.joints[j].state, b.joints[j].state) << what << " joint " << j;
@@ -296,9 +306,9 @@ TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
 	Listeners ls;
 	ASSERT_NO_FATAL_FAILURE(ls.open());
 	writeConfig("lossless.conf", "[replay]\npace = max\n[output]\nudp = " + ls.udpSpec() +
-					     "\nserial = " + ls.ptyName() + "@921600\n");
-	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ + "/lossless.conf' 2>'" +
-				    dir_ + "/lossless.out'",
+					 "\nserial = " + ls.ptyName() + "@921600\n");
+	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ +
+				    "/lossless.conf' 2>'" + dir_ + "/lossless.out'",
 				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=100000"});
 	ASSERT_GT(pid, 0);
 	const int rc = waitExit(pid, 120);
@@ -335,7 +345,8 @@ TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
 	EXPECT_GE(countNotes(ls.notes, "WATCHDOG=1"), 1);
 	EXPECT_GE(countNotes(ls.notes, "STATUS="), 1);
 	EXPECT_NE(log.find("final tracking: fps L"), std::string::npos) << log;
-	EXPECT_NE(log.find("drops: busy L0 R0, no partner L0 R0, superseded L0 R0"), std::string::npos)
+	EXPECT_NE(log.find("drops: busy L0 R0, no partner L0 R0, superseded L0 R0"),
+		  std::string::npos)
 	    << log;
 }
 
@@ -344,9 +355,9 @@ TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
 	Listeners ls;
 	ASSERT_NO_FATAL_FAILURE(ls.open());
 	writeConfig("realtime.conf", "[replay]\npace = realtime\nloop = on\n[output]\nudp = " +
-					     ls.udpSpec() + "\nserial = " + ls.ptyName() + "\n");
-	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ + "/realtime.conf' 2>'" +
-				    dir_ + "/realtime.out'",
+					 ls.udpSpec() + "\nserial = " + ls.ptyName() + "\n");
+	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ +
+				    "/realtime.conf' 2>'" + dir_ + "/realtime.out'",
 				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=400000"});
 	ASSERT_GT(pid, 0);
 	// 48 frames at 60 fps play in 0.8 s: wait for a pass and a half of packets.
@@ -357,7 +368,8 @@ TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
 	ASSERT_EQ(kill(pid, SIGTERM), 0);
 	const auto t0 = std::chrono::steady_clock::now();
 	const int rc = waitExit(pid, 10);
-	const double stopS = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+	const double stopS =
+	    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 	ls.close();
 	const std::string log = slurp(dir_ + "/realtime.out");
 	ASSERT_EQ(rc, 0) << log;
@@ -399,8 +411,8 @@ TEST_F(LiveE2e, RecordedTakeReplaysLikeTheOriginal)
 {
 	writeConfig("record.conf", "[replay]\npace = max\n[output]\nudp = off\n");
 	const std::string rec = dir_ + "/recorded";
-	ASSERT_EQ(run("'" + kMocapi + "' record '" + rec + "' --config '" + dir_ + "/record.conf' >'" +
-		      dir_ + "/record.out' 2>&1"),
+	ASSERT_EQ(run("'" + kMocapi + "' record '" + rec + "' --config '" + dir_ +
+		      "/record.conf' >'" + dir_ + "/record.out' 2>&1"),
 		  0)
 	    << slurp(dir_ + "/record.out");
 	for (const char *f : {"left.y4m", "right.y4m", "left.ts", "right.ts", "left_bg.y4m",

@@ -81,7 +81,8 @@ pid_t spawn(const std::string &cmd, const std::vector<std::string> &env = {})
 	envp.push_back(nullptr);
 	const char *argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
 	pid_t pid = -1;
-	return posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv), envp.data()) == 0
+	return posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv),
+			   envp.data()) == 0
 		   ? pid
 		   : -1;
 }
@@ -124,7 +125,8 @@ public:
 		v4l2_dv_timings t{};
 		v4l2_format cf{};
 		cf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-		const bool ok = ::ioctl(cap, VIDIOC_G_DV_TIMINGS, &t) == 0 && ::ioctl(cap, VIDIOC_G_FMT, &cf) == 0;
+		const bool ok = ::ioctl(cap, VIDIOC_G_DV_TIMINGS, &t) == 0 &&
+				::ioctl(cap, VIDIOC_G_FMT, &cf) == 0;
 		::close(cap);
 		if (!ok)
 			return fail("the capture's timings and format", err);
@@ -132,8 +134,8 @@ public:
 		v4l2_format f{};
 		f.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
 		f.fmt.pix = cf.fmt.pix;
-		if (::ioctl(fd_, VIDIOC_S_OUTPUT, &out) < 0 || ::ioctl(fd_, VIDIOC_S_DV_TIMINGS, &t) < 0 ||
-		    ::ioctl(fd_, VIDIOC_S_FMT, &f) < 0)
+		if (::ioctl(fd_, VIDIOC_S_OUTPUT, &out) < 0 ||
+		    ::ioctl(fd_, VIDIOC_S_DV_TIMINGS, &t) < 0 || ::ioctl(fd_, VIDIOC_S_FMT, &f) < 0)
 			return fail("output timings/format", err);
 		size_ = f.fmt.pix.sizeimage;
 		v4l2_requestbuffers rb{};
@@ -149,7 +151,8 @@ public:
 			b.memory = V4L2_MEMORY_MMAP;
 			if (::ioctl(fd_, VIDIOC_QUERYBUF, &b) < 0)
 				return fail("VIDIOC_QUERYBUF", err);
-			void *p = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
+			void *p = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_,
+					 b.m.offset);
 			if (p == MAP_FAILED)
 				return fail("mmap", err);
 			maps_.emplace_back(static_cast<uint8_t *>(p), b.length);
@@ -172,7 +175,8 @@ public:
 			return false;
 		const int i = free_.back();
 		free_.pop_back();
-		std::memcpy(maps_[size_t(i)].first, frame.data(), std::min(frame.size(), size_t(size_)));
+		std::memcpy(maps_[size_t(i)].first, frame.data(),
+			    std::min(frame.size(), size_t(size_)));
 		v4l2_buffer b{};
 		b.index = uint32_t(i);
 		b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
@@ -272,16 +276,19 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	// Every pose its frame's own: no smoothing across frames (see the header).
 	mocapi::test::writeFile(take + "/mocapi.conf",
 				mocapi::test::tinyConfig() + "\n[filter]\none_euro = off\n");
-	ASSERT_EQ(waitExit(spawn("'" + kMocapi + "' replay '" + take + "' --no-progress --rate max --csv '" +
-				 dir + "/ref.csv' --capture '" + dir + "/ref.bin' >'" + dir + "/ref.out' 2>&1"),
-			   120),
-		  0)
+	ASSERT_EQ(
+	    waitExit(spawn("'" + kMocapi + "' replay '" + take +
+			   "' --no-progress --rate max --csv '" + dir + "/ref.csv' --capture '" +
+			   dir + "/ref.bin' >'" + dir + "/ref.out' 2>&1"),
+		     120),
+	    0)
 	    << slurp(dir + "/ref.out");
 	const std::vector<mc_pose> ref = deframe(slurp(dir + "/ref.bin"));
 	ASSERT_EQ(ref.size(), size_t(kFrames));
 	// The take's frames differ from each other (or matching could not tell them apart).
 	for (int k = 1; k < kFrames; ++k)
-		ASSERT_FALSE(samePose(ref[size_t(k)], ref[size_t(k - 1)], 3)) << "frames " << k - 1 << ", " << k;
+		ASSERT_FALSE(samePose(ref[size_t(k)], ref[size_t(k - 1)], 3))
+		    << "frames " << k - 1 << ", " << k;
 	fs::create_directories(dir + "/bg");
 	fs::copy_file(take + "/left_bg.y4m", dir + "/bg/left_bg.y4m");
 	fs::copy_file(take + "/right_bg.y4m", dir + "/bg/right_bg.y4m");
@@ -315,14 +322,21 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	    dir + "/vivid.conf",
 	    "[run]\ncalibration = take/calib.txt\ndetection = take/mocapi.conf\nbackground = bg\n"
 	    "status_interval_s = 1\n"
-	    "[camera.left]\nsource = v4l2\ndevice = " + node(0, 0) + "\ninput = 0\n"
-	    "[camera.right]\nsource = v4l2\ndevice = " + node(1, 0) + "\ninput = 0\n"
-	    "[video]\nwidth = 640\nheight = 480\nfps = 60\nformat = yuyv\n"
-	    "[controls]\nextra = " + std::string(extra) + "\n"
-	    "[pairing]\nmax_skew_ms = 16.6\n"
-	    "[output]\nudp = 127.0.0.1:" + std::to_string(udp.port()) + "\nserial = " + ptyName + "\n");
-	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir + "/vivid.conf' 2>'" + dir +
-				    "/run.out'",
+	    "[camera.left]\nsource = v4l2\ndevice = " +
+		node(0, 0) +
+		"\ninput = 0\n"
+		"[camera.right]\nsource = v4l2\ndevice = " +
+		node(1, 0) +
+		"\ninput = 0\n"
+		"[video]\nwidth = 640\nheight = 480\nfps = 60\nformat = yuyv\n"
+		"[controls]\nextra = " +
+		std::string(extra) +
+		"\n"
+		"[pairing]\nmax_skew_ms = 16.6\n"
+		"[output]\nudp = 127.0.0.1:" +
+		std::to_string(udp.port()) + "\nserial = " + ptyName + "\n");
+	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir + "/vivid.conf' 2>'" +
+				    dir + "/run.out'",
 				{"NOTIFY_SOCKET=" + notifyName});
 	ASSERT_GT(pid, 0);
 
@@ -352,7 +366,8 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		drain();
 		std::this_thread::sleep_for(std::chrono::milliseconds(5));
 	}
-	ASSERT_NE(std::find(notes.begin(), notes.end(), "READY=1"), notes.end()) << slurp(dir + "/run.out");
+	ASSERT_NE(std::find(notes.begin(), notes.end(), "READY=1"), notes.end())
+	    << slurp(dir + "/run.out");
 	const size_t before = got.size(); // packets of whatever vivid showed before the take
 
 	Player player[2];
@@ -364,10 +379,12 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	const int total = (kFrames + 2) * kRepeat;
 	int pushed[2] = {0, 0};
 	const auto playBy = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-	while ((pushed[0] < total || pushed[1] < total) && std::chrono::steady_clock::now() < playBy) {
+	while ((pushed[0] < total || pushed[1] < total) &&
+	       std::chrono::steady_clock::now() < playBy) {
 		for (int n = 0; n < 2; ++n)
 			while (pushed[n] < total &&
-			       player[n].push(frames[n][size_t(std::min(pushed[n] / kRepeat, kFrames - 1))]))
+			       player[n].push(
+				   frames[n][size_t(std::min(pushed[n] / kRepeat, kFrames - 1))]))
 				++pushed[n];
 		drain();
 		std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -420,12 +437,14 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		lastMatched = i;
 	}
 	for (int f = 0; f < kFrames; ++f)
-		EXPECT_GE(seen[size_t(f)], 1) << "take frame " << f << " never came back as a packet";
+		EXPECT_GE(seen[size_t(f)], 1)
+		    << "take frame " << f << " never came back as a packet";
 	const int span = int(lastMatched - first + 1);
-	std::printf("packets: %zu before the take, %d from its first to its last frame: %d matched "
-		    "(each take frame %d..%d times), %d matched no frame (a pair across a frame change)\n",
-		    first, span, matched, *std::min_element(seen.begin(), seen.end()),
-		    *std::max_element(seen.begin(), seen.end()), straddled);
+	std::printf(
+	    "packets: %zu before the take, %d from its first to its last frame: %d matched "
+	    "(each take frame %d..%d times), %d matched no frame (a pair across a frame change)\n",
+	    first, span, matched, *std::min_element(seen.begin(), seen.end()),
+	    *std::max_element(seen.begin(), seen.end()), straddled);
 	// Most pairs are of one frame: a change of frame straddles at most a pair or two of
 	// the kRepeat a frame is shown for.
 	EXPECT_GE(matched * 10, span * 6);

@@ -117,21 +117,24 @@ TEST(Pairing, DriftingCamerasPairWhileWithinTheBoundThenSlipByOneFrame)
 	// Both streams merged in capture-time order, as the main loop receives them.
 	uint32_t k[2] = {0, 0};
 	while (k[0] < 400 || k[1] < 400) {
-		const uint64_t tl = 1000 * kMs + k[0] * kPeriod, tr = 1000 * kMs + k[1] * rightPeriod;
+		const uint64_t tl = 1000 * kMs + k[0] * kPeriod,
+			       tr = 1000 * kMs + k[1] * rightPeriod;
 		const int v = k[1] >= 400 || (k[0] < 400 && tl <= tr) ? 0 : 1;
 		(void)h.offer(v, v ? tr : tl, k[v]);
 		++k[v];
 	}
 	const PairStats &s = h.p.stats();
 	for (const auto &pr : h.pairs) {
-		const uint64_t d = pr.first > pr.second ? pr.first - pr.second : pr.second - pr.first;
+		const uint64_t d =
+		    pr.first > pr.second ? pr.first - pr.second : pr.second - pr.first;
 		EXPECT_LE(d, h.p.maxSkewNs());
 	}
 	EXPECT_LE(s.skewMaxNs, h.p.maxSkewNs());
 	// 400 left and 400 right frames; the right camera delivered 2 frames fewer in time
 	// terms, so nearly all pair and a few drop (each slip costs one frame of one camera).
 	EXPECT_GE(s.pairs, 395u);
-	const uint64_t drops = s.dropped[0][0] + s.dropped[1][0] + s.dropped[0][1] + s.dropped[1][1];
+	const uint64_t drops =
+	    s.dropped[0][0] + s.dropped[1][0] + s.dropped[0][1] + s.dropped[1][1];
 	EXPECT_EQ(s.pairs * 2 + drops + (h.p.waiting(0) || h.p.waiting(1) ? 1 : 0), 800u);
 	EXPECT_GE(drops, 1u);
 	h.checkEachOnce();

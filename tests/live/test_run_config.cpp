@@ -40,7 +40,8 @@ TEST(RunConfig, DocumentedExampleParses)
 {
 	RunConfig c;
 	std::string err;
-	const std::string example = std::string(MOCAPI_SOURCE_DIR) + "/firmware/src/live/run.conf.example";
+	const std::string example =
+	    std::string(MOCAPI_SOURCE_DIR) + "/firmware/src/live/run.conf.example";
 	ASSERT_TRUE(loadRunConfig(example, &c, &err)) << err;
 	EXPECT_EQ(c.camera[0].kind, SourceKind::kV4l2);
 	EXPECT_EQ(c.video.width, 640);
@@ -76,14 +77,17 @@ TEST(RunConfig, MinimalReplayConfigAndRelativePaths)
 
 TEST(RunConfig, ReplayTakeFillsTheCamerasAndFiles)
 {
-	const fs::path dir = fs::temp_directory_path() / ("mocapi_runcfg_" + std::to_string(::getpid()));
+	const fs::path dir =
+	    fs::temp_directory_path() / ("mocapi_runcfg_" + std::to_string(::getpid()));
 	fs::create_directories(dir / "take");
 	std::ofstream(dir / "take" / "left.ts") << "0\n";
 	RunConfig c;
 	std::string err;
-	ASSERT_TRUE(parseRunConfig("[run]\nbackground = bg\n[replay]\ntake = take\npace = max\nloop = on\n"
-				   "[pairing]\nmax_skew_ms = 2.5\n[output]\nudp = 127.0.0.1:9\nserial = /dev/ttyGS0@115200\n",
-				   (dir / "run.conf").string(), &c, &err))
+	ASSERT_TRUE(
+	    parseRunConfig("[run]\nbackground = bg\n[replay]\ntake = take\npace = max\nloop = on\n"
+			   "[pairing]\nmax_skew_ms = 2.5\n[output]\nudp = 127.0.0.1:9\nserial = "
+			   "/dev/ttyGS0@115200\n",
+			   (dir / "run.conf").string(), &c, &err))
 	    << err;
 	EXPECT_EQ(c.camera[0].kind, SourceKind::kReplay);
 	EXPECT_EQ(c.camera[0].file, (dir / "take" / "left.y4m").string());
@@ -104,11 +108,12 @@ TEST(RunConfig, BoardSuppliesDefaultsAndTheRunFileOverrides)
 	const std::string board = std::string(MOCAPI_SOURCE_DIR) + "/boards/rpi4/board.conf";
 	RunConfig c;
 	std::string err;
-	ASSERT_TRUE(parseRunConfig("[run]\nboard = " + board +
-				       "\ncalibration = /c\ndetection = /d\nbackground = /b\n"
-				       "[camera.right]\ndevice = /dev/video7\n[video]\nfps = 60\nformat = mjpeg\n"
-				       "[output]\nudp = off\n",
-				   "/x/run.conf", &c, &err))
+	ASSERT_TRUE(parseRunConfig(
+	    "[run]\nboard = " + board +
+		"\ncalibration = /c\ndetection = /d\nbackground = /b\n"
+		"[camera.right]\ndevice = /dev/video7\n[video]\nfps = 60\nformat = mjpeg\n"
+		"[output]\nudp = off\n",
+	    "/x/run.conf", &c, &err))
 	    << err;
 	EXPECT_EQ(c.camera[0].kind, SourceKind::kV4l2);
 	EXPECT_NE(c.camera[0].device.find("/dev/v4l/by-path/"), std::string::npos);
@@ -120,9 +125,10 @@ TEST(RunConfig, BoardSuppliesDefaultsAndTheRunFileOverrides)
 	EXPECT_EQ(c.serial, "/dev/serial0@115200");
 	EXPECT_EQ(c.led.chip, "pinctrl-bcm2711");
 	// host-sim's GPIO lines are the in-process fake chip; its fake serial is no output.
-	ASSERT_TRUE(parseRunConfig("[run]\nboard = " + std::string(MOCAPI_SOURCE_DIR) +
-				       "/boards/host-sim/board.conf\nbackground = /b\n[replay]\ntake = /t\n",
-				   "/x/run.conf", &c, &err))
+	ASSERT_TRUE(parseRunConfig(
+	    "[run]\nboard = " + std::string(MOCAPI_SOURCE_DIR) +
+		"/boards/host-sim/board.conf\nbackground = /b\n[replay]\ntake = /t\n",
+	    "/x/run.conf", &c, &err))
 	    << err;
 	EXPECT_TRUE(c.haveLed);
 	EXPECT_EQ(c.led.chip, "fake");
@@ -137,14 +143,16 @@ TEST(RunConfig, BadInputNamesFileLineSectionAndKey)
 	EXPECT_EQ(parseError(std::string(kMinimal) + "[video]\nwidht = 640\n"),
 		  "/etc/mocapi/run.conf:12: [video] widht: unknown key");
 	EXPECT_EQ(parseError(std::string(kMinimal) + "[cameras]\n"
-						    "x = 1\n"),
+						     "x = 1\n"),
 		  "/etc/mocapi/run.conf:12: [cameras]: unknown section");
 	EXPECT_EQ(parseError(std::string(kMinimal) + "[video]\nfps = fast\n"),
-		  "/etc/mocapi/run.conf:12: [video] fps: a frame rate (30, 30000:1001, 29.97) (got 'fast')");
+		  "/etc/mocapi/run.conf:12: [video] fps: a frame rate (30, 30000:1001, 29.97) (got "
+		  "'fast')");
 	EXPECT_EQ(parseError(std::string(kMinimal) + "[controls]\npower_line = 55\n"),
 		  "/etc/mocapi/run.conf:12: [controls] power_line: 50, 60 or off (got '55')");
-	EXPECT_EQ(parseError(std::string(kMinimal) + "[pairing]\nmax_skew_ms = -1\n"),
-		  "/etc/mocapi/run.conf:12: [pairing] max_skew_ms: milliseconds 0..1000 (got '-1')");
+	EXPECT_EQ(
+	    parseError(std::string(kMinimal) + "[pairing]\nmax_skew_ms = -1\n"),
+	    "/etc/mocapi/run.conf:12: [pairing] max_skew_ms: milliseconds 0..1000 (got '-1')");
 	EXPECT_EQ(parseError("[run]\nstart = later\n"),
 		  "/etc/mocapi/run.conf:2: [run] start: 'tracking' or 'idle' (got 'later')");
 	EXPECT_EQ(parseError("[run]\nbackground = a\nbackground = b\n"),
@@ -153,18 +161,21 @@ TEST(RunConfig, BadInputNamesFileLineSectionAndKey)
 	EXPECT_EQ(parseError("key = 1\n"), "/etc/mocapi/run.conf:1: key: outside any [section]");
 	EXPECT_EQ(parseError("[run]\njust words\n"),
 		  "/etc/mocapi/run.conf:2: 'just words' is not key = value");
-	EXPECT_EQ(parseError("[camera.left]\nsource = usb\n"),
-		  "/etc/mocapi/run.conf:2: [camera.left] source: replay, v4l2 or libcamera (got 'usb')");
+	EXPECT_EQ(
+	    parseError("[camera.left]\nsource = usb\n"),
+	    "/etc/mocapi/run.conf:2: [camera.left] source: replay, v4l2 or libcamera (got 'usb')");
 	EXPECT_EQ(parseError("[camera.left]\nsource = v4l2\nfile = x.y4m\n"),
-		  "/etc/mocapi/run.conf:3: [camera.left] file: only a replay camera has a file (got 'x.y4m')");
+		  "/etc/mocapi/run.conf:3: [camera.left] file: only a replay camera has a file "
+		  "(got 'x.y4m')");
 	EXPECT_EQ(parseError("[camera.left]\nsource = v4l2\n"),
 		  "/etc/mocapi/run.conf: missing [camera.left] device (and the board names none)");
 	EXPECT_EQ(parseError("[run]\nboard = nowhere.conf\n"),
 		  "/etc/mocapi/run.conf:2: [run] board: no such board file (got 'nowhere.conf')");
 	std::string noBg = kMinimal;
 	noBg.erase(noBg.find("background = bg\n"), 16);
-	EXPECT_EQ(parseError(noBg), "/etc/mocapi/run.conf: missing [run] background (the directory of "
-				    "left_bg.y4m, right_bg.y4m)");
+	EXPECT_EQ(parseError(noBg),
+		  "/etc/mocapi/run.conf: missing [run] background (the directory of "
+		  "left_bg.y4m, right_bg.y4m)");
 }
 
 TEST(RunConfig, V4l2InputAndExtraControls)
@@ -185,9 +196,11 @@ TEST(RunConfig, V4l2InputAndExtraControls)
 	EXPECT_EQ(c.controls.extra[1].id, 10094873u);
 	EXPECT_EQ(c.controls.extra[1].value, -3);
 	EXPECT_EQ(parseError("[controls]\nextra = brightness=3\n"),
-		  "/etc/mocapi/run.conf:2: [controls] extra: ID=VALUE, ... (IDs decimal or 0x hexadecimal) "
+		  "/etc/mocapi/run.conf:2: [controls] extra: ID=VALUE, ... (IDs decimal or 0x "
+		  "hexadecimal) "
 		  "(got 'brightness=3')");
-	EXPECT_EQ(parseError("[camera.left]\nsource = replay\nfile = a.y4m\ninput = 1\n"),
-		  "/etc/mocapi/run.conf:4: [camera.left] input: a replay camera has a file, not a device "
-		  "(got '1')");
+	EXPECT_EQ(
+	    parseError("[camera.left]\nsource = replay\nfile = a.y4m\ninput = 1\n"),
+	    "/etc/mocapi/run.conf:4: [camera.left] input: a replay camera has a file, not a device "
+	    "(got '1')");
 }

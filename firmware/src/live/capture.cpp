@@ -70,7 +70,8 @@ void CameraCapture::run()
 			}
 			fault_.store(true, std::memory_order_release);
 			waker_->wake();
-			// The source retries (reopens) on the next calls; do not spin on a dead one.
+			// The source retries (reopens) on the next calls; do not spin on a dead
+			// one.
 			if (ev == hal::SourceEvent::kError)
 				std::this_thread::sleep_for(std::chrono::milliseconds(100));
 			break;

@@ -38,8 +38,9 @@ public:
 	CameraCapture &operator=(const CameraCapture &) = delete;
 
 	// Opens the source (format negotiated into *got).
-	[[nodiscard]] bool open(std::unique_ptr<hal::FrameSource> source, const hal::FrameFormat &want,
-				hal::FrameFormat *got, std::string *err);
+	[[nodiscard]] bool open(std::unique_ptr<hal::FrameSource> source,
+				const hal::FrameFormat &want, hal::FrameFormat *got,
+				std::string *err);
 	// Starts streaming and the thread. lossless: wait for the main loop instead of replacing.
 	[[nodiscard]] bool start(hal::Waker *waker, bool lossless, std::string *err);
 	// Ends the thread and streaming; frames the main loop still holds must be given back

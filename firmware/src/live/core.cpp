@@ -119,8 +119,8 @@ bool LiveCore::offer(int view, const hal::Frame &f, std::string *err)
 		return true;
 	const hal::Frame &l = held_[0][r.left.token];
 	const hal::Frame &rt = held_[1][r.right.token];
-	const uint64_t skew = l.captureNs > rt.captureNs ? l.captureNs - rt.captureNs
-							  : rt.captureNs - l.captureNs;
+	const uint64_t skew =
+	    l.captureNs > rt.captureNs ? l.captureNs - rt.captureNs : rt.captureNs - l.captureNs;
 	const bool ok = onPair(l, rt, skew, err);
 	giveBackToken(0, r.left.token);
 	giveBackToken(1, r.right.token);
@@ -166,8 +166,8 @@ bool LiveCore::onPair(const hal::Frame &l, const hal::Frame &r, uint64_t skewNs,
 	(void)pipeline_->process(lv, rv, l.captureNs / 1000u, &pose_);
 	const uint64_t p1 = hal::monotonicNs();
 	if (outputs_ && outputs_->any()) {
-		if (!outputs_->sendPose(pose_, MC_FLAG_TRACKING | MC_FLAG_CALIBRATED | MC_FLAG_BACKGROUND,
-					p1)) {
+		if (!outputs_->sendPose(
+			pose_, MC_FLAG_TRACKING | MC_FLAG_CALIBRATED | MC_FLAG_BACKGROUND, p1)) {
 			*err = "pose capture file: write failed";
 			return false;
 		}

@@ -53,10 +53,10 @@ private:
 
 // Counters over one status interval (reset by the status line) and the whole run.
 struct CoreCounters {
-	uint64_t pairs = 0;	     // pairs formed
-	uint64_t processed = 0;	     // pairs through the pipeline
-	uint64_t packets = 0;	     // pose packets handed to the outputs
-	uint64_t processNsSum = 0;   // Pipeline::process time
+	uint64_t pairs = 0;	   // pairs formed
+	uint64_t processed = 0;	   // pairs through the pipeline
+	uint64_t packets = 0;	   // pose packets handed to the outputs
+	uint64_t processNsSum = 0; // Pipeline::process time
 	uint64_t processNsMax = 0;
 	uint64_t skewNsSum = 0;
 	uint64_t skewNsMax = 0;

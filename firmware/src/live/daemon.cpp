@@ -12,11 +12,13 @@
 #include "calib/calib_file.hpp"
 #include "hal/clock.hpp"
 #include "hal/events.hpp"
+#include "hal/gpio.hpp"
 #include "hal/notify.hpp"
 #include "io/input_file.hpp"
 #include "io/output_guard.hpp"
 #include "live/capture.hpp"
 #include "live/core.hpp"
+#include "live/indicators.hpp"
 #include "live/replay_source.hpp"
 #include "live/run_config.hpp"
 #include "live/sources.hpp"
@@ -25,8 +27,6 @@
 #include "take/y4m.hpp"
 #include "take/y4m_writer.hpp"
 #include "wire/outputs.hpp"
-#include "hal/gpio.hpp"
-#include "live/indicators.hpp"
 
 namespace mocapi::fw {
 
@@ -38,10 +38,11 @@ namespace fs = std::filesystem;
 // and semi-planar layouts re-laid as 4:2:2 / 4:2:0) and, optionally, their .ts sidecars.
 class Y4mPairWriter {
 public:
-	bool open(const std::string (&y4m)[2], const std::string (&ts)[2], const hal::FrameFormat &f,
-		  std::string *err)
+	bool open(const std::string (&y4m)[2], const std::string (&ts)[2],
+		  const hal::FrameFormat &f, std::string *err)
 	{
-		const bool c420 = f.format == hal::PixelFormat::kI420 || f.format == hal::PixelFormat::kNv12 ||
+		const bool c420 = f.format == hal::PixelFormat::kI420 ||
+				  f.format == hal::PixelFormat::kNv12 ||
 				  f.format == hal::PixelFormat::kNv21;
 		planar_ = c420 ? dsp::PixelFormat::kI420 : dsp::PixelFormat::kI422;
 		for (int v = 0; v < 2; ++v) {
@@ -67,7 +68,8 @@ public:
 				convertFrame(frameView(*f[v]), planar_, &scratch_, &view);
 			if (!w_[v].writeFrame(view.plane0, view.stride0, view.plane1, view.stride1,
 					      view.plane2, view.stride2) ||
-			    (ts_[v] && std::fprintf(ts_[v], "%" PRIu64 "\n", f[v]->captureNs / 1000u) < 0)) {
+			    (ts_[v] &&
+			     std::fprintf(ts_[v], "%" PRIu64 "\n", f[v]->captureNs / 1000u) < 0)) {
 				*err = "recording: write failed";
 				return false;
 			}
@@ -109,7 +111,8 @@ class Recorder final : public PairObserver {
 public:
 	Y4mPairWriter *background = nullptr;
 	Y4mPairWriter *take = nullptr;
-	bool onPair(const hal::Frame &l, const hal::Frame &r, bool learning, std::string *err) override
+	bool onPair(const hal::Frame &l, const hal::Frame &r, bool learning,
+		    std::string *err) override
 	{
 		Y4mPairWriter *w = learning ? background : take;
 		return !w || w->write(l, r, err);
@@ -178,10 +181,11 @@ bool setUp(const LiveOptions &opt, Scene scene, Live *L, std::string *err)
 	}
 	const hal::FrameFormat &a = L->fmt[0], &b = L->fmt[1];
 	if (a.width != b.width || a.height != b.height || a.format != b.format) {
-		*err = "the cameras differ: " + L->cap[0].name() + " gives " + std::to_string(a.width) +
-		       "x" + std::to_string(a.height) + " " + hal::pixelFormatName(a.format) + ", " +
-		       L->cap[1].name() + " " + std::to_string(b.width) + "x" + std::to_string(b.height) +
-		       " " + hal::pixelFormatName(b.format);
+		*err = "the cameras differ: " + L->cap[0].name() + " gives " +
+		       std::to_string(a.width) + "x" + std::to_string(a.height) + " " +
+		       hal::pixelFormatName(a.format) + ", " + L->cap[1].name() + " " +
+		       std::to_string(b.width) + "x" + std::to_string(b.height) + " " +
+		       hal::pixelFormatName(b.format);
 		return false;
 	}
 	if (!toDspFormat(a.format, &L->layout)) {
@@ -216,9 +220,11 @@ bool loadBackground(Live *L, std::string *err)
 		if (!r.open(paths[v], err))
 			return false;
 		if (r.width() != L->fmt[v].width || r.height() != L->fmt[v].height) {
-			*err = paths[v] + ": " + std::to_string(r.width()) + "x" + std::to_string(r.height()) +
-			       ", the camera gives " + std::to_string(L->fmt[v].width) + "x" +
-			       std::to_string(L->fmt[v].height) + " (learn it again: mocapi background)";
+			*err = paths[v] + ": " + std::to_string(r.width()) + "x" +
+			       std::to_string(r.height()) + ", the camera gives " +
+			       std::to_string(L->fmt[v].width) + "x" +
+			       std::to_string(L->fmt[v].height) +
+			       " (learn it again: mocapi background)";
 			return false;
 		}
 		int n = 0;
@@ -349,7 +355,8 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	CaptureCounters cc[2] = {L_->cap[0].counters(), L_->cap[1].counters()};
 	uint64_t fpsMilli[2];
 	for (int v = 0; v < 2; ++v)
-		fpsMilli[v] = (cc[v].frames - lastCounters_[v].frames) * 1'000'000'000'000ull / span;
+		fpsMilli[v] =
+		    (cc[v].frames - lastCounters_[v].frames) * 1'000'000'000'000ull / span;
 	char skewMean[24], skewMax[24], pipeMean[24], pipeMax[24], p50[24], p99[24];
 	formatMs(skewMean, sizeof(skewMean), c.pairs ? c.skewNsSum / c.pairs : 0);
 	formatMs(skewMax, sizeof(skewMax), c.skewNsMax);
@@ -383,7 +390,8 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	char status[800];
 	const int m = std::snprintf(status, sizeof(status), "STATUS=%s", line);
 	if (n > 0 && m > 0 && !final)
-		(void)notify_->send(status, size_t(m) < sizeof(status) ? size_t(m) : sizeof(status) - 1);
+		(void)notify_->send(status,
+				    size_t(m) < sizeof(status) ? size_t(m) : sizeof(status) - 1);
 	lastCounters_[0] = cc[0];
 	lastCounters_[1] = cc[1];
 	lastStatusNs_ = now;
@@ -428,7 +436,9 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		if (pr > 0 && ready[1]) {
 			if (const int s = sig_->take()) {
 				res->exitCode = 0;
-				res->why = s == SIGINT ? "SIGINT" : s == SIGHUP ? "SIGHUP" : "SIGTERM";
+				res->why = s == SIGINT	 ? "SIGINT"
+					   : s == SIGHUP ? "SIGHUP"
+							 : "SIGTERM";
 				return true;
 			}
 		}
@@ -437,15 +447,17 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 			hal::GpioEdge e;
 			std::string ge;
 			while (button->readEdge(&e, &ge))
-				if (const Press p = classifier_.onEdge(e.active, e.tNs); p != Press::kNone)
+				if (const Press p = classifier_.onEdge(e.active, e.tNs);
+				    p != Press::kNone)
 					press = p;
 		}
 		if (button)
 			if (const Press p = classifier_.onTick(now); p != Press::kNone)
 				press = p;
 		if (press == Press::kShort && core_->state() != LiveState::kLearning) {
-			core_->setState(core_->state() == LiveState::kTracking ? LiveState::kIdle
-									     : LiveState::kTracking);
+			core_->setState(core_->state() == LiveState::kTracking
+					    ? LiveState::kIdle
+					    : LiveState::kTracking);
 			if (core_->state() == LiveState::kTracking && !core_->hasBackground() &&
 			    !startLearning(err))
 				return false;
@@ -464,7 +476,8 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 			// with it) while its previous frame still waits for a partner.
 			bool got[2];
 			for (int v = 0; v < 2; ++v)
-				got[v] = !(lossless && core_->pairer().waiting(v)) && L_->cap[v].take(&f[v]);
+				got[v] = !(lossless && core_->pairer().waiting(v)) &&
+					 L_->cap[v].take(&f[v]);
 			if (!got[0] && !got[1])
 				break;
 			any = true;
@@ -502,24 +515,29 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 			if (L_->cap[v].faulted()) {
 				const std::string e = L_->cap[v].takeError();
 				if (e != lastFault_)
-					std::fprintf(log_, "mocapi: fault: %s\n", printable(e).c_str());
+					std::fprintf(log_, "mocapi: fault: %s\n",
+						     printable(e).c_str());
 				lastFault_ = e;
 				if (core_->state() != LiveState::kFault)
 					resume = core_->state();
 				core_->setState(LiveState::kFault);
 				faultSince = now;
 			}
-		if (core_->state() == LiveState::kFault && any && now - faultSince > 1'000'000'000u) {
+		if (core_->state() == LiveState::kFault && any &&
+		    now - faultSince > 1'000'000'000u) {
 			core_->setState(resume);
 			lastFault_.clear();
 			std::fprintf(log_, "mocapi: cameras back: %s\n", liveStateName(resume));
 		}
 		if (endedBefore && !any) {
-			// Recorded empty scenes may hold fewer frames than asked for: learn from all.
+			// Recorded empty scenes may hold fewer frames than asked for: learn from
+			// all.
 			if (core_->state() == LiveState::kLearning && core_->learnedPairs() > 0) {
 				if (!core_->finishLearning(err))
 					return false;
-				std::fprintf(log_, "mocapi: background learned (%d pairs: all the recording has)\n",
+				std::fprintf(log_,
+					     "mocapi: background learned (%d pairs: all the "
+					     "recording has)\n",
 					     core_->learnedPairs());
 				if (!bgSave->commit(err))
 					return false;
@@ -532,7 +550,8 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 			nextWatchdog = now + watchdogNs;
 		}
 		if (core_->state() != announced) {
-			// STATUS=<state> on every change (and at start), between the periodic lines.
+			// STATUS=<state> on every change (and at start), between the periodic
+			// lines.
 			announced = core_->state();
 			char st[64];
 			std::snprintf(st, sizeof(st), "STATUS=%s", liveStateName(announced));
@@ -627,7 +646,7 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 		core.startLearning(L.cfg.backgroundFrames);
 	else
 		core.setState(L.cfg.startTracking || cmd == Command::kRecord ? LiveState::kTracking
-									    : LiveState::kIdle);
+									     : LiveState::kIdle);
 
 	MainLoop loop(&L, &core, &sig, &notify, log);
 	loop.outputs = &outputs;
@@ -653,9 +672,11 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 		if (!L.cap[v].start(&L.waker, lossless, err))
 			return 1;
 	std::fprintf(log, "mocapi: %s: %s + %s, %dx%d %s, pairs within %" PRIu64 " us; %s\n",
-		     cmd == Command::kRun ? "run" : cmd == Command::kRecord ? "record" : "background",
-		     L.cap[0].name().c_str(), L.cap[1].name().c_str(), L.fmt[0].width, L.fmt[0].height,
-		     hal::pixelFormatName(L.fmt[0].format), L.maxSkewNs / 1000u,
+		     cmd == Command::kRun      ? "run"
+		     : cmd == Command::kRecord ? "record"
+					       : "background",
+		     L.cap[0].name().c_str(), L.cap[1].name().c_str(), L.fmt[0].width,
+		     L.fmt[0].height, hal::pixelFormatName(L.fmt[0].format), L.maxSkewNs / 1000u,
 		     liveStateName(core.state()));
 	(void)notify.send("READY=1");
 
@@ -675,8 +696,9 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 	std::fprintf(log, "mocapi: stopped (%s)\n", res.why);
 	loop.statusLine(hal::monotonicNs(), true);
 	const CoreCounters &t = core.total();
-	std::fprintf(log, "mocapi: total: %" PRIu64 " pairs, %" PRIu64 " processed, %" PRIu64 " packets\n",
-		     t.pairs, t.processed, t.packets);
+	std::fprintf(
+	    log, "mocapi: total: %" PRIu64 " pairs, %" PRIu64 " processed, %" PRIu64 " packets\n",
+	    t.pairs, t.processed, t.packets);
 	std::fputs(outputs.summary().c_str(), log);
 
 	const bool unfinished = core.state() == LiveState::kLearning;
@@ -700,8 +722,8 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 		    !copyInto(&takeOuts, L.cfg.calibration, d + "/calib.txt", err) ||
 		    !copyInto(&takeOuts, L.cfg.path, d + "/run.conf", err) || !takeOuts.commit(err))
 			return 1;
-		std::fprintf(log, "mocapi: recorded %" PRIu64 " frame pairs into %s\n", takeWriter.frames(),
-			     d.c_str());
+		std::fprintf(log, "mocapi: recorded %" PRIu64 " frame pairs into %s\n",
+			     takeWriter.frames(), d.c_str());
 	}
 	return 0;
 }

@@ -16,8 +16,7 @@
 
 namespace mocapi::fw {
 
-template <typename T, unsigned kReturnSlots = 16>
-class FrameHandoff {
+template <typename T, unsigned kReturnSlots = 16> class FrameHandoff {
 	static_assert((kReturnSlots & (kReturnSlots - 1)) == 0, "a power of two");
 
 public:
@@ -25,7 +24,8 @@ public:
 	[[nodiscard]] bool publish(const T &f, T *displaced)
 	{
 		slot_[back_] = f;
-		const uint8_t prev = middle_.exchange(uint8_t(back_ | kFresh), std::memory_order_acq_rel);
+		const uint8_t prev =
+		    middle_.exchange(uint8_t(back_ | kFresh), std::memory_order_acq_rel);
 		back_ = uint8_t(prev & kIndex);
 		if (!(prev & kFresh))
 			return false;

@@ -35,8 +35,8 @@ inline constexpr int kPairDropCauses = 3;
 struct PairStats {
 	uint64_t pairs = 0;
 	uint64_t dropped[2][kPairDropCauses] = {}; // [view][cause]
-	uint64_t lost[2] = {};			    // sequence gaps per view
-	uint64_t skewSumNs = 0;			    // |left - right| over the pairs
+	uint64_t lost[2] = {};			   // sequence gaps per view
+	uint64_t skewSumNs = 0;			   // |left - right| over the pairs
 	uint64_t skewMaxNs = 0;
 };
 

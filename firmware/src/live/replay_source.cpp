@@ -59,11 +59,13 @@ dsp::ImageView frameView(const hal::Frame &f)
 {
 	dsp::PixelFormat d = dsp::PixelFormat::kI420;
 	(void)toDspFormat(f.format, &d);
-	return dsp::ImageView{d,	   f.plane[0], f.stride[0], f.plane[1], f.stride[1],
+	return dsp::ImageView{d,	  f.plane[0],  f.stride[0], f.plane[1], f.stride[1],
 			      f.plane[2], f.stride[2], f.width,	    f.height};
 }
 
-ReplayFrameSource::ReplayFrameSource(ReplaySourceOptions opt) : opt_(std::move(opt)) {}
+ReplayFrameSource::ReplayFrameSource(ReplaySourceOptions opt) : opt_(std::move(opt))
+{
+}
 
 bool ReplayFrameSource::reopen(std::string *err)
 {
@@ -116,7 +118,9 @@ bool ReplayFrameSource::start(std::string *)
 	return true;
 }
 
-void ReplayFrameSource::stop() {}
+void ReplayFrameSource::stop()
+{
+}
 
 uint64_t ReplayFrameSource::frameUs(int64_t k) const
 {
@@ -181,13 +185,13 @@ hal::SourceEvent ReplayFrameSource::next(int timeoutMs, hal::Frame *frame, std::
 		uint8_t *y = dst, *u = y + size_t(width_) * size_t(height_),
 			*w = u + size_t(cw) * size_t(ch);
 		for (int row = 0; row < height_; ++row)
-			std::memcpy(y + size_t(row) * size_t(width_), v.plane0 + ptrdiff_t(row) * v.stride0,
-				    size_t(width_));
+			std::memcpy(y + size_t(row) * size_t(width_),
+				    v.plane0 + ptrdiff_t(row) * v.stride0, size_t(width_));
 		for (int row = 0; row < ch; ++row) {
-			std::memcpy(u + size_t(row) * size_t(cw), v.plane1 + ptrdiff_t(row) * v.stride1,
-				    size_t(cw));
-			std::memcpy(w + size_t(row) * size_t(cw), v.plane2 + ptrdiff_t(row) * v.stride2,
-				    size_t(cw));
+			std::memcpy(u + size_t(row) * size_t(cw),
+				    v.plane1 + ptrdiff_t(row) * v.stride1, size_t(cw));
+			std::memcpy(w + size_t(row) * size_t(cw),
+				    v.plane2 + ptrdiff_t(row) * v.stride2, size_t(cw));
 		}
 		busy_[slot] = true;
 		havePending_ = true;
@@ -197,7 +201,8 @@ hal::SourceEvent ReplayFrameSource::next(int timeoutMs, hal::Frame *frame, std::
 	if (opt_.realtime) {
 		const uint64_t now = hal::monotonicNs();
 		if (pendingNs_ > now) {
-			const uint64_t limit = now + uint64_t(timeoutMs > 0 ? timeoutMs : 0) * 1'000'000u;
+			const uint64_t limit =
+			    now + uint64_t(timeoutMs > 0 ? timeoutMs : 0) * 1'000'000u;
 			if (pendingNs_ > limit) {
 				hal::sleepUntilNs(limit);
 				++stats_.timeouts;

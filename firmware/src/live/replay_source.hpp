@@ -40,7 +40,8 @@ public:
 	[[nodiscard]] bool open(const hal::FrameFormat &want, hal::FrameFormat *got,
 				std::string *err) override;
 	[[nodiscard]] bool start(std::string *err) override;
-	[[nodiscard]] hal::SourceEvent next(int timeoutMs, hal::Frame *frame, std::string *err) override;
+	[[nodiscard]] hal::SourceEvent next(int timeoutMs, hal::Frame *frame,
+					    std::string *err) override;
 	void release(const hal::Frame &frame) override;
 	void stop() override;
 	[[nodiscard]] const hal::SourceStats &stats() const override { return stats_; }

@@ -2,8 +2,8 @@
 
 #include <charconv>
 #include <climits>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -150,10 +150,10 @@ bool parsePixelFormat(std::string v, hal::PixelFormat *out)
 	for (char &c : v)
 		c = char(std::tolower(static_cast<unsigned char>(c)));
 	static const std::map<std::string, hal::PixelFormat> kNames = {
-	    {"yuyv", hal::PixelFormat::kYuyv},	 {"uyvy", hal::PixelFormat::kUyvy},
-	    {"nv12", hal::PixelFormat::kNv12},	 {"nv21", hal::PixelFormat::kNv21},
-	    {"i420", hal::PixelFormat::kI420},	 {"yuv420", hal::PixelFormat::kI420},
-	    {"i422", hal::PixelFormat::kI422},	 {"mjpeg", hal::PixelFormat::kMjpeg},
+	    {"yuyv", hal::PixelFormat::kYuyv}, {"uyvy", hal::PixelFormat::kUyvy},
+	    {"nv12", hal::PixelFormat::kNv12}, {"nv21", hal::PixelFormat::kNv21},
+	    {"i420", hal::PixelFormat::kI420}, {"yuv420", hal::PixelFormat::kI420},
+	    {"i422", hal::PixelFormat::kI422}, {"mjpeg", hal::PixelFormat::kMjpeg},
 	};
 	const auto it = kNames.find(v);
 	if (it == kNames.end())
@@ -237,7 +237,8 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		return false;
 	std::map<std::string, std::map<std::string, Item>> sec;
 	for (const Item &it : items) {
-		const std::string where = file + ":" + std::to_string(it.line) + ": [" + it.section + "]";
+		const std::string where =
+		    file + ":" + std::to_string(it.line) + ": [" + it.section + "]";
 		const auto s = schema().find(it.section);
 		if (s == schema().end()) {
 			*err = where + ": unknown section";
@@ -250,8 +251,8 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		sec[it.section][it.key] = it;
 	}
 	auto bad = [&](const Item &it, const std::string &what) {
-		*err = file + ":" + std::to_string(it.line) + ": [" + it.section + "] " + it.key + ": " +
-		       what + " (got '" + it.value + "')";
+		*err = file + ":" + std::to_string(it.line) + ": [" + it.section + "] " + it.key +
+		       ": " + what + " (got '" + it.value + "')";
 		return false;
 	};
 	auto get = [&](const char *s, const char *k) -> const Item * {
@@ -317,7 +318,8 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		auto badVideo = [&](const char *k, const std::string &what) {
 			if (it)
 				return bad(*it, what);
-			*err = out->boardPath + ": [video] " + k + ": " + what + " (got '" + v + "')";
+			*err =
+			    out->boardPath + ": [video] " + k + ": " + what + " (got '" + v + "')";
 			return false;
 		};
 		long long n = 0;
@@ -340,7 +342,9 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		}
 		if (videoValue("format", &v, &it)) {
 			if (!parsePixelFormat(v, &out->video.format))
-				return badVideo("format", "yuyv, uyvy, nv12, nv21, i420 (yuv420), i422 or mjpeg");
+				return badVideo(
+				    "format",
+				    "yuyv, uyvy, nv12, nv21, i420 (yuv420), i422 or mjpeg");
 			out->video.wire = out->video.format;
 			out->formatSet = true;
 		}
@@ -385,17 +389,22 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 			entry = trim(entry);
 			const size_t eq = entry.find('=');
 			long long id = 0, v = 0;
-			const std::string ids = eq == std::string::npos ? "" : trim(entry.substr(0, eq));
-			const bool hex = ids.size() > 2 && ids[0] == '0' && (ids[1] == 'x' || ids[1] == 'X');
+			const std::string ids =
+			    eq == std::string::npos ? "" : trim(entry.substr(0, eq));
+			const bool hex =
+			    ids.size() > 2 && ids[0] == '0' && (ids[1] == 'x' || ids[1] == 'X');
 			const char *b = ids.data() + (hex ? 2 : 0), *e = ids.data() + ids.size();
 			const auto r = std::from_chars(b, e, id, hex ? 16 : 10);
-			if (eq == std::string::npos || r.ec != std::errc() || r.ptr != e || id <= 0 ||
-			    id > 0xFFFFFFFFll ||
+			if (eq == std::string::npos || r.ec != std::errc() || r.ptr != e ||
+			    id <= 0 || id > 0xFFFFFFFFll ||
 			    !parseInt(trim(entry.substr(eq + 1)), INT32_MIN, INT32_MAX, &v))
 				return bad(*it, "ID=VALUE, ... (IDs decimal or 0x hexadecimal)");
 			if (out->controls.extraCount >= CameraControls::kMaxExtra)
-				return bad(*it, "at most " + std::to_string(CameraControls::kMaxExtra) + " controls");
-			out->controls.extra[out->controls.extraCount++] = {uint32_t(id), int32_t(v)};
+				return bad(*it, "at most " +
+						    std::to_string(CameraControls::kMaxExtra) +
+						    " controls");
+			out->controls.extra[out->controls.extraCount++] = {uint32_t(id),
+									   int32_t(v)};
 		}
 	}
 
@@ -455,7 +464,8 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		else if (src)
 			return bad(*src, "replay, v4l2 or libcamera");
 		else {
-			*err = file + ": missing [" + cams[v] + "] source (and the board names no camera)";
+			*err = file + ": missing [" + cams[v] +
+			       "] source (and the board names no camera)";
 			return false;
 		}
 		const Item *dev = get(cams[v], "device");
@@ -486,7 +496,8 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		} else {
 			for (const char *k : {"file", "timestamps", "empty"})
 				if (const Item *it = get(cams[v], k))
-					return bad(*it, std::string("only a replay camera has a ") + k);
+					return bad(*it,
+						   std::string("only a replay camera has a ") + k);
 			if (const Item *in = get(cams[v], "input")) {
 				long long n = 0;
 				if (c.kind != SourceKind::kV4l2 || !parseInt(in->value, 0, 255, &n))
@@ -495,10 +506,12 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 			}
 			if (dev)
 				c.device = dev->value;
-			else if (board.cameraKind[v] == (c.kind == SourceKind::kV4l2 ? "device" : "libcamera"))
+			else if (board.cameraKind[v] ==
+				 (c.kind == SourceKind::kV4l2 ? "device" : "libcamera"))
 				c.device = board.cameraValue[v];
 			else {
-				*err = file + ": missing [" + cams[v] + "] device (and the board names none)";
+				*err = file + ": missing [" + cams[v] +
+				       "] device (and the board names none)";
 				return false;
 			}
 		}
@@ -517,7 +530,8 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		return false;
 	}
 	if (out->backgroundDir.empty()) {
-		*err = file + ": missing [run] background (the directory of left_bg.y4m, right_bg.y4m)";
+		*err = file +
+		       ": missing [run] background (the directory of left_bg.y4m, right_bg.y4m)";
 		return false;
 	}
 	out->haveLed = board.haveGpio[0];

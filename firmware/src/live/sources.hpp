@@ -16,7 +16,8 @@ enum class Scene : uint8_t { kLive, kEmpty };
 // epochNs: the shared capture time of frame 0 of replay cameras (so two of them pair), read
 // when they start; it must outlive the source.
 [[nodiscard]] std::unique_ptr<hal::FrameSource> makeFrameSource(const RunConfig &cfg, int view,
-								  Scene scene, const uint64_t *epochNs,
-								  std::string *err);
+								Scene scene,
+								const uint64_t *epochNs,
+								std::string *err);
 
 } // namespace mocapi::fw

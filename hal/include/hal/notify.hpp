@@ -23,7 +23,8 @@ public:
 	// the variable is set but unusable (too long, not absolute nor '@', no socket).
 	[[nodiscard]] bool openFromEnvironment(std::string *err);
 	// Opens a given socket name ("/run/..." or "@abstract"); watchdogUsec is taken as given.
-	[[nodiscard]] bool open(const std::string &socketName, uint64_t watchdogUsec, std::string *err);
+	[[nodiscard]] bool open(const std::string &socketName, uint64_t watchdogUsec,
+				std::string *err);
 	void close();
 
 	[[nodiscard]] bool enabled() const { return fd_ >= 0; }
