@@ -119,9 +119,6 @@ public:
 	}
 };
 
-struct Live;
-bool beginBackgroundSave(Live *L, struct BackgroundSave *b, std::string *err);
-
 // The background files being written while learning: temporaries renamed when learning ends.
 struct BackgroundSave {
 	Recorder *recorder = nullptr;
@@ -272,6 +269,9 @@ struct LoopResult {
 	int exitCode = 0;
 	const char *why = "";
 };
+
+// Opens the background files' temporaries for a new learning (defined below).
+bool beginBackgroundSave(Live *L, BackgroundSave *b, std::string *err);
 
 // The poll-driven main loop shared by run and record (and background, with learning only).
 class MainLoop {
