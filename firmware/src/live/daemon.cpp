@@ -407,6 +407,7 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 	uint64_t faultSince = 0;
 	LiveState resume = core_->state();
 	LiveState announced = LiveState(0xff);
+	uint64_t lastFrameNs = now;
 	int fds[3] = {L_->waker.fd(), sig_->fd(), -1};
 	if (button)
 		fds[2] = button->pollFd();
@@ -529,7 +530,11 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 			lastFault_.clear();
 			std::fprintf(log_, "mocapi: cameras back: %s\n", liveStateName(resume));
 		}
-		if (endedBefore && !any) {
+		if (any)
+			lastFrameNs = now;
+		// One recording ended and the other delivers nothing more: no pair can form.
+		const bool oneEnded = L_->cap[0].ended() || L_->cap[1].ended();
+		if ((endedBefore || (oneEnded && now - lastFrameNs > 1'000'000'000u)) && !any) {
 			// Recorded empty scenes may hold fewer frames than asked for: learn from
 			// all.
 			if (core_->state() == LiveState::kLearning && core_->learnedPairs() > 0) {
