@@ -22,3 +22,7 @@ if(TARGET mocapi)
     mocapi_add_vm_test(live_vivid COMMAND live_vivid SETUP vivid LABELS live e2e TIMEOUT 400)
   endif()
 endif()
+
+mocapi_add_test(live_replay SOURCES test_replay_source.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp
+  LIBS mocapi_fw mocapi_hal LABELS firmware live)
+target_include_directories(live_replay PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)

@@ -10,8 +10,8 @@
 // output's current frame, sees each one several times; the two instances run on their own
 // clocks, so a pair may straddle a change of frame (such packets match no take frame and are
 // counted, at most 40 % of them), and a daemon slower than the cameras (an emulated CPU)
-// drops pairs, so a frame may be missed (at most two of them). The detection settings turn the One Euro filter off, so a frame seen several
-// times gives the same positions each time.
+// drops pairs, so a frame may be missed (at most two of them). The detection settings turn the One
+// Euro filter off, so a frame seen several times gives the same positions each time.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -441,14 +441,16 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		++matched;
 		lastMatched = i;
 	}
-	const int framesSeen = int(std::count_if(seen.begin(), seen.end(), [](int n) { return n > 0; }));
+	const int framesSeen =
+	    int(std::count_if(seen.begin(), seen.end(), [](int n) { return n > 0; }));
 	EXPECT_GT(seen.back(), 0) << "the take's last frame never came back as a packet";
 	const int span = int(lastMatched - first + 1);
-	std::printf("packets: %zu before the take, %d from its first to its last frame: %d matched "
-		    "one (%d of the %d take frames seen, each at most %d times), %d matched none (a "
-		    "pair across a frame change)\n",
-		    first, span, matched, framesSeen, kFrames,
-		    *std::max_element(seen.begin(), seen.end()), straddled);
+	std::printf(
+	    "packets: %zu before the take, %d from its first to its last frame: %d matched "
+	    "one (%d of the %d take frames seen, each at most %d times), %d matched none (a "
+	    "pair across a frame change)\n",
+	    first, span, matched, framesSeen, kFrames, *std::max_element(seen.begin(), seen.end()),
+	    straddled);
 	// Nearly every frame came back, and most pairs are of one frame: a change of frame
 	// straddles a pair or two of the several a frame is shown for.
 	EXPECT_GE(framesSeen, kFrames - 2);
