@@ -6,7 +6,7 @@
 // measured, positions within a few mm), in order, nearly every frame of the take seen (the
 // last always), sequence numbers without gaps; SIGTERM stops the daemon with exit 0.
 //
-// The player shows each take frame for kRepeat output periods, so a capture, which copies the
+// The player shows each take frame for `repeat` output periods, so a capture, which copies the
 // output's current frame, sees each one several times; the two instances run on their own
 // clocks, so a pair may straddle a change of frame (such packets match no take frame and are
 // counted, at most 40 % of them), and a daemon slower than the cameras (an emulated CPU)
@@ -50,7 +50,6 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kMocapi = MOCAPI_BIN;
 constexpr int kFrames = 16;
-constexpr int kRepeat = 12; // output periods per take frame (0.2 s)
 
 // vivid's own controls (drivers/media/test-drivers/vivid/vivid-ctrls.c).
 constexpr uint32_t kVividBase = 0x00f00000 | 0xf000;
@@ -376,8 +375,10 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 							     yuyvFrames(take + "/right.y4m")};
 	for (int n = 0; n < 2; ++n)
 		ASSERT_TRUE(player[n].open(n, &err)) << err;
-	// Frame k queued kRepeat times on both outputs, the last one held a while longer.
-	const int total = (kFrames + 2) * kRepeat;
+	// Frame k queued `repeat` times on both outputs (0.2 s; 0.5 s in the arm64 guest, whose
+	// emulated CPU runs the pipeline a few times slower), the last one held a while longer.
+	const int repeat = std::string(std::getenv("MOCAPI_VM")) == "arm64" ? 30 : 12;
+	const int total = (kFrames + 2) * repeat;
 	int pushed[2] = {0, 0};
 	const auto playBy = std::chrono::steady_clock::now() + std::chrono::seconds(60);
 	while ((pushed[0] < total || pushed[1] < total) &&
@@ -385,7 +386,7 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		for (int n = 0; n < 2; ++n)
 			while (pushed[n] < total &&
 			       player[n].push(
-				   frames[n][size_t(std::min(pushed[n] / kRepeat, kFrames - 1))]))
+				   frames[n][size_t(std::min(pushed[n] / repeat, kFrames - 1))]))
 				++pushed[n];
 		drain();
 		std::this_thread::sleep_for(std::chrono::milliseconds(2));
