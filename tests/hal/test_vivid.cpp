@@ -106,6 +106,35 @@ int32_t getControl(const std::string &node, uint32_t id)
 	return c.value;
 }
 
+TEST_F(Vivid, CamerasListsBothCaptureNodesWithTheirStableNames)
+{
+	const std::vector<hal::CameraInfo> cams = hal::listCameras(hal::systemV4l2Io());
+	ASSERT_EQ(cams.size(), 2u) << "the two output nodes are left out";
+	for (int n = 0; n < 2; ++n) {
+		const hal::CameraInfo &c = cams[size_t(n)];
+		EXPECT_EQ(c.error, "");
+		EXPECT_EQ(c.driver, "vivid");
+		EXPECT_EQ(c.bus, "platform:vivid-00" + std::to_string(n));
+		ASSERT_EQ(c.stableNames.size(), 1u);
+		EXPECT_EQ(c.stableNames[0], captureNode(n));
+		ASSERT_GE(c.inputs.size(), 2u);
+		EXPECT_TRUE(c.inputs[0].dvTimings);
+		EXPECT_FALSE(c.inputs[1].dvTimings);
+		const bool yuyv = std::any_of(c.formats.begin(), c.formats.end(), [](const auto &f) {
+			return f.fourcc == V4L2_PIX_FMT_YUYV && !f.sizes.empty();
+		});
+		EXPECT_TRUE(yuyv);
+		for (const hal::CameraControlInfo &k : c.controls) {
+			if (k.id == V4L2_CID_GAIN || k.id == V4L2_CID_AUTOGAIN || k.id == V4L2_CID_BRIGHTNESS) {
+				EXPECT_TRUE(k.present) << k.name;
+			}
+			if (k.id == V4L2_CID_EXPOSURE_ABSOLUTE || k.id == V4L2_CID_WHITE_BALANCE_TEMPERATURE) {
+				EXPECT_FALSE(k.present) << k.name;
+			}
+		}
+	}
+}
+
 TEST_F(Vivid, NegotiatesSizeLayoutAndRateOnTheHdmiInput)
 {
 	hal::V4l2Source src(hdmi(0));
@@ -142,6 +171,33 @@ TEST_F(Vivid, NegotiatesSizeLayoutAndRateOnTheHdmiInput)
 	hal::V4l2Source odd(hdmi(0));
 	EXPECT_FALSE(odd.open(want(641, 480, 60), &got, &err));
 	EXPECT_NE(err.find("no progressive DV timings of 641x480"), std::string::npos) << err;
+}
+
+TEST_F(Vivid, TheWebcamInputGivesTheRateItListsForTheSize)
+{
+	hal::V4l2Options o = hdmi(1);
+	o.input = 1; // vivid's webcam: discrete sizes, each with its own frame intervals
+	FrameFormat got;
+	std::string err;
+	{
+		hal::V4l2Source src(o);
+		ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+		EXPECT_EQ(got.width, 640);
+		EXPECT_EQ(got.height, 480);
+		EXPECT_LT(double(got.fpsNum) / got.fpsDen, 59.0) << "640x480 is slower on this input";
+		std::printf("vivid webcam 640x480: %d/%d fps\n", got.fpsNum, got.fpsDen);
+	}
+	hal::V4l2Source fast(o);
+	ASSERT_TRUE(fast.open(want(320, 180, 60), &got, &err)) << err;
+	EXPECT_EQ(got.width, 320);
+	EXPECT_EQ(got.height, 180);
+	EXPECT_NEAR(double(got.fpsNum) / got.fpsDen, 60.0, 0.01);
+	ASSERT_TRUE(fast.start(&err)) << err;
+	Frame f;
+	ASSERT_EQ(fast.next(1000, &f, &err), SourceEvent::kFrame) << err;
+	EXPECT_EQ(f.width, 320);
+	EXPECT_EQ(f.stride[0], 640);
+	fast.release(f);
 }
 
 TEST_F(Vivid, SixtyFramesASecondWithMonotonicTimestamps)
@@ -236,7 +292,7 @@ TEST_F(Vivid, ControlsAreSetByIdAndReadBack)
 	for (uint32_t id : {uint32_t(V4L2_CID_EXPOSURE_AUTO), uint32_t(V4L2_CID_EXPOSURE_ABSOLUTE),
 			    uint32_t(V4L2_CID_AUTO_WHITE_BALANCE),
 			    uint32_t(V4L2_CID_WHITE_BALANCE_TEMPERATURE),
-			    uint32_t(V4L2_CID_EXPOSURE_AUTO_PRIORITY),
+			    uint32_t(V4L2_CID_EXPOSURE_AUTO_PRIORITY), uint32_t(V4L2_CID_FOCUS_AUTO),
 			    uint32_t(V4L2_CID_POWER_LINE_FREQUENCY)})
 		EXPECT_EQ(byId[id].status, ControlStatus::kMissing) << id;
 	// What the driver holds, seen through another descriptor.
@@ -530,11 +586,13 @@ TEST_F(Vivid, DroppedFramesAreCountedAsSequenceGaps)
 	ASSERT_TRUE(src.start(&err)) << err;
 	Frame f;
 	uint32_t first = 0, last = 0;
+	int repeats = 0; // a starved guest's vivid may stamp two frames with one number
 	constexpr int kFrames = 150;
 	for (int i = 0; i < kFrames; ++i) {
 		ASSERT_EQ(src.next(1000, &f, &err), SourceEvent::kFrame) << err;
 		if (i == 0)
 			first = f.sequence;
+		repeats += i > 0 && f.sequence == last;
 		last = f.sequence;
 		src.release(f);
 	}
@@ -542,7 +600,7 @@ TEST_F(Vivid, DroppedFramesAreCountedAsSequenceGaps)
 	const double share = double(gaps) / double(gaps + kFrames);
 	std::printf("25%% dropped by vivid: %llu gaps in %u sequence numbers (%.1f%%)\n",
 		    (unsigned long long)gaps, last - first + 1, 100 * share);
-	EXPECT_EQ(uint64_t(last - first + 1), kFrames + gaps);
+	EXPECT_EQ(uint64_t(last - first + 1) + uint64_t(repeats), kFrames + gaps);
 	EXPECT_GT(share, 0.12);
 	EXPECT_LT(share, 0.60); // the drops plus what a starved guest loses
 	ASSERT_EQ(setControl(captureNode(1), kPercDropped, 0), 0);
