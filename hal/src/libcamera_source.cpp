@@ -264,6 +264,8 @@ bool Source::open(const FrameFormat &want, FrameFormat *got, std::string *err)
 	got_.height = int32_t(sc.size.height);
 	got_.wire = wire_;
 	got_.format = isRgb(wire_) ? PixelFormat::kYuyv : wire_;
+	got_.stride = isRgb(wire_) ? got_.width * 2 : int32_t(sc.stride);
+	got_.wireBytes = sc.frameSize;
 	stride_[0] = int(sc.stride);
 	const bool halfChroma = wire_ == PixelFormat::kI420 || wire_ == PixelFormat::kI422;
 	stride_[1] = stride_[2] = halfChroma ? int(sc.stride) / 2 : int(sc.stride);
@@ -449,8 +451,16 @@ SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 				++stats_.timeouts;
 				return SourceEvent::kTimeout;
 			}
-			uint64_t count;
-			(void)!read(eventFd_, &count, sizeof count);
+			// The callback fills the ring before it counts, so a count seen here has
+			// its entry (or is the disconnect's); the count is taken with the entry
+			// below. A count with neither (none is expected) is dropped so the wait
+			// cannot spin.
+			if (ringTail_.load(std::memory_order_relaxed) ==
+				ringHead_.load(std::memory_order_acquire) &&
+			    !disconnected_.load(std::memory_order_acquire)) {
+				uint64_t count;
+				(void)!read(eventFd_, &count, sizeof count);
+			}
 			continue;
 		}
 		const uint32_t index = ring_[tail % ring_.size()];

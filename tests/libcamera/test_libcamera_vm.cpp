@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <poll.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,28 @@
 #include "hal/libcamera_source.hpp"
 
 using namespace mocapi::hal;
+
+// Allocations made on this test's thread (libcamera's own threads are not counted).
+thread_local long tAllocs = 0;
+
+// The replacements below pair malloc with free; GCC cannot see that once it inlines them.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void *operator new(std::size_t n)
+{
+	++tAllocs;
+	if (void *p = std::malloc(n ? n : 1))
+		return p;
+	throw std::bad_alloc();
+}
+void operator delete(void *p) noexcept
+{
+	std::free(p);
+}
+void operator delete(void *p, std::size_t) noexcept
+{
+	std::free(p);
+}
 
 namespace {
 
@@ -25,7 +49,9 @@ struct Capture {
 	uint64_t firstNs = 0, lastNs = 0;
 	uint32_t firstSeq = 0, lastSeq = 0;
 	bool increasing = true;
-	bool recent = true; // every capture time before the moment next() returned, within 1 s
+	bool future = false;   // a capture time after the moment next() returned it
+	uint64_t maxAgeNs = 0; // the oldest frame next() returned, by its capture time
+	long nextAllocs = 0, releaseAllocs = 0;
 	int yMin = 255, yMax = 0;
 	int bar[8][3] = {}; // Y, U, V at the centre of each eighth of the middle row (last frame)
 };
@@ -36,7 +62,9 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 	for (int i = 0; i < n; ++i) {
 		Frame f;
 		std::string err;
+		const long a0 = tAllocs;
 		const SourceEvent e = src.next(2000, &f, &err);
+		r.nextAllocs += tAllocs - a0;
 		EXPECT_EQ(e, SourceEvent::kFrame) << err;
 		if (e != SourceEvent::kFrame)
 			break;
@@ -44,9 +72,11 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 		EXPECT_EQ(f.format, PixelFormat::kYuyv);
 		EXPECT_EQ(f.width, got.width);
 		EXPECT_EQ(f.height, got.height);
-		EXPECT_GE(f.stride[0], 2 * f.width);
-		if (f.captureNs > now || f.captureNs + 1000 * kMs < now)
-			r.recent = false;
+		EXPECT_EQ(f.stride[0], got.stride);
+		if (f.captureNs > now)
+			r.future = true;
+		else
+			r.maxAgeNs = std::max(r.maxAgeNs, now - f.captureNs);
 		if (r.frames > 0 && (f.captureNs <= r.lastNs || f.sequence <= r.lastSeq))
 			r.increasing = false;
 		if (r.frames == 0) {
@@ -68,7 +98,9 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 			r.bar[b][1] = row[2 * x + 1];
 			r.bar[b][2] = row[2 * x + 3];
 		}
+		const long a1 = tAllocs;
 		src.release(f);
+		r.releaseAllocs += tAllocs - a1;
 		++r.frames;
 	}
 	return r;
@@ -104,6 +136,8 @@ TEST(LibcameraVm, CapturesFromVimc)
 	EXPECT_GT(got.height, 0);
 	EXPECT_LE(std::abs(got.width - 640), 8);
 	EXPECT_EQ(got.height, 480);
+	EXPECT_EQ(got.stride, 2 * got.width); // YUYV converted from RGB
+	EXPECT_GE(got.wireBytes, uint32_t(3 * got.width * got.height)) << "packed RGB from vimc";
 	EXPECT_EQ(src->pollFd() >= 0, true);
 
 	ASSERT_TRUE(src->start(&err)) << err;
@@ -112,7 +146,11 @@ TEST(LibcameraVm, CapturesFromVimc)
 	const Capture r = capture(*src, got, 60);
 	ASSERT_EQ(r.frames, 60);
 	EXPECT_TRUE(r.increasing);
-	EXPECT_TRUE(r.recent);
+	EXPECT_FALSE(r.future) << "capture times are CLOCK_MONOTONIC, before their delivery";
+	// Four requests at ~20 fps: a frame waits at most a few periods (more if the host stalls
+	// the VM, hence the wide bound).
+	EXPECT_LT(r.maxAgeNs, 2000 * kMs);
+	std::printf("oldest frame delivered %.1f ms after its capture\n", double(r.maxAgeNs) / 1e6);
 	const double fps = (r.frames - 1) / (double(r.lastNs - r.firstNs) / 1e9);
 	std::printf(
 	    "60 frames at %.1f fps, sequence %u..%u, gaps %llu, luma %d..%d on the middle row\n",
@@ -128,6 +166,11 @@ TEST(LibcameraVm, CapturesFromVimc)
 	EXPECT_GE(r.yMin, 16);
 	EXPECT_LE(r.yMax, 235);
 	EXPECT_EQ(src->exposureState(), ExposureState::kNotAdjustable);
+	// next() (waiting, taking the request over, converting) allocates nothing; release()
+	// requeues the request, and what libcamera allocates inside queueRequest() is its own.
+	std::printf("allocations on the caller's thread per frame: next() %.2f, release() %.2f\n",
+		    double(r.nextAllocs) / r.frames, double(r.releaseAllocs) / r.frames);
+	EXPECT_EQ(r.nextAllocs, 0);
 	// Its default pattern is 75% colour bars: white, yellow, cyan, green, magenta, red, blue,
 	// black, softened by vimc's debayering. White and black come through exactly (BT.601
 	// limited range: Y 180 and 16, no chroma); in the coloured bars red and blue show on the
@@ -153,6 +196,34 @@ TEST(LibcameraVm, CapturesFromVimc)
 	ASSERT_TRUE(src->start(&err)) << err;
 	const Capture again = capture(*src, got, 10);
 	EXPECT_EQ(again.frames, 10);
+
+	// Frames held, none released: every request completes once, pollFd() is readable exactly
+	// while completed frames wait, and then next() times out.
+	std::vector<Frame> held;
+	for (;;) {
+		Frame h;
+		const SourceEvent e = src->next(1500, &h, &err);
+		if (e != SourceEvent::kFrame) {
+			EXPECT_EQ(e, SourceEvent::kTimeout) << err;
+			break;
+		}
+		held.push_back(h);
+		ASSERT_LE(held.size(), 64u);
+		if (held.size() == 1)
+			usleep(1000 * 1000); // the rest complete meanwhile
+		pollfd q{src->pollFd(), POLLIN, 0};
+		const int ready = poll(&q, 1, 0);
+		// Readable now unless this was the last request.
+		if (ready == 0) {
+			EXPECT_EQ(src->next(0, &h, &err), SourceEvent::kTimeout);
+			break;
+		}
+	}
+	std::printf("requests in flight: %zu\n", held.size());
+	EXPECT_GE(held.size(), 4u);
+	for (const Frame &h : held)
+		src->release(h);
+	EXPECT_EQ(capture(*src, got, 5).frames, 5);
 	src->stop();
 }
 
