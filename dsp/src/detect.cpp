@@ -186,6 +186,8 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 		out->status = kDetectBadInput;
 		return out->status;
 	}
+	if (background_.ready())
+		(void)background_.compensate(frame);
 	uint32_t status = classifyStage(frame);
 	for (int32_t c = 0; c < numClasses_; c++) {
 		morphologyStage(c);

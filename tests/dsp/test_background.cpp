@@ -1,6 +1,7 @@
 // Background model: means, tolerances, shadows versus markers, every pixel format,
 // the caller-owned memory contract and the failure modes.
 #include "dsp/background.hpp"
+#include "dsp/classify.hpp"
 #include "yuv_frames.hpp"
 
 #include <gtest/gtest.h>
@@ -27,8 +28,8 @@ constexpr PixelFormat kFormats[] = {PixelFormat::kYuyv, PixelFormat::kUyvy, Pixe
 				    PixelFormat::kNv21, PixelFormat::kI420, PixelFormat::kI422};
 
 TEST(Background, BytesFormula) {
-	EXPECT_EQ(backgroundBytes(640, 480), size_t{16} * 640 * 480);
-	EXPECT_EQ(backgroundBytes(1, 1), 16u);
+	EXPECT_EQ(backgroundBytes(640, 480), size_t{20} * 640 * 480);
+	EXPECT_EQ(backgroundBytes(1, 1), 24u);  // 20 rounded up to 8
 	EXPECT_EQ(backgroundBytes(0, 10), 0u);
 	EXPECT_EQ(backgroundBytes(-3, 10), 0u);
 }
@@ -166,6 +167,96 @@ TEST(Background, ShadowsStayBackgroundMarkersDoNot) {
 	EXPECT_TRUE(m.isForeground(1, 1, 190, 40, 140));
 	// Even a weakly coloured object at the wall's luma.
 	EXPECT_TRUE(m.isForeground(1, 1, 160, 140, 140));
+}
+
+// A backdrop of grey wall and three marker-coloured patches, the camera's R', G', B' gains
+// then drifting (auto exposure and white balance): with a tight tolerance every backdrop
+// pixel turns foreground; compensate() finds the gains and drops them all again, while an
+// object in front stays foreground.
+Logical gained(const Logical &l, double gr, double gg, double gb) {
+	Logical o = l;
+	for (int32_t r = 0; r < l.h; ++r)
+		for (int32_t c = 0; c < l.w; ++c) {
+			const int ys = l.ch == l.h ? 0 : 1;
+			const double y = l.Y(c, r) - 16.0, u = l.U(c, r, ys) - 128.0, v = l.V(c, r, ys) - 128.0;
+			const double R = (1.164 * y + 1.596 * v) * gr, G = (1.164 * y - 0.391 * u - 0.813 * v) * gg,
+				     B = (1.164 * y + 2.018 * u) * gb;
+			const auto q = [](double x) { return uint8_t(x < 0 ? 0 : x > 255 ? 255 : x + 0.5); };
+			o.y[size_t(r * l.w + c)] = q(16 + 0.257 * R + 0.504 * G + 0.098 * B);
+			if (c % 2 == 0 && (ys == 0 || r % 2 == 0)) {
+				const size_t k = size_t(r >> ys) * size_t(l.cw) + size_t(c >> 1);
+				o.u[k] = q(128 - 0.148 * R - 0.291 * G + 0.439 * B);
+				o.v[k] = q(128 + 0.439 * R - 0.368 * G - 0.071 * B);
+			}
+		}
+	return o;
+}
+
+TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
+	const int32_t w = 160, h = 120;  // 300 gain samples at kGainSampleStep 8
+	std::mt19937 rng(17);
+	Logical scene = uniform(w, h, true, 120, 126, 130);
+	const uint8_t paint[3][3] = {{160, 155, 100}, {150, 150, 185}, {190, 80, 140}};  // sky, pink, cream
+	for (int32_t r = 0; r < h; ++r)
+		for (int32_t c = 0; c < w; ++c) {
+			const int k = c < 50 ? 0 : c < 100 ? 1 : 2;
+			if (r < 60 && (c % 50) < 40) {
+				scene.y[size_t(r * w + c)] = paint[k][0];
+				scene.u[size_t((r >> 1) * scene.cw + (c >> 1))] = paint[k][1];
+				scene.v[size_t((r >> 1) * scene.cw + (c >> 1))] = paint[k][2];
+			}
+		}
+	BackgroundConfig cfg;
+	cfg.threshold = 4;
+	Mem mem(backgroundBytes(w, h));
+	BackgroundModel m;
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
+	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view));
+	ASSERT_TRUE(m.finish());
+	// The learned scene itself: unit gains, nothing changes.
+	const Frame same = pack(scene, PixelFormat::kI420, 0, rng);
+	EXPECT_FALSE(m.compensate(same.view));
+	EXPECT_EQ(m.gainQ8(0), 256);
+	// Exposure +8 %, red up and blue down by a further 3 %, and a dark object in front.
+	Logical drift = gained(scene, 1.08 * 1.03, 1.08, 1.08 / 1.03);
+	const auto inObject = [](int32_t c, int32_t r) { return r >= 76 && r < 100 && c >= 20 && c < 76; };
+	for (int32_t r = 0; r < h; ++r)
+		for (int32_t c = 0; c < w; ++c)
+			if (inObject(c, r))
+				drift.y[size_t(r * w + c)] = 40;
+	const Frame fr = pack(drift, PixelFormat::kI420, 0, rng);
+	const auto count = [&](bool object) {
+		int n = 0;
+		for (int32_t r = 0; r < h; r += 2)
+			for (int32_t c = 0; c < w; c += 2) {
+				if (inObject(c, r) != object)
+					continue;
+				const Yuv8 p = sampleYuv(fr.view, c, r);
+				n += m.isForeground(c, r, p.y, p.u, p.v);
+			}
+		return n;
+	};
+	EXPECT_GT(count(false), 1500);  // of 4464 backdrop samples
+	EXPECT_TRUE(m.compensate(fr.view));
+	EXPECT_NEAR(m.gainQ8(0), 256 * 1.08 * 1.03, 3);
+	EXPECT_NEAR(m.gainQ8(1), 256 * 1.08, 3);
+	EXPECT_NEAR(m.gainQ8(2), 256 * 1.08 / 1.03, 3);
+	EXPECT_EQ(count(false), 0);
+	EXPECT_EQ(count(true), 12 * 28);  // every object sample still foreground
+	// Back to the learned gains: the model is exactly the learned one again.
+	EXPECT_TRUE(m.compensate(same.view));
+	EXPECT_EQ(m.gainQ8(2), 256);
+	for (int32_t r = 0; r < h; ++r)
+		for (int32_t c = 0; c < w; ++c) {
+			const Yuv8 p = sampleYuv(same.view, c, r);
+			ASSERT_FALSE(m.isForeground(c, r, p.y, p.u, p.v)) << c << "," << r;
+		}
+	// Off by configuration: nothing is followed.
+	cfg.trackGain = false;
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
+	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view));
+	ASSERT_TRUE(m.finish());
+	EXPECT_FALSE(m.compensate(fr.view));
 }
 
 TEST(Background, AccumulateRejectsMismatchAndOverflow) {

@@ -21,8 +21,19 @@
 // Chroma is stored per pixel (the subsampled chroma sample of that pixel), so the
 // model works for every PixelFormat of image.hpp.
 //
-// Memory (caller-owned, 8-byte aligned): backgroundBytes(w, h) = 16 * w * h bytes:
-//   4 * w * h  the model, BackgroundPixel {y, u, v, tol} per pixel
+// Exposure and white balance (compensate(), when BackgroundConfig::trackGain): webcams'
+// auto exposure and auto white balance hunt, which scales each of R', G', B' (gamma
+// encoded) of every pixel by a common gain; a saturated backdrop then drifts from its
+// stored colour by more than the tolerance, and a backdrop region of a marker's colour
+// turns into a ghost marker. Per frame, the three gains are the medians, over a sparse
+// grid of pixels, of frame R' / stored R' (and G', B'; ratios outside 0.75..1.25 are the
+// actor or a shadow and ignored), and the stored means are replaced by the learned means
+// with those gains applied. At unit gains the model is exactly the learned one.
+//
+// Memory (caller-owned, 8-byte aligned): backgroundBytes(w, h) = 20 * w * h bytes rounded
+// up to a multiple of 8:
+//   4 * w * h  the model, BackgroundPixel {y, u, v, tol} per pixel (what the test reads)
+//   4 * w * h  the learned model at unit gains, BackgroundPixel per pixel
 //   12 * w * h the accumulators, {sumY, sumU, sumV: uint16; minY, maxY, minU, maxU,
 //              minV, maxV: uint8} per pixel (at most kMaxBackgroundFrames frames)
 #include <cstddef>
@@ -40,7 +51,17 @@ struct BackgroundConfig {
 	// Tolerance per unit of learning spread, q4_4 (16 = 1.0); 0..255. The spread is a
 	// range (max - min over the frames), already about 4 sigma of the sensor noise.
 	int32_t noiseGainQ4 = 16;
+	// Follow the camera's exposure and white balance gains per frame (compensate()).
+	bool trackGain = true;
 };
+
+// Grid step (pixels, both axes) of the samples that estimate the gains: 4800 samples at 640x480.
+inline constexpr int32_t kGainSampleStep = 8;
+// Gains are q8 (256 = 1.0), estimated within kGainMinQ8 .. kGainMaxQ8 (0.75 .. 1.25).
+inline constexpr int32_t kGainMinQ8 = 192;
+inline constexpr int32_t kGainMaxQ8 = 320;
+// A channel's gain needs this many samples in range (with a stored value >= 32), else 1.0.
+inline constexpr int32_t kGainMinSamples = 64;
 
 struct BackgroundPixel {
 	uint8_t y = 0;
@@ -50,7 +71,7 @@ struct BackgroundPixel {
 };
 
 [[nodiscard]] constexpr size_t backgroundBytes(int32_t width, int32_t height) {
-	return width > 0 && height > 0 ? size_t{16} * size_t(width) * size_t(height) : 0;
+	return width > 0 && height > 0 ? (size_t{20} * size_t(width) * size_t(height) + 7) & ~size_t{7} : 0;
 }
 
 // Scaling and overflow: |dY|, |dU|, |dV| <= 255 and lumaWeightQ8 <= 256, so
@@ -77,6 +98,13 @@ public:
 	[[nodiscard]] bool accumulate(const ImageView &frame);
 	// Computes the means and tolerances from the frames so far. False if none.
 	[[nodiscard]] bool finish();
+	// With config().trackGain and a finished model: estimates the R', G', B' gains of
+	// frame against the learned model and applies them to the stored means (header
+	// comment). Returns whether the model changed. Same size and format rules as
+	// accumulate(); allocates nothing.
+	bool compensate(const ImageView &frame);
+	// The gains compensate() applied last, q8 (256 = 1.0): R', G', B'.
+	[[nodiscard]] int32_t gainQ8(int32_t channel) const { return gainQ8_[channel]; }
 
 	[[nodiscard]] bool ready() const { return ready_; }
 	[[nodiscard]] int32_t frames() const { return frames_; }
@@ -99,8 +127,12 @@ public:
 	}
 
 private:
+	void applyGains();
+
 	BackgroundPixel *model_ = nullptr;
+	BackgroundPixel *base_ = nullptr;  // learned model at unit gains
 	uint8_t *acc_ = nullptr;  // 12 bytes per pixel, layout above
+	int32_t gainQ8_[3] = {256, 256, 256};
 	int32_t width_ = 0;
 	int32_t height_ = 0;
 	int32_t frames_ = 0;

@@ -65,9 +65,9 @@ struct DetectConfig {
 //                 + L rounded up to a multiple of 8          labeller (shared by the classes)
 //                 + 12 * kRimMaxPoints                       rim outline points (12288, rim.hpp)
 //                 + (chromaMap ? 0 : M)                      M = sizeof(ChromaClassMap) rounded up to 8
-//                 + (useBackground ? backgroundBytes(width, height) : 0)   (16 * w * h)
+//                 + (useBackground ? backgroundBytes(width, height) : 0)   (20 * w * h)
 // e.g. 640x480, 3 classes, background on, default capacities, a shared map:
-//   8 + T + 4 * 38400 + 155144 + 12288 + 4915200 = 5236240 + T bytes (T is about 10.3 KB).
+//   8 + T + 4 * 38400 + 155144 + 12288 + 6144000 = 6465040 + T bytes (T is about 10.3 KB).
 // Returns 0 for an invalid config (see Detector::init).
 [[nodiscard]] size_t detectorBytes(const DetectConfig &config);
 

@@ -31,6 +31,7 @@ struct TakeConfig {
 	int bgThreshold = 20;	    // base tolerance, distance units 0..255
 	double bgLumaWeight = 0.25; // weight of |dY| against |dU| + |dV|
 	double bgNoiseGain = 2.0;   // tolerance added per unit of learning spread
+	bool bgTrackGain = true;    // follow exposure and white balance gains per frame (background.hpp)
 	int bgFrames = 0;	    // 0 = every frame of *_bg.y4m (at most 255)
 	// [detect]
 	bool fullRange = false; // yuv_range = full | limited
