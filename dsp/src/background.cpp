@@ -61,7 +61,8 @@ bool BackgroundModel::init(uint8_t *mem, size_t bytes, int32_t width, int32_t he
 	if (bytes < backgroundBytes(width, height))
 		return false;
 	if (config.lumaWeightQ8 < 0 || config.lumaWeightQ8 > 256 || config.threshold < 0 ||
-	    config.threshold > 255 || config.noiseGainQ4 < 0 || config.noiseGainQ4 > 255)
+	    config.threshold > 255 || config.noiseGainQ4 < 0 || config.noiseGainQ4 > 255 ||
+	    config.markerThreshold < 0 || config.markerThreshold > 255)
 		return false;
 	const size_t n = size_t(width) * size_t(height);
 	model_ = reinterpret_cast<BackgroundPixel *>(mem);
@@ -121,6 +122,7 @@ bool BackgroundModel::finish() {
 		model_[i] = base_[i];
 	}
 	gainQ8_[0] = gainQ8_[1] = gainQ8_[2] = 256;
+	++generation_;
 	ready_ = true;
 	return true;
 }

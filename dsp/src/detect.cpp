@@ -79,6 +79,7 @@ size_t detectorBytes(const DetectConfig &config)
 bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 {
 	ready_ = false;
+	tightGeneration_ = 0;
 	background_ = BackgroundModel{};
 	const size_t need = detectorBytes(config);
 	if (need == 0 || mem == nullptr || bytes < need)
@@ -186,8 +187,13 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 		out->status = kDetectBadInput;
 		return out->status;
 	}
-	if (background_.ready())
+	if (background_.ready()) {
+		if (background_.generation() != tightGeneration_) {
+			tightenMarkerColoured();
+			tightGeneration_ = background_.generation();
+		}
 		(void)background_.compensate(frame);
+	}
 	uint32_t status = classifyStage(frame);
 	for (int32_t c = 0; c < numClasses_; c++) {
 		morphologyStage(c);
@@ -198,6 +204,27 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 	out->numClasses = uint8_t(numClasses_);
 	out->status = status;
 	return status;
+}
+
+// Where the learned scene has a marker class's colour, the tolerance drops by
+// threshold - markerThreshold (the learned noise allowance stays): there a marker is told
+// from the backdrop by small differences, and compensate() keeps the backdrop itself
+// steady. Once per learned model: one HSV conversion per pixel.
+void Detector::tightenMarkerColoured()
+{
+	const BackgroundConfig &bc = background_.config();
+	if (bc.markerThreshold >= bc.threshold)
+		return;
+	const int32_t drop = bc.threshold - bc.markerThreshold;
+	for (int32_t r = 0; r < config_.height; ++r) {
+		const BackgroundPixel *row = background_.learnedRow(r);
+		for (int32_t c = 0; c < config_.width; ++c) {
+			const BackgroundPixel &p = row[c];
+			if (classBits(*table_, hsvFromYuv(p.y, p.u, p.v, table_->range)) == 0)
+				continue;
+			background_.setTolerance(c, r, static_cast<uint8_t>(p.tol > drop ? p.tol - drop : 0));
+		}
+	}
 }
 
 // Per kept outline point, the pixel 3 px outside its edge (1 px out is often the ball's own

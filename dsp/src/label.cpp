@@ -16,10 +16,30 @@ namespace {
 constexpr uint32_t kNoLabel = 0xFFFFFFFFu;
 constexpr int32_t kMaxSide = 32767;  // bounding boxes are int16
 
-// (a) ranks before (b): larger area, then lower y0, then lower x0, then raster
-// order of the first pixel (the root label is the first-created one).
+// Ball-like area (label.hpp): min(area, kDiscQ7 * t^2 / 2^7) with t = area / long bbox
+// side, the component's mean thickness across its length. A disc of diameter D has
+// t = pi D / 4 and area pi D^2 / 4 = (4 / pi) t^2, so the bound 2 * 4 / pi (twice that: a
+// ball half hidden behind a limb keeps its whole area) never cuts a disc; a stroke of width
+// w keeps about 2.5 w^2 whatever its length.
+// Scaling and overflow: tQ8 = (area << 8) / side <= side << 8 < 2^23 (area <= side^2),
+// tQ8^2 * 326 < 2^55; area < 2^30.
+constexpr int64_t kDiscQ7 = 326;  // round(2 * 4 / pi * 2^7)
+uint32_t ballArea(const LabelStats &s)
+{
+	const int64_t w = int64_t{s.x1} - s.x0 + 1, h = int64_t{s.y1} - s.y0 + 1;
+	const int64_t side = w > h ? w : h;
+	const int64_t tQ8 = (int64_t{s.area} << 8) / side;
+	const int64_t cap = (tQ8 * tQ8 * kDiscQ7) >> (16 + 7);
+	return cap < s.area ? static_cast<uint32_t>(cap) : s.area;
+}
+
+// (a) ranks before (b): larger ball-like area, then larger area, then lower y0, then
+// lower x0, then raster order of the first pixel (the root label is the first-created one).
 bool ranksBefore(const LabelStats &a, uint32_t la, const LabelStats &b, uint32_t lb)
 {
+	const uint32_t ka = ballArea(a), kb = ballArea(b);
+	if (ka != kb)
+		return ka > kb;
 	if (a.area != b.area)
 		return a.area > b.area;
 	if (a.y0 != b.y0)

@@ -142,9 +142,17 @@ void checkAgainstFloodFill(Harness &h, const BitPlane &p)
 		EXPECT_EQ(got[i].y1, ref[i].y1);
 	}
 
-	// Two largest: area desc, then (y0, x0), then raster order.
+	// Two largest by ball-like area (label.hpp: min(area, 326 * t^2 / 2^7), t = area / longer
+	// side, in q8 and truncated), then area desc, then (y0, x0), then raster order.
+	const auto ball = [](const Comp &c) {
+		const int64_t side = std::max<int64_t>(c.x1 - c.x0 + 1, c.y1 - c.y0 + 1);
+		const int64_t t = (int64_t{c.area} << 8) / side;
+		return std::min<int64_t>(c.area, (t * t * 326) >> 23);
+	};
 	std::vector<Comp> sorted = ref;
-	std::stable_sort(sorted.begin(), sorted.end(), [](const Comp &a, const Comp &b) {
+	std::stable_sort(sorted.begin(), sorted.end(), [&](const Comp &a, const Comp &b) {
+		if (ball(a) != ball(b))
+			return ball(a) > ball(b);
 		if (a.area != b.area)
 			return a.area > b.area;
 		if (a.y0 != b.y0)
@@ -253,6 +261,32 @@ TEST(Label, EmptyAndFullPlanes)
 			EXPECT_TRUE(hs.canariesIntact());
 		}
 	}
+}
+
+// A long thin stroke (the mixed pixels along a sleeve in front of a backdrop of a marker's
+// colour) has more pixels than a ball but is not one: the ball and the smaller ball rank first.
+TEST(Label, StrokesRankAfterBalls)
+{
+	const int32_t w = 96, h = 40;
+	Harness hs(cfgFor(w, h));
+	Plane pl(w, h);
+	for (int32_t x = 2; x < 92; x++)  // 90 x 3 stroke: 270 px
+		for (int32_t y = 2; y < 5; y++)
+			pl.set(x, y);
+	for (int32_t y = 0; y < h; y++)  // discs of radius 7 (149 px) and 5
+		for (int32_t x = 0; x < w; x++) {
+			if ((x - 20) * (x - 20) + (y - 20) * (y - 20) <= 49)
+				pl.set(x, y);
+			if ((x - 60) * (x - 60) + (y - 25) * (y - 25) <= 25)
+				pl.set(x, y);
+		}
+	checkAgainstFloodFill(hs, pl.p);
+	ClassBlobs out;
+	ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+	EXPECT_EQ(out.components, 3u);
+	ASSERT_EQ(out.count, 2);
+	EXPECT_EQ(out.blob[0].x0, 13);
+	EXPECT_EQ(out.blob[1].x0, 55);
 }
 
 TEST(Label, BlobsTouchingEveryBorder)

@@ -53,6 +53,11 @@ struct BackgroundConfig {
 	int32_t noiseGainQ4 = 16;
 	// Follow the camera's exposure and white balance gains per frame (compensate()).
 	bool trackGain = true;
+	// Base tolerance where the stored scene itself has a marker's colour (Detector applies
+	// it through setTolerance(); 0..255): a ball in front of a backdrop region of nearly its
+	// own colour differs from it mostly by its shading, which the luma-weighted distance
+	// sees only faintly. Used when below threshold.
+	int32_t markerThreshold = 12;
 };
 
 // Grid step (pixels, both axes) of the samples that estimate the gains: 4800 samples at 640x480.
@@ -103,6 +108,18 @@ public:
 	// comment). Returns whether the model changed. Same size and format rules as
 	// accumulate(); allocates nothing.
 	bool compensate(const ImageView &frame);
+	// Sets pixel (col, row)'s tolerance (learned and current model); valid when ready().
+	void setTolerance(int32_t col, int32_t rowIndex, uint8_t tol) {
+		const int64_t i = int64_t{rowIndex} * width_ + col;
+		base_[i].tol = tol;
+		model_[i].tol = tol;
+	}
+	// The learned model row y at unit gains (width() entries); valid only when ready().
+	[[nodiscard]] const BackgroundPixel *learnedRow(int32_t y) const {
+		return base_ + int64_t{y} * width_;
+	}
+	// Counts finish() calls: a user of the model sees when it was re-learned.
+	[[nodiscard]] uint32_t generation() const { return generation_; }
 	// The gains compensate() applied last, q8 (256 = 1.0): R', G', B'.
 	[[nodiscard]] int32_t gainQ8(int32_t channel) const { return gainQ8_[channel]; }
 
@@ -133,6 +150,7 @@ private:
 	BackgroundPixel *base_ = nullptr;  // learned model at unit gains
 	uint8_t *acc_ = nullptr;  // 12 bytes per pixel, layout above
 	int32_t gainQ8_[3] = {256, 256, 256};
+	uint32_t generation_ = 0;
 	int32_t width_ = 0;
 	int32_t height_ = 0;
 	int32_t frames_ = 0;

@@ -116,6 +116,7 @@ public:
 
 private:
 	void markRimBackground(const ImageView &frame, DetectResult *out) const;
+	void tightenMarkerColoured();
 
 	DetectConfig config_{};
 	const ClassTableQ *table_ = nullptr;  // the copy inside the caller's memory
@@ -127,6 +128,7 @@ private:
 	RimPoint *rimPoints_ = nullptr;  // outline scratch, kRimMaxPoints
 	BackgroundModel background_{};
 	bool ready_ = false;
+	uint32_t tightGeneration_ = 0;  // background generation whose marker-coloured pixels are tightened
 };
 
 } // namespace mocapi::dsp

@@ -1,7 +1,7 @@
 #pragma once
 // 8-connected component labelling of a bit plane by union-find over runs,
-// keeping the two largest components (the paper's rule) with sub-pixel
-// centroids.
+// keeping the two largest ball-like components (the paper's rule of the two
+// largest, blind to thin strokes) with sub-pixel centroids.
 //
 // Algorithm: one raster pass. The runs (maximal horizontal stretches of set
 // pixels) of each row are read straight from the bit words with count-trailing-
@@ -14,8 +14,12 @@
 // the roots at the end; only two rows of runs are kept.
 //
 // Output per plane (ClassBlobs below): components with area >= minArea
-// are counted in `components`; the two largest are kept, largest first, ties
-// broken by lower (y0, x0) and then by raster order of the first pixel.
+// are counted in `components`; the two with the largest ball-like area are kept,
+// first the larger: min(area, 2.55 t^2) with t = area / (longer bbox side), the mean
+// thickness. A disc keeps its area (its bound is twice its area), a thin stroke (the
+// mixed pixels along a dark sleeve in front of a marker-coloured backdrop, a coloured
+// edge) about 2.55 w^2 for width w whatever its length, so strokes do not push balls
+// out. Ties by larger area, then lower (y0, x0), then raster order of the first pixel.
 // Centroid: cxQ16 = round(sumX * 2^16 / area), same for y (pixel centres at
 // integer coordinates, see image.hpp).
 //

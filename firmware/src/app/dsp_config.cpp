@@ -107,6 +107,7 @@ bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelForm
 	d.background.lumaWeightQ8 = int32_t(std::lround(c.bgLumaWeight * 256));
 	d.background.noiseGainQ4 = int32_t(std::lround(c.bgNoiseGain * 16));
 	d.background.trackGain = c.bgTrackGain;
+	d.background.markerThreshold = c.bgMarkerThreshold;
 	d.openIterations = c.openIterations;
 	d.closeIterations = c.closeIterations;
 	d.minBlobArea = uint32_t(c.minAreaPx);

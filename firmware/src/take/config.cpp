@@ -49,6 +49,7 @@ const std::vector<SectionDef> &schema()
 		      {"luma_weight", Kind::kReal, 0, 1, false},
 		      {"noise_gain", Kind::kReal, 0, 15, false},
 		      {"track_gain", Kind::kInt, 0, 1, false},
+		      {"marker_threshold", Kind::kInt, 0, 255, false},
 		      {"frames", Kind::kInt, 0, 255, false}},
 		     false},
 		    {"detect",
@@ -282,6 +283,8 @@ void apply(TakeConfig *c, const std::string &sec, const std::string &key, const 
 		c->bgNoiseGain = t.a;
 	else if (k == "background.track_gain")
 		c->bgTrackGain = t.i != 0;
+	else if (k == "background.marker_threshold")
+		c->bgMarkerThreshold = int(t.i);
 	else if (k == "background.frames")
 		c->bgFrames = int(t.i);
 	else if (k == "detect.yuv_range")
