@@ -25,3 +25,5 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/dist/viewer.js ${CMAKE_CUR
   VERBATIM)
 add_custom_target(mocapi_viewer ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/dist/viewer.js)
 set(MOCAPI_VIEWER_NODE_MODULES ${_npm}/node_modules CACHE INTERNAL "")
+# The page beside the installed program: `mocapi bridge` finds it in ../share/mocapi/viewer.
+install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/dist/ DESTINATION share/mocapi/viewer)
