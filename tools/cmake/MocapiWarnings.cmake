@@ -8,3 +8,8 @@ target_compile_options(mocapi_warnings INTERFACE
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(arm|armv7|armhf)")
   target_compile_options(mocapi_warnings INTERFACE -Wno-psabi)
 endif()
+# Under ASan GCC 12 reports "may be used uninitialized" inside libstdc++ (std::regex's
+# std::function members) where no path leaves them so; the plain builds keep the error.
+if(MOCAPI_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(mocapi_warnings INTERFACE -Wno-error=maybe-uninitialized)
+endif()
