@@ -39,7 +39,10 @@ int xioctl(int fd, unsigned long request, void *arg)
 
 class Fd {
 public:
-	explicit Fd(const std::string &path, int flags = O_RDWR) : fd_(open(path.c_str(), flags | O_CLOEXEC)) {}
+	explicit Fd(const std::string &path, int flags = O_RDWR)
+	    : fd_(open(path.c_str(), flags | O_CLOEXEC))
+	{
+	}
 	~Fd()
 	{
 		if (fd_ >= 0)
@@ -106,7 +109,8 @@ std::map<std::string, std::vector<VividNode>> vividInstances()
 			continue;
 		if (std::string(reinterpret_cast<const char *>(cap.driver)) != "vivid")
 			continue;
-		const uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+		const uint32_t caps =
+		    (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
 		byBus[reinterpret_cast<const char *>(cap.bus_info)].push_back({node, caps});
 	}
 	return byBus;
@@ -145,8 +149,9 @@ bool timings640x480p60(int fd, v4l2_dv_timings *out)
 		if (xioctl(fd, VIDIOC_ENUM_DV_TIMINGS, &e) < 0)
 			return false;
 		const v4l2_bt_timings &bt = e.timings.bt;
-		const uint64_t total = uint64_t(bt.width + bt.hfrontporch + bt.hsync + bt.hbackporch) *
-				       (bt.height + bt.vfrontporch + bt.vsync + bt.vbackporch);
+		const uint64_t total =
+		    uint64_t(bt.width + bt.hfrontporch + bt.hsync + bt.hbackporch) *
+		    (bt.height + bt.vfrontporch + bt.vsync + bt.vbackporch);
 		// 60 Hz, within the 59.94 Hz variant: pixelclock / total in [59.9, 60.1].
 		if (bt.width == 640 && bt.height == 480 && !bt.interlaced && total &&
 		    bt.pixelclock * 10 >= total * 599 && bt.pixelclock * 10 <= total * 601) {
@@ -173,7 +178,8 @@ public:
 			b.index = i;
 			if (xioctl(fd, VIDIOC_QUERYBUF, &b) < 0)
 				return;
-			void *p = mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd, b.m.offset);
+			void *p = mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd,
+				       b.m.offset);
 			if (p == MAP_FAILED)
 				return;
 			maps_.push_back({static_cast<uint8_t *>(p), b.length});
@@ -221,14 +227,16 @@ void setupHdmi640x480(int fd, bool output, v4l2_format *fmt)
 		int index = 0;
 		ASSERT_EQ(xioctl(fd, VIDIOC_S_OUTPUT, &index), 0) << std::strerror(errno);
 		ASSERT_EQ(xioctl(fd, VIDIOC_ENUMOUTPUT, &out), 0) << std::strerror(errno);
-		EXPECT_NE(std::string(reinterpret_cast<const char *>(out.name)).find("HDMI"), std::string::npos)
-			<< "output 0 is " << out.name;
+		EXPECT_NE(std::string(reinterpret_cast<const char *>(out.name)).find("HDMI"),
+			  std::string::npos)
+		    << "output 0 is " << out.name;
 	} else {
 		int index = 0;
 		ASSERT_EQ(xioctl(fd, VIDIOC_S_INPUT, &index), 0) << std::strerror(errno);
 		ASSERT_EQ(xioctl(fd, VIDIOC_ENUMINPUT, &in), 0) << std::strerror(errno);
-		EXPECT_NE(std::string(reinterpret_cast<const char *>(in.name)).find("HDMI"), std::string::npos)
-			<< "input 0 is " << in.name;
+		EXPECT_NE(std::string(reinterpret_cast<const char *>(in.name)).find("HDMI"),
+			  std::string::npos)
+		    << "input 0 is " << in.name;
 	}
 	v4l2_dv_timings t{};
 	ASSERT_TRUE(timings640x480p60(fd, &t)) << "no 640x480p60 DV timings";
@@ -262,14 +270,19 @@ TEST(VmSmoke, TwoVividInstancesWithCaptureAndOutput)
 		ASSERT_NE(out, nullptr) << bus << " has no output node";
 		EXPECT_EQ(nodes.size(), 2u) << bus;
 		// The stand-in for udev's persistent links names the same nodes.
-		const std::string id = "/dev/v4l/by-id/" + bus.substr(bus.find(':') + 1) + "-video-index";
-		struct stat a{}, b{};
-		ASSERT_EQ(stat((id + "0").c_str(), &a), 0) << id << "0";
-		ASSERT_EQ(stat(cap->path.c_str(), &b), 0);
-		EXPECT_EQ(a.st_rdev, b.st_rdev) << id << "0 is not " << cap->path;
-		ASSERT_EQ(stat((id + "1").c_str(), &a), 0) << id << "1";
-		ASSERT_EQ(stat(out->path.c_str(), &b), 0);
-		EXPECT_EQ(a.st_rdev, b.st_rdev) << id << "1 is not " << out->path;
+		for (const std::string &id :
+		     {"/dev/v4l/by-id/" + bus.substr(bus.find(':') + 1) + "-video-index",
+		      "/dev/v4l/by-path/platform-" + bus.substr(bus.find(':') + 1) +
+			  "-video-index"}) {
+			struct stat a {
+			}, b{};
+			ASSERT_EQ(stat((id + "0").c_str(), &a), 0) << id << "0";
+			ASSERT_EQ(stat(cap->path.c_str(), &b), 0);
+			EXPECT_EQ(a.st_rdev, b.st_rdev) << id << "0 is not " << cap->path;
+			ASSERT_EQ(stat((id + "1").c_str(), &a), 0) << id << "1";
+			ASSERT_EQ(stat(out->path.c_str(), &b), 0);
+			EXPECT_EQ(a.st_rdev, b.st_rdev) << id << "1 is not " << out->path;
+		}
 		++n;
 	}
 	EXPECT_EQ(n, 2);
@@ -300,16 +313,18 @@ TEST(VmSmoke, VividStreamsFramesFromHdmi)
 	uint32_t lastSeq = 0;
 	uint64_t lastUs = 0;
 	for (int frame = 0; frame < 8; ++frame) {
-		ASSERT_TRUE(waitReadable(fd.get(), POLLIN, 5000)) << "no frame " << frame << " within 5 s";
+		ASSERT_TRUE(waitReadable(fd.get(), POLLIN, 5000))
+		    << "no frame " << frame << " within 5 s";
 		v4l2_buffer b{};
 		b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 		b.memory = V4L2_MEMORY_MMAP;
 		ASSERT_EQ(xioctl(fd.get(), VIDIOC_DQBUF, &b), 0) << std::strerror(errno);
 		EXPECT_EQ(b.bytesused, fmt.fmt.pix.sizeimage);
 		EXPECT_TRUE(b.flags & V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC);
-		const uint64_t us = uint64_t(b.timestamp.tv_sec) * 1000000u + uint64_t(b.timestamp.tv_usec);
-		// vivid derives sequence and timestamp from jiffies; a starved guest can get the same
-		// pair twice (README), never a smaller one.
+		const uint64_t us =
+		    uint64_t(b.timestamp.tv_sec) * 1000000u + uint64_t(b.timestamp.tv_usec);
+		// vivid derives sequence and timestamp from jiffies; a starved guest can get the
+		// same pair twice (README), never a smaller one.
 		if (frame > 0) {
 			EXPECT_GE(b.sequence, lastSeq);
 			EXPECT_GE(us, lastUs);
@@ -387,12 +402,14 @@ TEST(VmSmoke, VividHdmiOutputLoopsBackBitExact)
 			ob.bytesused = static_cast<uint32_t>(bytes);
 			ASSERT_EQ(xioctl(out.get(), VIDIOC_QBUF, &ob), 0) << std::strerror(errno);
 		}
-		ASSERT_TRUE(waitReadable(cap.get(), POLLIN, 5000)) << "no frame " << frame << " within 5 s";
+		ASSERT_TRUE(waitReadable(cap.get(), POLLIN, 5000))
+		    << "no frame " << frame << " within 5 s";
 		v4l2_buffer b{};
 		b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
 		b.memory = V4L2_MEMORY_MMAP;
 		ASSERT_EQ(xioctl(cap.get(), VIDIOC_DQBUF, &b), 0) << std::strerror(errno);
-		matched = b.bytesused == bytes && std::memcmp(capBufs.data(b.index), pattern.data(), bytes) == 0;
+		matched = b.bytesused == bytes &&
+			  std::memcmp(capBufs.data(b.index), pattern.data(), bytes) == 0;
 		ASSERT_EQ(xioctl(cap.get(), VIDIOC_QBUF, &b), 0) << std::strerror(errno);
 	}
 	EXPECT_TRUE(matched) << "no captured frame equal to the written one in 30 frames";
@@ -405,7 +422,8 @@ std::string gpioChipByLabel(const std::string &label, gpiochip_info *info)
 {
 	for (const std::string &node : devNodes("gpiochip")) {
 		Fd fd(node);
-		if (fd.ok() && xioctl(fd.get(), GPIO_GET_CHIPINFO_IOCTL, info) == 0 && label == info->label)
+		if (fd.ok() && xioctl(fd.get(), GPIO_GET_CHIPINFO_IOCTL, info) == 0 &&
+		    label == info->label)
 			return node;
 	}
 	return "";
@@ -451,7 +469,8 @@ TEST(VmSmoke, GpioSimLinesByNameDriveAndSense)
 		gpio_v2_line_values vals{};
 		vals.mask = 1;
 		vals.bits = static_cast<uint64_t>(v);
-		ASSERT_EQ(xioctl(req.fd, GPIO_V2_LINE_SET_VALUES_IOCTL, &vals), 0) << std::strerror(errno);
+		ASSERT_EQ(xioctl(req.fd, GPIO_V2_LINE_SET_VALUES_IOCTL, &vals), 0)
+		    << std::strerror(errno);
 		EXPECT_EQ(readFile(ledValue), std::to_string(v));
 	}
 	close(req.fd);
@@ -460,7 +479,8 @@ TEST(VmSmoke, GpioSimLinesByNameDriveAndSense)
 	gpio_v2_line_request in{};
 	in.offsets[0] = static_cast<uint32_t>(button);
 	in.num_lines = 1;
-	in.config.flags = GPIO_V2_LINE_FLAG_INPUT | GPIO_V2_LINE_FLAG_EDGE_RISING | GPIO_V2_LINE_FLAG_EDGE_FALLING;
+	in.config.flags = GPIO_V2_LINE_FLAG_INPUT | GPIO_V2_LINE_FLAG_EDGE_RISING |
+			  GPIO_V2_LINE_FLAG_EDGE_FALLING;
 	std::strcpy(in.consumer, "vm-smoke");
 	ASSERT_EQ(xioctl(chip.get(), GPIO_V2_GET_LINE_IOCTL, &in), 0) << std::strerror(errno);
 	const std::string pull = sim + "/sim_gpio" + std::to_string(button) + "/pull";
@@ -469,8 +489,9 @@ TEST(VmSmoke, GpioSimLinesByNameDriveAndSense)
 		ASSERT_TRUE(waitReadable(in.fd, POLLIN, 2000)) << "no edge after " << p;
 		gpio_v2_line_event ev{};
 		ASSERT_EQ(read(in.fd, &ev, sizeof ev), ssize_t(sizeof ev));
-		EXPECT_EQ(ev.id, std::string(p) == "pull-up" ? uint32_t(GPIO_V2_LINE_EVENT_RISING_EDGE)
-							       : uint32_t(GPIO_V2_LINE_EVENT_FALLING_EDGE));
+		EXPECT_EQ(ev.id, std::string(p) == "pull-up"
+				     ? uint32_t(GPIO_V2_LINE_EVENT_RISING_EDGE)
+				     : uint32_t(GPIO_V2_LINE_EVENT_FALLING_EDGE));
 		EXPECT_EQ(ev.offset, uint32_t(button));
 	}
 	close(in.fd);
@@ -482,7 +503,8 @@ TEST(VmSmoke, VimcMediaDeviceWithSensorsAndUdevStubs)
 	for (const std::string &node : devNodes("media")) {
 		Fd fd(node);
 		media_device_info info{};
-		if (!fd.ok() || xioctl(fd.get(), MEDIA_IOC_DEVICE_INFO, &info) < 0 || std::string(info.driver) != "vimc")
+		if (!fd.ok() || xioctl(fd.get(), MEDIA_IOC_DEVICE_INFO, &info) < 0 ||
+		    std::string(info.driver) != "vimc")
 			continue;
 		found = true;
 		std::vector<std::string> names;
@@ -495,10 +517,10 @@ TEST(VmSmoke, VimcMediaDeviceWithSensorsAndUdevStubs)
 		EXPECT_NE(std::find(names.begin(), names.end(), "Sensor A"), names.end());
 		EXPECT_NE(std::find(names.begin(), names.end(), "Raw Capture 0"), names.end());
 		// libcamera's enumerator skips devices udev has not initialised.
-		struct stat st{};
+		struct stat st {};
 		ASSERT_EQ(stat(node.c_str(), &st), 0);
-		const std::string db = "/run/udev/data/c" + std::to_string(major(st.st_rdev)) + ":" +
-				       std::to_string(minor(st.st_rdev));
+		const std::string db = "/run/udev/data/c" + std::to_string(major(st.st_rdev)) +
+				       ":" + std::to_string(minor(st.st_rdev));
 		EXPECT_EQ(access(db.c_str(), F_OK), 0) << db;
 	}
 	EXPECT_TRUE(found) << "no media device of driver vimc";

@@ -67,8 +67,9 @@ gpio_sim_up() {
 
 # What udev would have done: the persistent V4L2 paths, and the device database entries that
 # libcamera's enumerator waits for (empty files say "initialised"). All vivid instances hang
-# off one platform device, so their by-path names would collide: they get by-id names from the
-# instance instead (vivid-000-video-index0 is instance 0's capture node, index1 its output).
+# off one platform device, so udev's by-path names would collide: they get names from the
+# instance (its bus info platform:vivid-00N) instead, by-path/platform-vivid-00N-video-indexK and
+# by-id/vivid-00N-video-indexK (index0 is the instance's capture node, index1 its output).
 links() {
 	local v path id name c
 	rm -rf /dev/v4l
@@ -78,8 +79,10 @@ links() {
 		name=$(cat "$v/name")
 		case "$name" in
 		vivid-[0-9][0-9][0-9]-*)
-			mkdir -p /dev/v4l/by-id
-			ln -sfn "../../${v##*/}" "/dev/v4l/by-id/${name%%-vid-*}-video-index$(cat "$v/index")"
+			mkdir -p /dev/v4l/by-id /dev/v4l/by-path
+			id=${name%%-vid-*}-video-index$(cat "$v/index")
+			ln -sfn "../../${v##*/}" "/dev/v4l/by-id/$id"
+			ln -sfn "../../${v##*/}" "/dev/v4l/by-path/platform-$id"
 			continue
 			;;
 		esac
