@@ -273,6 +273,16 @@ if [ "$arch" = arm64 ]; then
 		log "arm64 root: ${#rclosure[@]} packages"
 		rm -rf "$root.new"
 		mkdir -p "$root.new"
+		# One apt-get for all missing downloads (each call loads the package cache anew).
+		missing=()
+		for spec in "${rclosure[@]}"; do
+			n=${spec%%=*} v=${spec#*=}
+			[ -s "$cache_root/debs/${n%%:*}_${v//:/%3a}_${n#*:}.deb" ] || missing+=("${n%%:*}=$v")
+		done
+		if [ ${#missing[@]} -gt 0 ]; then
+			(cd "$cache_root/debs" && apt-get "${apt_arm64[@]}" -qq download "${missing[@]}" >/dev/null) ||
+				die "download of the arm64 root's packages failed"
+		fi
 		for spec in "${rclosure[@]}"; do
 			dpkg-deb -x "$(fetch "$spec" "${apt_arm64[@]}")" "$root.new"
 		done
