@@ -72,7 +72,8 @@ function(mocapi_add_vm_test name)
   math(EXPR _ctest_timeout "${T_TIMEOUT} + 300")
   add_test(NAME ${name} COMMAND ${_vm} --timeout ${T_TIMEOUT} --bind ${PROJECT_SOURCE_DIR}
     --bind ${CMAKE_BINARY_DIR} -- ${_cmd} ${T_COMMAND})
-  set_tests_properties(${name} PROPERTIES LABELS "vm;${T_LABELS}" RUN_SERIAL TRUE
+  set(_labels vm ${T_LABELS})
+  set_tests_properties(${name} PROPERTIES LABELS "${_labels}" RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77 TIMEOUT ${_ctest_timeout})
 endfunction()
 
