@@ -115,8 +115,11 @@ TEST_F(Vivid, CamerasListsBothCaptureNodesWithTheirStableNames)
 		EXPECT_EQ(c.error, "");
 		EXPECT_EQ(c.driver, "vivid");
 		EXPECT_EQ(c.bus, "platform:vivid-00" + std::to_string(n));
-		ASSERT_EQ(c.stableNames.size(), 1u);
-		EXPECT_EQ(c.stableNames[0], captureNode(n));
+		// The VM names each node by path and by id (tools/vm/README.md); the by-path one
+		// must be among them.
+		ASSERT_GE(c.stableNames.size(), 1u);
+		EXPECT_NE(std::find(c.stableNames.begin(), c.stableNames.end(), captureNode(n)), c.stableNames.end())
+		    << "stable names of " << c.node << " lack " << captureNode(n);
 		ASSERT_GE(c.inputs.size(), 2u);
 		EXPECT_TRUE(c.inputs[0].dvTimings);
 		EXPECT_FALSE(c.inputs[1].dvTimings);
