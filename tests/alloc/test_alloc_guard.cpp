@@ -4,7 +4,8 @@
 // stereo frames through Pipeline::process (both detections and the tracker), and 300
 // pose packets through the wire outputs (encoder, UDP, serial, capture file) and the
 // packet.h decoder, and 110 live frame pairs (replay cameras, the capture hand-off, stereo
-// pairing, pipeline, packet, outputs, frames back to their sources) must make zero such
+// pairing, pipeline, packet, outputs with VMC, the BVH store, frames back to their sources)
+// must make zero such
 // calls. The counter itself is proven by deliberate allocations.
 //
 // The replacements forward to glibc's __libc_* entry points, so memory from any
@@ -31,6 +32,7 @@
 #include "hal/clock.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
+#include "take/bvh_writer.hpp"
 #include "take/convert.hpp"
 #include "tiny_take.hpp"
 #include "wire/outputs.hpp"
@@ -473,6 +475,22 @@ private:
 	mocapi::hal::FrameSource **src_;
 };
 
+// The daemon's BVH recording: each tracked pose into a store reserved beforehand.
+class PosesToBvh final : public mocapi::fw::PairObserver {
+public:
+	mocapi::fw::BvhWriter bvh;
+	bool onPair(const mocapi::hal::Frame &, const mocapi::hal::Frame &, bool,
+		    std::string *) override
+	{
+		return true;
+	}
+	void onPose(const PoseFrame &pose) override
+	{
+		if (bvh.frames() < bvh.capacity())
+			bvh.add(pose);
+	}
+};
+
 } // namespace
 
 TEST(AllocGuard, LivePathMakesNoAllocationPerFramePair)
@@ -512,16 +530,23 @@ TEST(AllocGuard, LivePathMakesNoAllocationPerFramePair)
 	wo.serial = std::string(name) + "@921600";
 	wo.udp = "127.0.0.1:" + std::to_string(rx.port());
 	wo.capturePath = dir + "/live.bin";
+	mocapi::hal::UdpReceiver vmcRx;
+	ASSERT_TRUE(vmcRx.open("127.0.0.1:0", &err)) << err;
+	wo.vmc = "127.0.0.1:" + std::to_string(vmcRx.port());
 	mocapi::wire::PoseOutputs out;
 	ASSERT_TRUE(out.open(wo, &err)) << err;
 	ToSources ret(src);
 	auto core = std::make_unique<mocapi::fw::LiveCore>();
 	core->init(s.pipeline.get(), &out, &ret, mocapi::fw::halfFramePeriodNs(30, 1), true);
+	PosesToBvh rec;
+	rec.bvh.reserve(130);
+	core->setObserver(&rec);
 	core->setState(mocapi::fw::LiveState::kTracking);
 	mocapi::fw::FrameHandoff<mocapi::hal::Frame> handoff[2];
 
 	// One frame pair: source -> hand-off -> core (pairing, pipeline, packet) -> back.
 	bool ok = true;
+	int vmcBundles = 0;
 	auto step = [&] {
 		for (int v = 0; v < 2; ++v) {
 			mocapi::hal::Frame f, d;
@@ -538,6 +563,9 @@ TEST(AllocGuard, LivePathMakesNoAllocationPerFramePair)
 				ok = false;
 		}
 		out.service(mocapi::hal::monotonicNs());
+		uint8_t b[mocapi::wire::kVmcBundleMax];
+		while (vmcRx.receive(b, sizeof(b), 0) > 0)
+			++vmcBundles;
 	};
 	for (int warm = 0; warm < 20; ++warm)
 		step();
@@ -559,6 +587,8 @@ TEST(AllocGuard, LivePathMakesNoAllocationPerFramePair)
 	EXPECT_EQ(core->total().pairs, 130u);
 	EXPECT_EQ(core->total().packets, 130u);
 	EXPECT_EQ(out.packets(), 130u);
+	EXPECT_EQ(rec.bvh.frames(), 130u);
+	EXPECT_GT(vmcBundles, 100) << "VMC bundles sent and received";
 	EXPECT_GE(seen, 110 * 3);
 	EXPECT_TRUE(out.finish(0, &err)) << err;
 	core.reset();

@@ -3,7 +3,8 @@
 // decoded with packet.h, then compared with `mocapi replay` of the same take. Also: the
 // background learned by `mocapi background`, systemd notification (READY, STATUS, WATCHDOG,
 // STOPPING on an abstract socket), a clean exit 0 on SIGTERM, and `mocapi record` giving a
-// take whose replay equals the original's.
+// take whose replay equals the original's, and the VMC bundles and BVH of a lossless run
+// equal `mocapi replay --vmc --bvh`'s.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -206,6 +207,55 @@ private:
 	static inline int serial_ = 0;
 };
 
+// The datagrams arriving on one local UDP port while it runs (VMC bundles).
+class BundleListener {
+public:
+	void open()
+	{
+		std::string err;
+		ASSERT_TRUE(udp_.open("127.0.0.1:0", &err)) << err;
+		thread_ = std::thread([this] {
+			uint8_t buf[4096];
+			int idleAfterStop = 0;
+			while (idleAfterStop < 20) {
+				const long n = udp_.receive(buf, sizeof(buf), 1);
+				if (n > 0)
+					bundles.emplace_back(reinterpret_cast<char *>(buf),
+							     size_t(n));
+				else if (stop_)
+					++idleAfterStop;
+			}
+		});
+	}
+	void close()
+	{
+		stop_ = true;
+		if (thread_.joinable())
+			thread_.join();
+	}
+	~BundleListener() { close(); }
+	std::string spec() const { return "127.0.0.1:" + std::to_string(udp_.port()); }
+
+	std::vector<std::string> bundles;
+
+private:
+	mocapi::hal::UdpReceiver udp_;
+	std::thread thread_;
+	std::atomic<bool> stop_{false};
+};
+
+// A VMC bundle without the value of its /VMC/Ext/T message (the pose time in seconds: the
+// take's clock in replay, CLOCK_MONOTONIC live). Empty when the message is missing.
+std::string withoutVmcTime(std::string b)
+{
+	static const std::string kT("/VMC/Ext/T\0\0,f\0\0", 16);
+	const size_t at = b.find(kT);
+	if (at == std::string::npos || at + kT.size() + 4 > b.size())
+		return {};
+	b.replace(at + kT.size(), 4, 4, '\0');
+	return b;
+}
+
 int countNotes(const std::vector<std::string> &notes, const std::string &prefix)
 {
 	int n = 0;
@@ -348,6 +398,43 @@ TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
 	EXPECT_NE(log.find("drops: busy L0 R0, no partner L0 R0, superseded L0 R0"),
 		  std::string::npos)
 	    << log;
+}
+
+TEST_F(LiveE2e, LosslessRunVmcAndBvhEqualReplay)
+{
+	// The reference: replay of the take to a VMC port and a BVH file.
+	BundleListener refVmc;
+	ASSERT_NO_FATAL_FAILURE(refVmc.open());
+	ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ + "' --no-progress --rate max --csv '" +
+		      dir_ + "/vmcref.csv' --vmc " + refVmc.spec() + " --bvh '" + dir_ +
+		      "/ref.bvh' >'" + dir_ + "/vmcref.out' 2>&1"),
+		  0)
+	    << slurp(dir_ + "/vmcref.out");
+	refVmc.close();
+
+	BundleListener liveVmc;
+	ASSERT_NO_FATAL_FAILURE(liveVmc.open());
+	writeConfig("vmc.conf", "[replay]\npace = max\n[output]\nudp = off\nvmc = " +
+				    liveVmc.spec() + "\nbvh = live.bvh\n");
+	const int rc =
+	    run("'" + kMocapi + "' run --config '" + dir_ + "/vmc.conf' 2>'" + dir_ + "/vmc.out'");
+	liveVmc.close();
+	const std::string log = slurp(dir_ + "/vmc.out");
+	ASSERT_EQ(rc, 0) << log;
+	EXPECT_NE(log.find("bvh: " + dir_ + "/live.bvh (48 frames)"), std::string::npos) << log;
+
+	// One bundle per frame; each equal to replay's byte for byte but for the pose time.
+	ASSERT_EQ(refVmc.bundles.size(), size_t(kFrames));
+	ASSERT_EQ(liveVmc.bundles.size(), size_t(kFrames)) << log;
+	for (size_t k = 0; k < size_t(kFrames); ++k) {
+		const std::string want = withoutVmcTime(refVmc.bundles[k]);
+		ASSERT_FALSE(want.empty()) << "bundle " << k;
+		EXPECT_EQ(withoutVmcTime(liveVmc.bundles[k]), want) << "bundle " << k;
+	}
+	// The BVH: the same file (its frame time comes from the timestamps' spacing).
+	const std::string refBvh = slurp(dir_ + "/ref.bvh");
+	ASSERT_NE(refBvh.find("Frames: 48\n"), std::string::npos);
+	EXPECT_EQ(slurp(dir_ + "/live.bvh"), refBvh);
 }
 
 TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)

@@ -49,6 +49,8 @@ TEST(RunConfig, DocumentedExampleParses)
 	EXPECT_EQ(c.controls.exposureUs, 8000);
 	EXPECT_EQ(c.controls.powerLine, CameraControls::PowerLine::k50Hz);
 	EXPECT_EQ(c.udp, "192.168.1.100:9763");
+	EXPECT_TRUE(c.vmc.empty());
+	EXPECT_EQ(c.bvhFrames, 18000u);
 	// The board names the GPIO lines.
 	EXPECT_TRUE(c.haveLed);
 	EXPECT_EQ(c.led.line, "GPIO17");
@@ -73,6 +75,9 @@ TEST(RunConfig, MinimalReplayConfigAndRelativePaths)
 	EXPECT_EQ(c.statusIntervalNs, 5'000'000'000u);
 	EXPECT_FALSE(c.haveLed);
 	EXPECT_TRUE(c.udp.empty());
+	EXPECT_TRUE(c.vmc.empty());
+	EXPECT_TRUE(c.bvh.empty());
+	EXPECT_EQ(c.bvhFrames, 18000u);
 }
 
 TEST(RunConfig, ReplayTakeFillsTheCamerasAndFiles)
@@ -136,6 +141,27 @@ TEST(RunConfig, BoardSuppliesDefaultsAndTheRunFileOverrides)
 	EXPECT_TRUE(c.serial.empty());
 	EXPECT_EQ(c.camera[0].kind, SourceKind::kReplay);
 	EXPECT_EQ(c.camera[0].file, "/t/left.y4m");
+}
+
+TEST(RunConfig, VmcAndBvhOutputs)
+{
+	RunConfig c;
+	std::string err;
+	ASSERT_TRUE(parseRunConfig(std::string(kMinimal) +
+				       "[output]\nvmc = 127.0.0.1:39539\nbvh = takes/last.bvh\n"
+				       "bvh_frames = 300\n",
+				   "/etc/mocapi/run.conf", &c, &err))
+	    << err;
+	EXPECT_EQ(c.vmc, "127.0.0.1:39539");
+	EXPECT_EQ(c.bvh, "/etc/mocapi/takes/last.bvh");
+	EXPECT_EQ(c.bvhFrames, 300u);
+	ASSERT_TRUE(parseRunConfig(std::string(kMinimal) + "[output]\nvmc = off\nbvh = off\n",
+				   "/etc/mocapi/run.conf", &c, &err))
+	    << err;
+	EXPECT_TRUE(c.vmc.empty());
+	EXPECT_TRUE(c.bvh.empty());
+	EXPECT_EQ(parseError(std::string(kMinimal) + "[output]\nbvh_frames = 0\n"),
+		  "/etc/mocapi/run.conf:12: [output] bvh_frames: frames 1..10000000 (got '0')");
 }
 
 TEST(RunConfig, BadInputNamesFileLineSectionAndKey)

@@ -214,15 +214,10 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	if (!outputs.finish(2'000'000'000u, err))
 		return 1;
 	if (!opt.bvhPath.empty()) {
-		BvhBody body;
-		body.leftSign = s.config.leftSign;
-		for (int i = 0; i < 3; ++i)
-			body.rest[i] = s.config.rest[i];
-		const dsp::Tracker &tr = s.pipeline->tracker();
-		for (int b = 0; b < 5; ++b)
-			body.boneMm[b] = tr.boneLearned(b) ? tr.boneLengthMmQ16(b) / 65536.0 : 0.0;
 		std::string text;
-		if (!bvh.write(body, &text) || !writeText(bvhTmp, text, err))
+		if (!bvh.write(bvhBody(s.config.leftSign, s.config.rest, s.pipeline->tracker()),
+			       &text) ||
+		    !writeText(bvhTmp, text, err))
 			return 1;
 	}
 

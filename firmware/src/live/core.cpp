@@ -173,6 +173,8 @@ bool LiveCore::onPair(const hal::Frame &l, const hal::Frame &r, uint64_t skewNs,
 		}
 	}
 	const uint64_t sent = hal::monotonicNs();
+	if (observer_)
+		observer_->onPose(pose_);
 	latency_.add(sent > t0 ? sent - t0 : 0);
 	for (CoreCounters *c : {&interval_, &total_}) {
 		++c->processed;

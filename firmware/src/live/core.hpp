@@ -33,6 +33,9 @@ public:
 	// learning: the pair went into the background, else through the pipeline.
 	[[nodiscard]] virtual bool onPair(const hal::Frame &left, const hal::Frame &right,
 					  bool learning, std::string *err) = 0;
+	// The pose of a tracked pair, after its packet went out (a BVH recording); the daemon's
+	// implementation allocates nothing.
+	virtual void onPose(const dsp::PoseFrame &pose) { (void)pose; }
 };
 
 // Capture-to-packet latency, 0.1 ms buckets up to 1 s (the last bucket holds the rest).

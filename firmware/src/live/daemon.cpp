@@ -22,6 +22,7 @@
 #include "live/replay_source.hpp"
 #include "live/run_config.hpp"
 #include "live/sources.hpp"
+#include "take/bvh_writer.hpp"
 #include "take/convert.hpp"
 #include "take/take.hpp"
 #include "take/y4m.hpp"
@@ -116,6 +117,18 @@ public:
 	{
 		Y4mPairWriter *w = learning ? background : take;
 		return !w || w->write(l, r, err);
+	}
+	// The BVH recording: its store is reserved at start-up; poses past it are counted.
+	BvhWriter *bvh = nullptr;
+	uint64_t bvhDropped = 0;
+	void onPose(const dsp::PoseFrame &pose) override
+	{
+		if (!bvh)
+			return;
+		if (bvh->frames() < bvh->capacity())
+			bvh->add(pose);
+		else
+			++bvhDropped;
 	}
 };
 
@@ -614,6 +627,10 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 		wo.udp = L.cfg.udp;
 		wo.udpBind = L.cfg.udpBind;
 		wo.serial = L.cfg.serial;
+		wo.vmc = L.cfg.vmc;
+		wo.vmcBody.leftSign = L.detect.leftSign;
+		for (int i = 0; i < 3; ++i)
+			wo.vmcBody.rest[i] = L.detect.rest[i];
 		if (!outputs.open(wo, err))
 			return 1;
 	}
@@ -641,6 +658,19 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 		if (!takeWriter.open(ty, tt, L.fmt[0], err))
 			return 1;
 		recorder.take = &takeWriter;
+	}
+
+	// The BVH recording (run and record): written through the output guard at the end.
+	RunOutputs bvhOuts;
+	std::string bvhTmp;
+	BvhWriter bvh;
+	if (cmd != Command::kBackground && !L.cfg.bvh.empty()) {
+		for (const std::string &in : {L.cfg.calibration, L.cfg.detection, L.cfg.path})
+			bvhOuts.protect(in);
+		if (!bvhOuts.add(L.cfg.bvh, &bvhTmp, err, "[output] bvh"))
+			return 1;
+		bvh.reserve(L.cfg.bvhFrames);
+		recorder.bvh = &bvh;
 	}
 
 	CaptureReturn ret(L.cap);
@@ -705,6 +735,23 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 	    log, "mocapi: total: %" PRIu64 " pairs, %" PRIu64 " processed, %" PRIu64 " packets\n",
 	    t.pairs, t.processed, t.packets);
 	std::fputs(outputs.summary().c_str(), log);
+
+	if (recorder.bvh) {
+		std::string text;
+		if (!bvh.write(bvhBody(L.detect.leftSign, L.detect.rest, L.pipeline->tracker()),
+			       &text)) {
+			printWarning(L.cfg.bvh + ": no poses tracked, not written");
+		} else {
+			if (!writeText(bvhTmp, text, err) || !bvhOuts.commit(err))
+				return 1;
+			std::fprintf(log, "mocapi: bvh: %s (%zu frames", L.cfg.bvh.c_str(),
+				     bvh.frames());
+			if (recorder.bvhDropped)
+				std::fprintf(log, "; %" PRIu64 " more past [output] bvh_frames",
+					     recorder.bvhDropped);
+			std::fputs(")\n", log);
+		}
+	}
 
 	const bool unfinished = core.state() == LiveState::kLearning;
 	bgSave.discard(); // a background still being learned is not saved

@@ -220,7 +220,7 @@ const std::map<std::string, std::set<std::string>> &schema()
 	    {"video", {"width", "height", "fps", "format"}},
 	    {"controls", {"exposure_us", "gain", "white_balance_k", "power_line", "extra"}},
 	    {"pairing", {"max_skew_ms"}},
-	    {"output", {"udp", "udp_bind", "serial"}},
+	    {"output", {"udp", "udp_bind", "serial", "vmc", "bvh", "bvh_frames"}},
 	};
 	return kSchema;
 }
@@ -425,6 +425,16 @@ bool parseRunConfig(const std::string &text, const std::string &file, RunConfig 
 		out->udpBind = it->value;
 	if (const Item *it = get("output", "serial"))
 		out->serial = it->value == "off" ? "" : it->value;
+	if (const Item *it = get("output", "vmc"))
+		out->vmc = it->value == "off" ? "" : it->value;
+	if (const Item *it = get("output", "bvh"))
+		out->bvh = it->value == "off" ? "" : resolve(file, it->value);
+	if (const Item *it = get("output", "bvh_frames")) {
+		long long v = 0;
+		if (!parseInt(it->value, 1, 10'000'000, &v))
+			return bad(*it, "frames 1..10000000");
+		out->bvhFrames = uint32_t(v);
+	}
 
 	// [replay]
 	std::string take;

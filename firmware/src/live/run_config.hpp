@@ -56,6 +56,9 @@ struct RunConfig {
 	uint64_t maxSkewNs = 0; // 0 = half a frame period
 	// [output]
 	std::string udp, udpBind, serial;
+	std::string vmc;	    // HOST:PORT of a VMC receiver ("" = none)
+	std::string bvh;	    // the tracked motion as BVH, written at the end ("" = none)
+	uint32_t bvhFrames = 18000; // frames kept for the BVH (storage reserved at start-up)
 	// [run]
 	std::string calibration, detection, backgroundDir;
 	bool startTracking = true; // start = tracking | idle

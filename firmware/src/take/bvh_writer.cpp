@@ -65,6 +65,18 @@ void appendf(std::string *s, const char *fmt, double a, double b, double c)
 
 } // namespace
 
+BvhBody bvhBody(int leftSign, const double (&rest)[3], const dsp::Tracker &tracker)
+{
+	BvhBody body;
+	body.leftSign = leftSign;
+	for (int i = 0; i < 3; ++i)
+		body.rest[i] = rest[i];
+	for (int b = 0; b < 5; ++b)
+		body.boneMm[b] =
+		    tracker.boneLearned(b) ? tracker.boneLengthMmQ16(b) / 65536.0 : 0.0;
+	return body;
+}
+
 bool BvhWriter::write(const BvhBody &body, std::string *out) const
 {
 	if (frames_.empty())

@@ -16,12 +16,14 @@
 // follow the shoulder markers' midpoint (its last both-measured value; the first one
 // before that). Frame Time: the mean frame interval of the take's timestamps.
 //
-// Memory: the frames are kept (one PoseFrame each) until write().
+// Memory: the frames are kept (one PoseFrame each) until write(); reserve(n) sizes the
+// store once, after which add() allocates nothing while frames() < n (the live daemon).
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "dsp/pose.hpp"
+#include "dsp/tracker.hpp"
 
 namespace mocapi::fw {
 
@@ -32,9 +34,14 @@ struct BvhBody {
 	double boneMm[5] = {0, 0, 0, 0, 0};
 };
 
+// The body of a run: [body] left and rest of its configuration, the bones `tracker` learned.
+[[nodiscard]] BvhBody bvhBody(int leftSign, const double (&rest)[3], const dsp::Tracker &tracker);
+
 class BvhWriter {
 public:
 	void add(const dsp::PoseFrame &pose) { frames_.push_back(pose); }
+	void reserve(size_t n) { frames_.reserve(n); }
+	[[nodiscard]] size_t capacity() const { return frames_.capacity(); }
 	[[nodiscard]] size_t frames() const { return frames_.size(); }
 	// The whole file. False when there are no frames.
 	[[nodiscard]] bool write(const BvhBody &body, std::string *out) const;
