@@ -8,17 +8,21 @@
 // frames fell between keyframes (interpolation), that the hand's tint is drawn where the
 // hand projects, that no console errors occurred, and that a burst the stalled client
 // cannot take is dropped for it while the page still gets the newest packet.
+// Then a second page replays the replay's --capture file (?replay=URL, fetched from a plain
+// HTTP server on another port): every packet of the capture reaches it, no CRC errors, its
+// last pose is the poses CSV's.
 //
 // Usage: node headless.mjs --mocapi BIN --take DIR --chromium PATH --out DIR
 import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { readFileSync, mkdirSync } from 'node:fs';
 import dgram from 'node:dgram';
+import http from 'node:http';
 import net from 'node:net';
 import path from 'node:path';
 import assert from 'node:assert/strict';
 
-import { crc16 } from '../src/protocol.js';
+import { crc16, Receiver } from '../src/protocol.js';
 
 const args = {};
 for (let i = 2; i < process.argv.length; i += 2) args[process.argv[i].replace(/^--/, '')] = process.argv[i + 1];
@@ -83,7 +87,8 @@ await waitFor('the page to connect (bridge: 2 viewers)', () =>
 
 // ---- replay the take in real time; sample the display while it plays ----
 const csvPath = path.join(args.out, 'poses.csv');
-const replay = spawn(args.mocapi, ['replay', args.take, '--udp', `127.0.0.1:${udpPort}`, '--csv', csvPath, '--no-progress'], { stdio: ['ignore', 'ignore', 'inherit'] });
+const capturePath = path.join(args.out, 'capture.bin');
+const replay = spawn(args.mocapi, ['replay', args.take, '--udp', `127.0.0.1:${udpPort}`, '--csv', csvPath, '--capture', capturePath, '--no-progress'], { stdio: ['ignore', 'ignore', 'inherit'] });
 children.push(replay);
 const replayDone = new Promise((r) => replay.on('exit', (code) => r(code)));
 const samples = [];
@@ -113,14 +118,18 @@ assert.match(overlay, /gaps     0 \(0 lost\)/, 'overlay gaps');
 assert.match(overlay, /CRC err  0 /, 'overlay CRC errors');
 const last = rows[rows.length - 1];
 const joints = ['l_upper', 'l_fore', 'r_upper', 'r_fore'];
-for (let k = 0; k < 4; ++k) {
-	const want = ['w', 'x', 'y', 'z'].map((c) => Number(last[col(`${joints[k]}_${c}`)]));
-	for (let i = 0; i < 4; ++i) {
-		assert.ok(Math.abs(st.lastPose.joints[k][i] - want[i]) <= 1 / 32768 + 1e-6, `last packet ${joints[k]} matches the CSV`);
-		// Held on the last keyframe once the stream has ended.
-		assert.ok(Math.abs(st.shown.joints[k][i] - want[i]) <= 1 / 32768 + 1e-6, `shown ${joints[k]} matches the CSV`);
+// The last packet and the pose shown (held on the last keyframe once the stream has ended)
+// against the CSV's last row, to Q14 rounding.
+function expectLastPose(v, what) {
+	for (let k = 0; k < 4; ++k) {
+		const want = ['w', 'x', 'y', 'z'].map((c) => Number(last[col(`${joints[k]}_${c}`)]));
+		for (let i = 0; i < 4; ++i) {
+			assert.ok(Math.abs(v.lastPose.joints[k][i] - want[i]) <= 1 / 32768 + 1e-6, `${what}: last packet ${joints[k]} matches the CSV`);
+			assert.ok(Math.abs(v.shown.joints[k][i] - want[i]) <= 1 / 32768 + 1e-6, `${what}: shown ${joints[k]} matches the CSV`);
+		}
 	}
 }
+expectLastPose(st, 'bridge');
 
 // Interpolation: samples strictly between two keyframes, with rotations between theirs.
 const between = samples.filter((s) => s && s.f > 0.05 && s.f < 0.95 && s.keyframes[0] !== s.keyframes[1]);
@@ -182,6 +191,45 @@ console.log('bridge status: ' + JSON.stringify(status));
 assert.ok(status.dropped > 0, 'the stalled viewer lost old messages');
 sock.close();
 assert.deepEqual(consoleErrors, [], 'no console errors');
+
+// ---- a second page replays the capture file (?replay=URL) ----
+const capture = readFileSync(capturePath);
+const counted = new Receiver();
+counted.pushBytes(new Uint8Array(capture));
+assert.equal(counted.stats.packets, rows.length, 'the capture holds one packet per CSV row');
+assert.equal(counted.stats.crcErrors + counted.stats.malformed, 0, 'the capture decodes cleanly');
+const files = http.createServer((req, res) => {
+	if (req.url !== '/capture.bin') {
+		res.writeHead(404).end();
+		return;
+	}
+	res.writeHead(200, { 'Content-Type': 'application/octet-stream', 'Access-Control-Allow-Origin': '*' });
+	res.end(capture);
+});
+await new Promise((r) => files.listen(0, '127.0.0.1', r));
+const replayUrl = `http://127.0.0.1:${files.address().port}/capture.bin`;
+const replayErrors = [];
+const rpage = await browser.newPage();
+rpage.on('console', (msg) => msg.type() === 'error' && replayErrors.push(msg.text()));
+rpage.on('pageerror', (e) => replayErrors.push(e.message));
+await rpage.setViewport({ width: 800, height: 600 });
+await rpage.goto(`http://127.0.0.1:${httpPort}/?replay=${encodeURIComponent(replayUrl)}`);
+await waitFor('the page to play the capture to its end', () => rpage.evaluate(() => window.mocapiViewer && window.mocapiViewer.replayDone));
+await sleep(600); // the playout delay and the last frames
+const rs = await rpage.evaluate(() => ({ ...window.mocapiViewer, projectHand: undefined, stats: { ...window.mocapiViewer.stats } }));
+const roverlay = await rpage.$eval('#overlay', (e) => e.textContent);
+console.log(`replay page (${rs.source}):\n${roverlay}`);
+assert.deepEqual(rs.errors, [], 'the replay page reports no errors');
+assert.equal(rs.stats.packets, counted.stats.packets, 'every packet of the capture reached the replay page');
+assert.equal(rs.stats.crcErrors, 0);
+assert.equal(rs.stats.gaps, 0);
+assert.equal(rs.stats.malformed, 0);
+assert.match(roverlay, new RegExp(`packets  ${counted.stats.packets} `), 'replay overlay packet count');
+assert.match(roverlay, /CRC err  0 /, 'replay overlay CRC errors');
+expectLastPose(rs, 'replay');
+assert.deepEqual(replayErrors, [], 'no console errors on the replay page');
+await rpage.close();
+files.close();
 
 await browser.close();
 stalled.destroy();
