@@ -1,6 +1,7 @@
 # The avatar viewer (tools/viewer): its JavaScript decoder and playout in node's test runner,
 # on PROTOCOL.md's golden bytes and on a `mocapi replay --capture` file compared with
-# `mocapi decode`; and the page in headless Chromium fed by `mocapi bridge`.
+# `mocapi decode`; and the page in headless Chromium fed by `mocapi bridge`, then replaying
+# the replay's --capture file (?replay=URL).
 if(NOT TARGET mocapi_viewer OR NOT TARGET mocapi OR NOT TARGET mocapi-synth)
   return()
 endif()
