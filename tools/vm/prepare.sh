@@ -89,7 +89,7 @@ if [ $online = 0 ]; then
 fi
 # The arm64 guest root's packages (see below).
 root_pkgs=(${MOCAPI_VM_ROOT_PACKAGES:-libc6 libstdc++6 dash bash coreutils grep sed findutils
-	libcamera0.0.3 libcamera-ipa libgpiod2 gpiod v4l-utils libpng16-16 zlib1g libturbojpeg0 python3 socat})
+	libcamera0.0.3 libcamera-ipa libgpiod2 gpiod v4l-utils libpng16-16 zlib1g libturbojpeg0 libcivetweb1 python3 socat})
 # The same package lists and root package list as at the last complete run, and its assets
 # still there: nothing to do.
 lists=$({ cd "$apt_dir/state/lists" && find . -maxdepth 1 -type f ! -name lock -printf '%f %s %T@\n' | sort
