@@ -1,4 +1,5 @@
-// Background model: accumulate the empty scene, then freeze means and tolerances.
+// Background model: accumulate the empty scene, then freeze means and tolerances; per
+// frame, the exposure and white-balance gains that current() applies.
 #include "dsp/background.hpp"
 
 #include "dsp/classify.hpp"
@@ -7,37 +8,34 @@ namespace mocapi::dsp {
 
 namespace {
 
-// Per-pixel accumulator, 12 bytes (see the memory layout in the header).
-struct AccPixel {
-	uint16_t sumY, sumU, sumV;
-	uint8_t minY, maxY, minU, maxU, minV, maxV;
+// Accumulators (see the memory layout in the header): 4 bytes per pixel, then 8 per pair.
+struct AccY {
+	uint16_t sum;
+	uint8_t min, max;
 };
-static_assert(sizeof(AccPixel) == 12 && sizeof(BackgroundPixel) == 4);
+struct AccUv {
+	uint16_t sumU, sumV;
+	uint8_t minU, maxU, minV, maxV;
+};
+static_assert(sizeof(AccY) == 4 && sizeof(AccUv) == 8 && sizeof(BackgroundPixel) == 4);
 
-// The accumulators start 8 * w * h bytes into 8-byte aligned memory, so they are
-// 8-byte aligned (AccPixel needs 2); via void * to say so to -Wcast-align.
-inline AccPixel *accPixels(uint8_t *p) { return static_cast<AccPixel *>(static_cast<void *>(p)); }
-
-void clearAcc(AccPixel *acc, size_t n) {
-	for (size_t i = 0; i < n; ++i)
-		acc[i] = AccPixel{0, 0, 0, 255, 0, 255, 0, 255, 0};
+// The accumulators start at 8-byte aligned memory (the caller's, or the model's size rounded
+// up to 8), so both arrays are aligned (they need 2); via void * to say so to -Wcast-align.
+inline AccY *accY(uint8_t *p) { return static_cast<AccY *>(static_cast<void *>(p)); }
+inline AccUv *accUv(uint8_t *p, size_t pixels) {
+	return static_cast<AccUv *>(static_cast<void *>(p + 4 * pixels));
 }
 
-inline void addSample(AccPixel &a, uint8_t y, uint8_t u, uint8_t v) {
-	a.sumY = static_cast<uint16_t>(a.sumY + y);
-	a.sumU = static_cast<uint16_t>(a.sumU + u);
-	a.sumV = static_cast<uint16_t>(a.sumV + v);
-	a.minY = y < a.minY ? y : a.minY;
-	a.maxY = y > a.maxY ? y : a.maxY;
-	a.minU = u < a.minU ? u : a.minU;
-	a.maxU = u > a.maxU ? u : a.maxU;
-	a.minV = v < a.minV ? v : a.minV;
-	a.maxV = v > a.maxV ? v : a.maxV;
+inline void addTo(uint8_t s, uint16_t &sum, uint8_t &mn, uint8_t &mx) {
+	sum = static_cast<uint16_t>(sum + s);
+	mn = s < mn ? s : mn;
+	mx = s > mx ? s : mx;
 }
 
 // Gamma-encoded R', G', B' of a limited-range BT.601 YUV triple, not clamped (a linear
-// map, so that gains on R', G', B' map back to YUV exactly). Scaling: q8 coefficients,
-// |298 * 239| + |516 * 127| < 2^18; results within about -230..+500.
+// map, so that gains on R', G', B' map back to YUV exactly; BackgroundModel::current()
+// uses the same integers). Scaling: q8 coefficients, |298 * 239| + |516 * 127| < 2^18;
+// results within about -230..+500.
 struct Rgb16 {
 	int32_t r, g, b;
 };
@@ -46,8 +44,6 @@ inline Rgb16 rgbOf(int32_t y, int32_t u, int32_t v) {
 	return {(298 * c + 409 * e + 128) >> 8, (298 * c - 100 * d - 208 * e + 128) >> 8,
 		(298 * c + 516 * d + 128) >> 8};
 }
-
-inline uint8_t clamp8(int32_t x) { return static_cast<uint8_t>(x < 0 ? 0 : x > 255 ? 255 : x); }
 
 constexpr int32_t kGainBins = kGainMaxQ8 - kGainMinQ8;
 
@@ -58,29 +54,55 @@ bool BackgroundModel::init(uint8_t *mem, size_t bytes, int32_t width, int32_t he
 	*this = BackgroundModel{};
 	if (mem == nullptr || width <= 0 || height <= 0 || (reinterpret_cast<uintptr_t>(mem) & 7u) != 0)
 		return false;
-	if (bytes < backgroundBytes(width, height))
+	if (bytes < backgroundModelBytes(width, height))
 		return false;
 	if (config.lumaWeightQ8 < 0 || config.lumaWeightQ8 > 256 || config.threshold < 0 ||
 	    config.threshold > 255 || config.noiseGainQ4 < 0 || config.noiseGainQ4 > 255 ||
 	    config.markerThreshold < 0 || config.markerThreshold > 255)
 		return false;
 	const size_t n = size_t(width) * size_t(height);
-	model_ = reinterpret_cast<BackgroundPixel *>(mem);
-	base_ = reinterpret_cast<BackgroundPixel *>(mem + 4 * n);
-	acc_ = mem + 8 * n;
+	y_ = mem;
+	tol_ = mem + n;
+	uv_ = mem + 2 * n;
+	chromaStride_ = 2 * ((width + 1) / 2);
 	width_ = width;
 	height_ = height;
 	config_ = config;
+	if (bytes >= backgroundBytes(width, height))
+		acc_ = mem + backgroundModelBytes(width, height);
 	reset();
 	return true;
 }
 
-void BackgroundModel::reset() {
+void BackgroundModel::clearAccumulators() {
 	frames_ = 0;
+	if (acc_ == nullptr)
+		return;
+	const size_t n = size_t(width_) * size_t(height_);
+	AccY *ay = accY(acc_);
+	for (size_t i = 0; i < n; ++i)
+		ay[i] = AccY{0, 255, 0};
+	AccUv *auv = accUv(acc_, n);
+	const size_t pairs = size_t(chromaStride_ / 2) * size_t(height_);
+	for (size_t i = 0; i < pairs; ++i)
+		auv[i] = AccUv{0, 0, 255, 0, 255, 0};
+}
+
+void BackgroundModel::reset() {
 	ready_ = false;
 	gainQ8_[0] = gainQ8_[1] = gainQ8_[2] = 256;
-	if (acc_ != nullptr)
-		clearAcc(accPixels(acc_), size_t(width_) * size_t(height_));
+	gainD_[0] = gainD_[1] = gainD_[2] = 0;
+	unitGains_ = true;
+	clearAccumulators();
+}
+
+bool BackgroundModel::attachLearning(uint8_t *mem, size_t bytes) {
+	if (y_ == nullptr || mem == nullptr || (reinterpret_cast<uintptr_t>(mem) & 7u) != 0 ||
+	    bytes < backgroundLearnBytes(width_, height_))
+		return false;
+	acc_ = mem;
+	clearAccumulators();
+	return true;
 }
 
 // Scaling and overflow: at most kMaxBackgroundFrames (255) samples of <= 255 per
@@ -89,13 +111,20 @@ bool BackgroundModel::accumulate(const ImageView &frame) {
 	if (acc_ == nullptr || frame.width != width_ || frame.height != height_ ||
 	    frames_ >= kMaxBackgroundFrames)
 		return false;
-	AccPixel *acc = accPixels(acc_);
+	const size_t n = size_t(width_) * size_t(height_);
+	const int32_t pairs = chromaStride_ / 2;
 	// Learning runs a handful of times per session: the obvious per-pixel sampler is fine.
 	for (int32_t r = 0; r < height_; ++r) {
-		AccPixel *a = acc + int64_t{r} * width_;
+		AccY *ay = accY(acc_) + int64_t{r} * width_;
+		AccUv *auv = accUv(acc_, n) + int64_t{r} * pairs;
 		for (int32_t c = 0; c < width_; ++c) {
 			const Yuv8 p = sampleYuv(frame, c, r);
-			addSample(a[c], p.y, p.u, p.v);
+			addTo(p.y, ay[c].sum, ay[c].min, ay[c].max);
+			if ((c & 1) == 0) {
+				AccUv &a = auv[c >> 1];
+				addTo(p.u, a.sumU, a.minU, a.maxU);
+				addTo(p.v, a.sumV, a.minV, a.maxV);
+			}
 		}
 	}
 	++frames_;
@@ -107,21 +136,32 @@ bool BackgroundModel::accumulate(const ImageView &frame) {
 bool BackgroundModel::finish() {
 	if (acc_ == nullptr || frames_ == 0)
 		return false;
-	const AccPixel *acc = accPixels(acc_);
 	const size_t n = size_t(width_) * size_t(height_);
+	const int32_t pairs = chromaStride_ / 2;
 	const uint32_t f = static_cast<uint32_t>(frames_);
-	for (size_t i = 0; i < n; ++i) {
-		const AccPixel &a = acc[i];
-		const int32_t spread = ((config_.lumaWeightQ8 * (a.maxY - a.minY)) >> 8) + (a.maxU - a.minU) +
-				       (a.maxV - a.minV);
-		int32_t tol = config_.threshold + ((config_.noiseGainQ4 * spread) >> 4);
-		tol = tol > 255 ? 255 : tol;
-		base_[i] = BackgroundPixel{static_cast<uint8_t>((a.sumY + f / 2) / f),
-					   static_cast<uint8_t>((a.sumU + f / 2) / f),
-					   static_cast<uint8_t>((a.sumV + f / 2) / f), static_cast<uint8_t>(tol)};
-		model_[i] = base_[i];
+	for (int32_t r = 0; r < height_; ++r) {
+		const AccY *ay = accY(acc_) + int64_t{r} * width_;
+		const AccUv *auv = accUv(acc_, n) + int64_t{r} * pairs;
+		uint8_t *yr = y_ + int64_t{r} * width_;
+		uint8_t *tr = tol_ + int64_t{r} * width_;
+		uint8_t *cr = uv_ + int64_t{r} * chromaStride_;
+		for (int32_t k = 0; k < pairs; ++k) {
+			cr[2 * k] = static_cast<uint8_t>((auv[k].sumU + f / 2) / f);
+			cr[2 * k + 1] = static_cast<uint8_t>((auv[k].sumV + f / 2) / f);
+		}
+		for (int32_t c = 0; c < width_; ++c) {
+			const AccUv &a = auv[c >> 1];
+			const int32_t spread = ((config_.lumaWeightQ8 * (ay[c].max - ay[c].min)) >> 8) +
+					       (a.maxU - a.minU) + (a.maxV - a.minV);
+			int32_t tol = config_.threshold + ((config_.noiseGainQ4 * spread) >> 4);
+			tol = tol > 255 ? 255 : tol;
+			yr[c] = static_cast<uint8_t>((ay[c].sum + f / 2) / f);
+			tr[c] = static_cast<uint8_t>(tol);
+		}
 	}
 	gainQ8_[0] = gainQ8_[1] = gainQ8_[2] = 256;
+	gainD_[0] = gainD_[1] = gainD_[2] = 0;
+	unitGains_ = true;
 	++generation_;
 	ready_ = true;
 	return true;
@@ -137,10 +177,10 @@ bool BackgroundModel::compensate(const ImageView &frame) {
 	int32_t total[3] = {0, 0, 0};
 	constexpr int32_t kMinStored = 32;  // darker stored values give coarse ratios
 	for (int32_t r = kGainSampleStep / 2; r < height_; r += kGainSampleStep) {
-		const BackgroundPixel *b = base_ + int64_t{r} * width_;
 		for (int32_t c = kGainSampleStep / 2; c < width_; c += kGainSampleStep) {
 			const Yuv8 p = sampleYuv(frame, c, r);
-			const Rgb16 s = rgbOf(b[c].y, b[c].u, b[c].v);
+			const BackgroundPixel b = learnedAt(c, r);
+			const Rgb16 s = rgbOf(b.y, b.u, b.v);
 			const Rgb16 f = rgbOf(p.y, p.u, p.v);
 			const int32_t sv[3] = {s.r, s.g, s.b}, fv[3] = {f.r, f.g, f.b};
 			for (int k = 0; k < 3; ++k) {
@@ -168,8 +208,8 @@ bool BackgroundModel::compensate(const ImageView &frame) {
 			}
 		}
 	}
-	// One step of hysteresis: the median of a noisy frame wanders by a bin; re-deriving
-	// the whole model for that gains nothing.
+	// One step of hysteresis: the median of a noisy frame wanders by a bin; the model
+	// follows steps of two bins or more, and a return to 1.0.
 	bool changed = false;
 	for (int k = 0; k < 3; ++k) {
 		const int32_t d = g[k] - gainQ8_[k];
@@ -178,26 +218,12 @@ bool BackgroundModel::compensate(const ImageView &frame) {
 			changed = true;
 		}
 	}
-	if (changed)
-		applyGains();
-	return changed;
-}
-
-// model = base + the YUV of (gain - 1) * R'G'B' of base; exactly base at unit gains.
-// Scaling and overflow: |R'| < 2^9, |gain - 256| <= 64, so |dR| < 2^15 (q8); the YUV rows'
-// q8 coefficients sum below 2^8 in magnitude, so every sum is < 2^23 before the >> 16.
-void BackgroundModel::applyGains() {
-	const int32_t gr = gainQ8_[0] - 256, gg = gainQ8_[1] - 256, gb = gainQ8_[2] - 256;
-	const size_t n = size_t(width_) * size_t(height_);
-	for (size_t i = 0; i < n; ++i) {
-		const BackgroundPixel &b = base_[i];
-		const Rgb16 s = rgbOf(b.y, b.u, b.v);
-		const int32_t dr = s.r * gr, dg = s.g * gg, db = s.b * gb;
-		const int32_t dy = (66 * dr + 129 * dg + 25 * db + 32768) >> 16;
-		const int32_t du = (-38 * dr - 74 * dg + 112 * db + 32768) >> 16;
-		const int32_t dv = (112 * dr - 94 * dg - 18 * db + 32768) >> 16;
-		model_[i] = BackgroundPixel{clamp8(b.y + dy), clamp8(b.u + du), clamp8(b.v + dv), b.tol};
+	if (changed) {
+		for (int k = 0; k < 3; ++k)
+			gainD_[k] = gainQ8_[k] - 256;
+		unitGains_ = gainD_[0] == 0 && gainD_[1] == 0 && gainD_[2] == 0;
 	}
+	return changed;
 }
 
 } // namespace mocapi::dsp

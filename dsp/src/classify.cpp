@@ -144,10 +144,16 @@ inline uint32_t colourBits(const uint8_t *y, const uint8_t *u, const uint8_t *v,
 
 // Clears the bits of pixels that match the background (branch-free per pixel).
 // Scaling and overflow: backgroundDistance <= 765, compared with tol <= 255.
-inline void dropBackground(const BackgroundPixel *bg, int32_t lumaWeightQ8, const uint8_t *y,
+// x0 is even (a chunk start), so pixel i of the chunk has the model's chroma pair i >> 1.
+inline void dropBackground(const BackgroundModel &bg, int32_t r, int32_t x0, const uint8_t *y,
 			   const uint8_t *u, const uint8_t *v, int32_t n, uint8_t *mask) {
+	const int32_t lumaWeightQ8 = bg.config().lumaWeightQ8;
+	const uint8_t *my = bg.meanYRow(r) + x0;
+	const uint8_t *mt = bg.tolRow(r) + x0;
+	const uint8_t *muv = bg.chromaRow(r) + x0;
 	for (int32_t i = 0; i < n; ++i) {
-		const bool fg = backgroundDistance(bg[i], lumaWeightQ8, y[i], u[i >> 1], v[i >> 1]) > bg[i].tol;
+		const BackgroundPixel b = bg.current(BackgroundPixel{my[i], muv[i & ~1], muv[(i & ~1) + 1], mt[i]});
+		const bool fg = backgroundDistance(b, lumaWeightQ8, y[i], u[i >> 1], v[i >> 1]) > b.tol;
 		mask[i] = static_cast<uint8_t>(mask[i] & -static_cast<int32_t>(fg));
 	}
 }
@@ -175,14 +181,12 @@ void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassT
 		   const BitPlane *planes, int32_t row0, int32_t row1) {
 	const int32_t w = src.width;
 	const int32_t count = t.count;
-	const int32_t lw = bg != nullptr ? bg->config().lumaWeightQ8 : 0;
 	uint8_t y[kChunk + 1];
 	uint8_t u[kChunk / 2];
 	uint8_t v[kChunk / 2];
 	uint8_t mask[kChunk];
 	uint64_t out[kClassTableCapacity];
 	for (int32_t r = row0; r < row1; ++r) {
-		const BackgroundPixel *bgRow = bg != nullptr ? bg->row(r) : nullptr;
 		for (int32_t x0 = 0, word = 0; x0 < w; x0 += kChunk, ++word) {
 			const int32_t n = w - x0 < kChunk ? w - x0 : kChunk;
 			loadChunk<F>(src, r, x0, n, y, u, v);
@@ -193,8 +197,8 @@ void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassT
 					planes[c].row(r)[word] = 0;
 				continue;
 			}
-			if (bgRow != nullptr)
-				dropBackground(bgRow + x0, lw, y, u, v, n, mask);
+			if (bg != nullptr)
+				dropBackground(*bg, r, x0, y, u, v, n, mask);
 			// Bytes past n: zero (also overwrites the odd padding pixel).
 			for (int32_t i = n; i < kChunk; ++i)
 				mask[i] = 0;

@@ -104,7 +104,9 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 		}
 		const ChromaRow cr = chromaRow<F>(src, r);
 		const uint8_t *yRow = rowPtr(src.plane0, src.stride0, r);
-		const BackgroundPixel *bgRow = bg != nullptr ? bg->row(r) : nullptr;
+		const uint8_t *bgY = bg != nullptr ? bg->meanYRow(r) : nullptr;
+		const uint8_t *bgTol = bg != nullptr ? bg->tolRow(r) : nullptr;
+		const uint8_t *bgUv = bg != nullptr ? bg->chromaRow(r) : nullptr;
 		for (int32_t p0 = 0; p0 < pairs; p0 += kBlockPairs) {
 			const int32_t n = pairs - p0 < kBlockPairs ? pairs - p0 : kBlockPairs;
 			const int32_t k = candidates(cr.u + int64_t{p0} * cr.step, cr.v + int64_t{p0} * cr.step,
@@ -115,6 +117,8 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 				const uint8_t v = cr.v[int64_t{p} * cr.step];
 				const ChromaClass e = map.entry[uint32_t{u} << 8 | v];
 				const int32_t xEnd = 2 * p + 2 < w ? 2 * p + 2 : w;
+				const uint8_t bgU = bgUv != nullptr ? bgUv[2 * p] : 0;
+				const uint8_t bgV = bgUv != nullptr ? bgUv[2 * p + 1] : 0;
 				for (int32_t x = 2 * p; x < xEnd; ++x) {
 					const uint32_t y = lumaAt<F>(yRow, x);
 					if (y - uint32_t{e.yLo} > uint32_t{e.yHi} - uint32_t{e.yLo})
@@ -124,9 +128,11 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 						bits = classBits(t, hsvFromYuv(static_cast<uint8_t>(y), u, v, R));
 					if (bits == 0)
 						continue;
-					if (bgRow != nullptr &&
-					    backgroundDistance(bgRow[x], lw, static_cast<int32_t>(y), u, v) <= bgRow[x].tol)
-						continue;
+					if (bgY != nullptr) {
+						const BackgroundPixel b = bg->current(BackgroundPixel{bgY[x], bgU, bgV, bgTol[x]});
+						if (backgroundDistance(b, lw, static_cast<int32_t>(y), u, v) <= b.tol)
+							continue;
+					}
 					const uint64_t bit = uint64_t{1} << (x & 63);
 					for (int32_t c = 0; c < count; ++c)
 						rows[c][x >> 6] |= ((bits >> c) & 1u) ? bit : 0;

@@ -71,7 +71,9 @@ size_t detectorBytes(const DetectConfig &config)
 	const size_t table = alignUp8(sizeof(ClassTableQ));
 	const size_t planes = size_t(config.table->count + 1) * planeBytes(config);
 	const size_t lab = alignUp8(labellerBytes(labelConfig(config)));
-	const size_t bg = config.useBackground ? backgroundBytes(config.width, config.height) : 0;
+	const size_t bg = !config.useBackground ? 0
+			  : config.backgroundLearnInside ? backgroundBytes(config.width, config.height)
+							 : backgroundModelBytes(config.width, config.height);
 	const size_t map = config.chromaMap != nullptr ? 0 : alignUp8(sizeof(ChromaClassMap));
 	return 8 + table + planes + lab + kRimScratchBytes + map + bg;
 }
@@ -132,8 +134,10 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 
 	if (config.useBackground) {
 		uint8_t *bgMem = reinterpret_cast<uint8_t *>(p);
-		if (!background_.init(bgMem, backgroundBytes(config.width, config.height), config.width,
-				      config.height, config.background))
+		const size_t bgBytes = config.backgroundLearnInside
+					       ? backgroundBytes(config.width, config.height)
+					       : backgroundModelBytes(config.width, config.height);
+		if (!background_.init(bgMem, bgBytes, config.width, config.height, config.background))
 			return false;
 	}
 	ready_ = true;
@@ -188,10 +192,7 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 		return out->status;
 	}
 	if (background_.ready()) {
-		if (background_.generation() != tightGeneration_) {
-			tightenMarkerColoured();
-			tightGeneration_ = background_.generation();
-		}
+		prepareBackground();
 		(void)background_.compensate(frame);
 	}
 	uint32_t status = classifyStage(frame);
@@ -206,6 +207,14 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 	return status;
 }
 
+void Detector::prepareBackground()
+{
+	if (!ready_ || !background_.ready() || background_.generation() == tightGeneration_)
+		return;
+	tightenMarkerColoured();
+	tightGeneration_ = background_.generation();
+}
+
 // Where the learned scene has a marker class's colour, the tolerance drops by
 // threshold - markerThreshold (the learned noise allowance stays): there a marker is told
 // from the backdrop by small differences, and compensate() keeps the backdrop itself
@@ -217,9 +226,8 @@ void Detector::tightenMarkerColoured()
 		return;
 	const int32_t drop = bc.threshold - bc.markerThreshold;
 	for (int32_t r = 0; r < config_.height; ++r) {
-		const BackgroundPixel *row = background_.learnedRow(r);
 		for (int32_t c = 0; c < config_.width; ++c) {
-			const BackgroundPixel &p = row[c];
+			const BackgroundPixel p = background_.learnedAt(c, r);
 			if (classBits(*table_, hsvFromYuv(p.y, p.u, p.v, table_->range)) == 0)
 				continue;
 			background_.setTolerance(c, r, static_cast<uint8_t>(p.tol > drop ? p.tol - drop : 0));

@@ -28,17 +28,80 @@ constexpr PixelFormat kFormats[] = {PixelFormat::kYuyv, PixelFormat::kUyvy, Pixe
 				    PixelFormat::kNv21, PixelFormat::kI420, PixelFormat::kI422};
 
 TEST(Background, BytesFormula) {
-	EXPECT_EQ(backgroundBytes(640, 480), size_t{20} * 640 * 480);
-	EXPECT_EQ(backgroundBytes(1, 1), 24u);  // 20 rounded up to 8
+	EXPECT_EQ(backgroundModelBytes(640, 480), size_t{3} * 640 * 480);
+	EXPECT_EQ(backgroundLearnBytes(640, 480), size_t{8} * 640 * 480);
+	EXPECT_EQ(backgroundBytes(640, 480), size_t{11} * 640 * 480);
+	// Odd widths: the last pixel of a row has a chroma pair of its own.
+	EXPECT_EQ(backgroundModelBytes(3, 2), 24u);  // 2 * 6 + 2 * 2 * 2 = 20, rounded up to 24
+	EXPECT_EQ(backgroundModelBytes(1, 1), 8u);   // 2 + 2 rounded up to 8
+	EXPECT_EQ(backgroundLearnBytes(1, 1), 16u);  // 4 + 8 rounded up to 16
+	EXPECT_EQ(backgroundBytes(1, 1), 24u);
 	EXPECT_EQ(backgroundBytes(0, 10), 0u);
 	EXPECT_EQ(backgroundBytes(-3, 10), 0u);
+}
+
+// The model alone (3 bytes a pixel) learns through accumulators the caller attaches and
+// drops again, and gives exactly the model of memory that holds both, in every layout and on
+// odd widths (chroma stored once per pixel pair).
+TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
+	std::mt19937 rng(777);
+	for (PixelFormat f : kFormats) {
+		for (int32_t w : {1, 5, 64}) {
+			const int32_t h = 4;
+			Mem both(backgroundBytes(w, h)), model(backgroundModelBytes(w, h)), learn(backgroundLearnBytes(w, h));
+			BackgroundModel a, b;
+			ASSERT_TRUE(a.init(both.data(), both.size(), w, h));
+			ASSERT_TRUE(b.init(model.data(), model.size(), w, h));
+			EXPECT_TRUE(a.canLearn());
+			EXPECT_FALSE(b.canLearn());
+			std::vector<Frame> frames;
+			frames.reserve(3);
+			for (int k = 0; k < 3; ++k) {
+				Logical l = makeLogical(w, h, is420(f));
+				for (auto *plane : {&l.y, &l.u, &l.v})
+					for (auto &x : *plane)
+						x = uint8_t(rng());
+				frames.push_back(pack(l, f, 2, rng));
+			}
+			EXPECT_FALSE(b.accumulate(frames[0].view));  // no accumulators yet
+			EXPECT_FALSE(b.attachLearning(learn.data(), learn.size() - 1));
+			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()));
+			for (const Frame &fr : frames) {
+				ASSERT_TRUE(a.accumulate(fr.view));
+				ASSERT_TRUE(b.accumulate(fr.view));
+			}
+			ASSERT_TRUE(a.finish());
+			ASSERT_TRUE(b.finish());
+			b.detachLearning();
+			EXPECT_FALSE(b.accumulate(frames[0].view));
+			int bad = 0;
+			for (int32_t r = 0; r < h; ++r)
+				for (int32_t c = 0; c < w; ++c) {
+					const BackgroundPixel pa = a.at(c, r), pb = b.at(c, r);
+					bad += pa.y != pb.y || pa.u != pb.u || pa.v != pb.v || pa.tol != pb.tol;
+					// Both pixels of a pair share the stored chroma.
+					const BackgroundPixel q = b.at(c & ~1, r);
+					bad += q.u != pb.u || q.v != pb.v;
+				}
+			EXPECT_EQ(bad, 0) << int(f) << " w " << w;
+			// A new learning through attachLearning() starts from no frames and keeps the
+			// finished model in use until finish().
+			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()));
+			EXPECT_EQ(b.frames(), 0);
+			EXPECT_TRUE(b.ready());
+			EXPECT_FALSE(b.finish());
+		}
+	}
 }
 
 TEST(Background, InitRejectsBadMemoryAndConfig) {
 	Mem mem(backgroundBytes(8, 4) + 8);
 	BackgroundModel m;
 	EXPECT_FALSE(m.init(nullptr, mem.size(), 8, 4));
-	EXPECT_FALSE(m.init(mem.data(), backgroundBytes(8, 4) - 1, 8, 4));
+	EXPECT_FALSE(m.init(mem.data(), backgroundModelBytes(8, 4) - 1, 8, 4));
+	// Room for the model but not its accumulators: a model that learns only once given them.
+	EXPECT_TRUE(m.init(mem.data(), backgroundBytes(8, 4) - 1, 8, 4));
+	EXPECT_FALSE(m.canLearn());
 	EXPECT_FALSE(m.init(mem.data() + 1, mem.size() - 8, 8, 4));  // misaligned
 	EXPECT_FALSE(m.init(mem.data(), mem.size(), 0, 4));
 	BackgroundConfig bad;
@@ -78,7 +141,7 @@ TEST(Background, SingleFrameIsItsOwnBackgroundInEveryFormat) {
 			int bad = 0;
 			for (int32_t r = 0; r < h; ++r)
 				for (int32_t c = 0; c < w; ++c) {
-					const BackgroundPixel p = m.row(r)[c];
+					const BackgroundPixel p = m.at(c, r);
 					bad += p.y != l.Y(c, r) || p.u != l.U(c, r, ys) || p.v != l.V(c, r, ys) ||
 					       p.tol != BackgroundConfig{}.threshold;
 					bad += m.isForeground(c, r, l.Y(c, r), l.U(c, r, ys), l.V(c, r, ys));
@@ -106,7 +169,7 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	}
 	ASSERT_TRUE(m.finish());
 	const BackgroundConfig cfg{};
-	const BackgroundPixel p = m.row(0)[0];
+	const BackgroundPixel p = m.at(0, 0);
 	EXPECT_EQ(p.y, 102);  // (406 + 2) / 4
 	EXPECT_EQ(p.u, 122);  // (487 + 2) / 4
 	EXPECT_EQ(p.v, 200);
@@ -114,7 +177,7 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	const int32_t tolQuiet = cfg.threshold + ((cfg.noiseGainQ4 * 4) >> 4);
 	EXPECT_EQ(p.tol, tolQuiet);
 	EXPECT_EQ(tolQuiet, 24);
-	const BackgroundPixel q = m.row(1)[4];
+	const BackgroundPixel q = m.at(4, 1);
 	EXPECT_EQ(q.y, 120);  // (40 + 200 + 40 + 200) / 4
 	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 44 = 64
 	EXPECT_EQ(q.tol, cfg.threshold + ((cfg.noiseGainQ4 * 44) >> 4));
@@ -137,8 +200,8 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 		ASSERT_TRUE(m2.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
 	}
 	ASSERT_TRUE(m2.finish());
-	EXPECT_EQ(m2.row(0)[0].tol, 20 + ((255 * 4) >> 4));  // 83
-	EXPECT_EQ(m2.row(1)[4].tol, 255);                     // 20 + 701, saturated
+	EXPECT_EQ(m2.at(0, 0).tol, 20 + ((255 * 4) >> 4));  // 83
+	EXPECT_EQ(m2.at(4, 1).tol, 255);                     // 20 + 701, saturated
 	// More frames refine; reset() forgets.
 	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view));
 	ASSERT_TRUE(m.finish());
@@ -274,9 +337,9 @@ TEST(Background, AccumulateRejectsMismatchAndOverflow) {
 	EXPECT_FALSE(m.accumulate(fr.view));
 	ASSERT_TRUE(m.finish());
 	// 255 frames of the largest codes: the uint16 sums did not wrap.
-	EXPECT_EQ(m.row(2)[2].y, 235);
-	EXPECT_EQ(m.row(2)[2].u, 240);
-	EXPECT_EQ(m.row(2)[2].v, 240);
+	EXPECT_EQ(m.at(2, 2).y, 235);
+	EXPECT_EQ(m.at(2, 2).u, 240);
+	EXPECT_EQ(m.at(2, 2).v, 240);
 }
 
 TEST(Background, NegativeStrideReadsBottomUp) {
@@ -298,7 +361,7 @@ TEST(Background, NegativeStrideReadsBottomUp) {
 	ASSERT_TRUE(m.finish());
 	for (int32_t r = 0; r < h; ++r)
 		for (int32_t c = 0; c < w; ++c)
-			EXPECT_EQ(m.row(r)[c].y, 10 * (h - 1 - r) + c);
+			EXPECT_EQ(m.at(c, r).y, 10 * (h - 1 - r) + c);
 }
 
 } // namespace

@@ -404,8 +404,12 @@ TEST(Detect, SizeFormula)
 	DetectConfig c = baseConfig(640, 480, PixelFormat::kI420, &t, true);
 	const size_t tbl = (sizeof(ClassTableQ) + 7) & ~size_t{7};
 	const size_t map = (sizeof(ChromaClassMap) + 7) & ~size_t{7};
-	// 8 + T + (3 + 1) * 8 * 10 * 480 + (36 * 4096 + 24 * 320 + 8) + 12288 + M + 16 * 640 * 480
-	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + map + 6144000);
+	// 8 + T + (3 + 1) * 8 * 10 * 480 + (36 * 4096 + 24 * 320 + 8) + 12288 + M + 11 * 640 * 480
+	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + map + 3379200);
+	// Accumulators outside (supplied only while learning): the model's 3 bytes a pixel.
+	c.backgroundLearnInside = false;
+	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + map + 921600);
+	c.backgroundLearnInside = true;
 	c.useBackground = false;
 	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + map);
 	// A shared map is not carved from the detector's memory.

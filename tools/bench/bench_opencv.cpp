@@ -53,13 +53,13 @@ public:
 		bgYuyv_.create(h_, w_, CV_8UC2);
 		tol_.create(h_, w_, CV_16U);
 		for (int r = 0; r < h_; ++r) {
-			const dsp::BackgroundPixel *p = bg.row(r);
 			uint8_t *o = bgYuyv_.ptr<uint8_t>(r);
 			uint16_t *tl = tol_.ptr<uint16_t>(r);
 			for (int x = 0; x < w_; ++x) {
-				o[2 * x] = p[x].y;
-				o[2 * x + 1] = (x & 1) ? p[x].v : p[x].u;
-				tl[x] = p[x].tol;
+				const dsp::BackgroundPixel p = bg.at(x, r);
+				o[2 * x] = p.y;
+				o[2 * x + 1] = (x & 1) ? p.v : p.u;
+				tl[x] = p.tol;
 			}
 		}
 		// distance = floor(lw * dY / 256) + dU + dV per pixel of a YUYV pair (dY0 dU dY1 dV):
@@ -236,7 +236,7 @@ int main(int argc, char **argv)
 		std::vector<uint8_t> f(size_t(w) * size_t(h) * 2);
 		for (int r = 0; r < h; ++r)
 			for (int x = 0; x < w; ++x) {
-				const dsp::BackgroundPixel &p = learned.row(r)[x];
+				const dsp::BackgroundPixel p = learned.at(x, r);
 				f[(size_t(r) * size_t(w) + size_t(x)) * 2] = uint8_t(p.y ^ 0x80);
 				f[(size_t(r) * size_t(w) + size_t(x)) * 2 + 1] = uint8_t(((x & 1) ? p.v : p.u) ^ 0x80);
 			}

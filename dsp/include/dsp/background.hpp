@@ -18,8 +18,9 @@
 // Foreground iff d > tol. A model that is not finished (or not initialised) calls
 // every pixel foreground, i.e. drops nothing.
 //
-// Chroma is stored per pixel (the subsampled chroma sample of that pixel), so the
-// model works for every PixelFormat of image.hpp.
+// Chroma is stored once per horizontal pixel pair: every PixelFormat of image.hpp gives
+// pixels 2k and 2k + 1 of a row the same chroma sample (4:2:2 and 4:2:0), so their
+// learned U, V means and ranges are the same numbers and one copy of each is exact.
 //
 // Exposure and white balance (compensate(), when BackgroundConfig::trackGain): webcams'
 // auto exposure and auto white balance hunt, which scales each of R', G', B' (gamma
@@ -27,15 +28,26 @@
 // stored colour by more than the tolerance, and a backdrop region of a marker's colour
 // turns into a ghost marker. Per frame, the three gains are the medians, over a sparse
 // grid of pixels, of frame R' / stored R' (and G', B'; ratios outside 0.75..1.25 are the
-// actor or a shadow and ignored), and the stored means are replaced by the learned means
-// with those gains applied. At unit gains the model is exactly the learned one.
+// actor or a shadow and ignored). The model a pixel is tested against is the learned mean
+// with those gains applied (current(): the YUV of (gain - 1) * R'G'B' added to it), worked
+// out only for the pixels that are tested, never stored; at unit gains it is exactly the
+// learned one.
 //
-// Memory (caller-owned, 8-byte aligned): backgroundBytes(w, h) = 20 * w * h bytes rounded
-// up to a multiple of 8:
-//   4 * w * h  the model, BackgroundPixel {y, u, v, tol} per pixel (what the test reads)
-//   4 * w * h  the learned model at unit gains, BackgroundPixel per pixel
-//   12 * w * h the accumulators, {sumY, sumU, sumV: uint16; minY, maxY, minU, maxU,
-//              minV, maxV: uint8} per pixel (at most kMaxBackgroundFrames frames)
+// Memory (caller-owned, 8-byte aligned), with P = (w + 1) / 2 chroma pairs per row:
+//   backgroundModelBytes(w, h) = 2 * w * h + 2 * P * h, rounded up to a multiple of 8
+//     (3 * w * h for even w: 3 bytes a pixel), what tracking keeps and reads:
+//     w * h   mean Y per pixel
+//     w * h   tolerance per pixel (foreground iff distance > tol; noise-widened, then
+//             tightened where the scene has a marker's colour, so per pixel)
+//     2 * P * h  mean U, V per pixel pair (u at byte 2k, v at 2k + 1 of a row)
+//   backgroundLearnBytes(w, h) = 4 * w * h + 8 * P * h, rounded up to a multiple of 8
+//     (8 bytes a pixel), the accumulators, needed only while frames are being added:
+//     {sumY: uint16; minY, maxY: uint8} per pixel and {sumU, sumV: uint16; minU, maxU,
+//     minV, maxV: uint8} per pixel pair (at most kMaxBackgroundFrames frames)
+//   backgroundBytes(w, h) = the sum of both: a model that can always learn.
+// init() with backgroundBytes keeps the accumulators after the model; with
+// backgroundModelBytes alone, learning needs attachLearning() (memory the caller may
+// release after finish(), detachLearning()).
 #include <cstddef>
 #include <cstdint>
 
@@ -75,8 +87,20 @@ struct BackgroundPixel {
 	uint8_t tol = 0;  // foreground iff distance > tol
 };
 
+[[nodiscard]] constexpr size_t backgroundModelBytes(int32_t width, int32_t height) {
+	return width > 0 && height > 0
+		       ? (size_t{2} * size_t(width) * size_t(height) + size_t{2} * size_t((width + 1) / 2) * size_t(height) + 7) &
+			     ~size_t{7}
+		       : 0;
+}
+[[nodiscard]] constexpr size_t backgroundLearnBytes(int32_t width, int32_t height) {
+	return width > 0 && height > 0
+		       ? (size_t{4} * size_t(width) * size_t(height) + size_t{8} * size_t((width + 1) / 2) * size_t(height) + 7) &
+			     ~size_t{7}
+		       : 0;
+}
 [[nodiscard]] constexpr size_t backgroundBytes(int32_t width, int32_t height) {
-	return width > 0 && height > 0 ? (size_t{20} * size_t(width) * size_t(height) + 7) & ~size_t{7} : 0;
+	return backgroundModelBytes(width, height) + backgroundLearnBytes(width, height);
 }
 
 // Scaling and overflow: |dY|, |dU|, |dV| <= 255 and lumaWeightQ8 <= 256, so
@@ -91,37 +115,44 @@ struct BackgroundPixel {
 
 class BackgroundModel {
 public:
-	// Carves mem (backgroundBytes(width, height) bytes, 8-byte aligned) and clears
-	// the accumulators. False on a null/misaligned/short buffer, bad size or config.
+	// Carves mem (8-byte aligned): at least backgroundModelBytes(width, height) for the
+	// model; with backgroundBytes(width, height) the accumulators follow it, so the model
+	// can learn at once, else learning waits for attachLearning(). Clears the accumulators.
+	// False on a null/misaligned/short buffer, bad size or config.
 	[[nodiscard]] bool init(uint8_t *mem, size_t bytes, int32_t width, int32_t height,
 				const BackgroundConfig &config = {});
 	// Forgets every accumulated frame and the finished model (memory kept).
 	void reset();
+	// Gives the model accumulators (backgroundLearnBytes(width(), height()) bytes, 8-byte
+	// aligned, caller-owned) and starts a new learning: no frame added yet; the finished
+	// model, if any, stays in use until the next finish(). False on a null, misaligned or
+	// short buffer or an uninitialised model.
+	[[nodiscard]] bool attachLearning(uint8_t *mem, size_t bytes);
+	// Drops the accumulators (the caller may free them); accumulate() fails until the
+	// next attachLearning(). The finished model stays.
+	void detachLearning() { acc_ = nullptr; }
+	[[nodiscard]] bool canLearn() const { return acc_ != nullptr; }
 	// Adds one frame of the empty scene (any PixelFormat; size must match). False if
-	// the view does not match, the model is not initialised or kMaxBackgroundFrames
+	// the view does not match, the model has no accumulators or kMaxBackgroundFrames
 	// frames were already added. May be called again after finish() to refine.
 	[[nodiscard]] bool accumulate(const ImageView &frame);
 	// Computes the means and tolerances from the frames so far. False if none.
 	[[nodiscard]] bool finish();
 	// With config().trackGain and a finished model: estimates the R', G', B' gains of
-	// frame against the learned model and applies them to the stored means (header
-	// comment). Returns whether the model changed. Same size and format rules as
-	// accumulate(); allocates nothing.
+	// frame against the learned model and keeps them for current() (header comment).
+	// Returns whether the gains changed. Same size and format rules as accumulate();
+	// allocates nothing and touches only the sparse grid of pixels.
 	bool compensate(const ImageView &frame);
-	// Sets pixel (col, row)'s tolerance (learned and current model); valid when ready().
+	// Sets pixel (col, row)'s tolerance; valid when ready().
 	void setTolerance(int32_t col, int32_t rowIndex, uint8_t tol) {
-		const int64_t i = int64_t{rowIndex} * width_ + col;
-		base_[i].tol = tol;
-		model_[i].tol = tol;
-	}
-	// The learned model row y at unit gains (width() entries); valid only when ready().
-	[[nodiscard]] const BackgroundPixel *learnedRow(int32_t y) const {
-		return base_ + int64_t{y} * width_;
+		tol_[int64_t{rowIndex} * width_ + col] = tol;
 	}
 	// Counts finish() calls: a user of the model sees when it was re-learned.
 	[[nodiscard]] uint32_t generation() const { return generation_; }
-	// The gains compensate() applied last, q8 (256 = 1.0): R', G', B'.
+	// The gains compensate() found last, q8 (256 = 1.0): R', G', B'.
 	[[nodiscard]] int32_t gainQ8(int32_t channel) const { return gainQ8_[channel]; }
+	// True while every gain is 1.0: current() is then the learned pixel itself.
+	[[nodiscard]] bool unitGains() const { return unitGains_; }
 
 	[[nodiscard]] bool ready() const { return ready_; }
 	[[nodiscard]] int32_t frames() const { return frames_; }
@@ -129,9 +160,36 @@ public:
 	[[nodiscard]] int32_t height() const { return height_; }
 	[[nodiscard]] const BackgroundConfig &config() const { return config_; }
 
-	// Model row y (width() entries); valid only when ready().
-	[[nodiscard]] const BackgroundPixel *row(int32_t y) const {
-		return model_ + int64_t{y} * width_;
+	// The stored model, row y (valid only when ready()): mean Y and tolerance per pixel
+	// (width() entries), mean U, V per pixel pair (u of pixel x at chromaRow(y)[x & ~1],
+	// v at [(x & ~1) + 1]).
+	[[nodiscard]] const uint8_t *meanYRow(int32_t y) const { return y_ + int64_t{y} * width_; }
+	[[nodiscard]] const uint8_t *tolRow(int32_t y) const { return tol_ + int64_t{y} * width_; }
+	[[nodiscard]] const uint8_t *chromaRow(int32_t y) const { return uv_ + int64_t{y} * chromaStride_; }
+	// The learned pixel (col, row) at unit gains; valid only when ready().
+	[[nodiscard]] BackgroundPixel learnedAt(int32_t col, int32_t rowIndex) const {
+		const int64_t i = int64_t{rowIndex} * width_ + col;
+		const uint8_t *c = uv_ + int64_t{rowIndex} * chromaStride_ + (col & ~int32_t{1});
+		return BackgroundPixel{y_[i], c[0], c[1], tol_[i]};
+	}
+	// A learned pixel with the current gains applied (header comment); valid when ready().
+	// Scaling and overflow: |R'| < 2^9, |gain - 256| <= 64, so |dR| < 2^15 (q8); the YUV rows'
+	// q8 coefficients sum below 2^8 in magnitude, so every sum is < 2^23 before the >> 16.
+	[[nodiscard]] BackgroundPixel current(BackgroundPixel b) const {
+		if (unitGains_)
+			return b;
+		const int32_t c = b.y - 16, d = b.u - 128, e = b.v - 128;
+		const int32_t dr = ((298 * c + 409 * e + 128) >> 8) * gainD_[0];
+		const int32_t dg = ((298 * c - 100 * d - 208 * e + 128) >> 8) * gainD_[1];
+		const int32_t db = ((298 * c + 516 * d + 128) >> 8) * gainD_[2];
+		const int32_t dy = (66 * dr + 129 * dg + 25 * db + 32768) >> 16;
+		const int32_t du = (-38 * dr - 74 * dg + 112 * db + 32768) >> 16;
+		const int32_t dv = (112 * dr - 94 * dg - 18 * db + 32768) >> 16;
+		return BackgroundPixel{clamp8(b.y + dy), clamp8(b.u + du), clamp8(b.v + dv), b.tol};
+	}
+	// The model pixel (col, row) tested against (current gains); valid when ready().
+	[[nodiscard]] BackgroundPixel at(int32_t col, int32_t rowIndex) const {
+		return current(learnedAt(col, rowIndex));
 	}
 	// True when (y, u, v) at pixel (col, row) differs from the background; always
 	// true when the model is not ready.
@@ -139,17 +197,24 @@ public:
 					uint8_t v) const {
 		if (!ready_)
 			return true;
-		const BackgroundPixel &p = row(rowIndex)[col];
+		const BackgroundPixel p = at(col, rowIndex);
 		return backgroundDistance(p, config_.lumaWeightQ8, y, u, v) > p.tol;
 	}
 
 private:
-	void applyGains();
+	static constexpr uint8_t clamp8(int32_t x) {
+		return static_cast<uint8_t>(x < 0 ? 0 : x > 255 ? 255 : x);
+	}
+	void clearAccumulators();
 
-	BackgroundPixel *model_ = nullptr;
-	BackgroundPixel *base_ = nullptr;  // learned model at unit gains
-	uint8_t *acc_ = nullptr;  // 12 bytes per pixel, layout above
+	uint8_t *y_ = nullptr;    // mean Y per pixel
+	uint8_t *tol_ = nullptr;  // tolerance per pixel
+	uint8_t *uv_ = nullptr;   // mean U, V per pixel pair
+	uint8_t *acc_ = nullptr;  // accumulators (layout above), or none
+	int32_t chromaStride_ = 0;  // 2 * pairs per row
 	int32_t gainQ8_[3] = {256, 256, 256};
+	int32_t gainD_[3] = {0, 0, 0};  // gainQ8_ - 256
+	bool unitGains_ = true;
 	uint32_t generation_ = 0;
 	int32_t width_ = 0;
 	int32_t height_ = 0;

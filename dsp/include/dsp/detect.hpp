@@ -48,6 +48,10 @@ struct DetectConfig {
 	SimdLevel simd = SimdLevel::kPortable;
 	bool useBackground = false;      // drop pixels matching the learned empty scene
 	BackgroundConfig background{};   // its tolerances (background.hpp)
+	// The background's learning accumulators inside the detector's memory (true), or
+	// supplied by the caller only while it learns (false: background().attachLearning(),
+	// then detachLearning() after finish(), so tracking keeps 3 bytes a pixel; background.hpp).
+	bool backgroundLearnInside = true;
 	int32_t openIterations = 1;      // 0..kMaxMorphIterations
 	int32_t closeIterations = 1;     // 0..kMaxMorphIterations
 	uint32_t minBlobArea = 4;        // pixels; smaller components are specks, ignored
@@ -65,9 +69,12 @@ struct DetectConfig {
 //                 + L rounded up to a multiple of 8          labeller (shared by the classes)
 //                 + 12 * kRimMaxPoints                       rim outline points (12288, rim.hpp)
 //                 + (chromaMap ? 0 : M)                      M = sizeof(ChromaClassMap) rounded up to 8
-//                 + (useBackground ? backgroundBytes(width, height) : 0)   (20 * w * h)
-// e.g. 640x480, 3 classes, background on, default capacities, a shared map:
-//   8 + T + 4 * 38400 + 155144 + 12288 + 6144000 = 6465040 + T bytes (T is about 10.3 KB).
+//                 + (useBackground ? B : 0)               the background model, B =
+//                     backgroundBytes(width, height) with backgroundLearnInside (11 * w * h
+//                     for even w), else backgroundModelBytes(width, height) (3 * w * h)
+// e.g. 640x480, 3 classes, background on without its accumulators, default capacities, a
+// shared map: 8 + T + 4 * 38400 + 155144 + 12288 + 921600 = 1242640 + T bytes (T is about
+// 10.3 KB), 1.19 MiB.
 // Returns 0 for an invalid config (see Detector::init).
 [[nodiscard]] size_t detectorBytes(const DetectConfig &config);
 
@@ -90,6 +97,12 @@ public:
 	// an uninitialised model whose accumulate() returns false).
 	[[nodiscard]] BackgroundModel &background() { return background_; }
 	[[nodiscard]] const BackgroundModel &background() const { return background_; }
+
+	// Once per learned background (after its finish()): tightens the tolerance where the
+	// scene has a marker's colour (one HSV conversion a pixel). detect() does it itself on
+	// the first frame after a re-learning; calling it right after finish() keeps that
+	// start-up work out of the frame loop. Allocates nothing.
+	void prepareBackground();
 
 	// Runs classify -> open/close -> label for every class into *out and returns
 	// the status bits (also stored in out->status):
