@@ -182,6 +182,11 @@ int main(int argc, char **argv)
 	ben->add_option("--passes", bench.minPasses,
 			"minimum passes over the frames per measurement")
 	    ->capture_default_str();
+	std::string benchOnly = "all";
+	ben->add_option("--only", benchOnly,
+			"measure only detection or the single-thread pipeline (instruction counts), or all")
+	    ->check(CLI::IsMember({"all", "detect", "pipeline"}))
+	    ->capture_default_str();
 
 	// The live commands (live/README.md).
 	fw::LiveOptions live;
@@ -244,6 +249,9 @@ int main(int argc, char **argv)
 		    bench.maxFrames < 0)
 			return fail("bench: --seconds 0..3600, --passes >= 1, --frames >= 0");
 		bench.minTimeNs = uint64_t(seconds * 1e9);
+		bench.detect = benchOnly != "pipeline";
+		bench.pipeline = benchOnly != "detect";
+		bench.twoThreads = benchOnly == "all";
 		const int rc = fw::runBench(bench, stdout, &err);
 		return rc ? fail(err), rc : 0;
 	}

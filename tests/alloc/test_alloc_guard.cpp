@@ -34,6 +34,7 @@
 #include "mocapi/packet.h"
 #include "take/bvh_writer.hpp"
 #include "take/convert.hpp"
+#include "take/poses_csv.hpp"
 #include "tiny_take.hpp"
 #include "wire/outputs.hpp"
 
@@ -393,6 +394,31 @@ TEST(AllocGuard, PipelineProcessMakesNoAllocationOver80Frames)
 	EXPECT_EQ(statusOr & kDetectBadInput, 0u);
 	// The frames really went through detection and tracking to markers.
 	EXPECT_GE(seen, 80 * 3);
+
+	// Both detections on the pipeline's pair of worker threads: the same poses, byte for
+	// byte, and still no allocation per frame (the hand-off is two atomics).
+	auto posesCsv = [&] {
+		std::string csv;
+		p.resetTracking();
+		uint64_t tt = 0;
+		for (int i = 0; i < 40; i++, tt += 16667) {
+			(void)p.process(views[0][size_t(i) % n], views[1][size_t(i) % n], tt, &pose);
+			mocapi::fw::appendPosesCsvRow(&csv, pose);
+		}
+		return csv;
+	};
+	const std::string single = posesCsv();
+	ASSERT_TRUE(p.useTwoThreads(true, &err)) << err;
+	ASSERT_TRUE(p.twoThreads());
+	EXPECT_EQ(posesCsv(), single) << "two detection threads changed the output";
+	begin();
+	for (int i = 0; i < 80; i++, t += 16667) {
+		const size_t k = size_t(i) % n;
+		statusOr |= p.process(views[0][k], views[1][k], t, &pose);
+	}
+	EXPECT_EQ(end(), 0u) << "allocation calls during 80 two-thread Pipeline::process frames";
+	ASSERT_TRUE(p.useTwoThreads(false, &err));
+	EXPECT_EQ(posesCsv(), single);
 	std::filesystem::remove_all(dir);
 }
 

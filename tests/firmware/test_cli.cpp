@@ -266,6 +266,23 @@ TEST_F(CliTest, RawYuyvDumpsGiveTheSameCsvAsTheY4mFiles)
 	EXPECT_NE(mocapi("replay " + dir_ + " --left a --right b --size 0x240").code, 0);
 }
 
+TEST_F(CliTest, ReplayWritingPacketsReportsItsLatency)
+{
+	const std::string cap = dir_ + "/packets.bin";
+	const Result r = mocapi("replay " + dir_ + " --rate max --no-progress --capture " + cap);
+	ASSERT_EQ(r.code, 0) << r.err;
+	const std::regex line("latency: p50 [0-9]+\\.[0-9] ms, p99 [0-9]+\\.[0-9] ms \\(pair ready to packet written, "
+			      "as fast as possible\\)");
+	bool found = false;
+	for (const std::string &l : lines(r.out))
+		found = found || std::regex_match(l, line);
+	EXPECT_TRUE(found) << r.out;
+	// Without packets there is no latency to report.
+	const Result plain = mocapi("replay " + dir_ + " --no-progress");
+	ASSERT_EQ(plain.code, 0) << plain.err;
+	EXPECT_EQ(plain.out.find("latency:"), std::string::npos) << plain.out;
+}
+
 TEST_F(CliTest, BenchPrintsTheFixedLastLineForEveryLayout)
 {
 	const std::regex last("per-frame: [0-9]+ ns detect, [0-9]+ ns pipeline");
@@ -277,7 +294,15 @@ TEST_F(CliTest, BenchPrintsTheFixedLastLineForEveryLayout)
 		ASSERT_FALSE(ls.empty());
 		EXPECT_TRUE(std::regex_match(ls.back(), last)) << ls.back();
 		EXPECT_NE(r.out.find(std::string("layout ") + layout), std::string::npos);
+		// The two-thread pipeline is measured too, and gave the single thread's poses.
+		EXPECT_NE(r.out.find("poses identical"), std::string::npos) << r.out;
+		EXPECT_NE(r.out.find("state: "), std::string::npos) << r.out;
 	}
+	// --only detect: no pipeline figure (0) and no two-thread run.
+	const Result only = mocapi("bench " + dir_ + " --frames 4 --seconds 0 --passes 1 --only detect");
+	ASSERT_EQ(only.code, 0) << only.err;
+	EXPECT_NE(only.out.find(" ns detect, 0 ns pipeline"), std::string::npos) << only.out;
+	EXPECT_EQ(only.out.find("two threads"), std::string::npos) << only.out;
 	const Result bad = mocapi("bench " + dir_ + " --layout rgb");
 	EXPECT_NE(bad.code, 0);
 	EXPECT_NE(bad.err.find("--layout"), std::string::npos);

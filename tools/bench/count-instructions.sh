@@ -1,12 +1,11 @@
 #!/usr/bin/env bash
 # Instructions per frame, load-free (a noisy shared machine cannot disturb them):
 #   tools/bench/count-instructions.sh TAKE [MOCAPI [FRAMES]]
-# Runs `mocapi bench TAKE --frames FRAMES --passes 1 --seconds 0` under valgrind's
-# callgrind twice, collecting only inside one function each time:
-#   detect    mocapi::dsp::Detector::detect   (bench calls it 4 * FRAMES times: 2 views
-#             in the detection pass, 2 views inside each stereo frame of the pipeline pass)
-#   pipeline  mocapi::fw::Pipeline::process   (FRAMES stereo frames: both detections +
-#             tracker)
+# Runs `mocapi bench TAKE --frames FRAMES --passes 1 --seconds 0 --only PART` under
+# valgrind's callgrind twice, collecting only inside one function each time:
+#   detect    mocapi::dsp::Detector::detect   (--only detect: 2 * FRAMES calls, both views)
+#   pipeline  mocapi::fw::Pipeline::process   (--only pipeline: FRAMES stereo frames on one
+#             thread: both detections + tracker)
 # and prints instructions per camera frame (detect) and per stereo frame (pipeline), plus
 # the top functions of the detection count. Extra environment for mocapi (e.g. a SIMD
 # level, see firmware/src/app/README.md) passes through.
@@ -25,7 +24,7 @@ count() {
 	local name=$1 fn=$2 calls=$3 out=$tmp/$1.out
 	valgrind --tool=callgrind --callgrind-out-file="$out" --collect-atstart=no \
 		--toggle-collect="$fn" "$mocapi" bench "$take" --frames "$frames" --passes 1 \
-		--seconds 0 >"$tmp/$name.log" 2>&1 || { cat "$tmp/$name.log" >&2; exit 1; }
+		--seconds 0 --only "$name" >"$tmp/$name.log" 2>&1 || { cat "$tmp/$name.log" >&2; exit 1; }
 	local total
 	total=$(awk '/^(summary|totals):/ { print $2; exit }' "$out")
 	[ -n "$total" ] && [ "$total" -gt 0 ] || { echo "count-instructions: nothing collected in $fn" >&2; exit 1; }
@@ -38,5 +37,5 @@ count() {
 			head -n 12 | sed 's/^/    /'
 	fi
 }
-count detect 'mocapi::dsp::Detector::detect*' 4
+count detect 'mocapi::dsp::Detector::detect*' 2
 count pipeline 'mocapi::fw::Pipeline::process*' 1

@@ -5,6 +5,7 @@
 #include "app/replay.hpp"
 #include "hal/clock.hpp"
 #include "take/convert.hpp"
+#include "take/poses_csv.hpp"
 
 namespace mocapi::fw {
 
@@ -85,21 +86,49 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 
 	Pipeline &p = *s.pipeline;
 	uint32_t sink = 0;
-	const uint64_t detectNs = timePerFrame(opt, 2 * n, [&] {
-		for (size_t k = 0; k < n; ++k)
-			sink |= p.detect(0, views[0][k]) | p.detect(1, views[1][k]);
-	});
+	uint64_t detectNs = 0, pipelineNs = 0, pipeline2Ns = 0;
+	if (opt.detect)
+		detectNs = timePerFrame(opt, 2 * n, [&] {
+			for (size_t k = 0; k < n; ++k)
+				sink |= p.detect(0, views[0][k]) | p.detect(1, views[1][k]);
+		});
 	dsp::PoseFrame pose;
-	const uint64_t pipelineNs = timePerFrame(opt, n, [&] {
+	auto pipelinePass = [&] {
 		p.resetTracking();
 		for (size_t k = 0; k < n; ++k)
 			sink |= p.process(views[0][k], views[1][k], times[k], &pose);
-	});
+	};
+	// One untimed pass's poses CSV, to check that two threads give the same bytes.
+	auto posesOfOnePass = [&] {
+		std::string csv;
+		p.resetTracking();
+		for (size_t k = 0; k < n; ++k) {
+			sink |= p.process(views[0][k], views[1][k], times[k], &pose);
+			appendPosesCsvRow(&csv, pose);
+		}
+		return csv;
+	};
+	bool same = true;
+	if (opt.pipeline)
+		pipelineNs = timePerFrame(opt, n, pipelinePass);
+	if (opt.twoThreads) {
+		const std::string one = posesOfOnePass();
+		if (!p.useTwoThreads(true, err))
+			return 1;
+		pipeline2Ns = timePerFrame(opt, n, pipelinePass);
+		same = posesOfOnePass() == one;
+		(void)p.useTwoThreads(false, err);
+	}
 	std::fprintf(out, "frames: %zu of %dx%d, layout %s, single thread\n", n, w, h,
 		     layoutName(opt.layout));
 	std::fprintf(out, "detect: one camera frame (classify, open/close, label), %s kernel\n",
 		     simdLevelName(simdLevelForThisCpu()));
 	std::fprintf(out, "pipeline: both cameras' detection + tracker (one stereo frame)\n");
+	const size_t state = p.stateBytes();
+	std::fprintf(out,
+		     "state: %zu bytes (%zu.%02zu MiB) kept while tracking, both cameras; learning adds %zu\n",
+		     state, state >> 20, ((state & 0xFFFFF) * 100) >> 20,
+		     2 * dsp::backgroundLearnBytes(w, h));
 	if (sink & dsp::kDetectBadInput) {
 		*err = "detector rejected the frames (internal layout error)";
 		return 1;
@@ -107,6 +136,18 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 	if (pipelineNs > 0)
 		std::fprintf(out, "pipeline rate: %" PRIu64 " frames/s\n",
 			     uint64_t(1000000000) / pipelineNs);
+	if (opt.twoThreads) {
+		// Speedup in hundredths, integer arithmetic.
+		const uint64_t x100 = pipeline2Ns > 0 ? (pipelineNs * 100 + pipeline2Ns / 2) / pipeline2Ns : 0;
+		std::fprintf(out,
+			     "two threads: %" PRIu64 " ns pipeline (detection on a pair of worker threads), "
+			     "%" PRIu64 ".%02" PRIu64 "x the single thread, poses %s\n",
+			     pipeline2Ns, x100 / 100, x100 % 100, same ? "identical" : "DIFFER");
+		if (!same) {
+			*err = "two-thread pipeline output differs from the single-thread run";
+			return 1;
+		}
+	}
 	std::fprintf(out, "per-frame: %" PRIu64 " ns detect, %" PRIu64 " ns pipeline\n", detectNs,
 		     pipelineNs);
 	return 0;

@@ -12,6 +12,7 @@ namespace mocapi::fw {
 bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int width, int height,
 		    dsp::PixelFormat format, std::string *err)
 {
+	pair_.stop();  // its detectors are about to be re-made
 	for (int v = 0; v < 2; ++v) {
 		const CalibCamera &c = calib.cam[v];
 		if (c.width != width || c.height != height) {
@@ -38,6 +39,7 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 		return false;
 	}
 	dc.chromaMap = chromaMap_.get();
+	dc.backgroundLearnInside = false;  // accumulators only while learning (addBackground)
 	const size_t bytes = dsp::detectorBytes(dc);
 	if (bytes == 0) {
 		*err = "detector configuration rejected for " + std::to_string(width) + "x" +
@@ -63,7 +65,17 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 
 bool Pipeline::addBackground(int view, const dsp::ImageView &frame, std::string *err)
 {
-	if (!det_[view].background().accumulate(frame)) {
+	dsp::BackgroundModel &bg = det_[view].background();
+	if (!bg.canLearn()) {
+		// A learning starts: its accumulators, released again by finishBackground().
+		const size_t bytes = dsp::backgroundLearnBytes(width_, height_);
+		learnMem_[view].assign((bytes + 7) / 8, 0);
+		if (!bg.attachLearning(reinterpret_cast<uint8_t *>(learnMem_[view].data()), bytes)) {
+			*err = std::string(view ? "right" : "left") + " background: no learning memory";
+			return false;
+		}
+	}
+	if (!bg.accumulate(frame)) {
 		*err = std::string(view ? "right" : "left") + " background: frame " +
 		       std::to_string(det_[view].background().frames()) +
 		       " rejected (size mismatch or more than " +
@@ -80,7 +92,18 @@ bool Pipeline::finishBackground(std::string *err)
 			*err = std::string(v ? "right" : "left") + " background: no frames";
 			return false;
 		}
+	for (int v = 0; v < 2; ++v) {
+		det_[v].background().detachLearning();
+		learnMem_[v] = std::vector<uint64_t>{};
+		det_[v].prepareBackground();  // once per learning, not in the first frame
+	}
 	return true;
+}
+
+size_t Pipeline::stateBytes() const
+{
+	return mem_[0].size() + mem_[1].size() + (chromaMap_ ? sizeof(dsp::ChromaClassMap) : 0) +
+	       (tracker_ ? sizeof(dsp::Tracker) : 0);
 }
 
 uint32_t Pipeline::detect(int view, const dsp::ImageView &frame)
@@ -91,11 +114,27 @@ uint32_t Pipeline::detect(int view, const dsp::ImageView &frame)
 uint32_t Pipeline::process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
 			   dsp::PoseFrame *out)
 {
-	const uint32_t status = detect(0, left) | detect(1, right);
+	const uint32_t status =
+	    pair_.running() ? pair_.run(left, right) : detect(0, left) | detect(1, right);
 	tracker_->update(result_[0], result_[1], tUs, out);
 	out->frame = frame_++;
 	out->tUs = tUs;
 	return status;
+}
+
+bool Pipeline::useTwoThreads(bool on, std::string *err)
+{
+	if (!on) {
+		pair_.stop();
+		return true;
+	}
+	if (pair_.running())
+		return true;
+	if (!pair_.start(det_, result_)) {
+		*err = "could not start the two detection threads";
+		return false;
+	}
+	return true;
 }
 
 void Pipeline::resetTracking()
@@ -186,7 +225,7 @@ bool openTakeSession(const TakeInputs &in, const Calibration *calibOverride, Tak
 }
 
 bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunStats *stats,
-	     std::string *err)
+	     std::string *err, const PaceFn &pace)
 {
 	*stats = RunStats{};
 	const uint64_t t0 = hal::monotonicNs();
@@ -201,7 +240,10 @@ bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunSta
 			return false;
 		if (r == StereoReader::Result::kEnd)
 			break;
+		if (pace)
+			pace(uint32_t(stats->frames), tUs);
 		const uint64_t p0 = hal::monotonicNs();
+		ctx.readyNs = p0;
 		stats->detectStatusOr |= s->pipeline->process(ctx.view[0], ctx.view[1], tUs, &pose);
 		stats->processNs += hal::monotonicNs() - p0;
 		for (const dsp::MarkerEstimate &m : pose.markers) {

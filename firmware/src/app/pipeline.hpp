@@ -6,12 +6,17 @@
 //
 // Start-up (allocates): init() -> addBackground() per frame of each view -> finishBackground().
 // Steady state (no allocation): process() per stereo frame.
+// Memory: each detector keeps its background model at 3 bytes a pixel (background.hpp); the
+// learning accumulators (8 bytes a pixel and camera) are allocated by the first
+// addBackground() of a learning and released by finishBackground(). stateBytes() is what
+// tracking keeps (`mocapi bench` prints it).
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "app/detect_pair.hpp"
 #include "calib/calib_model.hpp"
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
@@ -35,6 +40,13 @@ public:
 	[[nodiscard]] bool addBackground(int view, const dsp::ImageView &frame, std::string *err);
 	[[nodiscard]] bool finishBackground(std::string *err);
 
+	// Both views' detection in process() on a fixed pair of worker threads (DetectPair,
+	// made here, joined by useTwoThreads(false) or the destructor) instead of one after the
+	// other on the calling thread; the output is the same bytes. False with *err if the
+	// threads could not be made (the pipeline stays single-threaded).
+	[[nodiscard]] bool useTwoThreads(bool on, std::string *err);
+	[[nodiscard]] bool twoThreads() const { return pair_.running(); }
+
 	// One stereo frame captured at tUs: detection in both views, then the tracker.
 	// Returns the OR of both views' detection status bits; *out is always filled.
 	uint32_t process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
@@ -51,17 +63,23 @@ public:
 	[[nodiscard]] int width() const { return width_; }
 	[[nodiscard]] int height() const { return height_; }
 	[[nodiscard]] dsp::PixelFormat format() const { return format_; }
+	// Bytes of per-frame state kept while tracking: both detectors' memory (background
+	// models included), the shared chroma class map, the tracker; learning adds
+	// 2 * dsp::backgroundLearnBytes(w, h) until finishBackground().
+	[[nodiscard]] size_t stateBytes() const;
 
 private:
 	std::unique_ptr<dsp::ChromaClassMap> chromaMap_;  // shared by both detectors
 	dsp::Detector det_[2];
 	std::vector<uint8_t> mem_[2];
+	std::vector<uint64_t> learnMem_[2];  // background accumulators while learning, else empty
 	dsp::DetectResult result_[2];
 	dsp::CameraQ cam_[2];
 	std::unique_ptr<dsp::Tracker> tracker_;
 	int width_ = 0, height_ = 0;
 	dsp::PixelFormat format_ = dsp::PixelFormat::kI420;
 	uint32_t frame_ = 0;
+	DetectPair pair_;  // last: joined before the detectors it runs are destroyed
 };
 
 // What a per-frame observer sees (overlays, plots, observation collection): valid
@@ -69,6 +87,9 @@ private:
 struct FrameContext {
 	uint32_t index = 0;
 	uint64_t tUs = 0;
+	// hal::monotonicNs() when the pair was ready for the pipeline (read, and paced to its
+	// capture time when runTake paces): the replay's capture instant, for the latency.
+	uint64_t readyNs = 0;
 	dsp::ImageView view[2];
 	const dsp::DetectResult *detect[2] = {};
 	const dsp::PoseFrame *pose = nullptr;
@@ -101,7 +122,10 @@ struct RunStats {
 	uint64_t processNs = 0; // time inside Pipeline::process only
 	uint32_t detectStatusOr = 0;
 };
+// `pace`, when set, runs after a pair is read and before the pipeline (realtime replay
+// sleeps there until the pair's capture time, as a camera would deliver it).
+using PaceFn = std::function<void(uint32_t index, uint64_t tUs)>;
 [[nodiscard]] bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks,
-			   RunStats *stats, std::string *err);
+			   RunStats *stats, std::string *err, const PaceFn &pace = {});
 
 } // namespace mocapi::fw

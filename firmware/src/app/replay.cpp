@@ -12,6 +12,7 @@
 #include "hal/terminal.hpp"
 #include "io/input_file.hpp"
 #include "io/output_guard.hpp"
+#include "live/core.hpp"
 #include "pictures/plot.hpp"
 #include "score/score.hpp"
 #include "take/bvh_writer.hpp"
@@ -170,22 +171,31 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	const bool realtime = opt.rate == ReplayOptions::Rate::kRealtime ||
 			      (opt.rate == ReplayOptions::Rate::kDefault && outputs.sends());
 	uint64_t wallT0 = 0, takeT0 = 0;
+	// Realtime: each pair waits for its capture time on the wall clock before the pipeline
+	// sees it, as a camera delivers it.
+	PaceFn pace;
+	if (outputs.any() && realtime)
+		pace = [&](uint32_t index, uint64_t tUs) {
+			if (index == 0) {
+				wallT0 = hal::monotonicNs();
+				takeT0 = tUs;
+			} else if (tUs > takeT0) {
+				hal::sleepUntilNs(wallT0 + (tUs - takeT0) * 1000u);
+			}
+		};
+	// Capture-to-packet latency as the daemon reports it: from the pair ready for the
+	// pipeline (its capture instant in replay) to its packet written.
+	LatencyHistogram latency;
 	if (outputs.any()) {
 		callbacks.push_back([&](const FrameContext &ctx, std::string *e) {
-			if (realtime) {
-				if (ctx.index == 0) {
-					wallT0 = hal::monotonicNs();
-					takeT0 = ctx.tUs;
-				} else if (ctx.tUs > takeT0) {
-					hal::sleepUntilNs(wallT0 + (ctx.tUs - takeT0) * 1000u);
-				}
-			}
 			if (!outputs.sendPose(*ctx.pose,
 					      MC_FLAG_TRACKING | MC_FLAG_CALIBRATED | MC_FLAG_BACKGROUND,
 					      hal::monotonicNs())) {
 				*e = "--capture: write failed";
 				return false;
 			}
+			const uint64_t sent = hal::monotonicNs();
+			latency.add(sent > ctx.readyNs ? sent - ctx.readyNs : 0);
 			return true;
 		});
 	}
@@ -196,7 +206,7 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 		callbacks.push_back(cb);
 
 	RunStats st;
-	const bool ok = runTake(&s, callbacks, &st, err);
+	const bool ok = runTake(&s, callbacks, &st, err, pace);
 	if (bar)
 		std::fputs("\n", stderr);
 	if (!ok)
@@ -277,6 +287,14 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 	if (!opt.overlayDir.empty())
 		std::fprintf(summary, "overlays: %s/\n", opt.overlayDir.c_str());
 	std::fputs(outputs.summary().c_str(), summary);
+	if (latency.count() > 0) {
+		// 0.1 ms buckets (the histogram's), printed as ms with one decimal.
+		const uint64_t p50 = latency.percentileNs(50) / 100000, p99 = latency.percentileNs(99) / 100000;
+		std::fprintf(summary,
+			     "latency: p50 %" PRIu64 ".%" PRIu64 " ms, p99 %" PRIu64 ".%" PRIu64
+			     " ms (pair ready to packet written, %s)\n",
+			     p50 / 10, p50 % 10, p99 / 10, p99 % 10, realtime ? "realtime" : "as fast as possible");
+	}
 	if (haveTruth)
 		std::fputs(formatScore(score, scoreOpt).c_str(), summary);
 	return 0;

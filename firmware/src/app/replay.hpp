@@ -39,9 +39,15 @@ struct BenchOptions {
 	int maxFrames = 120;		 // frames loaded into memory
 	uint64_t minTimeNs = 1000000000; // each measurement repeats passes until this much time
 	int minPasses = 3;
+	// What to measure (--only): detection alone, the pipeline single-threaded, the pipeline
+	// with both detections on two worker threads (and that its poses are the same bytes).
+	bool detect = true;
+	bool pipeline = true;
+	bool twoThreads = true;
 };
 
-// Prints the timing lines; the last is exactly "per-frame: N ns detect, M ns pipeline".
+// Prints the timing lines; the last is exactly "per-frame: N ns detect, M ns pipeline"
+// (0 for a part not measured), the single-threaded figures.
 [[nodiscard]] int runBench(const BenchOptions &opt, std::FILE *out, std::string *err);
 
 // "42.42 mm"-style helpers used by the summary (fixed point, no locale).
