@@ -4,21 +4,34 @@
 # calibration points, replays it through the board's pipeline and prints one line of scores
 # per take (markers counted where >= 40 px show in both views; definitions in
 # firmware/src/score/score.hpp).
-#   tools/accuracy/matrix.sh [--hostile] [BUILD_DIR [OUT_DIR]]   (defaults build/host, build/accuracy)
+#   tools/accuracy/matrix.sh [--hostile] [--tune] [--frames N] [BUILD_DIR [OUT_DIR]]
+#   (defaults build/host, build/accuracy)
 # --hostile renders the same list with mocapi-synth --hostile (glossy, blurred, MJPEG-compressed
 # takes with backdrop regions in the markers' colours and generic HSV boxes; tools/synth/README.md)
 # into build/accuracy-hostile by default.
+# Seeds: the 13 takes below are the *report* set (seeds 1-16): the README's figures come from
+# them, and no constant is tuned on them. --tune replays the *tune* set instead: three other
+# set-ups with seeds 201-203, 120 frames by default (seconds per replay), into
+# build/accuracy[-hostile]-tune; tune on these only. --frames overrides the frame count
+# (a take already rendered is reused whatever its length: use a fresh OUT_DIR).
 # Needs mocapi and mocapi-synth built (cmake --build --preset host). Takes are kept in
 # OUT_DIR and reused on a second run; delete it to render afresh.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 hostile=()
-if [ "${1:-}" = --hostile ]; then
-	hostile=(--hostile)
+tune=
+frames=
+while [ $# -gt 0 ]; do
+	case $1 in
+	--hostile) hostile=(--hostile) ;;
+	--tune) tune=-tune ;;
+	--frames) frames=$2; shift ;;
+	*) break ;;
+	esac
 	shift
-fi
+done
 build=${1:-build/host}
-out=${2:-build/accuracy${hostile:+-hostile}}
+out=${2:-build/accuracy${hostile:+-hostile}$tune}
 synth=$build/tools/synth/mocapi-synth
 mocapi=$build/firmware/mocapi
 for b in "$synth" "$mocapi"; do
@@ -42,6 +55,16 @@ takes=(
 	"dance8     005_02  chelsea     8 2000  7 422     --exposure-drift 0.15 --bvh-start 150"
 	"dance8n    005_02  coffee      8 1700 15 420jpeg --exposure-drift 0.1 --bvh-start 300 --noise 4"
 )
+if [ -n "$tune" ]; then
+	# The tune set: seeds used by no report take.
+	takes=(
+		"t-punch8   002_05  coffee      8 1900 201 422     --exposure-drift 0.15 --bvh-start 40"
+		"t-cross24  cross   chelsea    24 1800 202 420jpeg"
+		"t-dance24  005_02  chelsea    24 1800 203 422     --exposure-drift 0.15 --bvh-start 80"
+	)
+	frames=${frames:-120}
+fi
+frames=${frames:-300}
 printf '%-10s %-7s %-10s %3s %5s | %s\n' take motion backdrop pts cam-mm "scores"
 for t in "${takes[@]}"; do
 	read -r name motion bg pts dist seed chroma extra <<<"$t"
@@ -50,7 +73,7 @@ for t in "${takes[@]}"; do
 		if [[ $motion == 0* ]]; then mo=(--bvh "$motion"); else mo=(--motion "$motion"); fi
 		# shellcheck disable=SC2086
 		"$synth" -o "$dir" "${mo[@]}" --background "$bg" --calib-points "$pts" --cam-distance "$dist" \
-			--seed "$seed" --chroma "$chroma" --frames 300 -q "${hostile[@]}" $extra
+			--seed "$seed" --chroma "$chroma" --frames "$frames" -q "${hostile[@]}" $extra
 	fi
 	"$mocapi" calibrate "$dir" >/dev/null
 	"$mocapi" replay "$dir" --no-progress >"$dir/replay.txt"
