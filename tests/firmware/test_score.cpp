@@ -110,3 +110,55 @@ TEST(Score, MeasuresHowOftenMErrCoversTheError)
 	EXPECT_NE(text.find("  M_err covers  16 of 17 reported markers (94.1 %)\n"), std::string::npos) << text;
 	std::filesystem::remove_all(dir);
 }
+
+// A forearm whose elbow and hand are visible is judged by its own joint: the shoulder hidden
+// (upper arm not counted, its J_ok 0) does not fail it; its own J_ok 0 does.
+TEST(Score, JudgesAForearmByItsOwnJoint)
+{
+	const std::string dir = testing::TempDir() + "mocapi_score_fore_" + std::to_string(::getpid());
+	std::filesystem::create_directories(dir);
+	{
+		std::ofstream t(dir + "/truth.csv"), p(dir + "/poses.csv");
+		t << "frame,t_us";
+		p << "frame,t_us";
+		for (int m = 0; m < dsp::kNumMarkers; ++m) {
+			const std::string n = dsp::kMarkerNames[m];
+			t << "," << n << "_x," << n << "_y," << n << "_z," << n << "_lpx," << n << "_rpx";
+			p << "," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
+		}
+		for (int j = 0; j < dsp::kNumJoints; ++j) {
+			const std::string n = dsp::kJointNames[j];
+			p << "," << n << "_w," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
+		}
+		t << "\n";
+		p << "\n";
+		// Frame 0: forearms reported (J_ok 1, identity = straight down, as the truth);
+		// frame 1: the left forearm not reported.
+		for (int f = 0; f < 2; ++f) {
+			t << f << "," << f * 16667;
+			p << f << "," << f * 16667;
+			for (int m = 0; m < dsp::kNumMarkers; ++m) {
+				const double x = m < 3 ? 200 : -200, y = 160 - 280.0 * (m % 3);
+				const int px = m % 3 == 0 ? 0 : 200;  // shoulders hidden
+				t << "," << x << "," << y << ",0," << px << "," << px;
+				p << "," << x << "," << y << ",0," << (m % 3 == 0 ? 0 : 1);
+			}
+			for (int j = 0; j < dsp::kNumJoints; ++j)
+				p << ",1,0,0,0," << (j % 2 == 0 || (f == 1 && j == 1) ? 0 : 1);
+			t << "\n";
+			p << "\n";
+		}
+	}
+	fw::CsvTable truth, poses;
+	std::string err;
+	ASSERT_TRUE(truth.load(dir + "/truth.csv", &err)) << err;
+	ASSERT_TRUE(poses.load(dir + "/poses.csv", &err)) << err;
+	fw::ScoreOptions opt;
+	fw::ScoreReport r;
+	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
+	EXPECT_EQ(r.poseFrames, 2u);
+	EXPECT_EQ(r.correctPoseFrames, 1u);
+	EXPECT_TRUE(r.perFrame[0].poseCorrect);
+	EXPECT_FALSE(r.perFrame[1].poseCorrect);
+	std::filesystem::remove_all(dir);
+}

@@ -209,8 +209,10 @@ bool scoreTake(const CsvTable &truth, const CsvTable &poses, const ScoreOptions 
 					correct = false;
 			}
 			if (vis[e] && vis[h]) {
+				// The forearm is reported by its own joint: its world direction q_upper *
+				// q_fore is elbow -> hand whatever the upper arm's state.
 				counted = true;
-				const bool rep = poses.at(f, jc[jf].ok) != 0 && poses.at(f, jc[ju].ok) != 0;
+				const bool rep = poses.at(f, jc[jf].ok) != 0;
 				if (!rep ||
 				    angleDeg(rotate(mul(qu, qf), rest), sub(tp[h], tp[e])) > opt.maxBoneErrDeg)
 					correct = false;

@@ -11,7 +11,8 @@
 //    reported (its joint's J_ok = 1) and the bone's direction from the reported joint
 //    quaternions (upper: q_upper * rest; fore: (q_upper * q_fore) * rest) is within
 //    `maxBoneErrDeg` of the true marker-to-marker direction. Frames with no visible
-//    bone do not count either way.
+//    bone do not count either way. A forearm counts as reported by its own J_ok alone
+//    (q_upper * q_fore turns rest onto elbow -> hand whether or not the upper arm is seen).
 //  - An *identity swap*: a reported marker closer to the true position of the other
 //    arm's marker of the same colour than to its own (both visible).
 //  - A *gross error*: a visible marker reported ok = 1 more than `grossErrMm` from its
