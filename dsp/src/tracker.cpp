@@ -60,7 +60,8 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 }
 
 static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");
-// 8520 bytes on LP64 targets (sizeof(Obs) = 36: locator views and fragment stretch per observation).
-static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8520, "Tracker changed size");
+// 8944 bytes on LP64 targets (sizeof(Obs) = 36: locator views and fragment stretch per observation;
+// two ShoulderHome of 212 bytes).
+static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8944, "Tracker changed size");
 
 } // namespace mocapi::dsp

@@ -12,6 +12,7 @@ namespace {
 constexpr int64_t kGrazeCosQ16 = 22938;   // round(0.35 * 2^16): below, the sphere depth is weak
 constexpr int32_t kCorroborateTolQ16 = 98304;       // round(1.5 * 2^16) px: a sphere point is a few mm off
 constexpr int64_t kHugeCost = int64_t{1} << 60;
+constexpr uint64_t kAnchorIdentityUs = 500000;  // a lost limb marker's last firm position names it this long
 
 // The branch and bound over one frame's observations; holds references to its inputs only.
 class Assigner {
@@ -30,6 +31,7 @@ private:
 				      int64_t *cost) const;
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost) const;
 	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
+	[[nodiscard]] bool withinReach(int m, const Vec3i &p) const;
 	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out,
 				       bool *rayOnly, bool *depthPredicted) const;
 
@@ -44,6 +46,25 @@ private:
 	Assignment *out_;
 	TrackerDebug *debug_;
 };
+
+// The actor's reachable volume (kTrackShoulderRoamMmQ16): around the arm's own shoulder home
+// when learned, else around the other shoulder's; anywhere while neither is learned.
+bool Assigner::withinReach(int m, const Vec3i &p) const
+{
+	const int arm = m / 3, c = m % 3;
+	const ShoulderHome &own = body_.home[arm];
+	const ShoulderHome &other = body_.home[1 - arm];
+	if (!own.learned && !other.learned)
+		return true;
+	int64_t reach = kTrackShoulderRoamMmQ16;
+	for (int k = 1; k <= c; ++k) {
+		const SampleStat &b = body_.bones[boneOf(arm * 3 + k)];
+		reach += b.learned ? int64_t{b.lengthMmQ16} + boneTol(body_, cfg_, boneOf(arm * 3 + k)) : kTrackMaxBoneMmQ16;
+	}
+	if (own.learned)
+		return dist3(p, own.posMmQ16) <= reach;
+	return dist3(p, other.posMmQ16) <= reach + kTrackMaxWidthMmQ16;
+}
 
 bool Assigner::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out,
 			  bool *rayOnly, bool *depthPredicted) const
@@ -154,7 +175,7 @@ bool Assigner::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *p
 		k = out->rayOnly ? 2 * int64_t{cfg_.singlePenaltyMmQ16} : cfg_.singlePenaltyMmQ16;
 	}
 	const Vec3i &p = out->pMmQ16;
-	if (!inVolume(cfg_, p))
+	if (!inVolume(cfg_, p) || !withinReach(m, p))
 		return false;
 	if (pred_.has[m]) {
 		const int32_t d = dist3(p, pred_.posMmQ16[m]);
@@ -197,10 +218,17 @@ bool Assigner::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *p
 				k += abs64(int64_t{len} - kTrackNominalBoneMmQ16) / 2;
 		}
 	} else if (c > 0 && !pred_.has[m]) {
-		// No chain and no history: side of the body midline decides.
-		const int64_t side = (int64_t{p.x} - body_.midlineXMmQ16) * cfg_.leftSign;
-		if ((arm == 0) != (side > 0))
-			return false;
+		const Track &tr = tracks_.track[m];
+		if (tr.anchored && nowUs_ >= tr.anchorUs && nowUs_ - tr.anchorUs <= kAnchorIdentityUs) {
+			// No chain, lost a moment ago: its last firm position decides (hands that crossed
+			// the midline stay on the side they went to).
+			k += dist3(p, tr.anchorMmQ16) / 2;
+		} else {
+			// No chain and no recent history: side of the body midline decides.
+			const int64_t side = (int64_t{p.x} - body_.midlineXMmQ16) * cfg_.leftSign;
+			if ((arm == 0) != (side > 0))
+				return false;
+		}
 	}
 	*cost = k;
 	return true;

@@ -11,6 +11,11 @@ namespace {
 constexpr int64_t kAreaAgreeQ16 = 9830;        // round(0.15 * 2^16): both views' ratios within 15 %
 constexpr int64_t kDiscFillLoQ16 = 40632;     // round(0.62 * 2^16): a disc fills ~pi/4 = 0.785 of its box
 constexpr int64_t kDiscFillHiQ16 = 62259;     // round(0.95 * 2^16) (small pixel discs vary)
+// A ball's blob cannot cover more than its silhouette beyond edge, blur and compression
+// slack: a pairing whose blobs are this much larger than a ball at its depth is a ghost (two
+// balls' rays crossing behind the actor agree on round blobs too large for that depth), and
+// must not teach the scale that would then make it look right.
+constexpr int64_t kMaxAreaScaleQ16 = 85197;   // round(1.3 * 2^16)
 
 int32_t median(const int32_t *v, int n)
 {
@@ -42,10 +47,35 @@ void addBoneSample(const TrackerConfig &cfg, int bone, int32_t len, BodyModel *b
 		b.lengthMmQ16 = static_cast<int32_t>(b.lengthMmQ16 + roundShift(dev, 6));  // 1/64 per sample
 }
 
+// A confident shoulder position joins its home: the per-axis median of the first samples,
+// then 1/64 per sample of those within the roam (a stray one far off is ignored).
+void addHomeSample(const TrackerConfig &cfg, const Vec3i &p, ShoulderHome *h)
+{
+	const int need = cfg.boneLearnFrames < kHomeSamplesMax ? cfg.boneLearnFrames : kHomeSamplesMax;
+	if (!h->learned) {
+		h->samples[0][h->count] = p.x;
+		h->samples[1][h->count] = p.y;
+		h->samples[2][h->count] = p.z;
+		if (++h->count >= need) {
+			h->posMmQ16 = {median(h->samples[0], h->count), median(h->samples[1], h->count),
+				       median(h->samples[2], h->count)};
+			h->learned = true;
+		}
+		return;
+	}
+	if (int64_t{dist3(p, h->posMmQ16)} * 2 > kTrackShoulderRoamMmQ16)
+		return;
+	h->posMmQ16 = {static_cast<int32_t>(h->posMmQ16.x + roundShift(int64_t{p.x} - h->posMmQ16.x, 6)),
+		       static_cast<int32_t>(h->posMmQ16.y + roundShift(int64_t{p.y} - h->posMmQ16.y, 6)),
+		       static_cast<int32_t>(h->posMmQ16.z + roundShift(int64_t{p.z} - h->posMmQ16.z, 6))};
+}
+
 } // namespace
 
 void resetBody(const TrackerConfig &cfg, BodyModel *body)
 {
+	for (ShoulderHome &h : body->home)
+		h = ShoulderHome{};
 	for (SampleStat &b : body->bones)
 		b = SampleStat{};
 	for (int c = 0; c < kNumColours; ++c) {
@@ -89,7 +119,7 @@ void learnArea(const BallModel &ball, const Observations &obs, const Assignment 
 		(void)ball.judgeBlob(0, c, o.blob[0], asg.best[m].pMmQ16, &ra);
 		(void)ball.judgeBlob(1, c, o.blob[1], asg.best[m].pMmQ16, &rb);
 		const int64_t mean = (int64_t{ra} + rb) / 2;
-		if (mean <= 0 || abs64(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
+		if (mean <= 0 || mean > kMaxAreaScaleQ16 || abs64(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
 			continue;
 		SampleStat &st = body->areaStat[c];
 		if (!st.learned) {
@@ -134,6 +164,19 @@ void learnBones(const TrackerConfig &cfg, const Observations &obs, const Assignm
 			if (confident(m) && confident(m - 1))
 				addBoneSample(cfg, boneOf(m), dist3(asg.best[m].pMmQ16, asg.best[m - 1].pMmQ16), body);
 		}
+	}
+	// Shoulder homes: a confident shoulder whose confident elbow is a plausible upper arm away
+	// (a ghost pairing behind the actor is not).
+	for (int arm = 0; arm < 2; ++arm) {
+		const int s = arm * 3;
+		if (!confident(s) || !confident(s + 1))
+			continue;
+		const int32_t len = dist3(asg.best[s].pMmQ16, asg.best[s + 1].pMmQ16);
+		const SampleStat &up = body->bones[boneOf(s + 1)];
+		const bool plausible = up.learned ? abs64(int64_t{len} - up.lengthMmQ16) <= boneTol(*body, cfg, boneOf(s + 1))
+						  : len >= kTrackMinBoneMmQ16 && len <= kTrackMaxBoneMmQ16;
+		if (plausible)
+			addHomeSample(cfg, asg.best[s].pMmQ16, &body->home[arm]);
 	}
 	if (confident(0) && confident(3)) {
 		addBoneSample(cfg, kBoneWidth, dist3(asg.best[0].pMmQ16, asg.best[3].pMmQ16), body);

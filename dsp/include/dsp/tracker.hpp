@@ -76,6 +76,11 @@ inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from
 // last firm position): a seated actor's shoulders barely move, limbs faster.
 inline constexpr int32_t kTrackReacqShoulderMmPerS = 500;
 inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
+// The seated actor's reach: once a shoulder's home (its median confident position) is learned,
+// the shoulder stays within this of it and its elbow and hand within the arm's bone lengths
+// plus this; without a home of its own, within the widest shoulder width of the other's home
+// (plus the bones). A stereo pairing outside is a ghost (two unrelated blobs), not a marker.
+inline constexpr int32_t kTrackShoulderRoamMmQ16 = 200 << 16;
 inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone (<= kBoneSamplesMax)
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this

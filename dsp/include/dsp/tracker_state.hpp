@@ -4,7 +4,8 @@
 // parts it reads as const references and the parts it writes as pointers (dsp/src/tracker_*.hpp).
 //
 // Sizes: ViewBlobs 2 * 6 * (8 + 2 * 24 + 2) bytes (LP64), Predictions 80, BodyModel
-// 8 * (4 kBoneSamplesMax + 12) + 32, Tracks 6 (sizeof(Track) + sizeof(OneEuro3)), Observations
+// 8 * (4 kBoneSamplesMax + 12) + 32 + 2 (12 kHomeSamplesMax + 20), Tracks 6 (sizeof(Track) +
+// sizeof(OneEuro3)), Observations
 // 3 (kMaxObs sizeof(Obs) + kMaxHyps sizeof(Hyp) + 8), Assignment 6 sizeof(Cand) + 8.
 #include <cstdint>
 
@@ -51,8 +52,19 @@ struct SampleStat {
 	int32_t lengthMmQ16 = 0;
 };
 
+// Where a shoulder sits (the seated actor's torso barely moves): the per-axis median of its
+// first confident stereo positions taken with a plausible upper arm, then tracked slowly.
+inline constexpr int kHomeSamplesMax = 16;
+struct ShoulderHome {
+	int32_t samples[3][kHomeSamplesMax] = {};  // x, y, z, mm q15_16
+	int count = 0;
+	bool learned = false;
+	Vec3i posMmQ16;
+};
+
 // What the tracker learns of the actor and the segmentation (tracker_body).
 struct BodyModel {
+	ShoulderHome home[2];                  // per arm (left, right)
 	SampleStat bones[5];                   // TrackBone order
 	SampleStat areaStat[kNumColours];      // raw area ratio samples (q16), "length" = median
 	int32_t areaScaleQ16[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};
