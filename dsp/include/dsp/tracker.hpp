@@ -37,7 +37,7 @@
 //                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.3 KiB scratch
 //   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
 //   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
-// 8520 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
+// 8944 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
