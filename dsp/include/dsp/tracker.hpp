@@ -37,7 +37,7 @@
 //                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.3 KiB scratch
 //   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
 //   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
-// 8520 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
+// 8944 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
@@ -76,6 +76,11 @@ inline constexpr int32_t kTrackPredGateMmQ16 = 200 << 16;        // farther from
 // last firm position): a seated actor's shoulders barely move, limbs faster.
 inline constexpr int32_t kTrackReacqShoulderMmPerS = 500;
 inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
+// The seated actor's reach: once a shoulder's home (its median confident position) is learned,
+// the shoulder stays within this of it and its elbow and hand within the arm's bone lengths
+// plus this; without a home of its own, within the widest shoulder width of the other's home
+// (plus the bones). A stereo pairing outside is a ghost (two unrelated blobs), not a marker.
+inline constexpr int32_t kTrackShoulderRoamMmQ16 = 200 << 16;
 inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone (<= kBoneSamplesMax)
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
