@@ -4,7 +4,8 @@
 //   bench      time detection and the whole per-frame pipeline on a take
 //   decode     print the pose packets of a serial line, a UDP port or a capture file
 //   run, background, record   the live daemon and its helpers (live/daemon)
-//   cameras    list the V4L2 capture devices with their formats, sizes, rates and controls
+//   cameras    list the V4L2 capture devices with their formats, sizes, rates and controls,
+//              and the libcamera cameras with their formats and sizes
 //   bridge     forward a serial line's or UDP port's packets to web viewers (tools/viewer)
 #include <cstdio>
 #include <cstring>
@@ -200,9 +201,12 @@ int main(int argc, char **argv)
 	rec->add_option("--frames", live.frames, "stop after N recorded frame pairs");
 
 	std::string camerasDev = "/dev";
+	bool v4l2Only = false;
 	CLI::App *cams = app.add_subcommand(
-	    "cameras", "list V4L2 capture devices: formats, sizes, frame rates, controls");
+	    "cameras", "list V4L2 capture devices (formats, sizes, frame rates, controls) and "
+		       "libcamera cameras (id, model, formats, sizes)");
 	cams->add_option("--dev", camerasDev, "device folder to look in")->capture_default_str();
+	cams->add_flag("--v4l2-only", v4l2Only, "list V4L2 devices only (libcamera not asked)");
 
 	// Name an unknown command (CLI11 would only say that a subcommand is required).
 	if (argc >= 2 && argv[1][0] != '-') {
@@ -260,7 +264,7 @@ int main(int argc, char **argv)
 		return rc ? fail(err), rc : 0;
 	}
 	if (cams->parsed()) {
-		const int rc = fw::runCameras(hal::systemV4l2Io(), camerasDev, stdout, &err);
+		const int rc = fw::runCameras(hal::systemV4l2Io(), camerasDev, !v4l2Only, stdout, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	if (bri && bri->parsed()) {

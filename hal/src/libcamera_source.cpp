@@ -8,6 +8,7 @@
 #include <libcamera/camera_manager.h>
 #include <libcamera/control_ids.h>
 #include <libcamera/formats.h>
+#include <libcamera/property_ids.h>
 #include <libcamera/framebuffer_allocator.h>
 #include <libcamera/request.h>
 #include <libcamera/stream.h>
@@ -16,6 +17,7 @@
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <sys/mman.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -120,6 +122,28 @@ void rgbToYuyv(const uint8_t *src, int srcStride, bool bgr, int width, int heigh
 	}
 }
 
+// A camera is lost when libcamera says so (Camera::disconnected, CameraManager::cameraRemoved
+// with its id), when a request cannot be queued or is cancelled while streaming, or when
+// requests are in flight and none completes for kStallNs (a device unbound under libcamera
+// without udev to tell it: its buffers never come back).
+constexpr uint64_t kStallNs = 2'000'000'000;
+constexpr uint64_t kFirstBackoffNs = 100'000'000; // 0.1 s after the loss
+constexpr uint64_t kMaxBackoffNs = 5'000'000'000; // doubling up to 5 s
+
+uint64_t nowNs()
+{
+	timespec t{};
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return uint64_t(t.tv_sec) * 1'000'000'000u + uint64_t(t.tv_nsec);
+}
+
+void sleepNs(uint64_t ns)
+{
+	timespec t{time_t(ns / 1'000'000'000u), long(ns % 1'000'000'000u)};
+	while (nanosleep(&t, &t) != 0 && errno == EINTR) {
+	}
+}
+
 class Source final : public LibcameraSource {
 public:
 	Source(std::string id)
@@ -137,6 +161,7 @@ public:
 	const SourceStats &stats() const override { return stats_; }
 	const std::string &name() const override { return name_; }
 	ExposureState exposureState() const override { return exposure_; }
+	const std::string &reconnectError() const override { return reconnectError_; }
 
 private:
 	struct Slot {
@@ -144,21 +169,31 @@ private:
 		lc::FrameBuffer *buffer = nullptr;
 		const uint8_t *plane[3] = {nullptr, nullptr, nullptr};
 		std::vector<uint8_t> converted; // YUYV of an RGB frame
+		bool held = false;		// handed out by next(), not yet released
 	};
 
 	void close();
+	bool openCamera(std::string *err);
+	void closeCamera();
+	bool startCamera(std::string *err);
+	void stopCamera();
 	bool fail(std::string *err, const std::string &what)
 	{
 		*err = name_ + ": " + what;
 		return false;
 	}
+	SourceEvent lost(const std::string &why, std::string *err);
+	SourceEvent reconnect(uint64_t deadline);
+	bool anyHeld() const;
 	void onRequestCompleted(lc::Request *request);
 	void onDisconnected();
+	void onCameraRemoved(std::shared_ptr<lc::Camera> camera);
 	void queue(Slot &slot);
 	void learnExposure(const lc::ControlList &metadata);
 
 	std::string id_;
 	std::string name_;
+	FrameFormat want_;
 	std::shared_ptr<lc::CameraManager> cm_;
 	std::shared_ptr<lc::Camera> camera_;
 	bool acquired_ = false;
@@ -172,7 +207,8 @@ private:
 	int stride_[3] = {0, 0, 0};
 	int64_t frameDurationUs_ = 0;
 	int eventFd_ = -1;
-	bool started_ = false;
+	bool started_ = false;	     // between start() and stop(), also while the camera is away
+	bool cameraRunning_ = false; // camera_->start() done
 
 	// Completed requests: written by libcamera's thread (the only producer), read by next()
 	// (the only consumer). A request is in flight at most once, so slots_.size() entries
@@ -180,8 +216,19 @@ private:
 	std::vector<uint32_t> ring_;
 	std::atomic<uint32_t> ringHead_{0}; // producer
 	std::atomic<uint32_t> ringTail_{0}; // consumer
-	std::atomic<bool> disconnected_{false};
-	bool disconnectReported_ = false;
+	std::atomic<bool> disconnected_{false}; // libcamera said the camera went away
+	bool queueFailed_ = false;
+	int inFlight_ = 0;	     // requests queued and not yet taken from the ring
+	uint64_t lastProgressNs_ = 0; // the last completion taken (or the last queue from idle)
+
+	// Away: reopened by id with back-off once every held frame is released.
+	bool gone_ = false;
+	bool zombie_ = false; // lost without libcamera knowing: never stopped (see lost())
+	uint64_t backoffNs_ = kFirstBackoffNs;
+	uint64_t nextAttemptNs_ = 0;
+	std::string reconnectError_;
+	bool rebase_ = false;	  // the next frame continues the sequence
+	uint32_t seqOffset_ = 0; // added to the camera's own sequence numbers
 
 	SourceStats stats_;
 	bool haveLast_ = false;
@@ -200,7 +247,24 @@ private:
 bool Source::open(const FrameFormat &want, FrameFormat *got, std::string *err)
 {
 	close();
-	cm_ = sharedManager(err);
+	want_ = want;
+	eventFd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK | EFD_SEMAPHORE);
+	if (eventFd_ < 0)
+		return fail(err, std::string("eventfd: ") + std::strerror(errno));
+	if (!openCamera(err)) {
+		close();
+		return false;
+	}
+	*got = got_;
+	return true;
+}
+
+// Finds the camera by id, acquires, configures it and makes its buffers and requests.
+bool Source::openCamera(std::string *err)
+{
+	const FrameFormat &want = want_;
+	if (!cm_)
+		cm_ = sharedManager(err);
 	if (!cm_)
 		return false;
 	const auto cameras = cm_->cameras();
@@ -215,8 +279,11 @@ bool Source::open(const FrameFormat &want, FrameFormat *got, std::string *err)
 			ids += (ids.empty() ? "" : ", ") + c->id();
 		return fail(err, "libcamera has no camera of that id (found: " + ids + ")");
 	}
-	if (id_.empty())
-		name_ = "libcamera:" + camera_->id();
+	if (id_.empty()) {
+		// The first camera: from now on the same one, also when it is reopened.
+		id_ = camera_->id();
+		name_ = "libcamera:" + id_;
+	}
 	if (camera_->acquire() != 0)
 		return fail(err, "the camera is in use by another program");
 	acquired_ = true;
@@ -312,21 +379,37 @@ bool Source::open(const FrameFormat &want, FrameFormat *got, std::string *err)
 			return fail(err, "cannot make a capture request");
 	}
 
-	eventFd_ = eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK | EFD_SEMAPHORE);
-	if (eventFd_ < 0)
-		return fail(err, std::string("eventfd: ") + std::strerror(errno));
+	ringHead_.store(0, std::memory_order_relaxed);
+	ringTail_.store(0, std::memory_order_relaxed);
+	disconnected_.store(false, std::memory_order_release);
+	queueFailed_ = false;
+	inFlight_ = 0;
 	camera_->requestCompleted.connect(this, &Source::onRequestCompleted);
 	camera_->disconnected.connect(this, &Source::onDisconnected);
-	*got = got_;
+	cm_->cameraRemoved.connect(this, &Source::onCameraRemoved);
 	return true;
 }
 
 bool Source::start(std::string *err)
 {
-	if (!camera_ || !stream_)
+	if (!camera_ && !gone_)
 		return fail(err, "start before open");
 	if (started_)
 		return true;
+	started_ = true;
+	if (gone_)
+		return true; // streams once the camera is back
+	if (!startCamera(err)) {
+		started_ = false;
+		return false;
+	}
+	return true;
+}
+
+// Starts streaming with the frame rate asked for and every request queued; a locked exposure
+// (from before a reconnection) goes into the first requests again.
+bool Source::startCamera(std::string *err)
+{
 	lc::ControlList controls(lc::controls::controls);
 	if (frameDurationUs_ > 0) {
 		const int64_t limits[2] = {frameDurationUs_, frameDurationUs_};
@@ -334,9 +417,13 @@ bool Source::start(std::string *err)
 	}
 	if (const int r = camera_->start(&controls); r != 0)
 		return fail(err, std::string("start failed: ") + std::strerror(-r));
-	started_ = true;
+	cameraRunning_ = true;
+	if (exposure_ == ExposureState::kLocked)
+		lockPending_ = true;
+	lastProgressNs_ = nowNs();
 	for (Slot &slot : slots_)
-		queue(slot);
+		if (!slot.held)
+			queue(slot);
 	return true;
 }
 
@@ -369,8 +456,14 @@ void Source::queue(Slot &slot)
 		lockPending_ = false;
 		exposure_ = ExposureState::kLocked;
 	}
-	if (camera_->queueRequest(slot.request.get()) != 0)
-		++stats_.corrupt;
+	if (inFlight_ == 0)
+		lastProgressNs_ = nowNs(); // the stall clock runs from here
+	if (camera_->queueRequest(slot.request.get()) != 0) {
+		// A camera that cannot take requests is gone (ENODEV) or broken: next() says so.
+		queueFailed_ = true;
+		return;
+	}
+	++inFlight_;
 }
 
 void Source::onRequestCompleted(lc::Request *request)
@@ -388,6 +481,12 @@ void Source::onDisconnected()
 	disconnected_.store(true, std::memory_order_release);
 	const uint64_t one = 1;
 	(void)!write(eventFd_, &one, sizeof one);
+}
+
+void Source::onCameraRemoved(std::shared_ptr<lc::Camera> camera)
+{
+	if (camera && camera->id() == id_)
+		onDisconnected();
 }
 
 void Source::learnExposure(const lc::ControlList &md)
@@ -424,30 +523,119 @@ void Source::learnExposure(const lc::ControlList &md)
 		lockPending_ = true;
 }
 
+bool Source::anyHeld() const
+{
+	for (const Slot &slot : slots_)
+		if (slot.held)
+			return true;
+	return false;
+}
+
+// The camera went away: reported once; it streams no more, its buffers stay mapped until the
+// frames handed out are released, then reconnect() reopens it.
+SourceEvent Source::lost(const std::string &why, std::string *err)
+{
+	// libcamera 0.0.3 aborts in Camera::stop() when requests stay queued in a pipeline whose
+	// device died (its stop cannot take them back): a camera libcamera has not marked as
+	// disconnected is left running, untouched, until it does (udev tells it).
+	zombie_ = !disconnected_.load(std::memory_order_acquire);
+	if (!zombie_)
+		stopCamera();
+	gone_ = true;
+	backoffNs_ = kFirstBackoffNs;
+	nextAttemptNs_ = nowNs() + backoffNs_;
+	reconnectError_.clear();
+	++stats_.disconnects;
+	fail(err, why);
+	return SourceEvent::kDisconnected;
+}
+
+// One attempt when its time has come (kFrame: the camera streams again).
+SourceEvent Source::reconnect(uint64_t deadline)
+{
+	uint64_t now = nowNs();
+	const bool held = anyHeld();
+	if (held || now < nextAttemptNs_) {
+		const uint64_t until = held ? deadline : std::min(deadline, nextAttemptNs_);
+		if (until > now)
+			sleepNs(until - now);
+		now = nowNs();
+		if (anyHeld() || now < nextAttemptNs_) {
+			++stats_.timeouts;
+			return SourceEvent::kTimeout;
+		}
+	}
+	if (zombie_ && !disconnected_.load(std::memory_order_acquire)) {
+		reconnectError_ = name_ +
+				  ": waiting for libcamera to report the camera removed (it learns "
+				  "of removed and added devices from udev)";
+		nextAttemptNs_ = nowNs() + kMaxBackoffNs / 10;
+		++stats_.timeouts;
+		return SourceEvent::kTimeout;
+	}
+	zombie_ = false;
+	closeCamera();
+	// A manager only this source holds is made anew, so it enumerates the devices again
+	// (without udev, libcamera learns of no device coming back); one another source shares
+	// keeps its cameras, and hot-plug (udev) brings this one back into it.
+	if (cm_.use_count() == 1)
+		cm_.reset();
+	std::string why;
+	if (!openCamera(&why) || !startCamera(&why)) {
+		closeCamera();
+		reconnectError_ = why;
+		backoffNs_ = std::min(backoffNs_ * 2, kMaxBackoffNs);
+		nextAttemptNs_ = nowNs() + backoffNs_;
+		++stats_.timeouts;
+		return SourceEvent::kTimeout;
+	}
+	gone_ = false;
+	rebase_ = true;
+	reconnectError_.clear();
+	++stats_.reconnects;
+	return SourceEvent::kFrame;
+}
+
 SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 {
 	if (!started_) {
 		fail(err, "next() before start()");
 		return SourceEvent::kError;
 	}
+	const uint64_t deadline = nowNs() + uint64_t(std::max(timeoutMs, 0)) * 1'000'000u;
+	if (gone_) {
+		const SourceEvent e = reconnect(deadline);
+		if (e != SourceEvent::kFrame)
+			return e;
+	}
 	for (;;) {
-		if (disconnected_.load(std::memory_order_acquire)) {
-			if (!disconnectReported_) {
-				disconnectReported_ = true;
-				++stats_.disconnects;
-			}
-			fail(err, "the camera was disconnected");
-			return SourceEvent::kDisconnected;
-		}
+		if (disconnected_.load(std::memory_order_acquire))
+			return lost("the camera was disconnected", err);
+		if (queueFailed_)
+			return lost("the camera refused a request", err);
 		const uint32_t tail = ringTail_.load(std::memory_order_relaxed);
 		if (tail == ringHead_.load(std::memory_order_acquire)) {
+			const uint64_t now = nowNs();
+			if (inFlight_ > 0 && now - lastProgressNs_ > kStallNs)
+				return lost("the camera stopped delivering (no request completed in " +
+						std::to_string(kStallNs / 1'000'000u) + " ms)",
+					    err);
+			int waitMs = now >= deadline ? 0 : int((deadline - now + 999'999u) / 1'000'000u);
+			if (inFlight_ > 0) {
+				const uint64_t stallAt = lastProgressNs_ + kStallNs + 1'000'000u;
+				if (stallAt > now)
+					waitMs = std::min(waitMs,
+							  int((stallAt - now + 999'999u) / 1'000'000u));
+			}
 			pollfd p{eventFd_, POLLIN, 0};
-			const int n = poll(&p, 1, timeoutMs);
+			const int n = poll(&p, 1, waitMs);
 			if (n < 0 && errno != EINTR) {
 				fail(err, std::string("poll: ") + std::strerror(errno));
 				return SourceEvent::kError;
 			}
 			if (n <= 0) {
+				if (nowNs() < deadline)
+					continue; // woke for the stall check
 				++stats_.timeouts;
 				return SourceEvent::kTimeout;
 			}
@@ -467,14 +655,15 @@ SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 		ringTail_.store(tail + 1, std::memory_order_release);
 		uint64_t count;
 		(void)!read(eventFd_, &count, sizeof count); // one count per ring entry (semaphore)
+		--inFlight_;
+		lastProgressNs_ = nowNs();
 
 		Slot &slot = slots_[index];
 		lc::Request *request = slot.request.get();
-		if (request->status() == lc::Request::RequestCancelled) {
-			if (started_)
-				queue(slot);
-			continue;
-		}
+		if (request->status() == lc::Request::RequestCancelled)
+			// Only stop() cancels requests; one cancelled while streaming means the
+			// pipeline gave up on the device.
+			return lost("the camera cancelled a request while streaming", err);
 		const lc::FrameMetadata &md = slot.buffer->metadata();
 		if (md.status != lc::FrameMetadata::FrameSuccess) {
 			++stats_.corrupt;
@@ -485,14 +674,21 @@ SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 		uint64_t t = md.timestamp;
 		if (auto ts = request->metadata().get(lc::controls::SensorTimestamp))
 			t = uint64_t(*ts);
+		if (rebase_) {
+			// Reopened: the camera counts from 0 again; the sequence goes on from the
+			// last frame before the loss (the frames missed meanwhile are not known).
+			seqOffset_ = haveLast_ ? lastSequence_ + 1 - md.sequence : 0;
+			rebase_ = false;
+		}
+		const uint32_t seq = md.sequence + seqOffset_;
 		if (haveLast_) {
-			if (md.sequence > lastSequence_ + 1)
-				stats_.sequenceGaps += md.sequence - lastSequence_ - 1;
+			if (seq > lastSequence_ + 1)
+				stats_.sequenceGaps += seq - lastSequence_ - 1;
 			if (t <= lastNs_)
 				++stats_.backwardsTime;
 		}
 		haveLast_ = true;
-		lastSequence_ = md.sequence;
+		lastSequence_ = seq;
 		lastNs_ = t;
 
 		*frame = {};
@@ -500,7 +696,7 @@ SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 		frame->width = got_.width;
 		frame->height = got_.height;
 		frame->captureNs = t;
-		frame->sequence = md.sequence;
+		frame->sequence = seq;
 		frame->slot = int32_t(index);
 		if (isRgb(wire_)) {
 			rgbToYuyv(slot.plane[0], stride_[0], wire_ == PixelFormat::kBgr24,
@@ -513,6 +709,7 @@ SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 				frame->stride[p] = slot.plane[p] ? stride_[p] : 0;
 			}
 		}
+		slot.held = true;
 		++stats_.frames;
 		return SourceEvent::kFrame;
 	}
@@ -520,9 +717,31 @@ SourceEvent Source::next(int timeoutMs, Frame *frame, std::string *err)
 
 void Source::release(const Frame &frame)
 {
-	if (frame.slot < 0 || size_t(frame.slot) >= slots_.size() || !started_)
+	if (frame.slot < 0 || size_t(frame.slot) >= slots_.size())
 		return;
-	queue(slots_[size_t(frame.slot)]);
+	Slot &slot = slots_[size_t(frame.slot)];
+	if (!slot.held)
+		return;
+	slot.held = false;
+	if (started_ && cameraRunning_)
+		queue(slot);
+}
+
+// Stops streaming: libcamera completes what is queued as cancelled, through the callback;
+// those completions are dropped here.
+void Source::stopCamera()
+{
+	if (!cameraRunning_)
+		return;
+	cameraRunning_ = false;
+	if (!zombie_ || disconnected_.load(std::memory_order_acquire))
+		camera_->stop(); // a disconnected camera's stop() does nothing
+	ringTail_.store(ringHead_.load(std::memory_order_acquire), std::memory_order_relaxed);
+	inFlight_ = 0;
+	lockPending_ = false;
+	uint64_t count;
+	while (read(eventFd_, &count, sizeof count) > 0) {
+	}
 }
 
 void Source::stop()
@@ -530,20 +749,44 @@ void Source::stop()
 	if (!started_)
 		return;
 	started_ = false;
-	camera_->stop(); // completes what is queued as cancelled, through the callback
-	ringTail_.store(ringHead_.load(std::memory_order_acquire), std::memory_order_relaxed);
-	uint64_t count;
-	while (read(eventFd_, &count, sizeof count) > 0) {
-	}
+	stopCamera();
 }
 
-void Source::close()
+// Frees what openCamera() made and lets the camera go (the manager stays).
+void Source::closeCamera()
 {
-	stop();
+	if (zombie_ && !disconnected_.load(std::memory_order_acquire)) {
+		// A camera lost without libcamera knowing is still running in its pipeline, which
+		// libcamera 0.0.3 can neither stop nor tear down (it aborts): its objects are kept
+		// for the life of the process, and so is the camera manager.
+		static std::mutex graveMutex;
+		static std::vector<std::shared_ptr<void>> grave;
+		std::lock_guard<std::mutex> lock(graveMutex);
+		camera_->requestCompleted.disconnect(this);
+		camera_->disconnected.disconnect(this);
+		if (cm_)
+			cm_->cameraRemoved.disconnect(this);
+		for (Slot &slot : slots_)
+			(void)slot.request.release();
+		slots_.clear();
+		(void)allocator_.release();
+		(void)config_.release();
+		grave.push_back(camera_);
+		grave.push_back(cm_);
+		camera_.reset();
+		stream_ = nullptr;
+		acquired_ = false;
+		cameraRunning_ = false;
+		zombie_ = false;
+		return; // the buffers stay mapped: the pipeline may still write them
+	}
+	stopCamera();
 	if (camera_) {
 		camera_->requestCompleted.disconnect(this);
 		camera_->disconnected.disconnect(this);
 	}
+	if (cm_)
+		cm_->cameraRemoved.disconnect(this);
 	for (Slot &slot : slots_)
 		slot.request.reset();
 	slots_.clear();
@@ -552,11 +795,19 @@ void Source::close()
 	maps_.clear();
 	allocator_.reset();
 	config_.reset();
-	if (acquired_)
+	if (acquired_ && !zombie_)
 		camera_->release();
 	acquired_ = false;
+	zombie_ = false;
 	camera_.reset();
 	stream_ = nullptr;
+}
+
+void Source::close()
+{
+	stop();
+	closeCamera();
+	gone_ = false;
 	if (eventFd_ >= 0)
 		::close(eventFd_);
 	eventFd_ = -1;
@@ -581,6 +832,47 @@ bool listLibcameraCameras(std::vector<std::string> *ids, std::string *err)
 	return true;
 }
 
+bool describeLibcameraCameras(std::vector<LibcameraCameraInfo> *out, std::string *err)
+{
+	auto cm = sharedManager(err);
+	if (!cm)
+		return false;
+	out->clear();
+	for (const auto &c : cm->cameras()) {
+		LibcameraCameraInfo info;
+		info.id = c->id();
+		const lc::ControlList &props = c->properties();
+		if (auto m = props.get(lc::properties::Model))
+			info.model = *m;
+		if (auto l = props.get(lc::properties::Location))
+			info.location = *l == lc::properties::CameraLocationFront  ? "front"
+					: *l == lc::properties::CameraLocationBack ? "back"
+										   : "external";
+		// The stream's formats, as open() sees them (no need to acquire the camera).
+		const std::vector<lc::StreamRole> roles{lc::StreamRole::VideoRecording};
+		std::unique_ptr<lc::CameraConfiguration> config = c->generateConfiguration(roles);
+		if (!config || config->size() != 1) {
+			info.error = "the camera gives no video stream";
+		} else {
+			const lc::StreamFormats &formats = config->at(0).formats();
+			for (const lc::PixelFormat &pf : formats.pixelformats()) {
+				LibcameraCameraInfo::Format f;
+				f.name = pf.toString();
+				for (const FormatMap &m : kFormats)
+					f.read = f.read || m.theirs == pf;
+				const lc::SizeRange r = formats.range(pf);
+				f.min = {int32_t(r.min.width), int32_t(r.min.height)};
+				f.max = {int32_t(r.max.width), int32_t(r.max.height)};
+				for (const lc::Size &sz : formats.sizes(pf))
+					f.sizes.push_back({int32_t(sz.width), int32_t(sz.height)});
+				info.formats.push_back(std::move(f));
+			}
+		}
+		out->push_back(std::move(info));
+	}
+	return true;
+}
+
 std::string libcameraBackend()
 {
 	return "libcamera " + lc::CameraManager::version();
@@ -602,6 +894,14 @@ std::unique_ptr<LibcameraSource> makeLibcameraSource(const std::string &, std::s
 bool listLibcameraCameras(std::vector<std::string> *ids, std::string *err)
 {
 	ids->clear();
+	*err =
+	    "libcamera: mocapi was built without libcamera (install libcamera-dev and reconfigure)";
+	return false;
+}
+
+bool describeLibcameraCameras(std::vector<LibcameraCameraInfo> *cameras, std::string *err)
+{
+	cameras->clear();
 	*err =
 	    "libcamera: mocapi was built without libcamera (install libcamera-dev and reconfigure)";
 	return false;

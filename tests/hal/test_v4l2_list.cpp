@@ -74,7 +74,7 @@ TEST(V4l2List, ListsCaptureNodesWithStableNamesFormatsRatesAndControls)
 	// What `mocapi cameras` prints of it.
 	std::FILE *f = std::tmpfile();
 	std::string err;
-	ASSERT_EQ(fw::runCameras(fake, dev.string(), f, &err), 0) << err;
+	ASSERT_EQ(fw::runCameras(fake, dev.string(), false, f, &err), 0) << err;
 	std::rewind(f);
 	std::string printed(8192, '\0');
 	printed.resize(std::fread(printed.data(), 1, printed.size(), f));

@@ -1,6 +1,7 @@
 // The libcamera source on the kernel's vimc driver in the test VM (tools/vm/README.md,
 // --setup vimc): libcamera 0.0.3's vimc pipeline gives packed RGB, which the source converts
-// to YUYV; vimc has no exposure controls, so the source leaves it as it is.
+// to YUYV; vimc has no exposure controls, so the source leaves it as it is. Also: the camera
+// unbound and bound again (reopened by id), and `mocapi cameras` listing it.
 #include <gtest/gtest.h>
 
 #include <poll.h>
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <new>
 #include <string>
 #include <vector>
@@ -249,3 +251,149 @@ TEST(LibcameraVm, SecondOpenOfTheSameCameraIsBusy)
 	EXPECT_FALSE(b->open(FrameFormat{}, &got, &err));
 	EXPECT_NE(err.find("in use"), std::string::npos) << err;
 }
+
+namespace {
+
+// vimc's platform device under its driver ("vimc.0"), for unbinding it as an unplug would.
+std::string vimcDevice()
+{
+	const std::string dir = "/sys/bus/platform/drivers/vimc";
+	for (const auto &e : std::filesystem::directory_iterator(dir))
+		if (e.path().filename().string().rfind("vimc", 0) == 0)
+			return e.path().filename().string();
+	return "";
+}
+
+bool writeSys(const std::string &path, const std::string &text)
+{
+	std::FILE *f = std::fopen(path.c_str(), "w");
+	if (!f)
+		return false;
+	const bool ok = std::fputs(text.c_str(), f) >= 0;
+	return std::fclose(f) == 0 && ok;
+}
+
+} // namespace
+
+// `mocapi cameras` lists vimc's libcamera camera: its id, model and the pixel layouts with
+// their sizes.
+TEST(LibcameraVm, CamerasCommandListsTheLibcameraCamera)
+{
+	ASSERT_NE(std::getenv("MOCAPI_VM"), nullptr);
+	std::vector<LibcameraCameraInfo> cams;
+	std::string err;
+	ASSERT_TRUE(describeLibcameraCameras(&cams, &err)) << err;
+	ASSERT_FALSE(cams.empty());
+	const LibcameraCameraInfo &c = cams[0];
+	EXPECT_FALSE(c.model.empty());
+	ASSERT_FALSE(c.formats.empty()) << c.error;
+	bool readable = false;
+	for (const auto &f : c.formats) {
+		readable = readable || f.read;
+		EXPECT_GT(f.max.width, 0) << f.name;
+		EXPECT_GE(f.max.width, f.min.width) << f.name;
+	}
+	EXPECT_TRUE(readable) << "a layout mocapi reads (vimc: packed RGB)";
+#ifdef MOCAPI_BIN // the program is built beside this test (tests/libcamera/CMakeLists.txt)
+	const std::string out = "/tmp/mocapi-cameras.out";
+	const int rc = std::system((std::string("'") + MOCAPI_BIN + "' cameras >" + out + " 2>&1").c_str());
+	std::string text;
+	if (std::FILE *f = std::fopen(out.c_str(), "r")) {
+		char buf[4096];
+		size_t n;
+		while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
+			text.append(buf, n);
+		std::fclose(f);
+	}
+	std::printf("%s", text.c_str());
+	ASSERT_EQ(rc, 0) << text;
+	EXPECT_NE(text.find("libcamera " + c.id + "\n"), std::string::npos) << text;
+	EXPECT_NE(text.find("  model \"" + c.model + "\""), std::string::npos) << text;
+	EXPECT_NE(text.find("(converted to YUYV)"), std::string::npos) << text;
+	EXPECT_NE(text.find("         sizes "), std::string::npos) << text;
+	// vimc's raw video nodes are V4L2 capture devices too, listed first.
+	EXPECT_NE(text.find("driver vimc"), std::string::npos) << text;
+#endif
+}
+
+#ifdef MOCAPI_BIN
+// The camera goes away while streaming (vimc's device unbound from its driver: the media and
+// video nodes are removed under libcamera's open descriptors, as when a camera is unplugged)
+// and comes back (bound again, the udev stand-ins remade). libcamera learns of removed and added
+// devices only from udev's monitor, and the guest runs no udevd: libcamera keeps the dead
+// camera, its requests never complete, and the source reports the loss once from that stall,
+// then waits (timeouts, reconnectError() naming udev) without stopping a camera whose stop
+// libcamera 0.0.3 cannot complete. The process survives, the source closes (the dead camera
+// kept, as libcamera cannot tear it down), and a new process finds the rebound camera under the
+// same id. (With udev, Camera::disconnected arrives instead and the same source reopens the
+// id with back-off.) Last in this program: libcamera is unusable in it afterwards.
+TEST(LibcameraVm, UnboundCameraIsReportedOnceAndTheReboundOneIsFoundUnderTheSameId)
+{
+	ASSERT_NE(std::getenv("MOCAPI_VM"), nullptr);
+	const std::string dev = vimcDevice();
+	ASSERT_FALSE(dev.empty()) << "no vimc device under /sys/bus/platform/drivers/vimc";
+	std::string err;
+	auto src = makeLibcameraSource("", &err);
+	ASSERT_TRUE(src) << err;
+	FrameFormat want, got;
+	want.width = 640;
+	want.height = 480;
+	ASSERT_TRUE(src->open(want, &got, &err)) << err;
+	const std::string name = src->name();
+	ASSERT_TRUE(src->start(&err)) << err;
+	const Capture before = capture(*src, got, 10);
+	ASSERT_EQ(before.frames, 10);
+
+	ASSERT_TRUE(writeSys("/sys/bus/platform/drivers/vimc/unbind", dev)) << dev;
+	const uint64_t t0 = monotonicNs();
+	int disconnected = 0, timeouts = 0, framesAfterLoss = 0;
+	while (monotonicNs() - t0 < 8000 * kMs && disconnected == 0) {
+		Frame f;
+		const SourceEvent e = src->next(500, &f, &err);
+		if (e == SourceEvent::kFrame) {
+			++framesAfterLoss; // those already completed when the device went
+			src->release(f);
+		} else if (e == SourceEvent::kDisconnected) {
+			++disconnected;
+			std::printf("lost %.0f ms after the unbind: %s\n",
+				    double(monotonicNs() - t0) / 1e6, err.c_str());
+		} else {
+			ASSERT_EQ(e, SourceEvent::kTimeout) << err;
+		}
+	}
+	ASSERT_EQ(disconnected, 1) << "the loss is reported (the 2 s stall bound)";
+	EXPECT_LE(framesAfterLoss, 8);
+	EXPECT_EQ(src->stats().disconnects, 1u);
+	ASSERT_TRUE(writeSys("/sys/bus/platform/drivers/vimc/bind", dev)) << dev;
+	ASSERT_EQ(std::system("/run/mocapi-vm/driver links"), 0);
+	// Reported once: from now on only timeouts, libcamera never having heard of the change.
+	const uint64_t t1 = monotonicNs();
+	while (monotonicNs() - t1 < 1500 * kMs) {
+		Frame f;
+		const SourceEvent e = src->next(200, &f, &err);
+		ASSERT_EQ(e, SourceEvent::kTimeout) << "reported once; away: " << err;
+		++timeouts;
+	}
+	std::printf("then %d timeouts; %s\n", timeouts, src->reconnectError().c_str());
+	EXPECT_NE(src->reconnectError().find("udev"), std::string::npos) << src->reconnectError();
+	EXPECT_EQ(src->stats().disconnects, 1u);
+	EXPECT_EQ(src->stats().reconnects, 0u);
+	src->stop();
+	src.reset(); // closes without libcamera aborting (its dead camera is kept, not torn down)
+	// A fresh process (a new camera manager) sees the rebound camera under the same id.
+	const int rc = std::system(
+	    (std::string("'") + MOCAPI_BIN + "' cameras --dev /nonexistent >/tmp/rebound.out 2>&1").c_str());
+	std::string text;
+	if (std::FILE *f = std::fopen("/tmp/rebound.out", "r")) {
+		char buf[4096];
+		size_t n;
+		while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
+			text.append(buf, n);
+		std::fclose(f);
+	}
+	EXPECT_EQ(rc, 0) << text;
+	EXPECT_NE(text.find("libcamera " + name.substr(std::string("libcamera:").size()) + "\n"),
+		  std::string::npos)
+	    << text;
+}
+#endif

@@ -2,6 +2,7 @@
 
 #include <linux/videodev2.h>
 
+#include "hal/libcamera_source.hpp"
 #include "hal/v4l2_source.hpp"
 
 namespace mocapi::fw {
@@ -83,19 +84,71 @@ void printCamera(const hal::CameraInfo &c, std::FILE *out)
 	}
 }
 
+std::string sizeText(const hal::LibcameraCameraInfo::Size &s)
+{
+	return std::to_string(s.width) + "x" + std::to_string(s.height);
+}
+
+// One libcamera camera: the id a run configuration names (`[camera.*] device`), its model and
+// location, and per pixel layout the range of sizes and the sizes it lists.
+void printLibcameraCamera(const hal::LibcameraCameraInfo &c, std::FILE *out)
+{
+	std::fprintf(out, "libcamera %s\n", c.id.c_str());
+	std::fprintf(out, "  model \"%s\"%s%s\n", c.model.c_str(), c.location.empty() ? "" : ", ",
+		     c.location.c_str());
+	if (!c.error.empty())
+		std::fprintf(out, "  cannot use it: %s\n", c.error.c_str());
+	std::string unread;
+	for (const hal::LibcameraCameraInfo::Format &f : c.formats) {
+		if (!f.read) {
+			unread += (unread.empty() ? "" : " ") + f.name;
+			continue;
+		}
+		const bool rgb = f.name == "RGB888" || f.name == "BGR888";
+		std::fprintf(out, "  %-6s %s to %s%s\n", f.name.c_str(), sizeText(f.min).c_str(),
+			     sizeText(f.max).c_str(), rgb ? " (converted to YUYV)" : "");
+		std::string line;
+		for (const hal::LibcameraCameraInfo::Size &s : f.sizes)
+			line += (line.empty() ? "" : " ") + sizeText(s);
+		if (!line.empty())
+			std::fprintf(out, "         sizes %s\n", line.c_str());
+	}
+	if (!unread.empty())
+		std::fprintf(out, "  also offered, not read by mocapi: %s\n", unread.c_str());
+}
+
 } // namespace
 
-int runCameras(hal::V4l2Io &io, const std::string &devDir, std::FILE *out, std::string *err)
+int runCameras(hal::V4l2Io &io, const std::string &devDir, bool libcamera, std::FILE *out,
+	       std::string *err)
 {
 	const std::vector<hal::CameraInfo> cams = hal::listCameras(io, devDir);
-	if (cams.empty()) {
-		*err = "no V4L2 capture device under " + devDir;
-		return 1;
-	}
 	for (size_t i = 0; i < cams.size(); ++i) {
 		if (i)
 			std::fprintf(out, "\n");
 		printCamera(cams[i], out);
+	}
+	size_t found = cams.size();
+	if (libcamera) {
+		std::vector<hal::LibcameraCameraInfo> lc;
+		std::string why;
+		if (!hal::describeLibcameraCameras(&lc, &why)) {
+			std::fprintf(out, "%slibcamera: %s\n", found ? "\n" : "",
+				     hal::libcameraBackend().rfind("none", 0) == 0
+					 ? "not built in"
+					 : why.c_str());
+		} else {
+			for (const hal::LibcameraCameraInfo &c : lc) {
+				if (found++)
+					std::fprintf(out, "\n");
+				printLibcameraCamera(c, out);
+			}
+		}
+	}
+	if (found == 0) {
+		*err = "no V4L2 capture device under " + devDir +
+		       (libcamera ? " and no libcamera camera" : "");
+		return 1;
 	}
 	return 0;
 }

@@ -16,6 +16,17 @@
 // exposure time, analogue gain and colour gains it reached are set as fixed values with AE
 // and AWB off, so marker colours stay stable. Cameras without those controls (vimc) are
 // left as they are; exposureState() says which happened.
+//
+// Disconnect: a camera libcamera reports removed (Camera::disconnected, cameraRemoved), whose
+// requests cannot be queued or are cancelled while streaming, or which completes none of its
+// queued requests for 2 s (a device gone without udev to tell libcamera) is reported once as
+// kDisconnected. Later next() calls reopen the same camera id with back-off (0.1 s doubling to
+// 5 s; reconnectError() says why an attempt failed), once every frame handed out is released:
+// the same configuration, the frame rate and, when the exposure was already locked, the same
+// fixed exposure, gain and colour gains. A camera manager no other source shares is made anew
+// for each attempt, so the devices are enumerated again; Frame::sequence continues across
+// reopens.
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +42,8 @@ public:
 	static constexpr int kSettleFrames = 30;
 	static constexpr int kMinSettleFrames = 5;
 	[[nodiscard]] virtual ExposureState exposureState() const = 0;
+	// Why the last reconnection attempt failed (empty once one succeeded).
+	[[nodiscard]] virtual const std::string &reconnectError() const = 0;
 };
 
 // A source for the camera with libcamera id `cameraId` ("" = the first one). Opening happens in
@@ -41,6 +54,29 @@ public:
 // The ids of the cameras libcamera sees (for `mocapi cameras`). False with *err when libcamera
 // cannot start or is not built in.
 [[nodiscard]] bool listLibcameraCameras(std::vector<std::string> *ids, std::string *err);
+
+// A camera as `mocapi cameras` shows it: its id, model and location (the camera's properties,
+// "" when it has none), and per pixel layout of its video stream the sizes it offers.
+struct LibcameraCameraInfo {
+	struct Size {
+		int32_t width = 0;
+		int32_t height = 0;
+	};
+	struct Format {
+		std::string name;  // libcamera's name ("YUYV", "RGB888", ...)
+		bool read = false; // a layout mocapi reads (packed RGB is converted to YUYV)
+		Size min, max;	   // the range of sizes
+		std::vector<Size> sizes; // the sizes it lists (may be empty for a range)
+	};
+	std::string id;
+	std::string model;
+	std::string location; // "front", "back", "external" or ""
+	std::vector<Format> formats;
+	std::string error; // why the stream's formats could not be read
+};
+
+[[nodiscard]] bool describeLibcameraCameras(std::vector<LibcameraCameraInfo> *cameras,
+					    std::string *err);
 
 // "libcamera 0.0.3" (the library's own version) or "none (built without libcamera)".
 [[nodiscard]] std::string libcameraBackend();
