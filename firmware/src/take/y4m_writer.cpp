@@ -21,6 +21,10 @@ bool Y4mWriter::open(const std::string &path, int width, int height, int fpsNum,
 	file_ = std::fopen(path.c_str(), "wb");
 	if (!file_)
 		return false;
+	// One 4:2:2 frame and its "FRAME\n" (4:2:0 frames are smaller), at most 16 MB.
+	const size_t frameBytes = size_t(width) * size_t(height) * 2 + 16;
+	buffer_.resize(frameBytes < (size_t(16) << 20) ? frameBytes : (size_t(16) << 20));
+	(void)std::setvbuf(file_, buffer_.data(), _IOFBF, buffer_.size());
 	width_ = width;
 	height_ = height;
 	chroma_ = chroma;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace mocapi::fw {
 
@@ -21,7 +22,9 @@ public:
 	Y4mWriter(const Y4mWriter &) = delete;
 	Y4mWriter &operator=(const Y4mWriter &) = delete;
 
-	// Creates (truncates) the file and writes the stream header.
+	// Creates (truncates) the file and writes the stream header. The file is buffered by one
+	// frame (allocated here), so a frame goes out in one or two writes rather than one per
+	// few rows: the daemon records while it tracks.
 	[[nodiscard]] bool open(const std::string &path, int width, int height, int fpsNum, int fpsDen,
 				Y4mChroma chroma);
 	// Writes one frame from planes with the given byte strides (>= the plane width).
@@ -36,6 +39,7 @@ public:
 
 private:
 	std::FILE *file_ = nullptr;
+	std::vector<char> buffer_; // the stream's stdio buffer, outliving file_
 	int width_ = 0;
 	int height_ = 0;
 	Y4mChroma chroma_ = Y4mChroma::k422;
