@@ -30,15 +30,16 @@ function(mocapi_add_test name)
 endfunction()
 
 # mocapi_add_vm_test(NAME COMMAND <target or program> [args...] [SETUP vivid gpio-sim vimc]
-#                    [LABELS l1 l2] [TIMEOUT s])
+#                    [LABELS l1 l2] [TIMEOUT s] [MEM MB])
 # Runs the command inside the test VM with real kernel drivers (tools/vm/README.md): the amd64
 # guest for a host build, the arm64 guest (on the board's qemu_cpu) for an arm64 cross build,
 # never under qemu-user. A target as COMMAND runs its built file; the whole program is one
 # test (one boot). Label `vm`, RUN_SERIAL (one VM at a time), exit 77 = skipped (qemu-system
 # missing, or no VM assets and no archive to make them). TIMEOUT bounds the guest; the test's
-# own timeout adds 300 s for a first tools/vm/prepare.sh. No guest for armhf: nothing is added.
+# own timeout adds 300 s for a first tools/vm/prepare.sh. MEM: the guest's memory (default 512
+# MB; the amd64 guest's writable overlay lives in it). No guest for armhf: nothing is added.
 function(mocapi_add_vm_test name)
-  cmake_parse_arguments(T "" "TIMEOUT" "COMMAND;SETUP;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT;MEM" "COMMAND;SETUP;LABELS" ${ARGN})
   if(NOT T_COMMAND)
     message(FATAL_ERROR "mocapi_add_vm_test(${name}): COMMAND is required")
   endif()
@@ -60,6 +61,9 @@ function(mocapi_add_vm_test name)
   endif()
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
+  endif()
+  if(T_MEM)
+    list(APPEND _vm --mem ${T_MEM})
   endif()
   list(JOIN T_SETUP "," _setup)
   if(_setup)

@@ -19,7 +19,7 @@ if(TARGET mocapi)
   target_compile_definitions(live_vivid PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_vivid mocapi)
   if(COMMAND mocapi_add_vm_test)
-    mocapi_add_vm_test(live_vivid COMMAND live_vivid SETUP vivid LABELS live e2e TIMEOUT 400)
+    mocapi_add_vm_test(live_vivid COMMAND live_vivid SETUP vivid LABELS live e2e TIMEOUT 400 MEM 1024)
   endif()
 endif()
 

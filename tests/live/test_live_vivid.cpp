@@ -1,20 +1,29 @@
-// `mocapi run` on real V4L2 devices, inside the test VM (tools/vm/run.sh --setup vivid): a
-// take is played into the HDMI outputs of two vivid instances, whose loopback hands the frames
-// to their HDMI capture inputs; the daemon captures both through the V4L2 source, pairs,
-// tracks and sends pose packets over UDP and a pseudo-terminal. The packets must agree with
-// `mocapi replay` of the same take: each packet is one of the take's frames (the same markers
-// measured, positions within a few mm), in order, nearly every frame of the take seen,
-// sequence numbers without gaps; SIGTERM stops the daemon with exit 0.
+// `mocapi record` (the daemon, recording what it tracks) on real V4L2 devices, inside the test
+// VM (tools/vm/run.sh --setup vivid): a take is played into the HDMI outputs of two vivid
+// instances, whose loopback hands the frames bit-exact to their HDMI capture inputs; the daemon
+// captures both through the V4L2 source, pairs, tracks, sends pose packets over UDP and a
+// pseudo-terminal and records every tracked pair. Checks:
+//   - no gaps: UDP and serial carry the sequence 0..N-1, one packet per recorded pair;
+//   - the same pipeline on the same frames: `mocapi replay` of the recording gives the UDP
+//     packets byte for byte (times, markers, joints, CRC);
+//   - against the take played: every recorded frame (after the take began) is one of the take's
+//     frames, bit-exact, in order; a pair is the same take frame from both cameras except
+//     where a change of frame falls between the two captures, and then the two are adjacent
+//     frames; every take frame is tracked as a same-frame pair; every same-frame packet finds
+//     the same markers as `mocapi replay` of the take at that frame, and every marker both
+//     measure in two views is within 3 mm of replay's. SIGTERM stops the daemon with exit 0.
 //
-// The player shows each take frame for `repeat` output periods, so a capture, which copies the
-// output's current frame, sees each one several times; the two instances run on their own
-// clocks, so a pair may straddle a change of frame (such packets match no take frame and are
-// counted, at most 40 % of them), and a daemon slower than the cameras (an emulated CPU)
-// drops pairs, so a frame may be missed; and where a marker's depth leans on its track (a
-// blob the tracker splits or sizes from its prediction), seeing a frame several times gives
-// another history than replay's and the depth may differ by more than a few mm (at most two
-// frames may go unmatched for either reason). The detection settings turn the One
-// Euro filter off, so a frame seen several times gives the same positions each time.
+// What the loopback cannot give: the two vivid instances run their output and capture threads
+// on their own jiffy clocks, started when each stream starts, so a change of frame reaches the
+// two captures up to a frame period apart; a pair formed across it holds frames k and k+1.
+// Such packets are checked against the replay of the recording only (the same bytes), and
+// their number is bounded by the changes of frame. The player holds each take frame until the
+// daemon has tracked it a few times, so the tracker sees each frame several times where replay
+// of the take sees it once: where a marker's depth leans on its track (a marker one view
+// misses comes out single-view, its depth from the track), the history differs, so marker
+// states (measured or single-view) may differ from replay of the take; positions measured in
+// both views do not. The detection settings turn the One Euro filter off, so a frame seen
+// several times gives the same positions each time.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -36,11 +45,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <thread>
 #include <vector>
 
 #include "dsp/image.hpp"
+#include "hal/clock.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
 #include "take/y4m.hpp"
@@ -109,6 +120,7 @@ int waitExit(pid_t pid, int timeoutSeconds)
 // A vivid HDMI output fed by mmap streaming, set to its capture input's timings and format.
 class Player {
 public:
+	static constexpr uint32_t kBuffers = 8;
 	~Player()
 	{
 		if (fd_ < 0)
@@ -142,11 +154,16 @@ public:
 			return fail("output timings/format", err);
 		size_ = f.fmt.pix.sizeimage;
 		v4l2_requestbuffers rb{};
-		rb.count = 4;
+		// Enough queued frames (0.13 s) that the output does not run dry while the test
+		// thread waits for the CPU: with none queued, vivid's capture shows its own test
+		// pattern instead of the loopback.
+		rb.count = kBuffers;
 		rb.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
 		rb.memory = V4L2_MEMORY_MMAP;
 		if (::ioctl(fd_, VIDIOC_REQBUFS, &rb) < 0 || rb.count < 2)
 			return fail("VIDIOC_REQBUFS (output)", err);
+		if (rb.count > kBuffers)
+			return fail("VIDIOC_REQBUFS gave more buffers than asked", err);
 		for (uint32_t i = 0; i < rb.count; ++i) {
 			v4l2_buffer b{};
 			b.index = i;
@@ -234,6 +251,48 @@ std::vector<std::vector<uint8_t>> yuyvFrames(const std::string &y4m)
 			}
 		out.push_back(std::move(f));
 	}
+	return out;
+}
+
+// FNV-1a of a frame's samples (planar 4:2:2 as a take stores them), to find a captured frame
+// among the take's.
+uint64_t frameHash(const mocapi::dsp::ImageView &v, int w, int h)
+{
+	uint64_t x = 1469598103934665603ull;
+	auto add = [&](const uint8_t *p, int n) {
+		for (int i = 0; i < n; ++i)
+			x = (x ^ p[i]) * 1099511628211ull;
+	};
+	for (int y = 0; y < h; ++y)
+		add(v.plane0 + y * v.stride0, w);
+	for (int y = 0; y < h; ++y)
+		add(v.plane1 + y * v.stride1, w / 2);
+	for (int y = 0; y < h; ++y)
+		add(v.plane2 + y * v.stride2, w / 2);
+	return x;
+}
+
+std::vector<uint64_t> frameHashes(const std::string &y4m)
+{
+	mocapi::fw::Y4mReader r;
+	std::string err;
+	std::vector<uint64_t> out;
+	EXPECT_TRUE(r.open(y4m, &err)) << err;
+	mocapi::dsp::ImageView v;
+	while (r.next(&v, &err) == mocapi::fw::FrameReader::Result::kFrame)
+		out.push_back(frameHash(v, r.width(), r.height()));
+	return out;
+}
+
+// The packets of a capture file (PROTOCOL.md framing) as their raw bytes.
+std::vector<std::string> deframeRaw(const std::string &bytes)
+{
+	mc_deframer d;
+	mc_deframer_init(&d);
+	std::vector<std::string> out;
+	for (char c : bytes)
+		if (mc_deframer_push(&d, uint8_t(c)) == MC_FRAME)
+			out.emplace_back(reinterpret_cast<const char *>(d.buf), d.len);
 	return out;
 }
 
@@ -345,12 +404,14 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		"[pairing]\nmax_skew_ms = 16.6\n"
 		"[output]\nudp = 127.0.0.1:" +
 		std::to_string(udp.port()) + "\nserial = " + ptyName + "\n");
-	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir + "/vivid.conf' 2>'" +
-				    dir + "/run.out'",
+	const std::string rec = dir + "/rec";
+	const pid_t pid = spawn("exec '" + kMocapi + "' record '" + rec + "' --config '" + dir +
+				    "/vivid.conf' 2>'" + dir + "/run.out'",
 				{"NOTIFY_SOCKET=" + notifyName});
 	ASSERT_GT(pid, 0);
 
 	std::vector<mc_pose> got;
+	std::vector<std::string> gotRaw;
 	std::string serial;
 	std::vector<std::string> notes;
 	auto drain = [&] {
@@ -358,8 +419,10 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		long n;
 		while ((n = udp.receive(buf, sizeof(buf), 0)) > 0) {
 			mc_pose p;
-			if (mc_parse(buf, size_t(n), &p) == MC_OK)
+			if (mc_parse(buf, size_t(n), &p) == MC_OK) {
 				got.push_back(p);
+				gotRaw.emplace_back(reinterpret_cast<const char *>(buf), size_t(n));
+			}
 		}
 		ssize_t m;
 		while ((m = ::read(master, buf, sizeof(buf))) > 0)
@@ -378,37 +441,66 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	}
 	ASSERT_NE(std::find(notes.begin(), notes.end(), "READY=1"), notes.end())
 	    << slurp(dir + "/run.out");
-	const size_t before = got.size(); // packets of whatever vivid showed before the take
-
 	Player player[2];
 	const std::vector<std::vector<uint8_t>> frames[2] = {yuyvFrames(take + "/left.y4m"),
 							     yuyvFrames(take + "/right.y4m")};
 	for (int n = 0; n < 2; ++n)
 		ASSERT_TRUE(player[n].open(n, &err)) << err;
-	// Frame k queued `repeat` times on both outputs (0.2 s; 0.5 s in the arm64 guest, whose
-	// emulated CPU runs the pipeline a few times slower), the last one held a while longer.
-	const int repeat = std::string(std::getenv("MOCAPI_VM")) == "arm64" ? 30 : 12;
-	const int total = (kFrames + 2) * repeat;
-	int pushed = 0;
-	const auto playBy = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-	while (pushed < total && std::chrono::steady_clock::now() < playBy) {
+	// Frame k stays on both outputs (re-queued as the outputs take buffers back, so they never
+	// run dry) until the daemon has sent kPerFrame packets of pairs captured after the frame
+	// reached both captures: at most the queue's depth of output periods after it was first
+	// queued, plus one capture period. Whatever the daemon's speed (an emulated CPU, a loaded
+	// machine), it tracks every frame; the recording (1.2 MB a pair) stays small.
+	constexpr int kPerFrame = 3;
+	const uint64_t shownWithinUs = uint64_t(Player::kBuffers + 2) * 16'667u;
+	int shown = 0;
+	uint64_t visibleUs = 0; // CLOCK_MONOTONIC µs by which frame shown shows on both captures
+	size_t counted = got.size();
+	int afterVisible = 0;
+	const auto playBy = std::chrono::steady_clock::now() + std::chrono::seconds(150);
+	auto nowUs = [] { return uint64_t(mocapi::hal::monotonicNs() / 1000u); };
+	bool queuedK = false;
+	while (std::chrono::steady_clock::now() < playBy) {
 		// Both outputs in lockstep (the same frame queued on each at once), so the two
 		// loopbacks show a frame change at most one output period apart.
-		while (pushed < total && player[0].ready() && player[1].ready()) {
-			const size_t k = size_t(std::min(pushed / repeat, kFrames - 1));
-			ASSERT_TRUE(player[0].push(frames[0][k]) && player[1].push(frames[1][k]));
-			++pushed;
+		while (player[0].ready() && player[1].ready()) {
+			ASSERT_TRUE(player[0].push(frames[0][size_t(shown)]) &&
+				    player[1].push(frames[1][size_t(shown)]));
+			if (!queuedK) {
+				queuedK = true;
+				visibleUs = nowUs() + shownWithinUs;
+			}
 		}
 		drain();
+		for (; counted < got.size(); ++counted)
+			afterVisible += queuedK && got[counted].t_us > visibleUs;
+		if (afterVisible >= kPerFrame) {
+			if (shown == kFrames - 1)
+				break;
+			++shown;
+			queuedK = false;
+			afterVisible = 0;
+		}
 		std::this_thread::sleep_for(std::chrono::milliseconds(2));
 	}
-	const auto settle = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-	while (std::chrono::steady_clock::now() < settle) {
-		drain();
-		std::this_thread::sleep_for(std::chrono::milliseconds(5));
-	}
+	ASSERT_EQ(shown, kFrames - 1) << "the daemon tracked frames too slowly: " << got.size()
+				  << " packets";
+	// The last frame stays queued until the daemon has stopped, so every frame it captured
+	// after the take began is one of the take's.
+	std::atomic<bool> stopFeeding{false};
+	std::thread feeder([&] {
+		while (!stopFeeding.load()) {
+			while (player[0].ready() && player[1].ready())
+				if (!player[0].push(frames[0][kFrames - 1]) ||
+				    !player[1].push(frames[1][kFrames - 1]))
+					return;
+			std::this_thread::sleep_for(std::chrono::milliseconds(2));
+		}
+	});
 	ASSERT_EQ(kill(pid, SIGTERM), 0);
 	const int rc = waitExit(pid, 20);
+	stopFeeding.store(true);
+	feeder.join();
 	drain();
 	::close(notify);
 	::close(master);
@@ -420,61 +512,119 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	ASSERT_FALSE(notes.empty());
 	EXPECT_EQ(notes.back(), "STOPPING=1");
 
-	// No gaps: UDP and serial carry the same sequence from 0.
+	// One packet per recorded pair, no gaps: UDP and serial carry the sequence 0..N-1.
+	const size_t at = log.find("mocapi: recorded ");
+	ASSERT_NE(at, std::string::npos) << log;
+	const size_t recorded = std::stoul(log.substr(at + 17));
+	ASSERT_EQ(got.size(), recorded) << "every recorded pair sent, every packet received";
 	for (size_t k = 0; k < got.size(); ++k)
 		ASSERT_EQ(got[k].seq, k) << "UDP sequence gap";
 	const std::vector<mc_pose> ser = deframe(serial);
-	ASSERT_GE(ser.size() + 1, got.size());
+	ASSERT_EQ(ser.size(), got.size());
 	for (size_t k = 0; k < ser.size(); ++k)
 		ASSERT_EQ(ser[k].seq, k) << "serial sequence gap";
 
-	// Each packet after the take started is one of its frames, in order; every frame seen.
-	size_t first = before;
-	while (first < got.size() && !samePose(got[first], ref[0], 3))
+	// The same pipeline on the same frames: replay of the recording, byte for byte.
+	ASSERT_EQ(waitExit(spawn("'" + kMocapi + "' replay '" + rec +
+				 "' --no-progress --rate max --capture '" + dir + "/rec.bin' >'" +
+				 dir + "/rec.out' 2>&1"),
+			   120),
+		  0)
+	    << slurp(dir + "/rec.out");
+	const std::vector<std::string> replayed = deframeRaw(slurp(dir + "/rec.bin"));
+	ASSERT_EQ(replayed.size(), gotRaw.size());
+	size_t identical = 0;
+	for (size_t k = 0; k < gotRaw.size(); ++k) {
+		EXPECT_EQ(replayed[k], gotRaw[k]) << "packet " << k << " differs from its replay";
+		identical += replayed[k] == gotRaw[k];
+	}
+
+	// Which take frame each camera captured, found by its samples (the loopback is bit-exact).
+	std::map<uint64_t, int> takeFrame[2];
+	for (int v = 0; v < 2; ++v) {
+		const std::vector<uint64_t> h = frameHashes(take + (v ? "/right.y4m" : "/left.y4m"));
+		ASSERT_EQ(h.size(), size_t(kFrames));
+		for (int k = 0; k < kFrames; ++k)
+			takeFrame[v][h[size_t(k)]] = k;
+		ASSERT_EQ(takeFrame[v].size(), size_t(kFrames)) << "the take's frames all differ";
+	}
+	const std::vector<uint64_t> recHash[2] = {frameHashes(rec + "/left.y4m"),
+						  frameHashes(rec + "/right.y4m")};
+	ASSERT_EQ(recHash[0].size(), recorded);
+	ASSERT_EQ(recHash[1].size(), recorded);
+	std::vector<int> kOf[2];
+	for (int v = 0; v < 2; ++v)
+		for (uint64_t h : recHash[v]) {
+			const auto it = takeFrame[v].find(h);
+			kOf[v].push_back(it == takeFrame[v].end() ? -1 : it->second);
+		}
+	size_t first = 0; // the first pair showing the take (before it: vivid's own picture)
+	while (first < recorded && kOf[0][first] < 0 && kOf[1][first] < 0)
 		++first;
-	ASSERT_LT(first, got.size()) << "no packet matched the take's first frame";
-	// A frame the daemon never caught as a clean pair (it drops pairs when the pipeline is
-	// slower than the cameras, as under an emulated CPU) is skipped: up to kMaxSkip ahead.
-	constexpr int kMaxSkip = 3;
-	int k = 0, matched = 0, straddled = 0;
+	ASSERT_LT(first, recorded) << "no recorded frame is one of the take's";
+	int prev[2] = {0, 0}, mixed = 0, sameFrame = 0, worstMm = 0;
+	int measuredBoth = 0, offMeasured = 0, sameStates = 0, sameFound = 0;
+	size_t mismatched = 0;
 	std::vector<int> seen(kFrames, 0);
-	size_t lastMatched = first;
-	for (size_t i = first; i < got.size(); ++i) {
-		int hit = -1;
-		for (int j = k; j < kFrames && j <= k + kMaxSkip && hit < 0; ++j)
-			if (samePose(got[i], ref[size_t(j)], 3))
-				hit = j;
-		if (hit < 0) {
-			if (straddled++ < 3) { // the first few, for the log
-				std::printf("packet %zu matches no frame near %d:", i, k);
-				for (unsigned m = 0; m < got[i].marker_count; ++m)
-					std::printf(" [%d %d,%d,%d | %d %d,%d,%d]",
-						    got[i].markers[m].state, got[i].markers[m].x,
-						    got[i].markers[m].y, got[i].markers[m].z,
-						    ref[size_t(k)].markers[m].state,
-						    ref[size_t(k)].markers[m].x,
-						    ref[size_t(k)].markers[m].y,
-						    ref[size_t(k)].markers[m].z);
-				std::printf("\n");
-			}
+	for (size_t i = first; i < recorded; ++i) {
+		const int kl = kOf[0][i], kr = kOf[1][i];
+		ASSERT_GE(kl, 0) << "pair " << i << ": the left frame is none of the take's";
+		ASSERT_GE(kr, 0) << "pair " << i << ": the right frame is none of the take's";
+		ASSERT_GE(kl, prev[0]) << "pair " << i << ": left frames in order";
+		ASSERT_GE(kr, prev[1]) << "pair " << i << ": right frames in order";
+		ASSERT_LE(std::abs(kl - kr), 1) << "pair " << i << ": frames " << kl << ", " << kr;
+		prev[0] = kl;
+		prev[1] = kr;
+		if (kl != kr) {
+			++mixed;
 			continue;
 		}
-		k = hit;
-		++seen[size_t(k)];
-		++matched;
-		lastMatched = i;
+		++sameFrame;
+		++seen[size_t(kl)];
+		const mc_pose &p = got[i], &b = ref[size_t(kl)];
+		ASSERT_EQ(p.marker_count, b.marker_count) << "pair " << i;
+		bool states = true, found = true;
+		for (unsigned m = 0; m < p.marker_count; ++m) {
+			const auto &x = p.markers[m], &y = b.markers[m];
+			states = states && x.state == y.state;
+			found = found && (x.state == MC_STATE_MISSING) == (y.state == MC_STATE_MISSING);
+			if (x.state != MC_STATE_MEASURED || y.state != MC_STATE_MEASURED)
+				continue;
+			++measuredBoth;
+			const int d = std::max({std::abs(x.x - y.x), std::abs(x.y - y.y),
+						std::abs(x.z - y.z)});
+			worstMm = std::max(worstMm, d);
+			offMeasured += d > 3;
+		}
+		sameStates += states;
+		sameFound += found;
+		if (!states && mismatched++ < 3) {
+			std::printf("pair %zu (frame %d, sighting %d): states or positions differ from "
+				    "replay's [live | replay]:",
+				    i, kl, seen[size_t(kl)]);
+			for (unsigned m = 0; m < p.marker_count; ++m)
+				std::printf(" [%d %d,%d,%d | %d %d,%d,%d]", p.markers[m].state,
+					    p.markers[m].x, p.markers[m].y, p.markers[m].z,
+					    b.markers[m].state, b.markers[m].x, b.markers[m].y,
+					    b.markers[m].z);
+			std::printf("\n");
+		}
 	}
 	const int framesSeen =
 	    int(std::count_if(seen.begin(), seen.end(), [](int n) { return n > 0; }));
-	const int span = int(lastMatched - first + 1);
-	std::printf(
-	    "packets: %zu before the take, %d from its first to its last frame: %d matched "
-	    "one (%d of the %d take frames seen, each at most %d times), %d matched none (a "
-	    "pair across a frame change)\n",
-	    first, span, matched, framesSeen, kFrames, *std::max_element(seen.begin(), seen.end()),
-	    straddled);
-	// Nearly every frame came back, and most pairs are of one frame: a change of frame
-	// straddles a pair or two of the several a frame is shown for.
-	EXPECT_GE(framesSeen, kFrames - 2);
-	EXPECT_GE(matched * 10, span * 6);
+	std::printf("recorded %zu pairs (%zu before the take), %zu packets byte-identical to the "
+		    "replay of the recording; of the take's span: %d same-frame pairs (%d of %d take "
+		    "frames, each %d..%d times), %d across a change of frame. Same-frame packets vs "
+		    "replay of the take: %d with the same marker states, %d with the same markers "
+		    "found; %d markers measured in both, %d beyond 3 mm, worst %d mm\n",
+		    recorded, first, identical, sameFrame, framesSeen, kFrames,
+		    *std::min_element(seen.begin(), seen.end()),
+		    *std::max_element(seen.begin(), seen.end()), mixed, sameStates, sameFound,
+		    measuredBoth, offMeasured, worstMm);
+	EXPECT_EQ(framesSeen, kFrames) << "every take frame tracked as a same-frame pair";
+	// A change of frame reaches the two captures at most a period apart: at most one pair per
+	// change of frame straddles it (kFrames - 1 changes).
+	EXPECT_LE(mixed, kFrames - 1);
+	EXPECT_EQ(sameFound, sameFrame) << "the same markers found as replay of the take";
+	EXPECT_EQ(offMeasured, 0) << "markers measured in both views agree within 3 mm";
 }
