@@ -425,6 +425,11 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 	if (button)
 		fds[2] = button->pollFd();
 	bool ready[3];
+	// Frames taken per loop turn are bounded, so the button, the LED, the status line and the
+	// watchdog are served between pairs even when the cameras deliver faster than the pipeline
+	// runs (the newest frames then replace older ones in the hand-offs, as always).
+	constexpr int kMaxTakesPerTurn = 2;
+	bool framesLeft = false;
 	setLed(now);
 	for (;;) {
 		now = hal::monotonicNs();
@@ -439,7 +444,7 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		const bool endedBefore = L_->cap[0].ended() && L_->cap[1].ended();
 		if (timeoutMs > 200)
 			timeoutMs = 200;
-		if (endedBefore)
+		if (endedBefore || framesLeft)
 			timeoutMs = 0; // only what is still in the hand-offs is left
 		const int pr = hal::pollReadable(fds, ready, 3, timeoutMs);
 		if (pr < 0 && pr != -EINTR) {
@@ -484,7 +489,12 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		// Frames: both cameras' newest, the older first, so the pair formed is the newest.
 		L_->waker.drain();
 		bool any = false;
-		for (;;) {
+		framesLeft = false;
+		for (int turn = 0;; ++turn) {
+			if (turn == kMaxTakesPerTurn) {
+				framesLeft = true; // poll again at once, after the housekeeping
+				break;
+			}
 			hal::Frame f[2];
 			// Lossless: a camera's next frame waits in its hand-off (its capture thread
 			// with it) while its previous frame still waits for a partner.
