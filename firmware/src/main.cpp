@@ -5,6 +5,7 @@
 //   decode     print the pose packets of a serial line, a UDP port or a capture file
 //   run, background, record   the live daemon and its helpers (live/daemon)
 //   cameras    list the V4L2 capture devices with their formats, sizes, rates and controls
+//   setup      pick the cameras, give them stable names (udev), point the config at them
 //   bridge     forward a serial line's or UDP port's packets to web viewers (tools/viewer)
 #include <cstdio>
 #include <cstring>
@@ -16,6 +17,7 @@
 #include "app/bridge.hpp"
 #include "app/decode.hpp"
 #include "app/replay.hpp"
+#include "app/setup.hpp"
 #include "io/input_file.hpp"
 #include "calib/calibrate_cmd.hpp"
 #include "live/daemon.hpp"
@@ -204,6 +206,22 @@ int main(int argc, char **argv)
 	    "cameras", "list V4L2 capture devices: formats, sizes, frame rates, controls");
 	cams->add_option("--dev", camerasDev, "device folder to look in")->capture_default_str();
 
+	fw::SetupOptions setup;
+	CLI::App *set = app.add_subcommand(
+	    "setup", "first boot: pick the two cameras, give them stable names (a udev rule), name "
+		     "them in the config, then the calibration, colour and background steps");
+	set->add_option("--left", setup.left, "the left camera's node or link (else: pick from a list)");
+	set->add_option("--right", setup.right, "the right camera's node or link");
+	set->add_option("--by", setup.by, "match the cameras by USB port or serial number")
+	    ->check(CLI::IsMember({"path", "serial"}));
+	set->add_flag("--yes", setup.yes, "write without asking");
+	set->add_flag("--enable", setup.enable,
+		      "run systemctl enable --now mocapi at the end (without --now until the "
+		      "calibration file exists)");
+	set->add_option("--config", setup.configPath, "run configuration to edit")->capture_default_str();
+	set->add_option("--rules", setup.rulesPath, "udev rules file to write")->capture_default_str();
+	set->add_option("--dev", setup.devDir, "device folder to list cameras in")->capture_default_str();
+
 	// Name an unknown command (CLI11 would only say that a subcommand is required).
 	if (argc >= 2 && argv[1][0] != '-') {
 		bool known = false;
@@ -261,6 +279,11 @@ int main(int argc, char **argv)
 	}
 	if (cams->parsed()) {
 		const int rc = fw::runCameras(hal::systemV4l2Io(), camerasDev, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (set->parsed()) {
+		setup.dirs.v4l = setup.devDir + "/v4l";
+		const int rc = fw::runSetup(setup, hal::systemV4l2Io(), stdin, stdout, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	if (bri && bri->parsed()) {

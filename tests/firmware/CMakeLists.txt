@@ -3,6 +3,10 @@
 mocapi_add_test(firmware_take
   SOURCES test_y4m.cpp test_config.cpp test_poses_csv.cpp test_observations.cpp test_score.cpp tiny_take.cpp
   LIBS mocapi_fw LABELS firmware)
+# mocapi setup on a fake machine (folders standing in for /dev, sysfs and udev's database).
+mocapi_add_test(firmware_setup SOURCES test_setup.cpp ${PROJECT_SOURCE_DIR}/tests/hal/fake_v4l2.cpp
+  LIBS mocapi_fw mocapi_hal LABELS firmware)
+target_include_directories(firmware_setup PRIVATE ${PROJECT_SOURCE_DIR}/tests/hal)
 if(TARGET mocapi)
   mocapi_add_test(firmware_cli SOURCES test_cli.cpp tiny_take.cpp LIBS mocapi_fw LABELS firmware e2e)
   target_compile_definitions(firmware_cli PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
