@@ -5,7 +5,8 @@
 #   /lib/systemd/system/mocapi.service            the daemon (hardened, DynamicUser)
 #   /usr/lib/udev/rules.d/60-mocapi.rules         GPIO chips for group gpio
 #   /usr/lib/sysusers.d/mocapi.conf               the gpio group where the OS lacks it
-#   /usr/share/doc/mocapi/                        README.md, PROTOCOL.md, take-format.md, live.md
+#   /usr/share/doc/mocapi/                        README.md, PROTOCOL.md, take-format.md, live.md,
+#                                                 calibration.md
 #   /etc/mocapi/mocapi.conf, detection.conf       the daemon's configuration (conffiles)
 # Paths outside the prefix (systemd, udev) follow Debian 12: units in /lib/systemd/system.
 include(GNUInstallDirs)
@@ -25,6 +26,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/firmware/src/take/README.md DESTINATION ${CM
   RENAME take-format.md)
 install(FILES ${PROJECT_SOURCE_DIR}/firmware/src/live/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}
   RENAME live.md)
+install(FILES ${PROJECT_SOURCE_DIR}/firmware/src/calib/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}
+  RENAME calibration.md)
 
 # /etc/mocapi (conffiles): the daemon's configuration, made from the commented example with
 # the board file of this build where the package puts it, and starter detection settings.
