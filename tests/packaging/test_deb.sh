@@ -71,14 +71,13 @@ score=$(systemd-analyze security --offline=true "$unit" 2>/dev/null | sed -n 's/
 [ -n "$score" ] || fail "systemd-analyze security gave no score"
 echo "systemd-analyze security: exposure $score"
 systemd-analyze security --offline=true --threshold=20 "$unit" >/dev/null 2>&1 || fail "exposure $score above 2.0"
-systemd-analyze verify --man=no "$unit" 2>&1 | grep -v 'mocapi: No such file\|Command /usr/bin/mocapi is not executable' | grep . && fail "systemd-analyze verify"
 
 # Install, upgrade, purge in a scratch root: dpkg --root with the maintainer scripts run
 # outside a chroot (they honour DPKG_ROOT), over a copy of this machine's package database so
 # Depends are met by what is installed here. A cross build's package is forced in (its
 # Depends name the target's libraries) and its binary runs under the build's emulator.
-emulator=''
-eval "$(grep '^emulator=' "$build/mocapi-package.env")"
+emulator='' sysroot=''
+eval "$(grep -E '^(emulator|sysroot)=' "$build/mocapi-package.env")"
 arch=$(dpkg-deb -f "$deb" Architecture)
 root=$out/root
 mkdir -p "$root/var/lib/dpkg/info" "$root/var/lib/dpkg/updates"
@@ -90,9 +89,26 @@ dpkgr() { dpkg --root="$root" "${force[@]}" "$@"; }
 dpkgr -i "$deb" >"$out/dpkg.log" 2>&1 || { cat "$out/dpkg.log" >&2; fail "dpkg -i into a scratch root"; }
 [ "$(dpkg-query --admindir="$root/var/lib/dpkg" -W -f '${Status}' mocapi)" = "install ok installed" ] ||
 	fail "mocapi is not 'install ok installed' in the scratch root"
-ver=$($emulator "$root/usr/bin/mocapi" --version) || fail "the installed mocapi --version"
+run=("$root/usr/bin/mocapi")
+if [ -n "$emulator" ]; then
+	# The packaged binary has no RPATH: the target's libraries come from the sysroot.
+	case "$arch" in arm64) triple=aarch64-linux-gnu ;; *) triple=arm-linux-gnueabihf ;; esac
+	read -ra run <<<"$emulator"
+	[ -z "$sysroot" ] || run+=(-E "LD_LIBRARY_PATH=$sysroot/usr/lib/$triple")
+	run+=("$root/usr/bin/mocapi")
+fi
+ver=$("${run[@]}" --version) || fail "the installed mocapi --version"
 [ "$ver" = "mocapi $(dpkg-deb -f "$deb" Version | sed 's/-[^-]*$//')" ] || fail "mocapi --version says '$ver'"
 echo "installed in a scratch root: $ver"
+# systemd-analyze verify on the installed unit, with ExecStart= and the man page its
+# Documentation= names looked up in the scratch root: nothing printed.
+sed "s|/usr/bin/mocapi|$root/usr/bin/mocapi|" "$root/lib/systemd/system/mocapi.service" >"$out/mocapi.service"
+man=(--man=no)
+command -v man >/dev/null && man=()
+verify=$(MANPATH=$root/usr/share/man systemd-analyze verify "${man[@]}" "$out/mocapi.service" 2>&1) ||
+	fail "systemd-analyze verify: $verify"
+[ -z "$verify" ] || fail "systemd-analyze verify printed: $verify"
+echo "systemd-analyze verify${man:+ --man=no}: silent"
 # A user's edit of the configuration survives an upgrade to a newer package (dpkg keeps a
 # modified conffile whose packaged version did not change).
 echo "# the user's line" >>"$root/etc/mocapi/mocapi.conf"
