@@ -7,12 +7,26 @@ set(BUILD_GMOCK ON CACHE BOOL "" FORCE)
 add_subdirectory(${MOCAPI_GTEST_SRC} ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL SYSTEM)
 include(GoogleTest)
 
+# mocapi_test_programs(TARGETS t... LABELS l...): the targets that tests with these labels run
+# (test executables, and the programs they start). The target `test-programs` builds those of
+# the tests CI selects (MOCAPI_TEST_PROGRAMS_LABELS / _EXCLUDE, the regexes of ctest -L / -LE),
+# so a stage that runs a subset builds only what the subset needs. Recorded in a global property
+# (tools/checks, configured before this file, appends to it directly).
+function(mocapi_test_programs)
+  cmake_parse_arguments(P "" "" "TARGETS;LABELS" ${ARGN})
+  list(JOIN P_LABELS "," _labels)
+  foreach(t IN LISTS P_TARGETS)
+    set_property(GLOBAL APPEND PROPERTY MOCAPI_TEST_PROGRAMS "${t}:${_labels}")
+  endforeach()
+endfunction()
+
 # mocapi_add_test(NAME SOURCES a.cpp b.cpp LIBS x y [LABELS l1 l2] [TIMEOUT s])
 # One executable per call; its tests are discovered at test time (works under an emulator).
 # Labels: dsp, geometry, firmware, hal, e2e, vm, slow — CI picks subsets by label.
 function(mocapi_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
+  mocapi_test_programs(TARGETS ${name} LABELS ${T_LABELS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main mocapi_warnings)
   target_compile_definitions(${name} PRIVATE MOCAPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(NOT T_TIMEOUT)
@@ -66,6 +80,7 @@ function(mocapi_add_vm_test name)
     list(APPEND _vm --setup ${_setup})
   endif()
   list(POP_FRONT T_COMMAND _cmd)
+  set(_cmd_target ${_cmd})
   if(TARGET ${_cmd})
     set(_cmd $<TARGET_FILE:${_cmd}>)
   endif()
@@ -73,6 +88,9 @@ function(mocapi_add_vm_test name)
   add_test(NAME ${name} COMMAND ${_vm} --timeout ${T_TIMEOUT} --bind ${PROJECT_SOURCE_DIR}
     --bind ${CMAKE_BINARY_DIR} -- ${_cmd} ${T_COMMAND})
   set(_labels vm ${T_LABELS})
+  if(TARGET ${_cmd_target})
+    mocapi_test_programs(TARGETS ${_cmd_target} LABELS ${_labels})
+  endif()
   set_tests_properties(${name} PROPERTIES LABELS "${_labels}" RUN_SERIAL TRUE
     SKIP_RETURN_CODE 77 TIMEOUT ${_ctest_timeout})
 endfunction()
@@ -81,5 +99,34 @@ file(GLOB MOCAPI_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRE
 foreach(dir IN LISTS MOCAPI_TEST_DIRS)
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
+  endif()
+endforeach()
+
+# test-programs: what the selected tests need (see mocapi_test_programs above).
+set(MOCAPI_TEST_PROGRAMS_LABELS "" CACHE STRING
+  "test-programs: the programs of tests with a label matching this regex (ctest -L; empty: all)")
+set(MOCAPI_TEST_PROGRAMS_EXCLUDE "" CACHE STRING
+  "test-programs: leave out tests with a label matching this regex (ctest -LE; empty: none)")
+add_custom_target(test-programs)
+get_property(_programs GLOBAL PROPERTY MOCAPI_TEST_PROGRAMS)
+foreach(entry IN LISTS _programs)
+  string(REGEX MATCH "^([^:]+):(.*)$" _m "${entry}")
+  set(_t ${CMAKE_MATCH_1})
+  string(REPLACE "," ";" _ls "${CMAKE_MATCH_2}")
+  set(_in FALSE)
+  set(_out FALSE)
+  if(NOT MOCAPI_TEST_PROGRAMS_LABELS)
+    set(_in TRUE)
+  endif()
+  foreach(l IN LISTS _ls)
+    if(MOCAPI_TEST_PROGRAMS_LABELS AND l MATCHES "${MOCAPI_TEST_PROGRAMS_LABELS}")
+      set(_in TRUE)
+    endif()
+    if(MOCAPI_TEST_PROGRAMS_EXCLUDE AND l MATCHES "${MOCAPI_TEST_PROGRAMS_EXCLUDE}")
+      set(_out TRUE)
+    endif()
+  endforeach()
+  if(_in AND NOT _out AND TARGET ${_t})
+    add_dependencies(test-programs ${_t})
   endif()
 endforeach()

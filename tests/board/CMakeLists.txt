@@ -12,6 +12,7 @@ add_test(NAME board_dsp_binutils
   COMMAND ${CMAKE_COMMAND} -DOBJDUMP=${CMAKE_OBJDUMP} -DNM=${CMAKE_NM} -DREADELF=${CMAKE_READELF}
     -DLIB=$<TARGET_FILE:mocapi_dsp> -DARCH=${MOCAPI_COMPILER_ARCH} -DBOARD=${MOCAPI_BOARD}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_binutils.cmake)
+mocapi_test_programs(TARGETS mocapi_dsp LABELS board checks)
 set_tests_properties(board_dsp_binutils PROPERTIES LABELS "board;checks" TIMEOUT 120)
 
 # Replay is bit-exact across architectures: a cross build replays the take the host build
@@ -22,6 +23,7 @@ if(MOCAPI_REPLAY_REFERENCE)
   set(_replay_out ${CMAKE_CURRENT_BINARY_DIR}/replay_target.csv)
   add_test(NAME board_replay_target
     COMMAND mocapi replay ${MOCAPI_REPLAY_REFERENCE}/take --csv ${_replay_out} --no-progress)
+  mocapi_test_programs(TARGETS mocapi LABELS board)
   set_tests_properties(board_replay_target PROPERTIES LABELS board FIXTURES_SETUP replay_bytes TIMEOUT 300)
   add_test(NAME board_replay_same_bytes_as_host
     COMMAND ${CMAKE_COMMAND} -E compare_files ${_replay_out} ${MOCAPI_REPLAY_REFERENCE}/host.csv)

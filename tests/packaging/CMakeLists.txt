@@ -3,4 +3,5 @@
 # binary runs under its emulator for the man page.
 add_test(NAME packaging_deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_deb.sh
   ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+mocapi_test_programs(TARGETS mocapi LABELS packaging)
 set_tests_properties(packaging_deb PROPERTIES LABELS packaging TIMEOUT 300)

@@ -5,6 +5,7 @@
 if(NOT TARGET mocapi_viewer OR NOT TARGET mocapi OR NOT TARGET mocapi-synth)
   return()
 endif()
+mocapi_test_programs(TARGETS mocapi mocapi-synth mocapi_viewer LABELS viewer)
 set(_vdir ${CMAKE_CURRENT_BINARY_DIR}/take)
 add_test(NAME viewer_take
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_take.sh $<TARGET_FILE:mocapi> $<TARGET_FILE:mocapi-synth> ${_vdir})

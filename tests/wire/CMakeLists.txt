@@ -26,6 +26,7 @@ target_link_libraries(wire_packet_c99 PRIVATE mocapi_packet)
 set_target_properties(wire_packet_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(wire_packet_c99 PRIVATE -std=c99 -Wall -Wextra -pedantic -Werror)
 add_test(NAME wire_packet_c99 COMMAND ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:wire_packet_c99>)
+mocapi_test_programs(TARGETS wire_packet_c99 LABELS firmware wire)
 set_tests_properties(wire_packet_c99 PROPERTIES LABELS "firmware;wire" TIMEOUT 60)
 
 # The independent Python decoder (stdlib only) on the worked example of PROTOCOL.md.
@@ -73,6 +74,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND NOT CMAKE_CROSSCOMPILING)
   target_compile_options(wire_fuzz_packet PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
   target_link_options(wire_fuzz_packet PRIVATE -fsanitize=fuzzer,address,undefined)
   add_test(NAME wire_fuzz_packet COMMAND wire_fuzz_packet -runs=200000 -seed=1)
+  mocapi_test_programs(TARGETS wire_fuzz_packet LABELS firmware wire)
   set_tests_properties(wire_fuzz_packet PROPERTIES LABELS "firmware;wire" TIMEOUT 300)
 endif()
 

@@ -62,6 +62,9 @@ _check_test(check_dsp_includes_catches_violations 60
   ${MOCAPI_BASH} ${_checks}/expect-fail.sh "<vector>" "<unistd.h>" "hal/camera.hpp"
   -- ${MOCAPI_BASH} ${_checks}/check-dsp-includes.sh ${_checks}/fixtures/bad_dsp)
 
+# What the checks read, for the target test-programs (tests/CMakeLists.txt).
+set_property(GLOBAL APPEND PROPERTY MOCAPI_TEST_PROGRAMS "mocapi_dsp:checks"
+  "mocapi_checks_bad_fixture:checks")
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/checks_tests.cmake CONTENT "${_tests}")
 set_property(DIRECTORY ${PROJECT_SOURCE_DIR} APPEND PROPERTY TEST_INCLUDE_FILES
   ${CMAKE_CURRENT_BINARY_DIR}/checks_tests.cmake)
