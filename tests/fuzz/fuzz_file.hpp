@@ -8,10 +8,16 @@
 
 namespace mocapi::fuzz {
 
+// One scratch file per process (and suffix), removed when the process exits.
+struct ScratchFile {
+	std::string path;
+	~ScratchFile() { std::remove(path.c_str()); }
+};
+
 inline const std::string &scratchPath(const char *suffix)
 {
-	static const std::string p = "/tmp/mocapi_fuzz_" + std::to_string(::getpid()) + suffix;
-	return p;
+	static const ScratchFile f{"/tmp/mocapi_fuzz_" + std::to_string(::getpid()) + suffix};
+	return f.path;
 }
 
 inline const std::string &writeScratch(const uint8_t *data, size_t size, const char *suffix = "")

@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
 # Runs every libFuzzer target (tests/fuzz, and the wire decoder's tests/wire/fuzz_packet.cpp)
 # for a bounded time, seeded from files in the tree, MOCAPI_FUZZ_JOBS targets at a time
-# (default: the number of cores). Usage: tools/fuzz/run.sh [SECONDS_PER_TARGET (default 30)] [TARGET...]
-# Builds the `fuzz` preset first (clang-14 with libclang-rt-14-dev, see tools/deps.sh).
-# A crash leaves its input as build/fuzz/crashes/TARGET/crash-*; add it to the seed list of
-# tests/fuzz as a regression input.
+# (default: the number of cores). Usage: tools/fuzz/run.sh [--build] [SECONDS_PER_TARGET (default 30)] [TARGET...]
+# Builds the `fuzz` preset first (clang-14 with libclang-rt-14-dev, see tools/deps.sh); --build
+# only builds. Each target starts from tests/fuzz/inputs/TARGET (committed seeds and past crash
+# inputs) plus files of the tree. A crash, leak, timeout or out-of-memory input is kept as
+# build/fuzz/crashes/TARGET/* and copied to tests/fuzz/inputs/TARGET/, where the target's
+# regression test (ctest fuzz_regress_TARGET, every build) runs it: commit it with the fix.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
+build_only=0
+if [ "${1:-}" = --build ]; then build_only=1; shift; fi
 secs=${1:-30}
 shift || true
 targets=("$@")
@@ -23,9 +27,11 @@ cmake --preset fuzz >/dev/null
 build_targets=()
 for t in "${targets[@]}"; do read -r _ bt <<<"$(binary "$t")"; build_targets+=("$bt"); done
 cmake --build "$build" -j "$jobs" --target "${build_targets[@]}" >/dev/null
+[ "$build_only" = 1 ] && exit 0
 
 # Seeds: files of the tree that each reader accepts, plus small generated takes' files.
 seeds() {
+  find "$root/tests/fuzz/inputs/$1" -type f 2>/dev/null
   case $1 in
     y4m|raw_yuyv|detect) find "$root/tests" "$root/tools" -name '*.y4m' -size -2M 2>/dev/null | head -20
                          printf 'YUV4MPEG2 W4 H2 F30:1 Ip A1:1 C422\nFRAME\n%s' '0123456789abcdef' >"$2/tiny.y4m" ;;
@@ -55,6 +61,13 @@ fuzz_one() { # fuzz_one TARGET: runs it, prints one line, returns its status
        -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" >"$build/fuzz_$t.log" 2>&1; then
     echo "fuzz_$t: FAILED (see $build/fuzz_$t.log, inputs in $crashes)"
     tail -30 "$build/fuzz_$t.log"
+    local f
+    for f in "$crashes"/*; do
+      [ -f "$f" ] || continue
+      mkdir -p "$root/tests/fuzz/inputs/$t"
+      cp "$f" "$root/tests/fuzz/inputs/$t/"
+      echo "fuzz_$t: $(basename "$f") is now a regression input: tests/fuzz/inputs/$t/$(basename "$f") (commit it with the fix)"
+    done
     return 1
   fi
   echo "fuzz_$t: ok, $(( $(date +%s) - start )) s, $(grep -o 'stat::number_of_executed_units: [0-9]*' "$build/fuzz_$t.log" | awk '{print $2}') runs, corpus $(ls "$corpus" | wc -l) inputs"
