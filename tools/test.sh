@@ -1,14 +1,26 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): installs what is missing, builds for the host and
-# runs the whole suite with ctest; then cross-builds for arm64 and armhf and runs the
-# suites under qemu-user (see tools/cross/README.md). Set MOCAPI_NO_CROSS=1 to skip ARM.
+# runs the whole suite with ctest; then the sanitizer and fuzz stages; then cross-builds for
+# arm64 and armhf and runs the suites under qemu-user (see tools/cross/README.md). Set
+# MOCAPI_NO_CROSS=1 to skip ARM, MOCAPI_NO_SANITIZE=1 to skip the sanitizer and fuzz stages.
+#
+# Sanitizer and fuzz stages (tools/fuzz/README.md):
+#   asan   preset asan: GCC with ASan + UBSan (+ LeakSanitizer), -O1, building only the
+#          programs of the tests it runs (target test-programs); runs every test but the
+#          labels vm, packaging and viewer (the allocation guard, which replaces malloc,
+#          runs in the host build only)
+#   fuzz   preset fuzz: clang-14 libFuzzer targets, each for MOCAPI_FUZZ_SECONDS (default
+#          30) seconds, MOCAPI_FUZZ_JOBS (default: the cores) at a time (tools/fuzz/run.sh); a
+#          crash input fails the run and is copied into tests/fuzz/inputs/TARGET, whose
+#          regression test (fuzz_regress_TARGET) runs it in every build
 #
 # ARM stages (each fails the run on any error; never zero tests, ctest noTestsAction=error):
 #   arm64  preset rpi4: build everything, run ALL tests except label `slow` under
 #          qemu-aarch64 -cpu cortex-a72 (the Pi 4's core: Armv8.2 code traps)
-#   armhf  preset rpi3-armhf: build everything (32-bit size_t, plain char unsigned), run the
-#          tests labelled dsp, checks, board and packaging (MOCAPI_ARMHF_LABELS, a ctest -L regex) under
-#          qemu-arm -cpu max. MOCAPI_ARMHF_LABELS=all runs every test but `slow` there too.
+#   armhf  preset rpi3-armhf: build the programs of the tests it runs (target test-programs;
+#          32-bit size_t, plain char unsigned), run the tests labelled dsp, checks, board and
+#          packaging (MOCAPI_ARMHF_LABELS, a ctest -L regex) under qemu-arm -cpu max.
+#          MOCAPI_ARMHF_LABELS=all builds everything and runs every test but `slow` there too.
 # Both replay a take the host build rendered and replayed, and must write the same CSV bytes
 # (tests/board, MOCAPI_REPLAY_REFERENCE).
 # The test VM (tools/vm/README.md): its assets are prepared from Debian's archive before the
@@ -53,6 +65,18 @@ fi
 stage "host tests"
 ctest --preset host -j "$jobs" "${vm_filter[@]}"
 
+if [ "${MOCAPI_NO_SANITIZE:-0}" != 1 ]; then
+	stage "asan build (preset asan: ASan + UBSan, -O1 -g1, target test-programs)"
+	cmake --preset asan >/dev/null
+	cmake --build --preset asan -j "$jobs" --target test-programs
+	stage "asan tests (all but labels vm, packaging, viewer)"
+	ctest --preset asan -j "$jobs"
+	stage "fuzz build (preset fuzz: clang-14, libFuzzer + ASan + UBSan)"
+	bash tools/fuzz/run.sh --build
+	stage "fuzz runs (tools/fuzz/run.sh: ${MOCAPI_FUZZ_SECONDS:-30} s a target, ${MOCAPI_FUZZ_JOBS:-$jobs} at a time)"
+	MOCAPI_FUZZ_JOBS=${MOCAPI_FUZZ_JOBS:-$jobs} bash tools/fuzz/run.sh "${MOCAPI_FUZZ_SECONDS:-30}"
+fi
+
 [ "${MOCAPI_NO_CROSS:-0}" = 1 ] && exit 0
 
 # The ARM builds must replay a take to the same bytes as the host (tests/board: the take is
@@ -85,9 +109,14 @@ stage "arm64 tests under qemu-aarch64, label vm in the arm64 VM (all except labe
 ctest --preset rpi4 -j "$jobs" "${vm_filter[@]}"
 
 stage "armhf cross build (preset rpi3-armhf, arm-linux-gnueabihf)"
-cmake --preset rpi3-armhf -DMOCAPI_REPLAY_REFERENCE="$ref" >/dev/null
-cmake --build --preset rpi3-armhf -j "$jobs"
 labels=${MOCAPI_ARMHF_LABELS:-^(dsp|checks|board|packaging)$}
+if [ "$labels" = all ]; then
+	cmake --preset rpi3-armhf -DMOCAPI_REPLAY_REFERENCE="$ref" -DMOCAPI_TEST_PROGRAMS_LABELS= >/dev/null
+	cmake --build --preset rpi3-armhf -j "$jobs"
+else
+	cmake --preset rpi3-armhf -DMOCAPI_REPLAY_REFERENCE="$ref" -DMOCAPI_TEST_PROGRAMS_LABELS="$labels" >/dev/null
+	cmake --build --preset rpi3-armhf -j "$jobs" --target test-programs
+fi
 if [ "$labels" = all ]; then
 	stage "armhf tests under qemu-arm (all except label slow)"
 	ctest --preset rpi3-armhf -j "$jobs"
