@@ -6,6 +6,7 @@ list(FILTER MOCAPI_FW_SRC EXCLUDE REGEX "/main\\.cpp$")
 find_package(PNG QUIET)
 if(NOT PNG_FOUND)
   list(FILTER MOCAPI_FW_SRC EXCLUDE REGEX "/pictures/overlay\\.cpp$")
+  list(FILTER MOCAPI_FW_SRC EXCLUDE REGEX "/colours/png\\.cpp$")
 endif()
 
 add_library(mocapi_fw STATIC ${MOCAPI_FW_SRC})

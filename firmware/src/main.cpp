@@ -6,6 +6,7 @@
 //   run, background, record   the live daemon and its helpers (live/daemon)
 //   cameras    list the V4L2 capture devices with their formats, sizes, rates and controls
 //   bridge     forward a serial line's or UDP port's packets to web viewers (tools/viewer)
+//   colours    the markers' HSV boxes from a take, written into its mocapi.conf (app/colours)
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -13,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/cameras.hpp"
+#include "app/colours.hpp"
 #include "app/bridge.hpp"
 #include "app/decode.hpp"
 #include "app/replay.hpp"
@@ -183,6 +185,25 @@ int main(int argc, char **argv)
 			"minimum passes over the frames per measurement")
 	    ->capture_default_str();
 
+	InputArgs coloursIn;
+	fw::ColoursOptions colours;
+	bool noPreview = false;
+	CLI::App *col = app.add_subcommand(
+	    "colours", "find the markers' HSV boxes from the empty scene and the first frames, "
+		       "write them into TAKE/mocapi.conf, save colours-left/right.png previews");
+	addInputOptions(col, &coloursIn);
+	col->add_option("--frames", colours.frames, "frame pairs of the actor to sample")
+	    ->capture_default_str()
+	    ->check(CLI::Range(1, 1000000));
+	col->add_flag("--dry-run", colours.dryRun,
+		      "print the boxes and write the previews; leave mocapi.conf as it is");
+	col->add_option("-o,--out", colours.outPath,
+			"write the edited configuration to FILE instead of TAKE/mocapi.conf");
+	col->add_option("--preview-dir", colours.previewDir,
+			"where colours-left.png and colours-right.png go (default: the take, or -o's "
+			"folder)");
+	col->add_flag("--no-preview", noPreview, "no preview pictures");
+
 	// The live commands (live/README.md).
 	fw::LiveOptions live;
 	std::string liveConfig = "/etc/mocapi/mocapi.conf";
@@ -245,6 +266,13 @@ int main(int argc, char **argv)
 			return fail("bench: --seconds 0..3600, --passes >= 1, --frames >= 0");
 		bench.minTimeNs = uint64_t(seconds * 1e9);
 		const int rc = fw::runBench(bench, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (col->parsed()) {
+		if (!toInputs(coloursIn, &colours.inputs, &err))
+			return fail(err);
+		colours.preview = !noPreview;
+		const int rc = fw::runColours(colours, stdout, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	if (run->parsed() || bg->parsed() || rec->parsed()) {
