@@ -8,6 +8,7 @@
 //              and the libcamera cameras with their formats and sizes
 //   setup      pick the cameras, give them stable names (udev), point the config at them
 //   bridge     forward a serial line's or UDP port's packets to web viewers (tools/viewer)
+//   colours    the markers' HSV boxes from a take, written into its mocapi.conf (app/colours)
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -15,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/cameras.hpp"
+#include "app/colours.hpp"
 #include "app/bridge.hpp"
 #include "app/decode.hpp"
 #include "app/replay.hpp"
@@ -191,6 +193,25 @@ int main(int argc, char **argv)
 	    ->check(CLI::IsMember({"all", "detect", "pipeline"}))
 	    ->capture_default_str();
 
+	InputArgs coloursIn;
+	fw::ColoursOptions colours;
+	bool noPreview = false;
+	CLI::App *col = app.add_subcommand(
+	    "colours", "find the markers' HSV boxes from the empty scene and the first frames, "
+		       "write them into TAKE/mocapi.conf, save colours-left/right.png previews");
+	addInputOptions(col, &coloursIn);
+	col->add_option("--frames", colours.frames, "frame pairs of the actor to sample")
+	    ->capture_default_str()
+	    ->check(CLI::Range(1, 1000000));
+	col->add_flag("--dry-run", colours.dryRun,
+		      "print the boxes and write the previews; leave mocapi.conf as it is");
+	col->add_option("-o,--out", colours.outPath,
+			"write the edited configuration to FILE instead of TAKE/mocapi.conf");
+	col->add_option("--preview-dir", colours.previewDir,
+			"where colours-left.png and colours-right.png go (default: the take, or -o's "
+			"folder)");
+	col->add_flag("--no-preview", noPreview, "no preview pictures");
+
 	// The live commands (live/README.md).
 	fw::LiveOptions live;
 	std::string liveConfig = "/etc/mocapi/mocapi.conf";
@@ -275,6 +296,13 @@ int main(int argc, char **argv)
 		bench.pipeline = benchOnly != "detect";
 		bench.twoThreads = benchOnly == "all";
 		const int rc = fw::runBench(bench, stdout, &err);
+		return rc ? fail(err), rc : 0;
+	}
+	if (col->parsed()) {
+		if (!toInputs(coloursIn, &colours.inputs, &err))
+			return fail(err);
+		colours.preview = !noPreview;
+		const int rc = fw::runColours(colours, stdout, &err);
 		return rc ? fail(err), rc : 0;
 	}
 	if (run->parsed() || bg->parsed() || rec->parsed()) {
