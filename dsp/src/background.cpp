@@ -47,6 +47,32 @@ inline Rgb16 rgbOf(int32_t y, int32_t u, int32_t v) {
 
 constexpr int32_t kGainBins = kGainMaxQ8 - kGainMinQ8;
 
+// Row r of a view as sampleYuv (classify.hpp) reads it: pixel c's Y at y[c * yStep], its
+// chroma pair's U, V at u[(c >> 1) * cStep], v[(c >> 1) * cStep].
+struct SampleRow {
+	const uint8_t *y, *u, *v;
+	int32_t yStep, cStep;
+};
+inline SampleRow sampleRow(const ImageView &s, int32_t r) {
+	const uint8_t *p0 = s.plane0 + int64_t{r} * s.stride0;
+	switch (s.format) {
+	case PixelFormat::kYuyv:
+		return {p0, p0 + 1, p0 + 3, 2, 4};
+	case PixelFormat::kUyvy:
+		return {p0 + 1, p0, p0 + 2, 2, 4};
+	case PixelFormat::kNv12:
+	case PixelFormat::kNv21: {
+		const uint8_t *c = s.plane1 + int64_t{r >> 1} * s.stride1;
+		return s.format == PixelFormat::kNv12 ? SampleRow{p0, c, c + 1, 1, 2} : SampleRow{p0, c + 1, c, 1, 2};
+	}
+	case PixelFormat::kI420:
+	case PixelFormat::kI422:
+		break;
+	}
+	const int32_t cr = s.format == PixelFormat::kI420 ? r >> 1 : r;
+	return {p0, s.plane1 + int64_t{cr} * s.stride1, s.plane2 + int64_t{cr} * s.stride2, 1, 1};
+}
+
 } // namespace
 
 bool BackgroundModel::init(uint8_t *mem, size_t bytes, int32_t width, int32_t height,
@@ -177,11 +203,15 @@ bool BackgroundModel::compensate(const ImageView &frame) {
 	int32_t total[3] = {0, 0, 0};
 	constexpr int32_t kMinStored = 32;  // darker stored values give coarse ratios
 	for (int32_t r = kGainSampleStep / 2; r < height_; r += kGainSampleStep) {
+		const SampleRow fr = sampleRow(frame, r);
+		const uint8_t *by = y_ + int64_t{r} * width_;
+		const uint8_t *buv = uv_ + int64_t{r} * chromaStride_;
 		for (int32_t c = kGainSampleStep / 2; c < width_; c += kGainSampleStep) {
-			const Yuv8 p = sampleYuv(frame, c, r);
-			const BackgroundPixel b = learnedAt(c, r);
-			const Rgb16 s = rgbOf(b.y, b.u, b.v);
-			const Rgb16 f = rgbOf(p.y, p.u, p.v);
+			// c is even (kGainSampleStep / 2 and the step are): its pair starts at c.
+			const int32_t k2 = c >> 1;
+			const Rgb16 s = rgbOf(by[c], buv[c], buv[c + 1]);
+			const Rgb16 f = rgbOf(fr.y[int64_t{c} * fr.yStep], fr.u[int64_t{k2} * fr.cStep],
+					      fr.v[int64_t{k2} * fr.cStep]);
 			const int32_t sv[3] = {s.r, s.g, s.b}, fv[3] = {f.r, f.g, f.b};
 			for (int k = 0; k < 3; ++k) {
 				if (sv[k] < kMinStored || fv[k] <= 0)
