@@ -10,7 +10,9 @@
 //   candidatePairsSse41     16- or 32-byte vectors: pairs whose (u, v) lies in the map's
 //   candidatePairsAvx2      free box (classify.hpp: a box around grey that holds no
 //   candidatePairsNeon      candidate) are skipped without a look-up, the rest get the
-//                           bitmap test (candidates_sse41.cpp, _avx2.cpp, _neon.cpp)
+//                           bitmap test (candidates_sse41.cpp, _avx2.cpp, _neon.cpp);
+//                           the AVX2 twin reads packed 4:2:2 through the bitmap itself,
+//                           eight pairs per gather, whatever the backdrop
 // The vector kernels read only bytes the portable one reads, or bytes between two of
 // them (never past u + step * (n - 1) and v + step * (n - 1)).
 // Scaling and overflow: byte compares and bit tests only; n <= 65535.

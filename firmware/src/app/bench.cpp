@@ -125,10 +125,10 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 		     simdLevelName(simdLevelForThisCpu()));
 	std::fprintf(out, "pipeline: both cameras' detection + tracker (one stereo frame)\n");
 	const size_t state = p.stateBytes();
+	const size_t mib100 = (state * 100 + (size_t{1} << 19)) >> 20;  // MiB in hundredths, rounded
 	std::fprintf(out,
 		     "state: %zu bytes (%zu.%02zu MiB) kept while tracking, both cameras; learning adds %zu\n",
-		     state, state >> 20, ((state & 0xFFFFF) * 100) >> 20,
-		     2 * dsp::backgroundLearnBytes(w, h));
+		     state, mib100 / 100, mib100 % 100, 2 * dsp::backgroundLearnBytes(w, h));
 	if (sink & dsp::kDetectBadInput) {
 		*err = "detector rejected the frames (internal layout error)";
 		return 1;
