@@ -23,6 +23,20 @@ if(TARGET mocapi)
   endif()
 endif()
 
+# `mocapi run` with the board's LED and button on gpio-sim lines (boards/vm-sim), in the test VM.
+if(TARGET mocapi)
+  add_executable(live_gpio test_live_gpio.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp)
+  target_include_directories(live_gpio PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
+  target_link_libraries(live_gpio PRIVATE mocapi_fw mocapi_hal mocapi_packet util GTest::gtest
+    GTest::gtest_main mocapi_warnings)
+  target_compile_definitions(live_gpio PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>"
+    MOCAPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(live_gpio mocapi)
+  if(COMMAND mocapi_add_vm_test)
+    mocapi_add_vm_test(live_gpio COMMAND live_gpio SETUP vivid gpio-sim LABELS live gpio TIMEOUT 300)
+  endif()
+endif()
+
 mocapi_add_test(live_replay SOURCES test_replay_source.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp
   LIBS mocapi_fw mocapi_hal LABELS firmware live)
 target_include_directories(live_replay PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
