@@ -249,24 +249,47 @@ TEST_F(Colours, WritesTighterBoxesInPlaceThatReplayReportsAtLeastAsManyMarkers)
 	EXPECT_NE(r.err.find(" %"), std::string::npos);
 }
 
-TEST_F(Colours, NoBackdropWarningWithoutMarkerColouredPatches)
+// The cheaper tests: a short clean take (no marker-coloured backdrop) per test.
+class ColoursClean : public ::testing::Test {
+protected:
+	void SetUp() override
+	{
+		base_ = (fs::temp_directory_path() /
+			 ("mocapi-colours-clean-" + std::to_string(::getpid()) + "-" +
+			  ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+			    .string();
+		fs::remove_all(base_);
+		synth::SynthOptions so;
+		so.outDir = base_ + "/take";
+		so.frames = 20;
+		so.motion = "spread";
+		so.seed = 402;
+		so.quiet = true;
+		std::string err;
+		ASSERT_TRUE(synth::writeTake(so, &err)) << err;
+	}
+	void TearDown() override { fs::remove_all(base_); }
+	std::string makeTake(const std::string &name)
+	{
+		const std::string d = base_ + "/" + name;
+		fs::create_directories(d);
+		for (const auto &e : fs::directory_iterator(base_ + "/take"))
+			fs::copy_file(e.path(), d + "/" + e.path().filename().string());
+		return d;
+	}
+	std::string base_;
+};
+
+TEST_F(ColoursClean, NoBackdropWarningWithoutMarkerColouredPatches)
 {
-	const std::string d = base_ + "/clean";
-	synth::SynthOptions so;
-	so.outDir = d;
-	so.frames = 20;
-	so.motion = "spread";
-	so.seed = 402;
-	so.quiet = true;
-	std::string err;
-	ASSERT_TRUE(synth::writeTake(so, &err)) << err;
+	const std::string d = base_ + "/take";
 	const CmdResult r = mocapi("colours '" + d + "' --no-preview");
 	ASSERT_EQ(r.code, 0) << r.err;
 	EXPECT_EQ(r.err.find("empty scene"), std::string::npos) << r.err;
 	EXPECT_FALSE(fs::exists(d + "/colours-left.png"));
 }
 
-TEST_F(Colours, DryRunAndOutLeaveTheConfigAlone)
+TEST_F(ColoursClean, DryRunAndOutLeaveTheConfigAlone)
 {
 	const std::string d = makeTake("dry");
 	const std::string conf = readFile(d + "/mocapi.conf");
@@ -283,7 +306,7 @@ TEST_F(Colours, DryRunAndOutLeaveTheConfigAlone)
 	EXPECT_TRUE(fs::exists(d + "/colours-left.png"));
 }
 
-TEST_F(Colours, BadInputsGetAClearMessageAndLeaveTheConfigByteIdentical)
+TEST_F(ColoursClean, BadInputsGetAClearMessageAndLeaveTheConfigByteIdentical)
 {
 	struct Case {
 		const char *name;
@@ -297,15 +320,13 @@ TEST_F(Colours, BadInputsGetAClearMessageAndLeaveTheConfigByteIdentical)
 	    {"malformed_conf",
 	     [](const std::string &d) {
 		     std::string c = readFile(d + "/mocapi.conf");
-		     c.replace(c.find("saturation = 25..100"), 20, "saturation = 25..1x0");
+		     c.replace(c.find("[body]"), 6, "[bodyy]");
 		     writeFile(d + "/mocapi.conf", c);
 	     },
 	     "", "mocapi.conf:"},
 	    {"truncated_frames",
 	     [](const std::string &d) {
-		     const std::string y = readFile(d + "/left.y4m");
-		     fs::remove(d + "/left.y4m");  // the hard link only; the shared frames stay
-		     writeFile(d + "/left.y4m", y.substr(0, 1000));
+		     writeFile(d + "/left.y4m", readFile(d + "/left.y4m").substr(0, 1000));
 	     },
 	     "", "left.y4m"},
 	    {"out_names_an_input", [](const std::string &) {}, " -o LEFT", "is an input of this run"},
@@ -333,8 +354,6 @@ TEST_F(Colours, BadInputsGetAClearMessageAndLeaveTheConfigByteIdentical)
 				    << c.name << ": temporary left behind: " << e.path();
 		}
 	}
-	// The take's own frames were never written through the links.
-	EXPECT_GT(fs::file_size(base_ + "/take/left.y4m"), 1000u);
 }
 
 TEST(ColoursConfEdit, KeepsEveryOtherByteAndRefusesMissingKeys)

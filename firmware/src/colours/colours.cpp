@@ -568,8 +568,9 @@ void ColourFinder::solve(ClassResult out[kClasses]) const
 						best = nb;
 					}
 				}
-			// A move is worth a sample pixel per 4 backdrop pixels; once the backdrop
-			// catch is below the warning level only free moves are taken.
+			// A move must remove at least one backdrop pixel per four sample pixels it
+			// loses; once the backdrop catch is below the warning level only moves that
+			// lose no sample pixel are taken.
 			if (bestBg == 0 || bestScore < (double(bgIn) > warnPx ? 0.25 : double(bestBg)))
 				break;
 			b = best;
