@@ -1,7 +1,7 @@
 # Firmware tests: take loading (Y4M, raw YUYV, timestamps, layouts), mocapi.conf,
-# poses CSV formatting, and the mocapi program end to end on a tiny generated take.
+# the INI line reader, poses CSV formatting, and the mocapi program end to end on a tiny generated take.
 mocapi_add_test(firmware_take
-  SOURCES test_y4m.cpp test_config.cpp test_poses_csv.cpp test_observations.cpp test_score.cpp tiny_take.cpp
+  SOURCES test_y4m.cpp test_config.cpp test_ini.cpp test_poses_csv.cpp test_observations.cpp test_score.cpp tiny_take.cpp
   LIBS mocapi_fw LABELS firmware)
 if(TARGET mocapi)
   mocapi_add_test(firmware_cli SOURCES test_cli.cpp tiny_take.cpp LIBS mocapi_fw LABELS firmware e2e)

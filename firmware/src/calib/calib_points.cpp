@@ -1,5 +1,6 @@
 #include "calib/calib_points.hpp"
 
+#include "io/ini.hpp"
 #include "io/input_file.hpp"
 
 #include <cerrno>
@@ -11,16 +12,6 @@
 namespace mocapi::fw {
 
 namespace {
-
-std::string trim(const std::string &s)
-{
-	size_t a = 0, b = s.size();
-	while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r'))
-		++a;
-	while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r'))
-		--b;
-	return s.substr(a, b - a);
-}
 
 std::vector<std::string> splitCommas(const std::string &s)
 {

@@ -1,21 +1,11 @@
 #include "live/board.hpp"
 
+#include "io/ini.hpp"
 #include "io/input_file.hpp"
-
-#include <sstream>
 
 namespace mocapi::fw {
 
 namespace {
-
-std::string trim(const std::string &s)
-{
-	const size_t b = s.find_first_not_of(" \t\r");
-	if (b == std::string::npos)
-		return {};
-	const size_t e = s.find_last_not_of(" \t\r");
-	return s.substr(b, e - b + 1);
-}
 
 bool isLowerDigit(char c)
 {
@@ -56,16 +46,14 @@ bool parseBoardConf(const std::string &text, const std::string &fileName, BoardC
 {
 	BoardConf conf;
 	conf.path = fileName;
-	std::istringstream in(text);
-	std::string raw, section;
-	for (int n = 1; std::getline(in, raw); ++n) {
-		const std::string line = trim(raw);
+	std::string section;
+	IniReader reader(text, IniComments::kWholeLine);
+	for (IniLine l; reader.next(&l);) {
+		const int n = l.number;
+		const std::string &line = l.text;
 		const std::string where = fileName + ":" + std::to_string(n) + ": ";
-		if (line.empty() || line[0] == '#')
-			continue;
-		if (line.front() == '[') {
-			const std::string name =
-			    line.back() == ']' ? line.substr(1, line.size() - 2) : "";
+		if (l.kind == IniLine::Kind::kSection) {
+			const std::string &name = l.inner;
 			if (!sectionName(name)) {
 				*err = where + "bad section header '" + line +
 				       "' (names: lower case letters, digits, '.', '_', '-')";
@@ -74,13 +62,12 @@ bool parseBoardConf(const std::string &text, const std::string &fileName, BoardC
 			section = name;
 			continue;
 		}
-		const size_t eq = line.find('=');
-		if (eq == std::string::npos) {
+		if (l.kind != IniLine::Kind::kEntry) {
 			*err = where + "cannot parse '" + line +
 			       "' (expected [section] or key = value)";
 			return false;
 		}
-		const std::string key = trim(line.substr(0, eq));
+		const std::string &key = l.key;
 		if (!keyName(key)) {
 			*err =
 			    where + "bad key '" + key + "' (keys: lower case letters, digits, '_')";
@@ -96,7 +83,7 @@ bool parseBoardConf(const std::string &text, const std::string &fileName, BoardC
 			       "] (first at line " + std::to_string(conf.lines[full]) + ")";
 			return false;
 		}
-		conf.values[full] = trim(line.substr(eq + 1));
+		conf.values[full] = l.value;
 		conf.lines[full] = n;
 	}
 	*out = std::move(conf);

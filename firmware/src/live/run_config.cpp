@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "io/ini.hpp"
 #include "io/input_file.hpp"
 #include "live/board.hpp"
 #include "take/y4m.hpp"
@@ -38,53 +39,35 @@ struct Item {
 	int line = 0;
 };
 
-std::string trim(const std::string &s)
-{
-	size_t a = 0, b = s.size();
-	while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r'))
-		++a;
-	while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r'))
-		--b;
-	return s.substr(a, b - a);
-}
-
 // INI lines: "[section]", "key = value", comments from '#' or ';' to the end of the line.
 // Duplicate sections or keys are errors.
 bool splitIni(const std::string &text, const std::string &file, std::vector<Item> *items,
 	      std::string *err)
 {
-	std::istringstream in(text);
-	std::string raw, section;
+	std::string section;
 	std::set<std::string> sections, keys;
-	int n = 0;
-	while (std::getline(in, raw)) {
-		++n;
-		std::string line = raw;
-		const size_t c = line.find_first_of("#;");
-		if (c != std::string::npos)
-			line.erase(c);
-		line = trim(line);
-		if (line.empty())
-			continue;
+	IniReader reader(text, IniComments::kInline);
+	for (IniLine l; reader.next(&l);) {
+		const int n = l.number;
+		const std::string &line = l.text;
 		const std::string where = file + ":" + std::to_string(n) + ": ";
-		if (line[0] == '[') {
-			if (line.back() != ']' || line.size() < 3) {
+		if (l.kind == IniLine::Kind::kSection) {
+			if (!l.closed || l.inner.empty()) {
 				*err = where + "'" + line + "' is not a [section] line";
 				return false;
 			}
-			section = trim(line.substr(1, line.size() - 2));
+			section = trim(l.inner);
 			if (!sections.insert(section).second) {
 				*err = where + "[" + section + "]: duplicate section";
 				return false;
 			}
 			continue;
 		}
-		const size_t eq = line.find('=');
-		if (eq == std::string::npos) {
+		if (l.kind != IniLine::Kind::kEntry) {
 			*err = where + "'" + line + "' is not key = value";
 			return false;
 		}
-		Item it{section, trim(line.substr(0, eq)), trim(line.substr(eq + 1)), n};
+		Item it{section, l.key, l.value, n};
 		if (section.empty()) {
 			*err = where + it.key + ": outside any [section]";
 			return false;

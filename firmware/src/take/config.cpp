@@ -1,5 +1,6 @@
 #include "take/config.hpp"
 
+#include "io/ini.hpp"
 #include "io/input_file.hpp"
 
 #include <charconv>
@@ -80,15 +81,6 @@ const std::vector<SectionDef> &schema()
 		};
 	}();
 	return kSchema;
-}
-
-std::string trim(const std::string &s)
-{
-	const size_t b = s.find_first_not_of(" \t\r");
-	if (b == std::string::npos)
-		return {};
-	const size_t e = s.find_last_not_of(" \t\r");
-	return s.substr(b, e - b + 1);
 }
 
 bool toReal(const std::string &t, double *out)
@@ -342,23 +334,17 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 	std::map<std::string, int> sectionLine;
 	const SectionDef *current = nullptr;
 	std::string curName;
-	std::istringstream in(text);
-	std::string raw;
-	int lineNo = 0;
-	while (std::getline(in, raw)) {
-		++lineNo;
-		const size_t hash = raw.find_first_of("#;");
-		const std::string line =
-		    trim(hash == std::string::npos ? raw : raw.substr(0, hash));
-		if (line.empty())
-			continue;
-		if (line.front() == '[') {
-			if (line.back() != ']') {
+	IniReader reader(text, IniComments::kInline);
+	for (IniLine l; reader.next(&l);) {
+		const int lineNo = l.number;
+		const std::string &line = l.text;
+		if (l.kind == IniLine::Kind::kSection) {
+			if (!l.closed) {
 				*err = fileName + ":" + std::to_string(lineNo) +
 				       ": malformed section header '" + line + "'";
 				return false;
 			}
-			curName = trim(line.substr(1, line.size() - 2));
+			curName = trim(l.inner);
 			current = nullptr;
 			for (const SectionDef &s : schema())
 				if (curName == s.name)
@@ -378,13 +364,12 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 			values[curName];
 			continue;
 		}
-		const size_t eq = line.find('=');
-		if (eq == std::string::npos) {
+		if (l.kind != IniLine::Kind::kEntry) {
 			*err = fileName + ":" + std::to_string(lineNo) +
 			       ": expected 'key = value', got '" + line + "'";
 			return false;
 		}
-		const std::string key = trim(line.substr(0, eq));
+		const std::string &key = l.key;
 		if (!current) {
 			*err = fileName + ":" + std::to_string(lineNo) + ": key '" + key +
 			       "' outside any section";
@@ -401,7 +386,7 @@ bool parseTakeConfig(const std::string &text, const std::string &fileName, TakeC
 			return ctx.fail(lineNo, curName, key,
 					"duplicate key (first at line " +
 					    std::to_string(sec[key].line) + ")");
-		const Value v{trim(line.substr(eq + 1)), lineNo};
+		const Value v{l.value, lineNo};
 		Typed t;
 		if (!convert(ctx, curName, *def, v, &t))
 			return false;
