@@ -46,9 +46,12 @@ StopSignals::~StopSignals()
 {
 	if (fd_ >= 0)
 		::close(fd_);
-	if (masked_)
-		::pthread_sigmask(SIG_SETMASK, reinterpret_cast<const sigset_t *>(oldMask_),
-				  nullptr);
+	if (masked_) {
+		// oldMask_ is bytes (the header holds no OS types): copy it into a sigset_t.
+		sigset_t old;
+		std::memcpy(&old, oldMask_, sizeof(old));
+		::pthread_sigmask(SIG_SETMASK, &old, nullptr);
+	}
 }
 
 bool StopSignals::open(std::string *err)
@@ -58,10 +61,12 @@ bool StopSignals::open(std::string *err)
 	sigaddset(&set, SIGTERM);
 	sigaddset(&set, SIGINT);
 	sigaddset(&set, SIGHUP);
-	if (::pthread_sigmask(SIG_BLOCK, &set, reinterpret_cast<sigset_t *>(oldMask_)) != 0) {
+	sigset_t old;
+	if (::pthread_sigmask(SIG_BLOCK, &set, &old) != 0) {
 		*err = "cannot block the stop signals";
 		return false;
 	}
+	std::memcpy(oldMask_, &old, sizeof(old));
 	masked_ = true;
 	fd_ = ::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
 	if (fd_ < 0) {

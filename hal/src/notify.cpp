@@ -76,8 +76,10 @@ bool SystemdNotifier::send(const char *text, size_t n)
 {
 	if (fd_ < 0)
 		return true;
+	sockaddr_un a;
+	std::memcpy(&a, addr_, sizeof(a)); // addr_ is bytes: the header holds no OS types
 	const ssize_t r = ::sendto(fd_, text, n, MSG_NOSIGNAL | MSG_DONTWAIT,
-				   reinterpret_cast<const sockaddr *>(addr_), addrLen_);
+				   reinterpret_cast<const sockaddr *>(&a), addrLen_);
 	if (r != ssize_t(n)) {
 		++failures_;
 		return false;

@@ -170,9 +170,11 @@ bool UdpSender::send(const uint8_t *data, size_t n)
 		stats_.dropError++;
 		return false;
 	}
+	sockaddr_storage dst;
+	std::memcpy(&dst, addr_, sizeof(dst)); // addr_ is bytes: the header holds no OS types
 	for (;;) {
 		const ssize_t r = ::sendto(fd_, data, n, MSG_DONTWAIT | MSG_NOSIGNAL,
-					   reinterpret_cast<const sockaddr *>(addr_), socklen_t(addrLen_));
+					   reinterpret_cast<const sockaddr *>(&dst), socklen_t(addrLen_));
 		if (r >= 0) {
 			stats_.sent++;
 			return true;
