@@ -1217,8 +1217,8 @@ TEST(RimFit, StraightAndNearlyStraightOutlines)
 	// Two parallel lines one half pixel apart (a thin bar, 58.5 x 1 px) are not singular, but
 	// no ball either: Kasa puts the centre mid-bar, trimming keeps only the ends, and the
 	// refit (same centre, larger radius) keeps fewer ends again: 80 -> 36 -> 20 -> 12 -> 8
-	// -> 6 points, never settling. Four fits used to stop at 12 inliers (a "circle" with
-	// octants 0x99 that consumers had to reject); six fits reach 6 points, fewer than
+	// -> 6 points, never settling. Four fits would stop at 12 inliers (a "circle" with
+	// octants 0x99 that consumers would have to reject); six fits reach 6 points, fewer than
 	// kRimMinPoints, so there is no rim at all (the 0.75 px tolerance plays no part: 1 px
 	// trims the same points here). The real-number rule ends the same way. (The bar is
 	// symmetric, so the 8-point fit has distance ties at the threshold; keeping the tied

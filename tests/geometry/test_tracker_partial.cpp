@@ -624,12 +624,12 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 	EXPECT_LT(sumFrag / nFrag, 5.0);
 }
 
-// (c) Merged blobs: the two gloves touching in both views while they move.
-// This test first failed: split observations froze the track's velocity (marked like
-// fragments), the first split pass took only points within 2 px of a prediction that was
-// 4.3 px off once the joined hands changed course, and a lost glove could not come back while
-// the blob stayed merged. Fixed in the tracker: splits steer the velocity, the first pass uses
-// a 4 px band, and one remaining prediction splits a blob far too large for one ball.
+// (c) Merged blobs: the two gloves touching in both views while they move. What it holds the
+// tracker to: split observations steer the track's velocity (they are not marked like
+// fragments, which would freeze it); the first split pass takes points within a 4 px band of
+// the prediction (the joined hands put it 4.3 px off when they change course); and a lost
+// glove comes back while the blob stays merged, because one remaining prediction splits a blob
+// far too large for one ball.
 TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
 {
 	Rig rig;

@@ -34,7 +34,7 @@
 namespace mocapi::dsp {
 
 // Capacity of a class table; equals kMaxClasses of detect.hpp (static_assert in
-// tests/dsp/test_classify.cpp). Defined here so that detect.hpp may include this header without a cycle.
+// tests/dsp/test_classify.cpp). Defined here, not taken from detect.hpp: detect.hpp includes this header.
 inline constexpr int kClassTableCapacity = 8;
 
 struct ColourBoxDeg {

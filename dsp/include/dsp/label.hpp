@@ -50,9 +50,9 @@
 
 namespace mocapi::dsp {
 
-// The per-plane result types live here, with their producer, and reach every
-// user through detect.hpp (which includes this header). classify.hpp includes
-// detect.hpp, so keeping these here breaks what would otherwise be an include cycle.
+// The per-plane result types live here, with their producer (the labeller fills
+// them), and reach every user through detect.hpp, which includes this header;
+// classify.hpp does not need them.
 
 inline constexpr int kBlobsPerClass = 2;  // the paper's rule: keep the two largest
 
