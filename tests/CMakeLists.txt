@@ -8,12 +8,14 @@ add_subdirectory(${MOCAPI_GTEST_SRC} ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM
 include(GoogleTest)
 
 # mocapi_add_test(NAME SOURCES a.cpp b.cpp LIBS x y [LABELS l1 l2] [TIMEOUT s])
-# One executable per call; its tests are discovered at test time (works under an emulator).
+# One executable per call, linked with tests/support (mocapi_test_support); its tests are
+# discovered at test time (works under an emulator).
 # Labels: dsp, geometry, firmware, hal, e2e, vm, slow — CI picks subsets by label.
 function(mocapi_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main mocapi_warnings)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} mocapi_test_support GTest::gtest GTest::gtest_main
+    mocapi_warnings)
   target_compile_definitions(${name} PRIVATE MOCAPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)

@@ -34,6 +34,8 @@
 #include "mocapi/packet.h"
 #include "take/bvh_writer.hpp"
 #include "take/convert.hpp"
+#include "support/colour.hpp"
+#include "support/temp_dir.hpp"
 #include "tiny_take.hpp"
 #include "wire/outputs.hpp"
 
@@ -183,10 +185,11 @@ void *(*volatile gMalloc)(size_t) = malloc;
 // BT.601 limited-range YUV of an RGB colour (real-number model, test side).
 void yuvOf(double r, double g, double b, uint8_t *y, uint8_t *u, uint8_t *v)
 {
-	const double ey = (0.299 * r + 0.587 * g + 0.114 * b) / 255.0;
-	*y = uint8_t(std::lround(16.0 + 219.0 * ey));
-	*u = uint8_t(std::lround(128.0 + 224.0 * (b / 255.0 - ey) / 1.772));
-	*v = uint8_t(std::lround(128.0 + 224.0 * (r / 255.0 - ey) / 1.402));
+	double fy, fu, fv;
+	mocapi::test::bt601Yuv(r, g, b, &fy, &fu, &fv);
+	*y = uint8_t(std::lround(fy));
+	*u = uint8_t(std::lround(fu));
+	*v = uint8_t(std::lround(fv));
 }
 
 struct I420Frame {
@@ -408,8 +411,7 @@ TEST(AllocGuard, WireOutputsMakeNoAllocationPerPacket)
 	ASSERT_TRUE(rx.open("127.0.0.1:0", &err)) << err;
 	mocapi::hal::UdpReceiver vmcRx;
 	ASSERT_TRUE(vmcRx.open("127.0.0.1:0", &err)) << err;
-	const std::string capture = (std::filesystem::temp_directory_path() /
-				     ("mocapi_alloc_" + std::to_string(::getpid()) + ".bin")).string();
+	const std::string capture = mocapi::test::tempPath("alloc").string() + ".bin";
 	mocapi::wire::OutputOptions opt;
 	opt.serial = std::string(name) + "@921600";
 	opt.udp = "127.0.0.1:" + std::to_string(rx.port());

@@ -9,8 +9,12 @@
 
 #include "calib/calib_model.hpp"
 #include "calib/calib_points.hpp"
+#include "support/look_at.hpp"
 
 namespace mocapi::fw::test {
+
+using mocapi::test::lookAtRotation;
+using mocapi::test::pinholeDlt;
 
 struct SynthCamera {
 	CalibCamera cal;   // ground truth in the shared model
@@ -25,34 +29,11 @@ inline SynthCamera makeCamera(const char *name, double ex, double ey, double ez,
 	s.eye[1] = ey;
 	s.eye[2] = ez;
 	// Camera axes: z forward (to the origin), x right, y down (image v grows downwards).
-	double z[3] = {-ex, -ey, -ez};
-	const double zn = std::sqrt(z[0] * z[0] + z[1] * z[1] + z[2] * z[2]);
-	for (double &c : z)
-		c /= zn;
-	const double up[3] = {0, 1, 0};
-	double x[3] = {z[1] * up[2] - z[2] * up[1], z[2] * up[0] - z[0] * up[2], z[0] * up[1] - z[1] * up[0]};
-	const double xn = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-	for (double &c : x)
-		c /= xn;
-	const double y[3] = {z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]};
-	const double *R[3] = {x, y, z};
+	const double target[3] = {0, 0, 0}, up[3] = {0, 1, 0};
+	double R[3][3];
+	lookAtRotation(s.eye, target, up, R);
 	const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
-	double P[3][4];
-	for (int i = 0; i < 3; ++i) {
-		const double t = -(R[i][0] * ex + R[i][1] * ey + R[i][2] * ez);
-		for (int j = 0; j < 3; ++j)
-			P[i][j] = R[i][j];
-		P[i][3] = t;
-	}
-	double KP[3][4];
-	for (int j = 0; j < 4; ++j) {
-		KP[0][j] = f * P[0][j] + cx * P[2][j];
-		KP[1][j] = f * P[1][j] + cy * P[2][j];
-		KP[2][j] = P[2][j];
-	}
-	const double n = KP[2][3];
-	for (int i = 0; i < 11; ++i)
-		s.cal.dlt[i] = KP[i / 4][i % 4] / n;
+	pinholeDlt(f, cx, cy, R, s.eye, s.cal.dlt.data());
 	s.cal.name = name;
 	s.cal.width = w;
 	s.cal.height = h;

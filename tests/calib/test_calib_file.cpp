@@ -11,6 +11,7 @@
 #include "calib/calibrate.hpp"
 #include "calib/calibrate_cmd.hpp"
 #include "synth.hpp"
+#include "support/temp_dir.hpp"
 
 namespace mocapi::fw {
 namespace {
@@ -19,10 +20,7 @@ namespace fs = std::filesystem;
 
 fs::path tempDir(const std::string &name)
 {
-	const fs::path d = fs::temp_directory_path() / ("mocapi_calib_" + name + "_" + std::to_string(::getpid()));
-	fs::remove_all(d);
-	fs::create_directories(d);
-	return d;
+	return mocapi::test::freshTempDir("calib_" + name);
 }
 
 void writeFile(const fs::path &p, const std::string &text)

@@ -15,6 +15,7 @@
 
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
+#include "support/colour.hpp"
 
 using namespace mocapi::dsp;
 
@@ -26,13 +27,10 @@ struct Rgb {
 	double r, g, b;
 };
 
-// BT.601 limited range, real-number reference.
+// BT.601 limited range, real-number reference (tests/support).
 void rgbToYuv(const Rgb &c, double *y, double *u, double *v)
 {
-	const double ey = (0.299 * c.r + 0.587 * c.g + 0.114 * c.b) / 255.0;
-	*y = 16.0 + 219.0 * ey;
-	*u = 128.0 + 224.0 * (c.b / 255.0 - ey) / 1.772;
-	*v = 128.0 + 224.0 * (c.r / 255.0 - ey) / 1.402;
+	mocapi::test::bt601Yuv(c.r, c.g, c.b, y, u, v);
 }
 
 struct Disc {

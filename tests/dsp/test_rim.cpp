@@ -23,6 +23,7 @@
 #include "dsp/rim.hpp"
 #include "dsp/tracker.hpp"
 #include "yuv_frames.hpp"
+#include "support/colour.hpp"
 
 using namespace mocapi::dsp;
 
@@ -1368,12 +1369,7 @@ struct Bar {
 testframes::Frame ballFrame(int32_t w, int32_t h, const std::vector<Ball> &balls, const std::vector<Bar> &bars,
 			    std::mt19937 &rng)
 {
-	auto yuv = [](double r, double g, double b, double *y, double *u, double *v) {
-		const double ey = (0.299 * r + 0.587 * g + 0.114 * b) / 255.0;
-		*y = 16.0 + 219.0 * ey;
-		*u = 128.0 + 224.0 * (b / 255.0 - ey) / 1.772;
-		*v = 128.0 + 224.0 * (r / 255.0 - ey) / 1.402;
-	};
+	const auto yuv = mocapi::test::bt601Yuv;
 	double wy, wu, wv, by, bu, bv;
 	yuv(120, 118, 112, &wy, &wu, &wv);  // wall and bars: grey
 	yuv(90, 190, 255, &by, &bu, &bv);   // light blue marker

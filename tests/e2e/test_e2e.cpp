@@ -24,6 +24,7 @@
 #include "calib/calibrate.hpp"
 #include "score/score.hpp"
 #include "take.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace mocapi;
@@ -64,8 +65,7 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 {
 	const Case &c = GetParam();
 	// The process id keeps concurrent runs (two build trees, CI beside a developer) apart.
-	const fs::path dir =
-	    fs::temp_directory_path() / ("mocapi-e2e-" + std::string(c.name) + "-" + std::to_string(::getpid()));
+	const fs::path dir = mocapi::test::tempPath("e2e_" + std::string(c.name));
 	fs::remove_all(dir);
 
 	synth::SynthOptions so;

@@ -25,6 +25,7 @@
 #include "io/input_file.hpp"
 #include "io/output_guard.hpp"
 #include "tiny_take.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -288,9 +289,7 @@ const std::vector<Case> &cases()
 
 std::string caseDir(size_t k)
 {
-	return (fs::temp_directory_path() /
-		("mocapi_bad_" + std::to_string(::getpid()) + "_" + std::to_string(k)))
-	    .string();
+	return test::tempPath("bad_" + std::to_string(k)).string();
 }
 
 std::string joined(const std::vector<std::string> &parts)

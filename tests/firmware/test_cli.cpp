@@ -15,6 +15,7 @@
 #include "take/poses_csv.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -28,9 +29,7 @@ struct Result {
 
 std::string tmpDir(const std::string &name)
 {
-	const fs::path p =
-	    fs::temp_directory_path() / ("mocapi_cli_" + std::to_string(::getpid()) + "_" + name);
-	return p.string();
+	return test::tempPath("cli_" + name).string();
 }
 
 Result mocapi(const std::string &args)

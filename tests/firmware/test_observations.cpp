@@ -11,6 +11,7 @@
 #include "calib/calib_file.hpp"
 #include "calib/observations.hpp"
 #include "tiny_take.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -18,9 +19,7 @@ using namespace mocapi;
 
 TEST(Observations, CentroidsOfMeasuredMarkersInBothViews)
 {
-	const std::string dir =
-	    (std::filesystem::temp_directory_path() / ("mocapi_obs_" + std::to_string(::getpid())))
-		.string();
+	const std::string dir = test::tempPath("obs").string();
 	test::TinyTakeOptions opt;
 	test::writeTinyTake(dir, opt);
 	fw::Calibration cal;

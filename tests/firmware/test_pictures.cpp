@@ -23,6 +23,7 @@
 #include "pictures/overlay.hpp"
 #include "take.hpp"
 #include "tiny_take.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -73,7 +74,7 @@ class Pictures : public ::testing::Test {
 protected:
 	void SetUp() override
 	{
-		dir_ = (fs::temp_directory_path() / ("mocapi-pictures-" + std::to_string(::getpid()))).string();
+		dir_ = mocapi::test::tempPath("pictures").string();
 		fs::remove_all(dir_);
 		synth::SynthOptions so;
 		so.outDir = dir_ + "/take";

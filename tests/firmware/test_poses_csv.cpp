@@ -7,6 +7,7 @@
 
 #include "take/poses_csv.hpp"
 #include "tiny_take.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -81,9 +82,7 @@ TEST(PosesCsv, HeaderAndRow)
 
 TEST(AtomicFile, OnlyCommittedFilesAppear)
 {
-	const std::string path = (std::filesystem::temp_directory_path() /
-				  ("mocapi_atomic_" + std::to_string(::getpid())))
-				     .string();
+	const std::string path = mocapi::test::tempPath("atomic").string();
 	std::string err;
 	{
 		fw::AtomicFile f;

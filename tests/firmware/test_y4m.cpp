@@ -10,6 +10,7 @@
 #include "take/take.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -18,9 +19,7 @@ namespace fs = std::filesystem;
 
 std::string tmp(const std::string &name)
 {
-	return (fs::temp_directory_path() /
-		("mocapi_y4m_" + std::to_string(::getpid()) + "_" + name))
-	    .string();
+	return mocapi::test::tempPath("y4m_" + name).string();
 }
 
 // A w x h frame whose every byte encodes its plane and position.

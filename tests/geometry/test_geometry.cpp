@@ -12,11 +12,14 @@
 #include "calib/calib_model.hpp"
 #include "calib/camera_q.hpp"
 #include "dsp/geometry.hpp"
+#include "support/look_at.hpp"
 
 using namespace mocapi;
 
 namespace {
 
+using test::lookAtRotation;
+using test::pinholeDlt;
 using V3 = std::array<double, 3>;
 
 V3 sub(V3 a, V3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -50,29 +53,23 @@ SimCam makeCam(std::mt19937_64 &rng, V3 pos, V3 target, bool hd)
 	const double f = 400 + 800 * uni(rng);
 	const double px = (c.width - 1) / 2.0 + 20 * (uni(rng) - 0.5);
 	const double py = (c.height - 1) / 2.0 + 20 * (uni(rng) - 0.5);
-	// Rotation: rows are the camera axes in world coordinates (x right, y down, z forward).
-	const V3 zc = unit(sub(target, pos));
+	// Rotation: rows are the camera axes in world coordinates (x right, y down, z forward),
+	// then a small roll about z.
 	V3 up = {0, 1, 0};
-	if (std::fabs(dot(up, zc)) > 0.95)
+	if (std::fabs(dot(up, unit(sub(target, pos)))) > 0.95)
 		up = {1, 0, 0};
-	V3 xc = unit(cross(zc, up));
-	V3 yc = cross(zc, xc);
+	double R[3][3];
+	lookAtRotation(pos.data(), target.data(), up.data(), R);
+	const V3 zc = {R[2][0], R[2][1], R[2][2]};
+	const V3 xc = {R[0][0], R[0][1], R[0][2]}, yc = {R[1][0], R[1][1], R[1][2]};
 	const double roll = 0.3 * (uni(rng) - 0.5);
 	const V3 xr = add(mul(xc, std::cos(roll)), mul(yc, std::sin(roll)));
 	const V3 yr = cross(zc, xr);
-	const V3 R[3] = {xr, yr, zc};
-	const double K[3][3] = {{f, 0, px}, {0, f, py}, {0, 0, 1}};
-	double P[3][4];
-	for (int i = 0; i < 3; ++i) {
-		for (int j = 0; j < 3; ++j)
-			P[i][j] = K[i][0] * R[0][j] + K[i][1] * R[1][j] + K[i][2] * R[2][j];
-		P[i][3] = -(P[i][0] * pos[0] + P[i][1] * pos[1] + P[i][2] * pos[2]);
+	for (int j = 0; j < 3; ++j) {
+		R[0][j] = xr[size_t(j)];
+		R[1][j] = yr[size_t(j)];
 	}
-	const double n = P[2][3];
-	for (int i = 0; i < 3; ++i)
-		for (int j = 0; j < 4; ++j)
-			if (i * 4 + j < 11)
-				c.dlt[size_t(i * 4 + j)] = P[i][j] / n;
+	pinholeDlt(f, px, py, R, pos.data(), c.dlt.data());
 	// Mild barrel distortion: 0-10 % radial shrink at the farthest corner, a small k2 share,
 	// expressed with a user scale that is either the focal length or the half width.
 	c.cx = px + 6 * (uni(rng) - 0.5);

@@ -8,6 +8,7 @@
 #include "app/cameras.hpp"
 #include "fake_v4l2.hpp"
 #include "hal/v4l2_source.hpp"
+#include "support/temp_dir.hpp"
 
 namespace mocapi {
 namespace {
@@ -17,8 +18,7 @@ using test::FakeV4l2;
 
 TEST(V4l2List, ListsCaptureNodesWithStableNamesFormatsRatesAndControls)
 {
-	const fs::path dev = fs::temp_directory_path() / ("mocapi-dev-" + std::to_string(getpid()));
-	fs::remove_all(dev);
+	const fs::path dev = mocapi::test::freshTempDir("dev");
 	fs::create_directories(dev / "v4l/by-id");
 	for (const char *n : {"video0", "video1", "video10", "videoX", "media0"})
 		std::ofstream(dev / n).put('x');

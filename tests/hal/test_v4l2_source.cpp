@@ -12,6 +12,7 @@
 
 #include "fake_v4l2.hpp"
 #include "hal/v4l2_source.hpp"
+#include "support/temp_dir.hpp"
 
 #ifdef MOCAPI_HAVE_TURBOJPEG
 #include <turbojpeg.h>
@@ -649,8 +650,7 @@ TEST(V4l2Source, StopAndStartAgain)
 TEST(V4l2Source, FindsAndKeepsTheStableName)
 {
 	namespace fs = std::filesystem;
-	const fs::path dir = fs::temp_directory_path() / ("mocapi-v4l2-" + std::to_string(getpid()));
-	fs::remove_all(dir);
+	const fs::path dir = mocapi::test::freshTempDir("v4l2");
 	fs::create_directories(dir / "v4l/by-path");
 	fs::create_directories(dir / "v4l/by-id");
 	std::ofstream(dir / "video0").put('x');

@@ -10,7 +10,6 @@
 #include <fcntl.h>
 #include <pty.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -29,9 +28,9 @@
 
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
+#include "support/process.hpp"
+#include "support/temp_dir.hpp"
 #include "take.hpp"
-
-extern char **environ;
 
 namespace {
 
@@ -52,45 +51,12 @@ void spit(const std::string &path, const std::string &text)
 	std::ofstream(path, std::ios::binary) << text;
 }
 
-// Starts `sh -c cmd` with extra environment variables.
-pid_t spawn(const std::string &cmd, const std::vector<std::string> &env = {})
-{
-	std::vector<std::string> envStore(env);
-	std::vector<char *> envp;
-	for (char **e = environ; *e; ++e)
-		envp.push_back(*e);
-	for (std::string &s : envStore)
-		envp.push_back(s.data());
-	envp.push_back(nullptr);
-	const char *argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
-	pid_t pid = -1;
-	if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv),
-			envp.data()) != 0)
-		return -1;
-	return pid;
-}
-
-// Exit status, or -1 (killed at the deadline, or by a signal).
-int waitExit(pid_t pid, int timeoutSeconds)
-{
-	const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutSeconds);
-	for (;;) {
-		int st = 0;
-		if (waitpid(pid, &st, WNOHANG) == pid)
-			return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-		if (std::chrono::steady_clock::now() > end) {
-			kill(pid, SIGKILL);
-			waitpid(pid, &st, 0);
-			return -1;
-		}
-		std::this_thread::sleep_for(std::chrono::milliseconds(5));
-	}
-}
+using mocapi::test::spawnShell;
+using mocapi::test::waitExit;
 
 int run(const std::string &cmd, int timeoutSeconds = 180)
 {
-	const pid_t pid = spawn(cmd);
-	return pid < 0 ? -1 : waitExit(pid, timeoutSeconds);
+	return mocapi::test::runShell(cmd, timeoutSeconds);
 }
 
 std::vector<mc_pose> deframe(const std::string &bytes, int *rejected)
@@ -268,11 +234,7 @@ class LiveE2e : public ::testing::Test {
 protected:
 	static void SetUpTestSuite()
 	{
-		dir_ =
-		    (fs::temp_directory_path() / ("mocapi_live_e2e_" + std::to_string(::getpid())))
-			.string();
-		fs::remove_all(dir_);
-		fs::create_directories(dir_);
+		dir_ = mocapi::test::freshTempDir("live_e2e").string();
 		take_ = dir_ + "/take";
 		mocapi::synth::SynthOptions so;
 		so.outDir = take_;
@@ -357,7 +319,7 @@ TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
 	ASSERT_NO_FATAL_FAILURE(ls.open());
 	writeConfig("lossless.conf", "[replay]\npace = max\n[output]\nudp = " + ls.udpSpec() +
 					 "\nserial = " + ls.ptyName() + "@921600\n");
-	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ +
+	const pid_t pid = spawnShell("exec '" + kMocapi + "' run --config '" + dir_ +
 				    "/lossless.conf' 2>'" + dir_ + "/lossless.out'",
 				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=100000"});
 	ASSERT_GT(pid, 0);
@@ -443,7 +405,7 @@ TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
 	ASSERT_NO_FATAL_FAILURE(ls.open());
 	writeConfig("realtime.conf", "[replay]\npace = realtime\nloop = on\n[output]\nudp = " +
 					 ls.udpSpec() + "\nserial = " + ls.ptyName() + "\n");
-	const pid_t pid = spawn("exec '" + kMocapi + "' run --config '" + dir_ +
+	const pid_t pid = spawnShell("exec '" + kMocapi + "' run --config '" + dir_ +
 				    "/realtime.conf' 2>'" + dir_ + "/realtime.out'",
 				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=400000"});
 	ASSERT_GT(pid, 0);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "live/run_config.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace mocapi::fw;
 namespace fs = std::filesystem;
@@ -82,8 +83,7 @@ TEST(RunConfig, MinimalReplayConfigAndRelativePaths)
 
 TEST(RunConfig, ReplayTakeFillsTheCamerasAndFiles)
 {
-	const fs::path dir =
-	    fs::temp_directory_path() / ("mocapi_runcfg_" + std::to_string(::getpid()));
+	const fs::path dir = mocapi::test::tempPath("runcfg");
 	fs::create_directories(dir / "take");
 	std::ofstream(dir / "take" / "left.ts") << "0\n";
 	RunConfig c;

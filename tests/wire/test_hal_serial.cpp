@@ -23,6 +23,7 @@
 #include "hal/serial.hpp"
 #include "mocapi/packet.h"
 #include "wire/pose_packet.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -245,7 +246,7 @@ TEST(HalSerial, SlowReceiverNeverBlocksTheSender)
 
 TEST(HalSerial, VanishedDeviceIsReopenedByItsPath)
 {
-	const fs::path link = fs::temp_directory_path() / ("mocapi_serial_" + std::to_string(::getpid()));
+	const fs::path link = mocapi::test::tempPath("serial");
 	fs::remove(link);
 	Pty a;
 	ASSERT_TRUE(a.open());

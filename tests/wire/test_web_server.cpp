@@ -22,6 +22,7 @@
 #include <civetweb.h>
 
 #include "hal/web_server.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -90,8 +91,7 @@ class WebServerTest : public ::testing::Test {
 protected:
 	void SetUp() override
 	{
-		root_ = fs::temp_directory_path() / ("mocapi_web_" + std::to_string(::getpid()));
-		fs::create_directories(root_);
+		root_ = mocapi::test::freshTempDir("web");
 		std::ofstream(root_ / "index.html") << "<p>viewer</p>";
 		hal::WebServerOptions o;
 		o.port = 0;

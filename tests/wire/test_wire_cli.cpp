@@ -9,7 +9,6 @@
 #include <fcntl.h>
 #include <pty.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <termios.h>
 #include <unistd.h>
@@ -26,11 +25,11 @@
 #include "../firmware/tiny_take.hpp"
 #include "hal/clock.hpp"
 #include "mocapi/packet.h"
+#include "support/process.hpp"
+#include "support/temp_dir.hpp"
 #ifdef MOCAPI_HAVE_SYNTH
 #include "take.hpp"
 #endif
-
-extern char **environ;
 
 namespace {
 
@@ -46,37 +45,12 @@ const std::string kMocapi = kPrefix + "'" + MOCAPI_BIN + "'";
 const std::string kPython = std::string("'") + MOCAPI_PYTHON + "' '" + MOCAPI_SOURCE_DIR +
 			    "/tests/wire/decode_packets.py'";
 
-pid_t spawnShell(const std::string &cmd)
-{
-	const char *argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
-	pid_t pid = -1;
-	if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv), environ) != 0)
-		return -1;
-	return pid;
-}
-
-// Exit status of the child, or -1 after killing it at the deadline.
-int waitChild(pid_t pid, int timeoutSeconds)
-{
-	const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutSeconds);
-	for (;;) {
-		int st = 0;
-		const pid_t r = waitpid(pid, &st, WNOHANG);
-		if (r == pid)
-			return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-		if (std::chrono::steady_clock::now() > end) {
-			kill(pid, SIGKILL);
-			waitpid(pid, &st, 0);
-			return -1;
-		}
-		std::this_thread::sleep_for(std::chrono::milliseconds(10));
-	}
-}
+using test::spawnShell;
+using test::waitExit;
 
 int run(const std::string &cmd, int timeoutSeconds = 120)
 {
-	const pid_t pid = spawnShell(cmd);
-	return pid < 0 ? -1 : waitChild(pid, timeoutSeconds);
+	return test::runShell(cmd, timeoutSeconds);
 }
 
 std::vector<std::vector<std::string>> readCsv(const std::string &path, std::vector<std::string> *header)
@@ -157,14 +131,9 @@ class WireTake {
 protected:
 	void makeTake(TakeKind kind)
 	{
-		dir_ = (fs::temp_directory_path() /
-			("mocapi_wire_" + std::to_string(::getpid()) + "_" +
-			 ::testing::UnitTest::GetInstance()->current_test_info()->name()))
-			   .string();
-		std::replace(dir_.begin() + long(fs::temp_directory_path().string().size()) + 1,
-			     dir_.end(), '/', '_');
-		fs::remove_all(dir_);
-		fs::create_directories(dir_);
+		std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+		std::replace(name.begin(), name.end(), '/', '_');
+		dir_ = mocapi::test::freshTempDir("wire_" + name).string();
 		take_ = dir_ + "/take";
 		switch (kind) {
 		case TakeKind::kTiny:
@@ -263,7 +232,7 @@ TEST_P(WireCli, ReplayUdpDecodedByMocapiDecode)
 		      "' --udp 127.0.0.1:" + std::to_string(port) + " --capture '" + cap +
 		      "' >'" + dir_ + "/replay.out'"),
 		  0);
-	ASSERT_EQ(waitChild(decoder, 60), 0) << slurp(log);
+	ASSERT_EQ(waitExit(decoder, 60), 0) << slurp(log);
 	const std::string summary = slurp(dir_ + "/replay.out");
 	EXPECT_NE(summary.find("udp 127.0.0.1:" + std::to_string(port) + ": " + std::to_string(rows_) +
 			       " packets sent, dropped 0"),
@@ -366,7 +335,7 @@ TEST_F(WireCliTiny, DecodeReadsASerialDevice)
 	const std::string junk = std::string("\x05\x4d\x43\x01", 4) + std::string(1, '\0') + "xyz";
 	const std::string bytes = junk + std::string(1, '\0') + slurp(cap);
 	ASSERT_EQ(::write(master, bytes.data(), bytes.size()), ssize_t(bytes.size()));
-	const int rc = waitChild(decoder, 60);
+	const int rc = waitExit(decoder, 60);
 	::close(master);
 	::close(slave);
 	ASSERT_EQ(rc, 0) << slurp(log);
