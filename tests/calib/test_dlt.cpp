@@ -9,6 +9,7 @@
 #include "calib/camera_q.hpp"
 #include "calib/dlt_fit.hpp"
 #include "synth.hpp"
+#include "support/report.hpp"
 
 namespace mocapi::fw {
 namespace {
@@ -95,7 +96,7 @@ void noisyCase(int n, double maxRms, double maxMeanMm, double maxMaxMm)
 	Calibration truth = rig.truth();
 	double meanTruth, maxTruth;
 	heldOutError(truth, held, &meanTruth, &maxTruth);
-	std::printf("[ numbers  ] %d points, 0.3 px noise: rms %.3f / %.3f px, LOO %.3f / %.3f px (no dist), "
+	mocapi::test::report("[ numbers  ] %d points, 0.3 px noise: rms %.3f / %.3f px, LOO %.3f / %.3f px (no dist), "
 		    "held-out 3D error mean %.2f max %.2f mm (truth calibration: %.2f / %.2f), distortion %d %d\n",
 		    n, cal.cam[0].rmsPx, cal.cam[1].rmsPx, rep.cam[0].looRmsNoDistortionPx,
 		    rep.cam[1].looRmsNoDistortionPx, mean, max, meanTruth, maxTruth, rep.cam[0].distortionKept,
@@ -269,7 +270,7 @@ TEST(CalibDistortion, KeptWithTwentyFourPointsAndReducesHeldOutError)
 		none.tryDistortion = false;
 		ASSERT_TRUE(calibrateStereo(pts, 640, 480, none, &withoutK, &rep0, &err)) << err;
 		for (int v = 0; v < 2; ++v) {
-			std::printf("[ numbers  ] 24 points seed %u view %d: %s\n", seed, v, rep.cam[v].decision.c_str());
+			mocapi::test::report("[ numbers  ] 24 points seed %u view %d: %s\n", seed, v, rep.cam[v].decision.c_str());
 			expectDecisionFollowsLoo(rep.cam[v], withK.cam[v]);
 			kept += rep.cam[v].distortionKept;
 			if (rep.cam[v].distortionTerms == 1) {
@@ -282,7 +283,7 @@ TEST(CalibDistortion, KeptWithTwentyFourPointsAndReducesHeldOutError)
 		double meanK, maxK, mean0, max0;
 		heldOutError(withK, heldNoisy, &meanK, &maxK);
 		heldOutError(withoutK, heldNoisy, &mean0, &max0);
-		std::printf("[ numbers  ] 24 points seed %u: LOO left %.3f/%.3f/%.3f right %.3f/%.3f/%.3f px "
+		mocapi::test::report("[ numbers  ] 24 points seed %u: LOO left %.3f/%.3f/%.3f right %.3f/%.3f/%.3f px "
 			    "(none/k1/k1k2) -> terms %d %d; held-out model error %.3f vs %.3f px, "
 			    "3D mean %.2f vs %.2f mm (chosen vs no distortion)\n",
 			    seed, rep.cam[0].looRmsPx[0], rep.cam[0].looRmsPx[1], rep.cam[0].looRmsPx[2],
@@ -310,7 +311,7 @@ TEST(CalibDistortion, EightPointsDecisionFollowsLeaveOneOut)
 		ASSERT_TRUE(calibrateStereo(pts, 640, 480, FitOptions{}, &cal, &rep, &err)) << err;
 		for (int v = 0; v < 2; ++v) {
 			const auto &r = rep.cam[v];
-			std::printf("[ numbers  ] 8 points seed %u view %d: LOO %.3f/%.3f/%.3f px (none/k1/k1k2) -> %s\n",
+			mocapi::test::report("[ numbers  ] 8 points seed %u view %d: LOO %.3f/%.3f/%.3f px (none/k1/k1k2) -> %s\n",
 				    seed, v, r.looRmsPx[0], r.looRmsPx[1], r.looRmsPx[2], r.decision.c_str());
 			ASSERT_GE(r.looRmsPx[1], 0);
 			ASSERT_GE(r.looRmsPx[2], 0);
@@ -380,11 +381,11 @@ void compactCase(int n, double k1, double k2, unsigned seeds, int *looFolds, int
 				EXPECT_EQ(rep.cam[v].distortionTerms, 0) << rep.cam[v].decision;
 			}
 			if (std::getenv("CALIB_VERBOSE"))
-				std::printf("    view %d: %s\n", v, rep.cam[v].decision.c_str());
+				mocapi::test::report("    view %d: %s\n", v, rep.cam[v].decision.c_str());
 			expectDecisionFollowsLoo(rep.cam[v], cal.cam[v]);
 		}
 		const double e = heldOutRms(cal, held), e0 = heldOutRms(plain, held), el = heldOutRms(loo, held);
-		std::printf("[ numbers  ] box %d k1 %.3f k2 %.3f seed %u: cover %.0f/%.0f %%, terms %d %d (LOO alone %d %d), "
+		mocapi::test::report("[ numbers  ] box %d k1 %.3f k2 %.3f seed %u: cover %.0f/%.0f %%, terms %d %d (LOO alone %d %d), "
 			    "held-out 3D RMS %.2f mm (plain DLT %.2f, LOO alone %.2f)\n",
 			    n, k1, k2, seed, 100 * rep.cam[0].hullShare, 100 * rep.cam[1].hullShare,
 			    rep.cam[0].distortionTerms, rep.cam[1].distortionTerms, loo.cam[0].k1 != 0 ? (loo.cam[0].k2 != 0 ? 2 : 1) : 0,
@@ -399,7 +400,7 @@ TEST(CalibDistortion, CompactCoverStrongBarrelNeverFoldsAndBeatsPlainDlt)
 	int looFolds = 0, kept = 0;
 	for (double k1 : {-0.02, -0.035, -0.05, -0.065})
 		compactCase(24, k1, k1 == -0.05 ? 0.004 : 0.0, 3, &looFolds, &kept);
-	std::printf("[ numbers  ] 24-point box: LOO alone would write %d camera(s) replay refuses; kept distortion "
+	mocapi::test::report("[ numbers  ] 24-point box: LOO alone would write %d camera(s) replay refuses; kept distortion "
 		    "in %d of 24 views\n", looFolds, kept);
 }
 
@@ -409,7 +410,7 @@ TEST(CalibDistortion, EightPointBoxKeepsPlainDlt)
 	for (double k1 : {-0.02, -0.05})
 		compactCase(8, k1, 0.0, 3, &looFolds, &kept);
 	EXPECT_EQ(kept, 0);
-	std::printf("[ numbers  ] 8-point box: LOO alone would write %d camera(s) replay refuses\n", looFolds);
+	mocapi::test::report("[ numbers  ] 8-point box: LOO alone would write %d camera(s) replay refuses\n", looFolds);
 }
 
 TEST(CalibDistortion, SixPointsCannotTestDistortion)

@@ -9,6 +9,7 @@
 #include "calib/dlt_fit.hpp"
 #include "calib/refine.hpp"
 #include "synth.hpp"
+#include "support/report.hpp"
 
 namespace mocapi::fw {
 namespace {
@@ -100,11 +101,11 @@ TEST(CalibRefine, RecoversAPoorCalibrationFromBoneLengths)
 	RefineReport rep;
 	ASSERT_TRUE(refineCalibration(start, pts, frames, &refined, &rep)) << rep.reason;
 	for (int v = 0; v < 2; ++v)
-		std::printf("[ numbers  ] start %s: rms %.3f px, LOO %.3f px, %s\n", start.cam[v].name.c_str(),
+		mocapi::test::report("[ numbers  ] start %s: rms %.3f px, LOO %.3f px, %s\n", start.cam[v].name.c_str(),
 			    start.cam[v].rmsPx, start.cam[v].looRmsPx, fit.cam[v].decision.c_str());
-	std::printf("%s", formatRefineReport(rep).c_str());
+	mocapi::test::report("%s", formatRefineReport(rep).c_str());
 	const double before = modelError3d(start, fresh), after = modelError3d(refined, fresh);
-	std::printf("[ numbers  ] fresh-point 3D error %.2f -> %.2f mm (true calibration 0); k1 %.4f %.4f "
+	mocapi::test::report("[ numbers  ] fresh-point 3D error %.2f -> %.2f mm (true calibration 0); k1 %.4f %.4f "
 		    "(truth %.4f %.4f)\n",
 		    before, after, refined.cam[0].k1, refined.cam[1].k1, rig.cam[0].cal.k1, rig.cam[1].cal.k1);
 	EXPECT_TRUE(rep.accepted) << rep.reason;
@@ -140,7 +141,7 @@ TEST(CalibRefine, RecoversAPoorCalibrationFromBoneLengths)
 		const Pixel p{t.cx + 250 * 0.6, t.cy + 250 * 0.8};
 		const Pixel dt = distort(t, p), dr = distort(r, p);
 		const double mt = std::hypot(dt.u - p.u, dt.v - p.v), mr = std::hypot(dr.u - p.u, dr.v - p.v);
-		std::printf("[ numbers  ] %s: fresh-point model error %.3f -> %.3f px; k1 %.4f k2 %.4f, "
+		mocapi::test::report("[ numbers  ] %s: fresh-point model error %.3f -> %.3f px; k1 %.4f k2 %.4f, "
 			    "displacement at 250 px %.3f px (truth %.3f)\n",
 			    r.name.c_str(), rb, ra, r.k1, r.k2, mr, mt);
 		EXPECT_LT(ra, 0.6 * rb) << v;  // fresh points reach beyond the arms' reach
@@ -211,7 +212,7 @@ TEST(CalibRefine, RejectsWhenBiasedMarkersDragTheWorldFrame)
 	RefineOptions opt;
 	opt.leaveOneOutIterations = 4;  // keeps the test quick under qemu
 	ASSERT_TRUE(refineCalibration(start, pts, frames, &out, &rep, opt)) << rep.reason;
-	std::printf("%s", formatRefineReport(rep).c_str());
+	mocapi::test::report("%s", formatRefineReport(rep).c_str());
 	EXPECT_FALSE(rep.accepted);
 	EXPECT_NE(rep.reason.find("rejected"), std::string::npos) << rep.reason;
 	EXPECT_LT(rep.after.markerRmsPx, rep.before.markerRmsPx);  // the markers alone would say "better"

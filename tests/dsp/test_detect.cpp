@@ -16,6 +16,7 @@
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
 #include "support/colour.hpp"
+#include "support/report.hpp"
 
 using namespace mocapi::dsp;
 
@@ -528,7 +529,7 @@ TEST(Detect, MatchesReferenceChainOnTexturedScenes)
 			worst = std::max(worst, checkCentroids(got, discs, cs.w, 0.5));
 		}
 	}
-	std::printf("textured background: worst centroid error per axis %.4f px\n", worst);
+	mocapi::test::report("textured background: worst centroid error per axis %.4f px\n", worst);
 	gSumSq = 0.0;
 	gCount = 0;
 }
@@ -564,7 +565,7 @@ TEST(Detect, CentroidAccuracyOnPlainWall)
 		const double rms = std::sqrt(gSumSq / gCount);
 		const bool sub420 = cs.fmt == PixelFormat::kI420 || cs.fmt == PixelFormat::kNv12;
 		EXPECT_LE(rms, sub420 ? 0.16 : 0.10);
-		std::printf("format %d: centroid error per axis rms %.4f px, worst %.4f px\n", int(cs.fmt), rms,
+		mocapi::test::report("format %d: centroid error per axis rms %.4f px, worst %.4f px\n", int(cs.fmt), rms,
 			    worst);
 	}
 }

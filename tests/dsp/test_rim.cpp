@@ -24,6 +24,7 @@
 #include "dsp/tracker.hpp"
 #include "yuv_frames.hpp"
 #include "support/colour.hpp"
+#include "support/report.hpp"
 
 using namespace mocapi::dsp;
 
@@ -264,7 +265,7 @@ TEST(RimOutline, MatchesReferenceOnRandomPlanes)
 				}
 			}
 	EXPECT_GT(points, 20000u);  // the comparisons were not all trivially empty
-	std::printf("rimOutline: %zu boxes, %zu points identical to the reference\n", boxes, points);
+	mocapi::test::report("rimOutline: %zu boxes, %zu points identical to the reference\n", boxes, points);
 }
 
 TEST(RimOutline, BoxesAcrossWordBoundaries)
@@ -881,7 +882,7 @@ TEST(RimFit, MatchesRealNumberReference)
 		}
 		check(p, "extreme");
 	}
-	std::printf("fitRim vs real-number reference, %d cases: %d well-conditioned fits matched (worst |dc| %.5f px, "
+	mocapi::test::report("fitRim vs real-number reference, %d cases: %d well-conditioned fits matched (worst |dc| %.5f px, "
 		    "|dr| %.5f px, |drms| %.5f px), %d ill-conditioned (worst |dc| %.4f px), %d refused by both; "
 		    "%d matched only past a flipped threshold point (at most %d flips), at most %d fits to a match, "
 		    "%ld in all; %d given up (%.2f %%, %d of them well-conditioned, worst rounding bound %.4f px)\n",
@@ -927,13 +928,13 @@ struct Stats {
 
 void printHeader()
 {
-	std::printf("%-22s %5s %4s | %-15s | %-15s | %-15s | %s\n", "case (px)", "n", "fail", "rim centre mean/max",
+	mocapi::test::report("%-22s %5s %4s | %-15s | %-15s | %-15s | %s\n", "case (px)", "n", "fail", "rim centre mean/max",
 		    "centroid mean/max", "radius err mean/max", "centroid>2px: n, rim max");
 }
 
 void printRow(const Stats &s)
 {
-	std::printf("%-22s %5d %4d | %6.3f %7.3f | %6.3f %7.3f | %6.3f %7.3f | %4d %6.3f\n", s.name.c_str(), s.n, s.failed,
+	mocapi::test::report("%-22s %5d %4d | %6.3f %7.3f | %6.3f %7.3f | %6.3f %7.3f | %4d %6.3f\n", s.name.c_str(), s.n, s.failed,
 		    s.rimMean(), s.rimWorst, s.cenMean(), s.cenWorst, s.radMean(), s.radWorst, s.big, s.rimWorstBig);
 }
 
@@ -1253,7 +1254,7 @@ TEST(RimFit, StraightAndNearlyStraightOutlines)
 	const std::vector<RefFit> bentRef = refFits(bent);
 	ASSERT_FALSE(bentRef.empty());
 	ASSERT_TRUE(bentRef[0].ok);
-	std::printf("250 px chord of a 400 px circle: centre (%.3f, %.3f) r %.3f, %d of %d inliers; reference (%.3f, "
+	mocapi::test::report("250 px chord of a 400 px circle: centre (%.3f, %.3f) r %.3f, %d of %d inliers; reference (%.3f, "
 		    "%.3f) r %.3f, rounding bound %.4f px\n",
 		    q16(cb.cxQ16), q16(cb.cyQ16), q16(cb.rQ16), cb.inliers, cb.points, bentRef[0].cx, bentRef[0].cy,
 		    bentRef[0].r, bentRef[0].sensPx);
@@ -1347,7 +1348,7 @@ TEST(RimFit, SmallBlocksAndOctants)
 		halfBits += rimOctantCount(ch.octants);
 		EXPECT_LT(ch.inliers, ch.points);  // the straight cut was trimmed
 	}
-	std::printf("half discs: %.2f octant bits on average\n", halfBits / 50.0);
+	mocapi::test::report("half discs: %.2f octant bits on average\n", halfBits / 50.0);
 }
 
 // ---------------------------------------------------------------------------
@@ -1480,7 +1481,7 @@ TEST(RimDetector, WholeAndBittenBall)
 		const Ball &truth = q16(b.cxQ16) < 80 ? whole : bitten;
 		const double rimErr = std::hypot(q16(b.rim.cxQ16) - truth.cx, q16(b.rim.cyQ16) - truth.cy);
 		const double cenErr = std::hypot(q16(b.cxQ16) - truth.cx, q16(b.cyQ16) - truth.cy);
-		std::printf("detector %s ball: rim centre error %.3f px (r %.2f vs %.2f, %d of %d points, octants "
+		mocapi::test::report("detector %s ball: rim centre error %.3f px (r %.2f vs %.2f, %d of %d points, octants "
 			    "%02x), centroid error %.3f px\n",
 			    &truth == &whole ? "whole" : "bitten", rimErr, q16(b.rim.rQ16), truth.r, b.rim.inliers,
 			    b.rim.points, b.rim.octants, cenErr);
@@ -1528,7 +1529,7 @@ TEST(RimDetector, OverlappingBoxesGetNoRim)
 		EXPECT_GT(bl.rim.rQ16, 0);
 		const double rimErr = std::hypot(q16(bl.rim.cxQ16) - t.cx, q16(bl.rim.cyQ16) - t.cy);
 		const double cenErr = std::hypot(q16(bl.cxQ16) - t.cx, q16(bl.cyQ16) - t.cy);
-		std::printf("detector, disjoint boxes: rim centre error %.3f px, centroid error %.3f px\n", rimErr, cenErr);
+		mocapi::test::report("detector, disjoint boxes: rim centre error %.3f px, centroid error %.3f px\n", rimErr, cenErr);
 		EXPECT_LT(rimErr, 0.5);
 	}
 }
@@ -1573,7 +1574,7 @@ TEST(RimDetector, OutlineMarksTheTrueRimAgainstTheBackground)
 			armMarked += marked;
 		}
 	}
-	std::printf("outline vs background: %d/%d true-rim points marked, %d/%d arm-edge points marked\n", rimMarked,
+	mocapi::test::report("outline vs background: %d/%d true-rim points marked, %d/%d arm-edge points marked\n", rimMarked,
 		    rim, armMarked, armEdge);
 	// Never a false mark on the arm's edge. The true rim is marked only where the pixel 2 px
 	// out has its own chroma: in 4:2:0 it shares a 2x2 chroma sample with the pixel 1 px
@@ -1624,7 +1625,7 @@ TEST(RimDetector, StrayComponentInsideTheBoxIsNotTrusted)
 		ASSERT_LT(big.x0, 100);  // the ball, not the other one
 		ASSERT_TRUE(big.x0 <= speck.cx && speck.cx <= big.x1 && big.y0 <= speck.cy && speck.cy <= big.y1);
 		const double err = std::hypot(q16(big.rim.cxQ16) - a.cx, q16(big.rim.cyQ16) - a.cy);
-		std::printf("stray component in the box: rim r %.2f (true %.2f), centre error %.3f px, rms %.3f px, "
+		mocapi::test::report("stray component in the box: rim r %.2f (true %.2f), centre error %.3f px, rms %.3f px, "
 			    "octants %02x, %d of %d points; centroid error %.3f px\n",
 			    q16(big.rim.rQ16), a.r, err, q16(big.rim.rmsQ16), big.rim.octants, big.rim.inliers,
 			    big.rim.points, std::hypot(q16(big.cxQ16) - a.cx, q16(big.cyQ16) - a.cy));

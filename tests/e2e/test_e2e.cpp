@@ -25,6 +25,7 @@
 #include "score/score.hpp"
 #include "take.hpp"
 #include "support/temp_dir.hpp"
+#include "support/report.hpp"
 
 namespace fs = std::filesystem;
 using namespace mocapi;
@@ -111,8 +112,8 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 	fw::ScoreReport r;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
 
-	std::printf("[%s] %s", c.name, fw::formatScore(r, opt).c_str());
-	std::printf("[%s] target: RMS <= %.0f, p95 <= %.0f, max <= %.0f mm, reported >= %.0f %%, "
+	mocapi::test::report("[%s] %s", c.name, fw::formatScore(r, opt).c_str());
+	mocapi::test::report("[%s] target: RMS <= %.0f, p95 <= %.0f, max <= %.0f mm, reported >= %.0f %%, "
 		    "correct pose >= %.0f %%, swaps %zu\n",
 		    c.name, c.target.rmsMm, c.target.p95Mm, c.target.maxMm, 100 * c.target.reported,
 		    100 * c.target.correctPose, c.target.swaps);

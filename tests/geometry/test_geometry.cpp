@@ -13,6 +13,7 @@
 #include "calib/camera_q.hpp"
 #include "dsp/geometry.hpp"
 #include "support/look_at.hpp"
+#include "support/report.hpp"
 
 using namespace mocapi;
 
@@ -277,7 +278,7 @@ TEST(Geometry, UndistortAndDistortMatchReference)
 			worstD = std::max(worstD, std::hypot(fromQ16(u) - refD.u, fromQ16(v) - refD.v));
 		}
 	}
-	std::printf("worst undistort error %.3g px, distort error %.3g px\n", worstU, worstD);
+	mocapi::test::report("worst undistort error %.3g px, distort error %.3g px\n", worstU, worstD);
 	EXPECT_LT(worstU, 1e-3);
 	EXPECT_LT(worstD, 1e-3);
 }
@@ -306,7 +307,7 @@ TEST(Geometry, ProjectPointMatchesReference)
 			++count;
 		}
 	}
-	std::printf("projectPoint: %d points, worst error %.3g px\n", count, worst);
+	mocapi::test::report("projectPoint: %d points, worst error %.3g px\n", count, worst);
 	EXPECT_GT(count, 3000);
 	EXPECT_LT(worst, 0.01);
 }
@@ -346,7 +347,7 @@ TEST(Geometry, PixelRayPointsAtTheObservedPoint)
 		}
 	}
 	// Only the q16 pixel rounding separates them: < 2^-17 px / 400 px.
-	std::printf("pixelRay: worst angle to the true point %.3g rad\n", worst);
+	mocapi::test::report("pixelRay: worst angle to the true point %.3g rad\n", worst);
 	EXPECT_LT(worst, 1e-7);
 }
 
@@ -384,7 +385,7 @@ TEST(Geometry, TriangulationMatchesRealNumberReference)
 			++count;
 		}
 	}
-	std::printf("triangulate: %d points over %d rigs, worst |fixed - reference| %.4g mm, "
+	mocapi::test::report("triangulate: %d points over %d rigs, worst |fixed - reference| %.4g mm, "
 		    "worst gap error %.4g mm (reference vs truth with 0.2 px noise: %.1f mm)\n",
 		    count, rigs, worst, worstGap, worstTrue);
 	EXPECT_GT(count, 12000);
@@ -468,7 +469,7 @@ TEST(Geometry, RaySphereMatchesReference)
 		hits2 += n == 2;
 		misses += n == 0;
 	}
-	std::printf("raySphere: %d two-point hits, %d misses, worst error %.3g mm\n", hits2, misses, worst);
+	mocapi::test::report("raySphere: %d two-point hits, %d misses, worst error %.3g mm\n", hits2, misses, worst);
 	EXPECT_GT(hits2, 1000);
 	EXPECT_GT(misses, 100);
 	EXPECT_LT(worst, 0.01);
@@ -530,7 +531,7 @@ TEST(Geometry, ApparentRadiusMatchesSilhouette)
 			++count;
 		}
 	}
-	std::printf("apparentRadius: %d spheres, worst error %.3g px, %.3g %% relative\n", count, worstAbs,
+	mocapi::test::report("apparentRadius: %d spheres, worst error %.3g px, %.3g %% relative\n", count, worstAbs,
 		    100 * worstRel);
 	EXPECT_GT(count, 2000);
 	EXPECT_LT(worstRel, 0.002);

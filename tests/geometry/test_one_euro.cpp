@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dsp/one_euro.hpp"
+#include "support/report.hpp"
 
 using namespace mocapi;
 using dsp::Vec3i;
@@ -115,7 +116,7 @@ TEST(OneEuro, MatchesRealNumberReference)
 			worst = std::max(worst, dist(got, want));
 		}
 	}
-	std::printf("OneEuro vs real-number reference: worst %.3g mm\n", worst);
+	mocapi::test::report("OneEuro vs real-number reference: worst %.3g mm\n", worst);
 	EXPECT_LT(worst, 1e-3);
 }
 
@@ -141,7 +142,7 @@ TEST(OneEuro, DefaultsFollowFastRampWithinOneFrame)
 		}
 	}
 	const double lagFrames = lagSum / n / kFrameS;
-	std::printf("OneEuro defaults: ramp lag at 2 m/s = %.3f frames\n", lagFrames);
+	mocapi::test::report("OneEuro defaults: ramp lag at 2 m/s = %.3f frames\n", lagFrames);
 	EXPECT_GT(lagFrames, 0.0);
 	EXPECT_LE(lagFrames, 1.0);
 }
@@ -182,7 +183,7 @@ TEST(OneEuro, DefaultsFollowOscillationWithinOneFrame)
 	double rawErr = 0;
 	for (size_t i = 0; i < ts.size(); ++i)
 		rawErr += dist(truth(ts[i]), out[i]) * dist(truth(ts[i]), out[i]);
-	std::printf("OneEuro defaults: oscillation (peak 2 m/s) lag = %.2f frames, rms error %.2f mm "
+	mocapi::test::report("OneEuro defaults: oscillation (peak 2 m/s) lag = %.2f frames, rms error %.2f mm "
 		    "(after the shift %.2f mm)\n",
 		    bestShift, std::sqrt(rawErr / double(ts.size())), std::sqrt(bestErr / double(ts.size())));
 	EXPECT_GE(bestShift, 0.0);
@@ -207,7 +208,7 @@ TEST(OneEuro, DefaultsReduceJitterOnStillMarker)
 		}
 	}
 	const double ratio = std::sqrt(inSq / outSq);
-	std::printf("OneEuro defaults: still-marker jitter %.3f mm -> %.3f mm rms (%.1fx less)\n",
+	mocapi::test::report("OneEuro defaults: still-marker jitter %.3f mm -> %.3f mm rms (%.1fx less)\n",
 		    std::sqrt(inSq / n / 3), std::sqrt(outSq / n / 3), ratio);
 	EXPECT_GT(ratio, 2.5);
 }

@@ -9,6 +9,7 @@
 
 #include "dsp/geometry.hpp"
 #include "dsp/quat.hpp"
+#include "support/report.hpp"
 
 using namespace mocapi;
 using dsp::QuatQ30;
@@ -163,7 +164,7 @@ TEST(Quat, ShortestArcMatchesReference)
 			worstQ = std::max(worstQ, std::fabs(got[size_t(k)] - ref[size_t(k)]));
 		worstNorm = std::max(worstNorm, std::fabs(qnorm(got) - 1));
 	}
-	std::printf("shortestArc: worst rotated-rest error %.3g deg, component error %.3g, norm error %.3g\n",
+	mocapi::test::report("shortestArc: worst rotated-rest error %.3g deg, component error %.3g, norm error %.3g\n",
 		    worstRot, worstQ, worstNorm);
 	EXPECT_LT(worstRot, 1e-5);
 	EXPECT_LT(worstQ, 1e-7);
@@ -228,7 +229,7 @@ TEST(Quat, ShortestArcNearAntiparallel)
 			EXPECT_NEAR(qnorm(fromQ(q)), 1, 4e-9);
 		}
 	}
-	std::printf("shortestArc near antiparallel: worst error %.3g deg\n", worst);
+	mocapi::test::report("shortestArc near antiparallel: worst error %.3g deg\n", worst);
 	EXPECT_LT(worst, 1e-5);
 }
 
@@ -245,7 +246,7 @@ TEST(Quat, AxisAngleMatchesReference)
 		worstAngle = std::max(worstAngle, std::fabs(aa.angleQ29 / 536870912.0 - refAngle));
 		worstAxis = std::max(worstAxis, angleDeg(fromQ30(aa.axisQ30), unit(v)));
 	}
-	std::printf("toAxisAngle: worst angle error %.3g rad, axis error %.3g deg\n", worstAngle, worstAxis);
+	mocapi::test::report("toAxisAngle: worst angle error %.3g rad, axis error %.3g deg\n", worstAngle, worstAxis);
 	EXPECT_LT(worstAngle, 1e-7);
 	EXPECT_LT(worstAxis, 1e-5);
 	// Edge cases: identity, half turn, small angle.
@@ -298,7 +299,7 @@ TEST(Quat, ArmJointsReproduceBoneDirections)
 		for (int k = 0; k < 4; ++k)
 			worstRef = std::max(worstRef, std::fabs(gfq[size_t(k)] - rf[size_t(k)]));
 	}
-	std::printf("armJoints: worst upper %.3g deg, fore %.3g deg, fore vs reference %.3g\n", worstUpper, worstFore,
+	mocapi::test::report("armJoints: worst upper %.3g deg, fore %.3g deg, fore vs reference %.3g\n", worstUpper, worstFore,
 		    worstRef);
 	EXPECT_LT(worstUpper, 1e-4);
 	EXPECT_LT(worstFore, 1e-4);
