@@ -40,40 +40,19 @@ skip=(libc6 libc6-dev libc-dev-bin libgcc-s1 libgcc-12-dev libstdc++6 libstdc++-
       rpcsvc-proto libasan8 libatomic1 libgomp1 libhwasan0 libitm1 liblsan0 libtsan2 libubsan1)
 skip=" ${skip[*]} "
 
-# Mirror: the host's Debian mirror (deb822 "URIs:" or one-line "deb" sources), else deb.debian.org.
-host_uris() {
-	cat /etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources 2>/dev/null |
-		sed -n -e 's/^URIs:[[:space:]]*//p' -e 's/^deb[[:space:]]\+\(\[[^]]*\][[:space:]]\+\)\?\([^[:space:]]\+\).*/\2/p' |
-		tr ' ' '\n' | grep -E '^(https?|file)://' || true
-}
-mirror=${MOCAPI_SYSROOT_MIRROR:-$(host_uris | grep -E '/debian/?$' | head -n1)}
-mirror=${mirror:-http://deb.debian.org/debian}
-security=${MOCAPI_SYSROOT_SECURITY:-$(host_uris | grep -E '/debian-security/?$' | head -n1)}
-security=${security:-http://deb.debian.org/debian-security}
-keyring=/usr/share/keyrings/debian-archive-keyring.gpg
+# Private apt (tools/private-apt.sh); mirror: the host's Debian mirror, else deb.debian.org.
+. "$repo/tools/private-apt.sh"
+private_apt_mirrors "${MOCAPI_SYSROOT_MIRROR:-}" "${MOCAPI_SYSROOT_SECURITY:-}"
 [ -r "$keyring" ] || { echo "make-sysroot: $keyring missing (package debian-archive-keyring)" >&2; exit 1; }
 
 echo "== sysroot $arch -> $out (mirror $mirror, security $security)"
 apt_dir=$out/.apt
-mkdir -p "$apt_dir"/{etc/sources.list.d,etc/preferences.d,state/lists/partial,cache/archives/partial,debs}
+private_apt_dirs "$apt_dir"
+mkdir -p "$apt_dir/debs"
 : >"$apt_dir/state/status"
-cat >"$apt_dir/etc/sources.list" <<LIST
-deb [arch=$arch signed-by=$keyring] $mirror bookworm main
-deb [arch=$arch signed-by=$keyring] $mirror bookworm-updates main
-deb [arch=$arch signed-by=$keyring] $security bookworm-security main
-LIST
-apt_opts=(
-	-o "APT::Architecture=$arch" -o "APT::Architectures::=$arch"
-	-o "Dir::Etc::SourceList=$apt_dir/etc/sources.list"
-	-o "Dir::Etc::SourceParts=$apt_dir/etc/sources.list.d"
-	-o "Dir::Etc::Preferences=$apt_dir/etc/preferences"
-	-o "Dir::Etc::PreferencesParts=$apt_dir/etc/preferences.d"
-	-o "Dir::State=$apt_dir/state" -o "Dir::State::status=$apt_dir/state/status"
-	-o "Dir::Cache=$apt_dir/cache"
-	-o "Debug::NoLocking=1" -o "APT::Install-Recommends=0" -o "APT::Get::List-Cleanup=0"
-)
-# As root apt would try to drop to the _apt user, which may not be able to write into DIR.
-[ "$(id -u)" -eq 0 ] && apt_opts+=(-o "APT::Sandbox::User=root")
+private_apt_sources "$apt_dir" "$arch"
+private_apt_options "$apt_dir"
+apt_opts=(-o "APT::Architecture=$arch" -o "APT::Architectures::=$arch" "${apt_common[@]}")
 apt-get "${apt_opts[@]}" -q update
 
 # Resolve the full dependency closure against an empty status: apt simulates installing onto

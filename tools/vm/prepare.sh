@@ -6,7 +6,7 @@
 # linux-source / headers / kbuild of exactly that version (gpio-sim and vimc are built out of
 # tree from them: Debian's kernel does not ship them), busybox-static for the initramfs and,
 # for arm64, a small root file system for the guest. apt runs with a private configuration and
-# state (as tools/sysroot/make-sysroot.sh does), so the host is never changed and no root is
+# state (tools/private-apt.sh, shared with tools/sysroot/make-sysroot.sh), so the host is never changed and no root is
 # needed. Results are cached in $MOCAPI_VM_CACHE (default ${XDG_CACHE_HOME:-~/.cache}/mocapi-vm)
 # under <arch>/<kernel version>; a run with a warm cache only checks the archive for a newer
 # kernel (and keeps what it has when the archive cannot be reached).
@@ -33,36 +33,15 @@ t0=$SECONDS
 
 # ---- private apt: host-native and guest architectures, its own lists and an empty status ----
 native=$(dpkg --print-architecture)
-host_uris() {
-	cat /etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources 2>/dev/null |
-		sed -n -e 's/^URIs:[[:space:]]*//p' -e 's/^deb[[:space:]]\+\(\[[^]]*\][[:space:]]\+\)\?\([^[:space:]]\+\).*/\2/p' |
-		tr ' ' '\n' | grep -E '^(https?|file)://' || true
-}
-mirror=${MOCAPI_VM_MIRROR:-$(host_uris | grep -E '/debian/?$' | head -n1)}
-mirror=${mirror:-http://deb.debian.org/debian}
-security=${MOCAPI_VM_SECURITY:-$(host_uris | grep -E '/debian-security/?$' | head -n1)}
-security=${security:-http://deb.debian.org/debian-security}
-keyring=/usr/share/keyrings/debian-archive-keyring.gpg
+. "$here/../private-apt.sh"
+private_apt_mirrors "${MOCAPI_VM_MIRROR:-}" "${MOCAPI_VM_SECURITY:-}"
 [ -r "$keyring" ] || die "$keyring missing (package debian-archive-keyring)"
 apt_dir=$cache_root/apt
-mkdir -p "$apt_dir"/{etc/sources.list.d,etc/preferences.d,state/lists/partial,cache/archives/partial}
+private_apt_dirs "$apt_dir"
 # (Touching the status would make apt rebuild its package cache on every call.)
 [ -e "$apt_dir/state/status" ] || : >"$apt_dir/state/status"
-cat >"$apt_dir/etc/sources.list" <<LIST
-deb [arch=$native,arm64 signed-by=$keyring] $mirror bookworm main
-deb [arch=$native,arm64 signed-by=$keyring] $mirror bookworm-updates main
-deb [arch=$native,arm64 signed-by=$keyring] $security bookworm-security main
-LIST
-apt_common=(
-	-o "Dir::Etc::SourceList=$apt_dir/etc/sources.list"
-	-o "Dir::Etc::SourceParts=$apt_dir/etc/sources.list.d"
-	-o "Dir::Etc::Preferences=$apt_dir/etc/preferences"
-	-o "Dir::Etc::PreferencesParts=$apt_dir/etc/preferences.d"
-	-o "Dir::State=$apt_dir/state" -o "Dir::State::status=$apt_dir/state/status"
-	-o "Dir::Cache=$apt_dir/cache"
-	-o "Debug::NoLocking=1" -o "APT::Install-Recommends=0" -o "APT::Get::List-Cleanup=0"
-)
-[ "$(id -u)" -eq 0 ] && apt_common+=(-o "APT::Sandbox::User=root")
+private_apt_sources "$apt_dir" "$native,arm64"
+private_apt_options "$apt_dir"
 # Both architectures (the kernel packages of either, kbuild for this host) ...
 # Each has its own package cache files (named: some hosts' apt.conf.d disable the default ones).
 apt_opts=(-o "APT::Architecture=$native" -o "APT::Architectures::=$native" -o "APT::Architectures::=arm64" "${apt_common[@]}"
