@@ -15,6 +15,8 @@
 
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
+#include "support/colour.hpp"
+#include "support/report.hpp"
 
 using namespace mocapi::dsp;
 
@@ -26,13 +28,10 @@ struct Rgb {
 	double r, g, b;
 };
 
-// BT.601 limited range, real-number reference.
+// BT.601 limited range, real-number reference (tests/support).
 void rgbToYuv(const Rgb &c, double *y, double *u, double *v)
 {
-	const double ey = (0.299 * c.r + 0.587 * c.g + 0.114 * c.b) / 255.0;
-	*y = 16.0 + 219.0 * ey;
-	*u = 128.0 + 224.0 * (c.b / 255.0 - ey) / 1.772;
-	*v = 128.0 + 224.0 * (c.r / 255.0 - ey) / 1.402;
+	mocapi::test::bt601Yuv(c.r, c.g, c.b, y, u, v);
 }
 
 struct Disc {
@@ -534,7 +533,7 @@ TEST(Detect, MatchesReferenceChainOnTexturedScenes)
 			worst = std::max(worst, checkCentroids(got, discs, cs.w, 0.5));
 		}
 	}
-	std::printf("textured background: worst centroid error per axis %.4f px\n", worst);
+	mocapi::test::report("textured background: worst centroid error per axis %.4f px\n", worst);
 	gSumSq = 0.0;
 	gCount = 0;
 }
@@ -570,7 +569,7 @@ TEST(Detect, CentroidAccuracyOnPlainWall)
 		const double rms = std::sqrt(gSumSq / gCount);
 		const bool sub420 = cs.fmt == PixelFormat::kI420 || cs.fmt == PixelFormat::kNv12;
 		EXPECT_LE(rms, sub420 ? 0.16 : 0.10);
-		std::printf("format %d: centroid error per axis rms %.4f px, worst %.4f px\n", int(cs.fmt), rms,
+		mocapi::test::report("format %d: centroid error per axis rms %.4f px, worst %.4f px\n", int(cs.fmt), rms,
 			    worst);
 	}
 }

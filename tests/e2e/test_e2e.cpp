@@ -24,6 +24,8 @@
 #include "calib/calibrate.hpp"
 #include "score/score.hpp"
 #include "take.hpp"
+#include "support/temp_dir.hpp"
+#include "support/report.hpp"
 
 namespace fs = std::filesystem;
 using namespace mocapi;
@@ -64,8 +66,7 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 {
 	const Case &c = GetParam();
 	// The process id keeps concurrent runs (two build trees, CI beside a developer) apart.
-	const fs::path dir =
-	    fs::temp_directory_path() / ("mocapi-e2e-" + std::string(c.name) + "-" + std::to_string(::getpid()));
+	const fs::path dir = mocapi::test::tempPath("e2e_" + std::string(c.name));
 	fs::remove_all(dir);
 
 	synth::SynthOptions so;
@@ -111,8 +112,8 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 	fw::ScoreReport r;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
 
-	std::printf("[%s] %s", c.name, fw::formatScore(r, opt).c_str());
-	std::printf("[%s] target: RMS <= %.0f, p95 <= %.0f, max <= %.0f mm, reported >= %.0f %%, "
+	mocapi::test::report("[%s] %s", c.name, fw::formatScore(r, opt).c_str());
+	mocapi::test::report("[%s] target: RMS <= %.0f, p95 <= %.0f, max <= %.0f mm, reported >= %.0f %%, "
 		    "correct pose >= %.0f %%, swaps %zu\n",
 		    c.name, c.target.rmsMm, c.target.p95Mm, c.target.maxMm, 100 * c.target.reported,
 		    100 * c.target.correctPose, c.target.swaps);
