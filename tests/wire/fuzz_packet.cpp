@@ -37,6 +37,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	uint8_t *copy = static_cast<uint8_t *>(std::malloc(size ? size : 1));
 	if (size)
 		std::memcpy(copy, data, size);
+	else
+		copy[0] = 0; // never read (size 0); keeps GCC's uninitialised-read analysis quiet
 	checkParsed(copy, size);
 	std::free(copy);
 
