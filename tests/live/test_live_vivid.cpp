@@ -43,6 +43,7 @@
 #include "dsp/image.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
+#include "support/process.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
 
@@ -75,36 +76,10 @@ std::string slurp(const std::string &path)
 
 pid_t spawn(const std::string &cmd, const std::vector<std::string> &env = {})
 {
-	std::vector<std::string> store(env);
-	std::vector<char *> envp;
-	for (char **e = environ; *e; ++e)
-		envp.push_back(*e);
-	for (std::string &s : store)
-		envp.push_back(s.data());
-	envp.push_back(nullptr);
-	const char *argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
-	pid_t pid = -1;
-	return posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char **>(argv),
-			   envp.data()) == 0
-		   ? pid
-		   : -1;
+	return mocapi::test::spawnShell(cmd, env);
 }
 
-int waitExit(pid_t pid, int timeoutSeconds)
-{
-	const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutSeconds);
-	for (;;) {
-		int st = 0;
-		if (waitpid(pid, &st, WNOHANG) == pid)
-			return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-		if (std::chrono::steady_clock::now() > end) {
-			kill(pid, SIGKILL);
-			waitpid(pid, &st, 0);
-			return -1;
-		}
-		std::this_thread::sleep_for(std::chrono::milliseconds(5));
-	}
-}
+using mocapi::test::waitExit;
 
 // A vivid HDMI output fed by mmap streaming, set to its capture input's timings and format.
 class Player {
