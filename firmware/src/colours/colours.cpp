@@ -188,11 +188,11 @@ bool ColourFinder::finishBackground(std::string *err)
 		bgRgb_[v].resize(n * 3);
 		const dsp::YuvMatrixQ16 &m = dsp::yuvMatrix(range_);
 		for (int y = 0; y < height_; ++y) {
-			const dsp::BackgroundPixel *row = bg_[v].learnedRow(y);
 			for (int x = 0; x < width_; ++x) {
+				const dsp::BackgroundPixel b = bg_[v].learnedAt(x, y);
 				const size_t i = size_t(y) * size_t(width_) + size_t(x);
-				bgHsv_[v][i] = pack(dsp::hsvFromYuv(row[x].y, row[x].u, row[x].v, range_));
-				const dsp::Rgb8 c = dsp::rgbFromYuv(row[x].y, row[x].u, row[x].v, m);
+				bgHsv_[v][i] = pack(dsp::hsvFromYuv(b.y, b.u, b.v, range_));
+				const dsp::Rgb8 c = dsp::rgbFromYuv(b.y, b.u, b.v, m);
 				bgRgb_[v][i * 3] = c.r;
 				bgRgb_[v][i * 3 + 1] = c.g;
 				bgRgb_[v][i * 3 + 2] = c.b;
@@ -208,15 +208,15 @@ void ColourFinder::addFrame(int view, const dsp::ImageView &frame)
 	(void)bg.compensate(frame);
 	const int32_t lw = bg.config().lumaWeightQ8;
 	for (int y = 0; y < height_; ++y) {
-		const dsp::BackgroundPixel *row = bg.row(y);
 		for (int x = 0; x < width_; ++x) {
+			const dsp::BackgroundPixel b = bg.at(x, y);
 			int Y = 0, U = 128, V = 128;
 			yuvAt(frame, x, y, &Y, &U, &V);
 			const size_t i = size_t(y) * size_t(width_) + size_t(x);
 			const dsp::Hsv p = dsp::hsvFromYuv(uint8_t(Y), uint8_t(U), uint8_t(V), range_);
 			frameHsv_[i] = pack(p);
-			const int32_t d = dsp::backgroundDistance(row[x], lw, Y, U, V);
-			const int32_t need = std::max<int32_t>(params_.fgMin, params_.fgFactor * row[x].tol);
+			const int32_t d = dsp::backgroundDistance(b, lw, Y, U, V);
+			const int32_t need = std::max<int32_t>(params_.fgMin, params_.fgFactor * b.tol);
 			mask_[i] = d > need ? dsp::classBits(seedTable_, p) : 0;
 		}
 	}
