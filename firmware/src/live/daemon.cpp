@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "app/pipeline.hpp"
@@ -215,6 +216,12 @@ bool initPipeline(Live *L, std::string *err)
 	if (!L->pipeline->init(L->detect, L->calib, L->fmt[0].width, L->fmt[0].height, L->layout,
 			       &why)) {
 		*err = L->cfg.path + ": " + why;
+		return false;
+	}
+	// Both cameras' detection on the pipeline's pair of worker threads where the board has
+	// cores for them beside the capture threads (the Pis' four); same poses either way.
+	if (std::thread::hardware_concurrency() >= 4 && !L->pipeline->useTwoThreads(true, &why)) {
+		*err = why;
 		return false;
 	}
 	return true;
