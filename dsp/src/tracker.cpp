@@ -60,8 +60,8 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 }
 
 static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");
-// 8944 bytes on LP64 targets (sizeof(Obs) = 36: locator views and fragment stretch per observation;
-// two ShoulderHome of 212 bytes).
-static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8944, "Tracker changed size");
+// 8952 bytes on LP64 targets (sizeof(Obs) = 36: locator views and fragment stretch per observation;
+// two ShoulderHome of 212 bytes, two reach and ghost gates in the config).
+static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8952, "Tracker changed size");
 
 } // namespace mocapi::dsp

@@ -47,16 +47,16 @@ private:
 	TrackerDebug *debug_;
 };
 
-// The actor's reachable volume (kTrackShoulderRoamMmQ16): around the arm's own shoulder home
+// The actor's reachable volume (TrackerConfig::shoulderRoamMmQ16): around the arm's own shoulder home
 // when learned, else around the other shoulder's; anywhere while neither is learned.
 bool Assigner::withinReach(int m, const Vec3i &p) const
 {
 	const int arm = m / 3, c = m % 3;
 	const ShoulderHome &own = body_.home[arm];
 	const ShoulderHome &other = body_.home[1 - arm];
-	if (!own.learned && !other.learned)
+	if ((!own.learned && !other.learned) || cfg_.shoulderRoamMmQ16 <= 0)
 		return true;
-	int64_t reach = kTrackShoulderRoamMmQ16;
+	int64_t reach = cfg_.shoulderRoamMmQ16;
 	for (int k = 1; k <= c; ++k) {
 		const SampleStat &b = body_.bones[boneOf(arm * 3 + k)];
 		reach += b.learned ? int64_t{b.lengthMmQ16} + boneTol(body_, cfg_, boneOf(arm * 3 + k)) : kTrackMaxBoneMmQ16;

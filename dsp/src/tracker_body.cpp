@@ -63,7 +63,7 @@ void addHomeSample(const TrackerConfig &cfg, const Vec3i &p, ShoulderHome *h)
 		}
 		return;
 	}
-	if (int64_t{dist3(p, h->posMmQ16)} * 2 > kTrackShoulderRoamMmQ16)
+	if (cfg.shoulderRoamMmQ16 > 0 && int64_t{dist3(p, h->posMmQ16)} * 2 > cfg.shoulderRoamMmQ16)
 		return;
 	h->posMmQ16 = {static_cast<int32_t>(h->posMmQ16.x + roundShift(int64_t{p.x} - h->posMmQ16.x, 6)),
 		       static_cast<int32_t>(h->posMmQ16.y + roundShift(int64_t{p.y} - h->posMmQ16.y, 6)),

@@ -13,10 +13,6 @@ constexpr int64_t kMergeHintQ16 = 85197;  // round(1.3 * 2^16): the larger of tw
 constexpr int32_t kRefitGapMmQ16 = 2 << 16;         // mm: a refit may always bring the ray gap to this
 constexpr int64_t kFragmentMaxShareQ16 = 45875;     // round(0.7 * 2^16): a blob below this share of a whole ball
 constexpr int64_t kRimAgreeQ16 = 5243;             // round(0.08 * 2^16): rims of one ball differing more disagree
-// Both views' blobs larger than a ball at the pairing's depth by this factor (over the colour's
-// segmentation scale, at most 1): the depth is too far for either, as where the rays of two
-// different balls cross behind the actor. A merge or a blur rarely enlarges both views alike.
-constexpr int64_t kGhostAreaQ16 = 88474;            // round(1.35 * 2^16)
 
 } // namespace
 
@@ -161,7 +157,9 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 			debug->blobBits[0][c][i] |= ba;
 			debug->blobBits[1][c][j] |= bb;
 			const int64_t scale = body.areaScaleQ16[c] < kOneQ16 ? body.areaScaleQ16[c] : kOneQ16;
-			if (!rim[0] && !rim[1] && !fragment[0] && !fragment[1] && rmin * kOneQ16 > scale * kGhostAreaQ16) {
+			if (!rim[0] && !rim[1] && !fragment[0] && !fragment[1] && rmin * kOneQ16 > scale * cfg.ghostAreaRatioQ16) {
+				// Both blobs too large for the depth (TrackerConfig::ghostAreaRatioQ16): the
+				// depth is too far for either, as where two different balls' rays cross.
 				verdict = PairVerdict::kBlobShape;
 				continue;
 			}

@@ -518,6 +518,7 @@ TEST(Tracker, AmbiguousEpipolarPairsResolvedByPrediction)
 	dsp::TrackerConfig cfg = rawConfig();
 	cfg.occlusionRatioQ16 = 32768;  // 0.5
 	cfg.mergedRatioQ16 = 131072;    // 2.0
+	cfg.ghostAreaRatioQ16 = 4 << 16;
 	Harness h(cfg, true);
 	Pose p;
 	p.m[0] = {180, 450, 0};
@@ -1002,9 +1003,11 @@ TEST(Tracker, LostShoulderIgnoresAGhostFarFromItsLastPosition)
 	const dsp::PoseFrame f = h.step(p);
 	EXPECT_EQ(f.markers[0].status, TrackStatus::kMeasured);
 	EXPECT_LT(norm(fromQ(f.markers[0].posMmQ16) - S), 3.0);
-	// Without the re-acquisition gate the ghost is taken (the test really tests the gate).
+	// Without the re-acquisition gate and the reach around the shoulder homes the ghost is
+	// taken (the test really tests the gates).
 	dsp::TrackerConfig open = rawConfig();
 	open.reacqMmPerS[0] = 0;
+	open.shoulderRoamMmQ16 = 0;
 	Harness h2(open);
 	p = warmUp(h2, actor, 60);
 	(void)h2.step(p);

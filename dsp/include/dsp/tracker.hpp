@@ -37,7 +37,7 @@
 //                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.3 KiB scratch
 //   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
 //   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
-// 8944 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
+// 8952 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
@@ -81,6 +81,10 @@ inline constexpr int32_t kTrackReacqLimbMmPerS = 3000;
 // plus this; without a home of its own, within the widest shoulder width of the other's home
 // (plus the bones). A stereo pairing outside is a ghost (two unrelated blobs), not a marker.
 inline constexpr int32_t kTrackShoulderRoamMmQ16 = 200 << 16;
+// A stereo pairing located by both centroids whose blobs are both larger than this times a
+// ball at its depth (over the colour's segmentation scale, at most 1) is a ghost: a ball
+// cannot show more than its silhouette, and a merge or blur rarely enlarges both views alike.
+inline constexpr int32_t kTrackGhostAreaRatioQ16 = 88474;        // round(1.35 * 2^16)
 inline constexpr int kTrackBoneLearnFrames = 10;                 // confidently measured samples per bone (<= kBoneSamplesMax)
 inline constexpr int32_t kTrackBoneTolRatioQ16 = 9830;           // round(0.15 * 2^16) of the learned length
 inline constexpr int32_t kTrackBoneTolMinMmQ16 = 25 << 16;       // but never tighter than this
@@ -128,6 +132,8 @@ struct TrackerConfig {
 	int rimMinOctants = kTrackRimMinOctants;
 	int32_t rimRadiusTolQ16 = kTrackRimRadiusTolQ16;
 	int32_t partialPenaltyMmQ16 = kTrackPartialPenaltyMmQ16;
+	int32_t shoulderRoamMmQ16 = kTrackShoulderRoamMmQ16;  // the actor's reach around the shoulder homes; <= 0: no gate
+	int32_t ghostAreaRatioQ16 = kTrackGhostAreaRatioQ16;  // both views' blobs this much too large for the depth: a ghost
 	OneEuroParamsQ oneEuro = {};  // one_euro.hpp's gentle defaults (1.5 Hz, 0.1 Hz per mm/s, 3 Hz), on
 };
 
