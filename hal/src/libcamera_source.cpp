@@ -723,8 +723,8 @@ void Source::release(const Frame &frame)
 	if (!slot.held)
 		return;
 	slot.held = false;
-	if (started_ && cameraRunning_)
-		queue(slot);
+	if (started_ && cameraRunning_ && !gone_)
+		queue(slot); // a lost camera takes no more requests
 }
 
 // Stops streaming: libcamera completes what is queued as cancelled, through the callback;

@@ -25,7 +25,11 @@
 // the same configuration, the frame rate and, when the exposure was already locked, the same
 // fixed exposure, gain and colour gains. A camera manager no other source shares is made anew
 // for each attempt, so the devices are enumerated again; Frame::sequence continues across
-// reopens.
+// reopens. libcamera learns of removed and added devices from udev only: a camera lost while
+// libcamera still counts it as present (no udev, or a device that hung) cannot be stopped
+// (libcamera 0.0.3 aborts with requests left queued), so it is left untouched until libcamera
+// reports it removed, and kept for the life of the process if it never does; reconnectError()
+// says so meanwhile.
 #include <cstdint>
 #include <memory>
 #include <string>
