@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <linux/videodev2.h>
 #include <poll.h>
 
@@ -150,9 +151,11 @@ bool V4l2Source::open(const FrameFormat &want, FrameFormat *got, std::string *er
 		*err = name_ + ": already open";
 		return false;
 	}
-	// Reopen by a stable link (by-path, else by-id) when the caller named the node itself.
+	// Reopen by a stable link (by-path, else by-id) when the caller named the node itself;
+	// a link the caller named (/dev/v4l/..., a udev rule's /dev/mocapi/cam-left) is kept.
 	stablePath_ = opt_.path;
-	if (opt_.path.rfind(opt_.v4lDir + "/", 0) != 0) {
+	std::error_code ec;
+	if (opt_.path.rfind(opt_.v4lDir + "/", 0) != 0 && !std::filesystem::is_symlink(opt_.path, ec)) {
 		const std::vector<std::string> links = stableNames(opt_.path, opt_.v4lDir);
 		if (!links.empty())
 			stablePath_ = links.front();

@@ -669,11 +669,23 @@ TEST(V4l2Source, FindsAndKeepsTheStableName)
 	hal::V4l2Options o = options(&fake);
 	o.path = (dir / "video0").string();
 	o.v4lDir = (dir / "v4l").string();
-	hal::V4l2Source src(o);
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 30), &got, &err)) << err;
-	EXPECT_EQ(src.stablePath(), names[0]);
+	{
+		hal::V4l2Source src(o);
+		ASSERT_TRUE(src.open(want(640, 480, 30), &got, &err)) << err;
+		EXPECT_EQ(src.stablePath(), names[0]);
+	}
+
+	// A link the caller named (the name `mocapi setup`'s udev rule makes) is kept: with the
+	// camera matched by serial, a by-path link would name the old port after a move.
+	fs::create_directories(dir / "mocapi");
+	fs::create_symlink("../video0", dir / "mocapi/cam-left");
+	fake.paths = {(dir / "mocapi/cam-left").string()};
+	o.path = (dir / "mocapi/cam-left").string();
+	hal::V4l2Source named(o);
+	ASSERT_TRUE(named.open(want(640, 480, 30), &got, &err)) << err;
+	EXPECT_EQ(named.stablePath(), o.path);
 	fs::remove_all(dir);
 }
 

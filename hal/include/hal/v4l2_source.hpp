@@ -1,7 +1,7 @@
 #pragma once
 // V4L2 capture (USB UVC webcams, HDMI receivers) as a hal::FrameSource.
 //
-// open(): resolves the device's stable name (/dev/v4l/by-path, else by-id) and keeps it for
+// open(): keeps the caller's link, else the node's stable name (/dev/v4l/by-path, by-id), for
 // reopening; checks VIDIOC_QUERYCAP (single-planar capture + streaming); selects the input
 // (HDMI inputs: the DV timings matching the wanted size and rate); negotiates YUYV, UYVY,
 // NV12 or NV21, or MJPEG when asked for or when it is the only way to the wanted size and
@@ -76,7 +76,7 @@ struct ControlResult {
 };
 
 struct V4l2Options {
-	std::string path;   // /dev/videoN or a /dev/v4l/by-path|by-id link
+	std::string path;   // /dev/videoN, a /dev/v4l/by-path|by-id link or another link to the node
 	int32_t input = -1; // VIDIOC_S_INPUT index; -1: the current input
 	bool allowMjpeg = true;
 	int32_t buffers = 4; // mmap buffers asked for (the driver gives 2..kMaxBuffers)
