@@ -26,3 +26,22 @@ endif()
 mocapi_add_test(live_replay SOURCES test_replay_source.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp
   LIBS mocapi_fw mocapi_hal LABELS firmware live)
 target_include_directories(live_replay PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
+
+# Fault runs (test_live_faults.cpp): cameras unplugged, stalling, at half rate, timestamps
+# jumping back, an unreachable UDP peer, a full disk while recording.
+mocapi_add_test(live_faults SOURCES test_live_faults.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp
+  LIBS mocapi_fw mocapi_hal mocapi_packet LABELS firmware live TIMEOUT 300)
+target_include_directories(live_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
+if(TARGET mocapi)
+  target_compile_definitions(live_faults PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
+  add_dependencies(live_faults mocapi)
+endif()
+
+# Soak (test_live_soak.cpp): MOCAPI_SOAK_PAIRS frame pairs of a looped take through `mocapi run`
+# (default 3000; the full soak, 100000, by the command in firmware/src/live/README.md).
+if(TARGET mocapi AND TARGET mocapi_synth_core)
+  mocapi_add_test(live_soak SOURCES test_live_soak.cpp LIBS mocapi_synth_core mocapi_packet
+    LABELS firmware live soak TIMEOUT 1800)
+  target_compile_definitions(live_soak PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
+  add_dependencies(live_soak mocapi)
+endif()

@@ -37,11 +37,15 @@ namespace fs = std::filesystem;
 
 // Writes pairs of frames as two Y4M streams (planar 4:2:2 or 4:2:0 as the frames are; packed
 // and semi-planar layouts re-laid as 4:2:2 / 4:2:0) and, optionally, their .ts sidecars.
+// Files are written under their temporaries' names; messages name them as `shown` (the
+// targets) with the system's reason (a full disk: "No space left on device").
 class Y4mPairWriter {
 public:
 	bool open(const std::string (&y4m)[2], const std::string (&ts)[2],
-		  const hal::FrameFormat &f, std::string *err)
+		  const hal::FrameFormat &f, const std::string (&shown)[2], std::string *err)
 	{
+		for (int v = 0; v < 2; ++v)
+			shown_[v] = shown[v];
 		const bool c420 = f.format == hal::PixelFormat::kI420 ||
 				  f.format == hal::PixelFormat::kNv12 ||
 				  f.format == hal::PixelFormat::kNv21;
@@ -67,11 +71,12 @@ public:
 			dsp::ImageView view = frameView(*f[v]);
 			if (view.format != planar_)
 				convertFrame(frameView(*f[v]), planar_, &scratch_, &view);
+			errno = 0;
 			if (!w_[v].writeFrame(view.plane0, view.stride0, view.plane1, view.stride1,
 					      view.plane2, view.stride2) ||
 			    (ts_[v] &&
 			     std::fprintf(ts_[v], "%" PRIu64 "\n", f[v]->captureNs / 1000u) < 0)) {
-				*err = "recording: write failed";
+				*err = failed(v);
 				return false;
 			}
 		}
@@ -82,13 +87,15 @@ public:
 	{
 		bool ok = true;
 		for (int v = 0; v < 2; ++v) {
-			ok = w_[v].close() && ok;
+			errno = 0;
+			bool closed = w_[v].close();
 			if (ts_[v])
-				ok = std::fclose(ts_[v]) == 0 && ok;
+				closed = std::fclose(ts_[v]) == 0 && closed;
 			ts_[v] = nullptr;
+			if (!closed && ok)
+				*err = failed(v);
+			ok = ok && closed;
 		}
-		if (!ok)
-			*err = "recording: write failed";
 		return ok;
 	}
 	~Y4mPairWriter()
@@ -100,6 +107,13 @@ public:
 	[[nodiscard]] uint64_t frames() const { return frames_; }
 
 private:
+	[[nodiscard]] std::string failed(int v) const
+	{
+		return "recording " + shown_[v] + ": write failed" +
+		       (errno ? std::string(": ") + std::strerror(errno) : std::string());
+	}
+
+	std::string shown_[2];
 	Y4mWriter w_[2];
 	std::FILE *ts_[2] = {nullptr, nullptr};
 	dsp::PixelFormat planar_ = dsp::PixelFormat::kI422;
@@ -593,7 +607,7 @@ bool beginBackgroundSave(Live *L, BackgroundSave *b, std::string *err)
 		if (!b->outs->add(dst[v], &tmp[v], err))
 			return false;
 	const std::string noTs[2];
-	if (!b->writer->open(tmp, noTs, L->fmt[0], err))
+	if (!b->writer->open(tmp, noTs, L->fmt[0], dst, err))
 		return false;
 	b->recorder->background = b->writer.get();
 	return true;
@@ -655,7 +669,7 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 		for (int v = 0; v < 2; ++v)
 			if (!takeOuts.add(y4m[v], &ty[v], err) || !takeOuts.add(ts[v], &tt[v], err))
 				return 1;
-		if (!takeWriter.open(ty, tt, L.fmt[0], err))
+		if (!takeWriter.open(ty, tt, L.fmt[0], y4m, err))
 			return 1;
 		recorder.take = &takeWriter;
 	}
