@@ -15,12 +15,25 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		return 0;
 	const bool yuyv = data[0] & 1;
 	const dsp::PixelFormat fmt = yuyv ? dsp::PixelFormat::kYuyv : dsp::PixelFormat::kI420;
-	static fw::TakeConfig config;
-	dsp::ClassTableQ table;
-	dsp::DetectConfig dc;
-	std::string err;
-	if (!fw::makeDetectConfig(config, kW, kH, fmt, &table, &dc, &err))
+	// The class table and settings of each layout, made once: building the table is the
+	// costly part and does not depend on the input.
+	struct Made {
+		bool ok = false;
+		dsp::ClassTableQ table;
+		dsp::DetectConfig dc;
+	};
+	static Made made[2];
+	static bool tried[2] = {false, false};
+	Made &m = made[yuyv ? 1 : 0];
+	if (!tried[yuyv ? 1 : 0]) {
+		tried[yuyv ? 1 : 0] = true;
+		static fw::TakeConfig config;
+		std::string err;
+		m.ok = fw::makeDetectConfig(config, kW, kH, fmt, &m.table, &m.dc, &err);
+	}
+	if (!m.ok)
 		return 0;
+	dsp::DetectConfig dc = m.dc;
 	dc.useBackground = false;
 	std::vector<uint8_t> mem(dsp::detectorBytes(dc));
 	dsp::Detector det;
