@@ -420,7 +420,14 @@ TEST_F(Reliability, HugeHeadersAllocateNothingBeforeTheCheck)
 	for (const char *v : {"left", "right"})
 		test::writeFile(take_ + "/" + v + ".y4m",
 				test::y4mHeader(8192, 8192, "422") + std::string(12 << 20, '\x10'));
-	const RunResult r = runIn(cwd_, "replay T", "ulimit -v 400000 && ");
+#if defined(__SANITIZE_ADDRESS__)
+	// AddressSanitizer reserves terabytes of shadow address space, so no address-space limit
+	// can hold it: under the asan preset the message is checked, the limit in the plain build.
+	const char *limit = "";
+#else
+	const char *limit = "ulimit -v 400000 && ";
+#endif
+	const RunResult r = runIn(cwd_, "replay T", limit);
 	EXPECT_EQ(r.code, 1) << r.err;
 	EXPECT_NE(r.err.find("T/left.y4m: the header says 8192x8192"), std::string::npos) << r.err;
 }
