@@ -81,7 +81,7 @@ dsp::ClassTableQ tableOf(const dsp::ColourBoxDeg *boxes, int count, dsp::YuvRang
 }
 
 // The user's box made wider for finding candidates.
-dsp::ColourBoxDeg widen(const dsp::ColourBoxDeg &b, int hueDeg, int satPct, int valPct)
+dsp::ColourBoxDeg widen(const dsp::ColourBoxDeg &b, int hueDeg, int satFloor, int valFloor)
 {
 	dsp::ColourBoxDeg w = b;
 	if (hueWidthDeg(b) + 2 * hueDeg >= 359) {
@@ -93,10 +93,10 @@ dsp::ColourBoxDeg widen(const dsp::ColourBoxDeg &b, int hueDeg, int satPct, int 
 		if (w.hueHiDeg == 0)
 			w.hueHiDeg = 360;
 	}
-	w.satLoPct = std::max(0, b.satLoPct - satPct);
-	w.satHiPct = std::min(100, b.satHiPct + satPct);
-	w.valLoPct = std::max(0, b.valLoPct - valPct);
-	w.valHiPct = std::min(100, b.valHiPct + valPct);
+	w.satLoPct = std::min(b.satLoPct, satFloor);
+	w.satHiPct = 100;
+	w.valLoPct = std::min(b.valLoPct, valFloor);
+	w.valHiPct = 100;
 	return w;
 }
 
@@ -137,7 +137,7 @@ bool ColourFinder::init(int width, int height, const dsp::ColourBoxDeg userBoxes
 	params_ = params;
 	for (int c = 0; c < kClasses; ++c) {
 		user_[c] = userBoxes[c];
-		seed_[c] = widen(userBoxes[c], params.seedHueDeg, params.seedSatPct, params.seedValPct);
+		seed_[c] = widen(userBoxes[c], params.seedHueDeg, params.seedSatFloorPct, params.seedValFloorPct);
 	}
 	if (dsp::makeClassTable(seed_, kClasses, range, &seedTable_) != dsp::ClassTableStatus::kOk) {
 		*err = "colour boxes rejected by the class table";

@@ -26,10 +26,12 @@ struct Params {
 	// foreground, so a backdrop region of a marker's colour does not enter the samples.
 	int fgFactor = 2;
 	int fgMin = 40;
-	// The user's box widened by this much to find the candidates (degrees, percent).
+	// The candidates: the user's box with the hue widened by seedHueDeg and the saturation
+	// and value floors lowered to at most these (a second run, starting from a tight box,
+	// samples nearly what the first did); lower floors let the sleeves' noisy greys in.
 	int seedHueDeg = 10;
-	int seedSatPct = 0;
-	int seedValPct = 0;
+	int seedSatFloorPct = 35;
+	int seedValFloorPct = 35;
 	// A blob counts as a ball when it has at least minInterior interior pixels (all four
 	// neighbours in the blob), fills at least minFill of its bounding box, its sides are
 	// within minAspect of each other and it covers at most maxAreaShare of the image.
