@@ -79,7 +79,8 @@ struct ClassResult {
 	int medianHueDeg = 0, medianSatPct = 0, medianValPct = 0;
 };
 
-// One camera's sampled state: the learned empty scene and the frame kept for the preview.
+// The search over both cameras (view 0 left, 1 right): their learned empty scenes, the
+// sampled marker blobs, and per camera the frame kept for the preview.
 class ColourFinder {
 public:
 	// Sizes everything; boxes are the user's (mocapi.conf), bg the background settings.
@@ -105,7 +106,6 @@ public:
 	[[nodiscard]] int height() const { return height_; }
 
 private:
-	struct Blob;
 	void sampleClass(int view, int cls, const std::vector<uint8_t> &mask,
 			 const std::vector<uint32_t> &hsv);
 	[[nodiscard]] BackdropCatch backdropCatch(int view, const dsp::ColourBoxDeg &box) const;
