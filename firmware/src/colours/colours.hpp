@@ -26,10 +26,12 @@ struct Params {
 	// foreground, so a backdrop region of a marker's colour does not enter the samples.
 	int fgFactor = 2;
 	int fgMin = 40;
-	// The user's box widened by this much to find the candidates (degrees, percent).
+	// The candidates: the user's box with the hue widened by seedHueDeg and the saturation
+	// and value floors lowered to at most these (a second run, starting from a tight box,
+	// samples nearly what the first did); lower floors let the sleeves' noisy greys in.
 	int seedHueDeg = 10;
-	int seedSatPct = 0;
-	int seedValPct = 0;
+	int seedSatFloorPct = 35;
+	int seedValFloorPct = 35;
 	// A blob counts as a ball when it has at least minInterior interior pixels (all four
 	// neighbours in the blob), fills at least minFill of its bounding box, its sides are
 	// within minAspect of each other and it covers at most maxAreaShare of the image.
@@ -77,7 +79,8 @@ struct ClassResult {
 	int medianHueDeg = 0, medianSatPct = 0, medianValPct = 0;
 };
 
-// One camera's sampled state: the learned empty scene and the frame kept for the preview.
+// The search over both cameras (view 0 left, 1 right): their learned empty scenes, the
+// sampled marker blobs, and per camera the frame kept for the preview.
 class ColourFinder {
 public:
 	// Sizes everything; boxes are the user's (mocapi.conf), bg the background settings.
@@ -103,7 +106,6 @@ public:
 	[[nodiscard]] int height() const { return height_; }
 
 private:
-	struct Blob;
 	void sampleClass(int view, int cls, const std::vector<uint8_t> &mask,
 			 const std::vector<uint32_t> &hsv);
 	[[nodiscard]] BackdropCatch backdropCatch(int view, const dsp::ColourBoxDeg &box) const;
