@@ -49,6 +49,11 @@ target_include_directories(live_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmw
 if(TARGET mocapi)
   target_compile_definitions(live_faults PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_faults mocapi)
+  # Cross builds: the test (under qemu-user) starts the ARM mocapi through the same emulator.
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _mocapi_emu)
+    target_compile_definitions(live_faults PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
+  endif()
 endif()
 
 # Soak (test_live_soak.cpp): MOCAPI_SOAK_PAIRS frame pairs of a looped take through `mocapi run`
@@ -58,4 +63,8 @@ if(TARGET mocapi AND TARGET mocapi_synth_core)
     LABELS firmware live soak TIMEOUT 1800)
   target_compile_definitions(live_soak PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_soak mocapi)
+  if(CMAKE_CROSSCOMPILING_EMULATOR) # the test skips: RSS under qemu-user is the emulator's
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _mocapi_emu)
+    target_compile_definitions(live_soak PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
+  endif()
 endif()

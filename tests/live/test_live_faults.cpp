@@ -463,7 +463,13 @@ int shell(const std::string &cmd)
 
 TEST(LiveFaultsDisk, FullDiskWhileRecordingLeavesNoTakeAndSaysWhy)
 {
-	const std::string mocapi = MOCAPI_BIN;
+	// Cross builds: the ARM mocapi runs through the same emulator as this test (qemu-user);
+	// the file-size limit then holds for the emulator's writes on mocapi's behalf.
+#ifdef MOCAPI_RUN_PREFIX
+	const std::string mocapi = std::string(MOCAPI_RUN_PREFIX) + " '" + MOCAPI_BIN + "'";
+#else
+	const std::string mocapi = std::string("'") + MOCAPI_BIN + "'";
+#endif
 	const std::string dir =
 	    (fs::temp_directory_path() / ("mocapi_live_full_" + std::to_string(::getpid()))).string();
 	test::TinyTakeOptions o;
@@ -472,12 +478,12 @@ TEST(LiveFaultsDisk, FullDiskWhileRecordingLeavesNoTakeAndSaysWhy)
 	std::ofstream(dir + "/rec.conf")
 	    << "[run]\nbackground = bg\n[replay]\ntake = take\npace = max\n[output]\nudp = off\n"
 	       "serial = off\n";
-	ASSERT_EQ(shell("'" + mocapi + "' background --config '" + dir + "/rec.conf' >'" + dir +
+	ASSERT_EQ(shell(mocapi + " background --config '" + dir + "/rec.conf' >'" + dir +
 			"/bg.out' 2>&1"),
 		  0)
 	    << test::readFile(dir + "/bg.out");
 	// One frame of 320x240 4:2:2 is 153600 bytes: a 200 KiB file limit fails the second.
-	const int rc = shell("trap '' XFSZ; ulimit -f 200; exec '" + mocapi + "' record '" + dir +
+	const int rc = shell("trap '' XFSZ; ulimit -f 200; exec " + mocapi + " record '" + dir +
 			     "/rec' --config '" + dir + "/rec.conf' --frames 10 >'" + dir +
 			     "/rec.out' 2>&1");
 	const std::string log = test::readFile(dir + "/rec.out");

@@ -167,6 +167,11 @@ uint64_t soakPairs()
 
 TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 {
+#ifdef MOCAPI_RUN_PREFIX
+	GTEST_SKIP() << "under qemu-user the resident memory measured would be the emulator's "
+			"(its translation cache grows with the code run), not mocapi's; the host's "
+			"plain and ASan builds run this soak";
+#endif
 	const std::string dir =
 	    (fs::temp_directory_path() / ("mocapi_live_soak_" + std::to_string(::getpid()))).string();
 	fs::remove_all(dir);
