@@ -27,7 +27,7 @@ endif()
 if(TARGET mocapi)
   add_executable(live_gpio test_live_gpio.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp)
   target_include_directories(live_gpio PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
-  target_link_libraries(live_gpio PRIVATE mocapi_fw mocapi_hal mocapi_packet util GTest::gtest
+  target_link_libraries(live_gpio PRIVATE mocapi_fw mocapi_hal mocapi_packet util mocapi_test_support GTest::gtest
     GTest::gtest_main mocapi_warnings)
   target_compile_definitions(live_gpio PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>"
     MOCAPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -36,6 +36,7 @@
 #include "hal/clock.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
+#include "support/process.hpp"
 #include "tiny_take.hpp"
 
 extern char **environ;
@@ -74,22 +75,6 @@ pid_t spawn(const std::string &cmd)
 		       0
 		   ? pid
 		   : -1;
-}
-
-int waitExit(pid_t pid, int timeoutSeconds)
-{
-	const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(timeoutSeconds);
-	for (;;) {
-		int st = 0;
-		if (waitpid(pid, &st, WNOHANG) == pid)
-			return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-		if (std::chrono::steady_clock::now() > end) {
-			kill(pid, SIGKILL);
-			waitpid(pid, &st, 0);
-			return -1;
-		}
-		std::this_thread::sleep_for(std::chrono::milliseconds(5));
-	}
 }
 
 // The simulator's side of line `offset`.
@@ -330,7 +315,7 @@ TEST(LiveGpio, ButtonStartsAndStopsStreamingAndTheLedFollowsTheStates)
 	EXPECT_GT(count(500), 2u) << "packets again after the fault";
 
 	ASSERT_EQ(kill(pid, SIGTERM), 0);
-	const int rc = waitExit(pid, 20);
+	const int rc = mocapi::test::waitExit(pid, 20);
 	const std::string log = slurp(dir + "/run.out");
 	std::printf("%s", log.c_str());
 	EXPECT_EQ(rc, 0) << log;

@@ -124,7 +124,7 @@ public:
 	// Forgets every accumulated frame and the finished model (memory kept).
 	void reset();
 	// Gives the model accumulators (backgroundLearnBytes(width(), height()) bytes, 8-byte
-	// aligned, caller-owned) and starts a new learning: no frame added yet; the finished
+	// aligned, caller-owned) and starts learning afresh: no frame added yet; the finished
 	// model, if any, stays in use until the next finish(). False on a null, misaligned or
 	// short buffer or an uninitialised model.
 	[[nodiscard]] bool attachLearning(uint8_t *mem, size_t bytes);

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "dsp/hsv.hpp"
+#include "pictures/view_pixel.hpp"
 
 namespace mocapi::fw::colours {
 
@@ -14,40 +15,6 @@ constexpr uint32_t pack(dsp::Hsv p) { return uint32_t(p.h) << 16 | uint32_t(p.s)
 constexpr dsp::Hsv unpack(uint32_t x)
 {
 	return dsp::Hsv{uint16_t(x >> 16), uint8_t(x >> 8), uint8_t(x)};
-}
-
-// Y, U, V of pixel (x, y) of any layout (dsp/image.hpp).
-inline void yuvAt(const dsp::ImageView &v, int x, int y, int *Y, int *U, int *V)
-{
-	using dsp::PixelFormat;
-	const int cx = x >> 1;
-	switch (v.format) {
-	case PixelFormat::kYuyv:
-	case PixelFormat::kUyvy: {
-		const uint8_t *p = v.plane0 + ptrdiff_t(y) * v.stride0 + cx * 4;
-		const bool yuyv = v.format == PixelFormat::kYuyv;
-		*Y = yuyv ? p[(x & 1) * 2] : p[1 + (x & 1) * 2];
-		*U = yuyv ? p[1] : p[0];
-		*V = yuyv ? p[3] : p[2];
-		return;
-	}
-	case PixelFormat::kNv12:
-	case PixelFormat::kNv21: {
-		*Y = v.plane0[ptrdiff_t(y) * v.stride0 + x];
-		const uint8_t *c = v.plane1 + ptrdiff_t(y >> 1) * v.stride1 + cx * 2;
-		*U = v.format == PixelFormat::kNv12 ? c[0] : c[1];
-		*V = v.format == PixelFormat::kNv12 ? c[1] : c[0];
-		return;
-	}
-	case PixelFormat::kI420:
-	case PixelFormat::kI422: {
-		const int cy = v.format == PixelFormat::kI420 ? y >> 1 : y;
-		*Y = v.plane0[ptrdiff_t(y) * v.stride0 + x];
-		*U = v.plane1[ptrdiff_t(cy) * v.stride1 + cx];
-		*V = v.plane2[ptrdiff_t(cy) * v.stride2 + cx];
-		return;
-	}
-	}
 }
 
 // Hue steps (0..1535) of a degree count, and back.
@@ -211,7 +178,7 @@ void ColourFinder::addFrame(int view, const dsp::ImageView &frame)
 		for (int x = 0; x < width_; ++x) {
 			const dsp::BackgroundPixel b = bg.at(x, y);
 			int Y = 0, U = 128, V = 128;
-			yuvAt(frame, x, y, &Y, &U, &V);
+			viewPixelYuv(frame, x, y, &Y, &U, &V);
 			const size_t i = size_t(y) * size_t(width_) + size_t(x);
 			const dsp::Hsv p = dsp::hsvFromYuv(uint8_t(Y), uint8_t(U), uint8_t(V), range_);
 			frameHsv_[i] = pack(p);
@@ -232,7 +199,7 @@ void ColourFinder::addFrame(int view, const dsp::ImageView &frame)
 		for (int y = 0; y < height_; ++y)
 			for (int x = 0; x < width_; ++x) {
 				int Y = 0, U = 128, V = 128;
-				yuvAt(frame, x, y, &Y, &U, &V);
+				viewPixelYuv(frame, x, y, &Y, &U, &V);
 				const dsp::Rgb8 c = dsp::rgbFromYuv(Y, U, V, m);
 				const size_t i = (size_t(y) * size_t(width_) + size_t(x)) * 3;
 				keptRgb_[view][i] = c.r;

@@ -1,4 +1,5 @@
 #include "pictures/overlay.hpp"
+#include "pictures/view_pixel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -131,36 +132,8 @@ void drawView(Canvas &cv, int x0, const OverlayView &ov)
 
 void viewPixelRgb(const dsp::ImageView &v, int x, int y, unsigned char rgb[3])
 {
-	using dsp::PixelFormat;
 	int Y = 0, U = 128, V = 128;
-	const int cx = x >> 1;
-	switch (v.format) {
-	case PixelFormat::kYuyv:
-	case PixelFormat::kUyvy: {
-		const uint8_t *p = v.plane0 + ptrdiff_t(y) * v.stride0 + cx * 4;
-		const bool yuyv = v.format == PixelFormat::kYuyv;
-		Y = yuyv ? p[(x & 1) * 2] : p[1 + (x & 1) * 2];
-		U = yuyv ? p[1] : p[0];
-		V = yuyv ? p[3] : p[2];
-		break;
-	}
-	case PixelFormat::kNv12:
-	case PixelFormat::kNv21: {
-		Y = v.plane0[ptrdiff_t(y) * v.stride0 + x];
-		const uint8_t *c = v.plane1 + ptrdiff_t(y >> 1) * v.stride1 + cx * 2;
-		U = v.format == PixelFormat::kNv12 ? c[0] : c[1];
-		V = v.format == PixelFormat::kNv12 ? c[1] : c[0];
-		break;
-	}
-	case PixelFormat::kI420:
-	case PixelFormat::kI422: {
-		const int cy = v.format == PixelFormat::kI420 ? y >> 1 : y;
-		Y = v.plane0[ptrdiff_t(y) * v.stride0 + x];
-		U = v.plane1[ptrdiff_t(cy) * v.stride1 + cx];
-		V = v.plane2[ptrdiff_t(cy) * v.stride2 + cx];
-		break;
-	}
-	}
+	viewPixelYuv(v, x, y, &Y, &U, &V);
 	// BT.601 limited range, 8-bit fixed point (host-side pictures only).
 	const int c = 298 * (Y - 16), d = U - 128, e = V - 128;
 	rgb[0] = clamp8((c + 409 * e + 128) >> 8);
