@@ -533,10 +533,18 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 			const auto it = takeFrame[v].find(h);
 			kOf[v].push_back(it == takeFrame[v].end() ? -1 : it->second);
 		}
-	size_t first = 0; // the first pair showing the take (before it: vivid's own picture)
-	while (first < recorded && kOf[0][first] < 0 && kOf[1][first] < 0)
+	// The first pair in which both cameras show the take. Before it each capture shows
+	// vivid's own picture; the two loopbacks start up to a period apart, so one pair may
+	// hold the take's first frame beside vivid's picture.
+	size_t first = 0;
+	while (first < recorded && (kOf[0][first] < 0 || kOf[1][first] < 0)) {
+		for (int v = 0; v < 2; ++v)
+			ASSERT_LE(kOf[v][first], 0)
+			    << "pair " << first << ": camera " << v
+			    << " shows a later take frame while the other still shows vivid's";
 		++first;
-	ASSERT_LT(first, recorded) << "no recorded frame is one of the take's";
+	}
+	ASSERT_LT(first, recorded) << "no recorded pair shows the take in both cameras";
 	int prev[2] = {0, 0}, mixed = 0, sameFrame = 0, worstMm = 0;
 	int measuredBoth = 0, offMeasured = 0, sameStates = 0, sameFound = 0;
 	size_t mismatched = 0;
