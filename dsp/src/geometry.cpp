@@ -153,6 +153,10 @@ Vec3i unitVectorQ30(int64_t x, int64_t y, int64_t z)
 	return unitQ30(v);
 }
 
+// Long division of (r << shift) by ud, r < ud, in chunks: each chunk shifts in as many
+// bits as ud's leading zeros leave room for (r < ud, so r << z fits for z = clz(ud)) and
+// divides once; a den of 2^63 (no leading zero) goes one bit at a time. The quotient bits are
+// the bit-serial division's, so the result is identical to it.
 bool divShiftRound(int64_t num, int64_t den, int shift, int64_t *out)
 {
 	if (den == 0 || shift < 0 || shift > 62)
@@ -161,17 +165,27 @@ bool divShiftRound(int64_t num, int64_t den, int shift, int64_t *out)
 	const uint64_t un = num < 0 ? uint64_t(0) - uint64_t(num) : uint64_t(num);
 	const uint64_t ud = den < 0 ? uint64_t(0) - uint64_t(den) : uint64_t(den);
 	uint64_t q = un / ud;
-	uint64_t r = un % ud;
+	uint64_t r = un - q * ud;
 	if (q >= (uint64_t{1} << (62 - shift)))
 		return false;
-	// r < ud <= 2^63, so 2r fits in 64 bits.
-	for (int i = 0; i < shift; ++i) {
-		r <<= 1;
-		q <<= 1;
-		if (r >= ud) {
-			r -= ud;
-			q |= 1;
+	const int room = __builtin_clzll(ud);
+	for (int left = shift; left > 0;) {
+		if (room == 0) {  // ud = 2^63: r < 2^63, so 2r fits
+			r <<= 1;
+			q <<= 1;
+			if (r >= ud) {
+				r -= ud;
+				q |= 1;
+			}
+			--left;
+			continue;
 		}
+		const int k = left < room ? left : room;
+		r <<= k;
+		const uint64_t d = r / ud;
+		q = (q << k) | d;
+		r -= d * ud;
+		left -= k;
 	}
 	if (r >= ud - r)  // 2r >= ud: half away from zero
 		++q;

@@ -226,6 +226,89 @@ TEST(Geometry, DivShiftRoundIsExactAndRounds)
 	}
 }
 
+// The bit-serial long division divShiftRound's chunked one must match bit for bit.
+bool divShiftRoundSerial(int64_t num, int64_t den, int shift, int64_t *out)
+{
+	if (den == 0 || shift < 0 || shift > 62)
+		return false;
+	const bool neg = (num < 0) != (den < 0);
+	const uint64_t un = num < 0 ? uint64_t(0) - uint64_t(num) : uint64_t(num);
+	const uint64_t ud = den < 0 ? uint64_t(0) - uint64_t(den) : uint64_t(den);
+	uint64_t q = un / ud;
+	uint64_t r = un % ud;
+	if (q >= (uint64_t{1} << (62 - shift)))
+		return false;
+	for (int i = 0; i < shift; ++i) {
+		r <<= 1;
+		q <<= 1;
+		if (r >= ud) {
+			r -= ud;
+			q |= 1;
+		}
+	}
+	if (r >= ud - r)
+		++q;
+	if (q >= (uint64_t{1} << 62))
+		return false;
+	*out = neg ? -int64_t(q) : int64_t(q);
+	return true;
+}
+
+// Same success and same result as the bit-serial division, over numerators and denominators
+// of every magnitude (den = +-2^63 and INT64_MIN-adjacent included) and every shift.
+TEST(Geometry, DivShiftRoundMatchesBitSerialDivision)
+{
+	std::mt19937_64 rng(17);
+	auto anyMagnitude = [&] {
+		const int bits = int(rng() % 64);
+		const uint64_t v = bits == 0 ? 0 : rng() >> (64 - bits);
+		return (rng() & 1) ? int64_t(0) - int64_t(v) : int64_t(v);
+	};
+	const int64_t edges[] = {1, -1, 2, 3, 7, (int64_t{1} << 31) - 1, int64_t{1} << 32, (int64_t{1} << 62) + 1,
+				 INT64_MAX, INT64_MIN + 1, -(int64_t{1} << 62)};
+	int64_t a = 0, b = 0;
+	for (int i = 0; i < 400000; ++i) {
+		const int64_t n = i < 121 ? edges[i % 11] : anyMagnitude();
+		int64_t d = i < 121 ? edges[i / 11] : anyMagnitude();
+		if (d == 0)
+			d = 1;
+		const int s = int(rng() % 63);
+		a = b = 12345;
+		const bool okA = dsp::divShiftRound(n, d, s, &a);
+		const bool okB = divShiftRoundSerial(n, d, s, &b);
+		ASSERT_EQ(okA, okB) << n << " / " << d << " << " << s;
+		ASSERT_EQ(a, b) << n << " / " << d << " << " << s;
+	}
+	// The one denominator without a leading zero: |den| = 2^63 (INT64_MIN).
+	for (int s = 0; s <= 62; ++s)
+		for (int64_t n : {int64_t{1}, int64_t{3}, INT64_MAX, -(int64_t{1} << 40)}) {
+			const bool okA = dsp::divShiftRound(n, INT64_MIN, s, &a);
+			const bool okB = divShiftRoundSerial(n, INT64_MIN, s, &b);
+			ASSERT_EQ(okA, okB);
+			if (okA) {
+				ASSERT_EQ(a, b);
+			}
+		}
+}
+
+// isqrt64 (seeded Newton) equals the bit-serial root everywhere: every v below 2^20, squares
+// of every root magnitude and their neighbours, and random values of every bit length.
+TEST(Geometry, IsqrtMatchesBitSerialRoot)
+{
+	for (uint64_t v = 0; v < (uint64_t{1} << 20); ++v)
+		ASSERT_EQ(dsp::isqrt64(v), dsp::isqrt64Serial(v)) << v;
+	std::mt19937_64 rng(23);
+	for (int i = 0; i < 200000; ++i) {
+		const uint64_t r = rng() >> (32 + rng() % 32);
+		for (uint64_t v : {r * r - 1, r * r, r * r + 1, r * r + 2 * r, r * r + 2 * r + 1})
+			ASSERT_EQ(dsp::isqrt64(v), dsp::isqrt64Serial(v)) << v;
+		const uint64_t x = rng() >> (rng() % 64);
+		ASSERT_EQ(dsp::isqrt64(x), dsp::isqrt64Serial(x)) << x;
+	}
+	for (uint64_t v : {~uint64_t{0}, ~uint64_t{0} - 1, uint64_t{0xFFFFFFFE00000001}, uint64_t{0xFFFFFFFE00000000}})
+		EXPECT_EQ(dsp::isqrt64(v), dsp::isqrt64Serial(v)) << v;
+}
+
 TEST(Geometry, MakeCameraQRejectsBadCameras)
 {
 	std::mt19937_64 rng(11);

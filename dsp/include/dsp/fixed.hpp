@@ -55,8 +55,9 @@ inline constexpr int32_t kOneQ30 = 1 << kQ30;
 	return roundShift(a * b, fracBits);
 }
 
-// floor(sqrt(v)) for any uint64_t, integer only (bit-by-bit, 32 iterations).
-[[nodiscard]] constexpr uint32_t isqrt64(uint64_t v) {
+// floor(sqrt(v)), bit by bit (32 iterations at most): the reference isqrt64 is checked
+// against (tests/geometry), and the table below is made with.
+[[nodiscard]] constexpr uint32_t isqrt64Serial(uint64_t v) {
 	uint64_t res = 0;
 	uint64_t bit = uint64_t{1} << 62;
 	while (bit > v)
@@ -71,6 +72,44 @@ inline constexpr int32_t kOneQ30 = 1 << kQ30;
 		bit >>= 2;
 	}
 	return static_cast<uint32_t>(res);
+}
+
+// Seeds of isqrt64: entry i - 64 (i = 64..255, the top 8 bits of a value normalised to
+// [2^62, 2^64)) is ceil(sqrt((i + 1) * 2^22)) = ceil(sqrt(i + 1) * 2^11) <= 2^15.
+struct IsqrtSeeds {
+	uint16_t v[192] = {};
+	constexpr IsqrtSeeds() {
+		for (int i = 64; i < 256; ++i) {
+			const uint64_t n = uint64_t(i + 1) << 22;
+			const uint64_t r = isqrt64Serial(n);
+			v[i - 64] = static_cast<uint16_t>(r * r < n ? r + 1 : r);
+		}
+	}
+};
+inline constexpr IsqrtSeeds kIsqrtSeeds{};
+
+// floor(sqrt(v)) for any uint64_t, integer only, equal to isqrt64Serial for every v.
+// A seed x0 >= sqrt(v) from the top 8 bits (within 0.8 %), two Newton steps
+// x <- floor((x + floor(v / x)) / 2), which never go below floor(sqrt(v)) (AM-GM) and leave
+// x within 3 of it, then a decrement while x^2 > v.
+// Scaling and overflow: w = v << sh (sh even) in [2^62, 2^64); the seed T * 2^17 < 2^32
+// bounds sqrt(w) from above, and shifted back by sh / 2 (rounding up) sqrt(v); x <= 2^32, so
+// x + v / x < 2^33; x is clamped to 2^32 - 1 (floor(sqrt(v)) always is) before squaring.
+[[nodiscard]] constexpr uint32_t isqrt64(uint64_t v) {
+	if (v == 0)
+		return 0;
+	const int sh = __builtin_clzll(v) & ~1;
+	const uint64_t w = v << sh;
+	const uint64_t seed = uint64_t{kIsqrtSeeds.v[(w >> 56) - 64]} << 17;
+	const int down = sh >> 1;
+	uint64_t x = (seed + (uint64_t{1} << down) - 1) >> down;
+	x = (x + v / x) >> 1;
+	x = (x + v / x) >> 1;
+	if (x > 0xFFFFFFFFu)
+		x = 0xFFFFFFFFu;
+	while (x * x > v)
+		--x;
+	return static_cast<uint32_t>(x);
 }
 
 // Scales the n-vector v (n <= 4, |v[i]| < 2^62, any one format) to unit length in q1_30,

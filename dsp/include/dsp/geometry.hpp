@@ -53,7 +53,8 @@ struct CameraQ {
 	int32_t maxRdQ28 = 0;         // the observed r'^2 it maps to, q3_28 (< 8)
 };
 
-// round(num * 2^shift / den), exact (bit-serial long division), half away from zero.
+// round(num * 2^shift / den), exact (long division, as many bits per step as den leaves room
+// for), half away from zero.
 // den != 0, 0 <= shift <= 62. False (and *out untouched) when |result| >= 2^62.
 [[nodiscard]] bool divShiftRound(int64_t num, int64_t den, int shift, int64_t *out);
 
