@@ -273,9 +273,7 @@ TriangulationQ triangulate(const RayQ &a, const RayQ &b)
 	int64_t m = 0;
 	for (int64_t c : n)
 		m = abs64(c) > m ? abs64(c) : m;
-	int s = 0;
-	while ((m >> s) >= (int64_t{1} << 30))
-		++s;
+	const int s = bitLength(uint64_t(m)) > 30 ? bitLength(uint64_t(m)) - 30 : 0;  // least s: m >> s < 2^30
 	int64_t np[3];
 	for (int i = 0; i < 3; ++i)
 		np[i] = roundShift(n[i], s);

@@ -32,9 +32,7 @@ int32_t rowExtreme(const BitPlane &plane, int32_t y, int32_t x0, int32_t x1, boo
 // the remainder times 2^12 fits.
 int64_t divQ12(int64_t num, int64_t den)
 {
-	int s = 0;
-	while ((den >> s) >= (int64_t{1} << 48))
-		++s;
+	const int s = bitLength(uint64_t(den)) > 48 ? bitLength(uint64_t(den)) - 48 : 0;  // least s: den >> s < 2^48
 	if (s) {
 		num = roundShift(num, s);
 		den = roundShift(den, s);

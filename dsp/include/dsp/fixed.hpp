@@ -55,6 +55,9 @@ inline constexpr int32_t kOneQ30 = 1 << kQ30;
 	return roundShift(a * b, fracBits);
 }
 
+// Number of significant bits of v: 0 for 0, 64 - (leading zeros) otherwise.
+[[nodiscard]] constexpr int bitLength(uint64_t v) { return v == 0 ? 0 : 64 - __builtin_clzll(v); }
+
 // floor(sqrt(v)), bit by bit (32 iterations at most): the reference isqrt64 is checked
 // against (tests/geometry), and the table below is made with.
 [[nodiscard]] constexpr uint32_t isqrt64Serial(uint64_t v) {
@@ -129,12 +132,10 @@ inline void unitBlockQ30(const int64_t *v, int n, int32_t *out)
 			out[i] = 0;
 		return;
 	}
-	int shift = 0;
-	while ((m >> shift) >= (int64_t{1} << 31))
-		++shift;
-	int up = 0;
-	while ((m << up) < (int64_t{1} << 30))
-		++up;
+	// The least shift with m >> shift < 2^31, the least up with m << up >= 2^30.
+	const int bits = bitLength(uint64_t(m));
+	const int shift = bits > 31 ? bits - 31 : 0;
+	const int up = bits < 31 ? 31 - bits : 0;
 	int64_t c[4];
 	uint64_t n2 = 0;
 	for (int i = 0; i < n; ++i) {
