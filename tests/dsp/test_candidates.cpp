@@ -1,10 +1,13 @@
 // The first pass of classifyRowsFast: every vector twin (SSE4.1, AVX2 on x86-64; NEON on
 // ARM) writes exactly the portable kernel's candidate list, for every chroma layout,
-// odd counts, unaligned starts, random and mostly grey chroma; the list itself is the
-// brute-force one.
+// odd counts, unaligned starts, random, mostly grey and near-marker chroma, rows that end
+// at an unreadable page; the list itself is the brute-force one.
 #include "dsp/candidates.hpp"
 
 #include <gtest/gtest.h>
+
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <memory>
@@ -51,6 +54,21 @@ const ChromaClassMap &markerMap() {
 	return *m;
 }
 
+// The coarse cells (classify.hpp: v >> 4, u >> 4) that hold a candidate: chroma drawn from
+// them is near a marker colour, so a prefilter by cell passes it and the exact test decides.
+std::vector<int> markedCells(const ChromaClassMap &map) {
+	std::vector<int> cells;
+	for (int cv = 0; cv < 16; ++cv)
+		for (int cu = 0; cu < 16; ++cu)
+			if ((map.coarse[cv] >> cu) & 1u)
+				cells.push_back(cv * 16 + cu);
+	return cells;
+}
+
+// Layout names of the tests below: 0 YUYV (u = p + 1, v = p + 3, step 4), 1 UYVY (u = p,
+// v = p + 2), 2 NV12 (u = p, v = p + 1), 3 NV21 (v = p, u = p + 1), 4 planar (u, v apart).
+int32_t stepOf(int layout) { return layout < 2 ? 4 : layout < 4 ? 2 : 1; }
+
 TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 	const ChromaClassMap &map = markerMap();
 	// The marker boxes leave a box around grey free; the grey noise below is mostly inside.
@@ -64,15 +82,17 @@ TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 #if defined(__x86_64__) || defined(__ARM_NEON)
 	EXPECT_FALSE(ts.empty()) << "no vector twin built or runnable here";
 #endif
+	const std::vector<int> cells = markedCells(map);
+	ASSERT_FALSE(cells.empty());
 	std::mt19937 rng(99);
 	int64_t found = 0, cases = 0;
-	for (int mix = 0; mix < 3; ++mix) {
-		for (int32_t n : {0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 63, 64, 65, 100, 255, 256}) {
+	for (int mix = 0; mix < 4; ++mix) {
+		for (int32_t n : {0, 1, 2, 7, 8, 9, 15, 16, 17, 31, 32, 33, 47, 48, 49, 63, 64, 65, 100, 255, 256, 320}) {
 			for (int layout = 0; layout < 5; ++layout) {
 				for (int32_t offset : {0, 1, 3}) {
 					// layout: 0 YUYV (u = p + 1, v = p + 3, step 4), 1 UYVY (u = p, v = p + 2),
 					// 2 NV12 (u = p, v = p + 1), 3 NV21 (v = p, u = p + 1), 4 planar.
-					const int32_t step = layout < 2 ? 4 : layout < 4 ? 2 : 1;
+					const int32_t step = stepOf(layout);
 					const size_t bytes = size_t(offset) + size_t(step) * size_t(n) + 4;
 					std::vector<uint8_t> a(bytes), b(bytes);
 					std::uniform_int_distribution<int> grey(-6, 6);  // mostly inside the square, some just outside
@@ -82,15 +102,22 @@ TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 						a[i] = mix == 0 || spike ? uint8_t(rng()) : uint8_t(128 + grey(rng));
 						b[i] = mix == 0 || spike ? uint8_t(rng()) : uint8_t(128 + grey(rng));
 					}
-					const uint8_t *p = a.data() + offset;
-					const uint8_t *u = p, *v = p;
+					uint8_t *p = a.data() + offset;
+					uint8_t *mu = p, *mv = p;
 					switch (layout) {
-					case 0: u = p + 1; v = p + 3; break;
-					case 1: u = p; v = p + 2; break;
-					case 2: u = p; v = p + 1; break;
-					case 3: v = p; u = p + 1; break;
-					default: u = p; v = b.data() + offset; break;
+					case 0: mu = p + 1; mv = p + 3; break;
+					case 1: mu = p; mv = p + 2; break;
+					case 2: mu = p; mv = p + 1; break;
+					case 3: mv = p; mu = p + 1; break;
+					default: mu = p; mv = b.data() + offset; break;
 					}
+					// mix 3: every pair's chroma anywhere in a cell that holds a candidate.
+					for (int32_t i = 0; mix == 3 && i < n; ++i) {
+						const int cell = cells[rng() % cells.size()];
+						mu[i * step] = uint8_t((cell % 16) * 16 + rng() % 16);
+						mv[i * step] = uint8_t((cell / 16) * 16 + rng() % 16);
+					}
+					const uint8_t *u = mu, *v = mv;
 					std::vector<uint16_t> want;
 					for (int32_t i = 0; i < n; ++i)
 						if (isCandidate(map, u[i * step], v[i * step]))
@@ -113,7 +140,72 @@ TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 		}
 	}
 	EXPECT_GT(found, 1000);
-	EXPECT_EQ(cases, 3 * 18 * 5 * 3);
+	EXPECT_EQ(cases, 4 * 22 * 5 * 3);
+}
+
+// A row whose last chroma byte is the last readable byte before a PROT_NONE page: a twin
+// that read past u + step (n - 1) or v + step (n - 1) would fault here.
+TEST(Candidates, TwinsReadNothingPastTheRow) {
+	const ChromaClassMap &map = markerMap();
+	const std::vector<int> cells = markedCells(map);
+	const size_t page = size_t(sysconf(_SC_PAGESIZE));
+	// Two guarded regions (the planar layout's u and v planes end at one each).
+	struct Guarded {
+		uint8_t *base = nullptr;
+		size_t page = 0;
+		explicit Guarded(size_t pg) : page(pg) {
+			void *m = mmap(nullptr, 2 * pg, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+			if (m == MAP_FAILED)
+				return;
+			base = static_cast<uint8_t *>(m);
+			if (mprotect(base + pg, pg, PROT_NONE) != 0) {
+				munmap(base, 2 * pg);
+				base = nullptr;
+			}
+		}
+		~Guarded() {
+			if (base)
+				munmap(base, 2 * page);
+		}
+		uint8_t *end() const { return base + page; }  // first unreadable byte
+	};
+	const Guarded g0(page), g1(page);
+	ASSERT_NE(g0.base, nullptr);
+	ASSERT_NE(g1.base, nullptr);
+	std::mt19937 rng(3);
+	for (uint8_t *b : {g0.base, g1.base})
+		for (size_t i = 0; i < page; ++i)
+			b[i] = uint8_t(rng());
+	int64_t runs = 0;
+	for (int layout = 0; layout < 5; ++layout) {
+		const int32_t step = stepOf(layout);
+		for (int32_t n = 1; n <= 330; n += n < 40 ? 1 : 29) {
+			// The higher chroma byte of the last pair is end - 1.
+			uint8_t *u = nullptr, *v = nullptr;
+			uint8_t *last = g0.end() - 1 - int64_t{step} * (n - 1);
+			switch (layout) {
+			case 0: v = last; u = last - 2; break;  // YUYV: v is the higher byte
+			case 1: v = last; u = last - 2; break;  // UYVY
+			case 2: v = last; u = last - 1; break;  // NV12
+			case 3: u = last; v = last - 1; break;  // NV21
+			default: u = last; v = g1.end() - n; break;
+			}
+			for (int32_t i = 0; i < n; ++i) {  // near-marker chroma, so the exact test runs
+				const int cell = cells[rng() % cells.size()];
+				u[i * step] = uint8_t((cell % 16) * 16 + rng() % 16);
+				v[i * step] = uint8_t((cell / 16) * 16 + rng() % 16);
+			}
+			std::vector<uint16_t> want(size_t(n) + 1), got(size_t(n) + 1);
+			want.resize(size_t(candidatePairsPortable(u, v, step, n, map, want.data())));
+			for (const Named &t : twins()) {
+				got.assign(size_t(n) + 1, 0);
+				got.resize(size_t(t.fn(u, v, step, n, map, got.data())));
+				ASSERT_EQ(got, want) << t.name << " n " << n << " layout " << layout;
+				++runs;
+			}
+		}
+	}
+	std::printf("%lld guarded runs\n", static_cast<long long>(runs));
 }
 
 TEST(Candidates, NoGreySquareFallsBackToPortable) {

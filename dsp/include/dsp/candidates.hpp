@@ -9,10 +9,14 @@
 //   candidatePairsPortable  one bitmap test per pair (candidates.cpp)
 //   candidatePairsSse41     16- or 32-byte vectors: pairs whose (u, v) lies in the map's
 //   candidatePairsAvx2      free box (classify.hpp: a box around grey that holds no
-//   candidatePairsNeon      candidate) are skipped without a look-up, the rest get the
-//                           bitmap test (candidates_sse41.cpp, _avx2.cpp, _neon.cpp);
-//                           the AVX2 twin reads packed 4:2:2 through the bitmap itself,
-//                           eight pairs per gather, whatever the backdrop
+//                           candidate) are skipped without a look-up, the rest get the
+//                           bitmap test (candidates_sse41.cpp, _avx2.cpp); the AVX2 twin
+//                           reads packed 4:2:2 through the bitmap itself, eight pairs per
+//                           gather, whatever the backdrop
+//   candidatePairsNeon      blocks of sixteen pairs: skipped when each pair is in the free
+//                           box or in a coarse cell without candidates (a table lookup),
+//                           else one bitmap byte per pair loaded into a vector lane and one
+//                           bit test for the sixteen (candidates_neon.cpp)
 // The vector kernels read only bytes the portable one reads, or bytes between two of
 // them (never past u + step * (n - 1) and v + step * (n - 1)).
 // Scaling and overflow: byte compares and bit tests only; n <= 65535.

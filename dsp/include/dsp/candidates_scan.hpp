@@ -4,8 +4,8 @@
 // returns a 32-bit mask: bit j set iff lo[j] <= p[j] <= lo[j] + span[j] (j < 32). The
 // map's patterns put its free box (classify.hpp) under the chroma bytes of each layout, so
 // whole blocks of pairs inside it are skipped; every other pair gets the bitmap test, and
-// the output is the portable kernel's by construction. Only included by *_sse41.cpp,
-// *_avx2.cpp and *_neon.cpp; no intrinsics here.
+// the output is the portable kernel's by construction. Only included by *_sse41.cpp and
+// *_avx2.cpp; no intrinsics here.
 // Scaling and overflow: bit operations on 32-bit masks; indices < n <= 65535.
 #include <bit>
 #include <cstdint>
