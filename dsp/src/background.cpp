@@ -84,7 +84,9 @@ bool BackgroundModel::init(uint8_t *mem, size_t bytes, int32_t width, int32_t he
 		return false;
 	if (config.lumaWeightQ8 < 0 || config.lumaWeightQ8 > 256 || config.threshold < 0 ||
 	    config.threshold > 255 || config.noiseGainQ4 < 0 || config.noiseGainQ4 > 255 ||
-	    config.markerThreshold < 0 || config.markerThreshold > 255)
+	    config.markerThreshold < 0 || config.markerThreshold > kBackgroundTolMask ||
+	    config.markerLumaWeightQ8 < 0 || config.markerLumaWeightQ8 > 256 || config.markerNoiseGainQ4 < 0 ||
+	    config.markerNoiseGainQ4 > 255 || config.markerEdgeLuma < 0 || config.markerEdgeLuma > 255)
 		return false;
 	const size_t n = size_t(width) * size_t(height);
 	y_ = mem;
@@ -158,7 +160,8 @@ bool BackgroundModel::accumulate(const ImageView &frame) {
 }
 
 // Scaling and overflow: mean = (sum + n/2) / n <= 255. spread uses the distance
-// measure, <= 255 * 3; noiseGainQ4 * spread <= 255 * 765 < 2^18; tol saturates at 255.
+// measure, <= 255 * 3; noiseGainQ4 * spread <= 255 * 765 < 2^18; tol saturates at 127
+// (kBackgroundTolMask), bit 7 is the marker-coloured flag.
 bool BackgroundModel::finish() {
 	if (acc_ == nullptr || frames_ == 0)
 		return false;
@@ -177,12 +180,19 @@ bool BackgroundModel::finish() {
 		}
 		for (int32_t c = 0; c < width_; ++c) {
 			const AccUv &a = auv[c >> 1];
-			const int32_t spread = ((config_.lumaWeightQ8 * (ay[c].max - ay[c].min)) >> 8) +
-					       (a.maxU - a.minU) + (a.maxV - a.minV);
-			int32_t tol = config_.threshold + ((config_.noiseGainQ4 * spread) >> 4);
-			tol = tol > 255 ? 255 : tol;
 			yr[c] = static_cast<uint8_t>((ay[c].sum + f / 2) / f);
-			tr[c] = static_cast<uint8_t>(tol);
+			// The marker test where the learned colour is in a marker class (header comment).
+			const bool marker = markerTable_ != nullptr &&
+					    classBits(*markerTable_, hsvFromYuv(yr[c], cr[c & ~1], cr[(c & ~1) + 1],
+										markerTable_->range)) != 0;
+			const int32_t rangeY = ay[c].max - ay[c].min;
+			const int32_t plain = ((config_.lumaWeightQ8 * rangeY) >> 8) + (a.maxU - a.minU) + (a.maxV - a.minV);
+			const int32_t lumaAlone = (config_.markerLumaWeightQ8 * rangeY) >> 8;
+			const int32_t spread = marker && lumaAlone > plain ? lumaAlone : plain;
+			int32_t tol = marker ? config_.markerThreshold + ((config_.markerNoiseGainQ4 * spread) >> 4)
+					     : config_.threshold + ((config_.noiseGainQ4 * spread) >> 4);
+			tol = tol > kBackgroundTolMask ? kBackgroundTolMask : tol;
+			tr[c] = static_cast<uint8_t>(marker ? tol | kBackgroundMarkerBit : tol);
 		}
 	}
 	gainQ8_[0] = gainQ8_[1] = gainQ8_[2] = 256;
@@ -191,6 +201,21 @@ bool BackgroundModel::finish() {
 	++generation_;
 	ready_ = true;
 	return true;
+}
+
+bool BackgroundModel::besideDarker(const ImageView &frame, int32_t col, int32_t rowIndex, int32_t y) const {
+	const int32_t below = y - config_.markerEdgeLuma;
+	if (below <= 0)
+		return false;
+	const SampleRow mid = sampleRow(frame, rowIndex);
+	if (col >= kMarkerEdgeStep && mid.y[int64_t{col - kMarkerEdgeStep} * mid.yStep] < below)
+		return true;
+	if (col + kMarkerEdgeStep < width_ && mid.y[int64_t{col + kMarkerEdgeStep} * mid.yStep] < below)
+		return true;
+	if (rowIndex >= kMarkerEdgeStep && sampleRow(frame, rowIndex - kMarkerEdgeStep).y[int64_t{col} * mid.yStep] < below)
+		return true;
+	return rowIndex + kMarkerEdgeStep < height_ &&
+	       sampleRow(frame, rowIndex + kMarkerEdgeStep).y[int64_t{col} * mid.yStep] < below;
 }
 
 // Scaling and overflow: ratios (value << 8) / stored with |value| < 2^10 and stored >= 32

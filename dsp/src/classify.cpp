@@ -142,18 +142,22 @@ inline uint32_t colourBits(const uint8_t *y, const uint8_t *u, const uint8_t *v,
 	return any;
 }
 
-// Clears the bits of pixels that match the background (branch-free per pixel).
-// Scaling and overflow: backgroundDistance <= 765, compared with tol <= 255.
+// Clears the bits of pixels that match the background.
+// Scaling and overflow: backgroundDistance <= 765, compared with tol <= 127.
 // x0 is even (a chunk start), so pixel i of the chunk has the model's chroma pair i >> 1.
-inline void dropBackground(const BackgroundModel &bg, int32_t r, int32_t x0, const uint8_t *y,
-			   const uint8_t *u, const uint8_t *v, int32_t n, uint8_t *mask) {
+inline void dropBackground(const BackgroundModel &bg, const ImageView &src, int32_t r, int32_t x0,
+			   const uint8_t *y, const uint8_t *u, const uint8_t *v, int32_t n, uint8_t *mask) {
 	const int32_t lumaWeightQ8 = bg.config().lumaWeightQ8;
+	const int32_t markerLumaWeightQ8 = bg.config().markerLumaWeightQ8;
 	const uint8_t *my = bg.meanYRow(r) + x0;
 	const uint8_t *mt = bg.tolRow(r) + x0;
 	const uint8_t *muv = bg.chromaRow(r) + x0;
 	for (int32_t i = 0; i < n; ++i) {
 		const BackgroundPixel b = bg.current(BackgroundPixel{my[i], muv[i & ~1], muv[(i & ~1) + 1], mt[i]});
-		const bool fg = backgroundDistance(b, lumaWeightQ8, y[i], u[i >> 1], v[i >> 1]) > b.tol;
+		const int32_t k = backgroundVerdict(b, lumaWeightQ8, markerLumaWeightQ8, y[i], u[i >> 1], v[i >> 1]);
+		// A pixel that differs in luma alone is rare: its neighbours are read only then.
+		const bool fg = k == kBackgroundDiffers ||
+				(k == kBackgroundLumaAlone && mask[i] != 0 && !bg.besideDarker(src, x0 + i, r, y[i]));
 		mask[i] = static_cast<uint8_t>(mask[i] & -static_cast<int32_t>(fg));
 	}
 }
@@ -198,7 +202,7 @@ void classifyRowsT(const ImageView &src, const BackgroundModel *bg, const ClassT
 				continue;
 			}
 			if (bg != nullptr)
-				dropBackground(*bg, r, x0, y, u, v, n, mask);
+				dropBackground(*bg, src, r, x0, y, u, v, n, mask);
 			// Bytes past n: zero (also overwrites the odd padding pixel).
 			for (int32_t i = n; i < kChunk; ++i)
 				mask[i] = 0;
@@ -340,7 +344,7 @@ void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, cons
 		for (int32_t x = 0; x < src.width; ++x) {
 			const Yuv8 p = sampleYuv(src, x, r);
 			const Hsv h = hsvFromYuv(p.y, p.u, p.v, table.range);
-			const bool fg = bg == nullptr || bg->isForeground(x, r, p.y, p.u, p.v);
+			const bool fg = bg == nullptr || bg->isForeground(x, r, p.y, p.u, p.v, &src);
 			for (int32_t c = 0; c < table.count; ++c)
 				planes[c].set(x, r, fg && inBox(table.box[c], h));
 		}

@@ -94,6 +94,7 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 	const int32_t count = t.count;
 	const int32_t pairs = (w + 1) >> 1;
 	const int32_t lw = bg != nullptr ? bg->config().lumaWeightQ8 : 0;
+	const int32_t mlw = bg != nullptr ? bg->config().markerLumaWeightQ8 : 0;
 	uint16_t idx[kBlockPairs];
 	for (int32_t r = row0; r < row1; ++r) {
 		uint64_t *rows[kClassTableCapacity];
@@ -130,7 +131,9 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 						continue;
 					if (bgY != nullptr) {
 						const BackgroundPixel b = bg->current(BackgroundPixel{bgY[x], bgU, bgV, bgTol[x]});
-						if (backgroundDistance(b, lw, static_cast<int32_t>(y), u, v) <= b.tol)
+						const int32_t verdict = backgroundVerdict(b, lw, mlw, static_cast<int32_t>(y), u, v);
+						if (verdict == kBackgroundSame ||
+						    (verdict == kBackgroundLumaAlone && bg->besideDarker(src, x, r, static_cast<int32_t>(y))))
 							continue;
 					}
 					const uint64_t bit = uint64_t{1} << (x & 63);

@@ -81,7 +81,6 @@ size_t detectorBytes(const DetectConfig &config)
 bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 {
 	ready_ = false;
-	tightGeneration_ = 0;
 	background_ = BackgroundModel{};
 	const size_t need = detectorBytes(config);
 	if (need == 0 || mem == nullptr || bytes < need)
@@ -139,6 +138,7 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 					       : backgroundModelBytes(config.width, config.height);
 		if (!background_.init(bgMem, bgBytes, config.width, config.height, config.background))
 			return false;
+		background_.setMarkerColours(table_);  // the marker test where the scene has their colour
 	}
 	ready_ = true;
 	return true;
@@ -191,10 +191,8 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 		out->status = kDetectBadInput;
 		return out->status;
 	}
-	if (background_.ready()) {
-		prepareBackground();
+	if (background_.ready())
 		(void)background_.compensate(frame);
-	}
 	uint32_t status = classifyStage(frame);
 	for (int32_t c = 0; c < numClasses_; c++) {
 		morphologyStage(c);
@@ -205,34 +203,6 @@ uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
 	out->numClasses = uint8_t(numClasses_);
 	out->status = status;
 	return status;
-}
-
-void Detector::prepareBackground()
-{
-	if (!ready_ || !background_.ready() || background_.generation() == tightGeneration_)
-		return;
-	tightenMarkerColoured();
-	tightGeneration_ = background_.generation();
-}
-
-// Where the learned scene has a marker class's colour, the tolerance drops by
-// threshold - markerThreshold (the learned noise allowance stays): there a marker is told
-// from the backdrop by small differences, and compensate() keeps the backdrop itself
-// steady. Once per learned model: one HSV conversion per pixel.
-void Detector::tightenMarkerColoured()
-{
-	const BackgroundConfig &bc = background_.config();
-	if (bc.markerThreshold >= bc.threshold)
-		return;
-	const int32_t drop = bc.threshold - bc.markerThreshold;
-	for (int32_t r = 0; r < config_.height; ++r) {
-		for (int32_t c = 0; c < config_.width; ++c) {
-			const BackgroundPixel p = background_.learnedAt(c, r);
-			if (classBits(*table_, hsvFromYuv(p.y, p.u, p.v, table_->range)) == 0)
-				continue;
-			background_.setTolerance(c, r, static_cast<uint8_t>(p.tol > drop ? p.tol - drop : 0));
-		}
-	}
 }
 
 // Per kept outline point, the pixel 3 px outside its edge (1 px out is often the ball's own
@@ -258,7 +228,7 @@ void Detector::markRimBackground(const ImageView &frame, DetectResult *out) cons
 				if (x < 0 || y < 0 || x >= config_.width || y >= config_.height)
 					continue;
 				const Yuv8 p = sampleYuv(frame, x, y);
-				if (!background_.isForeground(x, y, p.y, p.u, p.v))
+				if (!background_.isForeground(x, y, p.y, p.u, p.v, &frame))
 					ol.flags[i] = uint8_t(ol.flags[i] | kRimBeyondIsBackground);
 			}
 		}

@@ -188,7 +188,7 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	// Distance > tol is the rule, exactly.
 	EXPECT_FALSE(m.isForeground(0, 0, 102, uint8_t(122 + tolQuiet), 200));
 	EXPECT_TRUE(m.isForeground(0, 0, 102, uint8_t(122 + tolQuiet + 1), 200));
-	// A wider gain widens the tolerance proportionally (tol saturates at 255).
+	// A wider gain widens the tolerance proportionally (tol saturates at 127).
 	BackgroundConfig wide;
 	wide.noiseGainQ4 = 255;
 	Mem mem2(backgroundBytes(w, h));
@@ -201,7 +201,7 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	}
 	ASSERT_TRUE(m2.finish());
 	EXPECT_EQ(m2.at(0, 0).tol, 20 + ((255 * 4) >> 4));  // 83
-	EXPECT_EQ(m2.at(4, 1).tol, 255);                     // 20 + 701, saturated
+	EXPECT_EQ(m2.at(4, 1).tol, kBackgroundTolMask);      // 20 + 701, saturated at 127
 	// More frames refine; reset() forgets.
 	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view));
 	ASSERT_TRUE(m.finish());
@@ -230,6 +230,94 @@ TEST(Background, ShadowsStayBackgroundMarkersDoNot) {
 	EXPECT_TRUE(m.isForeground(1, 1, 190, 40, 140));
 	// Even a weakly coloured object at the wall's luma.
 	EXPECT_TRUE(m.isForeground(1, 1, 160, 140, 140));
+}
+
+// Where the learned scene has a marker's colour (a sky-blue patch in the class box), a ball of
+// that colour differs from it by its shading: there a luma change alone also counts, against
+// the patch's own luma noise, unless a much darker pixel lies 2 px away (a dark limb's mixed
+// edge); the grey wall beside it keeps the shadow-tolerant test. Pixels: a sky patch (x < 4)
+// and grey wall (x >= 4); row 1 has a luma range of 4 over the two learning frames.
+TEST(Background, MarkerColouredSceneSeesShading) {
+	const int32_t w = 8, h = 2;
+	std::mt19937 rng(31);
+	const ColourBoxDeg sky{180, 230, 25, 100, 30, 100};
+	ClassTableQ t;
+	ASSERT_EQ(makeClassTable(&sky, 1, YuvRange::kLimited, &t), ClassTableStatus::kOk);
+	BackgroundConfig cfg;  // markerThreshold 20, markerLumaWeightQ8 256, markerNoiseGainQ4 16
+	Mem mem(backgroundBytes(w, h));
+	BackgroundModel m;
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
+	m.setMarkerColours(&t);
+	const auto scene = [&](uint8_t yRow1) {
+		Logical l = uniform(w, h, false, 160, 128, 128);
+		for (int32_t r = 0; r < h; ++r)
+			for (int32_t c = 0; c < w; ++c) {
+				if (r == 1)
+					l.y[size_t(r * w + c)] = yRow1;
+				if (c < 4) {  // sky blue: hue about 212 deg, saturation about 34 %
+					l.u[size_t(r * l.cw + (c >> 1))] = 150;
+					l.v[size_t(r * l.cw + (c >> 1))] = 110;
+				}
+			}
+		return l;
+	};
+	ASSERT_TRUE(m.accumulate(pack(scene(160), PixelFormat::kI422, 0, rng).view));
+	ASSERT_TRUE(m.accumulate(pack(scene(164), PixelFormat::kI422, 0, rng).view));
+	ASSERT_TRUE(m.finish());
+	for (int32_t c = 0; c < w; ++c) {
+		EXPECT_EQ((m.tolRow(0)[c] & kBackgroundMarkerBit) != 0, c < 4) << c;
+		EXPECT_EQ((m.tolRow(1)[c] & kBackgroundMarkerBit) != 0, c < 4) << c;
+	}
+	// Sky row 1: spread = max((64 * 4) >> 8 = 1, luma alone 4) = 4, tol = 20 + 4 = 24; sky
+	// row 0: tol = 20; wall row 1: spread 1, tol = 20 + 1 = 21.
+	EXPECT_EQ(m.at(0, 1).tol & kBackgroundTolMask, 24);
+	EXPECT_EQ(m.at(0, 0).tol & kBackgroundTolMask, 20);
+	EXPECT_EQ(m.at(5, 1).tol, 21);
+	// A ball's shaded part in front of the sky: luma -40, chroma 2 codes off (plain distance
+	// 10 + 2 + 2 = 14). Foreground on the patch; the same shadow on the wall stays background.
+	EXPECT_TRUE(m.isForeground(1, 1, 122, 152, 108));
+	EXPECT_FALSE(m.isForeground(5, 1, 122, 128, 128));
+	// Luma alone, against the pixel's own tolerance, exactly; chroma as the plain test.
+	EXPECT_FALSE(m.isForeground(1, 1, uint8_t(162 + 24), 150, 110));
+	EXPECT_TRUE(m.isForeground(1, 1, uint8_t(162 + 25), 150, 110));
+	EXPECT_FALSE(m.isForeground(1, 0, 168, 150, uint8_t(110 + 18)));  // 2 + 18 = 20
+	EXPECT_TRUE(m.isForeground(1, 0, 168, 150, uint8_t(110 + 19)));
+	// The sky at its own noise stays background.
+	EXPECT_FALSE(m.isForeground(2, 1, 160, 150, 110));
+	EXPECT_FALSE(m.isForeground(2, 1, 164, 151, 110));
+	// In a frame: the luma-alone pixel (2, 1) at Y 122 beside a dark sleeve 2 px to its left
+	// (Y 60 < 122 - 32) is the sleeve's mixed edge and stays background; with the sky there
+	// (or 32 codes darker only: Y 90) it is foreground. A plain chroma change never looks.
+	for (const uint8_t left : {uint8_t{60}, uint8_t{89}, uint8_t{90}, uint8_t{160}}) {
+		Logical l = scene(162);
+		l.y[size_t(1 * w + 2)] = 122;
+		l.y[size_t(1 * w + 0)] = left;
+		const Frame fr = pack(l, PixelFormat::kI422, 0, rng);
+		EXPECT_EQ(m.isForeground(2, 1, 122, 150, 110, &fr.view), left >= 90) << int(left);
+		EXPECT_EQ(m.besideDarker(fr.view, 2, 1, 122), left < 90) << int(left);
+		EXPECT_TRUE(m.isForeground(2, 1, 122, 150, 140, &fr.view));
+	}
+	// Without marker colours every pixel keeps the shadow-tolerant test.
+	BackgroundModel plain;
+	Mem mem2(backgroundBytes(w, h));
+	ASSERT_TRUE(plain.init(mem2.data(), mem2.size(), w, h, cfg));
+	ASSERT_TRUE(plain.accumulate(pack(uniform(w, h, false, 160, 150, 110), PixelFormat::kI422, 0, rng).view));
+	ASSERT_TRUE(plain.finish());
+	EXPECT_EQ(plain.at(1, 1).tol, 20);
+	EXPECT_FALSE(plain.isForeground(1, 1, 122, 152, 108));
+	// The marker settings are validated like the others.
+	for (int k = 0; k < 4; ++k) {
+		BackgroundConfig bad = cfg;
+		if (k == 0)
+			bad.markerLumaWeightQ8 = 257;
+		else if (k == 1)
+			bad.markerThreshold = 128;
+		else if (k == 2)
+			bad.markerNoiseGainQ4 = -1;
+		else
+			bad.markerEdgeLuma = 256;
+		EXPECT_FALSE(plain.init(mem2.data(), mem2.size(), w, h, bad)) << k;
+	}
 }
 
 // A backdrop of grey wall and three marker-coloured patches, the camera's R', G', B' gains

@@ -339,7 +339,7 @@ TEST(Classify, ChromaMapIsExactOverAllYuv) {
 TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 	const Maps &maps = testMaps();
 	std::mt19937 rng(2024);
-	int64_t setBits = 0, cases = 0;
+	int64_t setBits = 0, cases = 0, markerPixels = 0;
 	for (PixelFormat f : kFormats) {
 		const bool v420 = is420(f);
 		const int ys = v420 ? 1 : 0;
@@ -357,21 +357,30 @@ TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 					const Frame fr = flip ? flipRows(base) : base;
 					// flipRows stores the rows bottom-up and walks them with negative strides,
 					// so the view still shows the logical frame the right way up.
-					for (int useBg = 0; useBg < 2; ++useBg) {
-						// Background: the frame itself with half of the rows' luma pushed far away,
-						// so roughly half of the pixels are dropped.
+					for (int useBg = 0; useBg < 3; ++useBg) {
+						// Background: the frame itself with a third of the pixels' luma pushed far
+						// away (1), so roughly that many are kept; or (2) pushed by 30 codes with the
+						// classes as marker colours, so the marker-coloured pixels (full luma
+						// weight) keep what the others (a quarter) drop.
 						std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
 						BackgroundModel bg;
 						if (useBg) {
 							Logical lb = l;
 							for (int32_t r = 0; r < h; ++r)
 								for (int32_t c = 0; c < w; ++c)
-									if ((c + r) % 3 == 0)
-										lb.y[size_t(r * w + c)] = uint8_t(lb.y[size_t(r * w + c)] ^ 0xC0);
+									if ((c + r) % 3 == 0) {
+										uint8_t &y = lb.y[size_t(r * w + c)];
+										y = useBg == 1 ? uint8_t(y ^ 0xC0) : uint8_t(y < 128 ? y + 30 : y - 30);
+									}
 							Frame bf = pack(lb, f, pad, rng);
 							ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
+							if (useBg == 2)
+								bg.setMarkerColours(&t);
 							ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view));
 							ASSERT_TRUE(bg.finish());
+							for (int32_t r = 0; useBg == 2 && r < h; ++r)
+								for (int32_t c = 0; c < w; ++c)
+									markerPixels += (bg.tolRow(r)[c] & kBackgroundMarkerBit) != 0;
 						}
 						const BackgroundModel *bgp = useBg ? &bg : nullptr;
 						Planes fast(w, h, count), ref(w, h, count);
@@ -396,7 +405,7 @@ TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 									const bool want = expectedBit(l, ys, t, c, x, r, nullptr) &&
 											  (bgp == nullptr ||
 											   bgp->isForeground(x, r, l.Y(x, r), l.U(x, r, ys),
-													     l.V(x, r, ys)));
+													     l.V(x, r, ys), &fr.view));
 									wrong += fast.planes[size_t(c)].get(x, r) != want;
 								}
 						EXPECT_EQ(wrong, 0) << "format " << int(f) << " w " << w << " h " << h;
@@ -408,8 +417,9 @@ TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 			}
 		}
 	}
-	EXPECT_GT(cases, 700);
+	EXPECT_GT(cases, 1000);
 	EXPECT_GT(setBits, 50000);  // the classes really fire on random colours
+	EXPECT_GT(markerPixels, 5000);  // the marker-coloured test really runs
 }
 
 TEST(Classify, RowBandsComposeAndLeaveOtherRowsAlone) {

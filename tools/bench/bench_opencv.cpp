@@ -52,20 +52,28 @@ public:
 		h_ = bg.height();
 		bgYuyv_.create(h_, w_, CV_8UC2);
 		tol_.create(h_, w_, CV_16U);
+		marker_.create(h_, w_, CV_8U);
+		hasMarker_ = false;
 		for (int r = 0; r < h_; ++r) {
 			uint8_t *o = bgYuyv_.ptr<uint8_t>(r);
 			uint16_t *tl = tol_.ptr<uint16_t>(r);
+			uint8_t *mk = marker_.ptr<uint8_t>(r);
 			for (int x = 0; x < w_; ++x) {
 				const dsp::BackgroundPixel p = bg.at(x, r);
 				o[2 * x] = p.y;
 				o[2 * x + 1] = (x & 1) ? p.v : p.u;
-				tl[x] = p.tol;
+				tl[x] = p.tol & dsp::kBackgroundTolMask;
+				mk[x] = (p.tol & dsp::kBackgroundMarkerBit) != 0 ? 255 : 0;
+				hasMarker_ = hasMarker_ || mk[x] != 0;
 			}
 		}
 		// distance = floor(lw * dY / 256) + dU + dV per pixel of a YUYV pair (dY0 dU dY1 dV):
 		// the affine transform rounds, and round(a * dY - 127.5 / 256) = floor(a * dY).
 		const float a = float(dc.background.lumaWeightQ8) / 256.0f, b = -127.5f / 256.0f;
 		distM_ = (cv::Mat_<float>(2, 5) << a, 1, 0, 1, b, 0, 1, a, 1, b);
+		// Where the scene has a marker's colour, luma weighs markerLumaWeightQ8 (background.hpp).
+		const float am = float(dc.background.markerLumaWeightQ8) / 256.0f;
+		distMarkerM_ = (cv::Mat_<float>(2, 5) << am, 1, 0, 1, b, 0, 1, am, 1, b);
 		count_ = t.count;
 		for (int c = 0; c < count_; ++c)
 			box_[c] = toCv(t.box[c]);
@@ -97,6 +105,11 @@ public:
 		cv::absdiff(frame, bgYuyv_, diff_);
 		diff_.convertTo(diff16_, CV_16U);
 		cv::transform(diff16_.reshape(4, h_), dist_, distM_);
+		if (hasMarker_) {
+			cv::transform(diff16_.reshape(4, h_), distMarker_, distMarkerM_);
+			cv::Mat d = dist_.reshape(1, h_);
+			distMarker_.reshape(1, h_).copyTo(d, marker_);
+		}
 		cv::compare(dist_.reshape(1, h_), tol_, fg_, cv::CMP_GT);
 		lap(1);
 		const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
@@ -149,7 +162,8 @@ public:
 private:
 	int w_ = 0, h_ = 0, count_ = 0, open_ = 0, close_ = 0, minArea_ = 0;
 	CvBox box_[dsp::kMaxClasses]{};
-	cv::Mat bgYuyv_, tol_, distM_;
+	cv::Mat bgYuyv_, tol_, distM_, marker_, distMarkerM_, distMarker_;
+	bool hasMarker_ = false;  // any pixel of the scene in a marker's colour
 	cv::Mat bgr_, hsv_, diff_, diff16_, dist_, fg_, mask_, mask2_, labels_, stats_, cents_;
 };
 

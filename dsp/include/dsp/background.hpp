@@ -14,9 +14,33 @@
 //
 // Tolerance, fixed at finish(): spread = the same distance measure applied to the
 // per-channel range (max - min) seen over the learning frames, and
-//   tol = min(255, threshold + ((noiseGainQ4 * spread) >> 4)).
+//   tol = min(127, threshold + ((noiseGainQ4 * spread) >> 4)).
 // Foreground iff d > tol. A model that is not finished (or not initialised) calls
 // every pixel foreground, i.e. drops nothing.
+//
+// Marker-coloured scene (setMarkerColours(), which Detector does with its class table):
+// where a pixel's learned colour itself falls in a marker class, a marker in front of it
+// has nearly the scene's chroma and differs mostly by its shading (a ball against a flat
+// patch of its colour: luma -50..+10 codes, chroma within a few), which the luma-weighted
+// sum hardly sees. There a luma change alone also counts:
+//   markerDistance = (markerLumaWeightQ8 * |dY|) >> 8,
+// foreground iff d > tol or markerDistance > tol, with
+//   tol = min(127, markerThreshold + ((markerNoiseGainQ4 * spread) >> 4)),
+//   spread = max(the spread above, (markerLumaWeightQ8 * luma range) >> 8),
+// so the luma test stays relative to the pixel's own luma noise. Luma is tested apart from
+// chroma, not summed with it: along a limb's edge an MJPEG frame rings in luma and chroma
+// at once by 5..15 codes each, a ball's shaded part is 30..50 codes darker in luma alone.
+// A limb's edge over the region mixes its dark into luma at full resolution while the
+// subsampled, compressed chroma keeps the region's: a stroke of "darker region" pixels,
+// often longer than a ball. So a pixel that differs in luma alone counts only when no
+// pixel kMarkerEdgeStep away (4-neighbourhood) is darker than it by more than
+// markerEdgeLuma (besideDarker()): a ball's own shading changes far less over 2 px, and
+// where a ball touches a dark sleeve it loses only that rim.
+// With markerLumaWeightQ8 = lumaWeightQ8 this is the plain test with its own tolerance.
+// The pixel is flagged by bit 7 of its tolerance byte (kBackgroundMarkerBit; the
+// tolerance itself is bits 0..6). A shadow over such a region shades it the same way and
+// then passes too: labelling's ball shape test and the tracker's gates (blob size against
+// depth) have to reject those.
 //
 // Chroma is stored once per horizontal pixel pair: every PixelFormat of image.hpp gives
 // pixels 2k and 2k + 1 of a row the same chroma sample (4:2:2 and 4:2:0), so their
@@ -37,8 +61,8 @@
 //   backgroundModelBytes(w, h) = 2 * w * h + 2 * P * h, rounded up to a multiple of 8
 //     (3 * w * h for even w: 3 bytes a pixel), what tracking keeps and reads:
 //     w * h   mean Y per pixel
-//     w * h   tolerance per pixel (foreground iff distance > tol; noise-widened, then
-//             tightened where the scene has a marker's colour, so per pixel)
+//     w * h   tolerance per pixel (foreground iff distance > tol; noise-widened, with
+//             its own rule where the scene has a marker's colour; bit 7 flags those)
 //     2 * P * h  mean U, V per pixel pair (u at byte 2k, v at 2k + 1 of a row)
 //   backgroundLearnBytes(w, h) = 4 * w * h + 8 * P * h, rounded up to a multiple of 8
 //     (8 bytes a pixel), the accumulators, needed only while frames are being added:
@@ -55,6 +79,8 @@
 
 namespace mocapi::dsp {
 
+struct ClassTableQ;  // classify.hpp
+
 inline constexpr int32_t kMaxBackgroundFrames = 255;  // 255 * 255 fits the uint16 sums
 
 struct BackgroundConfig {
@@ -65,12 +91,24 @@ struct BackgroundConfig {
 	int32_t noiseGainQ4 = 16;
 	// Follow the camera's exposure and white balance gains per frame (compensate()).
 	bool trackGain = true;
-	// Base tolerance where the stored scene itself has a marker's colour (Detector applies
-	// it through setTolerance(); 0..255): a ball in front of a backdrop region of nearly its
-	// own colour differs from it mostly by its shading, which the luma-weighted distance
-	// sees only faintly. Used when below threshold.
-	int32_t markerThreshold = 12;
+	// Where the stored scene itself has a marker's colour (setMarkerColours(); header
+	// comment): base tolerance (0..127), weight of |dY| (q0_8, 0..256) and tolerance per
+	// unit of spread (q4_4, 0..255).
+	int32_t markerThreshold = 20;
+	int32_t markerLumaWeightQ8 = 256;
+	int32_t markerNoiseGainQ4 = 16;
+	// A pixel there that differs in luma alone stays background when the pixel
+	// kMarkerEdgeStep away to its left, right, top or bottom is darker than it by more than
+	// this (codes, 0..255; 255 never): it is then the mixed edge of a dark limb or the
+	// ringing beside it, not a ball (header comment).
+	int32_t markerEdgeLuma = 32;
 };
+
+inline constexpr int32_t kMarkerEdgeStep = 2;
+
+// Tolerance byte: bits 0..6 the tolerance, bit 7 set where the scene is marker-coloured.
+inline constexpr uint8_t kBackgroundMarkerBit = 0x80;
+inline constexpr uint8_t kBackgroundTolMask = 0x7F;
 
 // Grid step (pixels, both axes) of the samples that estimate the gains: 4800 samples at 640x480.
 inline constexpr int32_t kGainSampleStep = 8;
@@ -84,7 +122,7 @@ struct BackgroundPixel {
 	uint8_t y = 0;
 	uint8_t u = 0;
 	uint8_t v = 0;
-	uint8_t tol = 0;  // foreground iff distance > tol
+	uint8_t tol = 0;  // tolerance byte: foreground iff distance > (tol & kBackgroundTolMask)
 };
 
 [[nodiscard]] constexpr size_t backgroundModelBytes(int32_t width, int32_t height) {
@@ -111,6 +149,26 @@ struct BackgroundPixel {
 	const int32_t du = u > bg.u ? u - bg.u : bg.u - u;
 	const int32_t dv = v > bg.v ? v - bg.v : bg.v - v;
 	return ((lumaWeightQ8 * dy) >> 8) + du + dv;
+}
+
+// The test of one pixel against its model pixel (header comment): kBackgroundSame when
+// distance and (where the tolerance byte flags a marker-coloured scene) markerDistance are
+// within the tolerance, kBackgroundDiffers when distance exceeds it, kBackgroundLumaAlone
+// when only markerDistance does (foreground unless BackgroundModel::besideDarker()).
+// Weights 0..256; bounds as backgroundDistance.
+inline constexpr int32_t kBackgroundSame = 0;
+inline constexpr int32_t kBackgroundDiffers = 1;
+inline constexpr int32_t kBackgroundLumaAlone = 2;
+[[nodiscard]] constexpr int32_t backgroundVerdict(const BackgroundPixel &bg, int32_t lumaWeightQ8,
+						  int32_t markerLumaWeightQ8, int32_t y, int32_t u, int32_t v) {
+	const int32_t dy = y > bg.y ? y - bg.y : bg.y - y;
+	const int32_t du = u > bg.u ? u - bg.u : bg.u - u;
+	const int32_t dv = v > bg.v ? v - bg.v : bg.v - v;
+	const int32_t tol = bg.tol & kBackgroundTolMask;
+	if (((lumaWeightQ8 * dy) >> 8) + du + dv > tol)
+		return kBackgroundDiffers;
+	return (bg.tol & kBackgroundMarkerBit) != 0 && ((markerLumaWeightQ8 * dy) >> 8) > tol ? kBackgroundLumaAlone
+												: kBackgroundSame;
 }
 
 class BackgroundModel {
@@ -143,10 +201,10 @@ public:
 	// Returns whether the gains changed. Same size and format rules as accumulate();
 	// allocates nothing and touches only the sparse grid of pixels.
 	bool compensate(const ImageView &frame);
-	// Sets pixel (col, row)'s tolerance; valid when ready().
-	void setTolerance(int32_t col, int32_t rowIndex, uint8_t tol) {
-		tol_[int64_t{rowIndex} * width_ + col] = tol;
-	}
+	// The marker classes whose colour in the learned scene gets the marker test (header
+	// comment) from the next finish() on; null (the default) for none. The table must
+	// outlive the model's finish() calls.
+	void setMarkerColours(const ClassTableQ *table) { markerTable_ = table; }
 	// Counts finish() calls: a user of the model sees when it was re-learned.
 	[[nodiscard]] uint32_t generation() const { return generation_; }
 	// The gains compensate() found last, q8 (256 = 1.0): R', G', B'.
@@ -160,7 +218,7 @@ public:
 	[[nodiscard]] int32_t height() const { return height_; }
 	[[nodiscard]] const BackgroundConfig &config() const { return config_; }
 
-	// The stored model, row y (valid only when ready()): mean Y and tolerance per pixel
+	// The stored model, row y (valid only when ready()): mean Y and tolerance byte per pixel
 	// (width() entries), mean U, V per pixel pair (u of pixel x at chromaRow(y)[x & ~1],
 	// v at [(x & ~1) + 1]).
 	[[nodiscard]] const uint8_t *meanYRow(int32_t y) const { return y_ + int64_t{y} * width_; }
@@ -191,15 +249,21 @@ public:
 	[[nodiscard]] BackgroundPixel at(int32_t col, int32_t rowIndex) const {
 		return current(learnedAt(col, rowIndex));
 	}
-	// True when (y, u, v) at pixel (col, row) differs from the background; always
-	// true when the model is not ready.
-	[[nodiscard]] bool isForeground(int32_t col, int32_t rowIndex, uint8_t y, uint8_t u,
-					uint8_t v) const {
+	// True when pixel (col, row) of frame, whose colour is (y, u, v), differs from the
+	// background; always true when the model is not ready. Without a frame a pixel that
+	// differs in luma alone counts as foreground (no neighbours to look at).
+	[[nodiscard]] bool isForeground(int32_t col, int32_t rowIndex, uint8_t y, uint8_t u, uint8_t v,
+					const ImageView *frame = nullptr) const {
 		if (!ready_)
 			return true;
-		const BackgroundPixel p = at(col, rowIndex);
-		return backgroundDistance(p, config_.lumaWeightQ8, y, u, v) > p.tol;
+		const int32_t k = backgroundVerdict(at(col, rowIndex), config_.lumaWeightQ8, config_.markerLumaWeightQ8, y, u, v);
+		return k == kBackgroundDiffers ||
+		       (k == kBackgroundLumaAlone && (frame == nullptr || !besideDarker(*frame, col, rowIndex, y)));
 	}
+	// True when a pixel kMarkerEdgeStep away from (col, row) of frame (left, right, top or
+	// bottom, inside the image) has a luma below y - config().markerEdgeLuma: the test a
+	// pixel that differs in luma alone must fail to count as foreground. Reads four pixels.
+	[[nodiscard]] bool besideDarker(const ImageView &frame, int32_t col, int32_t rowIndex, int32_t y) const;
 
 private:
 	static constexpr uint8_t clamp8(int32_t x) {
@@ -211,6 +275,7 @@ private:
 	uint8_t *tol_ = nullptr;  // tolerance per pixel
 	uint8_t *uv_ = nullptr;   // mean U, V per pixel pair
 	uint8_t *acc_ = nullptr;  // accumulators (layout above), or none
+	const ClassTableQ *markerTable_ = nullptr;  // marker-coloured scene test, or none
 	int32_t chromaStride_ = 0;  // 2 * pairs per row
 	int32_t gainQ8_[3] = {256, 256, 256};
 	int32_t gainD_[3] = {0, 0, 0};  // gainQ8_ - 256

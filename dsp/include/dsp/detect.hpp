@@ -93,16 +93,11 @@ public:
 	// built from *table) or a null or short buffer. May be called again to reconfigure.
 	[[nodiscard]] bool init(const DetectConfig &config, uint8_t *mem, size_t bytes);
 
-	// The background model (initialised by init() when useBackground; otherwise
-	// an uninitialised model whose accumulate() returns false).
+	// The background model (initialised by init() when useBackground, with the class
+	// table as its marker colours; otherwise an uninitialised model whose accumulate()
+	// returns false).
 	[[nodiscard]] BackgroundModel &background() { return background_; }
 	[[nodiscard]] const BackgroundModel &background() const { return background_; }
-
-	// Once per learned background (after its finish()): tightens the tolerance where the
-	// scene has a marker's colour (one HSV conversion a pixel). detect() does it itself on
-	// the first frame after a re-learning; calling it right after finish() keeps that
-	// start-up work out of the frame loop. Allocates nothing.
-	void prepareBackground();
 
 	// Runs classify -> open/close -> label for every class into *out and returns
 	// the status bits (also stored in out->status):
@@ -129,7 +124,6 @@ public:
 
 private:
 	void markRimBackground(const ImageView &frame, DetectResult *out) const;
-	void tightenMarkerColoured();
 
 	DetectConfig config_{};
 	const ClassTableQ *table_ = nullptr;  // the copy inside the caller's memory
@@ -141,7 +135,6 @@ private:
 	RimPoint *rimPoints_ = nullptr;  // outline scratch, kRimMaxPoints
 	BackgroundModel background_{};
 	bool ready_ = false;
-	uint32_t tightGeneration_ = 0;  // background generation whose marker-coloured pixels are tightened
 };
 
 } // namespace mocapi::dsp

@@ -108,6 +108,9 @@ bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelForm
 	d.background.noiseGainQ4 = int32_t(std::lround(c.bgNoiseGain * 16));
 	d.background.trackGain = c.bgTrackGain;
 	d.background.markerThreshold = c.bgMarkerThreshold;
+	d.background.markerLumaWeightQ8 = int32_t(std::lround(c.bgMarkerLumaWeight * 256));
+	d.background.markerNoiseGainQ4 = int32_t(std::lround(c.bgMarkerNoiseGain * 16));
+	d.background.markerEdgeLuma = c.bgMarkerEdgeLuma;
 	d.openIterations = c.openIterations;
 	d.closeIterations = c.closeIterations;
 	d.minBlobArea = uint32_t(c.minAreaPx);

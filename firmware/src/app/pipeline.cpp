@@ -95,7 +95,6 @@ bool Pipeline::finishBackground(std::string *err)
 	for (int v = 0; v < 2; ++v) {
 		det_[v].background().detachLearning();
 		learnMem_[v] = std::vector<uint64_t>{};
-		det_[v].prepareBackground();  // once per learning, not in the first frame
 	}
 	return true;
 }

@@ -183,7 +183,7 @@ void ColourFinder::addFrame(int view, const dsp::ImageView &frame)
 			const dsp::Hsv p = dsp::hsvFromYuv(uint8_t(Y), uint8_t(U), uint8_t(V), range_);
 			frameHsv_[i] = pack(p);
 			const int32_t d = dsp::backgroundDistance(b, lw, Y, U, V);
-			const int32_t need = std::max<int32_t>(params_.fgMin, params_.fgFactor * b.tol);
+			const int32_t need = std::max<int32_t>(params_.fgMin, params_.fgFactor * (b.tol & dsp::kBackgroundTolMask));
 			mask_[i] = d > need ? dsp::classBits(seedTable_, p) : 0;
 		}
 	}

@@ -50,7 +50,10 @@ const std::vector<SectionDef> &schema()
 		      {"luma_weight", Kind::kReal, 0, 1, false},
 		      {"noise_gain", Kind::kReal, 0, 15, false},
 		      {"track_gain", Kind::kInt, 0, 1, false},
-		      {"marker_threshold", Kind::kInt, 0, 255, false},
+		      {"marker_threshold", Kind::kInt, 0, 127, false},
+		      {"marker_luma_weight", Kind::kReal, 0, 1, false},
+		      {"marker_noise_gain", Kind::kReal, 0, 15, false},
+		      {"marker_edge_luma", Kind::kInt, 0, 255, false},
 		      {"frames", Kind::kInt, 0, 255, false}},
 		     false},
 		    {"detect",
@@ -277,6 +280,12 @@ void apply(TakeConfig *c, const std::string &sec, const std::string &key, const 
 		c->bgTrackGain = t.i != 0;
 	else if (k == "background.marker_threshold")
 		c->bgMarkerThreshold = int(t.i);
+	else if (k == "background.marker_luma_weight")
+		c->bgMarkerLumaWeight = t.a;
+	else if (k == "background.marker_noise_gain")
+		c->bgMarkerNoiseGain = t.a;
+	else if (k == "background.marker_edge_luma")
+		c->bgMarkerEdgeLuma = int(t.i);
 	else if (k == "background.frames")
 		c->bgFrames = int(t.i);
 	else if (k == "detect.yuv_range")
