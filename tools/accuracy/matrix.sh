@@ -10,8 +10,8 @@
 # takes with backdrop regions in the markers' colours and generic HSV boxes; tools/synth/README.md)
 # into build/accuracy-hostile by default.
 # Seeds: the 13 takes below are the *report* set (seeds 1-16): the README's figures come from
-# them, and no constant is tuned on them. --tune replays the *tune* set instead: three other
-# set-ups with seeds 201-203, 120 frames by default (seconds per replay), into
+# them, and no constant is tuned on them. --tune replays the *tune* set instead: four other
+# set-ups with seeds 201-204, 120 frames by default (seconds per replay), into
 # build/accuracy[-hostile]-tune; tune on these only. --frames overrides the frame count
 # (a take already rendered is reused whatever its length: use a fresh OUT_DIR).
 # Needs mocapi and mocapi-synth built (cmake --build --preset host). Takes are kept in
@@ -61,6 +61,7 @@ if [ -n "$tune" ]; then
 		"t-punch8   002_05  coffee      8 1900 201 422     --exposure-drift 0.15 --bvh-start 40"
 		"t-cross24  cross   chelsea    24 1800 202 420jpeg"
 		"t-dance24  005_02  chelsea    24 1800 203 422     --exposure-drift 0.15 --bvh-start 80"
+		"t-dance8   005_02  chelsea     8 2000 204 422     --exposure-drift 0.15 --bvh-start 150"
 	)
 	frames=${frames:-120}
 fi

@@ -34,7 +34,7 @@ struct TakeConfig {
 	bool bgTrackGain = true;    // follow exposure and white balance gains per frame (background.hpp)
 	int bgMarkerThreshold = 20; // base tolerance where the empty scene has a marker's colour
 	double bgMarkerLumaWeight = 1.0; // weight of |dY| alone there
-	double bgMarkerNoiseGain = 1.0;  // tolerance added per unit of learning spread there
+	double bgMarkerNoiseGain = 2.0;  // tolerance added per unit of learning spread there
 	int bgMarkerEdgeLuma = 32;       // luma-alone pixels beside a pixel this much darker stay background
 	int bgFrames = 0;	    // 0 = every frame of *_bg.y4m (at most 255)
 	// [detect]
