@@ -71,9 +71,17 @@ public:
 		// the affine transform rounds, and round(a * dY - 127.5 / 256) = floor(a * dY).
 		const float a = float(dc.background.lumaWeightQ8) / 256.0f, b = -127.5f / 256.0f;
 		distM_ = (cv::Mat_<float>(2, 5) << a, 1, 0, 1, b, 0, 1, a, 1, b);
-		// Where the scene has a marker's colour, luma weighs markerLumaWeightQ8 (background.hpp).
+		// Where the scene has a marker's colour, luma alone also counts, weighed by
+		// markerLumaWeightQ8, unless a pixel 2 px away is darker by more than markerEdgeLuma
+		// (background.hpp): floor(am * dY) per pixel, and the minimum luma of the four pixels
+		// kMarkerEdgeStep away (erosion; outside the image counts as the maximum).
 		const float am = float(dc.background.markerLumaWeightQ8) / 256.0f;
-		distMarkerM_ = (cv::Mat_<float>(2, 5) << am, 1, 0, 1, b, 0, 1, am, 1, b);
+		distMarkerM_ = (cv::Mat_<float>(2, 5) << am, 0, 0, 0, b, 0, 0, am, 0, b);
+		const int e = dsp::kMarkerEdgeStep;
+		edgeKernel_ = cv::Mat::zeros(2 * e + 1, 2 * e + 1, CV_8U);
+		edgeKernel_.at<uint8_t>(0, e) = edgeKernel_.at<uint8_t>(2 * e, e) = 1;
+		edgeKernel_.at<uint8_t>(e, 0) = edgeKernel_.at<uint8_t>(e, 2 * e) = 1;
+		edgeLuma_ = dc.background.markerEdgeLuma;
 		count_ = t.count;
 		for (int c = 0; c < count_; ++c)
 			box_[c] = toCv(t.box[c]);
@@ -105,12 +113,19 @@ public:
 		cv::absdiff(frame, bgYuyv_, diff_);
 		diff_.convertTo(diff16_, CV_16U);
 		cv::transform(diff16_.reshape(4, h_), dist_, distM_);
+		cv::compare(dist_.reshape(1, h_), tol_, fg_, cv::CMP_GT);
 		if (hasMarker_) {
 			cv::transform(diff16_.reshape(4, h_), distMarker_, distMarkerM_);
-			cv::Mat d = dist_.reshape(1, h_);
-			distMarker_.reshape(1, h_).copyTo(d, marker_);
+			cv::compare(distMarker_.reshape(1, h_), tol_, lumaFg_, cv::CMP_GT);
+			cv::bitwise_and(lumaFg_, marker_, lumaFg_);
+			cv::extractChannel(frame, luma_, 0);
+			cv::erode(luma_, lumaMin_, edgeKernel_);
+			cv::subtract(luma_, lumaMin_, lumaStep_);  // saturates at 0
+			cv::compare(lumaStep_, cv::Scalar(edgeLuma_), edge_, cv::CMP_GT);
+			cv::bitwise_not(edge_, edge_);
+			cv::bitwise_and(lumaFg_, edge_, lumaFg_);
+			cv::bitwise_or(fg_, lumaFg_, fg_);
 		}
-		cv::compare(dist_.reshape(1, h_), tol_, fg_, cv::CMP_GT);
 		lap(1);
 		const cv::Mat k = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
 		for (int c = 0; c < count_; ++c) {
@@ -162,8 +177,10 @@ public:
 private:
 	int w_ = 0, h_ = 0, count_ = 0, open_ = 0, close_ = 0, minArea_ = 0;
 	CvBox box_[dsp::kMaxClasses]{};
-	cv::Mat bgYuyv_, tol_, distM_, marker_, distMarkerM_, distMarker_;
+	cv::Mat bgYuyv_, tol_, distM_, marker_, distMarkerM_, distMarker_, edgeKernel_;
+	cv::Mat lumaFg_, luma_, lumaMin_, lumaStep_, edge_;
 	bool hasMarker_ = false;  // any pixel of the scene in a marker's colour
+	int edgeLuma_ = 0;
 	cv::Mat bgr_, hsv_, diff_, diff16_, dist_, fg_, mask_, mask2_, labels_, stats_, cents_;
 };
 
