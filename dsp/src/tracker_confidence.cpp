@@ -130,7 +130,9 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 	}
 	int64_t e = int64_t{o.gapMmQ16} + ((((lat[0] + lat[1]) / 2) * stretchQ16) >> kQ16);
 	if (o.splitArm >= 0) {
-		e += radius;
+		// Each view's centre fitted to its own ball's arc at the depth's radius: the
+		// fragment's outline term.
+		e += radius / 4;
 	} else {
 		// A blob too large for this depth (whatever located it): a ghost pairing or a merge;
 		// the depth its size implies weighs in at half.

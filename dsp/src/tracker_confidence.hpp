@@ -22,7 +22,8 @@
 //    views' lines of sight to the point (a shallow angle stretches every lateral error along
 //    the depth); a fragment adds half its stretch of equally good depths and a quarter of
 //    the ball's radius (its depth rests on one view's outline); one ball of a split merged
-//    blob adds the ball's radius; a view whose blob is larger than a ball at the point would
+//    blob adds a quarter of the ball's radius too (each view's centre rests on the arc of its
+//    own rim, fitted at the radius its depth gives); a view whose blob is larger than a ball at the point would
 //    show (by more than 15 %) adds half the depth difference its size implies (a ghost
 //    pairing of two unrelated blobs, a backdrop patch, a merge);
 //  - single view on a bone sphere: the lateral error plus (kBoneSigmaMm + the parent's error)
