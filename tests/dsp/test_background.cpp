@@ -158,7 +158,11 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	std::mt19937 rng(7);
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
+	BackgroundConfig cfg;
+	cfg.threshold = 20;
+	cfg.lumaWeightQ8 = 64;  // 0.25
+	cfg.noiseGainQ4 = 32;   // 2.0
+	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
 	const uint8_t ys[4] = {100, 102, 101, 103};
 	const uint8_t us[4] = {120, 124, 122, 121};
 	for (int i = 0; i < 4; ++i) {
@@ -168,21 +172,21 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 		ASSERT_TRUE(m.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
 	}
 	ASSERT_TRUE(m.finish());
-	const BackgroundConfig cfg{};
 	const BackgroundPixel p = m.at(0, 0);
 	EXPECT_EQ(p.y, 102);  // (406 + 2) / 4
 	EXPECT_EQ(p.u, 122);  // (487 + 2) / 4
 	EXPECT_EQ(p.v, 200);
-	// spread = (64 * 3 >> 8) + 4 + 0 = 4; tol = 20 + ((16 * 4) >> 4) = 24 with the defaults
+	// spread = (64 * 3 >> 8) + 4 + 0 = 4; tol = 20 + ((32 * 4) >> 4) = 28
 	const int32_t tolQuiet = cfg.threshold + ((cfg.noiseGainQ4 * 4) >> 4);
 	EXPECT_EQ(p.tol, tolQuiet);
-	EXPECT_EQ(tolQuiet, 24);
+	EXPECT_EQ(tolQuiet, 28);
 	const BackgroundPixel q = m.at(4, 1);
 	EXPECT_EQ(q.y, 120);  // (40 + 200 + 40 + 200) / 4
-	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 44 = 64
+	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 2 * 44 = 108
 	EXPECT_EQ(q.tol, cfg.threshold + ((cfg.noiseGainQ4 * 44) >> 4));
-	EXPECT_EQ(q.tol, 64);
-	// The same luma step (Y 120 -> 240, distance 30 + 0) is background only at the noisy pixel.
+	EXPECT_EQ(q.tol, 108);
+	// The same luma step (distance 30 at the noisy pixel's mean 120, 34 at its quiet
+	// neighbour's 102) is background only at the noisy pixel.
 	EXPECT_FALSE(m.isForeground(4, 1, 240, 122, 200));
 	EXPECT_TRUE(m.isForeground(3, 1, 240, 122, 200));
 	// Distance > tol is the rule, exactly.

@@ -1434,6 +1434,10 @@ struct OneClassDetector {
 		cfg.height = h;
 		cfg.format = PixelFormat::kI420;
 		cfg.table = &table;
+		// One opening and one closing (the product opens none, DetectConfig): the radius bounds
+		// below are those of an opened disc, whose corner pixels the opening removed.
+		cfg.openIterations = 1;
+		cfg.closeIterations = 1;
 		cfg.minBlobArea = 8;
 		mem.assign(detectorBytes(cfg) + 8, 0);
 		EXPECT_TRUE(d.init(cfg, mem.data(), mem.size()));

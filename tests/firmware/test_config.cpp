@@ -1,6 +1,11 @@
 // mocapi.conf parsing: defaults, every kind of value, every error with file:line.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
 #include "app/dsp_config.hpp"
 #include "take/config.hpp"
 #include "tiny_take.hpp"
@@ -54,6 +59,106 @@ TEST(TakeConfig, MinimalFileGetsDocumentedDefaults)
 	EXPECT_EQ(t.boneLearnFrames, d.boneLearnFrames);
 	for (int i = 0; i < 3; ++i)
 		EXPECT_EQ(t.markerRadiusMmQ16[i], d.markerRadiusMmQ16[i]);
+}
+
+// take/README.md's tables, written out as explicit keys, give the configuration a file
+// without them gets: the documented defaults are the code's (which are dsp's own).
+TEST(TakeConfig, DocumentedDefaultsAreTheCodes)
+{
+	std::ifstream in(MOCAPI_SOURCE_DIR "/firmware/src/take/README.md");
+	ASSERT_TRUE(in) << "take/README.md not found";
+	std::map<std::string, std::string> sections;  // name -> "key = default" lines
+	std::vector<std::string> current;
+	const std::regex heading(R"(^#+ (.*))"), name(R"(`\[([a-z.]+)\]`)");
+	const std::regex row(R"(^\| `([a-z_]+)` \| (?:(?:yes|no) \| )?([^|]*?) ?\|)");
+	int keys = 0;
+	for (std::string line; std::getline(in, line);) {
+		std::smatch m;
+		if (std::regex_search(line, m, heading)) {
+			current.clear();
+			const std::string h = m[1];
+			for (std::sregex_iterator i(h.begin(), h.end(), name), e; i != e; ++i)
+				if ((*i)[1] != "body")  // required keys only, no defaults column
+					current.push_back((*i)[1]);
+			continue;
+		}
+		if (current.empty() || !std::regex_search(line, m, row) || m[2].str().empty())
+			continue;
+		// One default for all the heading's sections, or one each ("20 / 20 / 35").
+		std::vector<std::string> values;
+		std::stringstream parts(m[2].str());
+		for (std::string v; std::getline(parts, v, '/');)
+			values.push_back(v);
+		for (size_t k = 0; k < current.size(); ++k)
+			sections[current[k]] += m[1].str() + " = " + values[values.size() == 1 ? 0 : k] + "\n";
+		++keys;
+	}
+	EXPECT_GE(keys, 26) << "take/README.md's key tables were not found";
+
+	// The minimal file with every documented default inserted into (or added as) its section.
+	std::string text = kMinimal;
+	for (const auto &[sec, lines] : sections) {
+		const std::string header = "[" + sec + "]\n";
+		const size_t at = text.find(header);
+		if (at == std::string::npos)
+			text += header + lines;
+		else
+			text.insert(at + header.size(), lines);
+	}
+	fw::TakeConfig doc, code;
+	std::string err;
+	ASSERT_TRUE(fw::parseTakeConfig(text, "documented.conf", &doc, &err)) << err << "\n" << text;
+	ASSERT_TRUE(fw::parseTakeConfig(kMinimal, "minimal.conf", &code, &err)) << err;
+	for (int m = 0; m < 3; ++m)
+		EXPECT_EQ(doc.marker[m].radiusMm, code.marker[m].radiusMm) << m;
+	EXPECT_EQ(doc.bgThreshold, code.bgThreshold);
+	EXPECT_EQ(doc.bgLumaWeight, code.bgLumaWeight);
+	EXPECT_EQ(doc.bgNoiseGain, code.bgNoiseGain);
+	EXPECT_EQ(doc.bgTrackGain, code.bgTrackGain);
+	EXPECT_EQ(doc.bgMarkerThreshold, code.bgMarkerThreshold);
+	EXPECT_EQ(doc.bgFrames, code.bgFrames);
+	EXPECT_EQ(doc.fullRange, code.fullRange);
+	EXPECT_EQ(doc.openIterations, code.openIterations);
+	EXPECT_EQ(doc.closeIterations, code.closeIterations);
+	EXPECT_EQ(doc.minAreaPx, code.minAreaPx);
+	EXPECT_EQ(doc.oneEuro, code.oneEuro);
+	// Real-valued keys: the same fixed-point configuration (the documented 0.15 and the
+	// code's 9830 / 2^16 are one q16 value).
+	const dsp::TrackerConfig a = fw::makeTrackerConfig(doc), b = fw::makeTrackerConfig(code);
+	EXPECT_EQ(a.maxRayGapMmQ16, b.maxRayGapMmQ16);
+	EXPECT_EQ(a.maxReprojPxQ16, b.maxReprojPxQ16);
+	EXPECT_EQ(a.predictUs, b.predictUs);
+	EXPECT_EQ(a.dampUs, b.dampUs);
+	EXPECT_EQ(a.predGateMmQ16, b.predGateMmQ16);
+	EXPECT_EQ(a.boneLearnFrames, b.boneLearnFrames);
+	EXPECT_EQ(a.boneTolRatioQ16, b.boneTolRatioQ16);
+	EXPECT_EQ(a.boneTolMinMmQ16, b.boneTolMinMmQ16);
+	EXPECT_EQ(a.midlineXMmQ16, b.midlineXMmQ16);
+	EXPECT_EQ(a.volumeMinMmQ16.x, b.volumeMinMmQ16.x);
+	EXPECT_EQ(a.volumeMinMmQ16.y, b.volumeMinMmQ16.y);
+	EXPECT_EQ(a.volumeMinMmQ16.z, b.volumeMinMmQ16.z);
+	EXPECT_EQ(a.volumeMaxMmQ16.x, b.volumeMaxMmQ16.x);
+	EXPECT_EQ(a.volumeMaxMmQ16.y, b.volumeMaxMmQ16.y);
+	EXPECT_EQ(a.volumeMaxMmQ16.z, b.volumeMaxMmQ16.z);
+	EXPECT_EQ(a.oneEuro.minCutoffHzQ16, b.oneEuro.minCutoffHzQ16);
+	EXPECT_EQ(a.oneEuro.betaQ16, b.oneEuro.betaQ16);
+	EXPECT_EQ(a.oneEuro.dCutoffHzQ16, b.oneEuro.dCutoffHzQ16);
+	dsp::ClassTableQ ta, tb;
+	dsp::DetectConfig da, db;
+	ASSERT_TRUE(fw::makeDetectConfig(doc, 64, 48, dsp::PixelFormat::kI422, &ta, &da, &err)) << err;
+	ASSERT_TRUE(fw::makeDetectConfig(code, 64, 48, dsp::PixelFormat::kI422, &tb, &db, &err)) << err;
+	EXPECT_EQ(da.background.threshold, db.background.threshold);
+	EXPECT_EQ(da.background.lumaWeightQ8, db.background.lumaWeightQ8);
+	EXPECT_EQ(da.background.noiseGainQ4, db.background.noiseGainQ4);
+	// And the code's are the dsp configurations' own.
+	const dsp::DetectConfig dspDefault;
+	EXPECT_EQ(db.background.noiseGainQ4, dspDefault.background.noiseGainQ4);
+	EXPECT_EQ(db.background.threshold, dspDefault.background.threshold);
+	EXPECT_EQ(db.background.lumaWeightQ8, dspDefault.background.lumaWeightQ8);
+	EXPECT_EQ(db.background.markerThreshold, dspDefault.background.markerThreshold);
+	EXPECT_EQ(db.openIterations, dspDefault.openIterations);
+	EXPECT_EQ(db.closeIterations, dspDefault.closeIterations);
+	EXPECT_EQ(db.minBlobArea, dspDefault.minBlobArea);
 }
 
 TEST(TakeConfig, EveryKeyIsApplied)

@@ -60,9 +60,9 @@ inline constexpr int32_t kMaxBackgroundFrames = 255;  // 255 * 255 fits the uint
 struct BackgroundConfig {
 	int32_t lumaWeightQ8 = 64;  // weight of |dY|, q0_8 (64 = 0.25); 0..256
 	int32_t threshold = 20;     // base tolerance, distance units; 0..255
-	// Tolerance per unit of learning spread, q4_4 (16 = 1.0); 0..255. The spread is a
+	// Tolerance per unit of learning spread, q4_4 (32 = 2.0); 0..255. The spread is a
 	// range (max - min over the frames), already about 4 sigma of the sensor noise.
-	int32_t noiseGainQ4 = 16;
+	int32_t noiseGainQ4 = 32;
 	// Follow the camera's exposure and white balance gains per frame (compensate()).
 	bool trackGain = true;
 	// Base tolerance where the stored scene itself has a marker's colour (Detector applies

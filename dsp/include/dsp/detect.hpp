@@ -52,9 +52,12 @@ struct DetectConfig {
 	// supplied by the caller only while it learns (false: background().attachLearning(),
 	// then detachLearning() after finish(), so tracking keeps 3 bytes a pixel; background.hpp).
 	bool backgroundLearnInside = true;
-	int32_t openIterations = 1;      // 0..kMaxMorphIterations
-	int32_t closeIterations = 1;     // 0..kMaxMorphIterations
-	uint32_t minBlobArea = 4;        // pixels; smaller components are specks, ignored
+	// Morphology, 0..kMaxMorphIterations each. No opening by default: it erases the thin
+	// ring a forearm pointing at a camera leaves of an elbow ball; specks fall to
+	// minBlobArea and the background model instead.
+	int32_t openIterations = 0;
+	int32_t closeIterations = 1;
+	uint32_t minBlobArea = kMinBlobArea;  // pixels; smaller components are specks, ignored
 	int32_t maxLabels = 4096;        // provisional labels per class plane (label.hpp)
 	int32_t maxRuns = 65536;         // runs per class plane, a work bound (label.hpp)
 };

@@ -81,12 +81,15 @@ enum DetectStatusBits : uint32_t {
 	kDetectNoBackground = 1u << 3,   // background requested but not learned yet
 };
 
+// The product's speck bound (DetectConfig::minBlobArea, mocapi.conf [detect] min_area).
+inline constexpr uint32_t kMinBlobArea = 12;
+
 struct LabelConfig {
 	int32_t width = 0;
 	int32_t height = 0;
 	int32_t maxLabels = 4096;
 	int32_t maxRuns = 65536;
-	uint32_t minArea = 4;  // components smaller than this are specks, ignored
+	uint32_t minArea = kMinBlobArea;  // components smaller than this are specks, ignored
 };
 
 [[nodiscard]] constexpr size_t labellerBytes(const LabelConfig &c)
