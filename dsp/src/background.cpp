@@ -75,17 +75,19 @@ inline SampleRow sampleRow(const ImageView &s, int32_t r) {
 
 } // namespace
 
-bool BackgroundModel::init(uint8_t *mem, size_t bytes, int32_t width, int32_t height,
-			   const BackgroundConfig &config) {
+Status BackgroundModel::init(const BackgroundConfig &config, int32_t width, int32_t height, uint8_t *mem,
+			     size_t bytes) {
 	*this = BackgroundModel{};
-	if (mem == nullptr || width <= 0 || height <= 0 || (reinterpret_cast<uintptr_t>(mem) & 7u) != 0)
-		return false;
+	if (width <= 0 || height <= 0)
+		return Status::error(kErrConfig);
+	if (mem == nullptr || (reinterpret_cast<uintptr_t>(mem) & 7u) != 0)
+		return Status::error(kErrMemory);
 	if (bytes < backgroundModelBytes(width, height))
-		return false;
+		return Status::error(kErrMemory);
 	if (config.lumaWeightQ8 < 0 || config.lumaWeightQ8 > 256 || config.threshold < 0 ||
 	    config.threshold > 255 || config.noiseGainQ4 < 0 || config.noiseGainQ4 > 255 ||
 	    config.markerThreshold < 0 || config.markerThreshold > 255)
-		return false;
+		return Status::error(kErrConfig);
 	const size_t n = size_t(width) * size_t(height);
 	y_ = mem;
 	tol_ = mem + n;
@@ -97,7 +99,7 @@ bool BackgroundModel::init(uint8_t *mem, size_t bytes, int32_t width, int32_t he
 	if (bytes >= backgroundBytes(width, height))
 		acc_ = mem + backgroundModelBytes(width, height);
 	reset();
-	return true;
+	return kStatusOk;
 }
 
 void BackgroundModel::clearAccumulators() {
@@ -122,21 +124,24 @@ void BackgroundModel::reset() {
 	clearAccumulators();
 }
 
-bool BackgroundModel::attachLearning(uint8_t *mem, size_t bytes) {
-	if (y_ == nullptr || mem == nullptr || (reinterpret_cast<uintptr_t>(mem) & 7u) != 0 ||
+Status BackgroundModel::attachLearning(uint8_t *mem, size_t bytes) {
+	if (y_ == nullptr)
+		return Status::error(kErrInput);
+	if (mem == nullptr || (reinterpret_cast<uintptr_t>(mem) & 7u) != 0 ||
 	    bytes < backgroundLearnBytes(width_, height_))
-		return false;
+		return Status::error(kErrMemory);
 	acc_ = mem;
 	clearAccumulators();
-	return true;
+	return kStatusOk;
 }
 
 // Scaling and overflow: at most kMaxBackgroundFrames (255) samples of <= 255 per
 // uint16 sum: 65025 < 65536.
-bool BackgroundModel::accumulate(const ImageView &frame) {
-	if (acc_ == nullptr || frame.width != width_ || frame.height != height_ ||
-	    frames_ >= kMaxBackgroundFrames)
-		return false;
+Status BackgroundModel::accumulate(const ImageView &frame) {
+	if (acc_ == nullptr || frame.width != width_ || frame.height != height_)
+		return Status::error(kErrInput);
+	if (frames_ >= kMaxBackgroundFrames)
+		return Status::error(kErrFull);
 	const size_t n = size_t(width_) * size_t(height_);
 	const int32_t pairs = chromaStride_ / 2;
 	// Learning runs a handful of times per session: the obvious per-pixel sampler is fine.
@@ -154,14 +159,14 @@ bool BackgroundModel::accumulate(const ImageView &frame) {
 		}
 	}
 	++frames_;
-	return true;
+	return kStatusOk;
 }
 
 // Scaling and overflow: mean = (sum + n/2) / n <= 255. spread uses the distance
 // measure, <= 255 * 3; noiseGainQ4 * spread <= 255 * 765 < 2^18; tol saturates at 255.
-bool BackgroundModel::finish() {
+Status BackgroundModel::finish() {
 	if (acc_ == nullptr || frames_ == 0)
-		return false;
+		return Status::error(kErrInput);
 	const size_t n = size_t(width_) * size_t(height_);
 	const int32_t pairs = chromaStride_ / 2;
 	const uint32_t f = static_cast<uint32_t>(frames_);
@@ -190,7 +195,7 @@ bool BackgroundModel::finish() {
 	unitGains_ = true;
 	++generation_;
 	ready_ = true;
-	return true;
+	return kStatusOk;
 }
 
 // Scaling and overflow: ratios (value << 8) / stored with |value| < 2^10 and stored >= 32

@@ -220,23 +220,22 @@ void classifyRowsF(const ImageView &src, const BackgroundModel *bg, const ClassT
 
 } // namespace
 
-ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count, YuvRange range,
-				ClassTableQ *out) {
+Status makeClassTable(const ColourBoxDeg *boxes, int32_t count, YuvRange range, ClassTableQ *out) {
 	if (out == nullptr)
-		return ClassTableStatus::kBadCount;
+		return Status::error(kErrMemory);
 	*out = ClassTableQ{};
 	out->range = range;
 	if (count < 0 || count > kClassTableCapacity || (count > 0 && boxes == nullptr))
-		return ClassTableStatus::kBadCount;
+		return Status::error(kErrClassCount);
 	HsvBoxQ q[kClassTableCapacity];
 	for (int32_t c = 0; c < count; ++c) {
 		const ColourBoxDeg &b = boxes[c];
 		if (b.hueLoDeg < 0 || b.hueLoDeg > 360 || b.hueHiDeg < 0 || b.hueHiDeg > 360)
-			return ClassTableStatus::kBadHue;
+			return Status::error(kErrHue);
 		if (!pctOk(b.satLoPct, b.satHiPct))
-			return ClassTableStatus::kBadSat;
+			return Status::error(kErrSaturation);
 		if (!pctOk(b.valLoPct, b.valHiPct))
-			return ClassTableStatus::kBadVal;
+			return Status::error(kErrValue);
 		int32_t lo = hueFromDeg(b.hueLoDeg);
 		int32_t hi = hueFromDeg(b.hueHiDeg);
 		lo = lo >= kHueSteps ? lo - kHueSteps : lo;  // 360 starts at red
@@ -260,13 +259,13 @@ ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count, YuvRan
 			out->valMask[s] = static_cast<uint8_t>(out->valMask[s] | bit);
 	}
 	out->count = count;
-	return ClassTableStatus::kOk;
+	return kStatusOk;
 }
 
 // Scaling and overflow: as hsvFromYuv; the OR of class bits fits uint8_t.
-bool buildChromaReject(ClassTableQ *t) {
+Status buildChromaReject(ClassTableQ *t) {
 	if (t == nullptr)
-		return false;
+		return Status::error(kErrMemory);
 	for (uint32_t k = 0; k < 65536; ++k) {
 		const uint8_t u = static_cast<uint8_t>(k >> 8);
 		const uint8_t v = static_cast<uint8_t>(k & 255);
@@ -280,7 +279,7 @@ bool buildChromaReject(ClassTableQ *t) {
 			t->rejectUv[k >> 6] &= ~bit;
 	}
 	t->hasChromaReject = true;
-	return true;
+	return kStatusOk;
 }
 
 Yuv8 sampleYuv(const ImageView &s, int32_t col, int32_t row) {

@@ -154,9 +154,9 @@ void classifyRowsFastF(const ImageView &src, const BackgroundModel *bg, const Cl
 
 } // namespace
 
-bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
+Status buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 	if (map == nullptr)
-		return false;
+		return Status::error(kErrMemory);
 	map->count = t.count;
 	map->range = t.range;
 	for (int32_t c = 0; c < kClassTableCapacity; ++c)
@@ -250,7 +250,7 @@ bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 			map->freeSpan[q][j] = static_cast<uint8_t>(isU ? map->freeUHi - map->freeULo
 								 : isV ? map->freeVHi - map->freeVLo : 255);
 		}
-	return true;
+	return kStatusOk;
 }
 
 bool simdLevelBuilt(SimdLevel level) {

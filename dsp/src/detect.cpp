@@ -78,16 +78,18 @@ size_t detectorBytes(const DetectConfig &config)
 	return 8 + table + planes + lab + kRimScratchBytes + map + bg;
 }
 
-bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
+Status Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 {
 	ready_ = false;
 	tightGeneration_ = 0;
 	background_ = BackgroundModel{};
 	const size_t need = detectorBytes(config);
-	if (need == 0 || mem == nullptr || bytes < need)
-		return false;
+	if (need == 0)
+		return Status::error(kErrConfig);
+	if (mem == nullptr || bytes < need)
+		return Status::error(kErrMemory);
 	if (config.chromaMap != nullptr && !chromaMapMatches(*config.table, *config.chromaMap))
-		return false;
+		return Status::error(kErrConfig);
 	config_ = config;
 	numClasses_ = config.table->count;
 
@@ -116,8 +118,8 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 
 	const LabelConfig lc = labelConfig(config);
 	const size_t lab = alignUp8(labellerBytes(lc));
-	if (!labeller_.init(lc, reinterpret_cast<uint8_t *>(p), lab))
-		return false;
+	if (const Status s = labeller_.init(lc, reinterpret_cast<uint8_t *>(p), lab); !s.ok())
+		return s;
 	p += lab;
 	rimPoints_ = reinterpret_cast<RimPoint *>(p);
 	p += kRimScratchBytes;
@@ -125,8 +127,8 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 		map_ = config.chromaMap;
 	} else {
 		ChromaClassMap *own = reinterpret_cast<ChromaClassMap *>(p);
-		if (!buildChromaClassMap(*table_, own))
-			return false;
+		if (const Status s = buildChromaClassMap(*table_, own); !s.ok())
+			return s;
 		map_ = own;
 		config_.chromaMap = own;
 		p += alignUp8(sizeof(ChromaClassMap));
@@ -137,22 +139,23 @@ bool Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 		const size_t bgBytes = config.backgroundLearnInside
 					       ? backgroundBytes(config.width, config.height)
 					       : backgroundModelBytes(config.width, config.height);
-		if (!background_.init(bgMem, bgBytes, config.width, config.height, config.background))
-			return false;
+		if (const Status s = background_.init(config.background, config.width, config.height, bgMem, bgBytes);
+		    !s.ok())
+			return s;
 	}
 	ready_ = true;
-	return true;
+	return kStatusOk;
 }
 
-uint32_t Detector::classifyStage(const ImageView &frame)
+Status Detector::classifyStage(const ImageView &frame)
 {
 	const BackgroundModel *bg = nullptr;
-	uint32_t status = kDetectOk;
+	Status status;
 	if (config_.useBackground) {
 		if (background_.ready())
 			bg = &background_;
 		else
-			status |= kDetectNoBackground;
+			status.warnings |= kWarnNoBackground;
 	}
 	if (numClasses_ > 0)
 		classifyRowsFast(frame, bg, *table_, *map_, planes_, 0, frame.height, config_.simd);
@@ -164,9 +167,9 @@ void Detector::morphologyStage(int32_t c)
 	openClose(planes_[c], scratch_, config_.openIterations, config_.closeIterations);
 }
 
-uint32_t Detector::labelStage(int32_t c, ClassBlobs *out)
+Status Detector::labelStage(int32_t c, ClassBlobs *out)
 {
-	const uint32_t status = labeller_.label(planes_[c], out);
+	const Status status = labeller_.label(planes_[c], out);
 	// Rims, except for blobs whose box another component's box overlaps (the outline scan of
 	// the box could not tell their pixels apart).
 	for (int b = 0; b < out->count; ++b) {
@@ -181,21 +184,21 @@ uint32_t Detector::labelStage(int32_t c, ClassBlobs *out)
 	return status;
 }
 
-uint32_t Detector::detect(const ImageView &frame, DetectResult *out)
+Status Detector::detect(const ImageView &frame, DetectResult *out)
 {
 	*out = DetectResult{};
 	const int32_t np = planesOf(frame.format);
 	if (!ready_ || frame.width != config_.width || frame.height != config_.height ||
 	    frame.format != config_.format || frame.plane0 == nullptr ||
 	    (np >= 2 && frame.plane1 == nullptr) || (np >= 3 && frame.plane2 == nullptr)) {
-		out->status = kDetectBadInput;
+		out->status = Status::error(kErrInput);
 		return out->status;
 	}
 	if (background_.ready()) {
 		prepareBackground();
 		(void)background_.compensate(frame);
 	}
-	uint32_t status = classifyStage(frame);
+	Status status = classifyStage(frame);
 	for (int32_t c = 0; c < numClasses_; c++) {
 		morphologyStage(c);
 		status |= labelStage(c, &out->cls[c]);

@@ -65,13 +65,14 @@ Blob toBlob(const LabelStats &s)
 
 } // namespace
 
-bool Labeller::init(const LabelConfig &config, uint8_t *mem, size_t bytes)
+Status Labeller::init(const LabelConfig &config, uint8_t *mem, size_t bytes)
 {
 	ready_ = false;
 	if (config.width <= 0 || config.height <= 0 || config.width > kMaxSide ||
-	    config.height > kMaxSide || config.maxLabels < 1 || config.maxRuns < 1 ||
-	    mem == nullptr || bytes < labellerBytes(config))
-		return false;
+	    config.height > kMaxSide || config.maxLabels < 1 || config.maxRuns < 1)
+		return Status::error(kErrConfig);
+	if (mem == nullptr || bytes < labellerBytes(config))
+		return Status::error(kErrMemory);
 	config_ = config;
 	// Align to 8 for the 64-bit moments; the formula reserves 8 bytes of slack.
 	uintptr_t p = reinterpret_cast<uintptr_t>(mem);
@@ -85,7 +86,7 @@ bool Labeller::init(const LabelConfig &config, uint8_t *mem, size_t bytes)
 	runsB_ = runsA_ + runsPerRow;
 	static_assert(sizeof(LabelStats) == 32 && sizeof(Run) == 12, "labellerBytes formula");
 	ready_ = true;
-	return true;
+	return kStatusOk;
 }
 
 uint32_t Labeller::find(uint32_t a)
@@ -110,14 +111,14 @@ void Labeller::unite(uint32_t a, uint32_t b)
 		parent_[a] = b;
 }
 
-uint32_t Labeller::label(const BitPlane &plane, ClassBlobs *out)
+Status Labeller::label(const BitPlane &plane, ClassBlobs *out)
 {
 	*out = ClassBlobs{};
 	numLabels_ = 0;
 	if (!ready_ || plane.width != config_.width || plane.height != config_.height)
-		return kDetectBadInput;
+		return Status::error(kErrInput);
 
-	uint32_t status = kDetectOk;
+	Status status;
 	const int32_t w = plane.width;
 	const int32_t nWords = wordsPerRow(w);
 	const uint32_t maxLabels = uint32_t(config_.maxLabels);
@@ -152,7 +153,7 @@ uint32_t Labeller::label(const BitPlane &plane, ClassBlobs *out)
 			}
 			if (r.label == kNoLabel) {
 				if (numLabels == maxLabels) {
-					status |= kDetectLabelOverflow;
+					status.warnings |= kWarnLabelOverflow;
 					return;  // dropped: counted nowhere
 				}
 				r.label = numLabels++;
@@ -217,7 +218,7 @@ uint32_t Labeller::label(const BitPlane &plane, ClassBlobs *out)
 		if (runsLeft < 0) {
 			// Work bound: this row's runs are kept (storage is per row, always
 			// sufficient), the rows below are ignored.
-			status |= kDetectRunOverflow;
+			status.warnings |= kWarnRunOverflow;
 			break;
 		}
 		Run *t = prev;

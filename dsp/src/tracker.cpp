@@ -14,8 +14,11 @@
 
 namespace mocapi::dsp {
 
-void Tracker::init(const CameraQ &left, const CameraQ &right, const TrackerConfig &config)
+Status Tracker::init(const TrackerConfig &config, const CameraQ &left, const CameraQ &right)
 {
+	ready_ = false;
+	if (left.width < 1 || left.height < 1 || right.width < 1 || right.height < 1)
+		return Status::error(kErrConfig);
 	cam_[0] = left;
 	cam_[1] = right;
 	cfg_ = config;
@@ -25,6 +28,8 @@ void Tracker::init(const CameraQ &left, const CameraQ &right, const TrackerConfi
 		cfg_.boneLearnFrames = kBoneSamplesMax;
 	cfg_.leftSign = cfg_.leftSign < 0 ? int8_t{-1} : int8_t{1};
 	reset();
+	ready_ = true;
+	return kStatusOk;
 }
 
 void Tracker::reset()
@@ -35,8 +40,13 @@ void Tracker::reset()
 	debug_ = TrackerDebug{};
 }
 
-void Tracker::update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out)
+Status Tracker::update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out)
 {
+	if (!ready_) {
+		*out = PoseFrame{};
+		out->tUs = tUs;
+		return Status::error(kErrInput);
+	}
 	nowUs_ = tUs;
 	trk::predict(cfg_, tUs, &tracks_, &pred_);
 	trk::prepareView(cam_[0], cfg_, 0, left, &views_, &debug_);
@@ -57,6 +67,7 @@ void Tracker::update(const DetectResult &left, const DetectResult &right, uint64
 	trk::updateTracks(best_, pred_, tUs, &tracks_, out);
 	trk::estimateErrors(ball, obs_, best_, tracks_, tUs, out);
 	trk::armJointsFromMarkers(cfg_, body_, out);
+	return left.status.ok() && right.status.ok() ? kStatusOk : Status::warning(kWarnViewIgnored);
 }
 
 static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");

@@ -10,7 +10,8 @@ void prepareView(const CameraQ &cam, const TrackerConfig &cfg, int v, const Dete
 {
 	for (int c = 0; c < kNumColours; ++c) {
 		for (int b = 0; b < kBlobsPerClass; ++b) {
-			const bool present = det.status == kDetectOk && c < det.numClasses &&
+			// A view with an error has no usable blobs; warnings leave its blobs usable.
+			const bool present = det.status.ok() && c < det.numClasses &&
 					     b < det.cls[c].count && det.cls[c].blob[b].area > 0;
 			out->blob[v][c][b] = present ? &det.cls[c].blob[b] : nullptr;
 			out->shapeBits[v][c][b] = 0;

@@ -295,7 +295,7 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 		{40, 65, 45, 100, 30, 100},
 	};
 	ClassTableQ table;
-	ASSERT_EQ(makeClassTable(boxes, 3, YuvRange::kLimited, &table), ClassTableStatus::kOk);
+	ASSERT_TRUE(makeClassTable(boxes, 3, YuvRange::kLimited, &table).ok());
 	DetectConfig cfg;
 	cfg.width = w;
 	cfg.height = h;
@@ -310,11 +310,11 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 	// Start-up (init, learning the background) is allocation-free too.
 	Detector det;
 	begin();
-	const bool initOk = det.init(cfg, mem.data(), mem.size());
+	const bool initOk = det.init(cfg, mem.data(), mem.size()).ok();
 	bool learnOk = true;
 	for (const I420Frame &e : empties)
-		learnOk = det.background().accumulate(e.view()) && learnOk;
-	learnOk = det.background().finish() && learnOk;
+		learnOk = det.background().accumulate(e.view()).ok() && learnOk;
+	learnOk = det.background().finish().ok() && learnOk;
 	EXPECT_EQ(end(), 0u) << "allocation calls during init and background learning";
 	ASSERT_TRUE(initOk);
 	ASSERT_TRUE(learnOk);
@@ -326,7 +326,7 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 	for (int warm = 0; warm < 5; warm++)
 		(void)det.detect(frames[size_t(warm) % frames.size()].view(), &r);
 
-	uint32_t statusOr = 0;
+	Status statusOr;
 	uint32_t blobs = 0;
 	begin();
 	for (int i = 0; i < 300; i++) {
@@ -336,7 +336,7 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 	}
 	const uint64_t calls = end();
 	EXPECT_EQ(calls, 0u) << "allocation calls during 300 detect() frames";
-	EXPECT_EQ(statusOr, uint32_t(kDetectOk));
+	EXPECT_EQ(statusOr, kStatusOk);
 	// The frames really carried markers through the whole chain.
 	EXPECT_GE(blobs, 300u * 3u);
 }
@@ -383,7 +383,7 @@ TEST(AllocGuard, PipelineProcessMakesNoAllocationOver80Frames)
 	for (size_t k = 0; k < n; k++, t += 16667)
 		(void)p.process(views[0][k], views[1][k], t, &pose);
 
-	uint32_t statusOr = 0;
+	Status statusOr;
 	int seen = 0;
 	begin();
 	for (int i = 0; i < 80; i++, t += 16667) {
@@ -394,7 +394,7 @@ TEST(AllocGuard, PipelineProcessMakesNoAllocationOver80Frames)
 	}
 	const uint64_t calls = end();
 	EXPECT_EQ(calls, 0u) << "allocation calls during 80 Pipeline::process frames";
-	EXPECT_EQ(statusOr & kDetectBadInput, 0u);
+	EXPECT_TRUE(statusOr.ok());
 	// The frames really went through detection and tracking to markers.
 	EXPECT_GE(seen, 80 * 3);
 

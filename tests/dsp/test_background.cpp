@@ -50,8 +50,8 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 			const int32_t h = 4;
 			Mem both(backgroundBytes(w, h)), model(backgroundModelBytes(w, h)), learn(backgroundLearnBytes(w, h));
 			BackgroundModel a, b;
-			ASSERT_TRUE(a.init(both.data(), both.size(), w, h));
-			ASSERT_TRUE(b.init(model.data(), model.size(), w, h));
+			ASSERT_TRUE(a.init(BackgroundConfig{}, w, h, both.data(), both.size()).ok());
+			ASSERT_TRUE(b.init(BackgroundConfig{}, w, h, model.data(), model.size()).ok());
 			EXPECT_TRUE(a.canLearn());
 			EXPECT_FALSE(b.canLearn());
 			std::vector<Frame> frames;
@@ -63,17 +63,17 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 						x = uint8_t(rng());
 				frames.push_back(pack(l, f, 2, rng));
 			}
-			EXPECT_FALSE(b.accumulate(frames[0].view));  // no accumulators yet
-			EXPECT_FALSE(b.attachLearning(learn.data(), learn.size() - 1));
-			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()));
+			EXPECT_FALSE(b.accumulate(frames[0].view).ok());  // no accumulators yet
+			EXPECT_FALSE(b.attachLearning(learn.data(), learn.size() - 1).ok());
+			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()).ok());
 			for (const Frame &fr : frames) {
-				ASSERT_TRUE(a.accumulate(fr.view));
-				ASSERT_TRUE(b.accumulate(fr.view));
+				ASSERT_TRUE(a.accumulate(fr.view).ok());
+				ASSERT_TRUE(b.accumulate(fr.view).ok());
 			}
-			ASSERT_TRUE(a.finish());
-			ASSERT_TRUE(b.finish());
+			ASSERT_TRUE(a.finish().ok());
+			ASSERT_TRUE(b.finish().ok());
 			b.detachLearning();
-			EXPECT_FALSE(b.accumulate(frames[0].view));
+			EXPECT_FALSE(b.accumulate(frames[0].view).ok());
 			int bad = 0;
 			for (int32_t r = 0; r < h; ++r)
 				for (int32_t c = 0; c < w; ++c) {
@@ -86,10 +86,10 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 			EXPECT_EQ(bad, 0) << int(f) << " w " << w;
 			// A new learning through attachLearning() starts from no frames and keeps the
 			// finished model in use until finish().
-			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()));
+			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()).ok());
 			EXPECT_EQ(b.frames(), 0);
 			EXPECT_TRUE(b.ready());
-			EXPECT_FALSE(b.finish());
+			EXPECT_FALSE(b.finish().ok());
 		}
 	}
 }
@@ -97,22 +97,22 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 TEST(Background, InitRejectsBadMemoryAndConfig) {
 	Mem mem(backgroundBytes(8, 4) + 8);
 	BackgroundModel m;
-	EXPECT_FALSE(m.init(nullptr, mem.size(), 8, 4));
-	EXPECT_FALSE(m.init(mem.data(), backgroundModelBytes(8, 4) - 1, 8, 4));
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, nullptr, mem.size()).ok());
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, mem.data(), backgroundModelBytes(8, 4) - 1).ok());
 	// Room for the model but not its accumulators: a model that learns only once given them.
-	EXPECT_TRUE(m.init(mem.data(), backgroundBytes(8, 4) - 1, 8, 4));
+	EXPECT_TRUE(m.init(BackgroundConfig{}, 8, 4, mem.data(), backgroundBytes(8, 4) - 1).ok());
 	EXPECT_FALSE(m.canLearn());
-	EXPECT_FALSE(m.init(mem.data() + 1, mem.size() - 8, 8, 4));  // misaligned
-	EXPECT_FALSE(m.init(mem.data(), mem.size(), 0, 4));
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, mem.data() + 1, mem.size() - 8).ok());  // misaligned
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 0, 4, mem.data(), mem.size()).ok());
 	BackgroundConfig bad;
 	bad.lumaWeightQ8 = 300;
-	EXPECT_FALSE(m.init(mem.data(), mem.size(), 8, 4, bad));
+	EXPECT_FALSE(m.init(bad, 8, 4, mem.data(), mem.size()).ok());
 	bad = BackgroundConfig{};
 	bad.threshold = -1;
-	EXPECT_FALSE(m.init(mem.data(), mem.size(), 8, 4, bad));
-	EXPECT_TRUE(m.init(mem.data(), mem.size(), 8, 4));
+	EXPECT_FALSE(m.init(bad, 8, 4, mem.data(), mem.size()).ok());
+	EXPECT_TRUE(m.init(BackgroundConfig{}, 8, 4, mem.data(), mem.size()).ok());
 	EXPECT_FALSE(m.ready());
-	EXPECT_FALSE(m.finish());  // no frames yet
+	EXPECT_FALSE(m.finish().ok());  // no frames yet
 	// Not ready: nothing is background.
 	EXPECT_TRUE(m.isForeground(0, 0, 0, 128, 128));
 }
@@ -132,9 +132,9 @@ TEST(Background, SingleFrameIsItsOwnBackgroundInEveryFormat) {
 			const Frame fr = pack(l, f, 5, rng);
 			Mem mem(backgroundBytes(w, h));
 			BackgroundModel m;
-			ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-			ASSERT_TRUE(m.accumulate(fr.view));
-			ASSERT_TRUE(m.finish());
+			ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+			ASSERT_TRUE(m.accumulate(fr.view).ok());
+			ASSERT_TRUE(m.finish().ok());
 			ASSERT_TRUE(m.ready());
 			EXPECT_EQ(m.frames(), 1);
 			const int ys = is420(f) ? 1 : 0;
@@ -162,16 +162,16 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	cfg.threshold = 20;
 	cfg.lumaWeightQ8 = 64;  // 0.25
 	cfg.noiseGainQ4 = 32;   // 2.0
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
+	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
 	const uint8_t ys[4] = {100, 102, 101, 103};
 	const uint8_t us[4] = {120, 124, 122, 121};
 	for (int i = 0; i < 4; ++i) {
 		Logical l = uniform(w, h, false, ys[i], us[i], 200);
 		// Pixel (4, 1) (chroma pair 2) is much noisier in luma: 40 .. 200.
 		l.y[size_t(1 * w + 4)] = uint8_t(40 + 160 * (i & 1));
-		ASSERT_TRUE(m.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
+		ASSERT_TRUE(m.accumulate(pack(l, PixelFormat::kI422, 0, rng).view).ok());
 	}
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.finish().ok());
 	const BackgroundPixel p = m.at(0, 0);
 	EXPECT_EQ(p.y, 102);  // (406 + 2) / 4
 	EXPECT_EQ(p.u, 122);  // (487 + 2) / 4
@@ -197,18 +197,18 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	wide.noiseGainQ4 = 255;
 	Mem mem2(backgroundBytes(w, h));
 	BackgroundModel m2;
-	ASSERT_TRUE(m2.init(mem2.data(), mem2.size(), w, h, wide));
+	ASSERT_TRUE(m2.init(wide, w, h, mem2.data(), mem2.size()).ok());
 	for (int i = 0; i < 4; ++i) {
 		Logical l = uniform(w, h, false, ys[i], us[i], 200);
 		l.y[size_t(1 * w + 4)] = uint8_t(40 + 160 * (i & 1));
-		ASSERT_TRUE(m2.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
+		ASSERT_TRUE(m2.accumulate(pack(l, PixelFormat::kI422, 0, rng).view).ok());
 	}
-	ASSERT_TRUE(m2.finish());
+	ASSERT_TRUE(m2.finish().ok());
 	EXPECT_EQ(m2.at(0, 0).tol, 20 + ((255 * 4) >> 4));  // 83
 	EXPECT_EQ(m2.at(4, 1).tol, 255);                     // 20 + 701, saturated
 	// More frames refine; reset() forgets.
-	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	EXPECT_EQ(m.frames(), 5);
 	m.reset();
 	EXPECT_FALSE(m.ready());
@@ -221,9 +221,9 @@ TEST(Background, ShadowsStayBackgroundMarkersDoNot) {
 	std::mt19937 rng(99);
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, true, 160, 128, 128), PixelFormat::kNv12, 3, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, true, 160, 128, 128), PixelFormat::kNv12, 3, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	// A deep shadow on the grey wall: luma -60, chroma unchanged.
 	EXPECT_FALSE(m.isForeground(1, 1, 100, 128, 128));
 	// Highlights likewise.
@@ -277,9 +277,9 @@ TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
 	cfg.threshold = 4;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
-	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	// The learned scene itself: unit gains, nothing changes.
 	const Frame same = pack(scene, PixelFormat::kI420, 0, rng);
 	EXPECT_FALSE(m.compensate(same.view));
@@ -320,9 +320,9 @@ TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
 		}
 	// Off by configuration: nothing is followed.
 	cfg.trackGain = false;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
-	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	EXPECT_FALSE(m.compensate(fr.view));
 }
 
@@ -332,14 +332,14 @@ TEST(Background, AccumulateRejectsMismatchAndOverflow) {
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
 	const Frame other = pack(uniform(4, 3, true, 50, 128, 128), PixelFormat::kI420, 0, rng);
-	EXPECT_FALSE(m.accumulate(other.view));  // not initialised
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-	EXPECT_FALSE(m.accumulate(other.view));  // size mismatch
+	EXPECT_FALSE(m.accumulate(other.view).ok());  // not initialised
+	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	EXPECT_FALSE(m.accumulate(other.view).ok());  // size mismatch
 	const Frame fr = pack(uniform(w, h, true, 235, 240, 240), PixelFormat::kI420, 0, rng);
 	for (int i = 0; i < kMaxBackgroundFrames; ++i)
-		ASSERT_TRUE(m.accumulate(fr.view)) << i;
-	EXPECT_FALSE(m.accumulate(fr.view));
-	ASSERT_TRUE(m.finish());
+		ASSERT_TRUE(m.accumulate(fr.view).ok()) << i;
+	EXPECT_FALSE(m.accumulate(fr.view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	// 255 frames of the largest codes: the uint16 sums did not wrap.
 	EXPECT_EQ(m.at(2, 2).y, 235);
 	EXPECT_EQ(m.at(2, 2).u, 240);
@@ -360,9 +360,9 @@ TEST(Background, NegativeStrideReadsBottomUp) {
 	flipped.stride0 = -fr.view.stride0;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-	ASSERT_TRUE(m.accumulate(flipped));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(flipped).ok());
+	ASSERT_TRUE(m.finish().ok());
 	for (int32_t r = 0; r < h; ++r)
 		for (int32_t c = 0; c < w; ++c)
 			EXPECT_EQ(m.at(c, r).y, 10 * (h - 1 - r) + c);

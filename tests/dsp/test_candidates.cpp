@@ -43,9 +43,9 @@ const ChromaClassMap &markerMap() {
 		const ColourBoxDeg boxes[3] = {{185, 220, 35, 100, 30, 100}, {305, 340, 35, 100, 30, 100},
 					       {40, 65, 45, 100, 30, 100}};
 		ClassTableQ t;
-		EXPECT_EQ(makeClassTable(boxes, 3, YuvRange::kLimited, &t), ClassTableStatus::kOk);
+		EXPECT_TRUE(makeClassTable(boxes, 3, YuvRange::kLimited, &t).ok());
 		auto p = std::make_unique<ChromaClassMap>();
-		EXPECT_TRUE(buildChromaClassMap(t, p.get()));
+		EXPECT_TRUE(buildChromaClassMap(t, p.get()).ok());
 		return p;
 	}();
 	return *m;
@@ -121,9 +121,9 @@ TEST(Candidates, NoGreySquareFallsBackToPortable) {
 	// still returns the portable list.
 	const ColourBoxDeg greys[1] = {{0, 360, 0, 10, 20, 100}};
 	ClassTableQ t;
-	ASSERT_EQ(makeClassTable(greys, 1, YuvRange::kLimited, &t), ClassTableStatus::kOk);
+	ASSERT_TRUE(makeClassTable(greys, 1, YuvRange::kLimited, &t).ok());
 	auto map = std::make_unique<ChromaClassMap>();
-	ASSERT_TRUE(buildChromaClassMap(t, map.get()));
+	ASSERT_TRUE(buildChromaClassMap(t, map.get()).ok());
 	EXPECT_FALSE(map->hasFreeBox);
 	std::vector<uint8_t> row(4 * 70 + 4);
 	std::mt19937 rng(5);

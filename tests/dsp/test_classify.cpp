@@ -85,7 +85,7 @@ const ColourBoxDeg kBoxes[kClassTableCapacity] = {
 
 ClassTableQ table(int count, YuvRange range = YuvRange::kLimited) {
 	ClassTableQ t;
-	EXPECT_EQ(makeClassTable(kBoxes, count, range, &t), ClassTableStatus::kOk);
+	EXPECT_TRUE(makeClassTable(kBoxes, count, range, &t).ok());
 	return t;
 }
 
@@ -111,7 +111,7 @@ Logical randomLogical(int32_t w, int32_t h, bool v420, std::mt19937 &rng) {
 
 TEST(Classify, TableConversionAndValidation) {
 	ClassTableQ t;
-	ASSERT_EQ(makeClassTable(kBoxes, 8, YuvRange::kFull, &t), ClassTableStatus::kOk);
+	ASSERT_TRUE(makeClassTable(kBoxes, 8, YuvRange::kFull, &t).ok());
 	EXPECT_EQ(t.count, 8);
 	EXPECT_EQ(t.range, YuvRange::kFull);
 	EXPECT_EQ(t.box[0].hueLo, 1493);  // round(350 * 1536 / 360) = round(1493.3)
@@ -122,22 +122,22 @@ TEST(Classify, TableConversionAndValidation) {
 	EXPECT_EQ(t.box[3].hueHi, kHueSteps - 1);
 	EXPECT_EQ(t.box[3].satHi, 38);    // round(15 * 2.55) = round(38.25)
 	ColourBoxDeg b{};
-	EXPECT_EQ(makeClassTable(&b, 9, YuvRange::kLimited, &t), ClassTableStatus::kBadCount);
+	EXPECT_EQ(makeClassTable(&b, 9, YuvRange::kLimited, &t), Status::error(kErrClassCount));
 	EXPECT_EQ(t.count, 0);
-	EXPECT_EQ(makeClassTable(&b, -1, YuvRange::kLimited, &t), ClassTableStatus::kBadCount);
-	EXPECT_EQ(makeClassTable(nullptr, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadCount);
-	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, nullptr), ClassTableStatus::kBadCount);
-	EXPECT_EQ(makeClassTable(nullptr, 0, YuvRange::kLimited, &t), ClassTableStatus::kOk);
+	EXPECT_EQ(makeClassTable(&b, -1, YuvRange::kLimited, &t), Status::error(kErrClassCount));
+	EXPECT_EQ(makeClassTable(nullptr, 1, YuvRange::kLimited, &t), Status::error(kErrClassCount));
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, nullptr), Status::error(kErrMemory));
+	EXPECT_TRUE(makeClassTable(nullptr, 0, YuvRange::kLimited, &t).ok());
 	b = ColourBoxDeg{-1, 10, 0, 100, 0, 100};
-	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadHue);
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), Status::error(kErrHue));
 	b = ColourBoxDeg{0, 361, 0, 100, 0, 100};
-	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadHue);
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), Status::error(kErrHue));
 	b = ColourBoxDeg{0, 10, 60, 50, 0, 100};
-	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadSat);
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), Status::error(kErrSaturation));
 	b = ColourBoxDeg{0, 10, 0, 101, 0, 100};
-	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadSat);
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), Status::error(kErrSaturation));
 	b = ColourBoxDeg{0, 10, 0, 100, -5, 100};
-	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), ClassTableStatus::kBadVal);
+	EXPECT_EQ(makeClassTable(&b, 1, YuvRange::kLimited, &t), Status::error(kErrValue));
 	EXPECT_EQ(t.count, 0);  // a failed conversion leaves an empty table
 }
 
@@ -183,9 +183,9 @@ const Maps &testMaps() {
 	static const Maps m = [] {
 		Maps r{std::make_unique<ChromaClassMap>(), std::make_unique<ChromaClassMap>(),
 		       std::make_unique<ChromaClassMap>()};
-		EXPECT_TRUE(buildChromaClassMap(table(3), r.three.get()));
-		EXPECT_TRUE(buildChromaClassMap(table(8), r.eight.get()));
-		EXPECT_TRUE(buildChromaClassMap(table(8, YuvRange::kFull), r.full.get()));
+		EXPECT_TRUE(buildChromaClassMap(table(3), r.three.get()).ok());
+		EXPECT_TRUE(buildChromaClassMap(table(8), r.eight.get()).ok());
+		EXPECT_TRUE(buildChromaClassMap(table(8, YuvRange::kFull), r.full.get()).ok());
 		return r;
 	}();
 	return m;
@@ -247,9 +247,9 @@ TEST(Classify, FastLevelsBitExactOnGreyScenes) {
 				for (size_t i = 0; i < lb.y.size(); i += 2)
 					lb.y[i] = uint8_t(lb.y[i] ^ 0x80);
 				Frame bf = pack(lb, f, pad, rng);
-				ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
-				ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view));
-				ASSERT_TRUE(bg.finish());
+				ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
+				ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view).ok());
+				ASSERT_TRUE(bg.finish().ok());
 				for (const BackgroundModel *bgp : {static_cast<const BackgroundModel *>(nullptr),
 								      static_cast<const BackgroundModel *>(&bg)}) {
 					Planes ref(w, h, 3);
@@ -332,7 +332,7 @@ TEST(Classify, ChromaMapIsExactOverAllYuv) {
 	ColourBoxDeg nudged[3] = {kBoxes[0], kBoxes[1], kBoxes[2]};
 	nudged[1].satLoPct += 1;
 	ClassTableQ tn;
-	ASSERT_EQ(makeClassTable(nudged, 3, YuvRange::kLimited, &tn), ClassTableStatus::kOk);
+	ASSERT_TRUE(makeClassTable(nudged, 3, YuvRange::kLimited, &tn).ok());
 	EXPECT_FALSE(chromaMapMatches(tn, *maps.three));
 }
 
@@ -369,9 +369,9 @@ TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 									if ((c + r) % 3 == 0)
 										lb.y[size_t(r * w + c)] = uint8_t(lb.y[size_t(r * w + c)] ^ 0xC0);
 							Frame bf = pack(lb, f, pad, rng);
-							ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
-							ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view));
-							ASSERT_TRUE(bg.finish());
+							ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
+							ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view).ok());
+							ASSERT_TRUE(bg.finish().ok());
 						}
 						const BackgroundModel *bgp = useBg ? &bg : nullptr;
 						Planes fast(w, h, count), ref(w, h, count);
@@ -499,7 +499,7 @@ TEST(Classify, BlackFrameSetsNothing) {
 TEST(Classify, HueWrapsThroughRed) {
 	const ColourBoxDeg wrap{350, 10, 30, 100, 20, 100};
 	ClassTableQ t;
-	ASSERT_EQ(makeClassTable(&wrap, 1, YuvRange::kFull, &t), ClassTableStatus::kOk);
+	ASSERT_TRUE(makeClassTable(&wrap, 1, YuvRange::kFull, &t).ok());
 	// Full-range hues by construction from RGB: 355 deg (255, 0, 21), 5 deg (255, 21, 0),
 	// 0 deg (255, 0, 0), 20 deg (255, 85, 0) and 340 deg (255, 0, 85).
 	auto hueIn = [&](int r, int g, int b) {
@@ -562,9 +562,9 @@ TEST(Classify, BackgroundDropKeepsOnlyTheNewMarker) {
 			}
 		std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
 		BackgroundModel bg;
-		ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
-		ASSERT_TRUE(bg.accumulate(pack(scene, f, 4, rng).view));
-		ASSERT_TRUE(bg.finish());
+		ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
+		ASSERT_TRUE(bg.accumulate(pack(scene, f, 4, rng).view).ok());
+		ASSERT_TRUE(bg.finish().ok());
 		// ... then a yellow glove over columns 20..39, rows 6..13 (even-aligned for 4:2:0).
 		Logical now = scene;
 		const Code yellow = yuvOf(230, 230, 0);
@@ -592,11 +592,11 @@ TEST(Classify, BackgroundDropKeepsOnlyTheNewMarker) {
 		// An unfinished model or one of another size drops nothing.
 		BackgroundModel fresh;
 		std::vector<uint64_t> mem2(backgroundBytes(w, h + 1) / 8);
-		ASSERT_TRUE(fresh.init(reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8, w, h));
+		ASSERT_TRUE(fresh.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8).ok());
 		Planes un(w, h, 8);
 		classifyRows(fr.view, &fresh, t, un.data(), 0, h);
 		EXPECT_EQ(un.store, without.store);
-		ASSERT_TRUE(fresh.init(reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8, w, h + 1));
+		ASSERT_TRUE(fresh.init(BackgroundConfig{}, w, h + 1, reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8).ok());
 		Planes other(w, h, 8);
 		classifyRows(fr.view, &fresh, t, other.data(), 0, h);
 		EXPECT_EQ(other.store, without.store);
@@ -608,9 +608,9 @@ TEST(Classify, ChromaRejectMapIsExactAndChangesNothing) {
 	for (int count : {3, 8}) {
 		ClassTableQ t = table(count);
 		ClassTableQ tr = t;
-		ASSERT_TRUE(buildChromaReject(&tr));
+		ASSERT_TRUE(buildChromaReject(&tr).ok());
 		ASSERT_TRUE(tr.hasChromaReject);
-		EXPECT_FALSE(buildChromaReject(nullptr));
+		EXPECT_FALSE(buildChromaReject(nullptr).ok());
 		// Exact both ways on a sample of chroma pairs: rejected iff no luma gives a class.
 		int wrong = 0, rejected = 0, sampled = 0;
 		for (uint32_t k = 0; k < 65536; k += 37) {
@@ -637,12 +637,12 @@ TEST(Classify, ChromaRejectMapIsExactAndChangesNothing) {
 				const Frame fr = pack(l, f, 3, rng);
 				std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
 				BackgroundModel bg;
-				ASSERT_TRUE(bg.init(reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8, w, h));
+				ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
 				Logical lb = l;
 				for (size_t i = 0; i < lb.y.size(); i += 2)
 					lb.y[i] = uint8_t(lb.y[i] ^ 0xC0);
-				ASSERT_TRUE(bg.accumulate(pack(lb, f, 0, rng).view));
-				ASSERT_TRUE(bg.finish());
+				ASSERT_TRUE(bg.accumulate(pack(lb, f, 0, rng).view).ok());
+				ASSERT_TRUE(bg.finish().ok());
 				for (const BackgroundModel *bgp : {static_cast<const BackgroundModel *>(nullptr), static_cast<const BackgroundModel *>(&bg)}) {
 					Planes plain(w, h, count), fast(w, h, count), ref(w, h, count);
 					classifyRows(fr.view, bgp, t, plain.data(), 0, h);

@@ -206,7 +206,7 @@ ClassTableQ markerTable()
 		{40, 65, 45, 100, 30, 100},
 	};
 	ClassTableQ t;
-	EXPECT_EQ(makeClassTable(boxes, 3, YuvRange::kLimited, &t), ClassTableStatus::kOk);
+	EXPECT_TRUE(makeClassTable(boxes, 3, YuvRange::kLimited, &t).ok());
 	return t;
 }
 
@@ -323,8 +323,10 @@ DetectResult referenceChain(const DetectConfig &cfg, const ImageView &frame, con
 ::testing::AssertionResult sameResult(const DetectResult &a, const DetectResult &b)
 {
 	if (a.numClasses != b.numClasses || a.status != b.status)
-		return ::testing::AssertionFailure() << "numClasses/status " << int(a.numClasses) << "/"
-						     << a.status << " vs " << int(b.numClasses) << "/" << b.status;
+		return ::testing::AssertionFailure() << "numClasses/errors/warnings " << int(a.numClasses) << "/"
+						     << a.status.errors << "/" << a.status.warnings << " vs "
+						     << int(b.numClasses) << "/" << b.status.errors << "/"
+						     << b.status.warnings;
 	for (int c = 0; c < a.numClasses; c++) {
 		const ClassBlobs &x = a.cls[c], &y = b.cls[c];
 		if (x.count != y.count || x.components != y.components)
@@ -390,8 +392,8 @@ struct DetectorBox {
 	explicit DetectorBox(const DetectConfig &c)
 	{
 		mem.assign(detectorBytes(c) + 1, 0);
-		EXPECT_FALSE(d.init(c, mem.data() + 1, detectorBytes(c) - 1));
-		EXPECT_TRUE(d.init(c, mem.data() + 1, detectorBytes(c)));  // odd address on purpose
+		EXPECT_FALSE(d.init(c, mem.data() + 1, detectorBytes(c) - 1).ok());
+		EXPECT_TRUE(d.init(c, mem.data() + 1, detectorBytes(c)).ok());  // odd address on purpose
 	}
 };
 
@@ -413,7 +415,7 @@ TEST(Detect, SizeFormula)
 	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288 + map);
 	// A shared map is not carved from the detector's memory.
 	const auto shared = std::make_unique<ChromaClassMap>();
-	ASSERT_TRUE(buildChromaClassMap(t, shared.get()));
+	ASSERT_TRUE(buildChromaClassMap(t, shared.get()).ok());
 	c.chromaMap = shared.get();
 	EXPECT_EQ(detectorBytes(c), 8 + tbl + 4 * 38400 + 155144 + 12288);
 	c.chromaMap = nullptr;
@@ -485,12 +487,12 @@ void learnBackground(Detector &det, const Case &cs, bool stripes)
 {
 	DetectResult early;
 	const Frame e0 = makeFrame(makeScene(cs.w, cs.h, {}, 100, stripes), cs.fmt, cs.pad, cs.bottomUp);
-	EXPECT_TRUE(det.detect(e0.view, &early) & kDetectNoBackground);
+	EXPECT_TRUE(det.detect(e0.view, &early).warnings & kWarnNoBackground);
 	for (uint32_t k = 0; k < 4; k++) {
 		const Frame e = makeFrame(makeScene(cs.w, cs.h, {}, 100 + k, stripes), cs.fmt, cs.pad, cs.bottomUp);
-		ASSERT_TRUE(det.background().accumulate(e.view));
+		ASSERT_TRUE(det.background().accumulate(e.view).ok());
 	}
-	ASSERT_TRUE(det.background().finish());
+	ASSERT_TRUE(det.background().finish().ok());
 }
 
 } // namespace
@@ -514,11 +516,11 @@ TEST(Detect, MatchesReferenceChainOnTexturedScenes)
 			const Scene scene = makeScene(cs.w, cs.h, discs, 7 + uint32_t(trial));
 			const Frame f = makeFrame(scene, cs.fmt, cs.pad, cs.bottomUp);
 			DetectResult got;
-			const uint32_t st = det.detect(f.view, &got);
-			EXPECT_EQ(st, uint32_t(kDetectOk));
+			const Status st = det.detect(f.view, &got);
+			EXPECT_EQ(st, kStatusOk);
 			EXPECT_EQ(got.status, st);
 			DetectResult ref = referenceChain(cfg, f.view, cs.background ? &det.background() : nullptr);
-			ref.status = kDetectOk;
+			ref.status = kStatusOk;
 			ASSERT_TRUE(sameResult(got, ref));
 			ASSERT_EQ(got.numClasses, 3);
 			for (int cls = 0; cls < 3; cls++) {
@@ -562,7 +564,7 @@ TEST(Detect, CentroidAccuracyOnPlainWall)
 			const Frame f = makeFrame(makeScene(cs.w, cs.h, discs, 17 + uint32_t(trial), false), cs.fmt,
 						  cs.pad, cs.bottomUp);
 			DetectResult got;
-			ASSERT_EQ(box.d.detect(f.view, &got), uint32_t(kDetectOk));
+			ASSERT_EQ(box.d.detect(f.view, &got), kStatusOk);
 			worst = std::max(worst, checkCentroids(got, discs, cs.w, 0.4));
 		}
 		ASSERT_EQ(gCount, 4 * 6 * 2);
@@ -585,15 +587,15 @@ TEST(Detect, BackgroundDropsEverythingOnTheEmptyScene)
 	DetectorBox box(cfg);
 	for (uint32_t k = 0; k < 3; k++) {
 		const Frame e = makeFrame(makeScene(w, h, wall, 200 + k), cfg.format, 0, false);
-		ASSERT_TRUE(box.d.background().accumulate(e.view));
+		ASSERT_TRUE(box.d.background().accumulate(e.view).ok());
 	}
 	const Frame probe = makeFrame(makeScene(w, h, wall, 300), cfg.format, 0, false);
 	DetectResult r;
-	EXPECT_EQ(box.d.detect(probe.view, &r), uint32_t(kDetectNoBackground));
+	EXPECT_EQ(box.d.detect(probe.view, &r), Status::warning(kWarnNoBackground));
 	EXPECT_EQ(r.cls[0].count, 1);
 	EXPECT_EQ(r.cls[0].blob[0].area, uint32_t(w * h));
-	ASSERT_TRUE(box.d.background().finish());
-	EXPECT_EQ(box.d.detect(probe.view, &r), uint32_t(kDetectOk));
+	ASSERT_TRUE(box.d.background().finish().ok());
+	EXPECT_EQ(box.d.detect(probe.view, &r), kStatusOk);
 	EXPECT_EQ(r.cls[0].count, 0);
 	EXPECT_EQ(r.cls[0].components, 0u);
 	DetectResult ref = referenceChain(cfg, probe.view, &box.d.background());
@@ -611,23 +613,23 @@ TEST(Detect, BadInputAndOverflowStatus)
 	const Frame yuyv = makeFrame(scene, PixelFormat::kYuyv, 0, false);
 	DetectResult r;
 	r.numClasses = 5;
-	EXPECT_EQ(box.d.detect(yuyv.view, &r), uint32_t(kDetectBadInput));
+	EXPECT_EQ(box.d.detect(yuyv.view, &r), Status::error(kErrInput));
 	EXPECT_EQ(r.numClasses, 0);
-	EXPECT_EQ(r.status, uint32_t(kDetectBadInput));
+	EXPECT_EQ(r.status, Status::error(kErrInput));
 	Frame i420 = makeFrame(scene, PixelFormat::kI420, 0, false);
 	ImageView wrong = i420.view;
 	wrong.width = 199;
-	EXPECT_EQ(box.d.detect(wrong, &r), uint32_t(kDetectBadInput));
+	EXPECT_EQ(box.d.detect(wrong, &r), Status::error(kErrInput));
 	wrong = i420.view;
 	wrong.plane2 = nullptr;
-	EXPECT_EQ(box.d.detect(wrong, &r), uint32_t(kDetectBadInput));
-	EXPECT_EQ(box.d.detect(i420.view, &r), uint32_t(kDetectOk));
+	EXPECT_EQ(box.d.detect(wrong, &r), Status::error(kErrInput));
+	EXPECT_EQ(box.d.detect(i420.view, &r), kStatusOk);
 
 	// One provisional label per class: the discs need more, the status says so.
 	cfg.maxLabels = 1;
 	DetectorBox tiny(cfg);
-	const uint32_t st = tiny.d.detect(i420.view, &r);
-	EXPECT_TRUE(st & kDetectLabelOverflow);
+	const Status st = tiny.d.detect(i420.view, &r);
+	EXPECT_TRUE(st.warnings & kWarnLabelOverflow);
 	for (int c = 0; c < 3; c++)
 		EXPECT_LE(r.cls[c].components, 1u);
 
@@ -636,29 +638,29 @@ TEST(Detect, BadInputAndOverflowStatus)
 	std::vector<uint8_t> mem(detectorBytes(baseConfig(200, 150, PixelFormat::kI420, &table, false)));
 	DetectConfig bad = cfg;
 	bad.openIterations = -1;
-	EXPECT_FALSE(d.init(bad, mem.data(), mem.size()));
+	EXPECT_FALSE(d.init(bad, mem.data(), mem.size()).ok());
 	bad = cfg;
 	bad.closeIterations = kMaxMorphIterations + 1;
-	EXPECT_FALSE(d.init(bad, mem.data(), mem.size()));
+	EXPECT_FALSE(d.init(bad, mem.data(), mem.size()).ok());
 	// A chroma map built from another table is refused; one from this table is taken.
 	{
 		const ColourBoxDeg other[3] = {{180, 220, 35, 100, 30, 100}, {305, 340, 35, 100, 30, 100},
 					       {40, 65, 45, 100, 30, 100}};
 		ClassTableQ t2;
-		ASSERT_EQ(makeClassTable(other, 3, YuvRange::kLimited, &t2), ClassTableStatus::kOk);
+		ASSERT_TRUE(makeClassTable(other, 3, YuvRange::kLimited, &t2).ok());
 		const auto otherMap = std::make_unique<ChromaClassMap>();
-		ASSERT_TRUE(buildChromaClassMap(t2, otherMap.get()));
+		ASSERT_TRUE(buildChromaClassMap(t2, otherMap.get()).ok());
 		DetectConfig shared = cfg;
 		shared.chromaMap = otherMap.get();
 		Detector d2;
 		std::vector<uint8_t> mem2(detectorBytes(cfg));
-		EXPECT_FALSE(d2.init(shared, mem2.data(), mem2.size()));
+		EXPECT_FALSE(d2.init(shared, mem2.data(), mem2.size()).ok());
 		const auto ownMap = std::make_unique<ChromaClassMap>();
-		ASSERT_TRUE(buildChromaClassMap(*cfg.table, ownMap.get()));
+		ASSERT_TRUE(buildChromaClassMap(*cfg.table, ownMap.get()).ok());
 		shared.chromaMap = ownMap.get();
-		EXPECT_TRUE(d2.init(shared, mem2.data(), mem2.size()));
+		EXPECT_TRUE(d2.init(shared, mem2.data(), mem2.size()).ok());
 	}
-	EXPECT_EQ(d.detect(i420.view, &r), uint32_t(kDetectBadInput));
+	EXPECT_EQ(d.detect(i420.view, &r), Status::error(kErrInput));
 }
 
 TEST(Detect, StagesComposeToDetect)
@@ -669,7 +671,7 @@ TEST(Detect, StagesComposeToDetect)
 	std::mt19937 rng(9);
 	const Frame f = makeFrame(makeScene(256, 192, makeDiscs(rng, 256, 192, false), 3), cfg.format, 0, false);
 	DetectResult whole;
-	ASSERT_EQ(box.d.detect(f.view, &whole), uint32_t(kDetectOk));
+	ASSERT_EQ(box.d.detect(f.view, &whole), kStatusOk);
 	DetectResult staged;
 	staged.status = box.d.classifyStage(f.view);
 	for (int32_t c = 0; c < box.d.numClasses(); c++) {

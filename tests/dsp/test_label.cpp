@@ -102,8 +102,8 @@ struct Harness {
 	{
 		const size_t n = labellerBytes(cfg);
 		mem.assign(n + 2 * kCanary + kMisalign, 0xCD);
-		EXPECT_FALSE(lab.init(cfg, mem.data() + kCanary + kMisalign, n - 1));
-		EXPECT_TRUE(lab.init(cfg, mem.data() + kCanary + kMisalign, n));
+		EXPECT_FALSE(lab.init(cfg, mem.data() + kCanary + kMisalign, n - 1).ok());
+		EXPECT_TRUE(lab.init(cfg, mem.data() + kCanary + kMisalign, n).ok());
 	}
 	bool canariesIntact() const
 	{
@@ -122,8 +122,8 @@ struct Harness {
 void checkAgainstFloodFill(Harness &h, const BitPlane &p)
 {
 	ClassBlobs out;
-	const uint32_t st = h.lab.label(p, &out);
-	ASSERT_EQ(st, uint32_t(kDetectOk));
+	const Status st = h.lab.label(p, &out);
+	ASSERT_EQ(st, kStatusOk);
 	std::vector<Comp> ref = floodFill(p);
 	std::erase_if(ref, [&](const Comp &c) { return c.area < h.cfg.minArea; });
 
@@ -241,13 +241,13 @@ TEST(Label, EmptyAndFullPlanes)
 			Harness hs(c);
 			Plane pl(w, h);
 			ClassBlobs out;
-			ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+			ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 			EXPECT_EQ(out.count, 0);
 			EXPECT_EQ(out.components, 0u);
 			for (int32_t y = 0; y < h; y++)
 				for (int32_t x = 0; x < w; x++)
 					pl.set(x, y);
-			ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+			ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 			ASSERT_EQ(out.count, 1);
 			EXPECT_EQ(out.components, 1u);
 			EXPECT_EQ(out.blob[0].area, uint32_t(w * h));
@@ -282,7 +282,7 @@ TEST(Label, StrokesRankAfterBalls)
 		}
 	checkAgainstFloodFill(hs, pl.p);
 	ClassBlobs out;
-	ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+	ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 	EXPECT_EQ(out.components, 3u);
 	ASSERT_EQ(out.count, 2);
 	EXPECT_EQ(out.blob[0].x0, 13);
@@ -313,7 +313,7 @@ TEST(Label, BlobsTouchingEveryBorder)
 		}
 		checkAgainstFloodFill(hs, pl.p);
 		ClassBlobs out;
-		ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+		ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 		EXPECT_EQ(out.components, 8u);
 		// A ring along the whole border is one component.
 		Plane ring(w, h);
@@ -325,7 +325,7 @@ TEST(Label, BlobsTouchingEveryBorder)
 			ring.set(0, y);
 			ring.set(w - 1, y);
 		}
-		ASSERT_EQ(hs.lab.label(ring.p, &out), uint32_t(kDetectOk));
+		ASSERT_EQ(hs.lab.label(ring.p, &out), kStatusOk);
 		EXPECT_EQ(out.components, 1u);
 		EXPECT_EQ(out.blob[0].area, uint32_t(2 * w + 2 * h - 4));
 		checkAgainstFloodFill(hs, ring.p);
@@ -346,7 +346,7 @@ TEST(Label, OnePixelLinesAndDiagonals)
 			pl.set(k, 10 + k);  // diagonal, touches only corners
 		checkAgainstFloodFill(hs, pl.p);
 		ClassBlobs out;
-		ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+		ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 		EXPECT_EQ(out.components, 3u);
 	}
 	{
@@ -357,7 +357,7 @@ TEST(Label, OnePixelLinesAndDiagonals)
 				if (((x + y) & 1) == 0)
 					pl.set(x, y);
 		ClassBlobs out;
-		ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+		ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 		EXPECT_EQ(out.components, 1u);
 		EXPECT_EQ(out.blob[0].area, uint32_t((w * h + 1) / 2));
 		checkAgainstFloodFill(hs, pl.p);
@@ -369,14 +369,14 @@ TEST(Label, OnePixelLinesAndDiagonals)
 		for (int32_t k = 0; k < 60; k++)
 			pl.set(100 - k, k);
 		ClassBlobs out;
-		ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+		ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 		EXPECT_EQ(out.components, 1u);
 		EXPECT_EQ(out.blob[0].area, 60u);
 		// Gap of one pixel column is not connected.
 		Plane gap(w, h);
 		gap.set(10, 10);
 		gap.set(12, 11);
-		ASSERT_EQ(hs.lab.label(gap.p, &out), uint32_t(kDetectOk));
+		ASSERT_EQ(hs.lab.label(gap.p, &out), kStatusOk);
 		EXPECT_EQ(out.components, 2u);
 	}
 }
@@ -406,7 +406,7 @@ TEST(Label, UShapesAndCombsNeedLateMerges)
 	pl.set(3, 59);
 	checkAgainstFloodFill(hs, pl.p);
 	ClassBlobs out;
-	ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+	ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 	EXPECT_EQ(out.components, 3u);
 	EXPECT_EQ(out.blob[0].area, 20u * 50u + uint32_t(9 * 19 + 1));
 }
@@ -426,7 +426,7 @@ TEST(Label, TwoLargestTieBreaks)
 	square(80, 2, 4);   // area 16, top row -> first
 	square(30, 30, 3);  // area 9
 	ClassBlobs out;
-	ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+	ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 	ASSERT_EQ(out.count, 2);
 	EXPECT_EQ(out.components, 4u);
 	EXPECT_EQ(out.blob[0].x0, 80);
@@ -447,7 +447,7 @@ TEST(Label, MinAreaIgnoresSpecks)
 	for (int32_t x = 10; x < 15; x++)
 		pl.set(x, 5);  // area 5, kept
 	ClassBlobs out;
-	ASSERT_EQ(hs.lab.label(pl.p, &out), uint32_t(kDetectOk));
+	ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 	EXPECT_EQ(out.components, 1u);
 	ASSERT_EQ(out.count, 1);
 	EXPECT_EQ(out.blob[0].area, 5u);
@@ -470,9 +470,9 @@ TEST(Label, LabelOverflowIsReportedAndBounded)
 			pl.set(x + 1, y + 1);
 		}
 	ClassBlobs out;
-	const uint32_t st = hs.lab.label(pl.p, &out);
-	EXPECT_TRUE(st & kDetectLabelOverflow);
-	EXPECT_FALSE(st & kDetectRunOverflow);
+	const Status st = hs.lab.label(pl.p, &out);
+	EXPECT_TRUE(st.warnings & kWarnLabelOverflow);
+	EXPECT_FALSE(st.warnings & kWarnRunOverflow);
 	EXPECT_EQ(out.components, 10u);
 	ASSERT_EQ(out.count, 2);
 	// The kept blobs are real, complete dots of the first row.
@@ -492,8 +492,8 @@ TEST(Label, LabelOverflowIsReportedAndBounded)
 		for (int32_t y = 0; y < h; y++)
 			for (int32_t x = 0; x < w; x++)
 				pl.set(x, y, d(rng) < permille);
-		const uint32_t s2 = hs.lab.label(pl.p, &out);
-		EXPECT_TRUE(s2 & kDetectLabelOverflow);
+		const Status s2 = hs.lab.label(pl.p, &out);
+		EXPECT_TRUE(s2.warnings & kWarnLabelOverflow);
 		EXPECT_LE(out.components, 10u);
 		EXPECT_LE(out.count, 2);
 		for (int k = 0; k < out.count; k++) {
@@ -521,8 +521,8 @@ TEST(Label, RunOverflowStopsAndReports)
 		for (int32_t x = 0; x < w; x += 2)
 			pl.set(x, y);
 	ClassBlobs out;
-	const uint32_t st = hs.lab.label(pl.p, &out);
-	EXPECT_TRUE(st & kDetectRunOverflow);
+	const Status st = hs.lab.label(pl.p, &out);
+	EXPECT_TRUE(st.warnings & kWarnRunOverflow);
 	// 32 runs per row: the count passes 100 in row 3 (128 runs), rows 0..3 labelled.
 	EXPECT_EQ(out.components, 32u);
 	ASSERT_EQ(out.count, 2);
@@ -538,12 +538,12 @@ TEST(Label, RejectsBadConfigAndPlane)
 	c.height = 10;
 	std::vector<uint8_t> mem(labellerBytes(cfgFor(10, 10)) + 16);
 	Labeller lab;
-	EXPECT_FALSE(lab.init(c, mem.data(), mem.size()));
+	EXPECT_FALSE(lab.init(c, mem.data(), mem.size()).ok());
 	c.width = 40000;
-	EXPECT_FALSE(lab.init(c, mem.data(), mem.size()));
-	ASSERT_TRUE(lab.init(cfgFor(10, 10), mem.data(), mem.size()));
+	EXPECT_FALSE(lab.init(c, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(lab.init(cfgFor(10, 10), mem.data(), mem.size()).ok());
 	Plane other(11, 10);
 	ClassBlobs out;
-	EXPECT_EQ(lab.label(other.p, &out), uint32_t(kDetectBadInput));
+	EXPECT_EQ(lab.label(other.p, &out), Status::error(kErrInput));
 	EXPECT_EQ(out.count, 0);
 }

@@ -1429,7 +1429,7 @@ struct OneClassDetector {
 	{
 		cfg.useBackground = background;
 		const ColourBoxDeg box{185, 220, 35, 100, 30, 100};  // light blue, as test_detect.cpp
-		EXPECT_EQ(makeClassTable(&box, 1, YuvRange::kLimited, &table), ClassTableStatus::kOk);
+		EXPECT_TRUE(makeClassTable(&box, 1, YuvRange::kLimited, &table).ok());
 		cfg.width = w;
 		cfg.height = h;
 		cfg.format = PixelFormat::kI420;
@@ -1440,7 +1440,7 @@ struct OneClassDetector {
 		cfg.closeIterations = 1;
 		cfg.minBlobArea = 8;
 		mem.assign(detectorBytes(cfg) + 8, 0);
-		EXPECT_TRUE(d.init(cfg, mem.data(), mem.size()));
+		EXPECT_TRUE(d.init(cfg, mem.data(), mem.size()).ok());
 	}
 };
 
@@ -1456,7 +1456,7 @@ TEST(RimDetector, WholeAndBittenBall)
 	const testframes::Frame f = ballFrame(w, h, {whole, bitten}, bars, rng);
 	OneClassDetector od(w, h);
 	DetectResult res;
-	ASSERT_EQ(od.d.detect(f.view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(od.d.detect(f.view, &res), kStatusOk);
 	ASSERT_EQ(res.cls[0].count, 2);
 	for (int k = 0; k < 2; k++) {
 		const Blob &b = res.cls[0].blob[k];
@@ -1512,7 +1512,7 @@ TEST(RimDetector, OverlappingBoxesGetNoRim)
 	std::mt19937 rng(13);
 	OneClassDetector od(w, h);
 	DetectResult res;
-	ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, b}, {}, rng).view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, b}, {}, rng).view, &res), kStatusOk);
 	ASSERT_EQ(res.cls[0].count, 2);
 	const Blob &p = res.cls[0].blob[0], &q = res.cls[0].blob[1];
 	ASSERT_TRUE(p.x0 <= q.x1 && q.x0 <= p.x1 && p.y0 <= q.y1 && q.y0 <= p.y1);  // boxes overlap
@@ -1525,7 +1525,7 @@ TEST(RimDetector, OverlappingBoxesGetNoRim)
 
 	// The same balls moved apart (boxes disjoint): both fitted.
 	const Ball c{90.0, 80.4, 14.3};
-	ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, c}, {}, rng).view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, c}, {}, rng).view, &res), kStatusOk);
 	ASSERT_EQ(res.cls[0].count, 2);
 	for (int k = 0; k < 2; k++) {
 		const Blob &bl = res.cls[0].blob[k];
@@ -1552,10 +1552,10 @@ TEST(RimDetector, OutlineMarksTheTrueRimAgainstTheBackground)
 	std::mt19937 rng(21);
 	OneClassDetector od(w, h, true);
 	for (int k = 0; k < 3; k++)
-		ASSERT_TRUE(od.d.background().accumulate(ballFrame(w, h, {}, {}, rng).view));
-	ASSERT_TRUE(od.d.background().finish());
+		ASSERT_TRUE(od.d.background().accumulate(ballFrame(w, h, {}, {}, rng).view).ok());
+	ASSERT_TRUE(od.d.background().finish().ok());
 	DetectResult res;
-	ASSERT_EQ(od.d.detect(ballFrame(w, h, {ball}, {arm}, rng).view, &res), uint32_t(kDetectOk));
+	ASSERT_EQ(od.d.detect(ballFrame(w, h, {ball}, {arm}, rng).view, &res), kStatusOk);
 	ASSERT_EQ(res.cls[0].count, 1);
 	const Blob &b = res.cls[0].blob[0];
 	ASSERT_EQ(b.outline.count, kRimOutlineKept);
@@ -1622,7 +1622,7 @@ TEST(RimDetector, StrayComponentInsideTheBoxIsNotTrusted)
 		const Ball speck{cs.corner & 1 ? bx1 - 1.5 : bx0 + 1.5, cs.corner & 2 ? by1 - 1.5 : by0 + 1.5, cs.speckR};
 		SCOPED_TRACE(::testing::Message() << "ball r " << a.r << " speck r " << speck.r << " corner " << cs.corner);
 		DetectResult res;
-		ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, other, speck}, {}, rng).view, &res), uint32_t(kDetectOk));
+		ASSERT_EQ(od.d.detect(ballFrame(w, h, {a, other, speck}, {}, rng).view, &res), kStatusOk);
 		ASSERT_EQ(res.cls[0].count, 2);
 		ASSERT_EQ(res.cls[0].components, 3u);  // the speck is a component of its own, dropped
 		const Blob &big = res.cls[0].blob[0];

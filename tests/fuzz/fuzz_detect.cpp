@@ -37,7 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	dc.useBackground = false;
 	std::vector<uint8_t> mem(dsp::detectorBytes(dc));
 	dsp::Detector det;
-	if (mem.empty() || !det.init(dc, mem.data(), mem.size()))
+	if (mem.empty() || !det.init(dc, mem.data(), mem.size()).ok())
 		return 0;
 	std::vector<uint8_t> frame(size_t(kW) * kH * 2, 0);
 	std::memcpy(frame.data(), data + 1, std::min(frame.size(), size - 1));

@@ -366,7 +366,7 @@ struct Harness {
 	uint64_t tUs = 0;
 	explicit Harness(const dsp::TrackerConfig &cfg, bool parallel = false) : rig(makeRig(parallel))
 	{
-		tr.init(rig.q[0], rig.q[1], cfg);
+		EXPECT_TRUE(tr.init(cfg, rig.q[0], rig.q[1]).ok());
 	}
 	void observe(const Pose &p, const bool presL[6], const bool presR[6], dsp::DetectResult *l, dsp::DetectResult *r)
 	{
@@ -382,7 +382,7 @@ struct Harness {
 	dsp::PoseFrame stepDet(const dsp::DetectResult &l, const dsp::DetectResult &r)
 	{
 		dsp::PoseFrame f;
-		tr.update(l, r, tUs, &f);
+		EXPECT_TRUE(tr.update(l, r, tUs, &f).clean());
 		tUs += 40000;  // 25 fps
 		return f;
 	}

@@ -318,7 +318,7 @@ struct Rig {
 		}
 		for (int i = 0; i < 2; ++i) {
 			mem[i].resize(dsp::detectorBytes(dcfg));
-			if (!det[i].init(dcfg, mem[i].data(), mem[i].size())) {
+			if (!det[i].init(dcfg, mem[i].data(), mem[i].size()).ok()) {
 				ADD_FAILURE() << "detector init";
 				return;
 			}
@@ -326,17 +326,16 @@ struct Rig {
 		render({}, {}, wallPlanes, &wallPlanes);  // the empty wall
 		for (int i = 0; i < 2; ++i) {
 			for (int k = 0; k < 2; ++k)
-				if (!det[i].background().accumulate(wallPlanes.view())) {
+				if (!det[i].background().accumulate(wallPlanes.view()).ok()) {
 					ADD_FAILURE() << "background";
 					return;
 				}
-			if (!det[i].background().finish()) {
+			if (!det[i].background().finish().ok()) {
 				ADD_FAILURE() << "background finish";
 				return;
 			}
 		}
-		tracker.init(q[0], q[1], fw::makeTrackerConfig(take));
-		ok = true;
+		ok = tracker.init(fw::makeTrackerConfig(take), q[0], q[1]).ok();
 	}
 
 	void discsOf(int view, const Pose &p, Disc out[6]) const
@@ -359,11 +358,11 @@ struct Rig {
 			std::vector<Disc> discs(s.disc[v], s.disc[v] + 6);
 			discs.insert(discs.end(), occ.patches[v].begin(), occ.patches[v].end());
 			render(discs, occ.bars[v], wallPlanes, &frame);
-			const uint32_t st = det[v].detect(frame.view(), &s.det[v]);
-			EXPECT_EQ(st, uint32_t(dsp::kDetectOk));
+			const dsp::Status st = det[v].detect(frame.view(), &s.det[v]);
+			EXPECT_EQ(st, dsp::kStatusOk);
 		}
 		tUs += kFrameUs;
-		tracker.update(s.det[0], s.det[1], tUs, &s.pf);
+		EXPECT_TRUE(tracker.update(s.det[0], s.det[1], tUs, &s.pf).clean());
 		return s;
 	}
 };

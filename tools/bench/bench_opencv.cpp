@@ -229,7 +229,7 @@ int main(int argc, char **argv)
 	dsp::Detector twin;
 	std::vector<uint8_t> twinMem(dsp::detectorBytes(dc));
 	if (allFg) {
-		if (!twin.init(dc, twinMem.data(), twinMem.size())) {
+		if (!twin.init(dc, twinMem.data(), twinMem.size()).ok()) {
 			std::fprintf(stderr, "mocapi-bench-opencv: detector init failed\n");
 			return 1;
 		}
@@ -240,8 +240,8 @@ int main(int argc, char **argv)
 				f[(size_t(r) * size_t(w) + size_t(x)) * 2] = uint8_t(p.y ^ 0x80);
 				f[(size_t(r) * size_t(w) + size_t(x)) * 2 + 1] = uint8_t(((x & 1) ? p.v : p.u) ^ 0x80);
 			}
-		if (!twin.background().accumulate(fw::tightView(layout, f.data(), w, h)) ||
-		    !twin.background().finish()) {
+		if (!twin.background().accumulate(fw::tightView(layout, f.data(), w, h)).ok() ||
+		    !twin.background().finish().ok()) {
 			std::fprintf(stderr, "mocapi-bench-opencv: background failed\n");
 			return 1;
 		}
@@ -249,7 +249,7 @@ int main(int argc, char **argv)
 	auto mocapiDetect = [&](const dsp::ImageView &v, dsp::DetectResult *out) {
 		if (allFg)
 			return twin.detect(v, out);
-		const uint32_t st = s.pipeline->detect(0, v);
+		const dsp::Status st = s.pipeline->detect(0, v);
 		*out = s.pipeline->detection(0);
 		return st;
 	};
@@ -280,9 +280,9 @@ int main(int argc, char **argv)
 						tStage[st].push_back(cvd.stageNs[st]);
 			}
 			const auto t0 = Clock::now();
-			const uint32_t st = mocapiDetect(v, &res);
+			const dsp::Status st = mocapiDetect(v, &res);
 			tMo.push_back(ns(t0, Clock::now()));
-			if (st & dsp::kDetectBadInput) {
+			if (!st.ok()) {
 				std::fprintf(stderr, "mocapi-bench-opencv: detector rejected the frame\n");
 				return 1;
 			}

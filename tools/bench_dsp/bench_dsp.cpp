@@ -121,7 +121,7 @@ struct Context {
 			{305, 340, 35, 100, 30, 100},  // pink
 			{40, 65, 45, 100, 30, 100},    // yellow
 		};
-		if (makeClassTable(boxes, 3, YuvRange::kLimited, &table) != ClassTableStatus::kOk)
+		if (!makeClassTable(boxes, 3, YuvRange::kLimited, &table).ok())
 			return;
 		cfg.width = w;
 		cfg.height = h;
@@ -131,18 +131,18 @@ struct Context {
 		cfg.openIterations = 1;
 		cfg.closeIterations = 1;
 		mem.resize(detectorBytes(cfg));
-		if (!det.init(cfg, mem.data(), mem.size()))
+		if (!det.init(cfg, mem.data(), mem.size()).ok())
 			return;
 		for (uint32_t k = 0; k < 4; k++) {
 			const Frame e = makeFrame(w, h, fmt, false, 100 + k);
-			if (!det.background().accumulate(e.view))
+			if (!det.background().accumulate(e.view).ok())
 				return;
 		}
-		if (!det.background().finish())
+		if (!det.background().finish().ok())
 			return;
 		frame = makeFrame(w, h, fmt, true, 7);
 		DetectResult r;
-		ok = det.detect(frame.view, &r) == kDetectOk && r.cls[0].count == 2 && r.cls[1].count == 2 &&
+		ok = det.detect(frame.view, &r).clean() && r.cls[0].count == 2 && r.cls[1].count == 2 &&
 		     r.cls[2].count == 2;
 	}
 };

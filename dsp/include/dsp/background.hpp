@@ -52,6 +52,7 @@
 #include <cstdint>
 
 #include "dsp/image.hpp"
+#include "dsp/status.hpp"
 
 namespace mocapi::dsp {
 
@@ -118,26 +119,29 @@ public:
 	// Carves mem (8-byte aligned): at least backgroundModelBytes(width, height) for the
 	// model; with backgroundBytes(width, height) the accumulators follow it, so the model
 	// can learn at once, else learning waits for attachLearning(). Clears the accumulators.
-	// False on a null/misaligned/short buffer, bad size or config.
-	[[nodiscard]] bool init(uint8_t *mem, size_t bytes, int32_t width, int32_t height,
-				const BackgroundConfig &config = {});
+	// Errors (status.hpp): kErrConfig (a size < 1, a config value outside its range),
+	// kErrMemory (a null, misaligned or short buffer).
+	[[nodiscard]] Status init(const BackgroundConfig &config, int32_t width, int32_t height, uint8_t *mem,
+				  size_t bytes);
 	// Forgets every accumulated frame and the finished model (memory kept).
 	void reset();
 	// Gives the model accumulators (backgroundLearnBytes(width(), height()) bytes, 8-byte
 	// aligned, caller-owned) and starts learning afresh: no frame added yet; the finished
-	// model, if any, stays in use until the next finish(). False on a null, misaligned or
-	// short buffer or an uninitialised model.
-	[[nodiscard]] bool attachLearning(uint8_t *mem, size_t bytes);
+	// model, if any, stays in use until the next finish(). Errors: kErrMemory (a null,
+	// misaligned or short buffer), kErrInput (an uninitialised model).
+	[[nodiscard]] Status attachLearning(uint8_t *mem, size_t bytes);
 	// Drops the accumulators (the caller may free them); accumulate() fails until the
 	// next attachLearning(). The finished model stays.
 	void detachLearning() { acc_ = nullptr; }
 	[[nodiscard]] bool canLearn() const { return acc_ != nullptr; }
-	// Adds one frame of the empty scene (any PixelFormat; size must match). False if
-	// the view does not match, the model has no accumulators or kMaxBackgroundFrames
-	// frames were already added. May be called again after finish() to refine.
-	[[nodiscard]] bool accumulate(const ImageView &frame);
-	// Computes the means and tolerances from the frames so far. False if none.
-	[[nodiscard]] bool finish();
+	// Adds one frame of the empty scene (any PixelFormat; size must match). Errors:
+	// kErrInput (the view does not match, or the model has no accumulators), kErrFull
+	// (kMaxBackgroundFrames frames were already added). May be called again after finish()
+	// to refine.
+	[[nodiscard]] Status accumulate(const ImageView &frame);
+	// Computes the means and tolerances from the frames so far. Error kErrInput if none
+	// (or no accumulators).
+	[[nodiscard]] Status finish();
 	// With config().trackGain and a finished model: estimates the R', G', B' gains of
 	// frame against the learned model and keeps them for current() (header comment).
 	// Returns whether the gains changed. Same size and format rules as accumulate();

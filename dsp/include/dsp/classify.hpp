@@ -30,6 +30,7 @@
 #include "dsp/bitplane.hpp"
 #include "dsp/hsv.hpp"
 #include "dsp/image.hpp"
+#include "dsp/status.hpp"
 
 namespace mocapi::dsp {
 
@@ -67,25 +68,20 @@ struct ClassTableQ {
 	uint64_t rejectUv[65536 / 64] = {};
 };
 
-enum class ClassTableStatus : uint8_t {
-	kOk,
-	kBadCount,  // count < 0 or > kClassTableCapacity, or boxes == nullptr with count > 0
-	kBadHue,    // a hue bound outside 0..360
-	kBadSat,    // a saturation bound outside 0..100, or lo > hi
-	kBadVal,    // a value bound outside 0..100, or lo > hi
-};
-
-// Converts count boxes (human units) into *out. On failure *out is left empty
-// (count 0) so a misconfigured detector classifies nothing.
-[[nodiscard]] ClassTableStatus makeClassTable(const ColourBoxDeg *boxes, int32_t count,
-					      YuvRange range, ClassTableQ *out);
+// Converts count boxes (human units) into *out. Errors (status.hpp): kErrClassCount
+// (count < 0 or > kClassTableCapacity, or boxes == nullptr with count > 0), kErrHue (a hue
+// bound outside 0..360), kErrSaturation / kErrValue (a bound outside 0..100, or lo > hi),
+// kErrMemory (out null). On an error *out is left empty (count 0) so a misconfigured
+// detector classifies nothing.
+[[nodiscard]] Status makeClassTable(const ColourBoxDeg *boxes, int32_t count, YuvRange range,
+				    ClassTableQ *out);
 
 // Fills t->rejectUv and sets hasChromaReject. Exhaustive over all 2^24 (y, u, v)
 // with hsvFromYuv, so exact by construction: about 0.2 s on a desktop core, ~1 s on
 // a Pi 4; call once after makeClassTable (at start-up), not per frame. Speeds up
 // classifyRows on real scenes, where most chroma pairs cannot be a marker; results
-// are bit-identical with or without it. False if t is null.
-[[nodiscard]] bool buildChromaReject(ClassTableQ *t);
+// are bit-identical with or without it. Error kErrMemory if t is null.
+[[nodiscard]] Status buildChromaReject(ClassTableQ *t);
 
 // Direct box test (the reference path uses this, the fast path the masks).
 [[nodiscard]] constexpr bool inBox(const HsvBoxQ &b, Hsv p) {
@@ -163,8 +159,8 @@ struct ChromaClassMap {
 };
 
 // Fills *map from t: exhaustive over all 2^24 (y, u, v), about 0.1-0.3 s on a desktop
-// core. False if an argument is null.
-[[nodiscard]] bool buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map);
+// core. Error kErrMemory if map is null.
+[[nodiscard]] Status buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map);
 // True when map was built from a table with t's count, range and boxes.
 [[nodiscard]] bool chromaMapMatches(const ClassTableQ &t, const ChromaClassMap &map);
 

@@ -7,8 +7,8 @@
 // beside it, below); init() carves it up once; detect() allocates nothing and
 // copies no frame (strided views are read in place).
 //
-// Blob, ClassBlobs, kBlobsPerClass and the DetectStatusBits are defined in
-// label.hpp (their producer) and come with this header.
+// Blob, ClassBlobs and kBlobsPerClass are defined in label.hpp (their producer) and come
+// with this header; every call reports a Status (status.hpp).
 #include <cstddef>
 #include <cstdint>
 
@@ -18,6 +18,7 @@
 #include "dsp/image.hpp"
 #include "dsp/label.hpp"
 #include "dsp/morphology.hpp"
+#include "dsp/status.hpp"
 
 namespace mocapi::dsp {
 
@@ -26,7 +27,7 @@ inline constexpr int kMaxClasses = 8;
 struct DetectResult {
 	ClassBlobs cls[kMaxClasses];
 	uint8_t numClasses = 0;
-	uint32_t status = kDetectOk;
+	Status status;  // what detect() returned
 };
 
 inline constexpr int32_t kMaxMorphIterations = 16;
@@ -83,21 +84,22 @@ struct DetectConfig {
 
 // The per-camera detector. Usage:
 //   Detector d;
-//   if (!d.init(cfg, mem, detectorBytes(cfg))) ...;
+//   if (!d.init(cfg, mem, detectorBytes(cfg)).ok()) ...;
 //   // with cfg.useBackground: a few frames of the empty scene, then finish()
 //   (void)d.background().accumulate(frame); ...; (void)d.background().finish();
-//   uint32_t status = d.detect(frame, &result);   // once per frame, no allocation
+//   Status status = d.detect(frame, &result);   // once per frame, no allocation
 // Not thread-safe; one Detector per camera (detectors share nothing).
 class Detector {
 public:
-	// Validates the config and carves `mem`. False on an invalid config (size
-	// outside 1..32767, table null or its count outside 0..kMaxClasses,
-	// iterations outside 0..kMaxMorphIterations, capacities < 1, a chromaMap not
-	// built from *table) or a null or short buffer. May be called again to reconfigure.
-	[[nodiscard]] bool init(const DetectConfig &config, uint8_t *mem, size_t bytes);
+	// Validates the config and carves `mem`. Errors (status.hpp): kErrConfig (size
+	// outside 1..32767, table null or its count outside 0..kMaxClasses, iterations outside
+	// 0..kMaxMorphIterations, capacities < 1, a chromaMap not built from *table, a
+	// background config outside its ranges), kErrMemory (a null or short buffer). May be
+	// called again to reconfigure.
+	[[nodiscard]] Status init(const DetectConfig &config, uint8_t *mem, size_t bytes);
 
 	// The background model (initialised by init() when useBackground; otherwise
-	// an uninitialised model whose accumulate() returns false).
+	// an uninitialised model whose accumulate() returns an error).
 	[[nodiscard]] BackgroundModel &background() { return background_; }
 	[[nodiscard]] const BackgroundModel &background() const { return background_; }
 
@@ -108,22 +110,22 @@ public:
 	void prepareBackground();
 
 	// Runs classify -> open/close -> label for every class into *out and returns
-	// the status bits (also stored in out->status):
-	//   kDetectBadInput      view size/format differs from the config, a needed
-	//                        plane pointer is null, or init() did not succeed:
-	//                        *out is empty, nothing else ran.
-	//   kDetectNoBackground  useBackground but the model is not finished: the
-	//                        frame is classified without background drop.
-	//   kDetectRunOverflow, kDetectLabelOverflow   some class hit a labeller
-	//                        capacity; that class's blobs are partial (label.hpp).
-	[[nodiscard]] uint32_t detect(const ImageView &frame, DetectResult *out);
+	// its status (also stored in out->status):
+	//   error kErrInput     view size/format differs from the config, a needed plane
+	//                       pointer is null, or init() did not succeed: *out is empty,
+	//                       nothing else ran.
+	//   warning kWarnNoBackground  useBackground but the model is not finished: the
+	//                       frame is classified without background drop.
+	//   warnings kWarnRunOverflow, kWarnLabelOverflow   some class hit a labeller
+	//                       capacity; that class's blobs are partial (label.hpp).
+	[[nodiscard]] Status detect(const ImageView &frame, DetectResult *out);
 
 	// The stages of detect(), for benchmarks and debugging overlays; detect() is
 	// exactly classifyStage(), then morphologyStage(c) and labelStage(c) per class.
 	// They assume a frame that detect() would accept (no checks).
-	uint32_t classifyStage(const ImageView &frame);
+	[[nodiscard]] Status classifyStage(const ImageView &frame);
 	void morphologyStage(int32_t c);
-	[[nodiscard]] uint32_t labelStage(int32_t c, ClassBlobs *out);
+	[[nodiscard]] Status labelStage(int32_t c, ClassBlobs *out);
 
 	// Class plane c (after the last stage that ran on it).
 	[[nodiscard]] const BitPlane &plane(int32_t c) const { return planes_[c]; }

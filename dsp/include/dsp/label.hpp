@@ -26,12 +26,12 @@
 // Capacities (start-up constants):
 //  - maxLabels: provisional labels per plane per frame. When a run needs a fresh
 //    label and none is left, that run is dropped (not counted anywhere) and
-//    kDetectLabelOverflow is returned. Components already labelled stay exact
+//    the warning kWarnLabelOverflow is returned (status.hpp). Components already labelled stay exact
 //    unless a dropped run was part of them; nothing is written out of bounds.
 //  - maxRuns: runs per plane per frame, a bound on work for pathological (noise)
 //    frames. Labelling stops after the row in which the running count exceeds
 //    it (that row is still labelled, the rows below are ignored) and
-//    kDetectRunOverflow is returned. Run storage itself is sized from the width
+//    the warning kWarnRunOverflow is returned. Run storage itself is sized from the width
 //    (a row holds at most ceil(width / 2) runs), so it can never overflow.
 //
 // Memory (caller-owned, any alignment):
@@ -47,6 +47,7 @@
 
 #include "dsp/bitplane.hpp"
 #include "dsp/rim.hpp"
+#include "dsp/status.hpp"
 
 namespace mocapi::dsp {
 
@@ -70,15 +71,6 @@ struct ClassBlobs {
 	Blob blob[kBlobsPerClass];  // largest first; ties broken by lower (y0, x0)
 	uint8_t count = 0;          // 0..2 blobs kept
 	uint32_t components = 0;    // components found before keeping the largest
-};
-
-// Frame status, bit flags: kOk (0) means every stage ran within capacity.
-enum DetectStatusBits : uint32_t {
-	kDetectOk = 0,
-	kDetectBadInput = 1u << 0,       // view does not match the configured size/format
-	kDetectRunOverflow = 1u << 1,    // more runs than capacity: result is partial
-	kDetectLabelOverflow = 1u << 2,  // more provisional labels than capacity: partial
-	kDetectNoBackground = 1u << 3,   // background requested but not learned yet
 };
 
 // The product's speck bound (DetectConfig::minBlobArea, mocapi.conf [detect] min_area).
@@ -107,14 +99,14 @@ struct LabelStats {
 
 class Labeller {
 public:
-	// Carves `mem`; false if the config is invalid (sizes <= 0 or > 32767,
-	// maxLabels < 1, maxRuns < 1) or bytes < labellerBytes(config).
-	[[nodiscard]] bool init(const LabelConfig &config, uint8_t *mem, size_t bytes);
+	// Carves `mem`. Errors: kErrConfig (sizes <= 0 or > 32767, maxLabels < 1,
+	// maxRuns < 1), kErrMemory (mem null or bytes < labellerBytes(config)).
+	[[nodiscard]] Status init(const LabelConfig &config, uint8_t *mem, size_t bytes);
 
-	// Labels `plane` (width and height as configured) into *out.
-	// Returns status bits (kDetectOk, kDetectRunOverflow, kDetectLabelOverflow,
-	// kDetectBadInput if the plane size differs or init failed).
-	[[nodiscard]] uint32_t label(const BitPlane &plane, ClassBlobs *out);
+	// Labels `plane` (width and height as configured) into *out. Error kErrInput if the
+	// plane size differs or init failed (*out empty); warnings kWarnRunOverflow,
+	// kWarnLabelOverflow (capacities above: *out partial).
+	[[nodiscard]] Status label(const BitPlane &plane, ClassBlobs *out);
 
 	[[nodiscard]] const LabelConfig &config() const { return config_; }
 

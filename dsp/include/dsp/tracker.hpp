@@ -177,11 +177,17 @@ inline constexpr int kNumBones = 5;
 
 class Tracker {
 public:
-	void init(const CameraQ &left, const CameraQ &right, const TrackerConfig &config);
+	// Takes the config (boneLearnFrames clamped to 1..kBoneSamplesMax) and the two cameras,
+	// and resets. Error kErrConfig (status.hpp) when a camera's image size is below 1 x 1: the
+	// tracker then stays unusable. May be called again to reconfigure.
+	[[nodiscard]] Status init(const TrackerConfig &config, const CameraQ &left, const CameraQ &right);
 	// Forget tracks, filters and learned bones (configuration and cameras stay).
 	void reset();
-	// One stereo frame. Views with a non-zero DetectResult status are ignored (no blobs).
-	void update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out);
+	// One stereo frame; *out is always filled. A view whose DetectResult status has an error
+	// is ignored (no blobs; warning kWarnViewIgnored); a view with warnings only (a partial
+	// class, no background drop) is used as it is. Error kErrInput when init() did not
+	// succeed (*out: every marker missing).
+	[[nodiscard]] Status update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out);
 
 	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
 	[[nodiscard]] bool boneLearned(int bone) const { return body_.bones[bone].learned; }
@@ -201,6 +207,7 @@ private:
 	trk::Tracks tracks_;
 	trk::BodyModel body_;
 	uint32_t frame_ = 0;
+	bool ready_ = false;  // init() succeeded
 
 	// Per-frame scratch, handed from stage to stage.
 	trk::ViewBlobs views_;

@@ -85,7 +85,7 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 			views[i].push_back(tightView(opt.layout, b.data(), w, h));
 
 	Pipeline &p = *s.pipeline;
-	uint32_t sink = 0;
+	dsp::Status sink;
 	uint64_t detectNs = 0, pipelineNs = 0, pipeline2Ns = 0;
 	if (opt.detect)
 		detectNs = timePerFrame(opt, 2 * n, [&] {
@@ -129,7 +129,7 @@ int runBench(const BenchOptions &opt, std::FILE *out, std::string *err)
 	std::fprintf(out,
 		     "state: %zu bytes (%zu.%02zu MiB) kept while tracking, both cameras; learning adds %zu\n",
 		     state, mib100 / 100, mib100 % 100, 2 * dsp::backgroundLearnBytes(w, h));
-	if (sink & dsp::kDetectBadInput) {
+	if (sink.errors & dsp::kErrInput) {
 		*err = "detector rejected the frames (internal layout error)";
 		return 1;
 	}

@@ -43,7 +43,7 @@ void DetectPair::stop()
 	running_ = false;
 }
 
-uint32_t DetectPair::run(const dsp::ImageView &left, const dsp::ImageView &right)
+dsp::Status DetectPair::run(const dsp::ImageView &left, const dsp::ImageView &right)
 {
 	view_[0] = left;
 	view_[1] = right;

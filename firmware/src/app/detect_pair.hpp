@@ -30,8 +30,8 @@ public:
 	void stop();
 	[[nodiscard]] bool running() const { return running_; }
 	// Detection of left on worker 0 and right on worker 1; returns when both finished,
-	// with the OR of their status bits. Only one caller thread at a time.
-	uint32_t run(const dsp::ImageView &left, const dsp::ImageView &right);
+	// with the | of their statuses. Only one caller thread at a time.
+	dsp::Status run(const dsp::ImageView &left, const dsp::ImageView &right);
 
 private:
 	void work(int view);
@@ -39,7 +39,7 @@ private:
 	dsp::Detector *det_ = nullptr;
 	dsp::DetectResult *out_ = nullptr;
 	dsp::ImageView view_[2];
-	uint32_t status_[2] = {0, 0};
+	dsp::Status status_[2];
 	std::atomic<uint32_t> frame_{0};  // bumped once per run(); the workers wait on it
 	std::atomic<uint32_t> done_{0};   // workers finished this frame; run() waits on it
 	std::atomic<bool> quit_{false};

@@ -95,8 +95,7 @@ bool makeDetectConfig(const TakeConfig &c, int width, int height, dsp::PixelForm
 		boxes[i].valHiPct = int(std::lround(h.valTo));
 	}
 	const dsp::YuvRange range = c.fullRange ? dsp::YuvRange::kFull : dsp::YuvRange::kLimited;
-	if (dsp::makeClassTable(boxes, dsp::kNumColours, range, table) !=
-	    dsp::ClassTableStatus::kOk) {
+	if (!dsp::makeClassTable(boxes, dsp::kNumColours, range, table).ok()) {
 		*err = "mocapi.conf: colour classes rejected by the class table (check "
 		       "hue/saturation/value)";
 		return false;

@@ -34,7 +34,7 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 		return false;
 	// One chroma class map (built once, ~264 KB) serves both cameras' detectors.
 	chromaMap_ = std::make_unique<dsp::ChromaClassMap>();
-	if (!dsp::buildChromaClassMap(table, chromaMap_.get())) {
+	if (!dsp::buildChromaClassMap(table, chromaMap_.get()).ok()) {
 		*err = "chroma class map could not be built";
 		return false;
 	}
@@ -48,14 +48,17 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 	}
 	for (int v = 0; v < 2; ++v) {
 		mem_[v].assign(bytes, 0);
-		if (!det_[v].init(dc, mem_[v].data(), bytes)) {
+		if (!det_[v].init(dc, mem_[v].data(), bytes).ok()) {
 			*err = "detector configuration rejected (check [detect] and [background] "
 			       "settings)";
 			return false;
 		}
 	}
 	tracker_ = std::make_unique<dsp::Tracker>();
-	tracker_->init(cam_[0], cam_[1], makeTrackerConfig(config));
+	if (!tracker_->init(makeTrackerConfig(config), cam_[0], cam_[1]).ok()) {
+		*err = "tracker configuration rejected (camera image size)";
+		return false;
+	}
 	width_ = width;
 	height_ = height;
 	format_ = format;
@@ -70,12 +73,12 @@ bool Pipeline::addBackground(int view, const dsp::ImageView &frame, std::string 
 		// A learning starts: its accumulators, released again by finishBackground().
 		const size_t bytes = dsp::backgroundLearnBytes(width_, height_);
 		learnMem_[view].assign((bytes + 7) / 8, 0);
-		if (!bg.attachLearning(reinterpret_cast<uint8_t *>(learnMem_[view].data()), bytes)) {
+		if (!bg.attachLearning(reinterpret_cast<uint8_t *>(learnMem_[view].data()), bytes).ok()) {
 			*err = std::string(view ? "right" : "left") + " background: no learning memory";
 			return false;
 		}
 	}
-	if (!bg.accumulate(frame)) {
+	if (!bg.accumulate(frame).ok()) {
 		*err = std::string(view ? "right" : "left") + " background: frame " +
 		       std::to_string(det_[view].background().frames()) +
 		       " rejected (size mismatch or more than " +
@@ -88,7 +91,7 @@ bool Pipeline::addBackground(int view, const dsp::ImageView &frame, std::string 
 bool Pipeline::finishBackground(std::string *err)
 {
 	for (int v = 0; v < 2; ++v)
-		if (!det_[v].background().finish()) {
+		if (!det_[v].background().finish().ok()) {
 			*err = std::string(v ? "right" : "left") + " background: no frames";
 			return false;
 		}
@@ -106,17 +109,16 @@ size_t Pipeline::stateBytes() const
 	       (tracker_ ? sizeof(dsp::Tracker) : 0);
 }
 
-uint32_t Pipeline::detect(int view, const dsp::ImageView &frame)
+dsp::Status Pipeline::detect(int view, const dsp::ImageView &frame)
 {
 	return det_[view].detect(frame, &result_[view]);
 }
 
-uint32_t Pipeline::process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
-			   dsp::PoseFrame *out)
+dsp::Status Pipeline::process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
+			      dsp::PoseFrame *out)
 {
-	const uint32_t status =
-	    pair_.running() ? pair_.run(left, right) : detect(0, left) | detect(1, right);
-	tracker_->update(result_[0], result_[1], tUs, out);
+	dsp::Status status = pair_.running() ? pair_.run(left, right) : detect(0, left) | detect(1, right);
+	status |= tracker_->update(result_[0], result_[1], tUs, out);
 	out->frame = frame_++;
 	out->tUs = tUs;
 	return status;
@@ -244,7 +246,7 @@ bool runTake(TakeSession *s, const std::vector<FrameCallback> &callbacks, RunSta
 			pace(uint32_t(stats->frames), tUs);
 		const uint64_t p0 = hal::monotonicNs();
 		ctx.readyNs = p0;
-		stats->detectStatusOr |= s->pipeline->process(ctx.view[0], ctx.view[1], tUs, &pose);
+		stats->status |= s->pipeline->process(ctx.view[0], ctx.view[1], tUs, &pose);
 		stats->processNs += hal::monotonicNs() - p0;
 		for (const dsp::MarkerEstimate &m : pose.markers) {
 			if (m.status != dsp::TrackStatus::kMeasured)

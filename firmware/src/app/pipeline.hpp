@@ -48,11 +48,11 @@ public:
 	[[nodiscard]] bool twoThreads() const { return pair_.running(); }
 
 	// One stereo frame captured at tUs: detection in both views, then the tracker.
-	// Returns the OR of both views' detection status bits; *out is always filled.
-	uint32_t process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
-			 dsp::PoseFrame *out);
+	// Returns the | of both views' detection status and the tracker's; *out is always filled.
+	dsp::Status process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
+			    dsp::PoseFrame *out);
 	// Detection alone on one view (benchmarks); fills detection(view).
-	uint32_t detect(int view, const dsp::ImageView &frame);
+	dsp::Status detect(int view, const dsp::ImageView &frame);
 	// Forget tracks (e.g. before replaying the same frames again).
 	void resetTracking();
 
@@ -120,7 +120,7 @@ struct RunStats {
 	int32_t reprojWorstQ16 = 0;
 	uint64_t elapsedNs = 0; // wall time of the loop (reading, processing, callbacks)
 	uint64_t processNs = 0; // time inside Pipeline::process only
-	uint32_t detectStatusOr = 0;
+	dsp::Status status;  // | of every frame's Pipeline::process status
 };
 // `pace`, when set, runs after a pair is read and before the pipeline (realtime replay
 // sleeps there until the pair's capture time, as a camera would deliver it).

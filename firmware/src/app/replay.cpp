@@ -276,7 +276,7 @@ int runReplay(const ReplayOptions &opt, std::FILE *summary, std::string *err)
 		     markerSlots ? (st.markersMeasured * 1000 / markerSlots) % 10 : 0);
 	std::fprintf(summary, "reprojection error: mean %s px, worst %s px\n",
 		     formatQ16(meanQ16, 2).c_str(), formatQ16(st.reprojWorstQ16, 2).c_str());
-	if (st.detectStatusOr & (dsp::kDetectRunOverflow | dsp::kDetectLabelOverflow))
+	if (st.status.warnings & (dsp::kWarnRunOverflow | dsp::kWarnLabelOverflow))
 		std::fprintf(summary,
 			     "warning: detection hit a labeller capacity in some frames\n");
 	std::fprintf(summary, "poses: %s\n", csvPath.c_str());

@@ -50,8 +50,9 @@ FrameCallback traceWriter(std::FILE *out)
 		std::fprintf(out, "frame %u t_us %" PRIu64 "\n", ctx.index, ctx.tUs);
 		for (int v = 0; v < 2; ++v) {
 			const dsp::DetectResult &d = *ctx.detect[v];
-			if (d.status)
-				std::fprintf(out, " view %d status 0x%x\n", v, unsigned(d.status));
+			if (!d.status.clean())
+				std::fprintf(out, " view %d errors 0x%x warnings 0x%x\n", v, unsigned(d.status.errors),
+					     unsigned(d.status.warnings));
 			for (int c = 0; c < d.numClasses && c < dsp::kNumColours; ++c) {
 				for (int b = 0; b < d.cls[c].count; ++b) {
 					const dsp::Blob &bl = d.cls[c].blob[b];

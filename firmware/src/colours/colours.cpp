@@ -42,7 +42,7 @@ int hueCentre(const dsp::ColourBoxDeg &b)
 dsp::ClassTableQ tableOf(const dsp::ColourBoxDeg *boxes, int count, dsp::YuvRange range)
 {
 	dsp::ClassTableQ t;
-	if (dsp::makeClassTable(boxes, count, range, &t) != dsp::ClassTableStatus::kOk)
+	if (!dsp::makeClassTable(boxes, count, range, &t).ok())
 		t.count = 0;
 	return t;
 }
@@ -106,7 +106,7 @@ bool ColourFinder::init(int width, int height, const dsp::ColourBoxDeg userBoxes
 		user_[c] = userBoxes[c];
 		seed_[c] = widen(userBoxes[c], params.seedHueDeg, params.seedSatFloorPct, params.seedValFloorPct);
 	}
-	if (dsp::makeClassTable(seed_, kClasses, range, &seedTable_) != dsp::ClassTableStatus::kOk) {
+	if (!dsp::makeClassTable(seed_, kClasses, range, &seedTable_).ok()) {
 		*err = "colour boxes rejected by the class table";
 		return false;
 	}
@@ -115,7 +115,7 @@ bool ColourFinder::init(int width, int height, const dsp::ColourBoxDeg userBoxes
 		bgMem_[v].assign(dsp::backgroundBytes(width, height) + 8, 0);
 		uint8_t *mem = bgMem_[v].data();
 		mem += (8 - reinterpret_cast<uintptr_t>(mem) % 8) % 8;
-		if (!bg_[v].init(mem, dsp::backgroundBytes(width, height), width, height, bg)) {
+		if (!bg_[v].init(bg, width, height, mem, dsp::backgroundBytes(width, height)).ok()) {
 			*err = "background model rejected (check [background])";
 			return false;
 		}
@@ -134,7 +134,7 @@ bool ColourFinder::init(int width, int height, const dsp::ColourBoxDeg userBoxes
 
 bool ColourFinder::addBackground(int view, const dsp::ImageView &frame, std::string *err)
 {
-	if (!bg_[view].accumulate(frame)) {
+	if (!bg_[view].accumulate(frame).ok()) {
 		*err = "background frame " + std::to_string(bg_[view].frames() + 1) +
 		       " does not fit (size, layout, or more than " +
 		       std::to_string(dsp::kMaxBackgroundFrames) + " frames)";
@@ -147,7 +147,7 @@ bool ColourFinder::finishBackground(std::string *err)
 {
 	const size_t n = size_t(width_) * size_t(height_);
 	for (int v = 0; v < 2; ++v) {
-		if (!bg_[v].finish()) {
+		if (!bg_[v].finish().ok()) {
 			*err = std::string(v ? "right" : "left") + " background: no frames";
 			return false;
 		}
