@@ -59,7 +59,7 @@ bool Assigner::withinReach(int m, const Vec3i &p) const
 	int64_t reach = cfg_.shoulderRoamMmQ16;
 	for (int k = 1; k <= c; ++k) {
 		const SampleStat &b = body_.bones[boneOf(arm * 3 + k)];
-		reach += b.learned ? int64_t{b.lengthMmQ16} + boneTol(body_, cfg_, boneOf(arm * 3 + k)) : kTrackMaxBoneMmQ16;
+		reach += b.learned ? int64_t{b.valueQ16} + boneTol(body_, cfg_, boneOf(arm * 3 + k)) : kTrackMaxBoneMmQ16;
 	}
 	if (own.learned)
 		return dist3(p, own.posMmQ16) <= reach;
@@ -147,17 +147,17 @@ bool Assigner::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *p
 		int32_t radius = 0;
 		if (c > 0 && parentOk && body_.bones[boneOf(m)].learned) {
 			centre = parent;
-			radius = body_.bones[boneOf(m)].lengthMmQ16;
+			radius = body_.bones[boneOf(m)].valueQ16;
 		} else if (c == 0 && peer && peer->status != TrackStatus::kMissing && body_.bones[kBoneWidth].learned) {
 			centre = peer;
-			radius = body_.bones[kBoneWidth].lengthMmQ16;
+			radius = body_.bones[kBoneWidth].valueQ16;
 		}
 		if (!singlePoint(m, vb_.ray[o.view][c][b], centre, radius, &out->pMmQ16, &out->rayOnly,
 				 &out->depthPredicted))
 			return false;
 		int32_t ratio = 0;
-		const uint8_t bits = ball_.judgeBlob(o.view, c, b, out->pMmQ16, &ratio);
-		if (vb_.useRim[o.view][c][b] ? !ball_.rimFits(o.view, c, b, out->pMmQ16) : bits != 0)
+		const uint8_t bits = ball_.judgeBlob({.view = o.view, .colour = c, .index = b}, out->pMmQ16, &ratio);
+		if (vb_.useRim[o.view][c][b] ? !ball_.rimFits({.view = o.view, .colour = c, .index = b}, out->pMmQ16) : bits != 0)
 			return false;
 		out->status = TrackStatus::kSingleView;
 		// The other camera sees part of the ball (a sliver too small to pair) right where the
@@ -165,7 +165,7 @@ bool Assigner::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *p
 		if (!out->rayOnly) {
 			const int w = 1 - o.view;
 			for (int bo = 0; bo < kBlobsPerClass; ++bo) {
-				if (vb_.blob[w][c][bo] && ball_.outlineScore(w, bo, c, out->pMmQ16, kCorroborateTolQ16, 0) >= ball_.outlineAgreement(w, bo, c)) {
+				if (vb_.blob[w][c][bo] && ball_.outlineScore({.view = w, .colour = c, .index = bo}, out->pMmQ16, kCorroborateTolQ16, 0) >= ball_.outlineAgreement({.view = w, .colour = c, .index = bo})) {
 					out->status = TrackStatus::kMeasured;
 					break;
 				}
@@ -201,13 +201,13 @@ bool Assigner::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *p
 		const int mirror = bi ^ 2;  // the same bone of the other arm (kBoneLUpper <-> kBoneRUpper, ...)
 		const SampleStat &bone = body_.bones[bi];
 		if (bone.learned) {
-			const int64_t dev = abs64(int64_t{len} - bone.lengthMmQ16);
+			const int64_t dev = abs64(int64_t{len} - bone.valueQ16);
 			if (dev > boneTol(body_, cfg_, bi))
 				return false;
 			k += 2 * dev;
 		} else if (body_.bones[mirror].learned) {
 			// Arms are near symmetric: the other arm's bone, at twice the tolerance.
-			const int64_t dev = abs64(int64_t{len} - body_.bones[mirror].lengthMmQ16);
+			const int64_t dev = abs64(int64_t{len} - body_.bones[mirror].valueQ16);
 			if (dev > 2 * int64_t{boneTol(body_, cfg_, mirror)})
 				return false;
 			k += dev;
@@ -266,7 +266,7 @@ bool Assigner::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, i
 		const int32_t w = dist3(out[0].pMmQ16, out[1].pMmQ16);
 		const SampleStat &bone = body_.bones[kBoneWidth];
 		if (bone.learned) {
-			const int64_t dev = abs64(int64_t{w} - bone.lengthMmQ16);
+			const int64_t dev = abs64(int64_t{w} - bone.valueQ16);
 			if (dev > boneTol(body_, cfg_, kBoneWidth))
 				return false;
 			k += 2 * dev;
@@ -413,7 +413,7 @@ void reportAssignment(const BallModel &ball, const Observations &obs, const Assi
 			debug->blob[v][m] = o.blob[v];
 			int32_t ratio = 0;
 			debug->blobBits[v][m % 3][o.blob[v]] = static_cast<uint8_t>(
-				ball.judgeBlob(v, m % 3, o.blob[v], cd.pMmQ16, &ratio) | kBlobUsed);
+				ball.judgeBlob({.view = v, .colour = m % 3, .index = o.blob[v]}, cd.pMmQ16, &ratio) | kBlobUsed);
 			debug->areaRatioQ16[v][m % 3][o.blob[v]] = ratio;
 		}
 	}

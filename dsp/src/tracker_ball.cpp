@@ -19,8 +19,9 @@ constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a c
 
 // Scaling: r px q15_16 (< 2^24 for any sane radius), r^2 >> 16 < 2^32, times pi q16 < 2^50.
 // The ratio numerator area << 32 < 2^51.
-uint8_t BallModel::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratioQ16) const
+uint8_t BallModel::judgeBlob(BlobRef ref, const Vec3i &p, int32_t *ratioQ16) const
 {
+	const int v = ref.view, c = ref.colour, b = ref.index;
 	const Blob &bl = *views_.blob[v][c][b];
 	uint8_t bits = views_.shapeBits[v][c][b];
 	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
@@ -61,8 +62,9 @@ uint8_t BallModel::judgeBlob(int v, int c, int b, const Vec3i &p, int32_t *ratio
 // The rim (a circle fitted to the blob outline, rim.hpp) locates a ball's centre whether or
 // not a limb or the image border hides part of it; it is used when the fit is clean and its
 // radius matches the ball's expected segmented radius at the candidate's depth.
-bool BallModel::rimFits(int v, int c, int b, const Vec3i &p) const
+bool BallModel::rimFits(BlobRef ref, const Vec3i &p) const
 {
+	const int v = ref.view, c = ref.colour, b = ref.index;
 	const RimCircle &rim = views_.blob[v][c][b]->rim;
 	const int32_t r = apparentRadiusPxQ16(cam_[v], p, cfg_.markerRadiusMmQ16[c]);
 	if (r <= 0)
@@ -71,14 +73,15 @@ bool BallModel::rimFits(int v, int c, int b, const Vec3i &p) const
 	return abs64(int64_t{rim.rQ16} - rs) * kOneQ16 <= rs * cfg_.rimRadiusTolQ16;
 }
 
-// How well a ball at p would explain blob bf of view f (its radius the model's times scaleQ16,
+// How well a ball at p would explain blob bf of view f, colour c (its radius the model's times scaleQ16,
 // or the model's with the learned segmentation scale when scaleQ16 is 0): 4 per outline point on the ball's
 // expected circle (within 1 px inside), -8 per point outside it or well inside it with the
 // empty scene beyond (a true rim point); -1 when more than a tenth of the outline is such a
 // violation (the blob is not part of such a ball) or p does not project.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55.
-int BallModel::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const
+int BallModel::outlineScore(BlobRef ref, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const
 {
+	const int f = ref.view, c = ref.colour, bf = ref.index;
 	const Blob &bl = *views_.blob[f][c][bf];
 	const RimOutlineKept &ol = bl.outline;
 	int32_t u = 0, v = 0;
@@ -118,23 +121,23 @@ int BallModel::outlineScore(int f, int bf, int c, const Vec3i &p, int32_t tolQ16
 }
 
 // The least outlineScore that counts as agreement: a third of the outline on the circle.
-int BallModel::outlineAgreement(int f, int bf, int c) const
+int BallModel::outlineAgreement(BlobRef ref) const
 {
-	const int n = views_.blob[f][c][bf]->outline.count;
+	const int n = blob(ref).outline.count;
 	return n < kRimMinPoints ? INT32_MAX : 4 * ((n + 2) / 3);
 }
 
-// Centre of a circle of known radius rs (px q16) through the outline points of blob b that
+// Centre of a circle of known radius rs (px q16) through the outline points of the blob that
 // lie near it: start at (u0, v0), take the points within a band of the circle (4 px, then
 // 2 px) and, with another ball's circle (ou, ov, ors; ors 0 = none) in the same blob, nearer
 // this circle than that one; each step moves the centre to the mean of the positions that
 // would put each point exactly on the circle. False when fewer than kRimMinPoints points or
 // fewer than two quadrants of the circle hold one, or the centre moved more than rs.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55, means of n <= 32.
-bool BallModel::fixedRadiusCentre(int v, int c, int b, int64_t rs, int32_t u0, int32_t v0, int32_t ou,
-				  int32_t ov, int64_t ors, int32_t *uOut, int32_t *vOut) const
+bool BallModel::fixedRadiusCentre(BlobRef ref, int64_t rs, int32_t u0, int32_t v0, int32_t ou, int32_t ov,
+				  int64_t ors, int32_t *uOut, int32_t *vOut) const
 {
-	const Blob &bl = *views_.blob[v][c][b];
+	const Blob &bl = blob(ref);
 	const RimOutlineKept &ol = bl.outline;
 	int64_t cu = u0, cv = v0;
 	for (int it = 0; it < kSplitIterations; ++it) {

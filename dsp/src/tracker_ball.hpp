@@ -22,21 +22,21 @@ public:
 	[[nodiscard]] const TrackerConfig &cfg() const { return cfg_; }
 	[[nodiscard]] const ViewBlobs &views() const { return views_; }
 	[[nodiscard]] const BodyModel &body() const { return body_; }
-	[[nodiscard]] const Blob &blob(int view, int colour, int b) const { return *views_.blob[view][colour][b]; }
+	// Every question names its blob by a BlobRef (tracker_state.hpp).
+	[[nodiscard]] const Blob &blob(BlobRef r) const { return *views_.blob[r.view][r.colour][r.index]; }
 
-	// TrackBlobBits of blob b at a ball's depth p: shape bits, plus small/large by area against
+	// TrackBlobBits of the blob at a ball's depth p: shape bits, plus small/large by area against
 	// pi r^2 times the learned scale and by bbox sides against the expected diameter. Writes
 	// the raw area / (pi r^2), q16.
-	[[nodiscard]] uint8_t judgeBlob(int view, int colour, int b, const Vec3i &p, int32_t *ratioQ16) const;
+	[[nodiscard]] uint8_t judgeBlob(BlobRef r, const Vec3i &p, int32_t *ratioQ16) const;
 	// The blob's fitted rim has the radius a ball at p would show (within rimRadiusTol).
-	[[nodiscard]] bool rimFits(int view, int colour, int b, const Vec3i &p) const;
+	[[nodiscard]] bool rimFits(BlobRef r, const Vec3i &p) const;
 	// How well a ball at p explains the blob's outline (see the definition); -1: not at all.
-	[[nodiscard]] int outlineScore(int view, int b, int colour, const Vec3i &p, int32_t tolQ16,
-				       int32_t scaleQ16) const;
+	[[nodiscard]] int outlineScore(BlobRef r, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const;
 	// The least outlineScore that counts as agreement.
-	[[nodiscard]] int outlineAgreement(int view, int b, int colour) const;
+	[[nodiscard]] int outlineAgreement(BlobRef r) const;
 	// Centre of a circle of radius rs (px q16) through the blob's outline points near it.
-	[[nodiscard]] bool fixedRadiusCentre(int view, int colour, int b, int64_t rsQ16, int32_t u0, int32_t v0,
+	[[nodiscard]] bool fixedRadiusCentre(BlobRef r, int64_t rsQ16, int32_t u0, int32_t v0,
 					     int32_t otherU, int32_t otherV, int64_t otherRsQ16, int32_t *uOut,
 					     int32_t *vOut) const;
 

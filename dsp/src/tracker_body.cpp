@@ -36,15 +36,15 @@ void addBoneSample(const TrackerConfig &cfg, int bone, int32_t len, BodyModel *b
 	if (!b.learned) {
 		b.samples[b.count++] = len;
 		if (b.count >= cfg.boneLearnFrames) {
-			b.lengthMmQ16 = median(b.samples, b.count);
+			b.valueQ16 = median(b.samples, b.count);
 			b.learned = true;
 		}
 		return;
 	}
 	// Slow tracking afterwards; samples far from the learned length are outliers.
-	const int64_t dev = int64_t{len} - b.lengthMmQ16;
+	const int64_t dev = int64_t{len} - b.valueQ16;
 	if (abs64(dev) * 2 <= boneTol(*body, cfg, bone))
-		b.lengthMmQ16 = static_cast<int32_t>(b.lengthMmQ16 + roundShift(dev, 6));  // 1/64 per sample
+		b.valueQ16 = static_cast<int32_t>(b.valueQ16 + roundShift(dev, 6));  // 1/64 per sample
 }
 
 // A confident shoulder position joins its home: the per-axis median of the first samples,
@@ -79,7 +79,7 @@ void resetBody(const TrackerConfig &cfg, BodyModel *body)
 	for (SampleStat &b : body->bones)
 		b = SampleStat{};
 	for (int c = 0; c < kNumColours; ++c) {
-		body->areaStat[c] = SampleStat{};
+		body->areaRatio[c] = SampleStat{};
 		body->areaScaleQ16[c] = kOneQ16;
 		body->radiusScaleQ16[c] = kOneQ16;
 		body->areaKnown[c] = false;
@@ -89,7 +89,7 @@ void resetBody(const TrackerConfig &cfg, BodyModel *body)
 
 int32_t boneTol(const BodyModel &body, const TrackerConfig &cfg, int bone)
 {
-	const int32_t t = static_cast<int32_t>(mulQ(body.bones[bone].lengthMmQ16, cfg.boneTolRatioQ16, kQ16));
+	const int32_t t = static_cast<int32_t>(mulQ(body.bones[bone].valueQ16, cfg.boneTolRatioQ16, kQ16));
 	return t > cfg.boneTolMinMmQ16 ? t : cfg.boneTolMinMmQ16;
 }
 
@@ -116,36 +116,36 @@ void learnArea(const BallModel &ball, const Observations &obs, const Assignment 
 		if (!round)
 			continue;
 		int32_t ra = 0, rb = 0;
-		(void)ball.judgeBlob(0, c, o.blob[0], asg.best[m].pMmQ16, &ra);
-		(void)ball.judgeBlob(1, c, o.blob[1], asg.best[m].pMmQ16, &rb);
+		(void)ball.judgeBlob({.view = 0, .colour = c, .index = o.blob[0]}, asg.best[m].pMmQ16, &ra);
+		(void)ball.judgeBlob({.view = 1, .colour = c, .index = o.blob[1]}, asg.best[m].pMmQ16, &rb);
 		const int64_t mean = (int64_t{ra} + rb) / 2;
 		if (mean <= 0 || mean > kMaxAreaScaleQ16 || abs64(int64_t{ra} - rb) > mulQ(mean, kAreaAgreeQ16, kQ16))
 			continue;
-		SampleStat &st = body->areaStat[c];
+		SampleStat &st = body->areaRatio[c];
 		if (!st.learned) {
 			st.samples[st.count++] = static_cast<int32_t>(mean);
 			if (st.count >= ball.cfg().boneLearnFrames) {
-				st.lengthMmQ16 = median(st.samples, st.count);
+				st.valueQ16 = median(st.samples, st.count);
 				st.learned = true;
 			}
-		} else if (abs64(mean - st.lengthMmQ16) * 8 < st.lengthMmQ16) {
-			st.lengthMmQ16 = static_cast<int32_t>(st.lengthMmQ16 + roundShift(mean - st.lengthMmQ16, 7));
+		} else if (abs64(mean - st.valueQ16) * 8 < st.valueQ16) {
+			st.valueQ16 = static_cast<int32_t>(st.valueQ16 + roundShift(mean - st.valueQ16, 7));
 		}
 	}
 	// A colour not learned yet borrows the mean scale of the learned ones (same kind of ball,
 	// same segmentation) and its tight bounds: a bitten elbow must not pass as whole.
 	int64_t sum = 0;
 	int n = 0;
-	for (const SampleStat &st : body->areaStat)
-		if (st.learned && st.lengthMmQ16 > 0) {
-			sum += st.lengthMmQ16;
+	for (const SampleStat &st : body->areaRatio)
+		if (st.learned && st.valueQ16 > 0) {
+			sum += st.valueQ16;
 			++n;
 		}
 	for (int c = 0; c < kNumColours; ++c) {
-		const SampleStat &st = body->areaStat[c];
-		const int64_t scale = st.learned && st.lengthMmQ16 > 0 ? st.lengthMmQ16 : (n ? sum / n : kOneQ16);
+		const SampleStat &st = body->areaRatio[c];
+		const int64_t scale = st.learned && st.valueQ16 > 0 ? st.valueQ16 : (n ? sum / n : kOneQ16);
 		body->areaScaleQ16[c] = static_cast<int32_t>(scale);
-		body->areaKnown[c] = (st.learned && st.lengthMmQ16 > 0) || n > 0;
+		body->areaKnown[c] = (st.learned && st.valueQ16 > 0) || n > 0;
 		body->radiusScaleQ16[c] = static_cast<int32_t>(isqrt64(static_cast<uint64_t>(scale) << kQ16));
 	}
 }
@@ -173,7 +173,7 @@ void learnBones(const TrackerConfig &cfg, const Observations &obs, const Assignm
 			continue;
 		const int32_t len = dist3(asg.best[s].pMmQ16, asg.best[s + 1].pMmQ16);
 		const SampleStat &up = body->bones[boneOf(s + 1)];
-		const bool plausible = up.learned ? abs64(int64_t{len} - up.lengthMmQ16) <= boneTol(*body, cfg, boneOf(s + 1))
+		const bool plausible = up.learned ? abs64(int64_t{len} - up.valueQ16) <= boneTol(*body, cfg, boneOf(s + 1))
 						  : len >= kTrackMinBoneMmQ16 && len <= kTrackMaxBoneMmQ16;
 		if (plausible)
 			addHomeSample(cfg, asg.best[s].pMmQ16, &body->home[arm]);

@@ -34,9 +34,9 @@ int popcount8(uint8_t b)
 int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, bool usedRim, int32_t rPxQ16,
 		     int32_t reprojPxQ16)
 {
-	const Blob &bl = ball.blob(v, c, b);
+	const Blob &bl = ball.blob({.view = v, .colour = c, .index = b});
 	int32_t ratio = 0;
-	const uint8_t bits = ball.judgeBlob(v, c, b, p, &ratio);
+	const uint8_t bits = ball.judgeBlob({.view = v, .colour = c, .index = b}, p, &ratio);
 	int64_t u = kBasePxQ16 + int64_t{reprojPxQ16};
 	if (bl.rim.rQ16 > 0) {
 		if (usedRim)
@@ -57,7 +57,7 @@ int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p,
 // depth its size implies differs from p's by distance * (1 - slack * expected / seen radius).
 int64_t sizeDepthMmQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, int32_t rPxQ16)
 {
-	const Blob &bl = ball.blob(v, c, b);
+	const Blob &bl = ball.blob({.view = v, .colour = c, .index = b});
 	// Seen equal-area radius, q16: sqrt(area / pi) = sqrt(area * 2^32 * 20861 / 2^16) with
 	// 20861 = round(2^16 / pi); area < 2^20 keeps the product below 2^52.
 	const int64_t seen = isqrt64(static_cast<uint64_t>(bl.area) * 20861u << 16);
@@ -184,7 +184,7 @@ int64_t boneMissMmQ16(const BallModel &ball, const PoseFrame &out, int a, int b,
 	if (!st.learned || !seenThisFrame(out.markers[b]))
 		return -1;
 	const TrackerConfig &cfg = ball.cfg();
-	const int64_t len = st.lengthMmQ16;
+	const int64_t len = st.valueQ16;
 	int64_t tol = len * cfg.boneTolRatioQ16 >> kQ16;
 	tol = tol > cfg.boneTolMinMmQ16 ? tol : cfg.boneTolMinMmQ16;
 	const int64_t d = dist3(out.markers[a].posMmQ16, out.markers[b].posMmQ16);

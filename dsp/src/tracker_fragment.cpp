@@ -52,10 +52,10 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, int g, int
 		if (rg <= 0)
 			continue;
 		const int32_t scale = sat32((int64_t{vb.blob[g][c][bg]->rim.rQ16} << kQ16) / rg);
-		sc = ball.outlineScore(f, bf, c, p, kFragmentOutTolQ16, scale);
+		sc = ball.outlineScore({.view = f, .colour = c, .index = bf}, p, kFragmentOutTolQ16, scale);
 		bestScore = sc > bestScore ? sc : bestScore;
 	}
-	if (bestScore < 0 || bestScore < ball.outlineAgreement(f, bf, c))
+	if (bestScore < 0 || bestScore < ball.outlineAgreement({.view = f, .colour = c, .index = bf}))
 		return false;
 	// A point the caller already has (two rims triangulated) that explains the fragment nearly as
 	// well as the best depth stays: it is pinned by both views, the search only by one.
@@ -63,7 +63,7 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, int g, int
 		const Vec3i q = closestOnRay(ray, *keep);
 		const int32_t rg = apparentRadiusPxQ16(ball.cam(g), q, cfg.markerRadiusMmQ16[c]);
 		if (inVolume(cfg, q) && rg > 0 &&
-		    ball.outlineScore(f, bf, c, q, kFragmentOutTolQ16,
+		    ball.outlineScore({.view = f, .colour = c, .index = bf}, q, kFragmentOutTolQ16,
 				      sat32((int64_t{vb.blob[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
 			return false;
 	}

@@ -31,7 +31,7 @@ void armJointsFromMarkers(const TrackerConfig &cfg, const BodyModel &body, PoseF
 		if (s.status == TrackStatus::kMissing) {
 			// Stand-in shoulder at rest above the elbow, so fore is the world forearm rotation.
 			const SampleStat &b = body.bones[arm * 2];
-			const int64_t len = b.learned ? b.lengthMmQ16 : int64_t{300} << kQ16;
+			const int64_t len = b.learned ? b.valueQ16 : int64_t{300} << kQ16;
 			sp = {sat32(e.posMmQ16.x - roundShift(len * cfg.restQ30.x, kQ30)),
 			      sat32(e.posMmQ16.y - roundShift(len * cfg.restQ30.y, kQ30)),
 			      sat32(e.posMmQ16.z - roundShift(len * cfg.restQ30.z, kQ30))};

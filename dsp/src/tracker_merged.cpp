@@ -30,7 +30,7 @@ bool ballInMerged(const BallModel &ball, const Predictions &pred, int v, int c, 
 			return false;
 		rs[k] = roundShift(int64_t{r0} * body.radiusScaleQ16[c], kQ16);
 	}
-	return ball.fixedRadiusCentre(v, c, b, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
+	return ball.fixedRadiusCentre({.view = v, .colour = c, .index = b}, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
 }
 
 } // namespace
@@ -72,7 +72,7 @@ void splitMerged(const BallModel &ball, const Predictions &pred, int c, Obs *obs
 			const int m = arm * 3 + c;
 			int32_t ratio = 0;
 			shared[v] = pred.has[m] && !pred.has[(1 - arm) * 3 + c] && in[v][arm] >= 0 &&
-				    (ball.judgeBlob(v, c, in[v][arm], pred.posMmQ16[m], &ratio) & kBlobLarge) &&
+				    (ball.judgeBlob({.view = v, .colour = c, .index = in[v][arm]}, pred.posMmQ16[m], &ratio) & kBlobLarge) &&
 				    int64_t{ratio} * kOneQ16 > int64_t{body.areaScaleQ16[c]} * kSplitLoneShareQ16;
 		}
 	}

@@ -41,7 +41,7 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				bool changed = false;
 				for (int v = 0; v < 2; ++v) {
 					const int bi = v == 0 ? i : j;
-					if (rim[v] && !ball.rimFits(v, c, bi, t.pointMmQ16)) {
+					if (rim[v] && !ball.rimFits({.view = v, .colour = c, .index = bi}, t.pointMmQ16)) {
 						rim[v] = false;
 						changed = true;
 					}
@@ -70,7 +70,7 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				const int odd = abs64(s[0] - body.radiusScaleQ16[c]) > abs64(s[1] - body.radiusScaleQ16[c]) ? 0 : 1;
 				int32_t ratio = 0;
 				if (lo > 0 && hi * kOneQ16 > lo * (kOneQ16 + kRimAgreeQ16) &&
-				    (ball.judgeBlob(odd, c, odd == 0 ? i : j, t.pointMmQ16, &ratio) & kBlobSmall))
+				    (ball.judgeBlob({.view = odd, .colour = c, .index = odd == 0 ? i : j}, t.pointMmQ16, &ratio) & kBlobSmall))
 					doubt = odd;
 			}
 			// A bitten disc's free rim fit leans with its short arc: refit its centre at the
@@ -82,12 +82,12 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				for (int v = 0; v < 2; ++v) {
 					const int bi = v == 0 ? i : j;
 					int32_t ratio = 0;
-					if (!rim[v] || !(ball.judgeBlob(v, c, bi, t.pointMmQ16, &ratio) & kBlobSmall))
+					if (!rim[v] || !(ball.judgeBlob({.view = v, .colour = c, .index = bi}, t.pointMmQ16, &ratio) & kBlobSmall))
 						continue;
 					const int32_t r0 = apparentRadiusPxQ16(ball.cam(v), t.pointMmQ16, cfg.markerRadiusMmQ16[c]);
 					const RimCircle &rc = vb.blob[v][c][bi]->rim;
 					int32_t u = 0, w = 0;
-					if (r0 > 0 && ball.fixedRadiusCentre(v, c, bi, roundShift(int64_t{r0} * body.radiusScaleQ16[c], kQ16),
+					if (r0 > 0 && ball.fixedRadiusCentre({.view = v, .colour = c, .index = bi}, roundShift(int64_t{r0} * body.radiusScaleQ16[c], kQ16),
 									rc.cxQ16, rc.cyQ16, 0, 0, 0, &u, &w)) {
 						refU[v] = u;
 						refV[v] = w;
@@ -116,7 +116,7 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				int32_t ratio = 0;
 				Vec3i p;
 				// Smaller than a whole ball at this depth, and not merged or clipped.
-				const uint8_t bits = ball.judgeBlob(f, c, bf, t.pointMmQ16, &ratio);
+				const uint8_t bits = ball.judgeBlob({.view = f, .colour = c, .index = bf}, t.pointMmQ16, &ratio);
 				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{body.areaScaleQ16[c]} * kFragmentMaxShareQ16;
 				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
 				    fragmentAlongRay(ball, pred, g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p, &stretch)) {
@@ -141,8 +141,8 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				continue;
 			}
 			int32_t ra = 0, rb = 0;
-			uint8_t ba = ball.judgeBlob(0, c, i, t.pointMmQ16, &ra);
-			uint8_t bb = ball.judgeBlob(1, c, j, t.pointMmQ16, &rb);
+			uint8_t ba = ball.judgeBlob({.view = 0, .colour = c, .index = i}, t.pointMmQ16, &ra);
+			uint8_t bb = ball.judgeBlob({.view = 1, .colour = c, .index = j}, t.pointMmQ16, &rb);
 			// One marker seen from two sides shows the same relative size in both views; a
 			// clear disagreement means a bite (the smaller) or a merge (the larger, if big).
 			const int64_t rmin = ra < rb ? ra : rb;

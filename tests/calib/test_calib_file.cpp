@@ -10,6 +10,7 @@
 #include "calib/calib_file.hpp"
 #include "calib/calibrate.hpp"
 #include "calib/calibrate_cmd.hpp"
+#include "take/y4m.hpp"
 #include "synth.hpp"
 #include "support/temp_dir.hpp"
 
@@ -190,11 +191,11 @@ TEST(CalibPoints, ImageSizeFromY4mOrOption)
 	std::string err;
 	EXPECT_FALSE(takeImageSize(opt, &w, &h, &err));
 	EXPECT_NE(err.find("--size"), std::string::npos) << err;
-	ASSERT_TRUE(parseSize("320x240", &opt.width, &opt.height, &err));
+	ASSERT_TRUE(parseSize("320x240", &opt.width, &opt.height));
 	ASSERT_TRUE(takeImageSize(opt, &w, &h, &err)) << err;
 	EXPECT_EQ(w, 320);
-	EXPECT_FALSE(parseSize("320by240", &w, &h, &err));
-	EXPECT_FALSE(parseSize("x240", &w, &h, &err));
+	EXPECT_FALSE(parseSize("320by240", &w, &h));
+	EXPECT_FALSE(parseSize("x240", &w, &h));
 	writeFile(dir / "left.y4m", std::string("YUV4MPEG2 W640 H480 F20:1 Ip A1:1 C420jpeg\nFRAME\n") + std::string(10, '\0'));
 	EXPECT_FALSE(takeImageSize(opt, &w, &h, &err));  // disagrees with --size 320x240
 	EXPECT_NE(err.find("disagrees"), std::string::npos) << err;

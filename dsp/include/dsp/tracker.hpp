@@ -191,9 +191,9 @@ public:
 
 	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
 	[[nodiscard]] bool boneLearned(int bone) const { return body_.bones[bone].learned; }
-	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return body_.bones[bone].lengthMmQ16; }
+	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return body_.bones[bone].valueQ16; }
 	// Blob area / (pi r^2) of a colour, q16: learned, else the mean of the learned colours, else 1.0.
-	[[nodiscard]] bool areaScaleLearned(int colour) const { return body_.areaStat[colour].learned; }
+	[[nodiscard]] bool areaScaleLearned(int colour) const { return body_.areaRatio[colour].learned; }
 	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return body_.areaScaleQ16[colour]; }
 
 	// none + stereo pairings + single views + one split of a merged blob per arm

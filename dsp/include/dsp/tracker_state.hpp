@@ -27,6 +27,16 @@ inline constexpr int kMaxHyps = kMaxObs * kMaxObs;                              
 
 enum ObsKind : uint8_t { kObsNone = 0, kObsStereo = 1, kObsSingle = 2 };
 
+// Which blob a question is about: a view (0 left, 1 right), a colour (MarkerColour) and an
+// index among that colour's kept blobs. One type for the three numbers, so the stages have one
+// order for them; callers write designated initializers ({.view = v, .colour = c, .index = b}),
+// which do not compile with the names out of that order.
+struct BlobRef {
+	int view = 0;
+	int colour = 0;
+	int index = 0;
+};
+
 // Per-view blob preparation (tracker_views): the blobs of both views with their rays and the
 // depth-independent verdicts.
 struct ViewBlobs {
@@ -44,12 +54,12 @@ struct Predictions {
 };
 
 // Median of up to kBoneSamplesMax samples, then tracked slowly: a bone length (mm q15_16) or a
-// colour's blob area ratio (q16).
+// colour's blob area ratio (q16); valueQ16 is in the samples' unit.
 struct SampleStat {
 	int32_t samples[kBoneSamplesMax] = {};
 	int count = 0;
 	bool learned = false;
-	int32_t lengthMmQ16 = 0;
+	int32_t valueQ16 = 0;  // the median once learned, then followed slowly
 };
 
 // Where a shoulder sits (the seated actor's torso barely moves): the per-axis median of its
@@ -65,8 +75,8 @@ struct ShoulderHome {
 // What the tracker learns of the actor and the segmentation (tracker_body).
 struct BodyModel {
 	ShoulderHome home[2];                  // per arm (left, right)
-	SampleStat bones[5];                   // TrackBone order
-	SampleStat areaStat[kNumColours];      // raw area ratio samples (q16), "length" = median
+	SampleStat bones[5];                   // TrackBone order, mm q15_16
+	SampleStat areaRatio[kNumColours];     // raw area / (pi r^2) samples, q16
 	int32_t areaScaleQ16[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};
 	int32_t radiusScaleQ16[kNumColours] = {kOneQ16, kOneQ16, kOneQ16};  // sqrt of the above
 	bool areaKnown[kNumColours] = {};      // own or borrowed scale: the tight bounds apply

@@ -167,18 +167,4 @@ bool readY4mSize(const std::string &path, int *width, int *height, std::string *
 	return true;
 }
 
-bool parseSize(const std::string &text, int *width, int *height, std::string *err)
-{
-	const auto x = text.find_first_of("xX");
-	int w = 0, h = 0;
-	if (x == std::string::npos || !parseInt(text.substr(0, x), &w) ||
-	    !parseInt(text.substr(x + 1), &h)) {
-		*err = "bad size '" + text + "': expected WxH, e.g. 640x480";
-		return false;
-	}
-	*width = w;
-	*height = h;
-	return true;
-}
-
 } // namespace mocapi::fw

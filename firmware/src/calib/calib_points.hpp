@@ -22,7 +22,5 @@ struct CalibPoint {
 				   std::string *err);
 // Reads W and H from the first line of a YUV4MPEG2 file (`YUV4MPEG2 W640 H480 ...`).
 [[nodiscard]] bool readY4mSize(const std::string &path, int *width, int *height, std::string *err);
-// Parses "WxH" (e.g. "640x480"). False with *err set on failure.
-[[nodiscard]] bool parseSize(const std::string &text, int *width, int *height, std::string *err);
 
 } // namespace mocapi::fw

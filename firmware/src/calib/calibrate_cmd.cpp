@@ -10,6 +10,7 @@
 #include "calib/observations.hpp"
 #include "calib/refine.hpp"
 #include "io/input_file.hpp"
+#include "take/y4m.hpp"
 
 namespace mocapi::fw {
 
@@ -95,9 +96,9 @@ int runCalibrate(int argc, char **argv)
 		return app.exit(e);
 	}
 	if (!size.empty()) {
-		std::string err;
-		if (!parseSize(size, &opt.width, &opt.height, &err)) {
-			std::cerr << "mocapi calibrate: --size: " << printable(err) << "\n";
+		if (!parseSize(size, &opt.width, &opt.height)) {  // take/y4m.hpp, as replay's --size
+			std::cerr << "mocapi calibrate: --size: '" << printable(size)
+				  << "' is not WxH (e.g. 640x480)\n";
 			return 2;
 		}
 	}
