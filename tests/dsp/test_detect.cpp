@@ -15,10 +15,13 @@
 
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
+#include "plane_reference.hpp"
 #include "support/colour.hpp"
 #include "support/report.hpp"
 
 using namespace mocapi::dsp;
+using mocapi::dsp::plane_ref::Comp;
+using mocapi::dsp::plane_ref::floodFill;
 
 namespace {
 
@@ -211,53 +214,6 @@ ClassTableQ markerTable()
 }
 
 // ---- slow reference chain ----
-
-struct Comp {
-	uint32_t area = 0;
-	uint64_t sumX = 0, sumY = 0;
-	int32_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-};
-
-std::vector<Comp> floodFill(const BitPlane &p)
-{
-	std::vector<uint8_t> seen(size_t(p.width) * size_t(p.height), 0);
-	std::vector<Comp> comps;
-	std::vector<std::pair<int32_t, int32_t>> stack;
-	for (int32_t y = 0; y < p.height; y++)
-		for (int32_t x = 0; x < p.width; x++) {
-			if (!p.get(x, y) || seen[size_t(y) * size_t(p.width) + size_t(x)])
-				continue;
-			Comp c;
-			c.x0 = c.x1 = x;
-			c.y0 = c.y1 = y;
-			seen[size_t(y) * size_t(p.width) + size_t(x)] = 1;
-			stack.push_back({x, y});
-			while (!stack.empty()) {
-				auto [cx, cy] = stack.back();
-				stack.pop_back();
-				c.area++;
-				c.sumX += uint64_t(cx);
-				c.sumY += uint64_t(cy);
-				c.x0 = std::min(c.x0, cx);
-				c.x1 = std::max(c.x1, cx);
-				c.y0 = std::min(c.y0, cy);
-				c.y1 = std::max(c.y1, cy);
-				for (int32_t dy = -1; dy <= 1; dy++)
-					for (int32_t dx = -1; dx <= 1; dx++) {
-						const int32_t nx = cx + dx, ny = cy + dy;
-						if (nx < 0 || ny < 0 || nx >= p.width || ny >= p.height)
-							continue;
-						uint8_t &m = seen[size_t(ny) * size_t(p.width) + size_t(nx)];
-						if (m || !p.get(nx, ny))
-							continue;
-						m = 1;
-						stack.push_back({nx, ny});
-					}
-			}
-			comps.push_back(c);
-		}
-	return comps;
-}
 
 ClassBlobs referenceBlobs(const BitPlane &p, uint32_t minArea)
 {

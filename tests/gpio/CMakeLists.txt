@@ -8,7 +8,7 @@ target_compile_definitions(gpio_hal_host PRIVATE MOCAPI_GPIOD_API=${MOCAPI_GPIOD
 # by name on the chip the VM names, the LED pattern read back from the simulator, button
 # presses made through the simulator's pulls and classified through hal input.
 add_executable(gpio_vm test_gpio_vm.cpp)
-target_link_libraries(gpio_vm PRIVATE mocapi_fw GTest::gtest GTest::gtest_main mocapi_warnings)
+target_link_libraries(gpio_vm PRIVATE mocapi_fw mocapi_test_support GTest::gtest GTest::gtest_main mocapi_warnings)
 target_compile_definitions(gpio_vm PRIVATE MOCAPI_GPIOD_API=${MOCAPI_GPIOD_API})
 if(COMMAND mocapi_add_vm_test)
   mocapi_add_vm_test(gpio_vm COMMAND gpio_vm SETUP gpio-sim LABELS hal TIMEOUT 240)

@@ -25,31 +25,13 @@
 #include "hal/clock.hpp"
 #include "hal/gpio.hpp"
 #include "live/indicators.hpp"
+#include "support/thread_allocs.hpp"
 
 using namespace mocapi;
 using hal::GpioLineSpec;
 
-// Allocations made on the counting thread (the LED loop and the button loop).
-thread_local long tAllocs = 0;
-
-// The replacements below pair malloc with free; GCC cannot see that once it inlines them.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void *operator new(std::size_t n)
-{
-	++tAllocs;
-	if (void *p = std::malloc(n ? n : 1))
-		return p;
-	throw std::bad_alloc();
-}
-void operator delete(void *p) noexcept
-{
-	std::free(p);
-}
-void operator delete(void *p, std::size_t) noexcept
-{
-	std::free(p);
-}
+// Allocations are counted on the counting thread (the LED loop and the button loop).
+using mocapi::test::threadAllocations;
 
 namespace {
 
@@ -216,9 +198,9 @@ Classified classify(const Vm &v, int offset, hal::GpioInput &in, const std::vect
 		hal::GpioEdge e;
 		std::string err;
 		for (;;) {
-			const long a0 = tAllocs;
+			const long a0 = threadAllocations();
 			const bool got = in.readEdge(&e, &err);
-			out.readAllocs += tAllocs - a0;
+			out.readAllocs += threadAllocations() - a0;
 			if (!got)
 				break;
 			out.edges.push_back(e);
@@ -408,9 +390,9 @@ TEST_F(GpioVm, LedPatternsTimedOnTheLine)
 			const uint64_t t0 = hal::monotonicNs();
 			status.setPattern(p, t0);
 			for (uint64_t t = t0; t < t0 + durNs;) {
-				const long a0 = tAllocs;
+				const long a0 = threadAllocations();
 				EXPECT_TRUE(out->set(status.levelAt(t), &err)) << err;
-				setAllocs += tAllocs - a0;
+				setAllocs += threadAllocations() - a0;
 				++sets;
 				const uint64_t next = std::min(status.nextChangeNs(t), t0 + durNs);
 				hal::sleepUntilNs(next);

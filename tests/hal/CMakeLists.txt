@@ -10,7 +10,7 @@ endif()
 # the whole program). Not a host test: it needs the VM's /dev/v4l/by-id/vivid-* nodes.
 add_executable(hal_v4l2_vivid test_vivid.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp)
 target_include_directories(hal_v4l2_vivid PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
-target_link_libraries(hal_v4l2_vivid PRIVATE mocapi_hal mocapi_fw GTest::gtest GTest::gtest_main
+target_link_libraries(hal_v4l2_vivid PRIVATE mocapi_hal mocapi_fw mocapi_test_vivid GTest::gtest GTest::gtest_main
   mocapi_warnings)
 if(COMMAND mocapi_add_vm_test)
   mocapi_add_vm_test(hal_v4l2_vivid COMMAND hal_v4l2_vivid SETUP vivid LABELS hal TIMEOUT 240)

@@ -11,13 +11,13 @@
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <sys/ioctl.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include "hal/clock.hpp"
 #include "hal/v4l2_source.hpp"
+#include "support/vivid.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
 
@@ -30,22 +30,16 @@ using hal::FrameFormat;
 using hal::PixelFormat;
 using hal::SourceEvent;
 
-// vivid's own controls (drivers/media/test-drivers/vivid/vivid-ctrls.c).
-constexpr uint32_t kVividBase = 0x00f00000 | 0xf000;
-constexpr uint32_t kOsdTextMode = kVividBase + 1; // 2: no text over the picture
-constexpr uint32_t kLoopVideo = kVividBase + 37;
-constexpr uint32_t kDvSignalMode = kVividBase + 62; // 0 current timings, 4 selected timings
-constexpr uint32_t kDvTimings = kVividBase + 63;	    // the selected timings (a menu)
-constexpr uint32_t kPercDropped = kVividBase + 64;
-constexpr uint32_t kDisconnect = kVividBase + 65;
+using test::kVividDisconnect;
+using test::kVividDvSignalMode;
+using test::kVividDvTimings;
+using test::kVividLoopVideo;
+using test::kVividOsdTextMode;
+using test::kVividPercDropped;
 
 std::string captureNode(int n)
 {
-	return "/dev/v4l/by-id/vivid-00" + std::to_string(n) + "-video-index0";
-}
-std::string outputNode(int n)
-{
-	return "/dev/v4l/by-id/vivid-00" + std::to_string(n) + "-video-index1";
+	return test::vividNode(n, 0);
 }
 
 class Vivid : public ::testing::Test {
@@ -306,145 +300,6 @@ TEST_F(Vivid, ControlsAreSetByIdAndReadBack)
 	EXPECT_EQ(getControl(captureNode(0), V4L2_CID_HUE), -20);
 }
 
-// vivid's HDMI output, fed from memory with mmap streaming.
-class Output {
-public:
-	~Output()
-	{
-		if (fd_ < 0)
-			return;
-		int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		(void)::ioctl(fd_, VIDIOC_STREAMOFF, &type);
-		for (auto &b : bufs_)
-			::munmap(b.first, b.second);
-		::close(fd_);
-	}
-	// The same timings and format as the capture node (loopback needs them equal).
-	[[nodiscard]] bool open(int n, std::string *err)
-	{
-		fd_ = ::open(outputNode(n).c_str(), O_RDWR | O_NONBLOCK);
-		if (fd_ < 0)
-			return fail("open " + outputNode(n), err);
-		const int cap = ::open(captureNode(n).c_str(), O_RDWR | O_NONBLOCK);
-		if (cap < 0)
-			return fail("open " + captureNode(n), err);
-		v4l2_dv_timings t{};
-		v4l2_format cf{};
-		cf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-		const bool ok = ::ioctl(cap, VIDIOC_G_DV_TIMINGS, &t) == 0 &&
-				::ioctl(cap, VIDIOC_G_FMT, &cf) == 0;
-		::close(cap);
-		if (!ok)
-			return fail("capture timings/format", err);
-		int out = 0;
-		if (::ioctl(fd_, VIDIOC_S_OUTPUT, &out) < 0)
-			return fail("VIDIOC_S_OUTPUT", err);
-		if (::ioctl(fd_, VIDIOC_S_DV_TIMINGS, &t) < 0)
-			return fail("VIDIOC_S_DV_TIMINGS (output)", err);
-		v4l2_format f{};
-		f.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		f.fmt.pix = cf.fmt.pix;
-		if (::ioctl(fd_, VIDIOC_S_FMT, &f) < 0)
-			return fail("VIDIOC_S_FMT (output)", err);
-		size_ = f.fmt.pix.sizeimage;
-		if (f.fmt.pix.width != cf.fmt.pix.width || f.fmt.pix.bytesperline != cf.fmt.pix.bytesperline)
-			return fail("output format differs from the capture's", err);
-		v4l2_requestbuffers rb{};
-		rb.count = 6;
-		rb.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		rb.memory = V4L2_MEMORY_MMAP;
-		if (::ioctl(fd_, VIDIOC_REQBUFS, &rb) < 0 || rb.count < 2)
-			return fail("VIDIOC_REQBUFS (output)", err);
-		for (uint32_t i = 0; i < rb.count; ++i) {
-			v4l2_buffer b{};
-			b.index = i;
-			b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-			b.memory = V4L2_MEMORY_MMAP;
-			if (::ioctl(fd_, VIDIOC_QUERYBUF, &b) < 0)
-				return fail("VIDIOC_QUERYBUF (output)", err);
-			void *p = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_,
-					 b.m.offset);
-			if (p == MAP_FAILED)
-				return fail("mmap (output)", err);
-			bufs_.emplace_back(static_cast<uint8_t *>(p), b.length);
-			free_.push_back(int(i));
-		}
-		return true;
-	}
-	// Queues one frame if a buffer is free (first reclaiming the ones shown).
-	bool push(const std::vector<uint8_t> &frame, std::string *err)
-	{
-		for (;;) {
-			v4l2_buffer b{};
-			b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-			b.memory = V4L2_MEMORY_MMAP;
-			if (::ioctl(fd_, VIDIOC_DQBUF, &b) < 0)
-				break;
-			free_.push_back(int(b.index));
-		}
-		if (free_.empty())
-			return false;
-		const int i = free_.front();
-		free_.erase(free_.begin());
-		std::memcpy(bufs_[size_t(i)].first, frame.data(), std::min(frame.size(), size_t(size_)));
-		v4l2_buffer b{};
-		b.index = uint32_t(i);
-		b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		b.memory = V4L2_MEMORY_MMAP;
-		b.bytesused = size_;
-		b.field = V4L2_FIELD_NONE;
-		if (::ioctl(fd_, VIDIOC_QBUF, &b) < 0) {
-			fail("VIDIOC_QBUF (output)", err);
-			return false;
-		}
-		if (!streaming_) {
-			int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-			if (::ioctl(fd_, VIDIOC_STREAMON, &type) < 0)
-				fail("VIDIOC_STREAMON (output)", err);
-			streaming_ = true;
-		}
-		return true;
-	}
-
-private:
-	bool fail(const std::string &what, std::string *err)
-	{
-		*err = what + ": " + std::strerror(errno);
-		return false;
-	}
-	int fd_ = -1;
-	uint32_t size_ = 0;
-	bool streaming_ = false;
-	std::vector<std::pair<uint8_t *, size_t>> bufs_;
-	std::vector<int> free_;
-};
-
-// The take's Y4M frames (planar 4:2:2) as the YUYV the output node takes.
-std::vector<std::vector<uint8_t>> takeFrames(const std::string &y4m, int *w, int *h)
-{
-	fw::Y4mReader r;
-	std::string err;
-	std::vector<std::vector<uint8_t>> out;
-	EXPECT_TRUE(r.open(y4m, &err)) << err;
-	*w = r.width();
-	*h = r.height();
-	EXPECT_EQ(r.format(), dsp::PixelFormat::kI422);
-	dsp::ImageView v;
-	while (r.next(&v, &err) == fw::FrameReader::Result::kFrame) {
-		std::vector<uint8_t> f(size_t(*w) * size_t(*h) * 2);
-		for (int y = 0; y < *h; ++y)
-			for (int x = 0; x < *w; x += 2) {
-				uint8_t *p = &f[size_t(y) * size_t(*w) * 2 + size_t(x) * 2];
-				p[0] = v.plane0[y * v.stride0 + x];
-				p[1] = v.plane1[y * v.stride1 + x / 2];
-				p[2] = v.plane0[y * v.stride0 + x + 1];
-				p[3] = v.plane2[y * v.stride2 + x / 2];
-			}
-		out.push_back(std::move(f));
-	}
-	return out;
-}
-
 TEST_F(Vivid, ARecordedTakeComesBackBitExactThroughTheLoopbackOnBothInstances)
 {
 	test::TinyTakeOptions t;
@@ -454,23 +309,23 @@ TEST_F(Vivid, ARecordedTakeComesBackBitExactThroughTheLoopbackOnBothInstances)
 	const std::string dir = "/tmp/mocapi-vivid-take";
 	test::writeTinyTake(dir, t);
 	int w = 0, h = 0;
-	const std::vector<std::vector<uint8_t>> frames[2] = {takeFrames(dir + "/left.y4m", &w, &h),
-							     takeFrames(dir + "/right.y4m", &w, &h)};
+	const std::vector<std::vector<uint8_t>> frames[2] = {test::yuyvFrames(dir + "/left.y4m", &w, &h),
+							     test::yuyvFrames(dir + "/right.y4m", &w, &h)};
 	ASSERT_EQ(frames[0].size(), 20u);
 	ASSERT_EQ(w, 640);
 	ASSERT_NE(frames[0][0], frames[1][0]);
 
 	std::unique_ptr<hal::V4l2Source> src[2];
-	Output out[2];
+	test::VividOutput out[2];
 	std::string err;
 	for (int n = 0; n < 2; ++n) {
 		hal::V4l2Options o = hdmi(n);
-		addExtra(&o, kLoopVideo, 1);
-		addExtra(&o, kOsdTextMode, 2);
+		addExtra(&o, kVividLoopVideo, 1);
+		addExtra(&o, kVividOsdTextMode, 2);
 		src[n] = std::make_unique<hal::V4l2Source>(o);
 		FrameFormat got;
 		ASSERT_TRUE(src[n]->open(want(640, 480, 60), &got, &err)) << err;
-		ASSERT_TRUE(out[n].open(n, &err)) << err;
+		ASSERT_TRUE(out[n].open(n, 6, &err)) << err;
 		ASSERT_TRUE(src[n]->start(&err)) << err;
 	}
 	// Each take frame is queued on the output three times in a row (3 output periods), so
@@ -484,8 +339,8 @@ TEST_F(Vivid, ARecordedTakeComesBackBitExactThroughTheLoopbackOnBothInstances)
 		for (int n = 0; n < 2; ++n) {
 			const int total = int(frames[n].size()) * kRepeat;
 			while (pushed[n] < total + 6 &&
-			       out[n].push(frames[n][size_t(std::min(pushed[n], total - 1) / kRepeat)],
-					   &err))
+			       out[n].ready() &&
+			       out[n].push(frames[n][size_t(std::min(pushed[n], total - 1) / kRepeat)], &err))
 				++pushed[n];
 			Frame f;
 			const SourceEvent e = src[n]->next(5, &f, &err);
@@ -545,7 +400,7 @@ TEST_F(Vivid, DisconnectMidStreamIsReportedOnceAndRecovered)
 	}
 	// Somebody else resets the brightness, then the driver "unplugs".
 	ASSERT_EQ(setControl(captureNode(1), V4L2_CID_BRIGHTNESS, 128), 0);
-	ASSERT_EQ(setControl(captureNode(1), kDisconnect, 0), 0);
+	ASSERT_EQ(setControl(captureNode(1), kVividDisconnect, 0), 0);
 	int disconnected = 0, timeouts = 0, frames = 0;
 	uint64_t lostAt = 0, backAt = 0;
 	const uint64_t t0 = hal::monotonicNs();
@@ -581,7 +436,7 @@ TEST_F(Vivid, DisconnectMidStreamIsReportedOnceAndRecovered)
 TEST_F(Vivid, DroppedFramesAreCountedAsSequenceGaps)
 {
 	hal::V4l2Options o = hdmi(1);
-	addExtra(&o, kPercDropped, 25);
+	addExtra(&o, kVividPercDropped, 25);
 	hal::V4l2Source src(o);
 	FrameFormat got;
 	std::string err;
@@ -606,7 +461,7 @@ TEST_F(Vivid, DroppedFramesAreCountedAsSequenceGaps)
 	EXPECT_EQ(uint64_t(last - first + 1) + uint64_t(repeats), kFrames + gaps);
 	EXPECT_GT(share, 0.12);
 	EXPECT_LT(share, 0.60); // the drops plus what a starved guest loses
-	ASSERT_EQ(setControl(captureNode(1), kPercDropped, 0), 0);
+	ASSERT_EQ(setControl(captureNode(1), kVividPercDropped, 0), 0);
 }
 
 TEST_F(Vivid, ASignalChangeIsReportedAndTheFormatRestoredWhenItReturns)
@@ -628,7 +483,7 @@ TEST_F(Vivid, ASignalChangeIsReportedAndTheFormatRestoredWhenItReturns)
 		ASSERT_GE(fd, 0);
 		for (uint32_t i = 0; i < 200 && menu720 < 0; ++i) {
 			v4l2_querymenu m{};
-			m.id = kDvTimings;
+			m.id = kVividDvTimings;
 			m.index = i;
 			if (::ioctl(fd, VIDIOC_QUERYMENU, &m) == 0 &&
 			    std::strncmp(reinterpret_cast<char *>(m.name), "1280x720p60", 11) == 0)
@@ -637,8 +492,8 @@ TEST_F(Vivid, ASignalChangeIsReportedAndTheFormatRestoredWhenItReturns)
 		::close(fd);
 	}
 	ASSERT_GE(menu720, 0) << "vivid lists no 1280x720p60 timings";
-	ASSERT_EQ(setControl(captureNode(0), kDvTimings, menu720), 0);
-	ASSERT_EQ(setControl(captureNode(0), kDvSignalMode, 4), 0);
+	ASSERT_EQ(setControl(captureNode(0), kVividDvTimings, menu720), 0);
+	ASSERT_EQ(setControl(captureNode(0), kVividDvSignalMode, 4), 0);
 	SourceEvent e;
 	int n = 0;
 	while ((e = src.next(200, &f, &err)) == SourceEvent::kFrame && ++n < 100)
@@ -650,7 +505,7 @@ TEST_F(Vivid, ASignalChangeIsReportedAndTheFormatRestoredWhenItReturns)
 		EXPECT_EQ(src.next(200, &f, &err), SourceEvent::kTimeout);
 	EXPECT_NE(src.reconnectError().find("1280x720"), std::string::npos) << src.reconnectError();
 	// The source goes back to 640x480: the backend follows by itself.
-	ASSERT_EQ(setControl(captureNode(0), kDvSignalMode, 0), 0);
+	ASSERT_EQ(setControl(captureNode(0), kVividDvSignalMode, 0), 0);
 	n = 0;
 	while ((e = src.next(500, &f, &err)) == SourceEvent::kTimeout && ++n < 40) {
 	}

@@ -4,7 +4,7 @@ mocapi_add_test(libcamera_host SOURCES test_libcamera_host.cpp LIBS mocapi_hal L
 target_compile_definitions(libcamera_host PRIVATE MOCAPI_HAVE_LIBCAMERA=${MOCAPI_HAVE_LIBCAMERA})
 if(MOCAPI_HAVE_LIBCAMERA)
   add_executable(libcamera_vm test_libcamera_vm.cpp)
-  target_link_libraries(libcamera_vm PRIVATE mocapi_hal GTest::gtest GTest::gtest_main mocapi_warnings)
+  target_link_libraries(libcamera_vm PRIVATE mocapi_hal mocapi_test_support GTest::gtest GTest::gtest_main mocapi_warnings)
   if(TARGET mocapi)
     target_compile_definitions(libcamera_vm PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
     add_dependencies(libcamera_vm mocapi)

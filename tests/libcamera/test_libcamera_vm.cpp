@@ -17,30 +17,12 @@
 
 #include "hal/clock.hpp"
 #include "hal/libcamera_source.hpp"
+#include "support/thread_allocs.hpp"
 
 using namespace mocapi::hal;
 
-// Allocations made on this test's thread (libcamera's own threads are not counted).
-thread_local long tAllocs = 0;
-
-// The replacements below pair malloc with free; GCC cannot see that once it inlines them.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void *operator new(std::size_t n)
-{
-	++tAllocs;
-	if (void *p = std::malloc(n ? n : 1))
-		return p;
-	throw std::bad_alloc();
-}
-void operator delete(void *p) noexcept
-{
-	std::free(p);
-}
-void operator delete(void *p, std::size_t) noexcept
-{
-	std::free(p);
-}
+// Allocations are counted on this test's thread (libcamera's own threads are not counted).
+using mocapi::test::threadAllocations;
 
 namespace {
 
@@ -64,9 +46,9 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 	for (int i = 0; i < n; ++i) {
 		Frame f;
 		std::string err;
-		const long a0 = tAllocs;
+		const long a0 = threadAllocations();
 		const SourceEvent e = src.next(2000, &f, &err);
-		r.nextAllocs += tAllocs - a0;
+		r.nextAllocs += threadAllocations() - a0;
 		EXPECT_EQ(e, SourceEvent::kFrame) << err;
 		if (e != SourceEvent::kFrame)
 			break;
@@ -100,9 +82,9 @@ Capture capture(LibcameraSource &src, const FrameFormat &got, int n)
 			r.bar[b][1] = row[2 * x + 1];
 			r.bar[b][2] = row[2 * x + 3];
 		}
-		const long a1 = tAllocs;
+		const long a1 = threadAllocations();
 		src.release(f);
-		r.releaseAllocs += tAllocs - a1;
+		r.releaseAllocs += threadAllocations() - a1;
 		++r.frames;
 	}
 	return r;

@@ -14,7 +14,7 @@ endif()
 if(TARGET mocapi)
   add_executable(live_vivid test_live_vivid.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp)
   target_include_directories(live_vivid PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
-  target_link_libraries(live_vivid PRIVATE mocapi_fw mocapi_hal mocapi_packet mocapi_test_support util GTest::gtest
+  target_link_libraries(live_vivid PRIVATE mocapi_fw mocapi_hal mocapi_packet mocapi_test_vivid util GTest::gtest
     GTest::gtest_main mocapi_warnings)
   target_compile_definitions(live_vivid PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_vivid mocapi)

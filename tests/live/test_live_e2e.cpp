@@ -7,13 +7,10 @@
 // equal `mocapi replay --vmc --bvh`'s.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <pty.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
-#include <termios.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -29,6 +26,7 @@
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
 #include "support/process.hpp"
+#include "support/pty.hpp"
 #include "support/temp_dir.hpp"
 #include "take.hpp"
 
@@ -88,14 +86,7 @@ public:
 	{
 		std::string err;
 		ASSERT_TRUE(udp_.open("127.0.0.1:0", &err)) << err;
-		char name[128] = {};
-		ASSERT_EQ(openpty(&master_, &slave_, name, nullptr, nullptr), 0);
-		termios t{};
-		tcgetattr(master_, &t);
-		cfmakeraw(&t);
-		tcsetattr(master_, TCSANOW, &t);
-		fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
-		ptyName_ = name;
+		ASSERT_TRUE(pty_.open(true));
 		notifyName_ = "@mocapi-live-e2e-" + std::to_string(::getpid()) + "-" +
 			      std::to_string(++serial_);
 		notify_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
@@ -113,17 +104,14 @@ public:
 		stop_ = true;
 		if (thread_.joinable())
 			thread_.join();
-		if (master_ >= 0)
-			::close(master_);
-		if (slave_ >= 0)
-			::close(slave_);
+		pty_.close();
 		if (notify_ >= 0)
 			::close(notify_);
-		master_ = slave_ = notify_ = -1;
+		notify_ = -1;
 	}
 	~Listeners() { close(); }
 	std::string udpSpec() const { return "127.0.0.1:" + std::to_string(udp_.port()); }
-	const std::string &ptyName() const { return ptyName_; }
+	const std::string &ptyName() const { return pty_.name; }
 	const std::string &notifyName() const { return notifyName_; }
 
 	std::vector<mc_pose> udp;
@@ -150,7 +138,7 @@ private:
 					++udpRejected;
 				any = true;
 			}
-			const ssize_t m = ::read(master_, buf, sizeof(buf));
+			const ssize_t m = ::read(pty_.master, buf, sizeof(buf));
 			if (m > 0) {
 				serial.append(reinterpret_cast<char *>(buf), size_t(m));
 				any = true;
@@ -166,8 +154,9 @@ private:
 		}
 	}
 	mocapi::hal::UdpReceiver udp_;
-	int master_ = -1, slave_ = -1, notify_ = -1;
-	std::string ptyName_, notifyName_;
+	mocapi::test::Pty pty_;
+	int notify_ = -1;
+	std::string notifyName_;
 	std::thread thread_;
 	std::atomic<bool> stop_{false};
 	static inline int serial_ = 0;

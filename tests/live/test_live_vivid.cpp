@@ -26,17 +26,11 @@
 // several times gives the same positions each time.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <linux/videodev2.h>
-#include <pty.h>
 #include <signal.h>
 #include <spawn.h>
-#include <sys/ioctl.h>
-#include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
-#include <termios.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -55,6 +49,8 @@
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
 #include "support/process.hpp"
+#include "support/pty.hpp"
+#include "support/vivid.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
 
@@ -66,15 +62,12 @@ namespace fs = std::filesystem;
 const std::string kMocapi = MOCAPI_BIN;
 constexpr int kFrames = 16;
 
-// vivid's own controls (drivers/media/test-drivers/vivid/vivid-ctrls.c).
-constexpr uint32_t kVividBase = 0x00f00000 | 0xf000;
-constexpr uint32_t kOsdTextMode = kVividBase + 1; // 2: no text over the picture
-constexpr uint32_t kLoopVideo = kVividBase + 37;
+using mocapi::test::kVividLoopVideo;
+using mocapi::test::kVividOsdTextMode;
 
 std::string node(int instance, int index)
 {
-	return "/dev/v4l/by-id/vivid-00" + std::to_string(instance) + "-video-index" +
-	       std::to_string(index);
+	return mocapi::test::vividNode(instance, index);
 }
 
 std::string slurp(const std::string &path)
@@ -92,142 +85,10 @@ pid_t spawn(const std::string &cmd, const std::vector<std::string> &env = {})
 
 using mocapi::test::waitExit;
 
-// A vivid HDMI output fed by mmap streaming, set to its capture input's timings and format.
-class Player {
-public:
-	static constexpr uint32_t kBuffers = 8;
-	~Player()
-	{
-		if (fd_ < 0)
-			return;
-		int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		(void)::ioctl(fd_, VIDIOC_STREAMOFF, &type);
-		for (auto &b : maps_)
-			::munmap(b.first, b.second);
-		::close(fd_);
-	}
-	bool open(int instance, std::string *err)
-	{
-		const int cap = ::open(node(instance, 0).c_str(), O_RDWR | O_NONBLOCK);
-		fd_ = ::open(node(instance, 1).c_str(), O_RDWR | O_NONBLOCK);
-		if (cap < 0 || fd_ < 0)
-			return fail("open " + node(instance, cap < 0 ? 0 : 1), err);
-		v4l2_dv_timings t{};
-		v4l2_format cf{};
-		cf.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-		const bool ok = ::ioctl(cap, VIDIOC_G_DV_TIMINGS, &t) == 0 &&
-				::ioctl(cap, VIDIOC_G_FMT, &cf) == 0;
-		::close(cap);
-		if (!ok)
-			return fail("the capture's timings and format", err);
-		int out = 0;
-		v4l2_format f{};
-		f.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		f.fmt.pix = cf.fmt.pix;
-		if (::ioctl(fd_, VIDIOC_S_OUTPUT, &out) < 0 ||
-		    ::ioctl(fd_, VIDIOC_S_DV_TIMINGS, &t) < 0 || ::ioctl(fd_, VIDIOC_S_FMT, &f) < 0)
-			return fail("output timings/format", err);
-		size_ = f.fmt.pix.sizeimage;
-		v4l2_requestbuffers rb{};
-		// Enough queued frames (0.13 s) that the output does not run dry while the test
-		// thread waits for the CPU: with none queued, vivid's capture shows its own test
-		// pattern instead of the loopback.
-		rb.count = kBuffers;
-		rb.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		rb.memory = V4L2_MEMORY_MMAP;
-		if (::ioctl(fd_, VIDIOC_REQBUFS, &rb) < 0 || rb.count < 2)
-			return fail("VIDIOC_REQBUFS (output)", err);
-		if (rb.count > kBuffers)
-			return fail("VIDIOC_REQBUFS gave more buffers than asked", err);
-		for (uint32_t i = 0; i < rb.count; ++i) {
-			v4l2_buffer b{};
-			b.index = i;
-			b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-			b.memory = V4L2_MEMORY_MMAP;
-			if (::ioctl(fd_, VIDIOC_QUERYBUF, &b) < 0)
-				return fail("VIDIOC_QUERYBUF", err);
-			void *p = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_,
-					 b.m.offset);
-			if (p == MAP_FAILED)
-				return fail("mmap", err);
-			maps_.emplace_back(static_cast<uint8_t *>(p), b.length);
-			free_.push_back(int(i));
-		}
-		return true;
-	}
-	// Takes back the buffers already shown; true when one is free.
-	bool ready()
-	{
-		for (;;) {
-			v4l2_buffer b{};
-			b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-			b.memory = V4L2_MEMORY_MMAP;
-			if (::ioctl(fd_, VIDIOC_DQBUF, &b) < 0)
-				break;
-			free_.push_back(int(b.index));
-		}
-		return !free_.empty();
-	}
-	// Queues one frame (after ready()).
-	bool push(const std::vector<uint8_t> &frame)
-	{
-		if (free_.empty())
-			return false;
-		const int i = free_.back();
-		free_.pop_back();
-		std::memcpy(maps_[size_t(i)].first, frame.data(),
-			    std::min(frame.size(), size_t(size_)));
-		v4l2_buffer b{};
-		b.index = uint32_t(i);
-		b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-		b.memory = V4L2_MEMORY_MMAP;
-		b.bytesused = size_;
-		b.field = V4L2_FIELD_NONE;
-		if (::ioctl(fd_, VIDIOC_QBUF, &b) < 0)
-			return false;
-		if (!streaming_) {
-			int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
-			streaming_ = ::ioctl(fd_, VIDIOC_STREAMON, &type) == 0;
-		}
-		return true;
-	}
-
-private:
-	bool fail(const std::string &what, std::string *err)
-	{
-		*err = what + ": " + std::strerror(errno);
-		return false;
-	}
-	int fd_ = -1;
-	uint32_t size_ = 0;
-	bool streaming_ = false;
-	std::vector<std::pair<uint8_t *, size_t>> maps_;
-	std::vector<int> free_;
-};
-
-// A take's planar 4:2:2 frames re-laid as YUYV (the same samples).
-std::vector<std::vector<uint8_t>> yuyvFrames(const std::string &y4m)
-{
-	mocapi::fw::Y4mReader r;
-	std::string err;
-	std::vector<std::vector<uint8_t>> out;
-	EXPECT_TRUE(r.open(y4m, &err)) << err;
-	const int w = r.width(), h = r.height();
-	mocapi::dsp::ImageView v;
-	while (r.next(&v, &err) == mocapi::fw::FrameReader::Result::kFrame) {
-		std::vector<uint8_t> f(size_t(w) * size_t(h) * 2);
-		for (int y = 0; y < h; ++y)
-			for (int x = 0; x < w; x += 2) {
-				uint8_t *p = &f[(size_t(y) * size_t(w) + size_t(x)) * 2];
-				p[0] = v.plane0[y * v.stride0 + x];
-				p[1] = v.plane1[y * v.stride1 + x / 2];
-				p[2] = v.plane0[y * v.stride0 + x + 1];
-				p[3] = v.plane2[y * v.stride2 + x / 2];
-			}
-		out.push_back(std::move(f));
-	}
-	return out;
-}
+// Output buffers queued on each vivid output: enough (0.13 s) that an output does not run dry
+// while the test thread waits for the CPU; with none queued, vivid's capture shows its own
+// test pattern instead of the loopback.
+constexpr uint32_t kOutputBuffers = 8;
 
 // FNV-1a of a frame's samples (planar 4:2:2 as a take stores them), to find a captured frame
 // among the take's.
@@ -340,14 +201,8 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	mocapi::hal::UdpReceiver udp;
 	std::string err;
 	ASSERT_TRUE(udp.open("127.0.0.1:0", &err)) << err;
-	int master = -1, slave = -1;
-	char ptyName[128] = {};
-	ASSERT_EQ(openpty(&master, &slave, ptyName, nullptr, nullptr), 0);
-	termios tio{};
-	tcgetattr(master, &tio);
-	cfmakeraw(&tio);
-	tcsetattr(master, TCSANOW, &tio);
-	fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+	mocapi::test::Pty pty;
+	ASSERT_TRUE(pty.open(true));
 	const std::string notifyName = "@mocapi-live-vivid-" + std::to_string(::getpid());
 	const int notify = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
 	sockaddr_un a{};
@@ -361,7 +216,7 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	// Both vivid instances' HDMI inputs at 640x480p60, looping their outputs back; the
 	// instances run free, so a pair may be up to a frame period apart.
 	char extra[96];
-	std::snprintf(extra, sizeof(extra), "0x%x=1, 0x%x=2", kLoopVideo, kOsdTextMode);
+	std::snprintf(extra, sizeof(extra), "0x%x=1, 0x%x=2", kVividLoopVideo, kVividOsdTextMode);
 	mocapi::test::writeFile(
 	    dir + "/vivid.conf",
 	    "[run]\ncalibration = take/calib.txt\ndetection = take/mocapi.conf\nbackground = bg\n"
@@ -378,7 +233,7 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		"\n"
 		"[pairing]\nmax_skew_ms = 16.6\n"
 		"[output]\nudp = 127.0.0.1:" +
-		std::to_string(udp.port()) + "\nserial = " + ptyName + "\n");
+		std::to_string(udp.port()) + "\nserial = " + pty.name + "\n");
 	const std::string rec = dir + "/rec";
 	const pid_t pid = spawn("exec '" + kMocapi + "' record '" + rec + "' --config '" + dir +
 				    "/vivid.conf' 2>'" + dir + "/run.out'",
@@ -400,7 +255,7 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 			}
 		}
 		ssize_t m;
-		while ((m = ::read(master, buf, sizeof(buf))) > 0)
+		while ((m = ::read(pty.master, buf, sizeof(buf))) > 0)
 			serial.append(reinterpret_cast<char *>(buf), size_t(m));
 		char note[1024];
 		ssize_t k;
@@ -416,18 +271,18 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	}
 	ASSERT_NE(std::find(notes.begin(), notes.end(), "READY=1"), notes.end())
 	    << slurp(dir + "/run.out");
-	Player player[2];
-	const std::vector<std::vector<uint8_t>> frames[2] = {yuyvFrames(take + "/left.y4m"),
-							     yuyvFrames(take + "/right.y4m")};
+	mocapi::test::VividOutput player[2];
+	const std::vector<std::vector<uint8_t>> frames[2] = {mocapi::test::yuyvFrames(take + "/left.y4m"),
+							     mocapi::test::yuyvFrames(take + "/right.y4m")};
 	for (int n = 0; n < 2; ++n)
-		ASSERT_TRUE(player[n].open(n, &err)) << err;
+		ASSERT_TRUE(player[n].open(n, kOutputBuffers, &err)) << err;
 	// Frame k stays on both outputs (re-queued as the outputs take buffers back, so they never
 	// run dry) until the daemon has sent kPerFrame packets of pairs captured after the frame
 	// reached both captures: at most the queue's depth of output periods after it was first
 	// queued, plus one capture period. Whatever the daemon's speed (an emulated CPU, a loaded
 	// machine), it tracks every frame; the recording (1.2 MB a pair) stays small.
 	constexpr int kPerFrame = 3;
-	const uint64_t shownWithinUs = uint64_t(Player::kBuffers + 2) * 16'667u;
+	const uint64_t shownWithinUs = uint64_t(kOutputBuffers + 2) * 16'667u;
 	int shown = 0;
 	uint64_t visibleUs = 0; // CLOCK_MONOTONIC µs by which frame shown shows on both captures
 	size_t counted = got.size();
@@ -439,8 +294,9 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		// Both outputs in lockstep (the same frame queued on each at once), so the two
 		// loopbacks show a frame change at most one output period apart.
 		while (player[0].ready() && player[1].ready()) {
-			ASSERT_TRUE(player[0].push(frames[0][size_t(shown)]) &&
-				    player[1].push(frames[1][size_t(shown)]));
+			ASSERT_TRUE(player[0].push(frames[0][size_t(shown)], &err) &&
+				    player[1].push(frames[1][size_t(shown)], &err))
+			    << err;
 			if (!queuedK) {
 				queuedK = true;
 				visibleUs = nowUs() + shownWithinUs;
@@ -464,10 +320,11 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	// after the take began is one of the take's.
 	std::atomic<bool> stopFeeding{false};
 	std::thread feeder([&] {
+		std::string feedErr;  // a driver error ends the feeding; the frames then stop changing
 		while (!stopFeeding.load()) {
 			while (player[0].ready() && player[1].ready())
-				if (!player[0].push(frames[0][kFrames - 1]) ||
-				    !player[1].push(frames[1][kFrames - 1]))
+				if (!player[0].push(frames[0][kFrames - 1], &feedErr) ||
+				    !player[1].push(frames[1][kFrames - 1], &feedErr))
 					return;
 			std::this_thread::sleep_for(std::chrono::milliseconds(2));
 		}
@@ -478,8 +335,7 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	feeder.join();
 	drain();
 	::close(notify);
-	::close(master);
-	::close(slave);
+	pty.close();
 	const std::string log = slurp(dir + "/run.out");
 	std::printf("%s", log.c_str());
 	ASSERT_EQ(rc, 0) << log;

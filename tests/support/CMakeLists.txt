@@ -1,8 +1,14 @@
 # mocapi_test_support: helpers the test programs share (#include "support/NAME.hpp"):
 # child processes with a deadline, temporary paths, the BT.601 colour reference and the
-# look-at pinhole camera, result tables behind MOCAPI_TEST_REPORT. Host-side test code only: it may use the OS and real numbers.
-add_library(mocapi_test_support STATIC process.cpp temp_dir.cpp colour.cpp look_at.cpp report.cpp)
+# look-at pinhole camera, result tables behind MOCAPI_TEST_REPORT, pseudo-terminal pairs. Host-side test code only: it may use the OS and real numbers.
+add_library(mocapi_test_support STATIC process.cpp temp_dir.cpp colour.cpp look_at.cpp report.cpp pty.cpp
+  thread_allocs.cpp)
 target_include_directories(mocapi_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
-target_link_libraries(mocapi_test_support PRIVATE mocapi_warnings)
+target_link_libraries(mocapi_test_support PUBLIC util PRIVATE mocapi_warnings)
 
 mocapi_add_test(support_helpers SOURCES test_support.cpp LABELS firmware)
+
+# The vivid helpers of the VM tests (the output node fed by mmap streaming, Y4M frames as YUYV):
+# a library of their own, as they read takes through the firmware's Y4M reader.
+add_library(mocapi_test_vivid STATIC vivid.cpp)
+target_link_libraries(mocapi_test_vivid PUBLIC mocapi_test_support mocapi_fw PRIVATE mocapi_warnings)

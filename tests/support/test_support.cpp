@@ -4,18 +4,60 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include <unistd.h>
 
 #include "support/colour.hpp"
 #include "support/look_at.hpp"
 #include "support/process.hpp"
+#include "support/pty.hpp"
 #include "support/temp_dir.hpp"
+#include "support/thread_allocs.hpp"
 
 namespace {
 
 using namespace mocapi::test;
 namespace fs = std::filesystem;
+
+TEST(Support, PtyCarriesBytesBothWaysAndTheRawReaderDoesNotBlock)
+{
+	Pty pty;
+	ASSERT_TRUE(pty.open(true));
+	ASSERT_EQ(pty.name.rfind("/dev/pts/", 0), 0u) << pty.name;
+	char buf[16];
+	EXPECT_LT(::read(pty.master, buf, sizeof(buf)), 0);  // nothing yet: no wait
+	ASSERT_EQ(::write(pty.slave, "a\nb\0c", 5), 5);
+	ssize_t n = -1;
+	for (int i = 0; i < 200 && n < 0; ++i) {
+		n = ::read(pty.master, buf, sizeof(buf));
+		if (n < 0)
+			::usleep(5000);
+	}
+	ASSERT_EQ(n, 5);
+	EXPECT_EQ(std::string(buf, 5), std::string("a\nb\0c", 5));  // raw: no CR added
+	pty.close();
+	EXPECT_EQ(pty.master, -1);
+	EXPECT_TRUE(pty.name.empty());
+}
+
+TEST(Support, ThreadAllocationsCountsThisThreadsNewOnly)
+{
+	const long before = threadAllocations();
+	auto *p = new int(3);
+	EXPECT_EQ(threadAllocations(), before + 1);
+	delete p;
+	long other = -1;
+	std::thread t([&] {  // its own count starts at its start
+		const long b = threadAllocations();
+		std::vector<int> v(100);
+		other = threadAllocations() - b;
+	});
+	t.join();
+	EXPECT_EQ(other, 1);  // the other thread's vector, counted there
+}
 
 TEST(Support, RunShellGivesTheExitStatusAndSeesTheExtraEnvironment)
 {

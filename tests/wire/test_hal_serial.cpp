@@ -23,6 +23,7 @@
 #include "hal/serial.hpp"
 #include "mocapi/packet.h"
 #include "wire/pose_packet.hpp"
+#include "support/pty.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -30,27 +31,7 @@ namespace {
 using namespace mocapi;
 namespace fs = std::filesystem;
 
-struct Pty {
-	int master = -1, slave = -1;
-	std::string name;
-	bool open()
-	{
-		char n[128] = {};
-		if (openpty(&master, &slave, n, nullptr, nullptr) != 0)
-			return false;
-		name = n;
-		return true;
-	}
-	void close()
-	{
-		if (master >= 0)
-			::close(master);
-		if (slave >= 0)
-			::close(slave);
-		master = slave = -1;
-	}
-	~Pty() { close(); }
-};
+using test::Pty;
 
 std::vector<uint8_t> framedPacket(uint32_t seq)
 {

@@ -6,11 +6,8 @@
 // decoder tests/wire/decode_packets.py. The poses CSV is unchanged by the outputs.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <pty.h>
 #include <signal.h>
 #include <sys/wait.h>
-#include <termios.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,6 +23,7 @@
 #include "hal/clock.hpp"
 #include "mocapi/packet.h"
 #include "support/process.hpp"
+#include "support/pty.hpp"
 #include "support/temp_dir.hpp"
 #ifdef MOCAPI_HAVE_SYNTH
 #include "take.hpp"
@@ -250,19 +248,13 @@ TEST_P(WireCli, ReplayUdpDecodedByMocapiDecode)
 
 TEST_P(WireCli, ReplaySerialThroughAPseudoTerminal)
 {
-	int master = -1, slave = -1;
-	char name[128] = {};
-	ASSERT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
-	termios t{};
-	tcgetattr(master, &t);
-	cfmakeraw(&t);
-	tcsetattr(master, TCSANOW, &t);
-	fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+	test::Pty pty;
+	ASSERT_TRUE(pty.open(true));
 	const std::string csv = dir_ + "/poses.csv";
 	// Default rate with an output: realtime, paced by the take's timestamps.
 	const uint64_t t0 = hal::monotonicNs();
 	const pid_t replay = spawnShell(kMocapi + " replay '" + take_ + "' --no-progress --csv '" +
-					csv + "' --serial '" + name + "@921600' >'" + dir_ +
+					csv + "' --serial '" + pty.name + "@921600' >'" + dir_ +
 					"/replay.out' 2>&1");
 	ASSERT_GT(replay, 0);
 	std::string bytes;
@@ -270,7 +262,7 @@ TEST_P(WireCli, ReplaySerialThroughAPseudoTerminal)
 	const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
 	while (std::chrono::steady_clock::now() < end) {
 		char buf[4096];
-		const ssize_t n = ::read(master, buf, sizeof(buf));
+		const ssize_t n = ::read(pty.master, buf, sizeof(buf));
 		if (n > 0) {
 			bytes.append(buf, size_t(n));
 			continue;
@@ -283,8 +275,7 @@ TEST_P(WireCli, ReplaySerialThroughAPseudoTerminal)
 		std::this_thread::sleep_for(std::chrono::milliseconds(2));
 	}
 	const uint64_t wallNs = hal::monotonicNs() - t0;
-	::close(master);
-	::close(slave);
+	pty.close();
 	ASSERT_EQ(status, 0) << slurp(dir_ + "/replay.out");
 	// Every packet through packet.h: one per frame, seq 0.., nothing rejected.
 	mc_deframer d;
@@ -321,11 +312,10 @@ TEST_F(WireCliTiny, DecodeReadsASerialDevice)
 	ASSERT_EQ(run(kMocapi + " replay '" + take_ + "' --no-progress --csv '" + csv +
 		      "' --capture '" + cap + "' >/dev/null"),
 		  0);
-	int master = -1, slave = -1;
-	char name[128] = {};
-	ASSERT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
+	test::Pty pty;
+	ASSERT_TRUE(pty.open());
 	const std::string dec = dir_ + "/decoded.csv", log = dir_ + "/decode.log";
-	const pid_t decoder = spawnShell(kMocapi + " decode --serial '" + name + "' --count " +
+	const pid_t decoder = spawnShell(kMocapi + " decode --serial '" + pty.name + "' --count " +
 					 std::to_string(rows_) + " --timeout 20 --capture '" + dir_ +
 					 "/again.bin' >'" + dec + "' 2>'" + log + "'");
 	ASSERT_GT(decoder, 0);
@@ -334,10 +324,9 @@ TEST_F(WireCliTiny, DecodeReadsASerialDevice)
 	// Line noise first: a partial frame and garbage, then the capture.
 	const std::string junk = std::string("\x05\x4d\x43\x01", 4) + std::string(1, '\0') + "xyz";
 	const std::string bytes = junk + std::string(1, '\0') + slurp(cap);
-	ASSERT_EQ(::write(master, bytes.data(), bytes.size()), ssize_t(bytes.size()));
+	ASSERT_EQ(::write(pty.master, bytes.data(), bytes.size()), ssize_t(bytes.size()));
 	const int rc = waitExit(decoder, 60);
-	::close(master);
-	::close(slave);
+	pty.close();
 	ASSERT_EQ(rc, 0) << slurp(log);
 	expectDecodeAgrees(dec, csv);
 	EXPECT_NE(slurp(log).find(" 0 gaps (0 missing)"), std::string::npos) << slurp(log);
