@@ -17,6 +17,7 @@
 #include "calib/camera_q.hpp"
 #include "dsp/quat.hpp"
 #include "dsp/tracker.hpp"
+#include "support/report.hpp"
 
 namespace {
 
@@ -605,56 +606,85 @@ Pose warmUp(Harness &h, const Actor &actor, int frames)
 	return p;
 }
 
-TEST(Tracker, PartlyOccludedViewIsNotTriangulated)
+// A ball partly hidden in one view: 40 % of its area left, its centroid off by its radius. The
+// Detector fits a circle to every blob's outline (rim.hpp), and the visible arc of a partly
+// hidden ball gives its true centre: the pairing is located by that rim (kPartial, reported
+// measured and partial), not by the biased centroid. Only a blob without a usable rim (the
+// Detector fits none when another component's box overlaps the blob's) falls back to the
+// other view alone.
+TEST(Tracker, PartlyOccludedViewIsLocatedByItsRim)
 {
-	for (bool cutBox : {true, false}) {
-		Harness h(rawConfig());
-		h.ren.exact = true;
-		Actor actor(51, 0.3, false);
-		Pose p = warmUp(h, actor, 60);
-		ASSERT_TRUE(h.tr.debug().bonesLearned);
-		double worst = 0, worstBiased = 0;
-		int judged = 0;
-		for (int i = 0; i < 20; ++i) {
-			p = actor.at((60 + i) * 0.04);
-			dsp::DetectResult l, r;
-			h.observe(p, kAll, kAll, &l, &r);
-			// The left hand in the left view: 40 % of its area, centroid off by its radius.
-			dsp::ClassBlobs &cls = l.cls[2];
-			const int k = blobNear(h.rig.cam[0], cls, p.m[2]);
-			ASSERT_GE(k, 0);
-			dsp::Blob &b = cls.blob[k];
-			const double rpx = std::sqrt(b.area / M_PI);
-			b.area = uint32_t(std::lround(b.area * 0.4));
-			b.cxQ16 += int32_t(std::lround(rpx * kQ16));
-			if (cutBox)
-				b.x0 = int16_t(std::lround(b.cxQ16 / kQ16 - 0.9 * rpx));
-			if (cls.count == 2 && cls.blob[0].area < cls.blob[1].area)
-				std::swap(cls.blob[0], cls.blob[1]);
-			// The hand hangs on the elbow: judge only frames whose elbow is itself clean.
-			const bool parentClean = cleanIn(h.rig.cam[0], l, p.m[1], 1) && cleanIn(h.rig.cam[1], r, p.m[1], 1) &&
-						 cleanIn(h.rig.cam[1], r, p.m[2], 2);
-			// What plain triangulation of the biased blob would give (the error avoided).
-			const int kk = blobNear(h.rig.cam[0], cls, p.m[2]);
-			const int kr = blobNear(h.rig.cam[1], r.cls[2], p.m[2]);
-			const dsp::TriangulationQ naive = dsp::triangulate(
-				dsp::pixelRay(h.rig.q[0], cls.blob[kk].cxQ16, cls.blob[kk].cyQ16),
-				dsp::pixelRay(h.rig.q[1], r.cls[2].blob[kr].cxQ16, r.cls[2].blob[kr].cyQ16));
-			worstBiased = std::max(worstBiased, norm(fromQ(naive.pointMmQ16) - p.m[2]));
-			const dsp::PoseFrame f = h.stepDet(l, r);
-			EXPECT_EQ(f.markers[2].status, TrackStatus::kSingleView) << "frame " << i;
-			EXPECT_EQ(h.tr.debug().blob[0][2], -1);  // the biased view is not used
-			EXPECT_TRUE(h.tr.debug().blobBits[0][2][kk] & dsp::kBlobSmall);
-			if (!parentClean)
-				continue;
-			++judged;
-			const double e = norm(fromQ(f.markers[2].posMmQ16) - p.m[2]);
-			worst = std::max(worst, e);
-			EXPECT_LT(e, 2.0) << "frame " << i;
+	for (bool withRim : {true, false}) {
+		for (bool cutBox : {true, false}) {
+			Harness h(rawConfig());
+			h.ren.exact = true;
+			Actor actor(51, 0.3, false);
+			Pose p = warmUp(h, actor, 60);
+			ASSERT_TRUE(h.tr.debug().bonesLearned);
+			double worst = 0, worstBiased = 0;
+			int judged = 0;
+			for (int i = 0; i < 20; ++i) {
+				p = actor.at((60 + i) * 0.04);
+				dsp::DetectResult l, r;
+				h.observe(p, kAll, kAll, &l, &r);
+				// The left hand in the left view.
+				dsp::ClassBlobs &cls = l.cls[2];
+				const int k = blobNear(h.rig.cam[0], cls, p.m[2]);
+				ASSERT_GE(k, 0);
+				dsp::Blob &b = cls.blob[k];
+				const double rpx = std::sqrt(b.area / M_PI);
+				b.area = uint32_t(std::lround(b.area * 0.4));
+				b.cxQ16 += int32_t(std::lround(rpx * kQ16));
+				if (cutBox)
+					b.x0 = int16_t(std::lround(b.cxQ16 / kQ16 - 0.9 * rpx));
+				if (withRim) {
+					// What fitRim gives for the visible arc: the true circle, five octants.
+					fw::Pixel c;
+					const double X[3] = {p.m[2].x, p.m[2].y, p.m[2].z};
+					ASSERT_TRUE(fw::project(h.rig.cam[0].cal, X, &c));
+					b.rim.cxQ16 = int32_t(std::lround(c.u * kQ16));
+					b.rim.cyQ16 = int32_t(std::lround(c.v * kQ16));
+					b.rim.rQ16 = int32_t(std::lround(Renderer::apparentRadius(h.rig.cam[0], p.m[2], kRadius[2]) * kQ16));
+					b.rim.rmsQ16 = int32_t(0.2 * kQ16);
+					b.rim.points = 40;
+					b.rim.inliers = 30;
+					b.rim.octants = 0x1f;
+				}
+				if (cls.count == 2 && cls.blob[0].area < cls.blob[1].area)
+					std::swap(cls.blob[0], cls.blob[1]);
+				// The hand hangs on the elbow: judge only frames whose elbow is itself clean.
+				const bool parentClean = cleanIn(h.rig.cam[0], l, p.m[1], 1) && cleanIn(h.rig.cam[1], r, p.m[1], 1) &&
+							 cleanIn(h.rig.cam[1], r, p.m[2], 2);
+				// What plain triangulation of the biased centroid would give (the error avoided).
+				const int kk = blobNear(h.rig.cam[0], cls, p.m[2]);
+				const int kr = blobNear(h.rig.cam[1], r.cls[2], p.m[2]);
+				const dsp::TriangulationQ naive = dsp::triangulate(
+					dsp::pixelRay(h.rig.q[0], cls.blob[kk].cxQ16, cls.blob[kk].cyQ16),
+					dsp::pixelRay(h.rig.q[1], r.cls[2].blob[kr].cxQ16, r.cls[2].blob[kr].cyQ16));
+				worstBiased = std::max(worstBiased, norm(fromQ(naive.pointMmQ16) - p.m[2]));
+				const dsp::PoseFrame f = h.stepDet(l, r);
+				EXPECT_TRUE(h.tr.debug().blobBits[0][2][kk] & dsp::kBlobSmall);
+				if (withRim) {
+					EXPECT_EQ(f.markers[2].status, TrackStatus::kMeasured) << "frame " << i;
+					EXPECT_EQ(h.tr.debug().blob[0][2], kk);  // the partly hidden view is used
+					EXPECT_TRUE(h.tr.debug().partial[2]);    // located by its rim
+				} else {
+					EXPECT_EQ(f.markers[2].status, TrackStatus::kSingleView) << "frame " << i;
+					EXPECT_EQ(h.tr.debug().blob[0][2], -1);  // the biased view is not used
+				}
+				if (!parentClean)
+					continue;
+				++judged;
+				const double e = norm(fromQ(f.markers[2].posMmQ16) - p.m[2]);
+				worst = std::max(worst, e);
+				EXPECT_LT(e, 2.0) << "frame " << i;
+			}
+			EXPECT_GE(judged, 10);
+			mocapi::test::report("[occlusion %s, %s] %d frames judged, worst error %.2f mm (naive triangulation of "
+					     "the biased centroid: %.2f mm)\n",
+					     cutBox ? "area+bbox" : "area only", withRim ? "rim" : "no rim", judged, worst,
+					     worstBiased);
 		}
-		EXPECT_GE(judged, 10);
-		std::printf("[occlusion %s] %d frames judged, worst error %.2f mm (naive triangulation of the biased blob: %.2f mm)\n",
-			    cutBox ? "area+bbox" : "area only", judged, worst, worstBiased);
 	}
 }
 
