@@ -57,11 +57,7 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 			std::vector<Frame> frames;
 			frames.reserve(3);
 			for (int k = 0; k < 3; ++k) {
-				Logical l = makeLogical(w, h, is420(f));
-				for (auto *plane : {&l.y, &l.u, &l.v})
-					for (auto &x : *plane)
-						x = uint8_t(rng());
-				frames.push_back(pack(l, f, 2, rng));
+				frames.push_back(pack(randomLogical(w, h, is420(f), rng), f, 2, rng));
 			}
 			EXPECT_FALSE(b.accumulate(frames[0].view).ok());  // no accumulators yet
 			EXPECT_FALSE(b.attachLearning(learn.data(), learn.size() - 1).ok());
@@ -122,13 +118,7 @@ TEST(Background, SingleFrameIsItsOwnBackgroundInEveryFormat) {
 	for (PixelFormat f : kFormats) {
 		for (int32_t w : {1, 3, 64, 65}) {
 			const int32_t h = 5;
-			Logical l = makeLogical(w, h, is420(f));
-			for (auto &x : l.y)
-				x = uint8_t(rng());
-			for (auto &x : l.u)
-				x = uint8_t(rng());
-			for (auto &x : l.v)
-				x = uint8_t(rng());
+			const Logical l = randomLogical(w, h, is420(f), rng);
 			const Frame fr = pack(l, f, 5, rng);
 			Mem mem(backgroundBytes(w, h));
 			BackgroundModel m;

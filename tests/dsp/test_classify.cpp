@@ -98,17 +98,6 @@ bool expectedBit(const Logical &l, int ys, const ClassTableQ &t, int cls, int32_
 	return inBox(t.box[cls], hsvFromYuv(y, u, v, t.range));
 }
 
-Logical randomLogical(int32_t w, int32_t h, bool v420, std::mt19937 &rng) {
-	Logical l = makeLogical(w, h, v420);
-	for (auto &x : l.y)
-		x = uint8_t(rng());
-	for (auto &x : l.u)
-		x = uint8_t(rng());
-	for (auto &x : l.v)
-		x = uint8_t(rng());
-	return l;
-}
-
 TEST(Classify, TableConversionAndValidation) {
 	ClassTableQ t;
 	ASSERT_TRUE(makeClassTable(kBoxes, 8, YuvRange::kFull, &t).ok());

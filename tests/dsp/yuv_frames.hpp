@@ -90,6 +90,15 @@ inline Frame pack(const Logical &l, PixelFormat f, int32_t pad, std::mt19937 &rn
 	return fr;
 }
 
+// Every sample random (rng), chroma included.
+inline Logical randomLogical(int32_t w, int32_t h, bool v420, std::mt19937 &rng) {
+	Logical l = makeLogical(w, h, v420);
+	for (auto *plane : {&l.y, &l.u, &l.v})
+		for (auto &x : *plane)
+			x = uint8_t(rng());
+	return l;
+}
+
 inline Logical uniform(int32_t w, int32_t h, bool v420, uint8_t y, uint8_t u, uint8_t v) {
 	Logical l = makeLogical(w, h, v420);
 	std::fill(l.y.begin(), l.y.end(), y);
