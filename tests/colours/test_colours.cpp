@@ -25,6 +25,7 @@
 #include "score/score.hpp"
 #include "take.hpp"
 #include "take/config.hpp"
+#include "support/synth_take.hpp"
 
 namespace {
 
@@ -122,13 +123,7 @@ protected:
 		so.noise = synth::kHostileNoise;
 		so.exposureDrift = synth::kHostileExposureDrift;
 		std::string err;
-		ASSERT_TRUE(synth::writeTake(so, &err)) << err;
-		fw::CalibrateOptions co;
-		co.takeDir = so.outDir;
-		fw::Calibration cal;
-		std::vector<fw::CalibPoint> pts;
-		std::string log;
-		ASSERT_TRUE(fw::calibrateTake(co, &cal, &pts, &log, &err)) << err;
+		ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
 		writeFile(so.outDir + "/mocapi.conf", withUserComments(readFile(so.outDir + "/mocapi.conf")));
 	}
 	static void TearDownTestSuite() { fs::remove_all(base_); }

@@ -24,6 +24,7 @@
 #include "calib/calibrate.hpp"
 #include "score/score.hpp"
 #include "take.hpp"
+#include "support/synth_take.hpp"
 #include "support/temp_dir.hpp"
 #include "support/report.hpp"
 
@@ -81,14 +82,7 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 	so.chroma = c.chroma;
 	so.quiet = true;
 	std::string err;
-	ASSERT_TRUE(synth::writeTake(so, &err)) << err;
-
-	fw::CalibrateOptions co;
-	co.takeDir = dir.string();
-	fw::Calibration cal;
-	std::vector<fw::CalibPoint> pts;
-	std::string log;
-	ASSERT_TRUE(fw::calibrateTake(co, &cal, &pts, &log, &err)) << err;
+	ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
 
 	fw::ReplayOptions ro;
 	ro.inputs.dir = dir.string();

@@ -25,5 +25,5 @@ endif()
 # Overlay PNGs and the trajectory SVG on a small rendered take (the synthesizer requires libpng,
 # so with it mocapi_fw has the overlay too).
 if(TARGET mocapi_synth_core)
-  mocapi_add_test(firmware_pictures SOURCES test_pictures.cpp tiny_take.cpp LIBS mocapi_synth_core mocapi_fw LABELS firmware e2e)
+  mocapi_add_test(firmware_pictures SOURCES test_pictures.cpp tiny_take.cpp LIBS mocapi_test_takes mocapi_fw LABELS firmware e2e)
 endif()

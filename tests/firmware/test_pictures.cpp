@@ -23,6 +23,7 @@
 #include "pictures/overlay.hpp"
 #include "take.hpp"
 #include "tiny_take.hpp"
+#include "support/synth_take.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -84,13 +85,7 @@ protected:
 		so.calibPoints = 24;
 		so.quiet = true;
 		std::string err;
-		ASSERT_TRUE(synth::writeTake(so, &err)) << err;
-		fw::CalibrateOptions co;
-		co.takeDir = so.outDir;
-		fw::Calibration cal;
-		std::vector<fw::CalibPoint> pts;
-		std::string log;
-		ASSERT_TRUE(fw::calibrateTake(co, &cal, &pts, &log, &err)) << err;
+		ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
 	}
 	void TearDown() override { fs::remove_all(dir_); }
 

@@ -4,7 +4,7 @@ mocapi_add_test(live_unit SOURCES test_pairing.cpp test_run_config.cpp test_noti
   LIBS mocapi_fw mocapi_hal LABELS firmware live)
 
 if(TARGET mocapi AND TARGET mocapi_synth_core)
-  mocapi_add_test(live_e2e SOURCES test_live_e2e.cpp LIBS mocapi_synth_core mocapi_hal mocapi_packet util
+  mocapi_add_test(live_e2e SOURCES test_live_e2e.cpp LIBS mocapi_test_takes mocapi_hal mocapi_packet util
     LABELS firmware live e2e TIMEOUT 600)
   target_compile_definitions(live_e2e PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_e2e mocapi)
@@ -59,7 +59,7 @@ endif()
 # Soak (test_live_soak.cpp): MOCAPI_SOAK_PAIRS frame pairs of a looped take through `mocapi run`
 # (default 3000; the full soak, 100000, by the command in firmware/src/live/README.md).
 if(TARGET mocapi AND TARGET mocapi_synth_core)
-  mocapi_add_test(live_soak SOURCES test_live_soak.cpp LIBS mocapi_synth_core mocapi_packet
+  mocapi_add_test(live_soak SOURCES test_live_soak.cpp LIBS mocapi_test_takes mocapi_packet
     LABELS firmware live soak TIMEOUT 1800)
   target_compile_definitions(live_soak PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_soak mocapi)

@@ -27,6 +27,7 @@
 #include "mocapi/packet.h"
 #include "support/process.hpp"
 #include "support/pty.hpp"
+#include "support/synth_take.hpp"
 #include "support/temp_dir.hpp"
 #include "take.hpp"
 
@@ -234,8 +235,7 @@ protected:
 		so.calibPoints = 24;
 		so.quiet = true;
 		std::string err;
-		ASSERT_TRUE(mocapi::synth::writeTake(so, &err)) << err;
-		ASSERT_EQ(run("'" + kMocapi + "' calibrate '" + take_ + "' >/dev/null 2>&1"), 0);
+		ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
 		// The reference: replay's packets (capture file) and poses CSV.
 		ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ +
 			      "' --no-progress --rate max --csv '" + dir_ +

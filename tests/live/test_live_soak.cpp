@@ -33,6 +33,7 @@
 
 #include "mocapi/packet.h"
 #include "take.hpp"
+#include "support/synth_take.hpp"
 
 extern char **environ;
 
@@ -185,8 +186,7 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 	so.calibPoints = 24;
 	so.quiet = true;
 	std::string err;
-	ASSERT_TRUE(mocapi::synth::writeTake(so, &err)) << err;
-	ASSERT_EQ(shell("'" + kMocapi + "' calibrate '" + dir + "/take' >/dev/null 2>&1"), 0);
+	ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
 	std::ofstream(dir + "/bg.conf") << "[run]\nbackground = bg\n[replay]\ntake = take\npace = max\n";
 	ASSERT_EQ(shell("'" + kMocapi + "' background --config '" + dir + "/bg.conf' >'" + dir +
 			"/bg.out' 2>&1"),

@@ -12,3 +12,10 @@ mocapi_add_test(support_helpers SOURCES test_support.cpp LABELS firmware)
 # a library of their own, as they read takes through the firmware's Y4M reader.
 add_library(mocapi_test_vivid STATIC vivid.cpp)
 target_link_libraries(mocapi_test_vivid PUBLIC mocapi_test_support mocapi_fw PRIVATE mocapi_warnings)
+
+# Rendered and calibrated synthetic takes (tools/synth, then the firmware's calibration).
+if(TARGET mocapi_synth_core)
+  add_library(mocapi_test_takes STATIC synth_take.cpp)
+  target_link_libraries(mocapi_test_takes PUBLIC mocapi_test_support mocapi_synth_core mocapi_fw
+    PRIVATE mocapi_warnings)
+endif()

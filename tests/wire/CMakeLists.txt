@@ -51,7 +51,7 @@ endif()
 if(TARGET mocapi AND Python3_Interpreter_FOUND)
   set(_wire_cli_libs mocapi_fw util)
   if(TARGET mocapi_synth_core)
-    list(APPEND _wire_cli_libs mocapi_synth_core)
+    list(APPEND _wire_cli_libs mocapi_test_takes)
   endif()
   mocapi_add_test(wire_cli SOURCES test_wire_cli.cpp ../firmware/tiny_take.cpp
     LIBS ${_wire_cli_libs} LABELS firmware wire TIMEOUT 300)

@@ -26,6 +26,7 @@
 #include "support/pty.hpp"
 #include "support/temp_dir.hpp"
 #ifdef MOCAPI_HAVE_SYNTH
+#include "support/synth_take.hpp"
 #include "take.hpp"
 #endif
 
@@ -156,8 +157,7 @@ protected:
 			so.calibPoints = 24;
 			so.quiet = true;
 			std::string err;
-			ASSERT_TRUE(synth::writeTake(so, &err)) << err;
-			ASSERT_EQ(run(kMocapi + " calibrate '" + take_ + "' >/dev/null 2>&1"), 0);
+			ASSERT_TRUE(test::writeCalibratedTake(so, &err)) << err;
 #else
 			FAIL() << "no synthesizer in this build";
 #endif
