@@ -226,16 +226,8 @@ protected:
 	{
 		dir_ = mocapi::test::freshTempDir("live_e2e").string();
 		take_ = dir_ + "/take";
-		mocapi::synth::SynthOptions so;
-		so.outDir = take_;
-		so.frames = kFrames;
-		so.width = 320;
-		so.height = 240;
-		so.motion = "reach";
-		so.calibPoints = 24;
-		so.quiet = true;
 		std::string err;
-		ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
+		ASSERT_TRUE(mocapi::test::writeCalibratedTake(mocapi::test::smallReachTake(take_, kFrames), &err)) << err;
 		// The reference: replay's packets (capture file) and poses CSV.
 		ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ +
 			      "' --no-progress --rate max --csv '" + dir_ +

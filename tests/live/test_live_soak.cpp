@@ -177,16 +177,9 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 	    (fs::temp_directory_path() / ("mocapi_live_soak_" + std::to_string(::getpid()))).string();
 	fs::remove_all(dir);
 	fs::create_directories(dir);
-	mocapi::synth::SynthOptions so;
-	so.outDir = dir + "/take";
-	so.frames = kTakeFrames;
-	so.width = 320;
-	so.height = 240;
-	so.motion = "reach";
-	so.calibPoints = 24;
-	so.quiet = true;
 	std::string err;
-	ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
+	ASSERT_TRUE(mocapi::test::writeCalibratedTake(mocapi::test::smallReachTake(dir + "/take", kTakeFrames), &err))
+	    << err;
 	std::ofstream(dir + "/bg.conf") << "[run]\nbackground = bg\n[replay]\ntake = take\npace = max\n";
 	ASSERT_EQ(shell("'" + kMocapi + "' background --config '" + dir + "/bg.conf' >'" + dir +
 			"/bg.out' 2>&1"),

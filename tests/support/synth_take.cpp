@@ -18,4 +18,17 @@ bool writeCalibratedTake(const synth::SynthOptions &options, std::string *err)
 	return fw::calibrateTake(co, &cal, &points, &log, err);
 }
 
+synth::SynthOptions smallReachTake(const std::string &outDir, int frames)
+{
+	synth::SynthOptions so;
+	so.outDir = outDir;
+	so.frames = frames;
+	so.width = 320;
+	so.height = 240;
+	so.motion = "reach";
+	so.calibPoints = 24;
+	so.quiet = true;
+	return so;
+}
+
 } // namespace mocapi::test

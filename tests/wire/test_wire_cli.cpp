@@ -148,16 +148,8 @@ protected:
 		}
 		case TakeKind::kRendered: {
 #ifdef MOCAPI_HAVE_SYNTH
-			synth::SynthOptions so;
-			so.outDir = take_;
-			so.frames = 24;
-			so.width = 320;
-			so.height = 240;
-			so.motion = "reach";
-			so.calibPoints = 24;
-			so.quiet = true;
 			std::string err;
-			ASSERT_TRUE(test::writeCalibratedTake(so, &err)) << err;
+			ASSERT_TRUE(test::writeCalibratedTake(test::smallReachTake(take_, 24), &err)) << err;
 #else
 			FAIL() << "no synthesizer in this build";
 #endif
