@@ -50,30 +50,26 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 			const int32_t h = 4;
 			Mem both(backgroundBytes(w, h)), model(backgroundModelBytes(w, h)), learn(backgroundLearnBytes(w, h));
 			BackgroundModel a, b;
-			ASSERT_TRUE(a.init(both.data(), both.size(), w, h));
-			ASSERT_TRUE(b.init(model.data(), model.size(), w, h));
+			ASSERT_TRUE(a.init(BackgroundConfig{}, w, h, both.data(), both.size()).ok());
+			ASSERT_TRUE(b.init(BackgroundConfig{}, w, h, model.data(), model.size()).ok());
 			EXPECT_TRUE(a.canLearn());
 			EXPECT_FALSE(b.canLearn());
 			std::vector<Frame> frames;
 			frames.reserve(3);
 			for (int k = 0; k < 3; ++k) {
-				Logical l = makeLogical(w, h, is420(f));
-				for (auto *plane : {&l.y, &l.u, &l.v})
-					for (auto &x : *plane)
-						x = uint8_t(rng());
-				frames.push_back(pack(l, f, 2, rng));
+				frames.push_back(pack(randomLogical(w, h, is420(f), rng), f, 2, rng));
 			}
-			EXPECT_FALSE(b.accumulate(frames[0].view));  // no accumulators yet
-			EXPECT_FALSE(b.attachLearning(learn.data(), learn.size() - 1));
-			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()));
+			EXPECT_FALSE(b.accumulate(frames[0].view).ok());  // no accumulators yet
+			EXPECT_FALSE(b.attachLearning(learn.data(), learn.size() - 1).ok());
+			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()).ok());
 			for (const Frame &fr : frames) {
-				ASSERT_TRUE(a.accumulate(fr.view));
-				ASSERT_TRUE(b.accumulate(fr.view));
+				ASSERT_TRUE(a.accumulate(fr.view).ok());
+				ASSERT_TRUE(b.accumulate(fr.view).ok());
 			}
-			ASSERT_TRUE(a.finish());
-			ASSERT_TRUE(b.finish());
+			ASSERT_TRUE(a.finish().ok());
+			ASSERT_TRUE(b.finish().ok());
 			b.detachLearning();
-			EXPECT_FALSE(b.accumulate(frames[0].view));
+			EXPECT_FALSE(b.accumulate(frames[0].view).ok());
 			int bad = 0;
 			for (int32_t r = 0; r < h; ++r)
 				for (int32_t c = 0; c < w; ++c) {
@@ -86,10 +82,10 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 			EXPECT_EQ(bad, 0) << int(f) << " w " << w;
 			// A new learning through attachLearning() starts from no frames and keeps the
 			// finished model in use until finish().
-			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()));
+			ASSERT_TRUE(b.attachLearning(learn.data(), learn.size()).ok());
 			EXPECT_EQ(b.frames(), 0);
 			EXPECT_TRUE(b.ready());
-			EXPECT_FALSE(b.finish());
+			EXPECT_FALSE(b.finish().ok());
 		}
 	}
 }
@@ -97,22 +93,22 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 TEST(Background, InitRejectsBadMemoryAndConfig) {
 	Mem mem(backgroundBytes(8, 4) + 8);
 	BackgroundModel m;
-	EXPECT_FALSE(m.init(nullptr, mem.size(), 8, 4));
-	EXPECT_FALSE(m.init(mem.data(), backgroundModelBytes(8, 4) - 1, 8, 4));
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, nullptr, mem.size()).ok());
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, mem.data(), backgroundModelBytes(8, 4) - 1).ok());
 	// Room for the model but not its accumulators: a model that learns only once given them.
-	EXPECT_TRUE(m.init(mem.data(), backgroundBytes(8, 4) - 1, 8, 4));
+	EXPECT_TRUE(m.init(BackgroundConfig{}, 8, 4, mem.data(), backgroundBytes(8, 4) - 1).ok());
 	EXPECT_FALSE(m.canLearn());
-	EXPECT_FALSE(m.init(mem.data() + 1, mem.size() - 8, 8, 4));  // misaligned
-	EXPECT_FALSE(m.init(mem.data(), mem.size(), 0, 4));
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, mem.data() + 1, mem.size() - 8).ok());  // misaligned
+	EXPECT_FALSE(m.init(BackgroundConfig{}, 0, 4, mem.data(), mem.size()).ok());
 	BackgroundConfig bad;
 	bad.lumaWeightQ8 = 300;
-	EXPECT_FALSE(m.init(mem.data(), mem.size(), 8, 4, bad));
+	EXPECT_FALSE(m.init(bad, 8, 4, mem.data(), mem.size()).ok());
 	bad = BackgroundConfig{};
 	bad.threshold = -1;
-	EXPECT_FALSE(m.init(mem.data(), mem.size(), 8, 4, bad));
-	EXPECT_TRUE(m.init(mem.data(), mem.size(), 8, 4));
+	EXPECT_FALSE(m.init(bad, 8, 4, mem.data(), mem.size()).ok());
+	EXPECT_TRUE(m.init(BackgroundConfig{}, 8, 4, mem.data(), mem.size()).ok());
 	EXPECT_FALSE(m.ready());
-	EXPECT_FALSE(m.finish());  // no frames yet
+	EXPECT_FALSE(m.finish().ok());  // no frames yet
 	// Not ready: nothing is background.
 	EXPECT_TRUE(m.isForeground(0, 0, 0, 128, 128));
 }
@@ -122,19 +118,13 @@ TEST(Background, SingleFrameIsItsOwnBackgroundInEveryFormat) {
 	for (PixelFormat f : kFormats) {
 		for (int32_t w : {1, 3, 64, 65}) {
 			const int32_t h = 5;
-			Logical l = makeLogical(w, h, is420(f));
-			for (auto &x : l.y)
-				x = uint8_t(rng());
-			for (auto &x : l.u)
-				x = uint8_t(rng());
-			for (auto &x : l.v)
-				x = uint8_t(rng());
+			const Logical l = randomLogical(w, h, is420(f), rng);
 			const Frame fr = pack(l, f, 5, rng);
 			Mem mem(backgroundBytes(w, h));
 			BackgroundModel m;
-			ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-			ASSERT_TRUE(m.accumulate(fr.view));
-			ASSERT_TRUE(m.finish());
+			ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+			ASSERT_TRUE(m.accumulate(fr.view).ok());
+			ASSERT_TRUE(m.finish().ok());
 			ASSERT_TRUE(m.ready());
 			EXPECT_EQ(m.frames(), 1);
 			const int ys = is420(f) ? 1 : 0;
@@ -158,31 +148,35 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	std::mt19937 rng(7);
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
+	BackgroundConfig cfg;
+	cfg.threshold = 20;
+	cfg.lumaWeightQ8 = 64;  // 0.25
+	cfg.noiseGainQ4 = 32;   // 2.0
+	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
 	const uint8_t ys[4] = {100, 102, 101, 103};
 	const uint8_t us[4] = {120, 124, 122, 121};
 	for (int i = 0; i < 4; ++i) {
 		Logical l = uniform(w, h, false, ys[i], us[i], 200);
 		// Pixel (4, 1) (chroma pair 2) is much noisier in luma: 40 .. 200.
 		l.y[size_t(1 * w + 4)] = uint8_t(40 + 160 * (i & 1));
-		ASSERT_TRUE(m.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
+		ASSERT_TRUE(m.accumulate(pack(l, PixelFormat::kI422, 0, rng).view).ok());
 	}
-	ASSERT_TRUE(m.finish());
-	const BackgroundConfig cfg{};
+	ASSERT_TRUE(m.finish().ok());
 	const BackgroundPixel p = m.at(0, 0);
 	EXPECT_EQ(p.y, 102);  // (406 + 2) / 4
 	EXPECT_EQ(p.u, 122);  // (487 + 2) / 4
 	EXPECT_EQ(p.v, 200);
-	// spread = (64 * 3 >> 8) + 4 + 0 = 4; tol = 20 + ((16 * 4) >> 4) = 24 with the defaults
+	// spread = (64 * 3 >> 8) + 4 + 0 = 4; tol = 20 + ((32 * 4) >> 4) = 28
 	const int32_t tolQuiet = cfg.threshold + ((cfg.noiseGainQ4 * 4) >> 4);
 	EXPECT_EQ(p.tol, tolQuiet);
-	EXPECT_EQ(tolQuiet, 24);
+	EXPECT_EQ(tolQuiet, 28);
 	const BackgroundPixel q = m.at(4, 1);
 	EXPECT_EQ(q.y, 120);  // (40 + 200 + 40 + 200) / 4
-	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 44 = 64
+	// spread = (64 * 160 >> 8) + 4 = 44; tol = 20 + 2 * 44 = 108
 	EXPECT_EQ(q.tol, cfg.threshold + ((cfg.noiseGainQ4 * 44) >> 4));
-	EXPECT_EQ(q.tol, 64);
-	// The same luma step (Y 120 -> 240, distance 30 + 0) is background only at the noisy pixel.
+	EXPECT_EQ(q.tol, 108);
+	// The same luma step (distance 30 at the noisy pixel's mean 120, 34 at its quiet
+	// neighbour's 102) is background only at the noisy pixel.
 	EXPECT_FALSE(m.isForeground(4, 1, 240, 122, 200));
 	EXPECT_TRUE(m.isForeground(3, 1, 240, 122, 200));
 	// Distance > tol is the rule, exactly.
@@ -193,18 +187,18 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	wide.noiseGainQ4 = 255;
 	Mem mem2(backgroundBytes(w, h));
 	BackgroundModel m2;
-	ASSERT_TRUE(m2.init(mem2.data(), mem2.size(), w, h, wide));
+	ASSERT_TRUE(m2.init(wide, w, h, mem2.data(), mem2.size()).ok());
 	for (int i = 0; i < 4; ++i) {
 		Logical l = uniform(w, h, false, ys[i], us[i], 200);
 		l.y[size_t(1 * w + 4)] = uint8_t(40 + 160 * (i & 1));
-		ASSERT_TRUE(m2.accumulate(pack(l, PixelFormat::kI422, 0, rng).view));
+		ASSERT_TRUE(m2.accumulate(pack(l, PixelFormat::kI422, 0, rng).view).ok());
 	}
-	ASSERT_TRUE(m2.finish());
+	ASSERT_TRUE(m2.finish().ok());
 	EXPECT_EQ(m2.at(0, 0).tol, 20 + ((255 * 4) >> 4));  // 83
 	EXPECT_EQ(m2.at(4, 1).tol, kBackgroundTolMask);      // 20 + 701, saturated at 127
 	// More frames refine; reset() forgets.
-	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, false, 102, 122, 200), PixelFormat::kI422, 0, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	EXPECT_EQ(m.frames(), 5);
 	m.reset();
 	EXPECT_FALSE(m.ready());
@@ -217,9 +211,9 @@ TEST(Background, ShadowsStayBackgroundMarkersDoNot) {
 	std::mt19937 rng(99);
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, true, 160, 128, 128), PixelFormat::kNv12, 3, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, true, 160, 128, 128), PixelFormat::kNv12, 3, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	// A deep shadow on the grey wall: luma -60, chroma unchanged.
 	EXPECT_FALSE(m.isForeground(1, 1, 100, 128, 128));
 	// Highlights likewise.
@@ -242,11 +236,18 @@ TEST(Background, MarkerColouredSceneSeesShading) {
 	std::mt19937 rng(31);
 	const ColourBoxDeg sky{180, 230, 25, 100, 30, 100};
 	ClassTableQ t;
-	ASSERT_EQ(makeClassTable(&sky, 1, YuvRange::kLimited, &t), ClassTableStatus::kOk);
-	BackgroundConfig cfg;  // markerThreshold 20, markerLumaWeightQ8 256, markerNoiseGainQ4 16
+	ASSERT_TRUE(makeClassTable(&sky, 1, YuvRange::kLimited, &t).ok());
+	BackgroundConfig cfg;  // stated here, the figures below follow from it
+	cfg.threshold = 20;
+	cfg.lumaWeightQ8 = 64;
+	cfg.noiseGainQ4 = 16;
+	cfg.markerThreshold = 20;
+	cfg.markerLumaWeightQ8 = 256;
+	cfg.markerNoiseGainQ4 = 16;
+	cfg.markerEdgeLuma = 32;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
+	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
 	m.setMarkerColours(&t);
 	const auto scene = [&](uint8_t yRow1) {
 		Logical l = uniform(w, h, false, 160, 128, 128);
@@ -261,9 +262,9 @@ TEST(Background, MarkerColouredSceneSeesShading) {
 			}
 		return l;
 	};
-	ASSERT_TRUE(m.accumulate(pack(scene(160), PixelFormat::kI422, 0, rng).view));
-	ASSERT_TRUE(m.accumulate(pack(scene(164), PixelFormat::kI422, 0, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.accumulate(pack(scene(160), PixelFormat::kI422, 0, rng).view).ok());
+	ASSERT_TRUE(m.accumulate(pack(scene(164), PixelFormat::kI422, 0, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	for (int32_t c = 0; c < w; ++c) {
 		EXPECT_EQ((m.tolRow(0)[c] & kBackgroundMarkerBit) != 0, c < 4) << c;
 		EXPECT_EQ((m.tolRow(1)[c] & kBackgroundMarkerBit) != 0, c < 4) << c;
@@ -300,9 +301,9 @@ TEST(Background, MarkerColouredSceneSeesShading) {
 	// Without marker colours every pixel keeps the shadow-tolerant test.
 	BackgroundModel plain;
 	Mem mem2(backgroundBytes(w, h));
-	ASSERT_TRUE(plain.init(mem2.data(), mem2.size(), w, h, cfg));
-	ASSERT_TRUE(plain.accumulate(pack(uniform(w, h, false, 160, 150, 110), PixelFormat::kI422, 0, rng).view));
-	ASSERT_TRUE(plain.finish());
+	ASSERT_TRUE(plain.init(cfg, w, h, mem2.data(), mem2.size()).ok());
+	ASSERT_TRUE(plain.accumulate(pack(uniform(w, h, false, 160, 150, 110), PixelFormat::kI422, 0, rng).view).ok());
+	ASSERT_TRUE(plain.finish().ok());
 	EXPECT_EQ(plain.at(1, 1).tol, 20);
 	EXPECT_FALSE(plain.isForeground(1, 1, 122, 152, 108));
 	// The marker settings are validated like the others.
@@ -316,7 +317,7 @@ TEST(Background, MarkerColouredSceneSeesShading) {
 			bad.markerNoiseGainQ4 = -1;
 		else
 			bad.markerEdgeLuma = 256;
-		EXPECT_FALSE(plain.init(mem2.data(), mem2.size(), w, h, bad)) << k;
+		EXPECT_FALSE(plain.init(bad, w, h, mem2.data(), mem2.size()).ok()) << k;
 	}
 }
 
@@ -361,9 +362,9 @@ TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
 	cfg.threshold = 4;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
-	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	// The learned scene itself: unit gains, nothing changes.
 	const Frame same = pack(scene, PixelFormat::kI420, 0, rng);
 	EXPECT_FALSE(m.compensate(same.view));
@@ -404,9 +405,9 @@ TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
 		}
 	// Off by configuration: nothing is followed.
 	cfg.trackGain = false;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h, cfg));
-	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	EXPECT_FALSE(m.compensate(fr.view));
 }
 
@@ -416,14 +417,14 @@ TEST(Background, AccumulateRejectsMismatchAndOverflow) {
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
 	const Frame other = pack(uniform(4, 3, true, 50, 128, 128), PixelFormat::kI420, 0, rng);
-	EXPECT_FALSE(m.accumulate(other.view));  // not initialised
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-	EXPECT_FALSE(m.accumulate(other.view));  // size mismatch
+	EXPECT_FALSE(m.accumulate(other.view).ok());  // not initialised
+	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	EXPECT_FALSE(m.accumulate(other.view).ok());  // size mismatch
 	const Frame fr = pack(uniform(w, h, true, 235, 240, 240), PixelFormat::kI420, 0, rng);
 	for (int i = 0; i < kMaxBackgroundFrames; ++i)
-		ASSERT_TRUE(m.accumulate(fr.view)) << i;
-	EXPECT_FALSE(m.accumulate(fr.view));
-	ASSERT_TRUE(m.finish());
+		ASSERT_TRUE(m.accumulate(fr.view).ok()) << i;
+	EXPECT_FALSE(m.accumulate(fr.view).ok());
+	ASSERT_TRUE(m.finish().ok());
 	// 255 frames of the largest codes: the uint16 sums did not wrap.
 	EXPECT_EQ(m.at(2, 2).y, 235);
 	EXPECT_EQ(m.at(2, 2).u, 240);
@@ -444,9 +445,9 @@ TEST(Background, NegativeStrideReadsBottomUp) {
 	flipped.stride0 = -fr.view.stride0;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(mem.data(), mem.size(), w, h));
-	ASSERT_TRUE(m.accumulate(flipped));
-	ASSERT_TRUE(m.finish());
+	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.accumulate(flipped).ok());
+	ASSERT_TRUE(m.finish().ok());
 	for (int32_t r = 0; r < h; ++r)
 		for (int32_t c = 0; c < w; ++c)
 			EXPECT_EQ(m.at(c, r).y, 10 * (h - 1 - r) + c);

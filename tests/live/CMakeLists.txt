@@ -4,7 +4,7 @@ mocapi_add_test(live_unit SOURCES test_pairing.cpp test_run_config.cpp test_noti
   LIBS mocapi_fw mocapi_hal LABELS firmware live)
 
 if(TARGET mocapi AND TARGET mocapi_synth_core)
-  mocapi_add_test(live_e2e SOURCES test_live_e2e.cpp LIBS mocapi_synth_core mocapi_hal mocapi_packet util
+  mocapi_add_test(live_e2e SOURCES test_live_e2e.cpp LIBS mocapi_test_takes mocapi_hal mocapi_packet util
     LABELS firmware live e2e TIMEOUT 600)
   target_compile_definitions(live_e2e PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_e2e mocapi)
@@ -14,7 +14,7 @@ endif()
 if(TARGET mocapi)
   add_executable(live_vivid test_live_vivid.cpp ${PROJECT_SOURCE_DIR}/tests/firmware/tiny_take.cpp)
   target_include_directories(live_vivid PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
-  target_link_libraries(live_vivid PRIVATE mocapi_fw mocapi_hal mocapi_packet mocapi_test_support util GTest::gtest
+  target_link_libraries(live_vivid PRIVATE mocapi_fw mocapi_hal mocapi_packet mocapi_test_vivid util GTest::gtest
     GTest::gtest_main mocapi_warnings)
   target_compile_definitions(live_vivid PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_vivid mocapi)
@@ -59,7 +59,7 @@ endif()
 # Soak (test_live_soak.cpp): MOCAPI_SOAK_PAIRS frame pairs of a looped take through `mocapi run`
 # (default 3000; the full soak, 100000, by the command in firmware/src/live/README.md).
 if(TARGET mocapi AND TARGET mocapi_synth_core)
-  mocapi_add_test(live_soak SOURCES test_live_soak.cpp LIBS mocapi_synth_core mocapi_packet
+  mocapi_add_test(live_soak SOURCES test_live_soak.cpp LIBS mocapi_test_takes mocapi_packet
     LABELS firmware live soak TIMEOUT 1800)
   target_compile_definitions(live_soak PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
   add_dependencies(live_soak mocapi)
