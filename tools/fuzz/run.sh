@@ -33,7 +33,7 @@ cmake --build "$build" -j "$jobs" --target "${build_targets[@]}" >/dev/null
 seeds() {
   find "$root/tests/fuzz/inputs/$1" -type f 2>/dev/null
   case $1 in
-    y4m|raw_yuyv|detect) find "$root/tests" "$root/tools" -name '*.y4m' -size -2M 2>/dev/null | head -20
+    y4m|raw_yuyv) find "$root/tests" "$root/tools" -name '*.y4m' -size -2M 2>/dev/null | head -20
                          printf 'YUV4MPEG2 W4 H2 F30:1 Ip A1:1 C422\nFRAME\n%s' '0123456789abcdef' >"$2/tiny.y4m" ;;
     timestamps) find "$root/tests" "$root/tools" -name '*.ts' -size -1M 2>/dev/null | head -20
                 printf '0\n33333\n66667\n' >"$2/three.ts" ;;
