@@ -1,6 +1,6 @@
 # The live daemon (firmware/src/live): pairing and hand-off logic, the run configuration,
 # systemd notification, and end to end: `mocapi run` on replay cameras against `mocapi replay`.
-mocapi_add_test(live_unit SOURCES test_pairing.cpp test_run_config.cpp test_notify.cpp
+mocapi_add_test(live_unit SOURCES test_pairing.cpp test_run_config.cpp test_notify.cpp test_supervisor.cpp
   LIBS mocapi_fw mocapi_hal LABELS firmware live)
 
 if(TARGET mocapi AND TARGET mocapi_synth_core)

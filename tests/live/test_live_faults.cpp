@@ -43,6 +43,7 @@
 #include "live/core.hpp"
 #include "live/pairing.hpp"
 #include "live/replay_source.hpp"
+#include "live/supervisor.hpp"
 #include "mocapi/packet.h"
 #include "tiny_take.hpp"
 #include "wire/outputs.hpp"
@@ -60,13 +61,16 @@ namespace fs = std::filesystem;
 // stall (a timeout), lost to an unplug (disconnected), or passed with its time shifted.
 class FaultyCamera final : public hal::FrameSource {
 public:
-	enum class Act { kPass, kStall, kGone, kEarly };
+	// kEarly: this frame alone stamped earlyNs early; kReset: this frame and every later one
+	// (the camera's clock reset by earlyNs and staying there) until kRestore.
+	enum class Act { kPass, kStall, kGone, kEarly, kReset, kRestore };
 	FaultyCamera(std::unique_ptr<hal::FrameSource> inner, std::string name)
 	    : inner_(std::move(inner)), name_(std::move(name))
 	{
 	}
 	std::vector<Act> script; // per next() call; past its end: kPass
 	uint64_t earlyNs = 1'000'000'000;
+	uint64_t trueNs = 0; // the last frame's capture time before any shift
 
 	bool open(const hal::FrameFormat &want, hal::FrameFormat *got, std::string *err) override
 	{
@@ -80,8 +84,15 @@ public:
 		const hal::SourceEvent ev = inner_->next(timeoutMs, frame, err);
 		if (ev != hal::SourceEvent::kFrame)
 			return ev;
+		trueNs = frame->captureNs;
+		if (a == Act::kReset || a == Act::kRestore)
+			reset_ = a == Act::kReset;
+		if (reset_)
+			frame->captureNs -= earlyNs;
 		switch (a) {
 		case Act::kPass:
+		case Act::kReset:
+		case Act::kRestore:
 			return ev;
 		case Act::kEarly:
 			frame->captureNs -= earlyNs;
@@ -110,6 +121,7 @@ private:
 	std::string name_;
 	size_t call_ = 0;
 	bool gone_ = false;
+	bool reset_ = false;
 	hal::SourceStats stats_;
 };
 
@@ -187,6 +199,10 @@ protected:
 			t.ev[v] = src_[v]->next(0, &f[v], &err);
 			if (t.ev[v] != hal::SourceEvent::kFrame && t.ev[v] != hal::SourceEvent::kTimeout)
 				lastError_ = err;
+			// The capture thread's check of a live camera's times, against a made-up
+			// arrival 4 ms after the true capture time.
+			if (checkClock_ && t.ev[v] == hal::SourceEvent::kFrame)
+				f[v].captureNs = clock_[v].stamp(f[v].captureNs, cam_[v]->trueNs + 4'000'000);
 		}
 		int order[2] = {0, 1};
 		if (t.ev[0] == hal::SourceEvent::kFrame && t.ev[1] == hal::SourceEvent::kFrame &&
@@ -245,6 +261,8 @@ protected:
 	fw::LiveCore core_;
 	std::vector<uint32_t> seqs_;
 	std::string lastError_;
+	bool checkClock_ = false;
+	fw::CaptureClockCheck clock_[2];
 };
 
 using Act = FaultyCamera::Act;
@@ -340,6 +358,97 @@ TEST_F(LiveFaults, TimestampJumpsBackOnce)
 	const std::vector<uint32_t> got = received();
 	EXPECT_EQ(got.size(), 9u);
 	expectNoGap(got);
+}
+
+TEST_F(LiveFaults, TimestampsJumpBackAndStayBackRepairAfterEightFrames)
+{
+	// The left camera's clock reset 3 s back at call 6 and staying there, its frames through
+	// the capture thread's clock check (CaptureClockCheck) as in the daemon.
+	checkClock_ = true;
+	cam_[0]->earlyNs = 3'000'000'000ull;
+	cam_[0]->script.assign(6, Act::kPass);
+	cam_[0]->script.push_back(Act::kReset);
+	ASSERT_NO_FATAL_FAILURE(warmUp());
+	ticks(7); // calls 6-12: seven frames off the clock
+	EXPECT_EQ(core_.total().processed, 4u) << "no pair while the left times are 3 s off";
+	EXPECT_EQ(clock_[0].restamped(), 0u) << "up to a driver queue of late frames keep their times";
+	// Two dropped as time backwards, the third restarts the camera's history.
+	EXPECT_EQ(pairs().dropped[0][int(fw::PairDrop::kBackwards)], 2u);
+	EXPECT_EQ(pairs().clockResets[0], 1u);
+	EXPECT_EQ(pairs().dropped[0][int(fw::PairDrop::kNoPartner)], 5u);
+	// The eighth frame off the clock is stamped from its arrival (less the usual 4 ms): it
+	// pairs, and so does every later one.
+	ticks(5);
+	EXPECT_TRUE(clock_[0].broken());
+	EXPECT_EQ(clock_[0].restamped(), 5u);
+	EXPECT_EQ(core_.total().processed, 9u) << "a pair per tick from the eighth frame on";
+	EXPECT_EQ(pairs().dropped[1][int(fw::PairDrop::kNoPartner)], 1u);
+	EXPECT_EQ(pairs().dropped[1][int(fw::PairDrop::kSuperseded)], 6u);
+	EXPECT_EQ(clock_[1].restamped(), 0u);
+	const std::vector<uint32_t> got = received();
+	EXPECT_EQ(got.size(), 9u);
+	expectNoGap(got);
+}
+
+TEST_F(LiveFaults, TimestampsJumpBackLessThanASecondAndStayBackAreAFaultNamingTheSkew)
+{
+	// 100 ms back and staying: still plausible capture times (inside the check's 1 s), so
+	// they are kept; two frames are dropped as time backwards, the third restarts the left
+	// history, and no pair forms (100 ms is beyond the pairing bound). The daemon's
+	// supervisor, fed as the main loop feeds it, is in the fault state 2 s later, naming the
+	// difference; the fault ends once the clock is back and pairs flow for a second.
+	checkClock_ = true;
+	cam_[0]->earlyNs = 100'000'000;
+	cam_[0]->script.assign(6, Act::kPass);
+	cam_[0]->script.push_back(Act::kReset);
+	const size_t resetEnd = 6 + 90; // three seconds at 30 fps
+	cam_[0]->script.resize(resetEnd, Act::kPass);
+	cam_[0]->script.push_back(Act::kRestore);
+	ASSERT_NO_FATAL_FAILURE(warmUp());
+	struct Sink final : fw::SupervisorSink {
+		std::vector<std::string> log, notes;
+		void logLine(const std::string &l) override { log.push_back(l); }
+		void notify(const std::string &m) override { notes.push_back(m); }
+	} sink;
+	fw::LiveSupervisor sup;
+	sup.start("left camera", "right camera", cam_[0]->trueNs, &sink);
+	fw::LiveState state = sup.update(fw::LiveState::kTracking, cam_[0]->trueNs);
+	uint64_t faultAt = 0;
+	for (int i = 0; i < 90; ++i) {
+		(void)tick();
+		const uint64_t now = cam_[0]->trueNs + 4'000'000;
+		sup.cameraFrame(0, now);
+		sup.cameraFrame(1, now);
+		const uint64_t t0 = core_.pairer().lastTimeNs(0), t1 = core_.pairer().lastTimeNs(1);
+		sup.pairs(pairs().pairs, t0 > t1 ? t0 - t1 : t1 - t0, core_.pairer().maxSkewNs(), now);
+		state = sup.update(state, now);
+		if (state == fw::LiveState::kFault && faultAt == 0)
+			faultAt = now;
+	}
+	EXPECT_EQ(clock_[0].restamped(), 0u);
+	EXPECT_EQ(pairs().dropped[0][int(fw::PairDrop::kBackwards)], 2u);
+	EXPECT_EQ(pairs().clockResets[0], 1u);
+	EXPECT_EQ(core_.total().processed, 4u);
+	ASSERT_EQ(state, fw::LiveState::kFault);
+	ASSERT_FALSE(sink.log.empty());
+	EXPECT_EQ(sink.log[0].rfind("fault: no pair for 2.", 0), 0u) << sink.log[0];
+	EXPECT_NE(sink.log[0].find("left camera and right camera capture times 100.00 ms apart, "
+				   "more than the pairing bound 16.66 ms"),
+		  std::string::npos)
+	    << sink.log[0];
+	EXPECT_EQ(sink.notes.back(), "STATUS=" + sink.log[0]);
+	// The clock back: pairs again, and the fault ends a second later.
+	for (int i = 0; i < 40 && state == fw::LiveState::kFault; ++i) {
+		(void)tick();
+		const uint64_t now = cam_[0]->trueNs + 4'000'000;
+		sup.cameraFrame(0, now);
+		sup.cameraFrame(1, now);
+		sup.pairs(pairs().pairs, 0, core_.pairer().maxSkewNs(), now);
+		state = sup.update(state, now);
+	}
+	EXPECT_EQ(state, fw::LiveState::kTracking);
+	EXPECT_EQ(sink.log.back(), "cameras back: tracking");
+	EXPECT_GT(core_.total().processed, 4u + 25u);
 }
 
 TEST_F(LiveFaults, CaptureThreadReportsTheUnplugAndFramesFlowAgain)

@@ -1,6 +1,7 @@
 // Stereo pairing (live/pairing.hpp) and the frame hand-off (live/handoff.hpp) as pure logic:
 // the skew bound, cameras drifting apart, one camera stalling, sequence gaps, timestamps going
-// backwards; every frame offered comes back exactly once (paired or dropped).
+// backwards once or for good (a clock reset), the capture-time check against arrival; every
+// frame offered comes back exactly once (paired or dropped).
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -197,6 +198,76 @@ TEST(Pairing, TimeGoingBackwardsIsDropped)
 	(void)h.offer(0, 133 * kMs, 2);
 	EXPECT_TRUE(h.offer(1, 134 * kMs, 1).paired);
 	h.checkEachOnce();
+}
+
+TEST(Pairing, AClockResetCostsTwoFramesThenTheCameraCountsFromItsNewTimes)
+{
+	// Both at 30 fps in step; from frame 5 on the left camera's clock is 200 ms back and stays
+	// there; from frame 12 on it is right again.
+	Harness h;
+	uint32_t seq = 0;
+	auto both = [&](int k, int64_t leftShiftMs) {
+		(void)h.offer(0, uint64_t(int64_t(1000 * kMs + k * kPeriod) + leftShiftMs * int64_t(kMs)),
+			      seq);
+		(void)h.offer(1, 1000 * kMs + k * kPeriod, seq);
+		++seq;
+	};
+	for (int k = 0; k < 5; ++k)
+		both(k, 0);
+	EXPECT_EQ(h.pairs.size(), 5u);
+	for (int k = 5; k < 12; ++k)
+		both(k, -200);
+	// Frames 5 and 6 not after frame 4: dropped; frame 7 restarts the left history; from then
+	// on the left frames are taken, but 200 ms before the waiting right frame: no partner.
+	EXPECT_EQ(h.p.stats().dropped[0][int(PairDrop::kBackwards)], 2u);
+	EXPECT_EQ(h.p.stats().clockResets[0], 1u);
+	EXPECT_EQ(h.p.stats().clockResets[1], 0u);
+	EXPECT_EQ(h.p.stats().dropped[0][int(PairDrop::kNoPartner)], 5u);
+	EXPECT_EQ(h.pairs.size(), 5u);
+	// The clock right again (a jump forward): the next frames pair, nothing dropped as time
+	// backwards.
+	for (int k = 12; k < 16; ++k)
+		both(k, 0);
+	EXPECT_EQ(h.pairs.size(), 9u);
+	EXPECT_EQ(h.p.stats().dropped[0][int(PairDrop::kBackwards)], 2u);
+	h.checkEachOnce();
+}
+
+TEST(CaptureClock, PlausibleTimesAreKeptAndABrokenClockIsStampedFromArrival)
+{
+	CaptureClockCheck c;
+	uint64_t t = 100 * 1000 * kMs;
+	// 4 ms latency: kept.
+	for (int k = 0; k < 40; ++k, t += kPeriod)
+		EXPECT_EQ(c.stamp(t, t + 4 * kMs), t);
+	EXPECT_EQ(c.latencyNs(), 4 * kMs);
+	// A stalled machine: a driver's queue of four frames dequeued 1.2 s late keeps its times.
+	for (int k = 0; k < 4; ++k)
+		EXPECT_EQ(c.stamp(t + k * kPeriod, t + 1200 * kMs), t + k * kPeriod);
+	t += 40 * kPeriod;
+	EXPECT_EQ(c.stamp(t, t + 4 * kMs), t);
+	EXPECT_FALSE(c.broken());
+	// The clock reset 20 s back: seven frames keep their (wrong) times, the eighth and all
+	// later ones are stamped from their arrival less the usual latency.
+	for (int k = 1; k <= 20; ++k) {
+		t += kPeriod;
+		const uint64_t got = c.stamp(t - 20'000 * kMs, t + 4 * kMs);
+		EXPECT_EQ(got, k < CaptureClockCheck::kOffFrames ? t - 20'000 * kMs : t) << k;
+	}
+	EXPECT_TRUE(c.broken());
+	EXPECT_EQ(c.restamped(), uint64_t(20 - CaptureClockCheck::kOffFrames + 1));
+	// Back on the clock: its own times again.
+	t += kPeriod;
+	EXPECT_EQ(c.stamp(t, t + 4 * kMs), t);
+	EXPECT_FALSE(c.broken());
+	// Times in the future (more than 5 ms) are off the clock too.
+	for (int k = 1; k <= CaptureClockCheck::kOffFrames; ++k) {
+		t += kPeriod;
+		(void)c.stamp(t + 3000 * kMs, t + 4 * kMs);
+	}
+	EXPECT_TRUE(c.broken());
+	t += kPeriod;
+	EXPECT_EQ(c.stamp(t + 3000 * kMs, t + 4 * kMs), t);
 }
 
 TEST(Pairing, AtMostOneFrameEverWaits)

@@ -1,5 +1,7 @@
 #include "live/capture.hpp"
 
+#include "hal/clock.hpp"
+
 namespace mocapi::fw {
 
 CameraCapture::~CameraCapture()
@@ -42,6 +44,10 @@ void CameraCapture::run()
 		switch (ev) {
 		case hal::SourceEvent::kFrame:
 			frames_.fetch_add(1, std::memory_order_relaxed);
+			if (!lossless_) {
+				f.captureNs = clock_.stamp(f.captureNs, hal::monotonicNs());
+				restamped_.store(clock_.restamped(), std::memory_order_relaxed);
+			}
 			if (lossless_ && !handoff_.waitTaken()) {
 				source_->release(f);
 				break;
@@ -131,6 +137,7 @@ CaptureCounters CameraCapture::counters() const
 	c.disconnects = disconnects_.load(std::memory_order_relaxed);
 	c.reconnects = reconnects_.load(std::memory_order_relaxed);
 	c.errors = errors_.load(std::memory_order_relaxed);
+	c.restamped = restamped_.load(std::memory_order_relaxed);
 	return c;
 }
 

@@ -5,6 +5,10 @@
 // Frames the main loop is done with come back through the hand-off's return ring and are
 // released by this thread before its next next().
 //
+// Frames of a live camera (not a lossless replay) have their capture times checked against
+// their arrival (CaptureClockCheck, pairing.hpp): a camera whose clock leaves CLOCK_MONOTONIC
+// is stamped from its arrival times instead, so it still pairs.
+//
 // Made at start-up: open() sizes the source's buffers; start() creates the thread. Nothing on
 // the per-frame path allocates or takes a lock.
 #include <atomic>
@@ -17,6 +21,7 @@
 #include "hal/events.hpp"
 #include "hal/frame_source.hpp"
 #include "live/handoff.hpp"
+#include "live/pairing.hpp"
 
 namespace mocapi::fw {
 
@@ -28,6 +33,7 @@ struct CaptureCounters {
 	uint64_t disconnects = 0;
 	uint64_t reconnects = 0;
 	uint64_t errors = 0;
+	uint64_t restamped = 0;	   // capture times off the clock replaced (CaptureClockCheck)
 };
 
 class CameraCapture {
@@ -72,7 +78,8 @@ private:
 	std::thread thread_;
 	std::atomic<bool> stop_{false}, ended_{false}, fault_{false}, running_{false};
 	std::atomic<uint64_t> frames_{0}, busy_{0}, gaps_{0}, corrupt_{0}, disconnects_{0},
-	    reconnects_{0}, errors_{0};
+	    reconnects_{0}, errors_{0}, restamped_{0};
+	CaptureClockCheck clock_; // live cameras only (not lossless replays)
 	std::mutex errMutex_; // error path only
 	std::string error_;
 	// Frames handed back while the ring was full (never expected; bounded by the slots).

@@ -23,6 +23,7 @@
 #include "live/replay_source.hpp"
 #include "live/run_config.hpp"
 #include "live/sources.hpp"
+#include "live/supervisor.hpp"
 #include "take/bvh_writer.hpp"
 #include "take/convert.hpp"
 #include "take/take.hpp"
@@ -307,12 +308,31 @@ struct LoopResult {
 // Opens the background files' temporaries for a new learning (defined below).
 bool beginBackgroundSave(Live *L, BackgroundSave *b, std::string *err);
 
+// The supervisor's lines: stderr ("mocapi: " first) and systemd.
+class LogAndNotify final : public SupervisorSink {
+public:
+	LogAndNotify(std::FILE *log, hal::SystemdNotifier *notify) : log_(log), notify_(notify) {}
+	void logLine(const std::string &line) override
+	{
+		std::fprintf(log_, "mocapi: %s\n", line.c_str());
+		std::fflush(log_);
+	}
+	void notify(const std::string &message) override
+	{
+		(void)notify_->send(message.c_str(), message.size());
+	}
+
+private:
+	std::FILE *log_;
+	hal::SystemdNotifier *notify_;
+};
+
 // The poll-driven main loop shared by run and record (and background, with learning only).
 class MainLoop {
 public:
 	MainLoop(Live *L, LiveCore *core, hal::StopSignals *sig, hal::SystemdNotifier *notify,
 		 std::FILE *log)
-	    : L_(L), core_(core), sig_(sig), notify_(notify), log_(log)
+	    : L_(L), core_(core), sig_(sig), notify_(notify), log_(log), sink_(log, notify)
 	{
 	}
 	uint64_t stopAfterPairs = 0; // processed (or learned) pairs; 0 = none
@@ -345,14 +365,15 @@ private:
 	std::FILE *log_;
 	uint64_t lastStatusNs_ = 0;
 	CaptureCounters lastCounters_[2];
-	std::string lastFault_;
+	LogAndNotify sink_;
+	LiveSupervisor sup_;
+	uint64_t framesSeen_[2] = {0, 0};
 
 public:
 	std::unique_ptr<hal::GpioOutput> led;
 	std::unique_ptr<hal::GpioInput> button;
 
 private:
-	StatusLed statusLed_;
 	ButtonClassifier classifier_;
 };
 
@@ -360,25 +381,8 @@ void MainLoop::setLed(uint64_t now)
 {
 	if (!led)
 		return;
-	LedPattern p = LedPattern::kOff;
-	switch (core_->state()) {
-	case LiveState::kIdle:
-		p = LedPattern::kOff;
-		break;
-	case LiveState::kLearning:
-		p = LedPattern::kSlowBlink;
-		break;
-	case LiveState::kTracking:
-		p = LedPattern::kOn;
-		break;
-	case LiveState::kFault:
-		p = LedPattern::kFastBlink;
-		break;
-	}
-	if (p != statusLed_.pattern())
-		statusLed_.setPattern(p, now);
 	std::string e;
-	(void)led->set(statusLed_.levelAt(now), &e);
+	(void)led->set(sup_.ledLevelAt(now), &e);
 }
 
 void MainLoop::statusLine(uint64_t now, bool final)
@@ -411,14 +415,16 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	    ".%01" PRIu64 "/s, skew mean %s max %s ms, pipeline mean %s max %s ms, latency p50 %s "
 	    "p99 %s ms; drops: busy L%" PRIu64 " R%" PRIu64 ", no partner L%" PRIu64 " R%" PRIu64
 	    ", superseded L%" PRIu64 " R%" PRIu64 ", time backwards L%" PRIu64 " R%" PRIu64
-	    ", lost L%" PRIu64 " R%" PRIu64 "; packets %" PRIu64,
+	    ", lost L%" PRIu64 " R%" PRIu64 "; clock resets L%" PRIu64 " R%" PRIu64
+	    ", restamped L%" PRIu64 " R%" PRIu64 "; packets %" PRIu64,
 	    final ? "final " : "status ", liveStateName(core_->state()), fpsMilli[0] / 1000,
 	    (fpsMilli[0] % 1000) / 100, fpsMilli[1] / 1000, (fpsMilli[1] % 1000) / 100,
 	    pairsMilli / 1000, (pairsMilli % 1000) / 100, skewMean, skewMax, pipeMean, pipeMax, p50,
 	    p99, cc[0].busyDrops, cc[1].busyDrops, ps.dropped[0][int(PairDrop::kNoPartner)],
 	    ps.dropped[1][int(PairDrop::kNoPartner)], ps.dropped[0][int(PairDrop::kSuperseded)],
 	    ps.dropped[1][int(PairDrop::kSuperseded)], ps.dropped[0][int(PairDrop::kBackwards)],
-	    ps.dropped[1][int(PairDrop::kBackwards)], lost[0], lost[1], core_->total().packets);
+	    ps.dropped[1][int(PairDrop::kBackwards)], lost[0], lost[1], ps.clockResets[0],
+	    ps.clockResets[1], cc[0].restamped, cc[1].restamped, core_->total().packets);
 	std::fprintf(log_, "mocapi: %s\n", line);
 	std::fflush(log_);
 	char status[800];
@@ -438,10 +444,9 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 	uint64_t now = hal::monotonicNs();
 	uint64_t nextWatchdog = watchdogNs ? now : UINT64_MAX;
 	lastStatusNs_ = now;
-	uint64_t faultSince = 0;
-	LiveState resume = core_->state();
-	LiveState announced = LiveState(0xff);
 	uint64_t lastFrameNs = now;
+	sup_.start(L_->cap[0].name(), L_->cap[1].name(), now, &sink_);
+	core_->setState(sup_.update(core_->state(), now)); // STATUS=<state>, the LED's pattern
 	int fds[3] = {L_->waker.fd(), sig_->fd(), -1};
 	if (button)
 		fds[2] = button->pollFd();
@@ -457,8 +462,10 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		uint64_t wakeAt = lastStatusNs_ + L_->cfg.statusIntervalNs;
 		if (nextWatchdog < wakeAt)
 			wakeAt = nextWatchdog;
-		if (led && statusLed_.nextChangeNs(now) < wakeAt)
-			wakeAt = statusLed_.nextChangeNs(now);
+		if (led && sup_.ledNextChangeNs(now) < wakeAt)
+			wakeAt = sup_.ledNextChangeNs(now);
+		if (sup_.nextDeadlineNs() < wakeAt)
+			wakeAt = sup_.nextDeadlineNs();
 		if (button && classifier_.nextDeadlineNs() < wakeAt)
 			wakeAt = classifier_.nextDeadlineNs();
 		int timeoutMs = wakeAt > now ? int((wakeAt - now + 999'999u) / 1'000'000u) : 0;
@@ -494,18 +501,19 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		if (button)
 			if (const Press p = classifier_.onTick(now); p != Press::kNone)
 				press = p;
-		if (press == Press::kShort && core_->state() != LiveState::kLearning) {
-			core_->setState(core_->state() == LiveState::kTracking
-					    ? LiveState::kIdle
-					    : LiveState::kTracking);
-			if (core_->state() == LiveState::kTracking && !core_->hasBackground() &&
-			    !startLearning(err))
-				return false;
-			std::fprintf(log_, "mocapi: button: %s\n", liveStateName(core_->state()));
-		} else if (press == Press::kLong) {
+		switch (sup_.press(press, core_->state(), core_->hasBackground())) {
+		case PressAction::kNone:
+			break;
+		case PressAction::kIdle:
+			core_->setState(LiveState::kIdle);
+			break;
+		case PressAction::kTracking:
+			core_->setState(LiveState::kTracking);
+			break;
+		case PressAction::kStartLearning:
 			if (!startLearning(err))
 				return false;
-			std::fprintf(log_, "mocapi: button: learning the background\n");
+			break;
 		}
 		// Frames: both cameras' newest, the older first, so the pair formed is the newest.
 		L_->waker.drain();
@@ -554,26 +562,28 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		}
 		if (outputs)
 			outputs->service(now);
-		// Faults: a camera that failed or went away; tracking resumes on its own once the
-		// source delivers again (it reopens the device).
-		for (int v = 0; v < 2; ++v)
-			if (L_->cap[v].faulted()) {
-				const std::string e = L_->cap[v].takeError();
-				if (e != lastFault_)
-					std::fprintf(log_, "mocapi: fault: %s\n",
-						     printable(e).c_str());
-				lastFault_ = e;
-				if (core_->state() != LiveState::kFault)
-					resume = core_->state();
-				core_->setState(LiveState::kFault);
-				faultSince = now;
+		// Faults (live/supervisor.hpp): a camera that failed, went away or stalled, or no
+		// pair forming; the interrupted state returns once frames (and pairs) flow again
+		// (the sources reopen their devices themselves). A camera whose frame waits in the
+		// pairer (lossless: its capture thread waits with it) is delivering.
+		for (int v = 0; v < 2; ++v) {
+			if (L_->cap[v].faulted())
+				sup_.cameraError(v, printable(L_->cap[v].takeError()), now);
+			const uint64_t frames = L_->cap[v].counters().frames;
+			if (frames != framesSeen_[v] || (lossless && core_->pairer().waiting(v))) {
+				framesSeen_[v] = frames;
+				sup_.cameraFrame(v, now);
 			}
-		if (core_->state() == LiveState::kFault && any &&
-		    now - faultSince > 1'000'000'000u) {
-			core_->setState(resume);
-			lastFault_.clear();
-			std::fprintf(log_, "mocapi: cameras back: %s\n", liveStateName(resume));
+			if (L_->cap[v].ended())
+				sup_.cameraEnded(v);
 		}
+		{
+			const PairStats &ps = core_->pairer().stats();
+			const uint64_t t0 = core_->pairer().lastTimeNs(0), t1 = core_->pairer().lastTimeNs(1);
+			sup_.pairs(ps.pairs, t0 > t1 ? t0 - t1 : t1 - t0, core_->pairer().maxSkewNs(), now);
+		}
+		if (const LiveState s = sup_.update(core_->state(), now); s != core_->state())
+			core_->setState(s);
 		if (any)
 			lastFrameNs = now;
 		// One recording ended and the other delivers nothing more: no pair can form.
@@ -597,14 +607,6 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		if (now >= nextWatchdog) {
 			(void)notify_->send("WATCHDOG=1");
 			nextWatchdog = now + watchdogNs;
-		}
-		if (core_->state() != announced) {
-			// STATUS=<state> on every change (and at start), between the periodic
-			// lines.
-			announced = core_->state();
-			char st[64];
-			std::snprintf(st, sizeof(st), "STATUS=%s", liveStateName(announced));
-			(void)notify_->send(st);
 		}
 		if (now >= lastStatusNs_ + L_->cfg.statusIntervalNs)
 			statusLine(now, false);

@@ -43,10 +43,14 @@ PairResult StereoPairer::offer(int view, const PairFrame &f)
 		if (step > 1u && step < 0x8000'0000u)
 			stats_.lost[view] += step - 1u;
 		if (f.tNs <= lastT_[view]) {
-			dropInto(&r, view, f, PairDrop::kBackwards);
-			return r;
+			if (++backwardsRun_[view] < kClockResetFrames) {
+				dropInto(&r, view, f, PairDrop::kBackwards);
+				return r;
+			}
+			++stats_.clockResets[view];
 		}
 	}
+	backwardsRun_[view] = 0;
 	seen_[view] = true;
 	lastSeq_[view] = f.sequence;
 	lastT_[view] = f.tNs;
@@ -98,6 +102,31 @@ bool StereoPairer::takeWaiting(PairFrame *f, int *view)
 void StereoPairer::resetHistory()
 {
 	seen_[0] = seen_[1] = false;
+	backwardsRun_[0] = backwardsRun_[1] = 0;
+}
+
+uint64_t CaptureClockCheck::stamp(uint64_t captureNs, uint64_t arrivalNs)
+{
+	const bool inside = captureNs <= arrivalNs + kFutureNs &&
+			    (captureNs >= arrivalNs || arrivalNs - captureNs <= kMaxLatencyNs);
+	if (inside) {
+		const uint64_t lat = arrivalNs > captureNs ? arrivalNs - captureNs : 0;
+		if (!have_)
+			latencyQ4_ = lat << 4;
+		else
+			latencyQ4_ = latencyQ4_ - (latencyQ4_ >> 4) + lat;
+		have_ = true;
+		offRun_ = 0;
+		broken_ = false;
+		return captureNs;
+	}
+	if (!broken_ && ++offRun_ >= kOffFrames)
+		broken_ = true;
+	if (!broken_)
+		return captureNs;
+	++restamped_;
+	const uint64_t lat = latencyNs();
+	return arrivalNs > lat ? arrivalNs - lat : 0;
 }
 
 } // namespace mocapi::fw

@@ -12,7 +12,11 @@
 //     dropped (kNoPartner);
 //   - a new frame while a frame of the same camera still waits (the other camera delivered
 //     nothing in between: stalled or slower): the waiting one is dropped (kSuperseded);
-//   - a timestamp not after that camera's previous one: dropped (kBackwards).
+//   - a timestamp not after that camera's previous one: dropped (kBackwards); but the
+//     kClockResetFrames-th such frame in a row is taken as that camera's clock having been
+//     reset: its history starts again with that frame (clockResets[view] counts it), so a
+//     clock that jumps back and stays back loses kClockResetFrames - 1 frames, not the time
+//     until it catches up with its old readings.
 // Sequence numbers that jump count the frames the camera lost (lost[view]); they are not
 // frames this pairer ever saw.
 //
@@ -29,6 +33,8 @@ struct PairFrame {
 
 enum class PairDrop : uint8_t { kNoPartner, kSuperseded, kBackwards };
 inline constexpr int kPairDropCauses = 3;
+// Frames in a row not after their camera's previous timestamp that mean its clock was reset.
+inline constexpr int kClockResetFrames = 3;
 
 [[nodiscard]] const char *pairDropName(PairDrop c);
 
@@ -36,6 +42,7 @@ struct PairStats {
 	uint64_t pairs = 0;
 	uint64_t dropped[2][kPairDropCauses] = {}; // [view][cause]
 	uint64_t lost[2] = {};			   // sequence gaps per view
+	uint64_t clockResets[2] = {};		   // see kClockResetFrames
 	uint64_t skewSumNs = 0;			   // |left - right| over the pairs
 	uint64_t skewMaxNs = 0;
 };
@@ -63,6 +70,8 @@ public:
 	// Hands back the waiting frame, if any (shutdown, restart): true with *f and *view.
 	[[nodiscard]] bool takeWaiting(PairFrame *f, int *view);
 	[[nodiscard]] bool waiting(int view) const { return has_[view]; }
+	// The capture time of the latest frame of `view` taken into its history (0 before any).
+	[[nodiscard]] uint64_t lastTimeNs(int view) const { return lastT_[view]; }
 
 	[[nodiscard]] const PairStats &stats() const { return stats_; }
 	// Forgets the timestamps and sequence numbers seen (a source restarted), keeps the counts.
@@ -77,7 +86,36 @@ private:
 	bool seen_[2] = {false, false};
 	uint64_t lastT_[2] = {0, 0};
 	uint32_t lastSeq_[2] = {0, 0};
+	int backwardsRun_[2] = {0, 0};
 	PairStats stats_;
+};
+
+// Capture timestamps checked against the time each frame reached the capture thread, for live
+// cameras (hal promises CLOCK_MONOTONIC capture times; a driver or camera whose clock resets
+// breaks that). A frame's latency is its arrival time less its capture time. While
+// latencies lie within [-kFutureNs, kMaxLatencyNs] the frames keep their own times and the
+// latency is followed (a running mean, 1/16 per frame). Once kOffFrames frames in a row fall
+// outside (more than a driver's queue of frames delayed by a stalled machine), the camera's
+// clock is taken as broken and every later frame outside the window is stamped with its
+// arrival time less that mean latency, until a frame lies inside the window again.
+// Memory: fixed members only.
+class CaptureClockCheck {
+public:
+	static constexpr uint64_t kMaxLatencyNs = 1'000'000'000;
+	static constexpr uint64_t kFutureNs = 5'000'000;
+	static constexpr int kOffFrames = 8;
+	// The capture time to use for a frame stamped captureNs that arrived at arrivalNs.
+	[[nodiscard]] uint64_t stamp(uint64_t captureNs, uint64_t arrivalNs);
+	[[nodiscard]] uint64_t restamped() const { return restamped_; }
+	[[nodiscard]] bool broken() const { return broken_; }
+	[[nodiscard]] uint64_t latencyNs() const { return latencyQ4_ >> 4; }
+
+private:
+	bool have_ = false;
+	uint64_t latencyQ4_ = 0; // ns, 4 fraction bits
+	int offRun_ = 0;
+	bool broken_ = false;
+	uint64_t restamped_ = 0;
 };
 
 // Half a frame period at fpsNum / fpsDen frames per second, in ns (the default skew bound).
