@@ -11,6 +11,12 @@
 //   - a timestamp jumping back (one frame stamped a second early): that frame alone is dropped
 //     as "time backwards" (counted), its partner finds no partner (dropped, counted), the next
 //     frames pair;
+//   - timestamps jumping back and staying back (a clock reset), through the capture thread's
+//     clock check: by 3 s, two frames dropped as time backwards, the third restarts the
+//     camera's history, the eighth and later are stamped from their arrival and pair, the
+//     packets without a gap; by 100 ms (plausible times, kept), no pair forms and the
+//     daemon's supervisor is in the fault state 2 s later naming the 100 ms, back once the
+//     clock is right and pairs flow for a second;
 //   - an unreachable UDP destination (no listener; an address without a route): sending never
 //     blocks and never fails the run, what could not be sent is counted, and packets arrive
 //     once a receiver listens, the sequence continuing;
