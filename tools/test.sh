@@ -9,7 +9,7 @@
 #          programs of the tests it runs (target test-programs); runs every test but the
 #          labels vm, packaging and viewer (the allocation guard, which replaces malloc,
 #          runs in the host build only)
-#   fuzz   preset fuzz: clang-14 libFuzzer targets, each for MOCAPI_FUZZ_SECONDS (default
+#   fuzz   preset fuzz: clang-14 libFuzzer targets (9), each for MOCAPI_FUZZ_SECONDS (default
 #          30) seconds, MOCAPI_FUZZ_JOBS (default: the cores) at a time (tools/fuzz/run.sh); a
 #          crash input fails the run and is copied into tests/fuzz/inputs/TARGET, whose
 #          regression test (fuzz_regress_TARGET) runs it in every build

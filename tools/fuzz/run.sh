@@ -14,7 +14,7 @@ if [ "${1:-}" = --build ]; then build_only=1; shift; fi
 secs=${1:-30}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(y4m raw_yuyv timestamps config calib_file calib_points detect packet)
+[ ${#targets[@]} -gt 0 ] || targets=(y4m raw_yuyv timestamps config calib_file calib_points detect mjpeg packet)
 jobs=${MOCAPI_FUZZ_JOBS:-$(nproc)}
 build=$root/build/fuzz
 binary() { # the fuzzer executable of target $1, and its build target
