@@ -313,6 +313,23 @@ TEST_F(LiveE2e, BackgroundCommandWritesTheEmptySceneFiles)
 	EXPECT_NE(slurp(dir_ + "/bg.out").find("background learned"), std::string::npos);
 }
 
+TEST_F(LiveE2e, BackgroundIntoTheTakeItPlaysIsRefusedAndTheTakeStaysAsItWas)
+{
+	// The replay cameras play the take's empty scenes (take/*_bg.y4m) while learning; a
+	// background directory that is the take itself would replace them.
+	spit(dir_ + "/self.conf", "[run]\nbackground = take\n[replay]\ntake = take\npace = max\n");
+	const std::string before[2] = {slurp(take_ + "/left_bg.y4m"), slurp(take_ + "/right_bg.y4m")};
+	EXPECT_NE(run("'" + kMocapi + "' background --config '" + dir_ + "/self.conf' >'" + dir_ +
+		      "/self.out' 2>&1"),
+		  0);
+	const std::string out = slurp(dir_ + "/self.out");
+	EXPECT_NE(out.find("left_bg.y4m: is an input of this run"), std::string::npos) << out;
+	EXPECT_EQ(slurp(take_ + "/left_bg.y4m"), before[0]);
+	EXPECT_EQ(slurp(take_ + "/right_bg.y4m"), before[1]);
+	for (const auto &e : fs::directory_iterator(take_))
+		EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
 TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
 {
 	Listeners ls;

@@ -614,11 +614,25 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 	}
 }
 
+// Every file a live run reads (the configuration files, the replay cameras' streams), so
+// that no output of the run can replace one (io/output_guard.hpp).
+void protectInputs(const RunConfig &cfg, RunOutputs *outs)
+{
+	for (const std::string *in : {&cfg.calibration, &cfg.detection, &cfg.path, &cfg.boardPath})
+		if (!in->empty())
+			outs->protect(*in);
+	for (const CameraConfig &c : cfg.camera)
+		for (const std::string *in : {&c.file, &c.timestamps, &c.empty})
+			if (!in->empty())
+				outs->protect(*in);
+}
+
 bool beginBackgroundSave(Live *L, BackgroundSave *b, std::string *err)
 {
 	std::error_code ec;
 	fs::create_directories(L->cfg.backgroundDir, ec);
 	b->outs = std::make_unique<RunOutputs>();
+	protectInputs(L->cfg, b->outs.get());
 	b->writer = std::make_unique<Y4mPairWriter>();
 	const std::string dst[2] = {L->cfg.leftBgPath(), L->cfg.rightBgPath()};
 	std::string tmp[2];
@@ -680,8 +694,7 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 		if (!takeOuts.addDirectory(opt.recordDir, err))
 			return 1;
 		const std::string &d = opt.recordDir;
-		for (const std::string &in : {L.cfg.calibration, L.cfg.detection, L.cfg.path})
-			takeOuts.protect(in);
+		protectInputs(L.cfg, &takeOuts);
 		const std::string y4m[2] = {d + "/left.y4m", d + "/right.y4m"};
 		const std::string ts[2] = {d + "/left.ts", d + "/right.ts"};
 		std::string ty[2], tt[2];
@@ -698,8 +711,7 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 	std::string bvhTmp;
 	BvhWriter bvh;
 	if (cmd != Command::kBackground && !L.cfg.bvh.empty()) {
-		for (const std::string &in : {L.cfg.calibration, L.cfg.detection, L.cfg.path})
-			bvhOuts.protect(in);
+		protectInputs(L.cfg, &bvhOuts);
 		if (!bvhOuts.add(L.cfg.bvh, &bvhTmp, err, "[output] bvh"))
 			return 1;
 		bvh.reserve(L.cfg.bvhFrames);
