@@ -518,6 +518,7 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		// Frames: both cameras' newest, the older first, so the pair formed is the newest.
 		L_->waker.drain();
 		bool any = false;
+		bool took[2] = {false, false};
 		framesLeft = false;
 		for (int turn = 0;; ++turn) {
 			if (turn == kMaxTakesPerTurn) {
@@ -534,6 +535,8 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 			if (!got[0] && !got[1])
 				break;
 			any = true;
+			took[0] = took[0] || got[0];
+			took[1] = took[1] || got[1];
 			int order[2] = {0, 1};
 			if (got[0] && got[1] && f[1].captureNs < f[0].captureNs) {
 				order[0] = 1;
@@ -565,12 +568,15 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		// Faults (live/supervisor.hpp): a camera that failed, went away or stalled, or no
 		// pair forming; the interrupted state returns once frames (and pairs) flow again
 		// (the sources reopen their devices themselves). A camera whose frame waits in the
-		// pairer (lossless: its capture thread waits with it) is delivering.
+		// pairer (lossless: its capture thread waits with it) is delivering, and so is one
+		// whose frame was taken in this turn (after a long turn its counter may not have
+		// moved since the last look).
 		for (int v = 0; v < 2; ++v) {
 			if (L_->cap[v].faulted())
 				sup_.cameraError(v, printable(L_->cap[v].takeError()), now);
 			const uint64_t frames = L_->cap[v].counters().frames;
-			if (frames != framesSeen_[v] || (lossless && core_->pairer().waiting(v))) {
+			if (took[v] || frames != framesSeen_[v] ||
+			    (lossless && core_->pairer().waiting(v))) {
 				framesSeen_[v] = frames;
 				sup_.cameraFrame(v, now);
 			}
