@@ -208,7 +208,8 @@ protected:
 			// The capture thread's check of a live camera's times, against a made-up
 			// arrival 4 ms after the true capture time.
 			if (checkClock_ && t.ev[v] == hal::SourceEvent::kFrame)
-				f[v].captureNs = clock_[v].stamp(f[v].captureNs, cam_[v]->trueNs + 4'000'000);
+				f[v].captureNs = clock_[v].stamp(f[v].captureNs, cam_[v]->trueNs + 4'000'000,
+								 clock_[1 - v].onClock());
 		}
 		int order[2] = {0, 1};
 		if (t.ev[0] == hal::SourceEvent::kFrame && t.ev[1] == hal::SourceEvent::kFrame &&

@@ -239,35 +239,42 @@ TEST(CaptureClock, PlausibleTimesAreKeptAndABrokenClockIsStampedFromArrival)
 	uint64_t t = 100 * 1000 * kMs;
 	// 4 ms latency: kept.
 	for (int k = 0; k < 40; ++k, t += kPeriod)
-		EXPECT_EQ(c.stamp(t, t + 4 * kMs), t);
+		EXPECT_EQ(c.stamp(t, t + 4 * kMs, true), t);
 	EXPECT_EQ(c.latencyNs(), 4 * kMs);
 	// A stalled machine: a driver's queue of four frames dequeued 1.2 s late keeps its times.
 	for (int k = 0; k < 4; ++k)
-		EXPECT_EQ(c.stamp(t + k * kPeriod, t + 1200 * kMs), t + k * kPeriod);
+		EXPECT_EQ(c.stamp(t + k * kPeriod, t + 1200 * kMs, true), t + k * kPeriod);
 	t += 40 * kPeriod;
-	EXPECT_EQ(c.stamp(t, t + 4 * kMs), t);
+	EXPECT_EQ(c.stamp(t, t + 4 * kMs, true), t);
 	EXPECT_FALSE(c.broken());
 	// The clock reset 20 s back: seven frames keep their (wrong) times, the eighth and all
 	// later ones are stamped from their arrival less the usual latency.
 	for (int k = 1; k <= 20; ++k) {
 		t += kPeriod;
-		const uint64_t got = c.stamp(t - 20'000 * kMs, t + 4 * kMs);
+		const uint64_t got = c.stamp(t - 20'000 * kMs, t + 4 * kMs, true);
 		EXPECT_EQ(got, k < CaptureClockCheck::kOffFrames ? t - 20'000 * kMs : t) << k;
 	}
 	EXPECT_TRUE(c.broken());
 	EXPECT_EQ(c.restamped(), uint64_t(20 - CaptureClockCheck::kOffFrames + 1));
 	// Back on the clock: its own times again.
 	t += kPeriod;
-	EXPECT_EQ(c.stamp(t, t + 4 * kMs), t);
+	EXPECT_EQ(c.stamp(t, t + 4 * kMs, true), t);
 	EXPECT_FALSE(c.broken());
 	// Times in the future (more than 5 ms) are off the clock too.
 	for (int k = 1; k <= CaptureClockCheck::kOffFrames; ++k) {
 		t += kPeriod;
-		(void)c.stamp(t + 3000 * kMs, t + 4 * kMs);
+		(void)c.stamp(t + 3000 * kMs, t + 4 * kMs, true);
 	}
 	EXPECT_TRUE(c.broken());
 	t += kPeriod;
-	EXPECT_EQ(c.stamp(t + 3000 * kMs, t + 4 * kMs), t);
+	EXPECT_EQ(c.stamp(t + 3000 * kMs, t + 4 * kMs, true), t);
+	// Both cameras late (the other one off the clock too, as vivid in an emulated guest): the
+	// times are kept, however long it lasts.
+	CaptureClockCheck d;
+	for (int k = 0; k < 40; ++k, t += kPeriod)
+		EXPECT_EQ(d.stamp(t, t + 1500 * kMs, false), t);
+	EXPECT_FALSE(d.broken());
+	EXPECT_EQ(d.restamped(), 0u);
 }
 
 TEST(Pairing, AtMostOneFrameEverWaits)

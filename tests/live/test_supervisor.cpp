@@ -186,6 +186,24 @@ TEST(Supervisor, BothCamerasStallingIsOneFaultUntilBothFlowAgain)
 	EXPECT_EQ(l.lines.notes.back(), "STATUS=tracking");
 }
 
+TEST(Supervisor, TheMainLoopHeldUpIsNoCameraStall)
+{
+	// 2.8 s without an update (the pipeline re-initialised on a slow machine), then a turn in
+	// which the hand-offs happen to be empty: not a stall; 2 s more of silence is one.
+	Loop l(LiveState::kTracking);
+	l.run(1 * kS, true, true);
+	l.lines.clear();
+	l.now += 2800 * kMs;
+	l.turn(false, false);
+	EXPECT_EQ(l.state, LiveState::kTracking);
+	EXPECT_TRUE(l.lines.log.empty());
+	l.run(LiveSupervisor::kStallNs - 2 * kFrameNs, false, false);
+	EXPECT_EQ(l.state, LiveState::kTracking);
+	l.run(3 * kFrameNs, false, false);
+	EXPECT_EQ(l.state, LiveState::kFault);
+	EXPECT_EQ(l.lines.log.size(), 2u);
+}
+
 TEST(Supervisor, ACameraThatNeverDeliversIsAFaultFiveSecondsAfterStart)
 {
 	Loop l(LiveState::kLearning);

@@ -45,7 +45,9 @@ void CameraCapture::run()
 		case hal::SourceEvent::kFrame:
 			frames_.fetch_add(1, std::memory_order_relaxed);
 			if (!lossless_) {
-				f.captureNs = clock_.stamp(f.captureNs, hal::monotonicNs());
+				f.captureNs = clock_.stamp(f.captureNs, hal::monotonicNs(),
+							   sibling_ && sibling_->onClock());
+				onClock_.store(clock_.onClock(), std::memory_order_relaxed);
 				restamped_.store(clock_.restamped(), std::memory_order_relaxed);
 			}
 			if (lossless_ && !handoff_.waitTaken()) {

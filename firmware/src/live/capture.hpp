@@ -66,6 +66,10 @@ public:
 	[[nodiscard]] std::string takeError();
 	[[nodiscard]] CaptureCounters counters() const;
 	[[nodiscard]] const std::string &name() const { return name_; }
+	// The other camera's capture, whose clock check this one consults (before start()).
+	void setSibling(const CameraCapture *other) { sibling_ = other; }
+	// The latest frame's capture time lay inside CaptureClockCheck's window.
+	[[nodiscard]] bool onClock() const { return onClock_.load(std::memory_order_relaxed); }
 
 private:
 	void run();
@@ -80,6 +84,8 @@ private:
 	std::atomic<uint64_t> frames_{0}, busy_{0}, gaps_{0}, corrupt_{0}, disconnects_{0},
 	    reconnects_{0}, errors_{0}, restamped_{0};
 	CaptureClockCheck clock_; // live cameras only (not lossless replays)
+	const CameraCapture *sibling_ = nullptr;
+	std::atomic<bool> onClock_{false};
 	std::mutex errMutex_; // error path only
 	std::string error_;
 	// Frames handed back while the ring was full (never expected; bounded by the slots).

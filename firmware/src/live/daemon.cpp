@@ -754,6 +754,8 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 	// Frame 0 of replay cameras 20 ms from now, on a whole microsecond, so their
 	// timestamps in µs keep the recording's spacing exactly.
 	L.replayEpochNs = (hal::monotonicNs() / 1000u + 20'000u) * 1000u;
+	L.cap[0].setSibling(&L.cap[1]);
+	L.cap[1].setSibling(&L.cap[0]);
 	for (int v = 0; v < 2; ++v)
 		if (!L.cap[v].start(&L.waker, lossless, err))
 			return 1;

@@ -105,7 +105,7 @@ void StereoPairer::resetHistory()
 	backwardsRun_[0] = backwardsRun_[1] = 0;
 }
 
-uint64_t CaptureClockCheck::stamp(uint64_t captureNs, uint64_t arrivalNs)
+uint64_t CaptureClockCheck::stamp(uint64_t captureNs, uint64_t arrivalNs, bool otherOnClock)
 {
 	const bool inside = captureNs <= arrivalNs + kFutureNs &&
 			    (captureNs >= arrivalNs || arrivalNs - captureNs <= kMaxLatencyNs);
@@ -120,7 +120,8 @@ uint64_t CaptureClockCheck::stamp(uint64_t captureNs, uint64_t arrivalNs)
 		broken_ = false;
 		return captureNs;
 	}
-	if (!broken_ && ++offRun_ >= kOffFrames)
+	++offRun_;
+	if (!broken_ && offRun_ >= kOffFrames && otherOnClock)
 		broken_ = true;
 	if (!broken_)
 		return captureNs;

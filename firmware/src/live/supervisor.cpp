@@ -49,6 +49,7 @@ void LiveSupervisor::start(const std::string &left, const std::string &right, ui
 	name_[1] = right;
 	startNs_ = nowNs;
 	lastPairNs_ = nowNs;
+	lastUpdateNs_ = nowNs;
 	sink_ = sink;
 }
 
@@ -143,6 +144,17 @@ PressAction LiveSupervisor::press(Press p, LiveState coreState, bool hasBackgrou
 
 LiveState LiveSupervisor::update(LiveState coreState, uint64_t nowNs)
 {
+	if (nowNs - lastUpdateNs_ >= kLoopGapNs) {
+		// The loop was held up: what it did not look at is not the cameras' silence.
+		for (int v = 0; v < 2; ++v)
+			if (seenFrame_[v] && lastFrameNs_[v] < nowNs)
+				lastFrameNs_[v] = nowNs;
+		if (!seenFrame_[0] || !seenFrame_[1])
+			startNs_ += nowNs - lastUpdateNs_;
+		if (lastPairNs_ < nowNs)
+			lastPairNs_ = nowNs;
+	}
+	lastUpdateNs_ = nowNs;
 	for (int v = 0; v < 2; ++v) {
 		if (ended_[v] || nowNs < stallDeadline(v))
 			continue;

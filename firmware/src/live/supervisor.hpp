@@ -15,6 +15,9 @@
 // kRecoverNs: a camera's frames (its first frame after the fault and a frame at least
 // kRecoverNs later, with no new fault of it between), or pairs for the pairing cause. When
 // the last cause clears the interrupted state returns.
+// The bounds count the daemon's own time: when update() was not called for kLoopGapNs (the main
+// loop itself held up, e.g. by re-initialising the pipeline on a slow machine), the silence of
+// the cameras and of the pairer is counted afresh from that update.
 // Button presses during a fault change nothing (logged); otherwise a short press toggles
 // tracking and idle (tracking without a background learns one first) except while learning,
 // and a long press starts learning.
@@ -54,6 +57,7 @@ public:
 	static constexpr uint64_t kFirstFrameNs = 5'000'000'000;  // from start to the first frame
 	static constexpr uint64_t kNoPairNs = 2'000'000'000;	    // both deliver, no pair forms
 	static constexpr uint64_t kRecoverNs = 1'000'000'000;	    // flowing again this long
+	static constexpr uint64_t kLoopGapNs = 1'000'000'000;	    // the main loop held up
 
 	// names: the cameras' names (messages); sink must outlive the supervisor.
 	void start(const std::string &left, const std::string &right, uint64_t nowNs,
@@ -101,6 +105,7 @@ private:
 	std::string lastMessage_[2]; // the latest error of each camera, while outstanding
 	std::string faultMessage_;   // the latest cause's message (STATUS=fault: ...)
 	uint64_t startNs_ = 0;
+	uint64_t lastUpdateNs_ = 0;
 	bool seenFrame_[2] = {false, false};
 	bool ended_[2] = {false, false};
 	uint64_t lastFrameNs_[2] = {0, 0};
