@@ -11,12 +11,11 @@
 //   - a timestamp jumping back (one frame stamped a second early): that frame alone is dropped
 //     as "time backwards" (counted), its partner finds no partner (dropped, counted), the next
 //     frames pair;
-//   - timestamps jumping back and staying back (a clock reset), through the capture thread's
-//     clock check: by 3 s, two frames dropped as time backwards, the third restarts the
-//     camera's history, the eighth and later are stamped from their arrival and pair, the
-//     packets without a gap; by 100 ms (plausible times, kept), no pair forms and the
-//     daemon's supervisor is in the fault state 2 s later naming the 100 ms, back once the
-//     clock is right and pairs flow for a second;
+//   - timestamps jumping back and staying back (a clock reset, 100 ms): two frames dropped as
+//     time backwards, the third restarts the camera's history, no pair forms while the two
+//     clocks disagree by more than the pairing bound, and the daemon's supervisor is in the
+//     fault state 2 s later naming the 100 ms; back once the clocks agree and pairs flow for
+//     a second;
 //   - an unreachable UDP destination (no listener; an address without a route): sending never
 //     blocks and never fails the run, what could not be sent is counted, and packets arrive
 //     once a receiver listens, the sequence continuing;
@@ -205,11 +204,6 @@ protected:
 			t.ev[v] = src_[v]->next(0, &f[v], &err);
 			if (t.ev[v] != hal::SourceEvent::kFrame && t.ev[v] != hal::SourceEvent::kTimeout)
 				lastError_ = err;
-			// The capture thread's check of a live camera's times, against a made-up
-			// arrival 4 ms after the true capture time.
-			if (checkClock_ && t.ev[v] == hal::SourceEvent::kFrame)
-				f[v].captureNs = clock_[v].stamp(f[v].captureNs, cam_[v]->trueNs + 4'000'000,
-								 clock_[1 - v].onClock());
 		}
 		int order[2] = {0, 1};
 		if (t.ev[0] == hal::SourceEvent::kFrame && t.ev[1] == hal::SourceEvent::kFrame &&
@@ -268,8 +262,6 @@ protected:
 	fw::LiveCore core_;
 	std::vector<uint32_t> seqs_;
 	std::string lastError_;
-	bool checkClock_ = false;
-	fw::CaptureClockCheck clock_[2];
 };
 
 using Act = FaultyCamera::Act;
@@ -367,44 +359,13 @@ TEST_F(LiveFaults, TimestampJumpsBackOnce)
 	expectNoGap(got);
 }
 
-TEST_F(LiveFaults, TimestampsJumpBackAndStayBackRepairAfterEightFrames)
+TEST_F(LiveFaults, TimestampsJumpBackAndStayBackAreAFaultNamingTheSkewUntilTheyAgree)
 {
-	// The left camera's clock reset 3 s back at call 6 and staying there, its frames through
-	// the capture thread's clock check (CaptureClockCheck) as in the daemon.
-	checkClock_ = true;
-	cam_[0]->earlyNs = 3'000'000'000ull;
-	cam_[0]->script.assign(6, Act::kPass);
-	cam_[0]->script.push_back(Act::kReset);
-	ASSERT_NO_FATAL_FAILURE(warmUp());
-	ticks(7); // calls 6-12: seven frames off the clock
-	EXPECT_EQ(core_.total().processed, 4u) << "no pair while the left times are 3 s off";
-	EXPECT_EQ(clock_[0].restamped(), 0u) << "up to a driver queue of late frames keep their times";
-	// Two dropped as time backwards, the third restarts the camera's history.
-	EXPECT_EQ(pairs().dropped[0][int(fw::PairDrop::kBackwards)], 2u);
-	EXPECT_EQ(pairs().clockResets[0], 1u);
-	EXPECT_EQ(pairs().dropped[0][int(fw::PairDrop::kNoPartner)], 5u);
-	// The eighth frame off the clock is stamped from its arrival (less the usual 4 ms): it
-	// pairs, and so does every later one.
-	ticks(5);
-	EXPECT_TRUE(clock_[0].broken());
-	EXPECT_EQ(clock_[0].restamped(), 5u);
-	EXPECT_EQ(core_.total().processed, 9u) << "a pair per tick from the eighth frame on";
-	EXPECT_EQ(pairs().dropped[1][int(fw::PairDrop::kNoPartner)], 1u);
-	EXPECT_EQ(pairs().dropped[1][int(fw::PairDrop::kSuperseded)], 6u);
-	EXPECT_EQ(clock_[1].restamped(), 0u);
-	const std::vector<uint32_t> got = received();
-	EXPECT_EQ(got.size(), 9u);
-	expectNoGap(got);
-}
-
-TEST_F(LiveFaults, TimestampsJumpBackLessThanASecondAndStayBackAreAFaultNamingTheSkew)
-{
-	// 100 ms back and staying: still plausible capture times (inside the check's 1 s), so
-	// they are kept; two frames are dropped as time backwards, the third restarts the left
-	// history, and no pair forms (100 ms is beyond the pairing bound). The daemon's
-	// supervisor, fed as the main loop feeds it, is in the fault state 2 s later, naming the
-	// difference; the fault ends once the clock is back and pairs flow for a second.
-	checkClock_ = true;
+	// The left clock 100 ms back and staying there: two frames are dropped as time backwards,
+	// the third restarts the left history, and no pair forms (100 ms is beyond the pairing
+	// bound). The daemon's supervisor, fed as the main loop feeds it, is in the fault state
+	// 2 s later, naming the difference; the fault ends once the clocks agree again and pairs
+	// have flowed for a second.
 	cam_[0]->earlyNs = 100'000'000;
 	cam_[0]->script.assign(6, Act::kPass);
 	cam_[0]->script.push_back(Act::kReset);
@@ -432,7 +393,6 @@ TEST_F(LiveFaults, TimestampsJumpBackLessThanASecondAndStayBackAreAFaultNamingTh
 		if (state == fw::LiveState::kFault && faultAt == 0)
 			faultAt = now;
 	}
-	EXPECT_EQ(clock_[0].restamped(), 0u);
 	EXPECT_EQ(pairs().dropped[0][int(fw::PairDrop::kBackwards)], 2u);
 	EXPECT_EQ(pairs().clockResets[0], 1u);
 	EXPECT_EQ(core_.total().processed, 4u);

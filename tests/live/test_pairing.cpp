@@ -1,7 +1,7 @@
 // Stereo pairing (live/pairing.hpp) and the frame hand-off (live/handoff.hpp) as pure logic:
 // the skew bound, cameras drifting apart, one camera stalling, sequence gaps, timestamps going
-// backwards once or for good (a clock reset), the capture-time check against arrival; every
-// frame offered comes back exactly once (paired or dropped).
+// backwards once or for good (a clock reset); every frame offered comes back exactly once
+// (paired or dropped).
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -231,50 +231,6 @@ TEST(Pairing, AClockResetCostsTwoFramesThenTheCameraCountsFromItsNewTimes)
 	EXPECT_EQ(h.pairs.size(), 9u);
 	EXPECT_EQ(h.p.stats().dropped[0][int(PairDrop::kBackwards)], 2u);
 	h.checkEachOnce();
-}
-
-TEST(CaptureClock, PlausibleTimesAreKeptAndABrokenClockIsStampedFromArrival)
-{
-	CaptureClockCheck c;
-	uint64_t t = 100 * 1000 * kMs;
-	// 4 ms latency: kept.
-	for (int k = 0; k < 40; ++k, t += kPeriod)
-		EXPECT_EQ(c.stamp(t, t + 4 * kMs, true), t);
-	EXPECT_EQ(c.latencyNs(), 4 * kMs);
-	// A stalled machine: a driver's queue of four frames dequeued 1.2 s late keeps its times.
-	for (int k = 0; k < 4; ++k)
-		EXPECT_EQ(c.stamp(t + k * kPeriod, t + 1200 * kMs, true), t + k * kPeriod);
-	t += 40 * kPeriod;
-	EXPECT_EQ(c.stamp(t, t + 4 * kMs, true), t);
-	EXPECT_FALSE(c.broken());
-	// The clock reset 20 s back: seven frames keep their (wrong) times, the eighth and all
-	// later ones are stamped from their arrival less the usual latency.
-	for (int k = 1; k <= 20; ++k) {
-		t += kPeriod;
-		const uint64_t got = c.stamp(t - 20'000 * kMs, t + 4 * kMs, true);
-		EXPECT_EQ(got, k < CaptureClockCheck::kOffFrames ? t - 20'000 * kMs : t) << k;
-	}
-	EXPECT_TRUE(c.broken());
-	EXPECT_EQ(c.restamped(), uint64_t(20 - CaptureClockCheck::kOffFrames + 1));
-	// Back on the clock: its own times again.
-	t += kPeriod;
-	EXPECT_EQ(c.stamp(t, t + 4 * kMs, true), t);
-	EXPECT_FALSE(c.broken());
-	// Times in the future (more than 5 ms) are off the clock too.
-	for (int k = 1; k <= CaptureClockCheck::kOffFrames; ++k) {
-		t += kPeriod;
-		(void)c.stamp(t + 3000 * kMs, t + 4 * kMs, true);
-	}
-	EXPECT_TRUE(c.broken());
-	t += kPeriod;
-	EXPECT_EQ(c.stamp(t + 3000 * kMs, t + 4 * kMs, true), t);
-	// Both cameras late (the other one off the clock too, as vivid in an emulated guest): the
-	// times are kept, however long it lasts.
-	CaptureClockCheck d;
-	for (int k = 0; k < 40; ++k, t += kPeriod)
-		EXPECT_EQ(d.stamp(t, t + 1500 * kMs, false), t);
-	EXPECT_FALSE(d.broken());
-	EXPECT_EQ(d.restamped(), 0u);
 }
 
 TEST(Pairing, AtMostOneFrameEverWaits)

@@ -1,7 +1,5 @@
 #include "live/capture.hpp"
 
-#include "hal/clock.hpp"
-
 namespace mocapi::fw {
 
 CameraCapture::~CameraCapture()
@@ -44,12 +42,6 @@ void CameraCapture::run()
 		switch (ev) {
 		case hal::SourceEvent::kFrame:
 			frames_.fetch_add(1, std::memory_order_relaxed);
-			if (!lossless_) {
-				f.captureNs = clock_.stamp(f.captureNs, hal::monotonicNs(),
-							   sibling_ && sibling_->onClock());
-				onClock_.store(clock_.onClock(), std::memory_order_relaxed);
-				restamped_.store(clock_.restamped(), std::memory_order_relaxed);
-			}
 			if (lossless_ && !handoff_.waitTaken()) {
 				source_->release(f);
 				break;
@@ -139,7 +131,6 @@ CaptureCounters CameraCapture::counters() const
 	c.disconnects = disconnects_.load(std::memory_order_relaxed);
 	c.reconnects = reconnects_.load(std::memory_order_relaxed);
 	c.errors = errors_.load(std::memory_order_relaxed);
-	c.restamped = restamped_.load(std::memory_order_relaxed);
 	return c;
 }
 

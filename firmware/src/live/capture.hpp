@@ -5,10 +5,6 @@
 // Frames the main loop is done with come back through the hand-off's return ring and are
 // released by this thread before its next next().
 //
-// Frames of a live camera (not a lossless replay) have their capture times checked against
-// their arrival (CaptureClockCheck, pairing.hpp): a camera whose clock leaves CLOCK_MONOTONIC
-// is stamped from its arrival times instead, so it still pairs.
-//
 // Made at start-up: open() sizes the source's buffers; start() creates the thread. Nothing on
 // the per-frame path allocates or takes a lock.
 #include <atomic>
@@ -21,7 +17,6 @@
 #include "hal/events.hpp"
 #include "hal/frame_source.hpp"
 #include "live/handoff.hpp"
-#include "live/pairing.hpp"
 
 namespace mocapi::fw {
 
@@ -33,7 +28,6 @@ struct CaptureCounters {
 	uint64_t disconnects = 0;
 	uint64_t reconnects = 0;
 	uint64_t errors = 0;
-	uint64_t restamped = 0;	   // capture times off the clock replaced (CaptureClockCheck)
 };
 
 class CameraCapture {
@@ -66,10 +60,6 @@ public:
 	[[nodiscard]] std::string takeError();
 	[[nodiscard]] CaptureCounters counters() const;
 	[[nodiscard]] const std::string &name() const { return name_; }
-	// The other camera's capture, whose clock check this one consults (before start()).
-	void setSibling(const CameraCapture *other) { sibling_ = other; }
-	// The latest frame's capture time lay inside CaptureClockCheck's window.
-	[[nodiscard]] bool onClock() const { return onClock_.load(std::memory_order_relaxed); }
 
 private:
 	void run();
@@ -82,10 +72,7 @@ private:
 	std::thread thread_;
 	std::atomic<bool> stop_{false}, ended_{false}, fault_{false}, running_{false};
 	std::atomic<uint64_t> frames_{0}, busy_{0}, gaps_{0}, corrupt_{0}, disconnects_{0},
-	    reconnects_{0}, errors_{0}, restamped_{0};
-	CaptureClockCheck clock_; // live cameras only (not lossless replays)
-	const CameraCapture *sibling_ = nullptr;
-	std::atomic<bool> onClock_{false};
+	    reconnects_{0}, errors_{0};
 	std::mutex errMutex_; // error path only
 	std::string error_;
 	// Frames handed back while the ring was full (never expected; bounded by the slots).

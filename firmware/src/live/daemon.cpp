@@ -416,7 +416,7 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	    "p99 %s ms; drops: busy L%" PRIu64 " R%" PRIu64 ", no partner L%" PRIu64 " R%" PRIu64
 	    ", superseded L%" PRIu64 " R%" PRIu64 ", time backwards L%" PRIu64 " R%" PRIu64
 	    ", lost L%" PRIu64 " R%" PRIu64 "; clock resets L%" PRIu64 " R%" PRIu64
-	    ", restamped L%" PRIu64 " R%" PRIu64 "; packets %" PRIu64,
+	    "; packets %" PRIu64,
 	    final ? "final " : "status ", liveStateName(core_->state()), fpsMilli[0] / 1000,
 	    (fpsMilli[0] % 1000) / 100, fpsMilli[1] / 1000, (fpsMilli[1] % 1000) / 100,
 	    pairsMilli / 1000, (pairsMilli % 1000) / 100, skewMean, skewMax, pipeMean, pipeMax, p50,
@@ -424,7 +424,7 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	    ps.dropped[1][int(PairDrop::kNoPartner)], ps.dropped[0][int(PairDrop::kSuperseded)],
 	    ps.dropped[1][int(PairDrop::kSuperseded)], ps.dropped[0][int(PairDrop::kBackwards)],
 	    ps.dropped[1][int(PairDrop::kBackwards)], lost[0], lost[1], ps.clockResets[0],
-	    ps.clockResets[1], cc[0].restamped, cc[1].restamped, core_->total().packets);
+	    ps.clockResets[1], core_->total().packets);
 	std::fprintf(log_, "mocapi: %s\n", line);
 	std::fflush(log_);
 	char status[800];
@@ -754,8 +754,6 @@ int runCommand(Command cmd, const LiveOptions &opt, std::FILE *log, std::string 
 	// Frame 0 of replay cameras 20 ms from now, on a whole microsecond, so their
 	// timestamps in µs keep the recording's spacing exactly.
 	L.replayEpochNs = (hal::monotonicNs() / 1000u + 20'000u) * 1000u;
-	L.cap[0].setSibling(&L.cap[1]);
-	L.cap[1].setSibling(&L.cap[0]);
 	for (int v = 0; v < 2; ++v)
 		if (!L.cap[v].start(&L.waker, lossless, err))
 			return 1;

@@ -105,29 +105,4 @@ void StereoPairer::resetHistory()
 	backwardsRun_[0] = backwardsRun_[1] = 0;
 }
 
-uint64_t CaptureClockCheck::stamp(uint64_t captureNs, uint64_t arrivalNs, bool otherOnClock)
-{
-	const bool inside = captureNs <= arrivalNs + kFutureNs &&
-			    (captureNs >= arrivalNs || arrivalNs - captureNs <= kMaxLatencyNs);
-	if (inside) {
-		const uint64_t lat = arrivalNs > captureNs ? arrivalNs - captureNs : 0;
-		if (!have_)
-			latencyQ4_ = lat << 4;
-		else
-			latencyQ4_ = latencyQ4_ - (latencyQ4_ >> 4) + lat;
-		have_ = true;
-		offRun_ = 0;
-		broken_ = false;
-		return captureNs;
-	}
-	++offRun_;
-	if (!broken_ && offRun_ >= kOffFrames && otherOnClock)
-		broken_ = true;
-	if (!broken_)
-		return captureNs;
-	++restamped_;
-	const uint64_t lat = latencyNs();
-	return arrivalNs > lat ? arrivalNs - lat : 0;
-}
-
 } // namespace mocapi::fw

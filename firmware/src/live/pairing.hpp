@@ -90,39 +90,6 @@ private:
 	PairStats stats_;
 };
 
-// Capture timestamps checked against the time each frame reached the capture thread, for live
-// cameras (hal promises CLOCK_MONOTONIC capture times; a driver or camera whose clock resets
-// breaks that). A frame's latency is its arrival time less its capture time. While
-// latencies lie within [-kFutureNs, kMaxLatencyNs] the frames keep their own times and the
-// latency is followed (a running mean, 1/16 per frame). Once kOffFrames frames in a row fall
-// outside (more than a driver's queue of frames delayed by a stalled machine) while the other
-// camera's frames lie inside (both outside is the machine or the driver running late, as
-// vivid does in an emulated guest, not one camera's clock: both keep their times), the camera's
-// clock is taken as broken and every later frame outside the window is stamped with its
-// arrival time less that mean latency, until a frame lies inside the window again.
-// Memory: fixed members only.
-class CaptureClockCheck {
-public:
-	static constexpr uint64_t kMaxLatencyNs = 1'000'000'000;
-	static constexpr uint64_t kFutureNs = 5'000'000;
-	static constexpr int kOffFrames = 8;
-	// The capture time to use for a frame stamped captureNs that arrived at arrivalNs;
-	// otherOnClock: the other camera's latest frame lay inside the window.
-	[[nodiscard]] uint64_t stamp(uint64_t captureNs, uint64_t arrivalNs, bool otherOnClock);
-	// The latest frame lay inside the window.
-	[[nodiscard]] bool onClock() const { return have_ && offRun_ == 0; }
-	[[nodiscard]] uint64_t restamped() const { return restamped_; }
-	[[nodiscard]] bool broken() const { return broken_; }
-	[[nodiscard]] uint64_t latencyNs() const { return latencyQ4_ >> 4; }
-
-private:
-	bool have_ = false;
-	uint64_t latencyQ4_ = 0; // ns, 4 fraction bits
-	int offRun_ = 0;
-	bool broken_ = false;
-	uint64_t restamped_ = 0;
-};
-
 // Half a frame period at fpsNum / fpsDen frames per second, in ns (the default skew bound).
 [[nodiscard]] uint64_t halfFramePeriodNs(int fpsNum, int fpsDen);
 
