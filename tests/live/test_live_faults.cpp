@@ -14,8 +14,9 @@
 //   - timestamps jumping back and staying back (a clock reset, 100 ms): two frames dropped as
 //     time backwards, the third restarts the camera's history, no pair forms while the two
 //     clocks disagree by more than the pairing bound, and the daemon's supervisor is in the
-//     fault state 2 s later naming the 100 ms; back once the clocks agree and pairs flow for
-//     a second;
+//     fault state 2 s later naming the 100 ms; at that turn the pairer re-pairs the camera by
+//     the frames' arrival times, every frame pairs from then on, and the fault ends a second
+//     later (tracking again within 3 s and 3 frames of the reset, packets without a gap);
 //   - an unreachable UDP destination (no listener; an address without a route): sending never
 //     blocks and never fails the run, what could not be sent is counted, and packets arrive
 //     once a receiver listens, the sequence continuing;
@@ -202,6 +203,8 @@ protected:
 		std::string err;
 		for (int v = 0; v < 2; ++v) {
 			t.ev[v] = src_[v]->next(0, &f[v], &err);
+			// Arrival on the host: 4 ms (left) and 5 ms (right) after the true capture.
+			f[v].arrivalNs = cam_[v]->trueNs + (4u + uint64_t(v)) * 1'000'000u;
 			if (t.ev[v] != hal::SourceEvent::kFrame && t.ev[v] != hal::SourceEvent::kTimeout)
 				lastError_ = err;
 		}
@@ -359,19 +362,18 @@ TEST_F(LiveFaults, TimestampJumpsBackOnce)
 	expectNoGap(got);
 }
 
-TEST_F(LiveFaults, TimestampsJumpBackAndStayBackAreAFaultNamingTheSkewUntilTheyAgree)
+TEST_F(LiveFaults, TimestampsJumpBackAndStayBackAreAFaultThenPairAgainByArrival)
 {
-	// The left clock 100 ms back and staying there: two frames are dropped as time backwards,
-	// the third restarts the left history, and no pair forms (100 ms is beyond the pairing
-	// bound). The daemon's supervisor, fed as the main loop feeds it, is in the fault state
-	// 2 s later, naming the difference; the fault ends once the clocks agree again and pairs
-	// have flowed for a second.
+	// The left clock 100 ms back and staying there for good: two frames are dropped as time
+	// backwards, the third restarts the left history, and no pair forms (100 ms is beyond the
+	// pairing bound). The daemon's supervisor, fed as the main loop feeds it, is in the fault
+	// state 2 s later, naming the difference; at that turn the pairer re-pairs by arrival
+	// (the frames arrive 4-5 ms after their true capture time), pairs form from the next
+	// frame, and the fault ends a second later: tracking again within 3 s and a few frames of
+	// the reset, the packets' sequence without a gap.
 	cam_[0]->earlyNs = 100'000'000;
 	cam_[0]->script.assign(6, Act::kPass);
 	cam_[0]->script.push_back(Act::kReset);
-	const size_t resetEnd = 6 + 90; // three seconds at 30 fps
-	cam_[0]->script.resize(resetEnd, Act::kPass);
-	cam_[0]->script.push_back(Act::kRestore);
 	ASSERT_NO_FATAL_FAILURE(warmUp());
 	struct Sink final : fw::SupervisorSink {
 		std::vector<std::string> log, notes;
@@ -381,10 +383,14 @@ TEST_F(LiveFaults, TimestampsJumpBackAndStayBackAreAFaultNamingTheSkewUntilTheyA
 	fw::LiveSupervisor sup;
 	sup.start("left camera", "right camera", cam_[0]->trueNs, &sink);
 	fw::LiveState state = sup.update(fw::LiveState::kTracking, cam_[0]->trueNs);
-	uint64_t faultAt = 0;
-	for (int i = 0; i < 90; ++i) {
+	uint64_t resetAt = 0, faultAt = 0, resyncAt = 0, backAt = 0;
+	uint64_t processedAtResync = 0;
+	int resyncs = 0;
+	for (int i = 0; i < 150 && backAt == 0; ++i) {
 		(void)tick();
 		const uint64_t now = cam_[0]->trueNs + 4'000'000;
+		if (resetAt == 0)
+			resetAt = now;
 		sup.cameraFrame(0, now);
 		sup.cameraFrame(1, now);
 		const uint64_t t0 = core_.pairer().lastTimeNs(0), t1 = core_.pairer().lastTimeNs(1);
@@ -392,30 +398,47 @@ TEST_F(LiveFaults, TimestampsJumpBackAndStayBackAreAFaultNamingTheSkewUntilTheyA
 		state = sup.update(state, now);
 		if (state == fw::LiveState::kFault && faultAt == 0)
 			faultAt = now;
+		if (sup.takeResync(now)) {
+			int view = -1;
+			int64_t off = 0;
+			ASSERT_TRUE(core_.resyncByArrival(&view, &off));
+			EXPECT_EQ(view, 0);
+			// 100 ms, less the 1 ms by which the right frames arrive later.
+			EXPECT_NEAR(double(off), 100e6, 1.5e6);
+			++resyncs;
+			resyncAt = now;
+			processedAtResync = core_.total().processed;
+		}
+		if (faultAt != 0 && state == fw::LiveState::kTracking)
+			backAt = now;
 	}
 	EXPECT_EQ(pairs().dropped[0][int(fw::PairDrop::kBackwards)], 2u);
 	EXPECT_EQ(pairs().clockResets[0], 1u);
-	EXPECT_EQ(core_.total().processed, 4u);
-	ASSERT_EQ(state, fw::LiveState::kFault);
-	ASSERT_FALSE(sink.log.empty());
+	EXPECT_EQ(pairs().resyncs[0], 1u);
+	EXPECT_EQ(pairs().resyncs[1], 0u);
+	EXPECT_EQ(resyncs, 1);
+	EXPECT_EQ(processedAtResync, 4u) << "no pair between the reset and the resync";
+	ASSERT_NE(faultAt, 0u);
+	EXPECT_EQ(resyncAt, faultAt) << "re-paired at the turn the fault is raised";
+	ASSERT_GE(sink.log.size(), 2u);
 	EXPECT_EQ(sink.log[0].rfind("fault: no pair for 2.", 0), 0u) << sink.log[0];
 	EXPECT_NE(sink.log[0].find("left camera and right camera capture times 100.00 ms apart, "
 				   "more than the pairing bound 16.66 ms"),
 		  std::string::npos)
 	    << sink.log[0];
-	EXPECT_EQ(sink.notes.back(), "STATUS=" + sink.log[0]);
-	// The clock back: pairs again, and the fault ends a second later.
-	for (int i = 0; i < 40 && state == fw::LiveState::kFault; ++i) {
-		(void)tick();
-		const uint64_t now = cam_[0]->trueNs + 4'000'000;
-		sup.cameraFrame(0, now);
-		sup.cameraFrame(1, now);
-		sup.pairs(pairs().pairs, 0, core_.pairer().maxSkewNs(), now);
-		state = sup.update(state, now);
-	}
-	EXPECT_EQ(state, fw::LiveState::kTracking);
 	EXPECT_EQ(sink.log.back(), "cameras back: tracking");
-	EXPECT_GT(core_.total().processed, 4u + 25u);
+	ASSERT_NE(backAt, 0u) << "tracking again";
+	EXPECT_EQ(state, fw::LiveState::kTracking);
+	EXPECT_LE(backAt - resetAt, fw::LiveSupervisor::kNoPairNs + fw::LiveSupervisor::kRecoverNs +
+					3 * periodNs_);
+	// Every frame after the resync paired: one packet per tick, in sequence.
+	const uint64_t ticksAfter = (backAt - resyncAt + periodNs_ / 2) / periodNs_;
+	EXPECT_EQ(core_.total().processed, 4u + ticksAfter);
+	ticks(5);
+	EXPECT_EQ(core_.total().processed, 4u + ticksAfter + 5u);
+	const std::vector<uint32_t> got = received();
+	EXPECT_EQ(got.size(), core_.total().processed);
+	expectNoGap(got);
 }
 
 TEST_F(LiveFaults, CaptureThreadReportsTheUnplugAndFramesFlowAgain)

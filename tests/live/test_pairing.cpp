@@ -24,10 +24,10 @@ struct Harness {
 	std::vector<int> back; // times each token came back
 	std::vector<std::pair<uint64_t, uint64_t>> pairs;
 	int next = 0;
-	PairResult offer(int view, uint64_t t, uint32_t seq)
+	PairResult offer(int view, uint64_t t, uint32_t seq, uint64_t arrivalNs = 0)
 	{
 		back.push_back(0);
-		const PairResult r = p.offer(view, {t, seq, next++});
+		const PairResult r = p.offer(view, {t, seq, next++, arrivalNs});
 		for (int i = 0; i < r.dropped; ++i)
 			++back[size_t(r.drop[i].token)];
 		if (r.paired) {
@@ -230,6 +230,70 @@ TEST(Pairing, AClockResetCostsTwoFramesThenTheCameraCountsFromItsNewTimes)
 		both(k, 0);
 	EXPECT_EQ(h.pairs.size(), 9u);
 	EXPECT_EQ(h.p.stats().dropped[0][int(PairDrop::kBackwards)], 2u);
+	h.checkEachOnce();
+}
+
+TEST(Pairing, AClockResetThatStaysBackPairsAgainByArrival)
+{
+	// Both at 30 fps, arriving 3..9 ms after capture (scheduling delay); the right camera's
+	// clock is 1.2 s back from frame 5 on for good. Without resyncByArrival no pair forms;
+	// after it, every frame pairs, with the offset on the right camera.
+	Harness h;
+	uint32_t seq = 0;
+	uint64_t jitter = 7;
+	auto both = [&](int k, int64_t rightShiftMs) {
+		const uint64_t t = 1000 * kMs + uint64_t(k) * kPeriod;
+		jitter = (jitter * 5 + 3) % 7;
+		(void)h.offer(0, t, seq, t + (3 + jitter) * kMs);
+		(void)h.offer(1, uint64_t(int64_t(t) + rightShiftMs * int64_t(kMs)), seq,
+			      t + (3 + (jitter + 3) % 7) * kMs);
+		++seq;
+	};
+	for (int k = 0; k < 5; ++k)
+		both(k, 0);
+	EXPECT_EQ(h.pairs.size(), 5u);
+	for (int k = 5; k < 20; ++k)
+		both(k, -1200);
+	EXPECT_EQ(h.p.stats().clockResets[1], 1u);
+	EXPECT_EQ(h.pairs.size(), 5u);
+	EXPECT_EQ(h.p.offsetNs(0), 0);
+	EXPECT_EQ(h.p.offsetNs(1), 0) << "nothing changes by itself";
+	int view = -1;
+	int64_t off = 0;
+	ASSERT_TRUE(h.p.resyncByArrival(&view, &off));
+	EXPECT_EQ(view, 1);
+	// 1.2 s, less the difference of the two cameras' least delays (within 6 ms).
+	EXPECT_NEAR(double(off), 1200.0 * double(kMs), 6.0 * double(kMs));
+	EXPECT_EQ(h.p.offsetNs(1), off);
+	EXPECT_EQ(h.p.stats().resyncs[1], 1u);
+	const size_t before = h.pairs.size();
+	for (int k = 20; k < 30; ++k)
+		both(k, -1200);
+	EXPECT_EQ(h.pairs.size(), before + 10u) << "every frame pairs again";
+	for (size_t i = before; i < h.pairs.size(); ++i) {
+		const uint64_t a = h.pairs[i].first, b = h.pairs[i].second;
+		EXPECT_LE(a > b ? a - b : b - a, h.p.maxSkewNs());
+	}
+	EXPECT_LE(h.p.lastTimeNs(0) > h.p.lastTimeNs(1) ? h.p.lastTimeNs(0) - h.p.lastTimeNs(1)
+							: h.p.lastTimeNs(1) - h.p.lastTimeNs(0),
+		  h.p.maxSkewNs());
+	// A second resync with the clocks in step changes (almost) nothing.
+	ASSERT_TRUE(h.p.resyncByArrival(&view, &off));
+	EXPECT_NEAR(double(h.p.offsetNs(0) + h.p.offsetNs(1)), 1200.0 * double(kMs),
+		    6.0 * double(kMs));
+	h.checkEachOnce();
+}
+
+TEST(Pairing, NoResyncWithoutArrivalTimes)
+{
+	Harness h;
+	(void)h.offer(0, 1000 * kMs, 0);
+	(void)h.offer(1, 500 * kMs, 0);
+	int view = -1;
+	int64_t off = 0;
+	EXPECT_FALSE(h.p.resyncByArrival(&view, &off));
+	EXPECT_EQ(h.p.offsetNs(0), 0);
+	EXPECT_EQ(h.p.offsetNs(1), 0);
 	h.checkEachOnce();
 }
 

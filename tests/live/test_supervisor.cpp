@@ -268,6 +268,43 @@ TEST(Supervisor, NoPairWhileBothDeliverIsAFaultNamingTheSkew)
 	EXPECT_EQ(l.lines.log.back(), "cameras back: tracking");
 }
 
+TEST(Supervisor, NoPairAsksForAResyncWhenRaisedAndEveryTwoSecondsWithoutAPair)
+{
+	Loop l(LiveState::kTracking);
+	l.run(1 * kS, true, true);
+	EXPECT_FALSE(l.sup.takeResync(l.now)) << "pairs flow";
+	l.pairing = false;
+	l.skewNs = 100 * kMs;
+	std::vector<uint64_t> asked;
+	const uint64_t from = l.now;
+	for (uint64_t until = l.now + 5 * kS; l.now < until;) {
+		l.turn(true, true);
+		if (l.sup.takeResync(l.now))
+			asked.push_back(l.now - from);
+	}
+	// At the fault (2 s after the last pair), then each 2 s without a pair.
+	ASSERT_EQ(asked.size(), 2u);
+	EXPECT_GE(asked[0], LiveSupervisor::kNoPairNs);
+	EXPECT_LE(asked[0], LiveSupervisor::kNoPairNs + kFrameNs);
+	EXPECT_GE(asked[1] - asked[0], LiveSupervisor::kNoPairNs);
+	EXPECT_LE(asked[1] - asked[0], LiveSupervisor::kNoPairNs + kFrameNs);
+	// Pairs again: no resync while they flow, the fault ends by the usual rule, and a later
+	// no-pair fault asks again at once.
+	l.pairing = true;
+	for (uint64_t until = l.now + 3 * kS; l.now < until;) {
+		l.turn(true, true);
+		EXPECT_FALSE(l.sup.takeResync(l.now));
+	}
+	EXPECT_EQ(l.state, LiveState::kTracking);
+	l.pairing = false;
+	bool again = false;
+	for (uint64_t until = l.now + LiveSupervisor::kNoPairNs + 2 * kFrameNs; l.now < until;) {
+		l.turn(true, true);
+		again = again || l.sup.takeResync(l.now);
+	}
+	EXPECT_TRUE(again);
+}
+
 TEST(Supervisor, ARecordingThatEndedIsNoStall)
 {
 	Loop l(LiveState::kTracking);

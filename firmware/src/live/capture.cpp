@@ -1,5 +1,7 @@
 #include "live/capture.hpp"
 
+#include "hal/clock.hpp"
+
 namespace mocapi::fw {
 
 CameraCapture::~CameraCapture()
@@ -42,6 +44,7 @@ void CameraCapture::run()
 		switch (ev) {
 		case hal::SourceEvent::kFrame:
 			frames_.fetch_add(1, std::memory_order_relaxed);
+			f.arrivalNs = hal::monotonicNs();
 			if (lossless_ && !handoff_.waitTaken()) {
 				source_->release(f);
 				break;

@@ -111,7 +111,7 @@ bool LiveCore::offer(int view, const hal::Frame &f, std::string *err)
 		ret_->giveBack(view, f);
 		return true;
 	}
-	PairFrame pf{f.captureNs, f.sequence, token};
+	PairFrame pf{f.captureNs, f.sequence, token, f.arrivalNs};
 	const PairResult r = pairer_.offer(view, pf);
 	for (int i = 0; i < r.dropped; ++i)
 		giveBackToken(r.dropView[i], r.drop[i].token);
@@ -119,8 +119,9 @@ bool LiveCore::offer(int view, const hal::Frame &f, std::string *err)
 		return true;
 	const hal::Frame &l = held_[0][r.left.token];
 	const hal::Frame &rt = held_[1][r.right.token];
-	const uint64_t skew =
-	    l.captureNs > rt.captureNs ? l.captureNs - rt.captureNs : rt.captureNs - l.captureNs;
+	// The skew as paired (a camera re-paired by arrival has its offset in tNs).
+	const uint64_t skew = r.left.tNs > r.right.tNs ? r.left.tNs - r.right.tNs
+						       : r.right.tNs - r.left.tNs;
 	const bool ok = onPair(l, rt, skew, err);
 	giveBackToken(0, r.left.token);
 	giveBackToken(1, r.right.token);

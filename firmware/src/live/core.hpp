@@ -99,6 +99,11 @@ public:
 	}
 
 	[[nodiscard]] const StereoPairer &pairer() const { return pairer_; }
+	// StereoPairer::resyncByArrival (the daemon, after the no-pair fault).
+	[[nodiscard]] bool resyncByArrival(int *view, int64_t *offsetNs)
+	{
+		return pairer_.resyncByArrival(view, offsetNs);
+	}
 	[[nodiscard]] const CoreCounters &interval() const { return interval_; }
 	[[nodiscard]] const CoreCounters &total() const { return total_; }
 	[[nodiscard]] const LatencyHistogram &latency() const { return latency_; }

@@ -416,7 +416,7 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	    "p99 %s ms; drops: busy L%" PRIu64 " R%" PRIu64 ", no partner L%" PRIu64 " R%" PRIu64
 	    ", superseded L%" PRIu64 " R%" PRIu64 ", time backwards L%" PRIu64 " R%" PRIu64
 	    ", lost L%" PRIu64 " R%" PRIu64 "; clock resets L%" PRIu64 " R%" PRIu64
-	    "; packets %" PRIu64,
+	    ", re-paired by arrival L%" PRIu64 " R%" PRIu64 "; packets %" PRIu64,
 	    final ? "final " : "status ", liveStateName(core_->state()), fpsMilli[0] / 1000,
 	    (fpsMilli[0] % 1000) / 100, fpsMilli[1] / 1000, (fpsMilli[1] % 1000) / 100,
 	    pairsMilli / 1000, (pairsMilli % 1000) / 100, skewMean, skewMax, pipeMean, pipeMax, p50,
@@ -424,7 +424,7 @@ void MainLoop::statusLine(uint64_t now, bool final)
 	    ps.dropped[1][int(PairDrop::kNoPartner)], ps.dropped[0][int(PairDrop::kSuperseded)],
 	    ps.dropped[1][int(PairDrop::kSuperseded)], ps.dropped[0][int(PairDrop::kBackwards)],
 	    ps.dropped[1][int(PairDrop::kBackwards)], lost[0], lost[1], ps.clockResets[0],
-	    ps.clockResets[1], core_->total().packets);
+	    ps.clockResets[1], ps.resyncs[0], ps.resyncs[1], core_->total().packets);
 	std::fprintf(log_, "mocapi: %s\n", line);
 	std::fflush(log_);
 	char status[800];
@@ -590,6 +590,20 @@ bool MainLoop::run(LoopResult *res, std::string *err)
 		}
 		if (const LiveState s = sup_.update(core_->state(), now); s != core_->state())
 			core_->setState(s);
+		// No pair although both deliver: the cameras' clocks disagree (one was reset);
+		// pair them again by their frames' arrival times (StereoPairer::resyncByArrival).
+		if (int v; sup_.takeResync(now)) {
+			int64_t off = 0;
+			if (core_->resyncByArrival(&v, &off)) {
+				char ms[24];
+				formatMs(ms, sizeof(ms), uint64_t(off < 0 ? -off : off));
+				std::fprintf(log_,
+					     "mocapi: camera %c clock reset: re-paired by arrival, "
+					     "offset %s%s ms\n",
+					     v ? 'R' : 'L', off < 0 ? "-" : "", ms);
+				std::fflush(log_);
+			}
+		}
 		if (any)
 			lastFrameNs = now;
 		// One recording ended and the other delivers nothing more: no pair can form.

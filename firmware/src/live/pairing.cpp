@@ -35,7 +35,6 @@ void StereoPairer::dropInto(PairResult *r, int view, const PairFrame &f, PairDro
 PairResult StereoPairer::offer(int view, const PairFrame &f)
 {
 	PairResult r;
-	const int other = 1 - view;
 	if (seen_[view]) {
 		// Modulo 2^32, so a counter that wraps is no gap; a jump backwards (a restarted
 		// source) is not counted as loss either.
@@ -48,12 +47,27 @@ PairResult StereoPairer::offer(int view, const PairFrame &f)
 				return r;
 			}
 			++stats_.clockResets[view];
+			lagCount_[view] = lagNext_[view] = 0;
 		}
 	}
 	backwardsRun_[view] = 0;
 	seen_[view] = true;
 	lastSeq_[view] = f.sequence;
 	lastT_[view] = f.tNs;
+	if (f.arrivalNs) {
+		lag_[view][lagNext_[view]] = int64_t(f.arrivalNs - f.tNs);
+		lagNext_[view] = (lagNext_[view] + 1) % kArrivalFrames;
+		if (lagCount_[view] < kArrivalFrames)
+			++lagCount_[view];
+	}
+	PairFrame fs = f;
+	fs.tNs = shifted(view, f.tNs);
+	return pairShifted(view, fs, r);
+}
+
+PairResult StereoPairer::pairShifted(int view, const PairFrame &f, PairResult r)
+{
+	const int other = 1 - view;
 
 	if (has_[other]) {
 		const PairFrame &o = pending_[other];
@@ -99,10 +113,34 @@ bool StereoPairer::takeWaiting(PairFrame *f, int *view)
 	return false;
 }
 
+bool StereoPairer::resyncByArrival(int *view, int64_t *offsetNs)
+{
+	int64_t lag[2];
+	for (int v = 0; v < 2; ++v) {
+		if (lagCount_[v] == 0)
+			return false;
+		// The least arrival - capture time (raw), less the offset: arrival - paired time.
+		int64_t m = lag_[v][0];
+		for (int k = 1; k < lagCount_[v]; ++k)
+			if (lag_[v][k] < m)
+				m = lag_[v][k];
+		lag[v] = m - offset_[v];
+	}
+	const int64_t a0 = lag[0] < 0 ? -lag[0] : lag[0], a1 = lag[1] < 0 ? -lag[1] : lag[1];
+	const int v = a1 > a0 ? 1 : 0;
+	offset_[v] += lag[v] - lag[1 - v];
+	++stats_.resyncs[v];
+	*view = v;
+	*offsetNs = offset_[v];
+	return true;
+}
+
 void StereoPairer::resetHistory()
 {
 	seen_[0] = seen_[1] = false;
 	backwardsRun_[0] = backwardsRun_[1] = 0;
+	offset_[0] = offset_[1] = 0;
+	lagCount_[0] = lagCount_[1] = lagNext_[0] = lagNext_[1] = 0;
 }
 
 } // namespace mocapi::fw

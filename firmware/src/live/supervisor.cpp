@@ -223,4 +223,23 @@ uint64_t LiveSupervisor::nextDeadlineNs() const
 	return t;
 }
 
+bool LiveSupervisor::takeResync(uint64_t nowNs)
+{
+	if (!cause(kPairing)) {
+		resyncArmed_ = true;
+		return false;
+	}
+	if (!resyncArmed_ && pairsTotal_ != resyncPairs_) {
+		resyncPairs_ = pairsTotal_;
+		resyncAtNs_ = nowNs;
+		return false;
+	}
+	if (!resyncArmed_ && nowNs - resyncAtNs_ < kNoPairNs)
+		return false;
+	resyncArmed_ = false;
+	resyncAtNs_ = nowNs;
+	resyncPairs_ = pairsTotal_;
+	return true;
+}
+
 } // namespace mocapi::fw

@@ -83,6 +83,11 @@ public:
 	// when the last clears. Checks the stall and no-pair bounds, writes the lines, sets the LED.
 	[[nodiscard]] LiveState update(LiveState coreState, uint64_t nowNs);
 
+	// After update(): true when the pairer should re-pair by arrival
+	// (StereoPairer::resyncByArrival): at the turn the no-pair cause is raised, and again
+	// each kNoPairNs in which no pair formed while it stays outstanding.
+	[[nodiscard]] bool takeResync(uint64_t nowNs);
+
 	[[nodiscard]] bool faulted() const { return outstanding_ != 0; }
 	// Whether cause c (0, 1: camera; 2: pairing) is outstanding.
 	[[nodiscard]] bool cause(int c) const { return (outstanding_ >> c) & 1u; }
@@ -117,6 +122,9 @@ private:
 	bool haveGood_[kCauses] = {};	    // a good event since the cause's latest fault
 	uint64_t goodSince_[kCauses] = {}; // the first of them
 	bool inFault_ = false;
+	bool resyncArmed_ = true;   // the no-pair cause not outstanding at the last takeResync()
+	uint64_t resyncAtNs_ = 0;   // the latest resync asked for, or pair seen after it
+	uint64_t resyncPairs_ = 0;  // pairsTotal_ then
 	LiveState resume_ = LiveState::kIdle;
 	LiveState announced_ = LiveState(0xff);
 	StatusLed led_;

@@ -50,6 +50,7 @@ struct Frame {
 	const uint8_t *plane[3] = {nullptr, nullptr, nullptr};
 	int32_t stride[3] = {0, 0, 0};
 	uint64_t captureNs = 0; // CLOCK_MONOTONIC at capture
+	uint64_t arrivalNs = 0; // CLOCK_MONOTONIC when the capture thread received it (0: unknown)
 	uint32_t sequence = 0;	// the source's frame counter; a jump means frames were lost
 	int32_t slot = -1;	// buffer slot, for release()
 };
