@@ -429,8 +429,8 @@ TEST_F(LiveFaults, TimestampsJumpBackAndStayBackAreAFaultThenPairAgainByArrival)
 	EXPECT_EQ(sink.log.back(), "cameras back: tracking");
 	ASSERT_NE(backAt, 0u) << "tracking again";
 	EXPECT_EQ(state, fw::LiveState::kTracking);
-	EXPECT_LE(backAt - resetAt, fw::LiveSupervisor::kNoPairNs + fw::LiveSupervisor::kRecoverNs +
-					3 * periodNs_);
+	EXPECT_LE(backAt - resetAt,
+		  fw::LiveSupervisor::kNoPairNs + fw::LiveSupervisor::kRecoverNs + 3 * periodNs_);
 	// Every frame after the resync paired: one packet per tick, in sequence.
 	const uint64_t ticksAfter = (backAt - resyncAt + periodNs_ / 2) / periodNs_;
 	EXPECT_EQ(core_.total().processed, 4u + ticksAfter);

@@ -120,8 +120,8 @@ bool LiveCore::offer(int view, const hal::Frame &f, std::string *err)
 	const hal::Frame &l = held_[0][r.left.token];
 	const hal::Frame &rt = held_[1][r.right.token];
 	// The skew as paired (a camera re-paired by arrival has its offset in tNs).
-	const uint64_t skew = r.left.tNs > r.right.tNs ? r.left.tNs - r.right.tNs
-						       : r.right.tNs - r.left.tNs;
+	const uint64_t skew =
+	    r.left.tNs > r.right.tNs ? r.left.tNs - r.right.tNs : r.right.tNs - r.left.tNs;
 	const bool ok = onPair(l, rt, skew, err);
 	giveBackToken(0, r.left.token);
 	giveBackToken(1, r.right.token);

@@ -122,9 +122,9 @@ private:
 	bool haveGood_[kCauses] = {};	    // a good event since the cause's latest fault
 	uint64_t goodSince_[kCauses] = {}; // the first of them
 	bool inFault_ = false;
-	bool resyncArmed_ = true;   // the no-pair cause not outstanding at the last takeResync()
-	uint64_t resyncAtNs_ = 0;   // the latest resync asked for, or pair seen after it
-	uint64_t resyncPairs_ = 0;  // pairsTotal_ then
+	bool resyncArmed_ = true;  // the no-pair cause not outstanding at the last takeResync()
+	uint64_t resyncAtNs_ = 0;  // the latest resync asked for, or pair seen after it
+	uint64_t resyncPairs_ = 0; // pairsTotal_ then
 	LiveState resume_ = LiveState::kIdle;
 	LiveState announced_ = LiveState(0xff);
 	StatusLed led_;
