@@ -14,7 +14,7 @@ if [ "${1:-}" = --build ]; then build_only=1; shift; fi
 secs=${1:-30}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(y4m raw_yuyv timestamps config calib_file calib_points detect packet)
+[ ${#targets[@]} -gt 0 ] || targets=(y4m raw_yuyv timestamps config calib_file calib_points detect mjpeg packet)
 jobs=${MOCAPI_FUZZ_JOBS:-$(nproc)}
 build=$root/build/fuzz
 binary() { # the fuzzer executable of target $1, and its build target
@@ -33,7 +33,7 @@ cmake --build "$build" -j "$jobs" --target "${build_targets[@]}" >/dev/null
 seeds() {
   find "$root/tests/fuzz/inputs/$1" -type f 2>/dev/null
   case $1 in
-    y4m|raw_yuyv|detect) find "$root/tests" "$root/tools" -name '*.y4m' -size -2M 2>/dev/null | head -20
+    y4m|raw_yuyv) find "$root/tests" "$root/tools" -name '*.y4m' -size -2M 2>/dev/null | head -20
                          printf 'YUV4MPEG2 W4 H2 F30:1 Ip A1:1 C422\nFRAME\n%s' '0123456789abcdef' >"$2/tiny.y4m" ;;
     timestamps) find "$root/tests" "$root/tools" -name '*.ts' -size -1M 2>/dev/null | head -20
                 printf '0\n33333\n66667\n' >"$2/three.ts" ;;
