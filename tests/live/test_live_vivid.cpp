@@ -405,6 +405,9 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	int measuredBoth = 0, offMeasured = 0, sameStates = 0, sameFound = 0;
 	size_t mismatched = 0;
 	std::vector<int> seen(kFrames, 0);
+	// Per change of frame k -> k + 1: the capture times of the first and last pair that
+	// straddles it (one camera already at k + 1, the other still at k).
+	std::vector<uint64_t> straddleFirstUs(kFrames, UINT64_MAX), straddleLastUs(kFrames, 0);
 	for (size_t i = first; i < recorded; ++i) {
 		const int kl = kOf[0][i], kr = kOf[1][i];
 		ASSERT_GE(kl, 0) << "pair " << i << ": the left frame is none of the take's";
@@ -416,6 +419,9 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		prev[1] = kr;
 		if (kl != kr) {
 			++mixed;
+			const size_t k = size_t(std::min(kl, kr));
+			straddleFirstUs[k] = std::min(straddleFirstUs[k], got[i].t_us);
+			straddleLastUs[k] = std::max(straddleLastUs[k], got[i].t_us);
 			continue;
 		}
 		++sameFrame;
@@ -461,9 +467,17 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		    *std::max_element(seen.begin(), seen.end()), mixed, sameStates, sameFound,
 		    measuredBoth, offMeasured, worstMm);
 	EXPECT_EQ(framesSeen, kFrames) << "every take frame tracked as a same-frame pair";
-	// A change of frame reaches the two captures at most a period apart: at most one pair per
-	// change of frame straddles it (kFrames - 1 changes).
-	EXPECT_LE(mixed, kFrames - 1);
+	// Both outputs get frame k + 1 in the same turn, but behind queues that may differ by up
+	// to kOutputBuffers - 1 buffers: a change reaches the two captures at most that many
+	// output periods apart (plus one for the capture's own period), so the pairs straddling
+	// one change span no more than that. Pairs are taken by capture time, so most pairs
+	// show one frame.
+	for (int k = 0; k + 1 < kFrames; ++k)
+		if (straddleLastUs[size_t(k)] != 0)
+			EXPECT_LE(straddleLastUs[size_t(k)] - straddleFirstUs[size_t(k)],
+				  uint64_t(kOutputBuffers) * 16'683u)
+			    << "pairs straddling the change from take frame " << k << " to " << k + 1;
+	EXPECT_GT(sameFrame, mixed);
 	EXPECT_EQ(sameFound, sameFrame) << "the same markers found as replay of the take";
 	EXPECT_EQ(offMeasured, 0) << "markers measured in both views agree within 3 mm";
 }
