@@ -20,6 +20,19 @@ function(mocapi_test_programs)
   endforeach()
 endfunction()
 
+# mocapi_test_runs_mocapi(TARGET): the test program starts the mocapi program. MOCAPI_BIN names
+# it; in cross builds MOCAPI_RUN_PREFIX is the emulator the test itself runs under, so the ARM
+# mocapi runs too (support/mocapi_command.hpp puts the two together). Not for VM tests, which run
+# mocapi natively in the guest.
+function(mocapi_test_runs_mocapi target)
+  target_compile_definitions(${target} PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
+  add_dependencies(${target} mocapi)
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)
+    target_compile_definitions(${target} PRIVATE MOCAPI_RUN_PREFIX="${emulator}")
+  endif()
+endfunction()
+
 # mocapi_add_test(NAME SOURCES a.cpp b.cpp LIBS x y [LABELS l1 l2] [TIMEOUT s])
 # One executable per call, linked with tests/support (mocapi_test_support); its tests are
 # discovered at test time (works under an emulator).
@@ -28,8 +41,7 @@ function(mocapi_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   mocapi_test_programs(TARGETS ${name} LABELS ${T_LABELS})
-  target_link_libraries(${name} PRIVATE ${T_LIBS} mocapi_test_support GTest::gtest GTest::gtest_main
-    mocapi_warnings)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} mocapi_test_support mocapi_gtest_main mocapi_warnings)
   target_compile_definitions(${name} PRIVATE MOCAPI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
@@ -39,9 +51,12 @@ function(mocapi_add_test name)
   # gtest_discover_tests flattens its PROPERTIES list, so a second label would be read as a
   # property name. The labels are set instead by a ctest include that runs after discovery,
   # on the test names discovery leaves in ${name}_TESTS.
+  # The same include replaces discovery's skip regex ("[  SKIPPED ]" in the output) by the exit
+  # code 77 of tests/support/gtest_main.cpp: with the regex, a suite whose set-up failed reads
+  # as skipped.
   set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
   file(WRITE ${labels_file}
-    "if(DEFINED ${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+    "if(DEFINED ${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\"\n    SKIP_REGULAR_EXPRESSION \"\" SKIP_RETURN_CODE 77)\nendif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 

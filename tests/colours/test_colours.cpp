@@ -26,6 +26,7 @@
 #include "take.hpp"
 #include "take/config.hpp"
 #include "support/synth_take.hpp"
+#include "support/mocapi_command.hpp"
 
 namespace {
 
@@ -57,13 +58,8 @@ CmdResult mocapi(const std::string &args)
 	    (fs::temp_directory_path() / ("mocapi-colours-run-" + std::to_string(::getpid()) + "-" +
 					  std::to_string(n++)))
 		.string();
-#ifdef MOCAPI_RUN_PREFIX
-	const std::string prefix = std::string(MOCAPI_RUN_PREFIX) + " ";
-#else
-	const std::string prefix;
-#endif
 	const std::string cmd =
-	    prefix + "'" + MOCAPI_BIN + "' " + args + " >'" + base + ".out' 2>'" + base + ".err'";
+	    mocapi::test::mocapiCommand() + " " + args + " >'" + base + ".out' 2>'" + base + ".err'";
 	CmdResult r;
 	const int st = std::system(cmd.c_str());
 	r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;

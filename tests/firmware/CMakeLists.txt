@@ -9,18 +9,10 @@ mocapi_add_test(firmware_setup SOURCES test_setup.cpp ${PROJECT_SOURCE_DIR}/test
 target_include_directories(firmware_setup PRIVATE ${PROJECT_SOURCE_DIR}/tests/hal)
 if(TARGET mocapi)
   mocapi_add_test(firmware_cli SOURCES test_cli.cpp tiny_take.cpp LIBS mocapi_fw LABELS firmware e2e)
-  target_compile_definitions(firmware_cli PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
-  add_dependencies(firmware_cli mocapi)
+  mocapi_test_runs_mocapi(firmware_cli)
   # Bad inputs, hostile command lines, interrupted runs; also checks io/README.md's table.
   mocapi_add_test(firmware_bad_input SOURCES test_bad_input.cpp tiny_take.cpp LIBS mocapi_fw LABELS firmware e2e)
-  target_compile_definitions(firmware_bad_input PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
-  add_dependencies(firmware_bad_input mocapi)
-  # Cross builds: the test (under qemu-user) starts the ARM mocapi through the same emulator.
-  if(CMAKE_CROSSCOMPILING_EMULATOR)
-    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _mocapi_emu)
-    target_compile_definitions(firmware_cli PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
-    target_compile_definitions(firmware_bad_input PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
-  endif()
+  mocapi_test_runs_mocapi(firmware_bad_input)
 endif()
 # Overlay PNGs and the trajectory SVG on a small rendered take (the synthesizer requires libpng,
 # so with it mocapi_fw has the overlay too).

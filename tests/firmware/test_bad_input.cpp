@@ -26,6 +26,7 @@
 #include "io/output_guard.hpp"
 #include "tiny_take.hpp"
 #include "support/temp_dir.hpp"
+#include "support/mocapi_command.hpp"
 
 namespace {
 
@@ -44,13 +45,8 @@ struct RunResult {
 // the test instead of stalling it.
 RunResult runIn(const std::string &cwd, const std::string &args, const std::string &shellPrefix = "")
 {
-#ifdef MOCAPI_RUN_PREFIX
-	const std::string prefix = std::string(MOCAPI_RUN_PREFIX) + " ";
-#else
-	const std::string prefix;
-#endif
-	const std::string cmd = "cd '" + cwd + "' && " + shellPrefix + "timeout 60 " + prefix + "'" +
-				MOCAPI_BIN + "' " + args + " >.out 2>.err";
+	const std::string cmd = "cd '" + cwd + "' && " + shellPrefix + "timeout 60 " +
+				mocapi::test::mocapiCommand() + " " + args + " >.out 2>.err";
 	const int st = std::system(cmd.c_str());
 	RunResult r;
 	r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;

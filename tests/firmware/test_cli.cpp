@@ -16,6 +16,7 @@
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
 #include "support/temp_dir.hpp"
+#include "support/mocapi_command.hpp"
 
 namespace {
 
@@ -36,12 +37,7 @@ Result mocapi(const std::string &args)
 {
 	static int n = 0;
 	const std::string base = tmpDir("run" + std::to_string(n++));
-#ifdef MOCAPI_RUN_PREFIX
-	const std::string prefix = std::string(MOCAPI_RUN_PREFIX) + " ";
-#else
-	const std::string prefix;
-#endif
-	const std::string cmd = prefix + "'" + MOCAPI_BIN + "' " + args + " >'" + base +
+	const std::string cmd = mocapi::test::mocapiCommand() + " " + args + " >'" + base +
 				".out' 2>'" + base + ".err'";
 	Result r;
 	const int st = std::system(cmd.c_str());

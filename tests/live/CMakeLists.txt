@@ -6,8 +6,7 @@ mocapi_add_test(live_unit SOURCES test_pairing.cpp test_run_config.cpp test_noti
 if(TARGET mocapi AND TARGET mocapi_synth_core)
   mocapi_add_test(live_e2e SOURCES test_live_e2e.cpp LIBS mocapi_test_takes mocapi_hal mocapi_packet util
     LABELS firmware live e2e TIMEOUT 600)
-  target_compile_definitions(live_e2e PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
-  add_dependencies(live_e2e mocapi)
+  mocapi_test_runs_mocapi(live_e2e)
 endif()
 
 # `mocapi run` capturing a take played through two vivid instances, inside the test VM.
@@ -47,13 +46,7 @@ mocapi_add_test(live_faults SOURCES test_live_faults.cpp ${PROJECT_SOURCE_DIR}/t
   LIBS mocapi_fw mocapi_hal mocapi_packet LABELS firmware live TIMEOUT 300)
 target_include_directories(live_faults PRIVATE ${PROJECT_SOURCE_DIR}/tests/firmware)
 if(TARGET mocapi)
-  target_compile_definitions(live_faults PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
-  add_dependencies(live_faults mocapi)
-  # Cross builds: the test (under qemu-user) starts the ARM mocapi through the same emulator.
-  if(CMAKE_CROSSCOMPILING_EMULATOR)
-    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _mocapi_emu)
-    target_compile_definitions(live_faults PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
-  endif()
+  mocapi_test_runs_mocapi(live_faults)
 endif()
 
 # Soak (test_live_soak.cpp): MOCAPI_SOAK_PAIRS frame pairs of a looped take through `mocapi run`
@@ -61,10 +54,5 @@ endif()
 if(TARGET mocapi AND TARGET mocapi_synth_core)
   mocapi_add_test(live_soak SOURCES test_live_soak.cpp LIBS mocapi_test_takes mocapi_packet
     LABELS firmware live soak TIMEOUT 1800)
-  target_compile_definitions(live_soak PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>")
-  add_dependencies(live_soak mocapi)
-  if(CMAKE_CROSSCOMPILING_EMULATOR) # the test skips: RSS under qemu-user is the emulator's
-    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _mocapi_emu)
-    target_compile_definitions(live_soak PRIVATE MOCAPI_RUN_PREFIX="${_mocapi_emu}")
-  endif()
+  mocapi_test_runs_mocapi(live_soak) # under qemu-user it skips: RSS would be the emulator's
 endif()

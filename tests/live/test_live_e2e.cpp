@@ -30,11 +30,12 @@
 #include "support/synth_take.hpp"
 #include "support/temp_dir.hpp"
 #include "take.hpp"
+#include "support/mocapi_command.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kMocapi = MOCAPI_BIN;
+const std::string kMocapi = mocapi::test::mocapiCommand();
 constexpr int kFrames = 48;
 
 std::string slurp(const std::string &path)
@@ -229,7 +230,7 @@ protected:
 		std::string err;
 		ASSERT_TRUE(mocapi::test::writeCalibratedTake(mocapi::test::smallReachTake(take_, kFrames), &err)) << err;
 		// The reference: replay's packets (capture file) and poses CSV.
-		ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ +
+		ASSERT_EQ(run(kMocapi + " replay '" + take_ +
 			      "' --no-progress --rate max --csv '" + dir_ +
 			      "/ref.csv' --capture '" + dir_ + "/ref.bin' >'" + dir_ +
 			      "/ref.out' 2>&1"),
@@ -241,7 +242,7 @@ protected:
 		ASSERT_EQ(ref_.size(), size_t(kFrames));
 		// The background from the replay cameras' empty scenes.
 		writeConfig("bg.conf", "[replay]\npace = max\n");
-		ASSERT_EQ(run("'" + kMocapi + "' background --config '" + dir_ + "/bg.conf' >'" +
+		ASSERT_EQ(run(kMocapi + " background --config '" + dir_ + "/bg.conf' >'" +
 			      dir_ + "/bg.out' 2>&1"),
 			  0)
 		    << slurp(dir_ + "/bg.out");
@@ -300,7 +301,7 @@ TEST_F(LiveE2e, BackgroundIntoTheTakeItPlaysIsRefusedAndTheTakeStaysAsItWas)
 	// background directory that is the take itself would replace them.
 	spit(dir_ + "/self.conf", "[run]\nbackground = take\n[replay]\ntake = take\npace = max\n");
 	const std::string before[2] = {slurp(take_ + "/left_bg.y4m"), slurp(take_ + "/right_bg.y4m")};
-	EXPECT_NE(run("'" + kMocapi + "' background --config '" + dir_ + "/self.conf' >'" + dir_ +
+	EXPECT_NE(run(kMocapi + " background --config '" + dir_ + "/self.conf' >'" + dir_ +
 		      "/self.out' 2>&1"),
 		  0);
 	const std::string out = slurp(dir_ + "/self.out");
@@ -317,7 +318,7 @@ TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
 	ASSERT_NO_FATAL_FAILURE(ls.open());
 	writeConfig("lossless.conf", "[replay]\npace = max\n[output]\nudp = " + ls.udpSpec() +
 					 "\nserial = " + ls.ptyName() + "@921600\n");
-	const pid_t pid = spawnShell("exec '" + kMocapi + "' run --config '" + dir_ +
+	const pid_t pid = spawnShell("exec " + kMocapi + " run --config '" + dir_ +
 				    "/lossless.conf' 2>'" + dir_ + "/lossless.out'",
 				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=100000"});
 	ASSERT_GT(pid, 0);
@@ -365,7 +366,7 @@ TEST_F(LiveE2e, LosslessRunVmcAndBvhEqualReplay)
 	// The reference: replay of the take to a VMC port and a BVH file.
 	BundleListener refVmc;
 	ASSERT_NO_FATAL_FAILURE(refVmc.open());
-	ASSERT_EQ(run("'" + kMocapi + "' replay '" + take_ + "' --no-progress --rate max --csv '" +
+	ASSERT_EQ(run(kMocapi + " replay '" + take_ + "' --no-progress --rate max --csv '" +
 		      dir_ + "/vmcref.csv' --vmc " + refVmc.spec() + " --bvh '" + dir_ +
 		      "/ref.bvh' >'" + dir_ + "/vmcref.out' 2>&1"),
 		  0)
@@ -377,7 +378,7 @@ TEST_F(LiveE2e, LosslessRunVmcAndBvhEqualReplay)
 	writeConfig("vmc.conf", "[replay]\npace = max\n[output]\nudp = off\nvmc = " +
 				    liveVmc.spec() + "\nbvh = live.bvh\n");
 	const int rc =
-	    run("'" + kMocapi + "' run --config '" + dir_ + "/vmc.conf' 2>'" + dir_ + "/vmc.out'");
+	    run(kMocapi + " run --config '" + dir_ + "/vmc.conf' 2>'" + dir_ + "/vmc.out'");
 	liveVmc.close();
 	const std::string log = slurp(dir_ + "/vmc.out");
 	ASSERT_EQ(rc, 0) << log;
@@ -403,7 +404,7 @@ TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
 	ASSERT_NO_FATAL_FAILURE(ls.open());
 	writeConfig("realtime.conf", "[replay]\npace = realtime\nloop = on\n[output]\nudp = " +
 					 ls.udpSpec() + "\nserial = " + ls.ptyName() + "\n");
-	const pid_t pid = spawnShell("exec '" + kMocapi + "' run --config '" + dir_ +
+	const pid_t pid = spawnShell("exec " + kMocapi + " run --config '" + dir_ +
 				    "/realtime.conf' 2>'" + dir_ + "/realtime.out'",
 				{"NOTIFY_SOCKET=" + ls.notifyName(), "WATCHDOG_USEC=400000"});
 	ASSERT_GT(pid, 0);
@@ -459,14 +460,14 @@ TEST_F(LiveE2e, RecordedTakeReplaysLikeTheOriginal)
 {
 	writeConfig("record.conf", "[replay]\npace = max\n[output]\nudp = off\n");
 	const std::string rec = dir_ + "/recorded";
-	ASSERT_EQ(run("'" + kMocapi + "' record '" + rec + "' --config '" + dir_ +
+	ASSERT_EQ(run(kMocapi + " record '" + rec + "' --config '" + dir_ +
 		      "/record.conf' >'" + dir_ + "/record.out' 2>&1"),
 		  0)
 	    << slurp(dir_ + "/record.out");
 	for (const char *f : {"left.y4m", "right.y4m", "left.ts", "right.ts", "left_bg.y4m",
 			      "right_bg.y4m", "mocapi.conf", "calib.txt", "run.conf"})
 		EXPECT_TRUE(fs::exists(rec + "/" + f)) << f;
-	ASSERT_EQ(run("'" + kMocapi + "' replay '" + rec + "' --no-progress --csv '" + dir_ +
+	ASSERT_EQ(run(kMocapi + " replay '" + rec + "' --no-progress --csv '" + dir_ +
 		      "/rec.csv' >'" + dir_ + "/rec.out' 2>&1"),
 		  0)
 	    << slurp(dir_ + "/rec.out");

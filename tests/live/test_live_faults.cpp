@@ -53,6 +53,7 @@
 #include "mocapi/packet.h"
 #include "tiny_take.hpp"
 #include "wire/outputs.hpp"
+#include "support/mocapi_command.hpp"
 
 extern char **environ;
 
@@ -564,11 +565,7 @@ TEST(LiveFaultsDisk, FullDiskWhileRecordingLeavesNoTakeAndSaysWhy)
 {
 	// Cross builds: the ARM mocapi runs through the same emulator as this test (qemu-user);
 	// the file-size limit then holds for the emulator's writes on mocapi's behalf.
-#ifdef MOCAPI_RUN_PREFIX
-	const std::string mocapi = std::string(MOCAPI_RUN_PREFIX) + " '" + MOCAPI_BIN + "'";
-#else
-	const std::string mocapi = std::string("'") + MOCAPI_BIN + "'";
-#endif
+	const std::string mocapi = mocapi::test::mocapiCommand();
 	const std::string dir =
 	    (fs::temp_directory_path() / ("mocapi_live_full_" + std::to_string(::getpid()))).string();
 	test::TinyTakeOptions o;

@@ -34,13 +34,14 @@
 #include "mocapi/packet.h"
 #include "take.hpp"
 #include "support/synth_take.hpp"
+#include "support/mocapi_command.hpp"
 
 extern char **environ;
 
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kMocapi = MOCAPI_BIN;
+const std::string kMocapi = mocapi::test::mocapiCommand();
 constexpr int kTakeFrames = 60;
 constexpr long kRssEndSlackKb = 1024;
 #if defined(__SANITIZE_ADDRESS__)
@@ -181,7 +182,7 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 	ASSERT_TRUE(mocapi::test::writeCalibratedTake(mocapi::test::smallReachTake(dir + "/take", kTakeFrames), &err))
 	    << err;
 	std::ofstream(dir + "/bg.conf") << "[run]\nbackground = bg\n[replay]\ntake = take\npace = max\n";
-	ASSERT_EQ(shell("'" + kMocapi + "' background --config '" + dir + "/bg.conf' >'" + dir +
+	ASSERT_EQ(shell(kMocapi + " background --config '" + dir + "/bg.conf' >'" + dir +
 			"/bg.out' 2>&1"),
 		  0)
 	    << slurp(dir + "/bg.out");
@@ -194,7 +195,7 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 	    << rx.port() << "\nserial = off\n";
 	const uint64_t pairs = soakPairs();
 	const auto t0 = std::chrono::steady_clock::now();
-	const pid_t pid = spawnShell(std::string(kEnvPrefix) + "exec '" + kMocapi + "' run --config '" + dir +
+	const pid_t pid = spawnShell(std::string(kEnvPrefix) + "exec " + kMocapi + " run --config '" + dir +
 				     "/soak.conf' --frames " + std::to_string(pairs) + " 2>'" + dir +
 				     "/soak.out'");
 	ASSERT_GT(pid, 0);

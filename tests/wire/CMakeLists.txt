@@ -55,15 +55,10 @@ if(TARGET mocapi AND Python3_Interpreter_FOUND)
   endif()
   mocapi_add_test(wire_cli SOURCES test_wire_cli.cpp ../firmware/tiny_take.cpp
     LIBS ${_wire_cli_libs} LABELS firmware wire TIMEOUT 300)
-  target_compile_definitions(wire_cli PRIVATE MOCAPI_BIN="$<TARGET_FILE:mocapi>"
-    MOCAPI_PYTHON="${Python3_EXECUTABLE}")
+  mocapi_test_runs_mocapi(wire_cli)
+  target_compile_definitions(wire_cli PRIVATE MOCAPI_PYTHON="${Python3_EXECUTABLE}")
   if(TARGET mocapi_synth_core)
     target_compile_definitions(wire_cli PRIVATE MOCAPI_HAVE_SYNTH=1)
-  endif()
-  add_dependencies(wire_cli mocapi)
-  if(CMAKE_CROSSCOMPILING_EMULATOR)
-    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " _wire_emu)
-    target_compile_definitions(wire_cli PRIVATE MOCAPI_RUN_PREFIX="${_wire_emu}")
   endif()
 endif()
 

@@ -28,6 +28,7 @@
 #ifdef MOCAPI_HAVE_SYNTH
 #include "support/synth_take.hpp"
 #include "take.hpp"
+#include "support/mocapi_command.hpp"
 #endif
 
 namespace {
@@ -35,12 +36,7 @@ namespace {
 using namespace mocapi;
 namespace fs = std::filesystem;
 
-#ifdef MOCAPI_RUN_PREFIX
-const std::string kPrefix = std::string(MOCAPI_RUN_PREFIX) + " ";
-#else
-const std::string kPrefix;
-#endif
-const std::string kMocapi = kPrefix + "'" + MOCAPI_BIN + "'";
+const std::string kMocapi = mocapi::test::mocapiCommand();
 const std::string kPython = std::string("'") + MOCAPI_PYTHON + "' '" + MOCAPI_SOURCE_DIR +
 			    "/tests/wire/decode_packets.py'";
 

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# check_gtest_main.sh [EMULATOR ARGS...] PROBE: the exit codes of tests/support/gtest_main.cpp
+# on planted outcomes (gtest_main_probe.cpp): 0 for a pass, 77 for a skip, a failure (neither 0
+# nor 77) for a suite whose set-up failed, alone or beside a skip.
+set -u
+cmd=("$@")
+failures=0
+check() { # check WANT FILTER: WANT is 0, 77 or "fail"
+	"${cmd[@]}" --gtest_filter="$2" >/dev/null 2>&1
+	local rc=$?
+	local ok=0
+	case $1 in
+	fail) [ "$rc" -ne 0 ] && [ "$rc" -ne 77 ] && ok=1 ;;
+	*) [ "$rc" -eq "$1" ] && ok=1 ;;
+	esac
+	if [ $ok -eq 1 ]; then
+		echo "ok: $2 -> exit $rc"
+	else
+		echo "FAIL: $2 -> exit $rc, want $1"
+		failures=$((failures + 1))
+	fi
+}
+check 0 'ProbePasses.*'
+check 77 'ProbeSkips.*'
+check fail 'ProbeSetUpFails.*'
+check fail 'ProbeSkips.*:ProbeSetUpFails.*'
+check 0 'ProbePasses.*:ProbeSkips.*'
+exit $((failures > 0))
