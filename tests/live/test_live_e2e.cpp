@@ -398,7 +398,19 @@ TEST_F(LiveE2e, LosslessRunVmcAndBvhEqualReplay)
 	EXPECT_EQ(slurp(dir_ + "/live.bvh"), refBvh);
 }
 
-TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
+// Real-time pacing needs a CPU that keeps up with 60 fps: under qemu-user frames drop as late
+// and the tracker's time steps differ from replay's. The suite skips before rendering its take
+// there; the host build runs it, and the lossless runs above check the ARM daemon.
+class LiveE2eRealtime : public LiveE2e {
+protected:
+#ifdef MOCAPI_RUN_PREFIX
+	static void SetUpTestSuite() {}
+	static void TearDownTestSuite() {}
+	void SetUp() override { GTEST_SKIP() << "real-time pacing under qemu-user: the host build runs this test"; }
+#endif
+};
+
+TEST_F(LiveE2eRealtime, LoopingRunStopsCleanlyOnSigterm)
 {
 	Listeners ls;
 	ASSERT_NO_FATAL_FAILURE(ls.open());

@@ -113,7 +113,9 @@ TEST_F(ReplayTake, FrameRateTimesEndAndHeldBuffers)
 
 TEST_F(ReplayTake, RealtimeWaitsForEachFramesTime)
 {
-	const uint64_t epoch = (hal::monotonicNs() / 1000 + 20'000) * 1000;
+	// The first frame is due 300 ms from now: time for open() on a loaded machine or under
+	// qemu-user (20 ms was not), yet well inside next()'s 1 s timeout below.
+	const uint64_t epoch = (hal::monotonicNs() / 1000 + 300'000) * 1000;
 	auto s = open(true, false, true, &epoch);
 	std::string err;
 	hal::Frame f;
