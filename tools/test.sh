@@ -28,10 +28,16 @@
 # MOCAPI_NO_VM=1 leaves the VM out (no preparing, label vm excluded).
 # Target-library sysroots (tools/sysroot/, needed by the cross builds: libpng, libgpiod,
 # libcamera) are made first if sysroots/<arch> is missing (MOCAPI_SYSROOT_AUTO=0 to skip).
+# Rendered takes are shared between the stages through build/take-cache (MOCAPI_TAKE_CACHE,
+# tests/support/synth_take.hpp): the host tests render them natively, the asan and ARM stages
+# copy them instead of running the synthesizer under ASan or qemu-user. Emptied at the start.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 bash tools/deps.sh "$([ "${MOCAPI_NO_CROSS:-0}" = 1 ] && echo dev || echo cross)"
+export MOCAPI_TAKE_CACHE=$PWD/build/take-cache
+rm -rf "$MOCAPI_TAKE_CACHE"
+mkdir -p "$MOCAPI_TAKE_CACHE"
 
 timings=()
 stage_start=$SECONDS

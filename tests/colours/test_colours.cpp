@@ -257,7 +257,7 @@ protected:
 		so.seed = 402;
 		so.quiet = true;
 		std::string err;
-		ASSERT_TRUE(synth::writeTake(so, &err)) << err;
+		ASSERT_TRUE(mocapi::test::renderTake(so, &err)) << err;
 	}
 	void TearDown() override { fs::remove_all(base_); }
 	std::string makeTake(const std::string &name)
