@@ -30,13 +30,13 @@ int popcount8(uint8_t b)
 	return n;
 }
 
-// Pixel uncertainty of view v's locator for blob b judged at p (see the header's model).
-int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, bool usedRim, int32_t rPxQ16,
+// Pixel uncertainty of the locator of blob ref judged at p (see the header's model).
+int64_t locatorPxQ16(const BallModel &ball, BlobRef ref, const Vec3i &p, bool usedRim, int32_t rPxQ16,
 		     int32_t reprojPxQ16)
 {
-	const Blob &bl = ball.blob({.view = v, .colour = c, .index = b});
+	const Blob &bl = ball.blob(ref);
 	int32_t ratio = 0;
-	const uint8_t bits = ball.judgeBlob({.view = v, .colour = c, .index = b}, p, &ratio);
+	const uint8_t bits = ball.judgeBlob(ref, p, &ratio);
 	int64_t u = kBasePxQ16 + int64_t{reprojPxQ16};
 	if (bl.rim.rQ16 > 0) {
 		if (usedRim)
@@ -55,21 +55,21 @@ int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p,
 // capped at 1, plus kSizeSlack; a smaller one may be hidden
 // in part) puts the ball nearer its camera: the apparent radius scales as 1 / distance, so the
 // depth its size implies differs from p's by distance * (1 - slack * expected / seen radius).
-int64_t sizeDepthMmQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, int32_t rPxQ16)
+int64_t sizeDepthMmQ16(const BallModel &ball, BlobRef ref, const Vec3i &p, int32_t rPxQ16)
 {
-	const Blob &bl = ball.blob({.view = v, .colour = c, .index = b});
+	const Blob &bl = ball.blob(ref);
 	// Seen equal-area radius, q16: sqrt(area / pi) = sqrt(area * 2^32 * 20861 / 2^16) with
 	// 20861 = round(2^16 / pi); area < 2^20 keeps the product below 2^52.
 	const int64_t seen = isqrt64(static_cast<uint64_t>(bl.area) * 20861u << 16);
 	// The learned segmentation scale, but never above the silhouette itself: a ball cannot
 	// show more than pi r^2 beyond edge and blur slack, and a scale above 1 was learned from
 	// something that is not a ball (a backdrop patch the tracker followed).
-	const int32_t scale = ball.body().radiusScaleQ16[c] < kOneQ16 ? ball.body().radiusScaleQ16[c] : kOneQ16;
+	const int32_t scale = ball.body().radiusScaleQ16[ref.colour] < kOneQ16 ? ball.body().radiusScaleQ16[ref.colour] : kOneQ16;
 	const int64_t expected = (int64_t{rPxQ16} * scale) >> kQ16;
 	const int64_t tolerated = (expected * kSizeSlackQ16) >> kQ16;
 	if (seen <= tolerated || seen <= 0)
 		return 0;
-	const int64_t d = dist3(p, ball.views().ray[v][c][b].originMmQ16);
+	const int64_t d = dist3(p, ball.views().ray[ref.view][ref.colour][ref.index].originMmQ16);
 	return d - d * tolerated / seen;
 }
 
@@ -118,7 +118,7 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 	if (o.fragment) {
 		// The good view's ray holds the centre; the fragment's outline sets the depth.
 		const int g = (o.rimViews & 1) ? 0 : 1, f = 1 - g;
-		const int64_t lg = (locatorPxQ16(ball, g, c, o.blob[g], p, true, rPx[g], 0) * mpp[g]) >> kQ16;
+		const int64_t lg = (locatorPxQ16(ball, {.view = g, .colour = c, .index = o.blob[g]}, p, true, rPx[g], 0) * mpp[g]) >> kQ16;
 		const int64_t lf = (int64_t{kBasePxQ16 + kOutlinePxQ16} * mpp[f]) >> kQ16;
 		int64_t e = lg + ((lf * (stretchQ16 - kOneQ16)) >> kQ16);
 		e += int64_t{o.fragmentStretch} * kFragmentStepMmQ16 / 2 + radius / 4;
@@ -126,7 +126,7 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 	}
 	for (int v = 0; v < 2; ++v) {
 		const bool rim = (o.rimViews >> v) & 1;
-		lat[v] = (locatorPxQ16(ball, v, c, o.blob[v], p, rim, rPx[v], o.reprojPxQ16) * mpp[v]) >> kQ16;
+		lat[v] = (locatorPxQ16(ball, {.view = v, .colour = c, .index = o.blob[v]}, p, rim, rPx[v], o.reprojPxQ16) * mpp[v]) >> kQ16;
 	}
 	int64_t e = int64_t{o.gapMmQ16} + ((((lat[0] + lat[1]) / 2) * stretchQ16) >> kQ16);
 	if (o.splitArm >= 0) {
@@ -137,7 +137,7 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 		// A blob too large for this depth (whatever located it): a ghost pairing or a merge;
 		// the depth its size implies weighs in at half.
 		for (int v = 0; v < 2; ++v)
-			e += sizeDepthMmQ16(ball, v, c, o.blob[v], p, rPx[v]) / 2;
+			e += sizeDepthMmQ16(ball, {.view = v, .colour = c, .index = o.blob[v]}, p, rPx[v]) / 2;
 	}
 	return e;
 }
@@ -145,16 +145,15 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &asg, int m, const PoseFrame &out)
 {
 	const int c = m % 3;
-	const int v = o.view;
-	const int b = o.blob[v];
+	const BlobRef ref{.view = o.view, .colour = c, .index = o.blob[o.view]};
 	const Cand &cd = asg.best[m];
 	int32_t rPx = 0;
-	const int64_t mpp = mmPerPxQ16(ball, v, c, cd.pMmQ16, &rPx);
+	const int64_t mpp = mmPerPxQ16(ball, ref.view, c, cd.pMmQ16, &rPx);
 	if (mpp == 0)
 		return kMaxErrMmQ16;
-	const RayQ &ray = ball.views().ray[v][c][b];
+	const RayQ &ray = ball.views().ray[ref.view][c][ref.index];
 	const int64_t lat =
-		(locatorPxQ16(ball, v, c, b, cd.pMmQ16, ball.views().useRim[v][c][b], rPx, 0) * mpp) >> kQ16;
+		(locatorPxQ16(ball, ref, cd.pMmQ16, ball.views().useRim[ref.view][c][ref.index], rPx, 0) * mpp) >> kQ16;
 	// The sphere: a colour-1/2 marker's around its parent (same arm), a shoulder's around the
 	// other shoulder. Its radial uncertainty, stretched along the ray by the incidence.
 	const int centreM = c > 0 ? m - 1 : (m + 3) % kNumMarkers;
@@ -172,7 +171,7 @@ int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &as
 		cosQ16 = cosQ16 < kMinCosQ16 ? kMinCosQ16 : cosQ16;
 	}
 	int64_t e = lat + ((kBoneSigmaMmQ16 + centreErr) << kQ16) / cosQ16;
-	e += sizeDepthMmQ16(ball, v, c, b, cd.pMmQ16, rPx) / 2;
+	e += sizeDepthMmQ16(ball, ref, cd.pMmQ16, rPx) / 2;
 	if (cd.rayOnly)
 		e += kRayOnlyMmQ16;
 	return e;

@@ -22,18 +22,20 @@ constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally 
 // A fragment: a ball so hidden that its blob's rim no longer shows the ball's size (a forearm
 // pointing at the camera leaves a sliver of the elbow ball). The other view's ray through a
 // fitting rim holds the ball's centre; slide along it and keep the depth at which the circle
-// the ball would make in view f runs along most of the fragment's outline with none of the
+// the ball would make in the fragment's view runs along most of the fragment's outline with none of the
 // outline outside it (occluder edges lie inside: they cost nothing). With keep (a point both
 // views' rims gave) that explains the fragment nearly as well as the best depth, false: the
 // caller keeps its point.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55; t in mm q15_16.
-bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, int g, int bg, int f, int bf, int c,
-		      const Vec3i &start, const Vec3i *keep, Vec3i *out, int *stretchSteps)
+bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef good, BlobRef frag, const Vec3i &start,
+		      const Vec3i *keep, Vec3i *out, int *stretchSteps)
 {
 	const TrackerConfig &cfg = ball.cfg();
 	const ViewBlobs &vb = ball.views();
-	const RayQ &ray = vb.ray[g][c][bg];
-	const Blob &bl = *vb.blob[f][c][bf];
+	const int c = good.colour;
+	const RayQ &ray = vb.ray[good.view][c][good.index];
+	const int32_t goodRimQ16 = ball.blob(good).rim.rQ16;
+	const Blob &bl = ball.blob(frag);
 	const RimOutlineKept &ol = bl.outline;
 	if (ol.count < kFragmentMinPoints)
 		return false;  // a speck of a few pixels has no shape to place a ball by
@@ -48,23 +50,23 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, int g, int
 			continue;
 		// The good view's rim measures the ball: its radius over the model's at this depth
 		// corrects the model (lens, marker size) for the fragment's view.
-		const int32_t rg = apparentRadiusPxQ16(ball.cam(g), p, cfg.markerRadiusMmQ16[c]);
+		const int32_t rg = apparentRadiusPxQ16(ball.cam(good.view), p, cfg.markerRadiusMmQ16[c]);
 		if (rg <= 0)
 			continue;
-		const int32_t scale = sat32((int64_t{vb.blob[g][c][bg]->rim.rQ16} << kQ16) / rg);
-		sc = ball.outlineScore({.view = f, .colour = c, .index = bf}, p, kFragmentOutTolQ16, scale);
+		const int32_t scale = sat32((int64_t{goodRimQ16} << kQ16) / rg);
+		sc = ball.outlineScore(frag, p, kFragmentOutTolQ16, scale);
 		bestScore = sc > bestScore ? sc : bestScore;
 	}
-	if (bestScore < 0 || bestScore < ball.outlineAgreement({.view = f, .colour = c, .index = bf}))
+	if (bestScore < 0 || bestScore < ball.outlineAgreement(frag))
 		return false;
 	// A point the caller already has (two rims triangulated) that explains the fragment nearly as
 	// well as the best depth stays: it is pinned by both views, the search only by one.
 	if (keep) {
 		const Vec3i q = closestOnRay(ray, *keep);
-		const int32_t rg = apparentRadiusPxQ16(ball.cam(g), q, cfg.markerRadiusMmQ16[c]);
+		const int32_t rg = apparentRadiusPxQ16(ball.cam(good.view), q, cfg.markerRadiusMmQ16[c]);
 		if (inVolume(cfg, q) && rg > 0 &&
-		    ball.outlineScore({.view = f, .colour = c, .index = bf}, q, kFragmentOutTolQ16,
-				      sat32((int64_t{vb.blob[g][c][bg]->rim.rQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
+		    ball.outlineScore(frag, q, kFragmentOutTolQ16,
+				      sat32((int64_t{goodRimQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
 			return false;
 	}
 	// A small fragment fits the circle over a stretch of depths (hugging its near or its far

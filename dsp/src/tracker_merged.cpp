@@ -12,9 +12,9 @@ constexpr int64_t kSplitLoneShareQ16 = 98304;       // round(1.5 * 2^16): one ba
 
 // One of two same-colour balls in a merged blob: fixedRadiusCentre from its prediction, the
 // other ball's predicted circle (when tracked) claiming the points nearer it.
-bool ballInMerged(const BallModel &ball, const Predictions &pred, int v, int c, int b, int arm, int32_t *uOut,
-		  int32_t *vOut)
+bool ballInMerged(const BallModel &ball, const Predictions &pred, BlobRef ref, int arm, int32_t *uOut, int32_t *vOut)
 {
+	const int v = ref.view, c = ref.colour;
 	const TrackerConfig &cfg = ball.cfg();
 	const BodyModel &body = ball.body();
 	const int m = arm * 3 + c, other = (1 - arm) * 3 + c;
@@ -30,7 +30,7 @@ bool ballInMerged(const BallModel &ball, const Predictions &pred, int v, int c, 
 			return false;
 		rs[k] = roundShift(int64_t{r0} * body.radiusScaleQ16[c], kQ16);
 	}
-	return ball.fixedRadiusCentre({.view = v, .colour = c, .index = b}, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
+	return ball.fixedRadiusCentre(ref, rs[0], u[0], w[0], u[1], w[1], rs[1], uOut, vOut);
 }
 
 } // namespace
@@ -87,7 +87,7 @@ void splitMerged(const BallModel &ball, const Predictions &pred, int c, Obs *obs
 		for (int v = 0; v < 2 && ok; ++v) {
 			const int b = in[v][arm];
 			if (shared[v]) {
-				ok = ballInMerged(ball, pred, v, c, b, arm, &cu[v], &cv[v]);
+				ok = ballInMerged(ball, pred, {.view = v, .colour = c, .index = b}, arm, &cu[v], &cv[v]);
 				rr[v] = pixelRay(ball.cam(v), cu[v], cv[v]);
 			} else {
 				rr[v] = vb.ray[v][c][b];  // its own blob in this view

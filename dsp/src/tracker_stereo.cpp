@@ -112,14 +112,15 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 			const int fv = rim[0] != rim[1] ? (rim[0] ? 1 : 0) : doubt;
 			if (t.valid && fv >= 0) {
 				const int f = fv, g = 1 - f;
-				const int bg = g == 0 ? i : j, bf = f == 0 ? i : j;
+				const BlobRef good{.view = g, .colour = c, .index = g == 0 ? i : j};
+				const BlobRef frag{.view = f, .colour = c, .index = f == 0 ? i : j};
 				int32_t ratio = 0;
 				Vec3i p;
 				// Smaller than a whole ball at this depth, and not merged or clipped.
-				const uint8_t bits = ball.judgeBlob({.view = f, .colour = c, .index = bf}, t.pointMmQ16, &ratio);
+				const uint8_t bits = ball.judgeBlob(frag, t.pointMmQ16, &ratio);
 				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{body.areaScaleQ16[c]} * kFragmentMaxShareQ16;
 				if (!(bits & (kBlobLarge | kBlobBorder)) && (smaller || (bits & kBlobSmall)) &&
-				    fragmentAlongRay(ball, pred, g, bg, f, bf, c, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p, &stretch)) {
+				    fragmentAlongRay(ball, pred, good, frag, t.pointMmQ16, doubt >= 0 ? &t.pointMmQ16 : nullptr, &p, &stretch)) {
 					fragment[f] = true;
 					rim[f] = false;
 					hasRef[f] = false;
