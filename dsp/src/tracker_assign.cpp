@@ -51,15 +51,15 @@ private:
 // when learned, else around the other shoulder's; anywhere while neither is learned.
 bool Assigner::withinReach(int m, const Vec3i &p) const
 {
-	const int arm = m / 3, c = m % 3;
+	const int arm = armOf(m), c = colourOf(m);
 	const ShoulderHome &own = body_.home[arm];
 	const ShoulderHome &other = body_.home[1 - arm];
 	if ((!own.learned && !other.learned) || cfg_.shoulderRoamMmQ16 <= 0)
 		return true;
 	int64_t reach = cfg_.shoulderRoamMmQ16;
 	for (int k = 1; k <= c; ++k) {
-		const SampleStat &b = body_.bones[boneOf(arm * 3 + k)];
-		reach += b.learned ? int64_t{b.valueQ16} + boneTol(body_, cfg_, boneOf(arm * 3 + k)) : kTrackMaxBoneMmQ16;
+		const SampleStat &b = body_.bones[boneOf(markerOf(arm, k))];
+		reach += b.learned ? int64_t{b.valueQ16} + boneTol(body_, cfg_, boneOf(markerOf(arm, k))) : kTrackMaxBoneMmQ16;
 	}
 	if (own.learned)
 		return dist3(p, own.posMmQ16) <= reach;
@@ -119,8 +119,8 @@ bool Assigner::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t r
 
 bool Assigner::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *peer, Cand *out, int64_t *cost) const
 {
-	const int c = m % 3;
-	const int arm = m / 3;
+	const int c = colourOf(m);
+	const int arm = armOf(m);
 	if (o.kind == kObsNone) {
 		out->status = TrackStatus::kMissing;
 		out->rayOnly = false;
@@ -276,11 +276,11 @@ bool Assigner::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, i
 	}
 	// Identity from the config: the left shoulder is on the leftSign side (shoulders never
 	// cross the body midline, so this holds for any shoulder without a history).
-	if (pa && pb && !pred_.has[0] && !pred_.has[3] &&
+	if (pa && pb && !pred_.has[markerOf(0, MarkerColour::kShoulder)] && !pred_.has[markerOf(1, MarkerColour::kShoulder)] &&
 	    (int64_t{out[0].pMmQ16.x} - out[1].pMmQ16.x) * cfg_.leftSign <= 0)
 		return false;
 	for (int arm = 0; arm < 2; ++arm) {
-		if (out[arm].status == TrackStatus::kMissing || pred_.has[arm * 3])
+		if (out[arm].status == TrackStatus::kMissing || pred_.has[markerOf(arm, MarkerColour::kShoulder)])
 			continue;
 		const int64_t side = (int64_t{out[arm].pMmQ16.x} - body_.midlineXMmQ16) * cfg_.leftSign;
 		if ((arm == 0) != (side > 0))
@@ -298,8 +298,8 @@ bool Assigner::evalColour(int c, const Hyp &h, const Cand *parents, Cand *out, i
 bool Assigner::claimsTwin(int c, const Cand *out) const
 {
 	for (int arm = 0; arm < 2; ++arm) {
-		const int m = arm * 3 + c;
-		const int twin = (1 - arm) * 3 + c;
+		const int m = markerOf(arm, c);
+		const int twin = twinOf(m);
 		if (out[arm].status == TrackStatus::kMissing || pred_.has[m] || !pred_.has[twin])
 			continue;
 		const int32_t d = dist3(out[arm].pMmQ16, pred_.posMmQ16[twin]);
@@ -344,10 +344,10 @@ void Assigner::search()
 				const Hyp *hs[3] = {&h0, &h1, &h2};
 				const Cand *cs3[3] = {s, e, h};
 				for (int c = 0; c < 3; ++c) {
-					out_->best[c] = cs3[c][0];
-					out_->best[3 + c] = cs3[c][1];
-					out_->obs[c] = hs[c]->a;
-					out_->obs[3 + c] = hs[c]->b;
+					out_->best[markerOf(0, c)] = cs3[c][0];
+					out_->best[markerOf(1, c)] = cs3[c][1];
+					out_->obs[markerOf(0, c)] = hs[c]->a;
+					out_->obs[markerOf(1, c)] = hs[c]->b;
 				}
 			}
 		}
@@ -402,7 +402,8 @@ void reportAssignment(const BallModel &ball, const Observations &obs, const Assi
 {
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const Cand &cd = asg.best[m];
-		const Obs &o = obs.obs[m % 3][asg.obs[m]];
+		const int c = colourOf(m);
+		const Obs &o = obs.obs[c][asg.obs[m]];
 		debug->partial[m] = cd.status == TrackStatus::kMeasured && o.partial;
 		for (int v = 0; v < 2; ++v) {
 			debug->blob[v][m] = -1;
@@ -412,9 +413,9 @@ void reportAssignment(const BallModel &ball, const Observations &obs, const Assi
 				continue;
 			debug->blob[v][m] = o.blob[v];
 			int32_t ratio = 0;
-			debug->blobBits[v][m % 3][o.blob[v]] = static_cast<uint8_t>(
-				ball.judgeBlob({.view = v, .colour = m % 3, .index = o.blob[v]}, cd.pMmQ16, &ratio) | kBlobUsed);
-			debug->areaRatioQ16[v][m % 3][o.blob[v]] = ratio;
+			debug->blobBits[v][c][o.blob[v]] = static_cast<uint8_t>(
+				ball.judgeBlob({.view = v, .colour = c, .index = o.blob[v]}, cd.pMmQ16, &ratio) | kBlobUsed);
+			debug->areaRatioQ16[v][c][o.blob[v]] = ratio;
 		}
 	}
 }

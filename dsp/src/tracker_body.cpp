@@ -98,7 +98,7 @@ int32_t boneTol(const BodyModel &body, const TrackerConfig &cfg, int bone)
 void learnArea(const BallModel &ball, const Observations &obs, const Assignment &asg, BodyModel *body)
 {
 	for (int m = 0; m < kNumMarkers; ++m) {
-		const int c = m % 3;
+		const int c = colourOf(m);
 		const Obs &o = obs.obs[c][asg.obs[m]];
 		if (asg.best[m].status != TrackStatus::kMeasured || o.kind != kObsStereo || o.partial)
 			continue;
@@ -154,13 +154,13 @@ void learnBones(const TrackerConfig &cfg, const Observations &obs, const Assignm
 		TrackerDebug *debug)
 {
 	auto confident = [&](int m) {
-		const Obs &o = obs.obs[m % 3][asg.obs[m]];
+		const Obs &o = obs.obs[colourOf(m)][asg.obs[m]];
 		return asg.best[m].status == TrackStatus::kMeasured && o.kind == kObsStereo && !o.fragment &&
 		       o.splitArm < 0 && o.gapMmQ16 * 2 <= cfg.maxRayGapMmQ16;
 	};
 	for (int arm = 0; arm < 2; ++arm) {
 		for (int c = 1; c < 3; ++c) {
-			const int m = arm * 3 + c;
+			const int m = markerOf(arm, c);
 			if (confident(m) && confident(m - 1))
 				addBoneSample(cfg, boneOf(m), dist3(asg.best[m].pMmQ16, asg.best[m - 1].pMmQ16), body);
 		}

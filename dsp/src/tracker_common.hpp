@@ -16,9 +16,9 @@ inline constexpr int64_t kUsPerS = 1000000;
 // A fragment's or a merged blob's ball farther than this from its prediction is not this marker.
 inline constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16;
 
-// Marker m = arm * 3 + colour; the bone ending at a colour-1 marker is the arm's upper bone,
-// at a colour-2 marker its forearm (TrackBone order).
-[[nodiscard]] inline int boneOf(int m) { return (m / 3) * 2 + (m % 3) - 1; }
+// The bone ending at marker m (markerOf, pose.hpp): at an elbow the arm's upper bone, at a
+// hand its forearm (TrackBone order).
+[[nodiscard]] inline int boneOf(int m) { return armOf(m) * 2 + colourOf(m) - 1; }
 
 [[nodiscard]] inline bool inVolume(const TrackerConfig &cfg, const Vec3i &p)
 {

@@ -144,7 +144,7 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 
 int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &asg, int m, const PoseFrame &out)
 {
-	const int c = m % 3;
+	const int c = colourOf(m);
 	const BlobRef ref{.view = o.view, .colour = c, .index = o.blob[o.view]};
 	const Cand &cd = asg.best[m];
 	int32_t rPx = 0;
@@ -156,7 +156,7 @@ int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &as
 		(locatorPxQ16(ball, ref, cd.pMmQ16, ball.views().useRim[ref.view][c][ref.index], rPx, 0) * mpp) >> kQ16;
 	// The sphere: a colour-1/2 marker's around its parent (same arm), a shoulder's around the
 	// other shoulder. Its radial uncertainty, stretched along the ray by the incidence.
-	const int centreM = c > 0 ? m - 1 : (m + 3) % kNumMarkers;
+	const int centreM = c > 0 ? m - 1 : twinOf(m);
 	const int64_t centreErr = c > 0 ? int64_t{out.markers[centreM].errMmQ16} : kShoulderCentreErrMmQ16;
 	const Vec3i &centre = asg.best[centreM].pMmQ16;
 	const int64_t nx = clampDiff(int64_t{cd.pMmQ16.x} - centre.x) >> kQ16;
@@ -198,7 +198,7 @@ int64_t boneMissMmQ16(const BallModel &ball, const PoseFrame &out, int a, int b,
 // miss joins its error. A marker agreeing with one neighbour keeps its estimate.
 int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 {
-	const int c = m % 3;
+	const int c = colourOf(m);
 	int64_t least = -1;
 	const auto take = [&](int64_t miss) {
 		if (miss >= 0 && (least < 0 || miss < least))
@@ -209,7 +209,7 @@ int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 	if (c < 2)
 		take(boneMissMmQ16(ball, out, m, m + 1, boneOf(m + 1)));
 	if (c == 0)
-		take(boneMissMmQ16(ball, out, m, (m + 3) % kNumMarkers, kBoneWidth));
+		take(boneMissMmQ16(ball, out, m, twinOf(m), kBoneWidth));
 	return least > 0 ? least : 0;
 }
 
@@ -232,8 +232,8 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 			const int64_t speed = dist3(tr.velMmPerSQ16, Vec3i{});
 			e = kPredBaseMmQ16 + speed * static_cast<int64_t>(age) / kUsPerS;
 		} else {
-			const Obs &o = obs.obs[m % 3][asg.obs[m]];
-			e = o.kind == kObsStereo ? stereoErrMmQ16(ball, o, m % 3, cd.pMmQ16)
+			const Obs &o = obs.obs[colourOf(m)][asg.obs[m]];
+			e = o.kind == kObsStereo ? stereoErrMmQ16(ball, o, colourOf(m), cd.pMmQ16)
 						 : singleErrMmQ16(ball, o, asg, m, *out);
 			// The reported position is the filtered one.
 			e += dist3(me.posMmQ16, cd.pMmQ16);

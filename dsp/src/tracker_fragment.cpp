@@ -83,7 +83,7 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef go
 	int predM = -1;
 	int32_t predD = INT32_MAX;
 	for (int arm = 0; arm < 2; ++arm) {
-		const int m = arm * 3 + c;
+		const int m = markerOf(arm, c);
 		if (pred.has[m] && dist3(pred.posMmQ16[m], mid) < predD) {
 			predD = dist3(pred.posMmQ16[m], mid);
 			predM = m;

@@ -15,9 +15,9 @@ void armJointsFromMarkers(const TrackerConfig &cfg, const BodyModel &body, PoseF
 {
 	// Joints: upper from shoulder->elbow, fore from elbow->hand relative to upper.
 	for (int arm = 0; arm < 2; ++arm) {
-		const MarkerEstimate &s = out->markers[arm * 3];
-		const MarkerEstimate &e = out->markers[arm * 3 + 1];
-		const MarkerEstimate &h = out->markers[arm * 3 + 2];
+		const MarkerEstimate &s = out->markers[markerOf(arm, MarkerColour::kShoulder)];
+		const MarkerEstimate &e = out->markers[markerOf(arm, MarkerColour::kElbow)];
+		const MarkerEstimate &h = out->markers[markerOf(arm, MarkerColour::kHand)];
 		JointEstimate &up = out->joints[arm * 2];
 		JointEstimate &fo = out->joints[arm * 2 + 1];
 		up = JointEstimate{};

@@ -17,7 +17,7 @@ bool ballInMerged(const BallModel &ball, const Predictions &pred, BlobRef ref, i
 	const int v = ref.view, c = ref.colour;
 	const TrackerConfig &cfg = ball.cfg();
 	const BodyModel &body = ball.body();
-	const int m = arm * 3 + c, other = (1 - arm) * 3 + c;
+	const int m = markerOf(arm, c), other = twinOf(m);
 	int32_t u[2] = {}, w[2] = {};
 	int64_t rs[2] = {};
 	const int ms[2] = {m, other};
@@ -45,7 +45,7 @@ void splitMerged(const BallModel &ball, const Predictions &pred, int c, Obs *obs
 	const TrackerConfig &cfg = ball.cfg();
 	const ViewBlobs &vb = ball.views();
 	const BodyModel &body = ball.body();
-	if (!pred.has[c] && !pred.has[3 + c])
+	if (!pred.has[markerOf(0, c)] && !pred.has[markerOf(1, c)])
 		return;
 	// The blob holding each arm's predicted ball, per view; a split only where both arms' balls
 	// fall in one blob of a view.
@@ -53,7 +53,8 @@ void splitMerged(const BallModel &ball, const Predictions &pred, int c, Obs *obs
 	for (int v = 0; v < 2; ++v) {
 		for (int arm = 0; arm < 2; ++arm) {
 			int32_t u = 0, w = 0;
-			if (!pred.has[arm * 3 + c] || !projectPoint(ball.cam(v), pred.posMmQ16[arm * 3 + c], &u, &w))
+			const int m = markerOf(arm, c);
+			if (!pred.has[m] || !projectPoint(ball.cam(v), pred.posMmQ16[m], &u, &w))
 				continue;
 			for (int b = 0; b < kBlobsPerClass; ++b) {
 				const Blob *bl = vb.blob[v][c][b];
@@ -69,9 +70,9 @@ void splitMerged(const BallModel &ball, const Predictions &pred, int c, Obs *obs
 	for (int v = 0; v < 2; ++v) {
 		shared[v] = in[v][0] >= 0 && in[v][0] == in[v][1];
 		for (int arm = 0; arm < 2 && !shared[v]; ++arm) {
-			const int m = arm * 3 + c;
+			const int m = markerOf(arm, c);
 			int32_t ratio = 0;
-			shared[v] = pred.has[m] && !pred.has[(1 - arm) * 3 + c] && in[v][arm] >= 0 &&
+			shared[v] = pred.has[m] && !pred.has[twinOf(m)] && in[v][arm] >= 0 &&
 				    (ball.judgeBlob({.view = v, .colour = c, .index = in[v][arm]}, pred.posMmQ16[m], &ratio) & kBlobLarge) &&
 				    int64_t{ratio} * kOneQ16 > int64_t{body.areaScaleQ16[c]} * kSplitLoneShareQ16;
 		}
@@ -79,7 +80,8 @@ void splitMerged(const BallModel &ball, const Predictions &pred, int c, Obs *obs
 	if (!shared[0] && !shared[1])
 		return;
 	for (int arm = 0; arm < 2; ++arm) {
-		if (!pred.has[arm * 3 + c] || in[0][arm] < 0 || in[1][arm] < 0)
+		const int m = markerOf(arm, c);
+		if (!pred.has[m] || in[0][arm] < 0 || in[1][arm] < 0)
 			continue;
 		int32_t cu[2], cv[2];
 		RayQ rr[2];
@@ -97,7 +99,7 @@ void splitMerged(const BallModel &ball, const Predictions &pred, int c, Obs *obs
 			continue;
 		const TriangulationQ t = triangulate(rr[0], rr[1]);
 		if (!t.valid || t.gapMmQ16 > cfg.maxRayGapMmQ16 || !inVolume(cfg, t.pointMmQ16) ||
-		    dist3(t.pointMmQ16, pred.posMmQ16[arm * 3 + c]) > kFragmentPredGateMmQ16)
+		    dist3(t.pointMmQ16, pred.posMmQ16[m]) > kFragmentPredGateMmQ16)
 			continue;
 		Obs &o = obs[(*numObs)++];
 		o = Obs{};

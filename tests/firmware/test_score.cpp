@@ -138,10 +138,10 @@ TEST(Score, JudgesAForearmByItsOwnJoint)
 			t << f << "," << f * 16667;
 			p << f << "," << f * 16667;
 			for (int m = 0; m < dsp::kNumMarkers; ++m) {
-				const double x = m < 3 ? 200 : -200, y = 160 - 280.0 * (m % 3);
-				const int px = m % 3 == 0 ? 0 : 200;  // shoulders hidden
+				const double x = m < 3 ? 200 : -200, y = 160 - 280.0 * dsp::colourOf(m);
+				const int px = dsp::colourOf(m) == 0 ? 0 : 200;  // shoulders hidden
 				t << "," << x << "," << y << ",0," << px << "," << px;
-				p << "," << x << "," << y << ",0," << (m % 3 == 0 ? 0 : 1);
+				p << "," << x << "," << y << ",0," << (dsp::colourOf(m) == 0 ? 0 : 1);
 			}
 			for (int j = 0; j < dsp::kNumJoints; ++j)
 				p << ",1,0,0,0," << (j % 2 == 0 || (f == 1 && j == 1) ? 0 : 1);

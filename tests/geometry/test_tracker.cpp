@@ -113,7 +113,7 @@ struct Renderer {
 				continue;
 			D.u = px.u;
 			D.v = px.v;
-			D.r = apparentRadius(c, pose.m[m], kRadius[m % 3]);
+			D.r = apparentRadius(c, pose.m[m], kRadius[dsp::colourOf(m)]);
 			D.d = norm(pose.m[m] - c.C);
 			D.x0 = std::max(0, int(std::ceil(D.u - D.r)));
 			D.x1 = std::min(kW - 1, int(std::floor(D.u + D.r)));
@@ -183,12 +183,12 @@ struct Renderer {
 							const int xx = x + dx, yy = y + dy;
 							if (xx >= 0 && yy >= 0 && xx < kW && yy < kH &&
 							    owner[size_t(yy) * kW + size_t(xx)] == other)
-								touch[m % 3] = true;
+								touch[dsp::colourOf(m)] = true;
 						}
 				}
 		}
 		for (int m = 0; m < 6; ++m)
-			if (exact && disc[m].ok && !touch[m % 3] && acc[m].n * 100 >= total[m] * 97) {
+			if (exact && disc[m].ok && !touch[dsp::colourOf(m)] && acc[m].n * 100 >= total[m] * 97) {
 				acc[m].exact = true;
 				acc[m].ex = disc[m].u;
 				acc[m].ey = disc[m].v;
@@ -289,9 +289,9 @@ struct Actor {
 			const V3 el = sh + upper[a] * dirOf(w[a][0].at(t), w[a][1].at(t), s);
 			const double fl = std::max(w[a][0].at(t) + 10 * M_PI / 180, w[a][2].at(t));
 			const V3 ha = el + fore[a] * dirOf(fl, w[a][3].at(t), s);
-			p.m[a * 3] = sh;
-			p.m[a * 3 + 1] = el;
-			p.m[a * 3 + 2] = ha;
+			p.m[dsp::markerOf(a, 0)] = sh;
+			p.m[dsp::markerOf(a, 1)] = el;
+			p.m[dsp::markerOf(a, 2)] = ha;
 		}
 		return p;
 	}
@@ -573,10 +573,10 @@ TEST(Tracker, HandsCrossingTheMidlineKeepIdentity)
 		const double th = 55 * d * std::sin(t * 1.5) - 15 * d;  // inward when negative
 		for (int a = 0; a < 2; ++a) {
 			const double s = a == 0 ? 1.0 : -1.0;
-			p.m[a * 3] = {s * 180, 450, 0};
-			p.m[a * 3 + 1] = p.m[a * 3] + actor.upper[a] * Actor::dirOf((a == 0 ? 75 : 55) * d, -10 * d, s);
+			p.m[dsp::markerOf(a, 0)] = {s * 180, 450, 0};
+			p.m[dsp::markerOf(a, 1)] = p.m[dsp::markerOf(a, 0)] + actor.upper[a] * Actor::dirOf((a == 0 ? 75 : 55) * d, -10 * d, s);
 			const double sweep = th;  // mirrored: both inward at once, so the hands pass each other
-			p.m[a * 3 + 2] = p.m[a * 3 + 1] + actor.fore[a] * Actor::dirOf((a == 0 ? 100 : 85) * d, sweep, s);
+			p.m[dsp::markerOf(a, 2)] = p.m[dsp::markerOf(a, 1)] + actor.fore[a] * Actor::dirOf((a == 0 ? 100 : 85) * d, sweep, s);
 		}
 		return p;
 	};
@@ -714,13 +714,13 @@ TEST(Tracker, SingleViewRecoveryAccuracy)
 			// is cleanly seen by both (the synthetic arms occlude each other at times).
 			const bool hidL = (i / 12) % 2;
 			const int par = m - 1;
-			if (!cleanIn(h.rig.cam[hidL ? 1 : 0], hidL ? dr : dl, p.m[m], m % 3) ||
+			if (!cleanIn(h.rig.cam[hidL ? 1 : 0], hidL ? dr : dl, p.m[m], dsp::colourOf(m)) ||
 			    !cleanIn(h.rig.cam[0], dl, p.m[par], par % 3) || !cleanIn(h.rig.cam[1], dr, p.m[par], par % 3)) {
 				++skipped;
 				continue;
 			}
 			if (f.markers[m].status == TrackStatus::kSingleView) {
-				errs[(m % 3) - 1].push_back(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]));
+				errs[dsp::colourOf(m) - 1].push_back(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]));
 			} else {
 				// Rare: a neighbouring marker re-centred from a partly hidden blob shifts the
 				// joint choice (the marker is then predicted, never wrong).
@@ -879,8 +879,8 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 		return unit(V3{v.x / kQ30, v.y / kQ30, v.z / kQ30});
 	};
 	for (int arm = 0; arm < 2; ++arm) {
-		const V3 up = unit(p.m[arm * 3 + 1] - p.m[arm * 3]);
-		const V3 fo = unit(p.m[arm * 3 + 2] - p.m[arm * 3 + 1]);
+		const V3 up = unit(p.m[dsp::markerOf(arm, 1)] - p.m[dsp::markerOf(arm, 0)]);
+		const V3 fo = unit(p.m[dsp::markerOf(arm, 2)] - p.m[dsp::markerOf(arm, 1)]);
 		const dsp::QuatQ30 qu = f.joints[arm * 2].q;
 		const dsp::QuatQ30 qw = dsp::quatMul(qu, f.joints[arm * 2 + 1].q);
 		const double au = std::acos(std::min(1.0, dot(rotRest(qu), up))) * 180 / M_PI;

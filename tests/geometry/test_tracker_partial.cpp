@@ -112,9 +112,9 @@ Pose actor(double t, V3 handL, V3 handR)
 	for (int a = 0; a < 2; ++a) {
 		const double s = a == 0 ? 1.0 : -1.0;
 		const V3 S = sway + V3{s * 180, 450, 0};
-		p.m[a * 3] = S;
-		p.m[a * 3 + 2] = hands[a];
-		p.m[a * 3 + 1] = elbowIk(S, hands[a], kUpper[a], kFore[a], {s * 0.8, -1, -0.2});
+		p.m[dsp::markerOf(a, 0)] = S;
+		p.m[dsp::markerOf(a, 2)] = hands[a];
+		p.m[dsp::markerOf(a, 1)] = elbowIk(S, hands[a], kUpper[a], kFore[a], {s * 0.8, -1, -0.2});
 	}
 	return p;
 }
@@ -342,10 +342,10 @@ struct Rig {
 	{
 		for (int m = 0; m < 6; ++m) {
 			Disc &d = out[m];
-			d = Disc{0, 0, 0, 0, m % 3};
+			d = Disc{0, 0, 0, 0, dsp::colourOf(m)};
 			if (!project(cam[view], p.m[m], &d.u, &d.v))
 				continue;
-			d.r = apparentRadius(cam[view], p.m[m], kRadius[m % 3]);
+			d.r = apparentRadius(cam[view], p.m[m], kRadius[dsp::colourOf(m)]);
 			d.depth = norm(p.m[m] - cam[view].C);
 		}
 	}
@@ -386,7 +386,7 @@ double err(const Step &s, const Pose &p, int m) { return norm(fromQ(s.pf.markers
 // at most the disc radius: a sliver's box may lie beside the centre), else -1.
 int blobOf(const Step &s, int v, int m)
 {
-	const dsp::ClassBlobs &cb = s.det[v].cls[m % 3];
+	const dsp::ClassBlobs &cb = s.det[v].cls[dsp::colourOf(m)];
 	const Disc &d = s.disc[v][m];
 	int best = -1;
 	double bestD = d.r;
@@ -419,7 +419,7 @@ double pairError(const Rig &rig, const Step &s, const Pose &p, int m, bool rim)
 		const int b = blobOf(s, v, m);
 		if (b < 0)
 			return -1;
-		const dsp::Blob &bl = s.det[v].cls[m % 3].blob[b];
+		const dsp::Blob &bl = s.det[v].cls[dsp::colourOf(m)].blob[b];
 		if (rim && bl.rim.rQ16 == 0)
 			return -1;
 		ray[v] = rim ? dsp::pixelRay(rig.q[v], bl.rim.cxQ16, bl.rim.cyQ16) : dsp::pixelRay(rig.q[v], bl.cxQ16, bl.cyQ16);
@@ -585,7 +585,7 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 		const Step s = rig.step(p, occ);
 		const int b = blobOf(s, view, m);
 		ASSERT_GE(b, 0) << "the sliver is detected, frame " << f;
-		const dsp::Blob &bl = s.det[view].cls[m % 3].blob[b];
+		const dsp::Blob &bl = s.det[view].cls[dsp::colourOf(m)].blob[b];
 		const double ar = bl.area / (M_PI * d[m].r * d[m].r);
 		// Would the tracker locate the sliver by its own rim? (clean, radius within 25 % of the disc's)
 		const bool ownRim = rimClean(bl) && std::abs(bl.rim.rQ16 / kQ16 - d[m].r) <= 0.25 * d[m].r;
@@ -687,7 +687,7 @@ TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
 					const dsp::Blob &mb = cb.blob[0];
 					const double rsc = std::sqrt(rig.tracker.areaScaleQ16(2) / kQ16);
 					for (int arm = 0; arm < 2; ++arm) {
-						const Disc &me = s.disc[v][arm * 3 + 2], &ot = s.disc[v][(1 - arm) * 3 + 2];
+						const Disc &me = s.disc[v][dsp::markerOf(arm, 2)], &ot = s.disc[v][dsp::markerOf(1 - arm, 2)];
 						double cu = me.u, cv = me.v;
 						int cnt = 0, quad = 0;
 						for (int it = 0; it < 4; ++it) {
@@ -717,7 +717,7 @@ TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
 			}
 		}
 		for (int arm = 0; arm < 2; ++arm) {
-			const int m = arm * 3 + 2, twin = (1 - arm) * 3 + 2;
+			const int m = dsp::markerOf(arm, 2), twin = dsp::markerOf(1 - arm, 2);
 			const TrackStatus st = s.pf.markers[m].status;
 			const V3 pos = fromQ(s.pf.markers[m].posMmQ16);
 			EXPECT_TRUE(st == TrackStatus::kMeasured || st == TrackStatus::kPredicted)
@@ -819,7 +819,7 @@ TEST(TrackerPartial, PatchMergedWithWholeBallIsNotReportedAtIt)
 		// of its radius, far behind it (drawn first, the ball stays whole in front).
 		if (k >= 4)
 			occ.patches[view].push_back(Disc{d[m].u + 1.97 * d[m].r, d[m].v - 0.5 * d[m].r, 1.3 * d[m].r,
-							  d[m].depth + 1500, m % 3});
+							  d[m].depth + 1500, dsp::colourOf(m)});
 		const Step s = rig.step(p, occ);
 		const dsp::MarkerEstimate &me = s.pf.markers[m];
 		const double e = me.status == TrackStatus::kMissing ? 0.0 : err(s, p, m);

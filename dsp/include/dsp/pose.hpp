@@ -20,6 +20,15 @@ inline constexpr const char *kJointNames[kNumJoints] = {"l_upper", "l_fore", "r_
 enum class MarkerColour : uint8_t { kShoulder, kElbow, kHand };
 inline constexpr int kNumColours = 3;
 
+// Marker order is arm-major (Marker): arm 0 (left) then arm 1 (right), each in colour order.
+// These four name that numbering; no other code computes a marker index by hand.
+[[nodiscard]] constexpr int markerOf(int arm, int colour) { return arm * kNumColours + colour; }
+[[nodiscard]] constexpr int markerOf(int arm, MarkerColour colour) { return markerOf(arm, static_cast<int>(colour)); }
+[[nodiscard]] constexpr int armOf(int marker) { return marker / kNumColours; }
+[[nodiscard]] constexpr int colourOf(int marker) { return marker % kNumColours; }
+// The marker of the same colour on the other arm.
+[[nodiscard]] constexpr int twinOf(int marker) { return markerOf(1 - armOf(marker), colourOf(marker)); }
+
 // How a value was obtained this frame.
 enum class TrackStatus : uint8_t {
 	kMissing = 0,     // no estimate

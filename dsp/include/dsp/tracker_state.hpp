@@ -144,7 +144,7 @@ struct Cand {
 // The jointly cheapest explanation of the six markers (tracker_assign).
 struct Assignment {
 	Cand best[kNumMarkers];
-	uint8_t obs[kNumMarkers] = {};  // index into Observations::obs[m % 3]
+	uint8_t obs[kNumMarkers] = {};  // index into Observations::obs[colourOf(m)]
 };
 
 } // namespace trk

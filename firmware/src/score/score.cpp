@@ -189,7 +189,7 @@ bool scoreTake(const CsvTable &truth, const CsvTable &poses, const ScoreOptions 
 				if (e <= poses.at(f, mc[m].err))
 					++r.errCovered;
 			}
-			const int other = (m + 3) % kNumMarkers;  // same colour, other arm
+			const int other = dsp::twinOf(m);  // same colour, other arm
 			if (vis[other] && norm(sub(pp[m], tp[other])) < e)
 				++r.identitySwaps;
 		}

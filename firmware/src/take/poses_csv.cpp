@@ -81,8 +81,8 @@ std::string posesCsvHeader()
 
 bool jointSeenThisFrame(const dsp::PoseFrame &p, int k)
 {
-	// Joint k of arm k / 2 turns the bone from marker 3 arm + k % 2 to the next one.
-	const int a = (k / 2) * 3 + k % 2;
+	// Joint k of arm k / 2 turns the bone from that arm's marker of colour k % 2 to the next one.
+	const int a = dsp::markerOf(k / 2, k % 2);
 	return p.joints[k].status >= dsp::TrackStatus::kSingleView &&
 	       dsp::seenThisFrame(p.markers[a]) && dsp::seenThisFrame(p.markers[a + 1]);
 }
