@@ -105,17 +105,17 @@ bool undistortNorm(const CameraQ &cam, int64_t xd, int64_t yd, int64_t *x, int64
 }
 
 // Unit vector (q30) along v (any scale, components < 2^62). Zero stays zero.
-Vec3i unitQ30(const int64_t v[3])
+Vec3Dir unitQ30(const int64_t v[3])
 {
 	int32_t c[3];
 	unitBlockQ30(v, 3, c);
-	return Vec3i{c[0], c[1], c[2]};
+	return Vec3Dir{c[0], c[1], c[2]};
 }
 
 // Camera-frame projection of a world point: x = q0/q2, y = q1/q2 in q28, with q = B (X - C).
 // Scaling and overflow: |X - C| components < 2^30 (q16), B q30 <= 2^30 -> q < 3 * 2^60,
 // exact; the quotient is bounded by |x| < 4 before dividing.
-bool projectNorm(const CameraQ &cam, const Vec3i &p, int64_t *x, int64_t *y)
+bool projectNorm(const CameraQ &cam, const Vec3Mm &p, int64_t *x, int64_t *y)
 {
 	const int64_t d[3] = {int64_t{p.x} - cam.centreMmQ16.x, int64_t{p.y} - cam.centreMmQ16.y,
 			      int64_t{p.z} - cam.centreMmQ16.z};
@@ -147,7 +147,7 @@ void distortNorm(const CameraQ &cam, int64_t x, int64_t y, int64_t *xo, int64_t 
 
 } // namespace
 
-Vec3i unitVectorQ30(int64_t x, int64_t y, int64_t z)
+Vec3Dir unitVectorQ30(int64_t x, int64_t y, int64_t z)
 {
 	const int64_t v[3] = {x, y, z};
 	return unitQ30(v);
@@ -250,8 +250,8 @@ RayQ pixelRay(const CameraQ &cam, int32_t uQ16, int32_t vQ16)
 TriangulationQ triangulate(const RayQ &a, const RayQ &b)
 {
 	TriangulationQ res;
-	const Vec3i &da = a.dirQ30;
-	const Vec3i &db = b.dirQ30;
+	const Vec3Dir &da = a.dirQ30;
+	const Vec3Dir &db = b.dirQ30;
 	const int64_t w[3] = {int64_t{b.originMmQ16.x} - a.originMmQ16.x,
 			      int64_t{b.originMmQ16.y} - a.originMmQ16.y,
 			      int64_t{b.originMmQ16.z} - a.originMmQ16.z};
@@ -279,7 +279,7 @@ TriangulationQ triangulate(const RayQ &a, const RayQ &b)
 		np[i] = roundShift(n[i], s);
 	const int64_t den = np[0] * np[0] + np[1] * np[1] + np[2] * np[2];
 
-	auto crossQ16 = [&](const Vec3i &d, int64_t out[3]) {
+	auto crossQ16 = [&](const Vec3Dir &d, int64_t out[3]) {
 		out[0] = roundShift(w[1] * d.z - w[2] * d.y, kQ30);
 		out[1] = roundShift(w[2] * d.x - w[0] * d.z, kQ30);
 		out[2] = roundShift(w[0] * d.y - w[1] * d.x, kQ30);
@@ -318,7 +318,7 @@ TriangulationQ triangulate(const RayQ &a, const RayQ &b)
 	return res;
 }
 
-bool projectPoint(const CameraQ &cam, const Vec3i &pMmQ16, int32_t *uQ16, int32_t *vQ16)
+bool projectPoint(const CameraQ &cam, const Vec3Mm &pMmQ16, int32_t *uQ16, int32_t *vQ16)
 {
 	int64_t x, y, xo, yo;
 	if (!projectNorm(cam, pMmQ16, &x, &y))
@@ -338,7 +338,7 @@ namespace mocapi::dsp {
 // Scaling and overflow: |w| components and r < 2^30 (q16); d.w q46 < 2^61 -> q16; b^2 and
 // |w|^2 q32 < 3 * 2^60, b^2 - |w|^2 <= 0 (Cauchy-Schwarz) so the discriminant is < 2^60;
 // t q16 is checked < 2^31 before t d (< 2^61).
-int raySphere(const RayQ &ray, const Vec3i &centreMmQ16, int32_t radiusMmQ16, Vec3i out[2])
+int raySphere(const RayQ &ray, const Vec3Mm &centreMmQ16, int32_t radiusMmQ16, Vec3Mm out[2])
 {
 	const int64_t w[3] = {int64_t{ray.originMmQ16.x} - centreMmQ16.x, int64_t{ray.originMmQ16.y} - centreMmQ16.y,
 			      int64_t{ray.originMmQ16.z} - centreMmQ16.z};
@@ -347,7 +347,7 @@ int raySphere(const RayQ &ray, const Vec3i &centreMmQ16, int32_t radiusMmQ16, Ve
 			return 0;
 	if (radiusMmQ16 <= 0 || int64_t{radiusMmQ16} >= kMaxOffsetQ16)
 		return 0;
-	const Vec3i &d = ray.dirQ30;
+	const Vec3Dir &d = ray.dirQ30;
 	const int64_t b = roundShift(w[0] * d.x + w[1] * d.y + w[2] * d.z, kQ30);
 	const int64_t ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
 	const int64_t disc = b * b - ww + int64_t{radiusMmQ16} * radiusMmQ16;
@@ -381,7 +381,7 @@ int raySphere(const RayQ &ray, const Vec3i &centreMmQ16, int32_t radiusMmQ16, Ve
 // or a probe point does not project.
 // Scaling and overflow: |P - C| components < 2^30 (q16): D^2 q32 < 3 * 2^60; R D < 2^61;
 // L q16 < 2^31 checked; L e q46 < 2^61; g in px q16 checked < 2^30, so |g1 x g2| q32 < 2^61.
-int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3i &pMmQ16, int32_t radiusMmQ16)
+int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3Mm &pMmQ16, int32_t radiusMmQ16)
 {
 	const int64_t u[3] = {int64_t{pMmQ16.x} - cam.centreMmQ16.x, int64_t{pMmQ16.y} - cam.centreMmQ16.y,
 			      int64_t{pMmQ16.z} - cam.centreMmQ16.z};
@@ -401,24 +401,24 @@ int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3i &pMmQ16, int32_t rad
 	const int64_t len = roundDiv(r * dist, side);
 	if (!fitsQ16(len))
 		return 0;
-	const Vec3i uh = unitQ30(u);
+	const Vec3Dir uh = unitQ30(u);
 	// Cross with the world axis least aligned with the view direction.
 	const int64_t ax = abs64(uh.x), ay = abs64(uh.y), az = abs64(uh.z);
 	const int64_t axis[3] = {ax <= ay && ax <= az ? kOneQ30 : 0, ay < ax && ay <= az ? kOneQ30 : 0,
 				 az < ax && az < ay ? kOneQ30 : 0};
 	const int64_t c1[3] = {uh.y * axis[2] - uh.z * axis[1], uh.z * axis[0] - uh.x * axis[2],
 			       uh.x * axis[1] - uh.y * axis[0]};
-	const Vec3i e1 = unitQ30(c1);
+	const Vec3Dir e1 = unitQ30(c1);
 	const int64_t c2[3] = {int64_t{uh.y} * e1.z - int64_t{uh.z} * e1.y, int64_t{uh.z} * e1.x - int64_t{uh.x} * e1.z,
 			       int64_t{uh.x} * e1.y - int64_t{uh.y} * e1.x};
-	const Vec3i e2 = unitQ30(c2);
+	const Vec3Dir e2 = unitQ30(c2);
 	int64_t g[2][2];
-	const Vec3i *es[2] = {&e1, &e2};
+	const Vec3Dir *es[2] = {&e1, &e2};
 	for (int k = 0; k < 2; ++k) {
-		const Vec3i &e = *es[k];
+		const Vec3Dir &e = *es[k];
 		const int64_t o[3] = {roundShift(len * e.x, kQ30), roundShift(len * e.y, kQ30), roundShift(len * e.z, kQ30)};
-		const Vec3i plus = {int32_t(pMmQ16.x + o[0]), int32_t(pMmQ16.y + o[1]), int32_t(pMmQ16.z + o[2])};
-		const Vec3i minus = {int32_t(pMmQ16.x - o[0]), int32_t(pMmQ16.y - o[1]), int32_t(pMmQ16.z - o[2])};
+		const Vec3Mm plus = {int32_t(pMmQ16.x + o[0]), int32_t(pMmQ16.y + o[1]), int32_t(pMmQ16.z + o[2])};
+		const Vec3Mm minus = {int32_t(pMmQ16.x - o[0]), int32_t(pMmQ16.y - o[1]), int32_t(pMmQ16.z - o[2])};
 		if (!fitsQ16(int64_t{pMmQ16.x} + o[0]) || !fitsQ16(int64_t{pMmQ16.x} - o[0]) ||
 		    !fitsQ16(int64_t{pMmQ16.y} + o[1]) || !fitsQ16(int64_t{pMmQ16.y} - o[1]) ||
 		    !fitsQ16(int64_t{pMmQ16.z} + o[2]) || !fitsQ16(int64_t{pMmQ16.z} - o[2]))

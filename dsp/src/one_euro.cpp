@@ -35,7 +35,7 @@ int32_t oneEuroAlphaQ30(int32_t fcHzQ16, uint64_t dtUs)
 // Scaling and overflow: positions q16 (|x| < 2^31), differences < 2^32; raw velocity
 // (x - x^) * 1e6 / dt < 2^52, clamped to +-2^31 (q16 mm/s); |dx^|^2 < 3 * 2^62 (uint64);
 // beta * |dx^| < 2^31 * 2^32 as uint64, >> 16 then clamped to the cutoff range.
-Vec3i OneEuro3::filter(const Vec3i &xMmQ16, uint64_t tUs)
+Vec3Mm OneEuro3::filter(const Vec3Mm &xMmQ16, uint64_t tUs)
 {
 	if (!params_.enabled) {
 		primed_ = false;

@@ -87,7 +87,8 @@ QuatQ30 quatNormalize(const QuatQ30 &q)
 // Scaling and overflow: R entries q30 (|R_ij| <= 1, made from q60 products < 2^62);
 // R_ij v_j < 2^61, the sum of three < 2^63; the result saturates to int32 (a rotation keeps
 // |v|, so it only can when |v| is already near 2^31).
-Vec3i quatRotate(const QuatQ30 &q, const Vec3i &v)
+template <typename Unit>
+Vec3<Unit> quatRotate(const QuatQ30 &q, const Vec3<Unit> &v)
 {
 	const int64_t w = q.w, x = q.x, y = q.y, z = q.z;
 	const int64_t xx = x * x, yy = y * y, zz = z * z, xy = x * y, xz = x * z, yz = y * z, wx = w * x,
@@ -97,12 +98,14 @@ Vec3i quatRotate(const QuatQ30 &q, const Vec3i &v)
 		{roundShift(2 * (xy + wz), kQ30), kOneQ30 - roundShift(2 * (xx + zz), kQ30), roundShift(2 * (yz - wx), kQ30)},
 		{roundShift(2 * (xz - wy), kQ30), roundShift(2 * (yz + wx), kQ30), kOneQ30 - roundShift(2 * (xx + yy), kQ30)},
 	};
-	Vec3i r;
+	Vec3<Unit> r;
 	r.x = sat32(roundShift(R[0][0] * v.x + R[0][1] * v.y + R[0][2] * v.z, kQ30));
 	r.y = sat32(roundShift(R[1][0] * v.x + R[1][1] * v.y + R[1][2] * v.z, kQ30));
 	r.z = sat32(roundShift(R[2][0] * v.x + R[2][1] * v.y + R[2][2] * v.z, kQ30));
 	return r;
 }
+template Vec3Mm quatRotate(const QuatQ30 &q, const Vec3Mm &v);
+template Vec3Dir quatRotate(const QuatQ30 &q, const Vec3Dir &v);
 
 // q = normalise(1 + a.b, a x b) for unit a, b, computed through s = a + b:
 //   1 + a.b = |s|^2 / 2 and a x b = a x s.
@@ -115,10 +118,8 @@ Vec3i quatRotate(const QuatQ30 &q, const Vec3i &v)
 // for a = (0, -1, 0) that is (0, 0, 1).
 // Scaling and overflow: a, b q30 unit (|.| <= 1 + 2^-29); s q30 < 2^31 per component;
 // |s|^2 q60 <= 4 * 2^60 (a norm bound); a x s q60 < 2^62; then unit4.
-QuatQ30 shortestArc(const Vec3i &aIn, const Vec3i &bIn, const QuatQ30 *hint)
+QuatQ30 shortestArcOfUnits(const Vec3Dir &a, const Vec3Dir &b, const QuatQ30 *hint)
 {
-	const Vec3i a = unitVectorQ30(aIn.x, aIn.y, aIn.z);
-	const Vec3i b = unitVectorQ30(bIn.x, bIn.y, bIn.z);
 	if ((a.x == 0 && a.y == 0 && a.z == 0) || (b.x == 0 && b.y == 0 && b.z == 0))
 		return QuatQ30{};
 	const int64_t s[3] = {int64_t{a.x} + b.x, int64_t{a.y} + b.y, int64_t{a.z} + b.z};
@@ -129,7 +130,7 @@ QuatQ30 shortestArc(const Vec3i &aIn, const Vec3i &bIn, const QuatQ30 *hint)
 			// p = (a x h) x a = h |a|^2 - (h.a) a: exactly perpendicular to a in integers (the
 			// triple product with a repeated vanishes), even though a is only unit to 2^-30.
 			// a x h q60 < 2^61 is block-shifted to c < 2^31; c x a < 2^62.
-			const Vec3i h = unitVectorQ30(hint->x, hint->y, hint->z);
+			const Vec3Dir h = unitVectorQ30(hint->x, hint->y, hint->z);
 			const int64_t c60[3] = {int64_t{a.y} * h.z - int64_t{a.z} * h.y, int64_t{a.z} * h.x - int64_t{a.x} * h.z,
 						int64_t{a.x} * h.y - int64_t{a.y} * h.x};
 			const int64_t m = abs64(c60[0]) > abs64(c60[1]) ? (abs64(c60[0]) > abs64(c60[2]) ? abs64(c60[0]) : abs64(c60[2]))
@@ -141,13 +142,13 @@ QuatQ30 shortestArc(const Vec3i &aIn, const Vec3i &bIn, const QuatQ30 *hint)
 				while ((m >> shift) >= (int64_t{1} << 31))
 					++shift;
 				const int64_t c[3] = {roundShift(c60[0], shift), roundShift(c60[1], shift), roundShift(c60[2], shift)};
-				const Vec3i ax = unitVectorQ30(c[1] * a.z - c[2] * a.y, c[2] * a.x - c[0] * a.z, c[0] * a.y - c[1] * a.x);
+				const Vec3Dir ax = unitVectorQ30(c[1] * a.z - c[2] * a.y, c[2] * a.x - c[0] * a.z, c[0] * a.y - c[1] * a.x);
 				return {0, ax.x, ax.y, ax.z};
 			}
 		}
 		const int64_t ax = abs64(a.x), ay = abs64(a.y), az = abs64(a.z);
 		const int64_t e[3] = {ax <= ay && ax <= az ? 1 : 0, ay < ax && ay <= az ? 1 : 0, az < ax && az < ay ? 1 : 0};
-		const Vec3i axis = unitVectorQ30(a.y * e[2] - a.z * e[1], a.z * e[0] - a.x * e[2], a.x * e[1] - a.y * e[0]);
+		const Vec3Dir axis = unitVectorQ30(a.y * e[2] - a.z * e[1], a.z * e[0] - a.x * e[2], a.x * e[1] - a.y * e[0]);
 		return {0, axis.x, axis.y, axis.z};
 	}
 	const int64_t v[4] = {(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) / 2, a.y * s[2] - a.z * s[1],
@@ -179,17 +180,17 @@ AxisAngleQ toAxisAngle(const QuatQ30 &qIn)
 	return r;
 }
 
-void armJoints(const Vec3i &restQ30, const Vec3i &shoulder, const Vec3i &elbow, const Vec3i &hand, QuatQ30 *upper,
+void armJoints(const Vec3Dir &restQ30, const Vec3Mm &shoulder, const Vec3Mm &elbow, const Vec3Mm &hand, QuatQ30 *upper,
 	       QuatQ30 *fore)
 {
 	// Bone vectors in mm q15_16; differences of positions within +-2^30 (16 m) fit int32.
-	const Vec3i up = {sat32(int64_t{elbow.x} - shoulder.x), sat32(int64_t{elbow.y} - shoulder.y),
+	const Vec3Mm up = {sat32(int64_t{elbow.x} - shoulder.x), sat32(int64_t{elbow.y} - shoulder.y),
 			  sat32(int64_t{elbow.z} - shoulder.z)};
-	const Vec3i fo = {sat32(int64_t{hand.x} - elbow.x), sat32(int64_t{hand.y} - elbow.y),
+	const Vec3Mm fo = {sat32(int64_t{hand.x} - elbow.x), sat32(int64_t{hand.y} - elbow.y),
 			  sat32(int64_t{hand.z} - elbow.z)};
 	*upper = shortestArc(restQ30, up);
 	// The forearm in the upper arm's frame: conj(upper) applied to the world forearm vector.
-	const Vec3i foLocal = quatRotate(quatConj(*upper), fo);
+	const Vec3Mm foLocal = quatRotate(quatConj(*upper), fo);
 	*fore = shortestArc(restQ30, foLocal);
 }
 

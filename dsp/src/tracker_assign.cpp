@@ -31,8 +31,8 @@ private:
 				      int64_t *cost) const;
 	[[nodiscard]] bool evalColour(int colour, const Hyp &h, const Cand *parents, Cand *out, int64_t *cost) const;
 	[[nodiscard]] bool claimsTwin(int colour, const Cand *out) const;
-	[[nodiscard]] bool withinReach(int m, const Vec3i &p) const;
-	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out,
+	[[nodiscard]] bool withinReach(int m, const Vec3Mm &p) const;
+	[[nodiscard]] bool singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3Mm *out,
 				       bool *rayOnly, bool *depthPredicted) const;
 
 	const BallModel &ball_;
@@ -49,7 +49,7 @@ private:
 
 // The actor's reachable volume (TrackerConfig::shoulderRoamMmQ16): around the arm's own shoulder home
 // when learned, else around the other shoulder's; anywhere while neither is learned.
-bool Assigner::withinReach(int m, const Vec3i &p) const
+bool Assigner::withinReach(int m, const Vec3Mm &p) const
 {
 	const int arm = armOf(m), c = colourOf(m);
 	const ShoulderHome &own = body_.home[arm];
@@ -66,15 +66,15 @@ bool Assigner::withinReach(int m, const Vec3i &p) const
 	return dist3(p, other.posMmQ16) <= reach + kTrackMaxWidthMmQ16;
 }
 
-bool Assigner::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3i *out,
+bool Assigner::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t radiusMmQ16, Vec3Mm *out,
 			  bool *rayOnly, bool *depthPredicted) const
 {
 	*rayOnly = false;
 	*depthPredicted = false;
 	if (centre) {
-		Vec3i pts[2];
+		Vec3Mm pts[2];
 		const int n = raySphere(ray, centre->pMmQ16, radiusMmQ16, pts);
-		Vec3i p;
+		Vec3Mm p;
 		if (n == 1) {
 			p = pts[0];
 		} else if (n == 2) {
@@ -96,7 +96,7 @@ bool Assigner::singlePoint(int m, const RayQ &ray, const Cand *centre, int32_t r
 			const int64_t along = abs64(roundShift(dx * ray.dirQ30.x + dy * ray.dirQ30.y + dz * ray.dirQ30.z, kQ30));
 			const int64_t cosQ16 = (along << kQ16) / radiusMmQ16;
 			if (cosQ16 < kGrazeCosQ16) {
-				const Vec3i q = closestOnRay(ray, pred_.posMmQ16[m]);
+				const Vec3Mm q = closestOnRay(ray, pred_.posMmQ16[m]);
 				const int64_t w = (cosQ16 << kQ16) / kGrazeCosQ16;  // q16 weight of the sphere point
 				*rayOnly = true;  // weak depth: must not anchor the track or its velocity
 				p = {sat32(q.x + roundShift((int64_t{p.x} - q.x) * w, kQ16)),
@@ -174,7 +174,7 @@ bool Assigner::evalMarker(int m, const Obs &o, const Cand *parent, const Cand *p
 		out->reprojPxQ16 = 0;  // on the blob's ray by construction
 		k = out->rayOnly ? 2 * int64_t{cfg_.singlePenaltyMmQ16} : cfg_.singlePenaltyMmQ16;
 	}
-	const Vec3i &p = out->pMmQ16;
+	const Vec3Mm &p = out->pMmQ16;
 	if (!inVolume(cfg_, p) || !withinReach(m, p))
 		return false;
 	if (pred_.has[m]) {

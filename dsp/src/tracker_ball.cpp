@@ -19,7 +19,7 @@ constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a c
 
 // Scaling: r px q15_16 (< 2^24 for any sane radius), r^2 >> 16 < 2^32, times pi q16 < 2^50.
 // The ratio numerator area << 32 < 2^51.
-uint8_t BallModel::judgeBlob(BlobRef ref, const Vec3i &p, int32_t *ratioQ16) const
+uint8_t BallModel::judgeBlob(BlobRef ref, const Vec3Mm &p, int32_t *ratioQ16) const
 {
 	const int v = ref.view, c = ref.colour, b = ref.index;
 	const Blob &bl = *views_.blob[v][c][b];
@@ -62,7 +62,7 @@ uint8_t BallModel::judgeBlob(BlobRef ref, const Vec3i &p, int32_t *ratioQ16) con
 // The rim (a circle fitted to the blob outline, rim.hpp) locates a ball's centre whether or
 // not a limb or the image border hides part of it; it is used when the fit is clean and its
 // radius matches the ball's expected segmented radius at the candidate's depth.
-bool BallModel::rimFits(BlobRef ref, const Vec3i &p) const
+bool BallModel::rimFits(BlobRef ref, const Vec3Mm &p) const
 {
 	const int v = ref.view, c = ref.colour, b = ref.index;
 	const RimCircle &rim = views_.blob[v][c][b]->rim;
@@ -79,7 +79,7 @@ bool BallModel::rimFits(BlobRef ref, const Vec3i &p) const
 // empty scene beyond (a true rim point); -1 when more than a tenth of the outline is such a
 // violation (the blob is not part of such a ball) or p does not project.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55.
-int BallModel::outlineScore(BlobRef ref, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const
+int BallModel::outlineScore(BlobRef ref, const Vec3Mm &p, int32_t tolQ16, int32_t scaleQ16) const
 {
 	const int f = ref.view, c = ref.colour, bf = ref.index;
 	const Blob &bl = *views_.blob[f][c][bf];

@@ -28,11 +28,11 @@ public:
 	// TrackBlobBits of the blob at a ball's depth p: shape bits, plus small/large by area against
 	// pi r^2 times the learned scale and by bbox sides against the expected diameter. Writes
 	// the raw area / (pi r^2), q16.
-	[[nodiscard]] uint8_t judgeBlob(BlobRef r, const Vec3i &p, int32_t *ratioQ16) const;
+	[[nodiscard]] uint8_t judgeBlob(BlobRef r, const Vec3Mm &p, int32_t *ratioQ16) const;
 	// The blob's fitted rim has the radius a ball at p would show (within rimRadiusTol).
-	[[nodiscard]] bool rimFits(BlobRef r, const Vec3i &p) const;
+	[[nodiscard]] bool rimFits(BlobRef r, const Vec3Mm &p) const;
 	// How well a ball at p explains the blob's outline (see the definition); -1: not at all.
-	[[nodiscard]] int outlineScore(BlobRef r, const Vec3i &p, int32_t tolQ16, int32_t scaleQ16) const;
+	[[nodiscard]] int outlineScore(BlobRef r, const Vec3Mm &p, int32_t tolQ16, int32_t scaleQ16) const;
 	// The least outlineScore that counts as agreement.
 	[[nodiscard]] int outlineAgreement(BlobRef r) const;
 	// Centre of a circle of radius rs (px q16) through the blob's outline points near it.

@@ -49,7 +49,7 @@ void addBoneSample(const TrackerConfig &cfg, int bone, int32_t len, BodyModel *b
 
 // A confident shoulder position joins its home: the per-axis median of the first samples,
 // then 1/64 per sample of those within the roam (a stray one far off is ignored).
-void addHomeSample(const TrackerConfig &cfg, const Vec3i &p, ShoulderHome *h)
+void addHomeSample(const TrackerConfig &cfg, const Vec3Mm &p, ShoulderHome *h)
 {
 	const int need = cfg.boneLearnFrames < kHomeSamplesMax ? cfg.boneLearnFrames : kHomeSamplesMax;
 	if (!h->learned) {

@@ -20,10 +20,10 @@ inline constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16;
 // hand its forearm (TrackBone order).
 [[nodiscard]] inline int boneOf(int m) { return armOf(m) * 2 + colourOf(m) - 1; }
 
-[[nodiscard]] inline bool inVolume(const TrackerConfig &cfg, const Vec3i &p)
+[[nodiscard]] inline bool inVolume(const TrackerConfig &cfg, const Vec3Mm &p)
 {
-	const Vec3i &a = cfg.volumeMinMmQ16;
-	const Vec3i &b = cfg.volumeMaxMmQ16;
+	const Vec3Mm &a = cfg.volumeMinMmQ16;
+	const Vec3Mm &b = cfg.volumeMaxMmQ16;
 	return p.x >= a.x && p.x <= b.x && p.y >= a.y && p.y <= b.y && p.z >= a.z && p.z <= b.z;
 }
 

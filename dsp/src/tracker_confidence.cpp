@@ -31,7 +31,7 @@ int popcount8(uint8_t b)
 }
 
 // Pixel uncertainty of the locator of blob ref judged at p (see the header's model).
-int64_t locatorPxQ16(const BallModel &ball, BlobRef ref, const Vec3i &p, bool usedRim, int32_t rPxQ16,
+int64_t locatorPxQ16(const BallModel &ball, BlobRef ref, const Vec3Mm &p, bool usedRim, int32_t rPxQ16,
 		     int32_t reprojPxQ16)
 {
 	const Blob &bl = ball.blob(ref);
@@ -55,7 +55,7 @@ int64_t locatorPxQ16(const BallModel &ball, BlobRef ref, const Vec3i &p, bool us
 // capped at 1, plus kSizeSlack; a smaller one may be hidden
 // in part) puts the ball nearer its camera: the apparent radius scales as 1 / distance, so the
 // depth its size implies differs from p's by distance * (1 - slack * expected / seen radius).
-int64_t sizeDepthMmQ16(const BallModel &ball, BlobRef ref, const Vec3i &p, int32_t rPxQ16)
+int64_t sizeDepthMmQ16(const BallModel &ball, BlobRef ref, const Vec3Mm &p, int32_t rPxQ16)
 {
 	const Blob &bl = ball.blob(ref);
 	// Seen equal-area radius, q16: sqrt(area / pi) = sqrt(area * 2^32 * 20861 / 2^16) with
@@ -74,7 +74,7 @@ int64_t sizeDepthMmQ16(const BallModel &ball, BlobRef ref, const Vec3i &p, int32
 }
 
 // mm per pixel at p in view v (marker radius over its apparent radius), q16; 0 if not projectable.
-int64_t mmPerPxQ16(const BallModel &ball, int v, int c, const Vec3i &p, int32_t *rPxQ16)
+int64_t mmPerPxQ16(const BallModel &ball, int v, int c, const Vec3Mm &p, int32_t *rPxQ16)
 {
 	const int32_t r = ball.cfg().markerRadiusMmQ16[c];
 	*rPxQ16 = apparentRadiusPxQ16(ball.cam(v), p, r);
@@ -85,7 +85,7 @@ int64_t mmPerPxQ16(const BallModel &ball, int v, int c, const Vec3i &p, int32_t 
 }
 
 // sin of the angle at p between the lines of sight from the two origins, q16, clamped below.
-int32_t sinBetweenQ16(const Vec3i &p, const Vec3i &o0, const Vec3i &o1)
+int32_t sinBetweenQ16(const Vec3Mm &p, const Vec3Mm &o0, const Vec3Mm &o1)
 {
 	const int64_t ax = clampDiff(int64_t{p.x} - o0.x) >> kQ16, ay = clampDiff(int64_t{p.y} - o0.y) >> kQ16,
 		      az = clampDiff(int64_t{p.z} - o0.z) >> kQ16;
@@ -101,7 +101,7 @@ int32_t sinBetweenQ16(const Vec3i &p, const Vec3i &o0, const Vec3i &o1)
 	return s < kMinSinQ16 ? kMinSinQ16 : static_cast<int32_t>(s > kOneQ16 ? kOneQ16 : s);
 }
 
-int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &p)
+int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3Mm &p)
 {
 	const ViewBlobs &vb = ball.views();
 	int64_t lat[2] = {0, 0};
@@ -158,7 +158,7 @@ int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &as
 	// other shoulder. Its radial uncertainty, stretched along the ray by the incidence.
 	const int centreM = c > 0 ? m - 1 : twinOf(m);
 	const int64_t centreErr = c > 0 ? int64_t{out.markers[centreM].errMmQ16} : kShoulderCentreErrMmQ16;
-	const Vec3i &centre = asg.best[centreM].pMmQ16;
+	const Vec3Mm &centre = asg.best[centreM].pMmQ16;
 	const int64_t nx = clampDiff(int64_t{cd.pMmQ16.x} - centre.x) >> kQ16;
 	const int64_t ny = clampDiff(int64_t{cd.pMmQ16.y} - centre.y) >> kQ16;
 	const int64_t nz = clampDiff(int64_t{cd.pMmQ16.z} - centre.z) >> kQ16;
@@ -229,7 +229,7 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 		} else if (me.status == TrackStatus::kPredicted) {
 			const uint64_t since = tr.anchored && tUs > tr.anchorUs ? tUs - tr.anchorUs : 0;
 			const uint64_t age = since < uint64_t{1} << 32 ? since : uint64_t{1} << 32;
-			const int64_t speed = dist3(tr.velMmPerSQ16, Vec3i{});
+			const int64_t speed = dist3(tr.velMmPerSQ16, Vec3Mm{});
 			e = kPredBaseMmQ16 + speed * static_cast<int64_t>(age) / kUsPerS;
 		} else {
 			const Obs &o = obs.obs[colourOf(m)][asg.obs[m]];

@@ -27,8 +27,8 @@ constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally 
 // views' rims gave) that explains the fragment nearly as well as the best depth, false: the
 // caller keeps its point.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55; t in mm q15_16.
-bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef good, BlobRef frag, const Vec3i &start,
-		      const Vec3i *keep, Vec3i *out, int *stretchSteps)
+bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef good, BlobRef frag, const Vec3Mm &start,
+		      const Vec3Mm *keep, Vec3Mm *out, int *stretchSteps)
 {
 	const TrackerConfig &cfg = ball.cfg();
 	const ViewBlobs &vb = ball.views();
@@ -45,7 +45,7 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef go
 	for (int k = -kFragmentSteps; k <= kFragmentSteps; ++k) {
 		int &sc = score[k + kFragmentSteps];
 		sc = -1;
-		const Vec3i p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
+		const Vec3Mm p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
 		if (!inVolume(cfg, p))
 			continue;
 		// The good view's rim measures the ball: its radius over the model's at this depth
@@ -62,7 +62,7 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef go
 	// A point the caller already has (two rims triangulated) that explains the fragment nearly as
 	// well as the best depth stays: it is pinned by both views, the search only by one.
 	if (keep) {
-		const Vec3i q = closestOnRay(ray, *keep);
+		const Vec3Mm q = closestOnRay(ray, *keep);
 		const int32_t rg = apparentRadiusPxQ16(ball.cam(good.view), q, cfg.markerRadiusMmQ16[c]);
 		if (inVolume(cfg, q) && rg > 0 &&
 		    ball.outlineScore(frag, q, kFragmentOutTolQ16,
@@ -79,7 +79,7 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef go
 			hi = k > hi ? k : hi;
 		}
 	}
-	const Vec3i mid = pointAt(ray, t0 + int64_t{(lo + hi) / 2} * kFragmentStepMmQ16);
+	const Vec3Mm mid = pointAt(ray, t0 + int64_t{(lo + hi) / 2} * kFragmentStepMmQ16);
 	int predM = -1;
 	int32_t predD = INT32_MAX;
 	for (int arm = 0; arm < 2; ++arm) {
@@ -97,11 +97,11 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef go
 		return true;
 	}
 	int32_t bestD = INT32_MAX;
-	Vec3i bestP = mid;
+	Vec3Mm bestP = mid;
 	for (int k = lo; k <= hi; ++k) {
 		if (score[k + kFragmentSteps] < bestScore - 4)
 			continue;
-		const Vec3i p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
+		const Vec3Mm p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
 		const int32_t d = dist3(p, pred.posMmQ16[predM]);
 		if (d < bestD) {
 			bestD = d;

@@ -18,6 +18,6 @@ namespace mocapi::dsp::trk {
 
 // good and frag name one colour's blobs in the two views.
 [[nodiscard]] bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef good, BlobRef frag,
-				    const Vec3i &start, const Vec3i *keep, Vec3i *out, int *stretchSteps);
+				    const Vec3Mm &start, const Vec3Mm *keep, Vec3Mm *out, int *stretchSteps);
 
 } // namespace mocapi::dsp::trk

@@ -26,8 +26,8 @@ void armJointsFromMarkers(const TrackerConfig &cfg, const BodyModel &body, PoseF
 			continue;
 		up.status = weaker(s.status, e.status);
 		fo.status = weaker(e.status, h.status);
-		Vec3i sp = s.posMmQ16;
-		Vec3i hp = h.posMmQ16;
+		Vec3Mm sp = s.posMmQ16;
+		Vec3Mm hp = h.posMmQ16;
 		if (s.status == TrackStatus::kMissing) {
 			// Stand-in shoulder at rest above the elbow, so fore is the world forearm rotation.
 			const SampleStat &b = body.bones[arm * 2];

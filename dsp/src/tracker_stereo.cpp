@@ -115,7 +115,7 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				const BlobRef good{.view = g, .colour = c, .index = g == 0 ? i : j};
 				const BlobRef frag{.view = f, .colour = c, .index = f == 0 ? i : j};
 				int32_t ratio = 0;
-				Vec3i p;
+				Vec3Mm p;
 				// Smaller than a whole ball at this depth, and not merged or clipped.
 				const uint8_t bits = ball.judgeBlob(frag, t.pointMmQ16, &ratio);
 				const bool smaller = int64_t{ratio} * kOneQ16 < int64_t{body.areaScaleQ16[c]} * kFragmentMaxShareQ16;
@@ -171,7 +171,7 @@ int pairColour(const BallModel &ball, const Predictions &pred, int c, Obs *obs, 
 				continue;
 			}
 			const bool partial = (rim[0] && ba) || (rim[1] && bb) || fragment[0] || fragment[1];
-			const Vec3i pt = t.pointMmQ16;
+			const Vec3Mm pt = t.pointMmQ16;
 			const int32_t gap = t.gapMmQ16;
 			const Blob *bls[2] = {vb.blob[0][c][i], vb.blob[1][c][j]};
 			int32_t cu[2], cv[2];

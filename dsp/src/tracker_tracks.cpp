@@ -56,7 +56,7 @@ void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, 
 				// Keep the velocity: a ray-only point has no depth information of its own.
 			} else if (tr.alive && tUs > tr.seenUs) {
 				const int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
-				const Vec3i vn = {
+				const Vec3Mm vn = {
 					sat32(clampDiff(int64_t{cd.pMmQ16.x} - tr.posMmQ16.x) * kUsPerS / dt),
 					sat32(clampDiff(int64_t{cd.pMmQ16.y} - tr.posMmQ16.y) * kUsPerS / dt),
 					sat32(clampDiff(int64_t{cd.pMmQ16.z} - tr.posMmQ16.z) * kUsPerS / dt)};
@@ -88,7 +88,7 @@ void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, 
 			// the prediction: trusted as seen only while the track moves slowly (a seated
 			// actor's shoulders), where the predicted depth cannot have drifted. A fragment's
 			// depth is its outline's: it stays measured.
-			const bool slow = tr.hasVel && dist3(tr.velMmPerSQ16, Vec3i{}) <= kTrackSlowMmPerSQ16;
+			const bool slow = tr.hasVel && dist3(tr.velMmPerSQ16, Vec3Mm{}) <= kTrackSlowMmPerSQ16;
 			me.depthFromTrack = me.status != TrackStatus::kMeasured && cd.rayOnly && !slow;
 			me.reprojErrPxQ16 = cd.reprojPxQ16;
 		} else if (pred.has[m]) {

@@ -22,11 +22,11 @@ inline double norm(V3 a) { return std::sqrt(dot(a, a)); }
 inline V3 unit(V3 a) { return (1.0 / norm(a)) * a; }
 
 inline constexpr double kQ16 = 65536.0;
-inline dsp::Vec3i toQ(V3 a)
+inline dsp::Vec3Mm toQ(V3 a)
 {
 	return {int32_t(std::lround(a.x * kQ16)), int32_t(std::lround(a.y * kQ16)), int32_t(std::lround(a.z * kQ16))};
 }
-inline V3 fromQ(dsp::Vec3i a) { return {a.x / kQ16, a.y / kQ16, a.z / kQ16}; }
+inline V3 fromQ(dsp::Vec3Mm a) { return {a.x / kQ16, a.y / kQ16, a.z / kQ16}; }
 
 struct SimCam {
 	fw::CalibCamera cal;

@@ -33,9 +33,9 @@ V3 unit(V3 a) { return mul(a, 1 / norm(a)); }
 
 int32_t q16(double v) { return int32_t(std::llround(v * 65536.0)); }
 double fromQ16(int32_t v) { return v / 65536.0; }
-dsp::Vec3i toQ16(V3 p) { return {q16(p[0]), q16(p[1]), q16(p[2])}; }
-V3 fromQ16(const dsp::Vec3i &p) { return {fromQ16(p.x), fromQ16(p.y), fromQ16(p.z)}; }
-V3 fromQ30(const dsp::Vec3i &p) { return {p.x / 1073741824.0, p.y / 1073741824.0, p.z / 1073741824.0}; }
+dsp::Vec3Mm toQ16(V3 p) { return {q16(p[0]), q16(p[1]), q16(p[2])}; }
+V3 fromQ16(const dsp::Vec3Mm &p) { return {fromQ16(p.x), fromQ16(p.y), fromQ16(p.z)}; }
+V3 fromQ30(const dsp::Vec3Dir &p) { return {p.x / 1073741824.0, p.y / 1073741824.0, p.z / 1073741824.0}; }
 
 // A pinhole camera at `pos` looking at `target`, as calib_model's DLT + lens.
 struct SimCam {
@@ -380,7 +380,7 @@ TEST(Geometry, ProjectPointMatchesReference)
 			fw::Pixel pa, pb;
 			if (!visiblePoint(rng, a, b, &X, &pa, &pb))
 				continue;
-			const dsp::Vec3i Xq = toQ16(X);
+			const dsp::Vec3Mm Xq = toQ16(X);
 			const V3 Xr = fromQ16(Xq);  // the reference sees the same quantised point
 			fw::Pixel ref;
 			ASSERT_TRUE(fw::project(a.calib, Xr.data(), &ref));
@@ -538,7 +538,7 @@ TEST(Geometry, RaySphereMatchesReference)
 			for (double t : {-b - std::sqrt(disc), -b + std::sqrt(disc)})
 				if (t >= 0)
 					ref.push_back(add(oq, mul(dq, t)));
-		dsp::Vec3i out[2];
+		dsp::Vec3Mm out[2];
 		const int n = dsp::raySphere(ray, toQ16(c), q16(r), out);
 		// Grazing rays (discriminant within rounding of 0) may legitimately differ.
 		if (std::fabs(disc) < 1.0)

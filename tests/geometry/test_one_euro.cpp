@@ -12,14 +12,14 @@
 #include "support/report.hpp"
 
 using namespace mocapi;
-using dsp::Vec3i;
+using dsp::Vec3Mm;
 
 namespace {
 
 using V3 = std::array<double, 3>;
 
-Vec3i toQ16(V3 v) { return {int32_t(std::llround(v[0] * 65536)), int32_t(std::llround(v[1] * 65536)), int32_t(std::llround(v[2] * 65536))}; }
-V3 fromQ16(Vec3i v) { return {v.x / 65536.0, v.y / 65536.0, v.z / 65536.0}; }
+Vec3Mm toQ16(V3 v) { return {int32_t(std::llround(v[0] * 65536)), int32_t(std::llround(v[1] * 65536)), int32_t(std::llround(v[2] * 65536))}; }
+V3 fromQ16(Vec3Mm v) { return {v.x / 65536.0, v.y / 65536.0, v.z / 65536.0}; }
 double dist(V3 a, V3 b) { return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])); }
 
 // Real-number One Euro with the same conventions (vector speed, reset rules).
@@ -110,7 +110,7 @@ TEST(OneEuro, MatchesRealNumberReference)
 			}
 			t += uint64_t(int64_t(kFrameUs) + jitter(rng)) * (n % 97 == 0 ? 3 : 1);
 			const V3 s = {pos[0] + 0.5 * g(rng), pos[1] + 0.5 * g(rng), pos[2] + 0.5 * g(rng)};
-			const Vec3i sq = toQ16(s);
+			const Vec3Mm sq = toQ16(s);
 			const V3 got = fromQ16(f.filter(sq, t));
 			const V3 want = ref.filter(fromQ16(sq), t);
 			worst = std::max(worst, dist(got, want));
@@ -216,20 +216,20 @@ TEST(OneEuro, DefaultsReduceJitterOnStillMarker)
 TEST(OneEuro, ResetsAndRepeatedTimestamps)
 {
 	dsp::OneEuro3 f;
-	const Vec3i a = toQ16({10, 20, 30}), b = toQ16({11, 20, 30});
+	const Vec3Mm a = toQ16({10, 20, 30}), b = toQ16({11, 20, 30});
 	// First sample passes through.
-	Vec3i o = f.filter(a, 1000);
+	Vec3Mm o = f.filter(a, 1000);
 	EXPECT_EQ(o.x, a.x);
 	// A step is smoothed...
 	o = f.filter(b, 1000 + kFrameUs);
 	EXPECT_GT(o.x, a.x);
 	EXPECT_LT(o.x, b.x);
 	// ...a repeated timestamp changes nothing...
-	const Vec3i same = f.filter(toQ16({500, 500, 500}), 1000 + kFrameUs);
+	const Vec3Mm same = f.filter(toQ16({500, 500, 500}), 1000 + kFrameUs);
 	EXPECT_EQ(same.x, o.x);
 	EXPECT_EQ(same.y, o.y);
 	// ...a gap longer than kOneEuroMaxGapUs resets (the sample passes through)...
-	const Vec3i c = toQ16({-40, 5, 7});
+	const Vec3Mm c = toQ16({-40, 5, 7});
 	o = f.filter(c, 1000 + kFrameUs + dsp::kOneEuroMaxGapUs + 1);
 	EXPECT_EQ(o.x, c.x);
 	EXPECT_EQ(o.z, c.z);

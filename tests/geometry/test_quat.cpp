@@ -13,7 +13,8 @@
 
 using namespace mocapi;
 using dsp::QuatQ30;
-using dsp::Vec3i;
+using dsp::Vec3Dir;
+using dsp::Vec3Mm;
 
 namespace {
 
@@ -33,9 +34,9 @@ V3 unit(V3 a)
 }
 double angleDeg(V3 a, V3 b) { return std::atan2(norm(cross(a, b)), dot(a, b)) * kRadToDeg; }
 
-Vec3i toQ30(V3 v) { return {int32_t(std::llround(v[0] * kQ30)), int32_t(std::llround(v[1] * kQ30)), int32_t(std::llround(v[2] * kQ30))}; }
-Vec3i toQ16(V3 v) { return {int32_t(std::llround(v[0] * 65536)), int32_t(std::llround(v[1] * 65536)), int32_t(std::llround(v[2] * 65536))}; }
-V3 fromQ30(Vec3i v) { return {v.x / kQ30, v.y / kQ30, v.z / kQ30}; }
+Vec3Dir toQ30(V3 v) { return {int32_t(std::llround(v[0] * kQ30)), int32_t(std::llround(v[1] * kQ30)), int32_t(std::llround(v[2] * kQ30))}; }
+Vec3Mm toQ16(V3 v) { return {int32_t(std::llround(v[0] * 65536)), int32_t(std::llround(v[1] * 65536)), int32_t(std::llround(v[2] * 65536))}; }
+V3 fromQ30(Vec3Dir v) { return {v.x / kQ30, v.y / kQ30, v.z / kQ30}; }
 Q4 fromQ(QuatQ30 q) { return {q.w / kQ30, q.x / kQ30, q.y / kQ30, q.z / kQ30}; }
 QuatQ30 toQ(Q4 q)
 {
@@ -100,7 +101,7 @@ TEST(Quat, RotateMatchesReferenceAndIsActive)
 {
 	// 90 degrees about z takes x onto y (active, right-handed).
 	const int32_t h = 759250125;  // round(2^30 / sqrt(2))
-	const Vec3i r = dsp::quatRotate({h, 0, 0, h}, {1 << 30, 0, 0});
+	const Vec3Dir r = dsp::quatRotate({h, 0, 0, h}, Vec3Dir{1 << 30, 0, 0});
 	EXPECT_NEAR(r.x, 0, 4);
 	EXPECT_NEAR(r.y, 1 << 30, 4);
 	EXPECT_NEAR(r.z, 0, 4);
@@ -114,7 +115,7 @@ TEST(Quat, RotateMatchesReferenceAndIsActive)
 		worst = std::max(worst, norm({got[0] - ref[0], got[1] - ref[1], got[2] - ref[2]}));
 		// mm q16 vectors rotate too (any format).
 		const V3 mm = {v[0] * 1500, v[1] * 1500, v[2] * 1500};
-		const Vec3i g = dsp::quatRotate(toQ(q), toQ16(mm));
+		const Vec3Mm g = dsp::quatRotate(toQ(q), toQ16(mm));
 		const V3 refMm = refRotate(q, mm);
 		EXPECT_NEAR(g.x / 65536.0, refMm[0], 1e-4);
 		EXPECT_NEAR(g.y / 65536.0, refMm[1], 1e-4);
@@ -149,7 +150,8 @@ TEST(Quat, ShortestArcMatchesReference)
 		const V3 a0 = randUnit(rng), b0 = randUnit(rng);
 		// Mixed lengths and formats: a as q30 unit, b as an arbitrary-length mm vector; the
 		// reference uses the same quantised inputs.
-		const Vec3i aq = toQ30(a0), bq = toQ16({b0[0] * 300, b0[1] * 300, b0[2] * 300});
+		const Vec3Dir aq = toQ30(a0);
+		const Vec3Mm bq = toQ16({b0[0] * 300, b0[1] * 300, b0[2] * 300});
 		const V3 a = unit(fromQ30(aq)), b = unit({double(bq.x), double(bq.y), double(bq.z)});
 		const QuatQ30 q = dsp::shortestArc(aq, bq);
 		const V3 rot = fromQ30(dsp::quatRotate(q, toQ30(a)));
@@ -173,7 +175,7 @@ TEST(Quat, ShortestArcMatchesReference)
 
 TEST(Quat, ShortestArcAntiparallel)
 {
-	const Vec3i down = {0, -(1 << 30), 0}, up = {0, 1 << 30, 0};
+	const Vec3Dir down = {0, -(1 << 30), 0}, up = {0, 1 << 30, 0};
 	// No hint: the documented fixed axis, a x e_x = (0, 0, 1) for a = (0, -1, 0).
 	QuatQ30 q = dsp::shortestArc(down, up);
 	EXPECT_EQ(q.w, 0);
@@ -198,9 +200,9 @@ TEST(Quat, ShortestArcAntiparallel)
 	// Random antiparallel pairs: a rotation by pi about an axis perpendicular to a.
 	std::mt19937_64 rng(5);
 	for (int n = 0; n < 2000; ++n) {
-		const Vec3i aq = toQ30(randUnit(rng));
+		const Vec3Dir aq = toQ30(randUnit(rng));
 		const V3 a = fromQ30(aq);
-		const Vec3i bq = {-aq.x, -aq.y, -aq.z};
+		const Vec3Dir bq = {-aq.x, -aq.y, -aq.z};
 		const QuatQ30 h = toQ(randQuat(rng));
 		const QuatQ30 qq = dsp::shortestArc(aq, bq, n % 2 ? &h : nullptr);
 		const Q4 g = fromQ(qq);
@@ -221,7 +223,7 @@ TEST(Quat, ShortestArcNearAntiparallel)
 			const V3 a = randUnit(rng);
 			const V3 p = unit(cross(a, randUnit(rng)));
 			const V3 b = unit({-a[0] + eps * p[0], -a[1] + eps * p[1], -a[2] + eps * p[2]});
-			const Vec3i aq = toQ30(a), bq = toQ30(b);
+			const Vec3Dir aq = toQ30(a), bq = toQ30(b);
 			const QuatQ30 q = dsp::shortestArc(aq, bq);
 			const V3 rot = fromQ30(dsp::quatRotate(q, aq));
 			const double e = angleDeg(rot, fromQ30(bq));
@@ -266,7 +268,7 @@ TEST(Quat, ArmJointsReproduceBoneDirections)
 	std::mt19937_64 rng(8);
 	std::uniform_real_distribution<double> uni(-1, 1);
 	const V3 rest = {0, -1, 0};
-	const Vec3i restQ = toQ30(rest);
+	const Vec3Dir restQ = toQ30(rest);
 	double worstUpper = 0, worstFore = 0, worstRef = 0;
 	for (int n = 0; n < 10000; ++n) {
 		const V3 sh = {200 * uni(rng), 1200 + 100 * uni(rng), 100 * uni(rng)};
@@ -274,11 +276,11 @@ TEST(Quat, ArmJointsReproduceBoneDirections)
 		const double lu = 250 + 80 * uni(rng), lf = 230 + 80 * uni(rng);
 		const V3 el = {sh[0] + lu * du[0], sh[1] + lu * du[1], sh[2] + lu * du[2]};
 		const V3 ha = {el[0] + lf * df[0], el[1] + lf * df[1], el[2] + lf * df[2]};
-		const Vec3i shq = toQ16(sh), elq = toQ16(el), haq = toQ16(ha);
+		const Vec3Mm shq = toQ16(sh), elq = toQ16(el), haq = toQ16(ha);
 		QuatQ30 upper, fore;
 		dsp::armJoints(restQ, shq, elq, haq, &upper, &fore);
 		// Directions of the quantised markers (what the joints must reproduce).
-		auto diff = [](Vec3i a, Vec3i b) { return unit({double(a.x) - b.x, double(a.y) - b.y, double(a.z) - b.z}); };
+		auto diff = [](Vec3Mm a, Vec3Mm b) { return unit({double(a.x) - b.x, double(a.y) - b.y, double(a.z) - b.z}); };
 		const V3 tu = diff(elq, shq), tf = diff(haq, elq);
 		const V3 gu = fromQ30(dsp::quatRotate(upper, restQ));
 		const V3 gf = fromQ30(dsp::quatRotate(dsp::quatMul(upper, fore), restQ));

@@ -875,7 +875,7 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 			break;
 	}
 	auto rotRest = [](const dsp::QuatQ30 &q) {
-		const dsp::Vec3i v = dsp::quatRotate(q, dsp::Vec3i{0, -dsp::kOneQ30, 0});
+		const dsp::Vec3Dir v = dsp::quatRotate(q, dsp::Vec3Dir{0, -dsp::kOneQ30, 0});
 		return unit(V3{v.x / kQ30, v.y / kQ30, v.z / kQ30});
 	};
 	for (int arm = 0; arm < 2; ++arm) {

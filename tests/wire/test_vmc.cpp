@@ -168,14 +168,14 @@ TEST(Vmc, ArmRotationsTurnTheTPoseOntoTheBoneDirections)
 			wire::vmcArmRotations(pose, body, q);
 			for (int side = 0; side < 2; ++side) {
 				// World bone directions from the fixed-point quaternions (dsp/quat.hpp).
-				const dsp::Vec3i r{int32_t(std::lround(rest[0] * (1 << 30))), int32_t(std::lround(rest[1] * (1 << 30))),
+				const dsp::Vec3Dir r{int32_t(std::lround(rest[0] * (1 << 30))), int32_t(std::lround(rest[1] * (1 << 30))),
 						   int32_t(std::lround(rest[2] * (1 << 30)))};
 				// (The worked example's l_fore is not quite unit: both sides normalise.)
 				const dsp::QuatQ30 qu = dsp::quatNormalize(pose.joints[side * 2].q);
 				const dsp::QuatQ30 qf = dsp::quatNormalize(pose.joints[side * 2 + 1].q);
-				const dsp::Vec3i du = dsp::quatRotate(qu, r), df = dsp::quatRotate(dsp::quatMul(qu, qf), r);
+				const dsp::Vec3Dir du = dsp::quatRotate(qu, r), df = dsp::quatRotate(dsp::quatMul(qu, qf), r);
 				// Unity axes: the actor's left on -X, facing +Z.
-				auto unity = [&](const dsp::Vec3i &v, double o[3]) {
+				auto unity = [&](const dsp::Vec3Dir &v, double o[3]) {
 					o[0] = leftSign * -double(v.x) / (1 << 30);
 					o[1] = double(v.y) / (1 << 30);
 					o[2] = leftSign * double(v.z) / (1 << 30);

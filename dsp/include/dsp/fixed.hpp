@@ -149,11 +149,18 @@ inline void unitBlockQ30(const int64_t *v, int n, int32_t *out)
 		out[i] = int32_t(roundDiv(c[i] * kOneQ30, int64_t(len)));
 }
 
-// Three-vector of int32 in a stated q format (the name of the variable or type says which).
-struct Vec3i {
+// Three-vector of int32 in the q format its Unit names. Positions and unit directions are
+// distinct types: passing one where the other is expected does not compile, and a conversion
+// between them is always spelled out (unitVectorQ30, geometry.hpp).
+template <typename Unit>
+struct Vec3 {
 	int32_t x = 0;
 	int32_t y = 0;
 	int32_t z = 0;
 };
+struct MmQ16 {};   // world mm in q15_16 (+-32768 mm): positions, offsets, velocities (mm/s q15_16)
+struct UnitQ30 {}; // a unit direction in q1_30
+using Vec3Mm = Vec3<MmQ16>;
+using Vec3Dir = Vec3<UnitQ30>;
 
 } // namespace mocapi::dsp

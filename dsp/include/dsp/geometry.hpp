@@ -5,8 +5,8 @@
 //  - World frame: right-handed, millimetres. Axes come from the calibration points;
 //    the take's [body] section says which side is the actor's left (`left = +x`) and
 //    the rest direction of every bone (`rest = 0,-1,0`: arms hanging down, y up).
-//  - Positions: Vec3i in mm, q15_16 (range +-32768 mm, step 1.5e-5 mm).
-//  - Directions: Vec3i unit vectors in q1_30.
+//  - Positions: Vec3Mm in mm, q15_16 (range +-32768 mm, step 1.5e-5 mm).
+//  - Directions: Vec3Dir unit vectors in q1_30 (fixed.hpp: the two do not mix).
 //  - Pixels: q15_16, pixel centres at integers (see image.hpp).
 //  - Lens model (shared with calibration and the synthesizer): with c = (cx, cy) the
 //    distortion centre and s a scale in pixels, an undistorted pixel p maps to the
@@ -41,7 +41,7 @@ namespace mocapi::dsp {
 struct CameraQ {
 	int32_t width = 0;
 	int32_t height = 0;
-	Vec3i centreMmQ16;            // camera centre C = -M^-1 (L4, L8, 1), world mm q15_16
+	Vec3Mm centreMmQ16;            // camera centre C = -M^-1 (L4, L8, 1), world mm q15_16
 	int32_t rayQ30[3][3] = {};    // A, row-major, q1_30, max |element| = 1
 	int32_t projQ30[3][3] = {};   // B, row-major, q1_30, max |element| = 1
 	int32_t cxQ16 = 0;            // distortion centre, px q15_16
@@ -60,19 +60,19 @@ struct CameraQ {
 
 // A back-projected pixel: origin at the camera centre, unit direction.
 struct RayQ {
-	Vec3i originMmQ16;
-	Vec3i dirQ30;
+	Vec3Mm originMmQ16;
+	Vec3Dir dirQ30;
 };
 
 struct TriangulationQ {
-	Vec3i pointMmQ16;       // least-squares point (closest to both rays)
+	Vec3Mm pointMmQ16;       // least-squares point (closest to both rays)
 	int32_t gapMmQ16 = 0;   // closest distance between the two rays, mm q15_16
 	bool valid = false;     // false when the rays are (near) parallel (see triangulate)
 };
 
 // Unit vector (q1_30) along (x, y, z), components in any one q format, |component| < 2^62.
 // Block-shifted first, so the precision is 2^-31 whatever the length. Zero stays zero.
-[[nodiscard]] Vec3i unitVectorQ30(int64_t x, int64_t y, int64_t z);
+[[nodiscard]] Vec3Dir unitVectorQ30(int64_t x, int64_t y, int64_t z);
 
 // Accuracies below are measured by tests/geometry/test_geometry.cpp over random rigs (cameras
 // 1-3 m from the origin, 0.5-2 m apart, 640x480 / 1280x720, f 400-1200 px, 0-10 % barrel at
@@ -101,16 +101,16 @@ void distortPixel(const CameraQ &cam, int32_t uQ16, int32_t vQ16, int32_t *outUQ
 // World point -> observed pixel (distorts). False when behind the camera (w <= 0), when the
 // undistorted point lies beyond the lens domain (r' > sqrt(maxR), at most twice the corner
 // distance) or out of range. Within 4e-5 px of calib_model::project.
-[[nodiscard]] bool projectPoint(const CameraQ &cam, const Vec3i &pMmQ16, int32_t *uQ16, int32_t *vQ16);
+[[nodiscard]] bool projectPoint(const CameraQ &cam, const Vec3Mm &pMmQ16, int32_t *uQ16, int32_t *vQ16);
 // Apparent radius in pixels (q15_16) of a sphere of radiusMmQ16 centred at pMmQ16: the
 // equal-area radius of its image under the camera map linearised at the centre (tangent-cone
 // half-angle exact; off-axis ellipse asymmetry and lens curvature across the blob ignored,
 // both second order in R/D). Within 0.05 % (0.04 px) of the projected true silhouette for
 // 10-30 mm markers. 0 when the camera is inside the sphere or the sphere does not project.
-[[nodiscard]] int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3i &pMmQ16, int32_t radiusMmQ16);
+[[nodiscard]] int32_t apparentRadiusPxQ16(const CameraQ &cam, const Vec3Mm &pMmQ16, int32_t radiusMmQ16);
 // Intersections of a ray (t >= 0 only) with a sphere; returns 0, 1 or 2 points, nearest the
 // camera first (1 when the origin is inside the sphere or the ray is exactly tangent).
 // Within 0.005 mm of the real-number solution away from grazing incidence.
-[[nodiscard]] int raySphere(const RayQ &ray, const Vec3i &centreMmQ16, int32_t radiusMmQ16, Vec3i out[2]);
+[[nodiscard]] int raySphere(const RayQ &ray, const Vec3Mm &centreMmQ16, int32_t radiusMmQ16, Vec3Mm out[2]);
 
 } // namespace mocapi::dsp

@@ -49,14 +49,14 @@ public:
 	void reset() { primed_ = false; }
 	// Filters one sample taken at tUs (microseconds, increasing); returns the estimate.
 	// Disabled: returns the sample and keeps the filter reset.
-	[[nodiscard]] Vec3i filter(const Vec3i &xMmQ16, uint64_t tUs);
+	[[nodiscard]] Vec3Mm filter(const Vec3Mm &xMmQ16, uint64_t tUs);
 
 private:
 	OneEuroParamsQ params_;
 	bool primed_ = false;
 	uint64_t lastUs_ = 0;
-	Vec3i x_;      // filtered position, mm q15_16
-	Vec3i dx_;     // filtered velocity, mm/s q15_16
+	Vec3Mm x_;      // filtered position, mm q15_16
+	Vec3Mm dx_;     // filtered velocity, mm/s q15_16
 };
 
 } // namespace mocapi::dsp

@@ -46,7 +46,7 @@ struct QuatQ30 {
 };
 
 struct MarkerEstimate {
-	Vec3i posMmQ16;                 // world mm, q15_16
+	Vec3Mm posMmQ16;                 // world mm, q15_16
 	TrackStatus status = TrackStatus::kMissing;
 	int32_t reprojErrPxQ16 = 0;     // mean reprojection error of a measured marker, px q15_16
 	// The depth along the camera ray comes from the track, not this frame's views: predicted

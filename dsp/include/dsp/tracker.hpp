@@ -103,12 +103,12 @@ inline constexpr int32_t kTrackRimRadiusTolQ16 = 16384;           // round(0.25 
 
 struct TrackerConfig {
 	int8_t leftSign = 1;                         // +1: the actor's left arm is on the +x side
-	Vec3i restQ30 = {0, -kOneQ30, 0};            // rest direction of every bone, unit q1_30
+	Vec3Dir restQ30 = {0, -kOneQ30, 0};            // rest direction of every bone, unit q1_30
 	int32_t midlineXMmQ16 = 0;                   // body midline x until both shoulders are seen
 	int32_t markerRadiusMmQ16[kNumColours] = {kTrackShoulderRadiusMmQ16, kTrackElbowRadiusMmQ16,
 						  kTrackHandRadiusMmQ16};
-	Vec3i volumeMinMmQ16 = {-1500 << 16, -1000 << 16, -1500 << 16};  // working volume (set from the rig)
-	Vec3i volumeMaxMmQ16 = {1500 << 16, 2000 << 16, 1500 << 16};
+	Vec3Mm volumeMinMmQ16 = {-1500 << 16, -1000 << 16, -1500 << 16};  // working volume (set from the rig)
+	Vec3Mm volumeMaxMmQ16 = {1500 << 16, 2000 << 16, 1500 << 16};
 	int32_t maxRayGapMmQ16 = kTrackMaxRayGapMmQ16;
 	int32_t maxReprojPxQ16 = kTrackMaxReprojPxQ16;
 	int32_t occlusionRatioQ16 = kTrackOcclusionRatioQ16;

@@ -49,7 +49,7 @@ struct ViewBlobs {
 
 // Each marker's constant-velocity prediction for this frame (tracker_tracks).
 struct Predictions {
-	Vec3i posMmQ16[kNumMarkers];
+	Vec3Mm posMmQ16[kNumMarkers];
 	bool has[kNumMarkers] = {};
 };
 
@@ -69,7 +69,7 @@ struct ShoulderHome {
 	int32_t samples[3][kHomeSamplesMax] = {};  // x, y, z, mm q15_16
 	int count = 0;
 	bool learned = false;
-	Vec3i posMmQ16;
+	Vec3Mm posMmQ16;
 };
 
 // What the tracker learns of the actor and the segmentation (tracker_body).
@@ -85,11 +85,11 @@ struct BodyModel {
 
 struct Track {
 	bool alive = false;          // seen within predictUs
-	Vec3i posMmQ16;              // last measured/single-view position (raw)
-	Vec3i velMmPerSQ16;          // mm/s q15_16
+	Vec3Mm posMmQ16;              // last measured/single-view position (raw)
+	Vec3Mm velMmPerSQ16;          // mm/s q15_16
 	uint64_t seenUs = 0;         // time of posMmQ16
 	uint64_t anchorUs = 0;       // last stereo or bone-sphere position (ray-only ones drift)
-	Vec3i anchorMmQ16;           // that position
+	Vec3Mm anchorMmQ16;           // that position
 	bool anchored = false;       // anchorMmQ16 is set (kept after the track is lost)
 	bool hasVel = false;
 	TrackStatus last = TrackStatus::kMissing;
@@ -106,7 +106,7 @@ struct Obs {
 	uint8_t kind = 0;      // kObsNone, kObsStereo, kObsSingle
 	uint8_t view = 0;      // single: the view it came from
 	int8_t blob[2] = {-1, -1};
-	Vec3i pMmQ16;          // stereo point
+	Vec3Mm pMmQ16;          // stereo point
 	int32_t gapMmQ16 = 0;
 	int32_t reprojPxQ16 = 0;
 	int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
@@ -134,7 +134,7 @@ struct Observations {
 
 // A marker's position under one explanation.
 struct Cand {
-	Vec3i pMmQ16;
+	Vec3Mm pMmQ16;
 	TrackStatus status = TrackStatus::kMissing;
 	int32_t reprojPxQ16 = 0;
 	bool rayOnly = false;  // single view whose depth leans on the prediction (no sphere, or grazing)

@@ -19,7 +19,7 @@ namespace mocapi::dsp {
 }
 
 // |a - b| in the inputs' format (mm q15_16).
-[[nodiscard]] inline int32_t dist3(const Vec3i &a, const Vec3i &b)
+[[nodiscard]] inline int32_t dist3(const Vec3Mm &a, const Vec3Mm &b)
 {
 	const int64_t dx = clampDiff(int64_t{a.x} - b.x);
 	const int64_t dy = clampDiff(int64_t{a.y} - b.y);
@@ -28,7 +28,7 @@ namespace mocapi::dsp {
 }
 
 // Signed distance along the ray from its origin to the foot of p, mm q15_16.
-[[nodiscard]] inline int64_t rayParam(const RayQ &r, const Vec3i &p)
+[[nodiscard]] inline int64_t rayParam(const RayQ &r, const Vec3Mm &p)
 {
 	const int64_t dx = clampDiff(int64_t{p.x} - r.originMmQ16.x);
 	const int64_t dy = clampDiff(int64_t{p.y} - r.originMmQ16.y);
@@ -37,7 +37,7 @@ namespace mocapi::dsp {
 }
 
 // origin + t dir, t in mm q15_16 (t <= 0 gives the origin).
-[[nodiscard]] inline Vec3i pointAt(const RayQ &r, int64_t t)
+[[nodiscard]] inline Vec3Mm pointAt(const RayQ &r, int64_t t)
 {
 	if (t < 0)
 		t = 0;
@@ -47,6 +47,6 @@ namespace mocapi::dsp {
 }
 
 // Point of the ray closest to p (never behind the origin).
-[[nodiscard]] inline Vec3i closestOnRay(const RayQ &r, const Vec3i &p) { return pointAt(r, rayParam(r, p)); }
+[[nodiscard]] inline Vec3Mm closestOnRay(const RayQ &r, const Vec3Mm &p) { return pointAt(r, rayParam(r, p)); }
 
 } // namespace mocapi::dsp

@@ -21,7 +21,7 @@ bool bothMeasured(const dsp::PoseFrame &p, int a, int b)
 
 double distMm(const dsp::PoseFrame &p, int a, int b)
 {
-	const dsp::Vec3i &u = p.markers[a].posMmQ16, &v = p.markers[b].posMmQ16;
+	const dsp::Vec3Mm &u = p.markers[a].posMmQ16, &v = p.markers[b].posMmQ16;
 	return std::sqrt(std::pow((u.x - v.x) * kQ16, 2) + std::pow((u.y - v.y) * kQ16, 2) + std::pow((u.z - v.z) * kQ16, 2));
 }
 
@@ -143,7 +143,7 @@ bool BvhWriter::write(const BvhBody &body, std::string *out) const
 	// The Hips under the shoulder midpoint, the shoulders spineM + chestM + neckM above them.
 	double hips[3] = {0, 0, 0};
 	auto midShoulders = [&hips](const dsp::PoseFrame &p) {
-		const dsp::Vec3i &l = p.markers[0].posMmQ16, &rt = p.markers[3].posMmQ16;
+		const dsp::Vec3Mm &l = p.markers[0].posMmQ16, &rt = p.markers[3].posMmQ16;
 		hips[0] = (double(l.x) + rt.x) * kQ16 / 2000.0;
 		hips[1] = (double(l.y) + rt.y) * kQ16 / 2000.0;
 		hips[2] = (double(l.z) + rt.z) * kQ16 / 2000.0;
