@@ -238,4 +238,7 @@ void Detector::markRimBackground(const ImageView &frame, DetectResult *out) cons
 	}
 }
 
+static_assert(sizeof(Blob) == 208 && sizeof(ClassBlobs) == 424 && sizeof(DetectResult) == 3400,
+	      "the result types changed size (blob.hpp states it)");
+
 } // namespace mocapi::dsp

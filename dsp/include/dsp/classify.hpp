@@ -28,15 +28,15 @@
 
 #include "dsp/background.hpp"
 #include "dsp/bitplane.hpp"
+#include "dsp/blob.hpp"
 #include "dsp/hsv.hpp"
 #include "dsp/image.hpp"
 #include "dsp/status.hpp"
 
 namespace mocapi::dsp {
 
-// Capacity of a class table; equals kMaxClasses of detect.hpp (static_assert in
-// tests/dsp/test_classify.cpp). Defined here, not taken from detect.hpp: detect.hpp includes this header.
-inline constexpr int kClassTableCapacity = 8;
+// Capacity of a class table: one entry per detector class (kMaxClasses, blob.hpp).
+inline constexpr int kClassTableCapacity = kMaxClasses;
 
 struct ColourBoxDeg {
 	int hueLoDeg = 0, hueHiDeg = 360;

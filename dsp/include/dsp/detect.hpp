@@ -7,13 +7,14 @@
 // beside it, below); init() carves it up once; detect() allocates nothing and
 // copies no frame (strided views are read in place).
 //
-// Blob, ClassBlobs and kBlobsPerClass are defined in label.hpp (their producer) and come
-// with this header; every call reports a Status (status.hpp).
+// The result types (DetectResult, ClassBlobs, Blob) are in blob.hpp, which the tracker reads
+// alone; every call reports a Status (status.hpp).
 #include <cstddef>
 #include <cstdint>
 
 #include "dsp/background.hpp"
 #include "dsp/bitplane.hpp"
+#include "dsp/blob.hpp"
 #include "dsp/classify.hpp"
 #include "dsp/image.hpp"
 #include "dsp/label.hpp"
@@ -21,14 +22,6 @@
 #include "dsp/status.hpp"
 
 namespace mocapi::dsp {
-
-inline constexpr int kMaxClasses = 8;
-
-struct DetectResult {
-	ClassBlobs cls[kMaxClasses];
-	uint8_t numClasses = 0;
-	Status status;  // what detect() returned
-};
 
 inline constexpr int32_t kMaxMorphIterations = 16;
 

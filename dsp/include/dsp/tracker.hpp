@@ -46,7 +46,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "dsp/detect.hpp"
+#include "dsp/blob.hpp"
 #include "dsp/fixed.hpp"
 #include "dsp/geometry.hpp"
 #include "dsp/one_euro.hpp"

@@ -9,7 +9,7 @@
 // 3 (kMaxObs sizeof(Obs) + kMaxHyps sizeof(Hyp) + 8), Assignment 6 sizeof(Cand) + 8.
 #include <cstdint>
 
-#include "dsp/detect.hpp"
+#include "dsp/blob.hpp"
 #include "dsp/fixed.hpp"
 #include "dsp/geometry.hpp"
 #include "dsp/one_euro.hpp"
