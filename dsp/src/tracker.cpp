@@ -70,9 +70,16 @@ Status Tracker::update(const DetectResult &left, const DetectResult &right, uint
 	return left.status.ok() && right.status.ok() ? kStatusOk : Status::warning(kWarnViewIgnored);
 }
 
+// The sizes tracker.hpp and tracker_state.hpp state.
 static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");
-// 8952 bytes on LP64 targets (sizeof(Obs) = 36: locator views and fragment stretch per observation;
-// two ShoulderHome of 212 bytes, two reach and ghost gates in the config).
-static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8952, "Tracker changed size");
+static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8952, "Tracker changed size (tracker.hpp)");
+#if defined(__arm__)
+static_assert(sizeof(Tracker) == 8904, "Tracker changed size on 32-bit ARM (tracker.hpp)");
+#endif
+static_assert(sizeof(CameraQ) == 120 && sizeof(TrackerConfig) == 168 && sizeof(TrackerDebug) == 160 &&
+		      sizeof(trk::Tracks) == 720 && sizeof(trk::BodyModel) == 2600 && sizeof(trk::Predictions) == 80 &&
+		      sizeof(trk::Observations) == 4116 && sizeof(trk::Assignment) == 152,
+	      "a part of the Tracker changed size (tracker.hpp)");
+static_assert(sizeof(trk::ViewBlobs) == 600 + 12 * sizeof(void *), "ViewBlobs changed size (tracker_state.hpp)");
 
 } // namespace mocapi::dsp

@@ -35,7 +35,8 @@ uint8_t BallModel::judgeBlob(BlobRef ref, const Vec3Mm &p, int32_t *ratioQ16) co
 	const int64_t raw = (int64_t{bl.area} << 32) / expQ16;
 	*ratioQ16 = sat32(raw);
 	// Relative to the learned segmentation scale of this colour (real blobs come out smaller
-	// or larger than pi r^2); until it is learned the bounds are twice as permissive.
+	// or larger than pi r^2); until it is known the occlusion bound is halved and the merged
+	// bound raised by half.
 	// A borrowed scale (another colour's, same kind of ball) counts as known.
 	const bool known = body_.areaKnown[c];
 	const int64_t ratio = (raw << kQ16) / body_.areaScaleQ16[c];

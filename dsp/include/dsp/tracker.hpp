@@ -32,12 +32,22 @@
 //    bone-sphere incidence, prediction age, bone consistency); seen markers above
 //    kTrustedErrMmQ16 (pose.hpp) are not reported ok = 1.
 //
-// Memory: everything lives inside the Tracker object (fixed arrays, no heap):
-//   sizeof(Tracker) = 2 sizeof(CameraQ) + sizeof(TrackerConfig) + sizeof(TrackerDebug)
-//                     + sizeof(trk::Tracks) + sizeof(trk::BodyModel) + ~4.3 KiB scratch
-//   (trk::ViewBlobs, trk::Predictions, trk::Observations: kMaxObs = 11 observations and
-//   kMaxHyps = 121 pairs of them per colour, trk::Assignment):
-// 8952 bytes on LP64 targets (static_assert'ed in tracker.cpp, and as <= kTrackerMaxBytes).
+// Memory: everything lives inside the Tracker object (fixed arrays, no heap), in bytes on
+// LP64 targets (x86-64, aarch64) and, where it differs, on 32-bit ARM (armhf):
+//   sizeof(Tracker) = 2 sizeof(CameraQ)                         240
+//                   + sizeof(TrackerConfig)                     168
+//                   + sizeof(TrackerDebug)                      160
+//                   + sizeof(trk::Tracks)  6 (64 + 56)          720
+//                   + sizeof(trk::BodyModel)                   2600
+//                   + frame number, ready flag, padding           8
+//                   + sizeof(trk::ViewBlobs)                    696 (648: 4-byte blob pointers)
+//                   + sizeof(trk::Predictions)                   80
+//                   + sizeof(trk::Observations)                4116
+//                   + sizeof(trk::Assignment)                   152
+//                   + the frame time (after 4 bytes of padding)  12
+//                   = 8952 (armhf 8904)
+// (the parts' formulas: tracker_state.hpp; kMaxObs = 11 observations and kMaxHyps = 121
+// pairs of them per colour), static_assert'ed in tracker.cpp and below kTrackerMaxBytes.
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
@@ -64,8 +74,9 @@ inline constexpr int32_t kTrackMaxReprojPxQ16 = 3 << 16;         // mean reproje
 inline constexpr int32_t kTrackOcclusionRatioQ16 = 49152;        // round(0.75 * 2^16): area/expected below -> occluded (*)
 inline constexpr int32_t kTrackMergedRatioQ16 = 111411;          // round(1.7 * 2^16): area/expected above -> merged (*)
 // (*) expected = pi r^2 times the colour's learned segmentation scale (median area ratio of
-//     measured markers whose round blobs agree in both views); bounds are twice as wide until
-//     any colour's scale is learned. A blob whose rim (rim.hpp) is clean and fits the depth is
+//     measured markers whose round blobs agree in both views); until the colour's scale is
+//     known (learned, or borrowed from a learned colour) the occlusion bound is halved and the
+//     merged bound is 1.5 times as high. A blob whose rim (rim.hpp) is clean and fits the depth is
 //     located by the rim's centre whatever its area: a partly hidden or clipped ball then still
 //     pairs, as kPartial at a cost.
 inline constexpr int32_t kTrackMaxElongationQ16 = 98304;         // round(1.5 * 2^16): bbox long/short side

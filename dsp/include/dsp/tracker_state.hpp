@@ -3,10 +3,11 @@
 // use these types). Tracker owns one of each as fixed members (no heap); each stage takes the
 // parts it reads as const references and the parts it writes as pointers (dsp/src/tracker_*.hpp).
 //
-// Sizes: ViewBlobs 2 * 6 * (8 + 2 * 24 + 2) bytes (LP64), Predictions 80, BodyModel
-// 8 * (4 kBoneSamplesMax + 12) + 32 + 2 (12 kHomeSamplesMax + 20), Tracks 6 (sizeof(Track) +
-// sizeof(OneEuro3)), Observations
-// 3 (kMaxObs sizeof(Obs) + kMaxHyps sizeof(Hyp) + 8), Assignment 6 sizeof(Cand) + 8.
+// Sizes in bytes (static_assert'ed in tracker.cpp; Tracker's sum is in tracker.hpp):
+// ViewBlobs 2 * 6 * (P + 2 * 24 + 2) with P the pointer size (696 on LP64, 648 on 32-bit ARM),
+// Predictions 80, BodyModel 8 * (4 kBoneSamplesMax + 12) + 32 + 2 (12 kHomeSamplesMax + 20) =
+// 2600, Tracks 6 (sizeof(Track) + sizeof(OneEuro3)) = 720, Observations 3 (kMaxObs sizeof(Obs)
+// + kMaxHyps sizeof(Hyp) + 8) = 4116, Assignment 6 sizeof(Cand) + 8 = 152.
 #include <cstdint>
 
 #include "dsp/blob.hpp"
