@@ -15,9 +15,9 @@ void armJointsFromMarkers(const TrackerConfig &cfg, const BodyModel &body, PoseF
 {
 	// Joints: upper from shoulder->elbow, fore from elbow->hand relative to upper.
 	for (int arm = 0; arm < 2; ++arm) {
-		const MarkerEstimate &s = out->markers[arm * 3];
-		const MarkerEstimate &e = out->markers[arm * 3 + 1];
-		const MarkerEstimate &h = out->markers[arm * 3 + 2];
+		const MarkerEstimate &s = out->markers[markerOf(arm, MarkerColour::kShoulder)];
+		const MarkerEstimate &e = out->markers[markerOf(arm, MarkerColour::kElbow)];
+		const MarkerEstimate &h = out->markers[markerOf(arm, MarkerColour::kHand)];
 		JointEstimate &up = out->joints[arm * 2];
 		JointEstimate &fo = out->joints[arm * 2 + 1];
 		up = JointEstimate{};
@@ -26,8 +26,8 @@ void armJointsFromMarkers(const TrackerConfig &cfg, const BodyModel &body, PoseF
 			continue;
 		up.status = weaker(s.status, e.status);
 		fo.status = weaker(e.status, h.status);
-		Vec3i sp = s.posMmQ16;
-		Vec3i hp = h.posMmQ16;
+		Vec3Mm sp = s.posMmQ16;
+		Vec3Mm hp = h.posMmQ16;
 		if (s.status == TrackStatus::kMissing) {
 			// Stand-in shoulder at rest above the elbow, so fore is the world forearm rotation.
 			const SampleStat &b = body.bones[arm * 2];
