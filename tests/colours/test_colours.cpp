@@ -26,6 +26,7 @@
 #include "take.hpp"
 #include "take/config.hpp"
 #include "support/synth_take.hpp"
+#include "support/report.hpp"
 
 namespace {
 
@@ -210,7 +211,7 @@ TEST_F(Colours, WritesTighterBoxesInPlaceThatReplayReportsAtLeastAsManyMarkers)
 	const fw::ScoreReport sg = replayScore(generic), st = replayScore(tuned);
 	ASSERT_GT(sg.visibleMarkers, 0u);
 	ASSERT_EQ(sg.visibleMarkers, st.visibleMarkers);
-	std::printf("visible markers reported: generic boxes %zu of %zu (%.1f %%), mocapi colours %zu "
+	mocapi::test::report("visible markers reported: generic boxes %zu of %zu (%.1f %%), mocapi colours %zu "
 		    "(%.1f %%); ok=1 beyond 50 mm %zu -> %zu\n",
 		    sg.reportedMarkers, sg.visibleMarkers, 100 * sg.reportedShare(), st.reportedMarkers,
 		    100 * st.reportedShare(), sg.grossErrors, st.grossErrors);

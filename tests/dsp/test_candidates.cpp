@@ -3,6 +3,7 @@
 // odd counts, unaligned starts, random, mostly grey and near-marker chroma, rows that end
 // at an unreadable page; the list itself is the brute-force one.
 #include "dsp/candidates.hpp"
+#include "support/report.hpp"
 
 #include <gtest/gtest.h>
 
@@ -73,7 +74,7 @@ TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 	const ChromaClassMap &map = markerMap();
 	// The marker boxes leave a box around grey free; the grey noise below is mostly inside.
 	ASSERT_TRUE(map.hasFreeBox);
-	std::printf("free box u %d..%d v %d..%d\n", map.freeULo, map.freeUHi, map.freeVLo, map.freeVHi);
+	mocapi::test::report("free box u %d..%d v %d..%d\n", map.freeULo, map.freeUHi, map.freeVLo, map.freeVHi);
 	ASSERT_LE(map.freeULo, 122);
 	ASSERT_GE(map.freeUHi, 134);
 	ASSERT_LE(map.freeVLo, 122);
@@ -205,7 +206,7 @@ TEST(Candidates, TwinsReadNothingPastTheRow) {
 			}
 		}
 	}
-	std::printf("%lld guarded runs\n", static_cast<long long>(runs));
+	mocapi::test::report("%lld guarded runs\n", static_cast<long long>(runs));
 }
 
 TEST(Candidates, NoGreySquareFallsBackToPortable) {

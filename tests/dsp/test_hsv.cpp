@@ -1,6 +1,7 @@
 // Integer YUV -> HSV against a real-number reference, exhaustively over all 2^24
 // (Y, U, V) codes for both ranges, plus fixed points and the derivation of the constants.
 #include "dsp/hsv.hpp"
+#include "support/report.hpp"
 
 #include <gtest/gtest.h>
 
@@ -121,7 +122,7 @@ SweepStats sweep(YuvRange range) {
 
 void checkSweep(YuvRange range, const char *name) {
 	const SweepStats st = sweep(range);
-	std::printf("[%s] max |dV| %.4f; max |dS| %.3f (Vref=255 %.3f, >=128 %.3f, >=64 %.3f, >=32 %.3f), "
+	mocapi::test::report("[%s] max |dV| %.4f; max |dS| %.3f (Vref=255 %.3f, >=128 %.3f, >=64 %.3f, >=32 %.3f), "
 		    "max (|dS|-0.51)*Vref %.2f; max |dH|*Dref %.2f deg (Dref>=128 %.3f, >=64 %.3f, "
 		    ">=32 %.3f, >=8 %.3f deg)\n",
 		    name, st.errV, st.errS, st.errSBand[0], st.errSBand[1], st.errSBand[2], st.errSBand[3],

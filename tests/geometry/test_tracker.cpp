@@ -348,13 +348,13 @@ struct Stats {
 	void print(const char *name) const
 	{
 		const char *names[4] = {"missing", "predicted", "single", "measured"};
-		std::printf("[%s] frames %d swaps %d plausible (all six within 20 mm) %.2f %%\n", name, frames, swaps,
+		mocapi::test::report("[%s] frames %d swaps %d plausible (all six within 20 mm) %.2f %%\n", name, frames, swaps,
 			    100.0 * plausible / frames);
 		for (int s = 1; s < 4; ++s)
-			std::printf("  %-9s n=%5d  mean %.2f mm  p50 %.2f  p99 %.2f  max %.2f\n", names[s],
+			mocapi::test::report("  %-9s n=%5d  mean %.2f mm  p50 %.2f  p99 %.2f  max %.2f\n", names[s],
 				    int(err[s].size()), mean(err[s]), pct(err[s], 0.5), pct(err[s], 0.99),
 				    pct(err[s], 1.0));
-		std::printf("  missing   n=%5d\n", counts[0]);
+		mocapi::test::report("  missing   n=%5d\n", counts[0]);
 	}
 };
 
@@ -555,7 +555,7 @@ TEST(Tracker, AmbiguousEpipolarPairsResolvedByPrediction)
 		}
 		st.add(f, p);
 	}
-	std::printf("[epipolar] frames with all four hand pairings passing every gate: %d / 360\n",
+	mocapi::test::report("[epipolar] frames with all four hand pairings passing every gate: %d / 360\n",
 		    ambiguousFrames);
 	EXPECT_GT(ambiguousFrames, 300);  // the case really is ambiguous
 	EXPECT_EQ(st.swaps, 0);
@@ -725,7 +725,7 @@ TEST(Tracker, SingleViewRecoveryAccuracy)
 				// Rare: a neighbouring marker re-centred from a partly hidden blob shifts the
 				// joint choice (the marker is then predicted, never wrong).
 				++notSingle;
-				std::printf("[single view] seed %u frame %d marker %d status %d\n", seed, i, m,
+				mocapi::test::report("[single view] seed %u frame %d marker %d status %d\n", seed, i, m,
 					    int(f.markers[m].status));
 				EXPECT_NE(f.markers[m].status, TrackStatus::kMissing) << "seed " << seed << " frame " << i;
 				if (f.markers[m].status == TrackStatus::kMeasured) {
@@ -734,12 +734,12 @@ TEST(Tracker, SingleViewRecoveryAccuracy)
 			}
 		}
 	}
-	std::printf("[single view] %d hidden frames skipped (marker or parent not cleanly visible), %d not single view\n",
+	mocapi::test::report("[single view] %d hidden frames skipped (marker or parent not cleanly visible), %d not single view\n",
 		    skipped, notSingle);
 	EXPECT_LE(notSingle, 3);  // of ~520 judged
 	for (int k = 0; k < 2; ++k) {
 		EXPECT_GT(errs[k].size(), 150u);
-		std::printf("[single view %s] n=%zu mean %.2f mm p50 %.2f p95 %.2f max %.2f\n", k ? "hand" : "elbow",
+		mocapi::test::report("[single view %s] n=%zu mean %.2f mm p50 %.2f p95 %.2f max %.2f\n", k ? "hand" : "elbow",
 			    errs[k].size(), Stats::mean(errs[k]), Stats::pct(errs[k], 0.5), Stats::pct(errs[k], 0.95),
 			    Stats::pct(errs[k], 1.0));
 		EXPECT_LT(Stats::mean(errs[k]), 4.0);
@@ -813,7 +813,7 @@ TEST(Tracker, MergedBlobMakesThatViewUnusable)
 		EXPECT_TRUE(h.tr.debug().blobBits[1][1][0] & (dsp::kBlobLarge | dsp::kBlobElongated));  // not a disc
 		EXPECT_FALSE(h.tr.debug().blobBits[1][1][0] & dsp::kBlobUsed);
 	}
-	std::printf("[merged] worst single-view elbow error %.2f mm\n", worst);
+	mocapi::test::report("[merged] worst single-view elbow error %.2f mm\n", worst);
 }
 
 TEST(Tracker, BoneLengthsLearnedRobustly)
@@ -848,7 +848,7 @@ TEST(Tracker, BoneLengthsLearnedRobustly)
 	for (int b = 0; b < dsp::kNumBones; ++b) {
 		ASSERT_TRUE(h.tr.boneLearned(b));
 		const double len = h.tr.boneLengthMmQ16(b) / kQ16;
-		std::printf("[bones] bone %d learned %.2f mm truth %.2f mm\n", b, len, truth[b]);
+		mocapi::test::report("[bones] bone %d learned %.2f mm truth %.2f mm\n", b, len, truth[b]);
 		if (b == dsp::kBoneWidth)
 			continue;  // the shoulder width sways with the torso only through rounding
 		EXPECT_NEAR(len, truth[b], 1.5) << b;
@@ -885,7 +885,7 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 		const dsp::QuatQ30 qw = dsp::quatMul(qu, f.joints[arm * 2 + 1].q);
 		const double au = std::acos(std::min(1.0, dot(rotRest(qu), up))) * 180 / M_PI;
 		const double af = std::acos(std::min(1.0, dot(rotRest(qw), fo))) * 180 / M_PI;
-		std::printf("[joints] arm %d upper %.3f deg fore %.3f deg\n", arm, au, af);
+		mocapi::test::report("[joints] arm %d upper %.3f deg fore %.3f deg\n", arm, au, af);
 		EXPECT_LT(au, 1.0);
 		EXPECT_LT(af, 1.0);
 		EXPECT_EQ(f.joints[arm * 2].status, TrackStatus::kMeasured);
@@ -944,7 +944,7 @@ TEST(Tracker, SegmentationAreaScaleIsLearned)
 	st.print("area scale 0.7");
 	for (int c = 0; c < 3; ++c) {
 		ASSERT_TRUE(h.tr.areaScaleLearned(c));
-		std::printf("[area scale] colour %d learned %.3f (truth ~0.70 times pixelisation)\n", c,
+		mocapi::test::report("[area scale] colour %d learned %.3f (truth ~0.70 times pixelisation)\n", c,
 			    h.tr.areaScaleQ16(c) / kQ16);
 		EXPECT_NEAR(h.tr.areaScaleQ16(c) / kQ16, 0.7, 0.06);
 	}
@@ -997,7 +997,7 @@ TEST(Tracker, ShoulderSeenOnceUsesTheShoulderWidth)
 		EXPECT_LT(e, 3.0) << i;
 	}
 	EXPECT_GE(judged, 15);
-	std::printf("[shoulder single view] %d frames, worst %.2f mm\n", judged, worst);
+	mocapi::test::report("[shoulder single view] %d frames, worst %.2f mm\n", judged, worst);
 }
 
 TEST(Tracker, LostShoulderIgnoresAGhostFarFromItsLastPosition)
@@ -1091,7 +1091,7 @@ TEST(Tracker, ResetForgetsEverything)
 
 TEST(Tracker, ObjectSizeIsAsDocumented)
 {
-	std::printf("[size] sizeof(Tracker) = %zu bytes, sizeof(CameraQ) = %zu\n", sizeof(dsp::Tracker),
+	mocapi::test::report("[size] sizeof(Tracker) = %zu bytes, sizeof(CameraQ) = %zu\n", sizeof(dsp::Tracker),
 		    sizeof(dsp::CameraQ));
 	EXPECT_LE(sizeof(dsp::Tracker), dsp::kTrackerMaxBytes);
 }

@@ -37,6 +37,7 @@
 #include "dsp/geometry.hpp"
 #include "dsp/tracker.hpp"
 #include "take/config.hpp"
+#include "support/report.hpp"
 
 namespace {
 
@@ -484,7 +485,7 @@ void warmUp(Rig &rig, int frames = kWarmup)
 				worst = std::max(worst, err(s, p, m));
 			}
 	}
-	std::printf("warm-up: %d clean frames, worst marker error from frame 4 on %.2f mm\n", frames, worst);
+	mocapi::test::report("warm-up: %d clean frames, worst marker error from frame 4 on %.2f mm\n", frames, worst);
 	ASSERT_TRUE(rig.tracker.debug().bonesLearned);
 }
 
@@ -524,7 +525,7 @@ TEST(TrackerPartial, HalfHiddenBallLocatedByRim)
 			const double eTr = err(s, p, ph.marker);
 			const double eCen = pairError(rig, s, p, ph.marker, false);
 			const double eRim = pairError(rig, s, p, ph.marker, true);
-			std::printf("[a] %s frame %d: area %.2f of the disc, status %s, tracker %.2f mm, centroids %.2f mm, "
+			mocapi::test::report("[a] %s frame %d: area %.2f of the disc, status %s, tracker %.2f mm, centroids %.2f mm, "
 				    "rims %.2f mm\n",
 				    ph.name, f, ar, statusName(s.pf.markers[ph.marker].status), eTr, eCen, eRim);
 			EXPECT_LT(ar, 0.6) << "the bar should hide about half of the ball";
@@ -544,7 +545,7 @@ TEST(TrackerPartial, HalfHiddenBallLocatedByRim)
 			minCen = std::min(minCen, eCen);
 			++n;
 		}
-		std::printf("[a] %s: tracker mean %.2f max %.2f mm; centroid triangulation mean %.2f min %.2f mm\n", ph.name,
+		mocapi::test::report("[a] %s: tracker mean %.2f max %.2f mm; centroid triangulation mean %.2f min %.2f mm\n", ph.name,
 			    sumTr / n, maxTr, sumCen / n, minCen);
 		// Without the rim the half blob's centroid, pulled ~0.42 r toward the visible half, errs
 		// several times more.
@@ -590,7 +591,7 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 		// Would the tracker locate the sliver by its own rim? (clean, radius within 25 % of the disc's)
 		const bool ownRim = rimClean(bl) && std::abs(bl.rim.rQ16 / kQ16 - d[m].r) <= 0.25 * d[m].r;
 		const double e = err(s, p, m);
-		std::printf("[b] frame %d: sliver %.0f %% of the disc (segmented area %.2f), own rim %s (r %.2f of %.2f), "
+		mocapi::test::report("[b] frame %d: sliver %.0f %% of the disc (segmented area %.2f), own rim %s (r %.2f of %.2f), "
 			    "outline %d pts, status %s, error %.2f mm, centroids %.2f mm\n",
 			    f, 100 * frac, ar, ownRim ? "usable" : "unusable", bl.rim.rQ16 / kQ16, d[m].r, bl.outline.count,
 			    statusName(s.pf.markers[m].status), e, pairError(rig, s, p, m, false));
@@ -614,9 +615,9 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 			++n;
 		}
 	}
-	std::printf("[b] l_elbow 25-35 %% sliver in view 0: mean %.2f max %.2f mm over %d frames (%d with no usable own rim)\n",
+	mocapi::test::report("[b] l_elbow 25-35 %% sliver in view 0: mean %.2f max %.2f mm over %d frames (%d with no usable own rim)\n",
 		    sum / n, worst, n, rimless);
-	std::printf("[b] l_elbow 10 %% sliver in view 0: mean %.2f max %.2f mm over %d frames (%d with no usable own rim)\n",
+	mocapi::test::report("[b] l_elbow 10 %% sliver in view 0: mean %.2f max %.2f mm over %d frames (%d with no usable own rim)\n",
 		    sumFrag / nFrag, worstFrag, nFrag, rimlessFrag);
 	// The 10 % slivers have no rim of their own: they were placed along the other view's rim ray.
 	EXPECT_EQ(rimlessFrag, nFrag);
@@ -669,7 +670,7 @@ TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
 		}
 		const bool inTouch = k >= kApproach && k < kApproach + kTouch;
 		mergedBoth += inTouch && merged;
-		std::printf("[c] frame %d: hands %.0f mm apart, %s; l_hand %s %.2f mm, r_hand %s %.2f mm\n", f,
+		mocapi::test::report("[c] frame %d: hands %.0f mm apart, %s; l_hand %s %.2f mm, r_hand %s %.2f mm\n", f,
 			    norm(p.m[2] - p.m[5]), merged ? "one blob in both views" : "not merged in both",
 			    statusName(s.pf.markers[2].status), err(s, p, 2), statusName(s.pf.markers[5].status),
 			    err(s, p, 5));
@@ -738,7 +739,7 @@ TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
 			EXPECT_LT(err(s, p, m), kCleanMm) << "frame " << f << " marker " << m;
 		}
 	}
-	std::printf("[c] touching: %d of %d frames one blob in both views; hands measured mean %.2f max %.2f mm "
+	mocapi::test::report("[c] touching: %d of %d frames one blob in both views; hands measured mean %.2f max %.2f mm "
 		    "(n=%d), predicted frames l %d r %d, swaps %d\n",
 		    mergedBoth, kTouch, sum / std::max(n, 1), worst, n, predicted[0], predicted[1], swaps);
 	EXPECT_EQ(mergedBoth, kTouch) << "the scene must really merge the gloves";
@@ -773,7 +774,7 @@ TEST(TrackerPartial, SliverWithoutGoodViewMakesNoGhost)
 		}
 		const Step s = rig.step(p, occ);
 		const TrackStatus st = s.pf.markers[m].status;
-		std::printf("[d] frame %d (%s): l_elbow %s, %.2f mm from the truth\n", f,
+		mocapi::test::report("[d] frame %d (%s): l_elbow %s, %.2f mm from the truth\n", f,
 			    k < 8 ? "hidden in view 0, sliver in view 1" : "slivers in both views", statusName(st),
 			    st == TrackStatus::kMissing ? 0.0 : err(s, p, m));
 		measured += st == TrackStatus::kMeasured;
@@ -788,7 +789,7 @@ TEST(TrackerPartial, SliverWithoutGoodViewMakesNoGhost)
 			}
 		}
 	}
-	std::printf("[d] l_elbow measured in %d of 16 frames, never farther than 30 mm\n", measured);
+	mocapi::test::report("[d] l_elbow measured in %d of 16 frames, never farther than 30 mm\n", measured);
 }
 
 // (e) Confidence: a whole ball merged in one view with a marker-coloured backdrop patch
@@ -824,7 +825,7 @@ TEST(TrackerPartial, PatchMergedWithWholeBallIsNotReportedAtIt)
 		const dsp::MarkerEstimate &me = s.pf.markers[m];
 		const double e = me.status == TrackStatus::kMissing ? 0.0 : err(s, p, m);
 		const double mErr = me.errMmQ16 / double(kQ16);
-		std::printf("[e] frame %d%s: r_elbow %s, ok %d, error %.2f mm, M_err %.2f mm\n", f,
+		mocapi::test::report("[e] frame %d%s: r_elbow %s, ok %d, error %.2f mm, M_err %.2f mm\n", f,
 			    k >= 4 ? " (patch merged in view 1)" : "", statusName(me.status), int(dsp::seenThisFrame(me)),
 			    e, mErr);
 		if (k < 4)

@@ -15,6 +15,7 @@
 #include "camera.hpp"
 #include "render.hpp"
 #include "take.hpp"
+#include "support/report.hpp"
 
 using namespace mocapi::synth;
 namespace fs = std::filesystem;
@@ -622,7 +623,7 @@ TEST(SynthTake, CompactCalibrationObjectsAndDifferingLenses)
 		EXPECT_DOUBLE_EQ(hi[2] - lo[2], 400);
 		for (int c = 0; c < 2; ++c) {
 			const double share = hullArea(px[c]) / (640.0 * 480.0);
-			std::printf("[ numbers  ] %s at 2 m, camera %d: hull %.1f %% of the image\n", object, c, 100 * share);
+			mocapi::test::report("[ numbers  ] %s at 2 m, camera %d: hull %.1f %% of the image\n", object, c, 100 * share);
 			EXPECT_GT(share, 0.10);
 			EXPECT_LT(share, 0.25);
 		}
