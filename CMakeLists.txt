@@ -1,9 +1,10 @@
 # mocapi — low-cost optical motion capture for Raspberry-Pi-class boards.
 #
 # Target graph (enforced by the target links here; dsp's side also by tools/checks):
-#   mocapi_dsp   <- nothing in the tree, no OS headers, integer only
+#   mocapi_dsp   <- nothing in the tree, no OS headers, integer only (image to blobs)
+#   mocapi_track <- mocapi_dsp, under the same rules (blobs to poses: geometry, the tracker)
 #   mocapi_hal   <- OS only (V4L2, libcamera, libgpiod, termios, sockets, clocks)
-#   mocapi_fw    <- mocapi_dsp, mocapi_hal      (firmware library)
+#   mocapi_fw    <- mocapi_dsp, mocapi_track, mocapi_hal   (firmware library)
 #   mocapi       <- mocapi_fw                   (the board program)
 #   tools/*      <- mocapi_dsp (and others as needed), host-side
 cmake_minimum_required(VERSION 3.25)

@@ -15,7 +15,7 @@ target_include_directories(mocapi_fw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 add_library(mocapi_packet INTERFACE)
 target_include_directories(mocapi_packet INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocapi_fw PUBLIC mocapi_packet)
-target_link_libraries(mocapi_fw PUBLIC mocapi_dsp mocapi_hal PRIVATE mocapi_warnings)
+target_link_libraries(mocapi_fw PUBLIC mocapi_dsp mocapi_track mocapi_hal PRIVATE mocapi_warnings)
 # The two detection threads of app/detect_pair.hpp (and the live path's capture threads).
 find_package(Threads REQUIRED)
 target_link_libraries(mocapi_fw PUBLIC Threads::Threads)

@@ -1,6 +1,7 @@
 # Build checks on the dsp library, as ctest tests labelled "checks":
-#   check_dsp_lib                       no heap / exceptions / RTTI / soft-float / FP
-#                                       instructions in libmocapi_dsp.a, seen with the
+#   check_dsp_lib, check_track_lib      no heap / exceptions / RTTI / soft-float / FP
+#                                       instructions in libmocapi_dsp.a and
+#                                       libmocapi_track.a, seen with the
 #                                       toolchain's nm and objdump (cross binutils in the
 #                                       aarch64/armhf builds)
 #   check_dsp_lib_catches_fp_and_heap   negative: a planted-violation library must fail
@@ -42,6 +43,9 @@ if(MOCAPI_CHECK_ARCH AND CMAKE_NM AND CMAKE_OBJDUMP)
   _check_test(check_dsp_lib 120
     ${MOCAPI_BASH} ${_checks}/check-dsp-lib.sh $<TARGET_FILE:mocapi_dsp>
     ${CMAKE_NM} ${CMAKE_OBJDUMP} ${MOCAPI_CHECK_ARCH})
+  _check_test(check_track_lib 120
+    ${MOCAPI_BASH} ${_checks}/check-dsp-lib.sh $<TARGET_FILE:mocapi_track>
+    ${CMAKE_NM} ${CMAKE_OBJDUMP} ${MOCAPI_CHECK_ARCH})
 
   # A tiny library full of violations, compiled like ordinary code (no
   # -mgeneral-regs-only). Never linked; built with everything else.
@@ -63,7 +67,7 @@ _check_test(check_dsp_includes_catches_violations 60
   -- ${MOCAPI_BASH} ${_checks}/check-dsp-includes.sh ${_checks}/fixtures/bad_dsp)
 
 # What the checks read, for the target test-programs (tests/CMakeLists.txt).
-set_property(GLOBAL APPEND PROPERTY MOCAPI_TEST_PROGRAMS "mocapi_dsp:checks"
+set_property(GLOBAL APPEND PROPERTY MOCAPI_TEST_PROGRAMS "mocapi_dsp:checks" "mocapi_track:checks"
   "mocapi_checks_bad_fixture:checks")
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/checks_tests.cmake CONTENT "${_tests}")
 set_property(DIRECTORY ${PROJECT_SOURCE_DIR} APPEND PROPERTY TEST_INCLUDE_FILES
