@@ -9,13 +9,24 @@ if(NOT PNG_FOUND)
   list(FILTER MOCAPI_FW_SRC EXCLUDE REGEX "/colours/png\\.cpp$")
 endif()
 
+# mocapi_model: the stereo camera model in real numbers (calib/calib_model: DLT and radial
+# distortion; calib/camera_q: the dsp::CameraQ made from it once), shared by calibration, the
+# scene synthesizer and the tests, which link it (with mocapi_track) without the rest of the
+# firmware. Host-side and load-time code: real numbers, no OS.
+set(MOCAPI_MODEL_SRC ${CMAKE_CURRENT_SOURCE_DIR}/src/calib/calib_model.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/calib/camera_q.cpp)
+list(REMOVE_ITEM MOCAPI_FW_SRC ${MOCAPI_MODEL_SRC})
+add_library(mocapi_model STATIC ${MOCAPI_MODEL_SRC})
+target_include_directories(mocapi_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(mocapi_model PUBLIC mocapi_track PRIVATE mocapi_warnings)
+
 add_library(mocapi_fw STATIC ${MOCAPI_FW_SRC})
 target_include_directories(mocapi_fw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # include/mocapi/packet.h: the dependency-free C99 decoder of the wire protocol (PROTOCOL.md).
 add_library(mocapi_packet INTERFACE)
 target_include_directories(mocapi_packet INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocapi_fw PUBLIC mocapi_packet)
-target_link_libraries(mocapi_fw PUBLIC mocapi_dsp mocapi_track mocapi_hal PRIVATE mocapi_warnings)
+target_link_libraries(mocapi_fw PUBLIC mocapi_dsp mocapi_track mocapi_model mocapi_hal PRIVATE mocapi_warnings)
 # The two detection threads of app/detect_pair.hpp (and the live path's capture threads).
 find_package(Threads REQUIRED)
 target_link_libraries(mocapi_fw PUBLIC Threads::Threads)
