@@ -10,7 +10,6 @@
 //   bridge     forward a serial line's or UDP port's packets to web viewers (tools/viewer)
 //   colours    the markers' HSV boxes from a take, written into its mocapi.conf (app/colours)
 #include <cstdio>
-#include <cstring>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -89,20 +88,14 @@ int fail(const std::string &err)
 
 int main(int argc, char **argv)
 {
-	// calibrate has its own option parser; hand it the arguments after the subcommand.
-	if (argc >= 2 && std::strcmp(argv[1], "calibrate") == 0)
-		return fw::runCalibrate(argc - 1, argv + 1);
-
 	CLI::App app{"mocapi: optical motion capture with two cameras and colour markers",
 		     "mocapi"};
 	app.set_version_flag("--version", "mocapi " MOCAPI_VERSION);
 	app.require_subcommand(1);
 	app.footer("Run 'mocapi COMMAND --help' for a command's options.");
 
-	// Listed for --help only: dispatched above before parsing.
-	CLI::App *calibrate =
-	    app.add_subcommand("calibrate", "fit TAKE/calib.txt from TAKE/calib_points.csv");
-	calibrate->allow_extras();
+	fw::CalibrateArgs calibrateArgs;
+	CLI::App *calibrate = fw::addCalibrateCommand(&app, &calibrateArgs);
 
 	InputArgs replayIn;
 	fw::ReplayOptions replay;
@@ -271,6 +264,8 @@ int main(int argc, char **argv)
 	}
 
 	std::string err;
+	if (calibrate->parsed())
+		return fw::runCalibrate(calibrateArgs);
 	if (rep->parsed()) {
 		if (!toInputs(replayIn, &replay.inputs, &err))
 			return fail(err);

@@ -1,6 +1,8 @@
 // calib.txt round trip and malformed files; calib_points.csv and y4m parsing; the
 // calibrateTake entry on a temporary take folder.
 #include <gtest/gtest.h>
+
+#include <CLI/CLI.hpp>
 #include <unistd.h>
 
 #include <cstdio>
@@ -252,12 +254,23 @@ TEST(CalibrateTake, WritesALoadableCalibration)
 	fs::remove_all(dir);
 }
 
+// `mocapi ARGS...` as the program parses it: calibrate is a subcommand of one CLI11 parser.
 int run(std::vector<std::string> args)
 {
+	CLI::App app{"mocapi"};
+	app.require_subcommand(1);
+	CalibrateArgs parsed;
+	(void)addCalibrateCommand(&app, &parsed);
+	args.insert(args.begin(), "mocapi");
 	std::vector<char *> argv;
 	for (auto &a : args)
 		argv.push_back(a.data());
-	return runCalibrate(static_cast<int>(argv.size()), argv.data());
+	try {
+		app.parse(static_cast<int>(argv.size()), argv.data());
+	} catch (const CLI::ParseError &e) {
+		return app.exit(e);
+	}
+	return runCalibrate(parsed);
 }
 
 TEST(CalibrateCmd, ExitCodes)

@@ -9,7 +9,7 @@
 #include <filesystem>
 
 #include "calib/calib_file.hpp"
-#include "calib/observations.hpp"
+#include "app/observations.hpp"
 #include "tiny_take.hpp"
 #include "support/temp_dir.hpp"
 

@@ -1,7 +1,7 @@
-// collectObservations (calib/observations.hpp): the take through the same pipeline as
+// collectObservations (observations.hpp): the take through the same pipeline as
 // replay; per frame, the blob centroids the tracker used for each marker it measured
 // from both views.
-#include "calib/observations.hpp"
+#include "app/observations.hpp"
 
 #include "app/pipeline.hpp"
 

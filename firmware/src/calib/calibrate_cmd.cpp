@@ -5,9 +5,9 @@
 #include <filesystem>
 #include <iostream>
 
+#include "app/observations.hpp"
 #include "calib/calib_file.hpp"
 #include "calib/calibrate.hpp"
-#include "calib/observations.hpp"
 #include "calib/refine.hpp"
 #include "io/input_file.hpp"
 #include "take/y4m.hpp"
@@ -78,23 +78,22 @@ int refineTake(const CalibrateOptions &opt)
 
 } // namespace
 
-int runCalibrate(int argc, char **argv)
+CLI::App *addCalibrateCommand(CLI::App *app, CalibrateArgs *args)
 {
-	CLI::App app{"Calibrate the stereo pair of a take from TAKE/calib_points.csv", "mocapi calibrate"};
-	CalibrateOptions opt;
-	std::string size;
-	bool noDistortion = false, refine = false;
-	app.add_option("TAKE", opt.takeDir, "take directory (calib_points.csv, left.y4m, ...)")->required();
-	app.add_option("--size", size, "image size WxH when TAKE/left.y4m is absent");
-	app.add_flag("--no-distortion", noDistortion, "fit the DLT only (k1 = k2 = 0)");
-	app.add_flag("--refine", refine,
-		     "refine TAKE/calib.txt from the actor's markers over the take (constant bone lengths)");
-	app.add_option("-o,--output", opt.output, "calibration file to write (default TAKE/calib.txt)");
-	try {
-		app.parse(argc, argv);
-	} catch (const CLI::ParseError &e) {
-		return app.exit(e);
-	}
+	CLI::App *cmd = app->add_subcommand("calibrate", "fit TAKE/calib.txt from TAKE/calib_points.csv");
+	cmd->add_option("TAKE", args->opt.takeDir, "take directory (calib_points.csv, left.y4m, ...)")->required();
+	cmd->add_option("--size", args->size, "image size WxH when TAKE/left.y4m is absent");
+	cmd->add_flag("--no-distortion", args->noDistortion, "fit the DLT only (k1 = k2 = 0)");
+	cmd->add_flag("--refine", args->refine,
+		      "refine TAKE/calib.txt from the actor's markers over the take (constant bone lengths)");
+	cmd->add_option("-o,--output", args->opt.output, "calibration file to write (default TAKE/calib.txt)");
+	return cmd;
+}
+
+int runCalibrate(const CalibrateArgs &args)
+{
+	CalibrateOptions opt = args.opt;
+	const std::string &size = args.size;
 	if (!size.empty()) {
 		if (!parseSize(size, &opt.width, &opt.height)) {  // take/y4m.hpp, as replay's --size
 			std::cerr << "mocapi calibrate: --size: '" << printable(size)
@@ -102,12 +101,12 @@ int runCalibrate(int argc, char **argv)
 			return 2;
 		}
 	}
-	opt.distortion = !noDistortion;
+	opt.distortion = !args.noDistortion;
 	if (std::string err; !checkTakeDir(opt.takeDir, &err)) {
 		std::cerr << "mocapi calibrate: " << printable(err) << "\n";
 		return 1;
 	}
-	if (refine)
+	if (args.refine)
 		return refineTake(opt);
 	Calibration cal;
 	std::vector<CalibPoint> pts;

@@ -1,11 +1,8 @@
 #pragma once
 // Marker observations over a take, the input of `mocapi calibrate --refine`:
 // per frame, the observed (distorted) pixel of each identified marker in each view.
-// Produced by running the take through the pipeline (firmware/src/app), consumed by
-// the calibration refinement (firmware/src/calib).
-#include <string>
-#include <vector>
-
+// Produced by collectObservations (app/observations.hpp: the take through the pipeline),
+// consumed by the calibration refinement (refine.hpp).
 #include "calib/calib_model.hpp"
 
 namespace mocapi::fw {
@@ -16,10 +13,5 @@ struct MarkerObservationFrame {
 	Pixel left[6];
 	Pixel right[6];
 };
-
-// Runs the take's frames through detection and identity with calibration `calib` and
-// collects the observations. False with *err set on failure.
-[[nodiscard]] bool collectObservations(const std::string &takeDir, const Calibration &calib,
-				       std::vector<MarkerObservationFrame> *frames, std::string *err);
 
 } // namespace mocapi::fw
