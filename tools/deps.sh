@@ -8,7 +8,8 @@
 #          (hal GPIO lines: the status LED and the button), libcamera-dev and libcamera-ipa
 #          (the libcamera frame source; the IPA modules hold the vimc pipeline the VM tests use),
 #          libcivetweb-dev (`mocapi bridge`'s HTTP/WebSocket server, hal/web_server.hpp),
-#          nodejs + npm (tools/viewer: the page is bundled from npm packages at build time)
+#          nodejs + npm (tools/viewer: the page is bundled from npm packages at build time),
+#          clang-format (the formatting check, tools/checks/check-format.sh)
 #   dev    host + development-only tools, never linked into mocapi: OpenCV for the
 #          side-by-side benchmark (tools/bench), valgrind for instruction counts, clang-14
 #          with its runtime for the fuzzers and sanitizers (tools/fuzz), help2man, lintian and
@@ -22,7 +23,8 @@
 set -euo pipefail
 what=${1:-host}
 pkgs=(build-essential cmake g++ googletest libbenchmark-dev libpng-dev pkg-config libcli11-dev
-      libeigen3-dev python3 libturbojpeg0-dev libgpiod-dev libcamera-dev libcamera-ipa libcivetweb-dev)
+      libeigen3-dev python3 libturbojpeg0-dev libgpiod-dev libcamera-dev libcamera-ipa libcivetweb-dev
+      clang-format)
 # node and npm from Debian unless some node (e.g. NodeSource's, which bundles npm) is there.
 { command -v node && command -v npm; } >/dev/null 2>&1 || pkgs+=(nodejs npm)
 if [ "$what" = dev ] || [ "$what" = cross ]; then

@@ -7,6 +7,8 @@
 #   check_dsp_lib_catches_fp_and_heap   negative: a planted-violation library must fail
 #   check_dsp_includes                  dsp/ includes only the allowlist
 #   check_dsp_includes_catches_violations  negative: planted bad includes must fail
+#   check_format                        the .clang-format ratchet (host builds)
+#   check_format_catches_violations     negative: a planted misformatted file must fail
 #
 # tools/ is configured before the top level calls enable_testing(), so add_test()
 # here would be dropped; the tests are written to a ctest include file (generator
@@ -65,6 +67,23 @@ _check_test(check_dsp_includes 60
 _check_test(check_dsp_includes_catches_violations 60
   ${MOCAPI_BASH} ${_checks}/expect-fail.sh "<vector>" "<unistd.h>" "hal/camera.hpp"
   -- ${MOCAPI_BASH} ${_checks}/check-dsp-includes.sh ${_checks}/fixtures/bad_dsp)
+
+# The .clang-format ratchet (check-format.sh): every C/C++ file of the tree but those on
+# format-pending.txt is as clang-format writes it; a planted misformatted file and a list
+# entry naming no file must fail. Host builds only (it reads sources, not target code).
+find_program(MOCAPI_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(NOT CMAKE_CROSSCOMPILING)
+  if(NOT MOCAPI_CLANG_FORMAT)
+    message(FATAL_ERROR "clang-format not found: install clang-format (bash tools/deps.sh)")
+  endif()
+  _check_test(check_format 60
+    ${MOCAPI_BASH} ${_checks}/check-format.sh ${MOCAPI_CLANG_FORMAT} ${PROJECT_SOURCE_DIR}
+    ${_checks}/format-pending.txt "^tools/checks/fixtures/")
+  _check_test(check_format_catches_violations 60
+    ${MOCAPI_BASH} ${_checks}/expect-fail.sh "bad\\.cpp" "names missing\\.cpp, which is not a file"
+    -- ${MOCAPI_BASH} ${_checks}/check-format.sh ${MOCAPI_CLANG_FORMAT} ${_checks}/fixtures/bad_format
+    ${_checks}/fixtures/bad_format/pending.txt)
+endif()
 
 # What the checks read, for the target test-programs (tests/CMakeLists.txt).
 set_property(GLOBAL APPEND PROPERTY MOCAPI_TEST_PROGRAMS "mocapi_dsp:checks" "mocapi_track:checks"

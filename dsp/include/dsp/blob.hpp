@@ -14,23 +14,23 @@
 
 namespace mocapi::dsp {
 
-inline constexpr int kBlobsPerClass = 2;  // the paper's rule: keep the two largest
-inline constexpr int kMaxClasses = 8;     // colour classes a Detector handles
+inline constexpr int kBlobsPerClass = 2; // the paper's rule: keep the two largest
+inline constexpr int kMaxClasses = 8;	 // colour classes a Detector handles
 
 // A connected component of one colour class.
 struct Blob {
-	int32_t cxQ16 = 0;  // centroid x, pixels, q15_16 (pixel centres at integers)
-	int32_t cyQ16 = 0;  // centroid y, pixels, q15_16
-	uint32_t area = 0;  // pixels
-	int16_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // bounding box, inclusive
-	RimCircle rim;      // circle fitted to the outline (rim.hpp), by the Detector; r 0 = none
-	RimOutlineKept outline;  // a sample of the outline points (rim.hpp), by the Detector
+	int32_t cxQ16 = 0; // centroid x, pixels, q15_16 (pixel centres at integers)
+	int32_t cyQ16 = 0; // centroid y, pixels, q15_16
+	uint32_t area = 0; // pixels
+	int16_t x0 = 0, y0 = 0, x1 = 0, y1 = 0; // bounding box, inclusive
+	RimCircle rim; // circle fitted to the outline (rim.hpp), by the Detector; r 0 = none
+	RimOutlineKept outline; // a sample of the outline points (rim.hpp), by the Detector
 };
 
 struct ClassBlobs {
-	Blob blob[kBlobsPerClass];  // largest first; ties broken by lower (y0, x0)
-	uint8_t count = 0;          // 0..2 blobs kept
-	uint32_t components = 0;    // components found before keeping the largest
+	Blob blob[kBlobsPerClass]; // largest first; ties broken by lower (y0, x0)
+	uint8_t count = 0;	   // 0..2 blobs kept
+	uint32_t components = 0;   // components found before keeping the largest
 };
 
 // One camera frame's detection: classes 0 .. numClasses - 1 and what detect() returned (an

@@ -12,6 +12,7 @@ namespace mocapi::fw {
 // Runs the take's frames through detection and identity with calibration `calib` and
 // collects the observations. False with *err set on failure.
 [[nodiscard]] bool collectObservations(const std::string &takeDir, const Calibration &calib,
-				       std::vector<MarkerObservationFrame> *frames, std::string *err);
+				       std::vector<MarkerObservationFrame> *frames,
+				       std::string *err);
 
 } // namespace mocapi::fw

@@ -14,7 +14,7 @@ namespace mocapi::fw {
 
 struct CalibrateArgs {
 	CalibrateOptions opt;
-	std::string size;  // --size WxH, parsed by runCalibrate
+	std::string size; // --size WxH, parsed by runCalibrate
 	bool noDistortion = false;
 	bool refine = false;
 };
