@@ -75,9 +75,9 @@ inline SampleRow sampleRow(const ImageView &s, int32_t r) {
 
 } // namespace
 
-Status BackgroundModel::init(const BackgroundConfig &config, int32_t width, int32_t height, uint8_t *mem,
-			     size_t bytes) {
+Status BackgroundModel::init(const BackgroundConfig &config, uint8_t *mem, size_t bytes) {
 	*this = BackgroundModel{};
+	const int32_t width = config.width, height = config.height;
 	if (width <= 0 || height <= 0)
 		return Status::error(kErrConfig);
 	if (mem == nullptr || (reinterpret_cast<uintptr_t>(mem) & 7u) != 0)

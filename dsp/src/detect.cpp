@@ -62,6 +62,15 @@ int32_t planesOf(PixelFormat f)
 	return 3;
 }
 
+// The background model's configuration: the detector's tolerances at the detector's size.
+BackgroundConfig backgroundOf(const DetectConfig &config)
+{
+	BackgroundConfig b = config.background;
+	b.width = config.width;
+	b.height = config.height;
+	return b;
+}
+
 } // namespace
 
 size_t detectorBytes(const DetectConfig &config)
@@ -138,7 +147,7 @@ Status Detector::init(const DetectConfig &config, uint8_t *mem, size_t bytes)
 		const size_t bgBytes = config.backgroundLearnInside
 					       ? backgroundBytes(config.width, config.height)
 					       : backgroundModelBytes(config.width, config.height);
-		if (const Status s = background_.init(config.background, config.width, config.height, bgMem, bgBytes);
+		if (const Status s = background_.init(backgroundOf(config), bgMem, bgBytes);
 		    !s.ok())
 			return s;
 		background_.setMarkerColours(table_);  // the marker test where the scene has their colour

@@ -13,6 +13,14 @@
 namespace mocapi::dsp {
 namespace {
 
+// A background configuration at an image size (BackgroundModel::init takes both in one).
+BackgroundConfig sized(BackgroundConfig c, int32_t width, int32_t height)
+{
+	c.width = width;
+	c.height = height;
+	return c;
+}
+
 using namespace testframes;
 
 
@@ -50,8 +58,8 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 			const int32_t h = 4;
 			Mem both(backgroundBytes(w, h)), model(backgroundModelBytes(w, h)), learn(backgroundLearnBytes(w, h));
 			BackgroundModel a, b;
-			ASSERT_TRUE(a.init(BackgroundConfig{}, w, h, both.data(), both.size()).ok());
-			ASSERT_TRUE(b.init(BackgroundConfig{}, w, h, model.data(), model.size()).ok());
+			ASSERT_TRUE(a.init(BackgroundConfig{.width = w, .height = h}, both.data(), both.size()).ok());
+			ASSERT_TRUE(b.init(BackgroundConfig{.width = w, .height = h}, model.data(), model.size()).ok());
 			EXPECT_TRUE(a.canLearn());
 			EXPECT_FALSE(b.canLearn());
 			std::vector<Frame> frames;
@@ -93,20 +101,20 @@ TEST(Background, AttachedAccumulatorsLearnTheSameModel) {
 TEST(Background, InitRejectsBadMemoryAndConfig) {
 	Mem mem(backgroundBytes(8, 4) + 8);
 	BackgroundModel m;
-	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, nullptr, mem.size()).ok());
-	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, mem.data(), backgroundModelBytes(8, 4) - 1).ok());
+	EXPECT_FALSE(m.init(BackgroundConfig{.width = 8, .height = 4}, nullptr, mem.size()).ok());
+	EXPECT_FALSE(m.init(BackgroundConfig{.width = 8, .height = 4}, mem.data(), backgroundModelBytes(8, 4) - 1).ok());
 	// Room for the model but not its accumulators: a model that learns only once given them.
-	EXPECT_TRUE(m.init(BackgroundConfig{}, 8, 4, mem.data(), backgroundBytes(8, 4) - 1).ok());
+	EXPECT_TRUE(m.init(BackgroundConfig{.width = 8, .height = 4}, mem.data(), backgroundBytes(8, 4) - 1).ok());
 	EXPECT_FALSE(m.canLearn());
-	EXPECT_FALSE(m.init(BackgroundConfig{}, 8, 4, mem.data() + 1, mem.size() - 8).ok());  // misaligned
-	EXPECT_FALSE(m.init(BackgroundConfig{}, 0, 4, mem.data(), mem.size()).ok());
+	EXPECT_FALSE(m.init(BackgroundConfig{.width = 8, .height = 4}, mem.data() + 1, mem.size() - 8).ok());  // misaligned
+	EXPECT_FALSE(m.init(BackgroundConfig{.width = 0, .height = 4}, mem.data(), mem.size()).ok());
 	BackgroundConfig bad;
 	bad.lumaWeightQ8 = 300;
-	EXPECT_FALSE(m.init(bad, 8, 4, mem.data(), mem.size()).ok());
+	EXPECT_FALSE(m.init(sized(bad, 8, 4), mem.data(), mem.size()).ok());
 	bad = BackgroundConfig{};
 	bad.threshold = -1;
-	EXPECT_FALSE(m.init(bad, 8, 4, mem.data(), mem.size()).ok());
-	EXPECT_TRUE(m.init(BackgroundConfig{}, 8, 4, mem.data(), mem.size()).ok());
+	EXPECT_FALSE(m.init(sized(bad, 8, 4), mem.data(), mem.size()).ok());
+	EXPECT_TRUE(m.init(BackgroundConfig{.width = 8, .height = 4}, mem.data(), mem.size()).ok());
 	EXPECT_FALSE(m.ready());
 	EXPECT_FALSE(m.finish().ok());  // no frames yet
 	// Not ready: nothing is background.
@@ -122,7 +130,7 @@ TEST(Background, SingleFrameIsItsOwnBackgroundInEveryFormat) {
 			const Frame fr = pack(l, f, 5, rng);
 			Mem mem(backgroundBytes(w, h));
 			BackgroundModel m;
-			ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+			ASSERT_TRUE(m.init(BackgroundConfig{.width = w, .height = h}, mem.data(), mem.size()).ok());
 			ASSERT_TRUE(m.accumulate(fr.view).ok());
 			ASSERT_TRUE(m.finish().ok());
 			ASSERT_TRUE(m.ready());
@@ -152,7 +160,7 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	cfg.threshold = 20;
 	cfg.lumaWeightQ8 = 64;  // 0.25
 	cfg.noiseGainQ4 = 32;   // 2.0
-	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.init(sized(cfg, w, h), mem.data(), mem.size()).ok());
 	const uint8_t ys[4] = {100, 102, 101, 103};
 	const uint8_t us[4] = {120, 124, 122, 121};
 	for (int i = 0; i < 4; ++i) {
@@ -187,7 +195,7 @@ TEST(Background, MeanAndNoiseWidenedTolerance) {
 	wide.noiseGainQ4 = 255;
 	Mem mem2(backgroundBytes(w, h));
 	BackgroundModel m2;
-	ASSERT_TRUE(m2.init(wide, w, h, mem2.data(), mem2.size()).ok());
+	ASSERT_TRUE(m2.init(sized(wide, w, h), mem2.data(), mem2.size()).ok());
 	for (int i = 0; i < 4; ++i) {
 		Logical l = uniform(w, h, false, ys[i], us[i], 200);
 		l.y[size_t(1 * w + 4)] = uint8_t(40 + 160 * (i & 1));
@@ -211,7 +219,7 @@ TEST(Background, ShadowsStayBackgroundMarkersDoNot) {
 	std::mt19937 rng(99);
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.init(BackgroundConfig{.width = w, .height = h}, mem.data(), mem.size()).ok());
 	ASSERT_TRUE(m.accumulate(pack(uniform(w, h, true, 160, 128, 128), PixelFormat::kNv12, 3, rng).view).ok());
 	ASSERT_TRUE(m.finish().ok());
 	// A deep shadow on the grey wall: luma -60, chroma unchanged.
@@ -247,7 +255,7 @@ TEST(Background, MarkerColouredSceneSeesShading) {
 	cfg.markerEdgeLuma = 32;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.init(sized(cfg, w, h), mem.data(), mem.size()).ok());
 	m.setMarkerColours(&t);
 	const auto scene = [&](uint8_t yRow1) {
 		Logical l = uniform(w, h, false, 160, 128, 128);
@@ -301,7 +309,7 @@ TEST(Background, MarkerColouredSceneSeesShading) {
 	// Without marker colours every pixel keeps the shadow-tolerant test.
 	BackgroundModel plain;
 	Mem mem2(backgroundBytes(w, h));
-	ASSERT_TRUE(plain.init(cfg, w, h, mem2.data(), mem2.size()).ok());
+	ASSERT_TRUE(plain.init(sized(cfg, w, h), mem2.data(), mem2.size()).ok());
 	ASSERT_TRUE(plain.accumulate(pack(uniform(w, h, false, 160, 150, 110), PixelFormat::kI422, 0, rng).view).ok());
 	ASSERT_TRUE(plain.finish().ok());
 	EXPECT_EQ(plain.at(1, 1).tol, 20);
@@ -317,7 +325,7 @@ TEST(Background, MarkerColouredSceneSeesShading) {
 			bad.markerNoiseGainQ4 = -1;
 		else
 			bad.markerEdgeLuma = 256;
-		EXPECT_FALSE(plain.init(bad, w, h, mem2.data(), mem2.size()).ok()) << k;
+		EXPECT_FALSE(plain.init(sized(bad, w, h), mem2.data(), mem2.size()).ok()) << k;
 	}
 }
 
@@ -362,7 +370,7 @@ TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
 	cfg.threshold = 4;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.init(sized(cfg, w, h), mem.data(), mem.size()).ok());
 	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view).ok());
 	ASSERT_TRUE(m.finish().ok());
 	// The learned scene itself: unit gains, nothing changes.
@@ -405,7 +413,7 @@ TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
 		}
 	// Off by configuration: nothing is followed.
 	cfg.trackGain = false;
-	ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.init(sized(cfg, w, h), mem.data(), mem.size()).ok());
 	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view).ok());
 	ASSERT_TRUE(m.finish().ok());
 	EXPECT_FALSE(m.compensate(fr.view));
@@ -418,7 +426,7 @@ TEST(Background, AccumulateRejectsMismatchAndOverflow) {
 	BackgroundModel m;
 	const Frame other = pack(uniform(4, 3, true, 50, 128, 128), PixelFormat::kI420, 0, rng);
 	EXPECT_FALSE(m.accumulate(other.view).ok());  // not initialised
-	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.init(BackgroundConfig{.width = w, .height = h}, mem.data(), mem.size()).ok());
 	EXPECT_FALSE(m.accumulate(other.view).ok());  // size mismatch
 	const Frame fr = pack(uniform(w, h, true, 235, 240, 240), PixelFormat::kI420, 0, rng);
 	for (int i = 0; i < kMaxBackgroundFrames; ++i)
@@ -445,7 +453,7 @@ TEST(Background, NegativeStrideReadsBottomUp) {
 	flipped.stride0 = -fr.view.stride0;
 	Mem mem(backgroundBytes(w, h));
 	BackgroundModel m;
-	ASSERT_TRUE(m.init(BackgroundConfig{}, w, h, mem.data(), mem.size()).ok());
+	ASSERT_TRUE(m.init(BackgroundConfig{.width = w, .height = h}, mem.data(), mem.size()).ok());
 	ASSERT_TRUE(m.accumulate(flipped).ok());
 	ASSERT_TRUE(m.finish().ok());
 	for (int32_t r = 0; r < h; ++r)

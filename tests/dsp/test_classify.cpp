@@ -236,7 +236,7 @@ TEST(Classify, FastLevelsBitExactOnGreyScenes) {
 				for (size_t i = 0; i < lb.y.size(); i += 2)
 					lb.y[i] = uint8_t(lb.y[i] ^ 0x80);
 				Frame bf = pack(lb, f, pad, rng);
-				ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
+				ASSERT_TRUE(bg.init(BackgroundConfig{.width = w, .height = h}, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
 				ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view).ok());
 				ASSERT_TRUE(bg.finish().ok());
 				for (const BackgroundModel *bgp : {static_cast<const BackgroundModel *>(nullptr),
@@ -362,7 +362,7 @@ TEST(Classify, FastBitExactWithReferenceOnRandomFrames) {
 										y = useBg == 1 ? uint8_t(y ^ 0xC0) : uint8_t(y < 128 ? y + 30 : y - 30);
 									}
 							Frame bf = pack(lb, f, pad, rng);
-							ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
+							ASSERT_TRUE(bg.init(BackgroundConfig{.width = w, .height = h}, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
 							if (useBg == 2)
 								bg.setMarkerColours(&t);
 							ASSERT_TRUE(bg.accumulate(flip ? flipRows(bf).view : bf.view).ok());
@@ -561,7 +561,7 @@ TEST(Classify, BackgroundDropKeepsOnlyTheNewMarker) {
 			}
 		std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
 		BackgroundModel bg;
-		ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
+		ASSERT_TRUE(bg.init(BackgroundConfig{.width = w, .height = h}, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
 		ASSERT_TRUE(bg.accumulate(pack(scene, f, 4, rng).view).ok());
 		ASSERT_TRUE(bg.finish().ok());
 		// ... then a yellow glove over columns 20..39, rows 6..13 (even-aligned for 4:2:0).
@@ -591,11 +591,11 @@ TEST(Classify, BackgroundDropKeepsOnlyTheNewMarker) {
 		// An unfinished model or one of another size drops nothing.
 		BackgroundModel fresh;
 		std::vector<uint64_t> mem2(backgroundBytes(w, h + 1) / 8);
-		ASSERT_TRUE(fresh.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8).ok());
+		ASSERT_TRUE(fresh.init(BackgroundConfig{.width = w, .height = h}, reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8).ok());
 		Planes un(w, h, 8);
 		classifyRows(fr.view, &fresh, t, un.data(), 0, h);
 		EXPECT_EQ(un.store, without.store);
-		ASSERT_TRUE(fresh.init(BackgroundConfig{}, w, h + 1, reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8).ok());
+		ASSERT_TRUE(fresh.init(BackgroundConfig{.width = w, .height = h + 1}, reinterpret_cast<uint8_t *>(mem2.data()), mem2.size() * 8).ok());
 		Planes other(w, h, 8);
 		classifyRows(fr.view, &fresh, t, other.data(), 0, h);
 		EXPECT_EQ(other.store, without.store);
@@ -636,7 +636,7 @@ TEST(Classify, ChromaRejectMapIsExactAndChangesNothing) {
 				const Frame fr = pack(l, f, 3, rng);
 				std::vector<uint64_t> mem(backgroundBytes(w, h) / 8);
 				BackgroundModel bg;
-				ASSERT_TRUE(bg.init(BackgroundConfig{}, w, h, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
+				ASSERT_TRUE(bg.init(BackgroundConfig{.width = w, .height = h}, reinterpret_cast<uint8_t *>(mem.data()), mem.size() * 8).ok());
 				Logical lb = l;
 				for (size_t i = 0; i < lb.y.size(); i += 2)
 					lb.y[i] = uint8_t(lb.y[i] ^ 0xC0);

@@ -85,6 +85,8 @@ struct ClassTableQ;  // classify.hpp
 inline constexpr int32_t kMaxBackgroundFrames = 255;  // 255 * 255 fits the uint16 sums
 
 struct BackgroundConfig {
+	int32_t width = 0;   // image size, 1..32767 (a Detector sets both from DetectConfig)
+	int32_t height = 0;
 	int32_t lumaWeightQ8 = 64;  // weight of |dY|, q0_8 (64 = 0.25); 0..256
 	int32_t threshold = 20;     // base tolerance, distance units; 0..255
 	// Tolerance per unit of learning spread, q4_4 (32 = 2.0); 0..255. The spread is a
@@ -174,13 +176,12 @@ inline constexpr int32_t kBackgroundLumaAlone = 2;
 
 class BackgroundModel {
 public:
-	// Carves mem (8-byte aligned): at least backgroundModelBytes(width, height) for the
-	// model; with backgroundBytes(width, height) the accumulators follow it, so the model
-	// can learn at once, else learning waits for attachLearning(). Clears the accumulators.
-	// Errors (status.hpp): kErrConfig (a size < 1, a config value outside its range),
-	// kErrMemory (a null, misaligned or short buffer).
-	[[nodiscard]] Status init(const BackgroundConfig &config, int32_t width, int32_t height, uint8_t *mem,
-				  size_t bytes);
+	// Carves mem (8-byte aligned): at least backgroundModelBytes(width, height) of the
+	// config's size for the model; with backgroundBytes(width, height) the accumulators
+	// follow it, so the model can learn at once, else learning waits for attachLearning().
+	// Clears the accumulators. Errors (status.hpp): kErrConfig (a size < 1, a config value
+	// outside its range), kErrMemory (a null, misaligned or short buffer).
+	[[nodiscard]] Status init(const BackgroundConfig &config, uint8_t *mem, size_t bytes);
 	// Forgets every accumulated frame and the finished model (memory kept).
 	void reset();
 	// Gives the model accumulators (backgroundLearnBytes(width(), height()) bytes, 8-byte

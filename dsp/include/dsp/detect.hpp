@@ -41,7 +41,7 @@ struct DetectConfig {
 	// CPU at hand; every level gives the same bits.
 	SimdLevel simd = SimdLevel::kPortable;
 	bool useBackground = false;      // drop pixels matching the learned empty scene
-	BackgroundConfig background{};   // its tolerances (background.hpp)
+	BackgroundConfig background{};   // its tolerances (background.hpp); its size is width, height
 	// The background's learning accumulators inside the detector's memory (true), or
 	// supplied by the caller only while it learns (false: background().attachLearning(),
 	// then detachLearning() after finish(), so tracking keeps 3 bytes a pixel; background.hpp).

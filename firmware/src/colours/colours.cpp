@@ -115,7 +115,10 @@ bool ColourFinder::init(int width, int height, const dsp::ColourBoxDeg userBoxes
 		bgMem_[v].assign(dsp::backgroundBytes(width, height) + 8, 0);
 		uint8_t *mem = bgMem_[v].data();
 		mem += (8 - reinterpret_cast<uintptr_t>(mem) % 8) % 8;
-		if (!bg_[v].init(bg, width, height, mem, dsp::backgroundBytes(width, height)).ok()) {
+		dsp::BackgroundConfig sized = bg;
+		sized.width = width;
+		sized.height = height;
+		if (!bg_[v].init(sized, mem, dsp::backgroundBytes(width, height)).ok()) {
 			*err = "background model rejected (check [background])";
 			return false;
 		}
