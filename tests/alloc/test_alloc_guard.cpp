@@ -29,6 +29,7 @@
 #include "app/pipeline.hpp"
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
+#include "dsp/marker_table.hpp"
 #include "hal/clock.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
@@ -289,13 +290,7 @@ TEST(AllocGuard, CounterCountsEveryEntryPoint)
 TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 {
 	const int32_t w = 640, h = 480;
-	const ColourBoxDeg boxes[3] = {
-		{185, 220, 35, 100, 30, 100},
-		{305, 340, 35, 100, 30, 100},
-		{40, 65, 45, 100, 30, 100},
-	};
-	ClassTableQ table;
-	ASSERT_TRUE(makeClassTable(boxes, 3, YuvRange::kLimited, &table).ok());
+	const ClassTableQ table = testframes::markerTable();
 	DetectConfig cfg;
 	cfg.width = w;
 	cfg.height = h;

@@ -14,6 +14,7 @@
 #include "calib/calibrate_cmd.hpp"
 #include "take/y4m.hpp"
 #include "synth.hpp"
+#include "support/files.hpp"
 #include "support/temp_dir.hpp"
 
 namespace mocapi::fw {
@@ -24,12 +25,6 @@ namespace fs = std::filesystem;
 fs::path tempDir(const std::string &name)
 {
 	return mocapi::test::freshTempDir("calib_" + name);
-}
-
-void writeFile(const fs::path &p, const std::string &text)
-{
-	std::ofstream out(p, std::ios::binary);
-	out << text;
 }
 
 Calibration sampleCalibration()
@@ -156,7 +151,7 @@ TEST(CalibPoints, ParsesAndReportsLineNumbers)
 {
 	const fs::path dir = tempDir("points");
 	const std::string path = (dir / "calib_points.csv").string();
-	writeFile(path, "x,y,z,left_u,left_v,right_u,right_v\n# comment\n\n1,2,3,4.5,5.5,6,7\r\n-1e2, 0 ,3,4,5,6,7\n");
+	mocapi::test::writeFile(path, "x,y,z,left_u,left_v,right_u,right_v\n# comment\n\n1,2,3,4.5,5.5,6,7\r\n-1e2, 0 ,3,4,5,6,7\n");
 	std::vector<CalibPoint> pts;
 	std::string err;
 	ASSERT_TRUE(loadCalibPoints(path, &pts, &err)) << err;
@@ -176,7 +171,7 @@ TEST(CalibPoints, ParsesAndReportsLineNumbers)
 		{"", ": empty file"},
 	};
 	for (const auto &b : bad) {
-		writeFile(path, b.text);
+		mocapi::test::writeFile(path, b.text);
 		EXPECT_FALSE(loadCalibPoints(path, &pts, &err)) << b.text;
 		EXPECT_EQ(err.rfind(path, 0), 0u) << err;
 		EXPECT_NE(err.find(b.expect), std::string::npos) << err;
@@ -198,17 +193,17 @@ TEST(CalibPoints, ImageSizeFromY4mOrOption)
 	EXPECT_EQ(w, 320);
 	EXPECT_FALSE(parseSize("320by240", &w, &h));
 	EXPECT_FALSE(parseSize("x240", &w, &h));
-	writeFile(dir / "left.y4m", std::string("YUV4MPEG2 W640 H480 F20:1 Ip A1:1 C420jpeg\nFRAME\n") + std::string(10, '\0'));
+	mocapi::test::writeFile(dir / "left.y4m", std::string("YUV4MPEG2 W640 H480 F20:1 Ip A1:1 C420jpeg\nFRAME\n") + std::string(10, '\0'));
 	EXPECT_FALSE(takeImageSize(opt, &w, &h, &err));  // disagrees with --size 320x240
 	EXPECT_NE(err.find("disagrees"), std::string::npos) << err;
 	opt.width = opt.height = 0;
 	ASSERT_TRUE(takeImageSize(opt, &w, &h, &err)) << err;
 	EXPECT_EQ(w, 640);
 	EXPECT_EQ(h, 480);
-	writeFile(dir / "right.y4m", "YUV4MPEG2 W320 H480\n");
+	mocapi::test::writeFile(dir / "right.y4m", "YUV4MPEG2 W320 H480\n");
 	EXPECT_FALSE(takeImageSize(opt, &w, &h, &err));
 	EXPECT_NE(err.find("differs"), std::string::npos) << err;
-	writeFile(dir / "right.y4m", "P5 640 480\n");
+	mocapi::test::writeFile(dir / "right.y4m", "P5 640 480\n");
 	EXPECT_FALSE(takeImageSize(opt, &w, &h, &err));
 	EXPECT_NE(err.find("not a YUV4MPEG2"), std::string::npos) << err;
 	fs::remove_all(dir);
@@ -228,7 +223,7 @@ TEST(CalibrateTake, WritesALoadableCalibration)
 				     p.obs[0].v, p.obs[1].u, p.obs[1].v);
 		std::fclose(f);
 	}
-	writeFile(dir / "left.y4m", "YUV4MPEG2 W640 H480 F20:1\n");
+	mocapi::test::writeFile(dir / "left.y4m", "YUV4MPEG2 W640 H480 F20:1\n");
 	CalibrateOptions opt;
 	opt.takeDir = dir.string();
 	Calibration cal, back;
@@ -247,7 +242,7 @@ TEST(CalibrateTake, WritesALoadableCalibration)
 	}
 	// A degenerate set fails with the file named and writes nothing.
 	fs::remove(dir / "calib.txt");
-	writeFile(dir / "calib_points.csv", "x,y,z,left_u,left_v,right_u,right_v\n1,2,3,4,5,6,7\n");
+	mocapi::test::writeFile(dir / "calib_points.csv", "x,y,z,left_u,left_v,right_u,right_v\n1,2,3,4,5,6,7\n");
 	EXPECT_FALSE(calibrateTake(opt, &cal, &read, &log, &err));
 	EXPECT_NE(err.find("calib_points.csv: need at least 6"), std::string::npos) << err;
 	EXPECT_FALSE(fs::exists(dir / "calib.txt"));

@@ -25,6 +25,7 @@
 #include "score/score.hpp"
 #include "take.hpp"
 #include "take/config.hpp"
+#include "support/files.hpp"
 #include "support/synth_take.hpp"
 #include "support/report.hpp"
 
@@ -32,19 +33,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace mocapi;
-
-std::string readFile(const std::string &p)
-{
-	std::ifstream f(p, std::ios::binary);
-	std::stringstream s;
-	s << f.rdbuf();
-	return s.str();
-}
-void writeFile(const std::string &p, const std::string &text)
-{
-	std::ofstream f(p, std::ios::binary);
-	f << text;
-}
 
 struct CmdResult {
 	int code = -1;
@@ -68,8 +56,8 @@ CmdResult mocapi(const std::string &args)
 	CmdResult r;
 	const int st = std::system(cmd.c_str());
 	r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-	r.out = readFile(base + ".out");
-	r.err = readFile(base + ".err");
+	r.out = mocapi::test::readFile(base + ".out");
+	r.err = mocapi::test::readFile(base + ".err");
 	fs::remove(base + ".out");
 	fs::remove(base + ".err");
 	return r;
@@ -125,7 +113,7 @@ protected:
 		so.exposureDrift = synth::kHostileExposureDrift;
 		std::string err;
 		ASSERT_TRUE(mocapi::test::writeCalibratedTake(so, &err)) << err;
-		writeFile(so.outDir + "/mocapi.conf", withUserComments(readFile(so.outDir + "/mocapi.conf")));
+		mocapi::test::writeFile(so.outDir + "/mocapi.conf", withUserComments(mocapi::test::readFile(so.outDir + "/mocapi.conf")));
 	}
 	static void TearDownTestSuite() { fs::remove_all(base_); }
 
@@ -173,11 +161,11 @@ TEST_F(Colours, WritesTighterBoxesInPlaceThatReplayReportsAtLeastAsManyMarkers)
 {
 	const std::string generic = makeTake("generic");
 	const std::string tuned = makeTake("tuned");
-	const std::string before = readFile(tuned + "/mocapi.conf");
+	const std::string before = mocapi::test::readFile(tuned + "/mocapi.conf");
 	const CmdResult r = mocapi("colours '" + tuned + "'");
 	ASSERT_EQ(r.code, 0) << r.err;
 	EXPECT_NE(r.out.find("wrote " + tuned + "/mocapi.conf"), std::string::npos) << r.out;
-	const std::string after = readFile(tuned + "/mocapi.conf");
+	const std::string after = mocapi::test::readFile(tuned + "/mocapi.conf");
 	ASSERT_NE(after, before);
 
 	// Only the nine box lines changed; comments, other keys and the layout are the user's.
@@ -288,14 +276,14 @@ TEST_F(ColoursClean, NoBackdropWarningWithoutMarkerColouredPatches)
 TEST_F(ColoursClean, DryRunAndOutLeaveTheConfigAlone)
 {
 	const std::string d = makeTake("dry");
-	const std::string conf = readFile(d + "/mocapi.conf");
+	const std::string conf = mocapi::test::readFile(d + "/mocapi.conf");
 	CmdResult r = mocapi("colours '" + d + "' --dry-run --no-preview --frames 20");
 	ASSERT_EQ(r.code, 0) << r.err;
 	EXPECT_NE(r.out.find("dry run"), std::string::npos);
-	EXPECT_EQ(readFile(d + "/mocapi.conf"), conf);
+	EXPECT_EQ(mocapi::test::readFile(d + "/mocapi.conf"), conf);
 	r = mocapi("colours '" + d + "' -o '" + d + "/new.conf' --frames 20");
 	ASSERT_EQ(r.code, 0) << r.err;
-	EXPECT_EQ(readFile(d + "/mocapi.conf"), conf);
+	EXPECT_EQ(mocapi::test::readFile(d + "/mocapi.conf"), conf);
 	fw::TakeConfig c;
 	std::string err;
 	EXPECT_TRUE(fw::loadTakeConfig(d + "/new.conf", &c, &err)) << err;
@@ -315,14 +303,14 @@ TEST_F(ColoursClean, BadInputsGetAClearMessageAndLeaveTheConfigByteIdentical)
 	     "left_bg.y4m"},
 	    {"malformed_conf",
 	     [](const std::string &d) {
-		     std::string c = readFile(d + "/mocapi.conf");
+		     std::string c = mocapi::test::readFile(d + "/mocapi.conf");
 		     c.replace(c.find("[body]"), 6, "[bodyy]");
-		     writeFile(d + "/mocapi.conf", c);
+		     mocapi::test::writeFile(d + "/mocapi.conf", c);
 	     },
 	     "", "mocapi.conf:"},
 	    {"truncated_frames",
 	     [](const std::string &d) {
-		     writeFile(d + "/left.y4m", readFile(d + "/left.y4m").substr(0, 1000));
+		     mocapi::test::writeFile(d + "/left.y4m", mocapi::test::readFile(d + "/left.y4m").substr(0, 1000));
 	     },
 	     "", "left.y4m"},
 	    {"out_names_an_input", [](const std::string &) {}, " -o LEFT", "is an input of this run"},
@@ -332,7 +320,7 @@ TEST_F(ColoursClean, BadInputsGetAClearMessageAndLeaveTheConfigByteIdentical)
 		const std::string d = makeTake(std::string("bad_") + c.name);
 		c.spoil(d);
 		const bool haveConf = fs::exists(d + "/mocapi.conf");
-		const std::string conf = haveConf ? readFile(d + "/mocapi.conf") : "";
+		const std::string conf = haveConf ? mocapi::test::readFile(d + "/mocapi.conf") : "";
 		std::string args = c.args;
 		if (args == " -o LEFT")
 			args = " -o '" + d + "/left.y4m'";
@@ -341,7 +329,7 @@ TEST_F(ColoursClean, BadInputsGetAClearMessageAndLeaveTheConfigByteIdentical)
 		EXPECT_NE(r.err.find("mocapi: "), std::string::npos) << c.name << ": " << r.err;
 		EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
 		if (haveConf) {
-			EXPECT_EQ(readFile(d + "/mocapi.conf"), conf) << c.name;
+			EXPECT_EQ(mocapi::test::readFile(d + "/mocapi.conf"), conf) << c.name;
 		}
 		if (fs::exists(d)) {
 			EXPECT_FALSE(fs::exists(d + "/colours-left.png")) << c.name;

@@ -15,11 +15,13 @@
 
 #include "dsp/classify.hpp"
 #include "dsp/detect.hpp"
+#include "marker_table.hpp"
 #include "plane_reference.hpp"
 #include "support/colour.hpp"
 #include "support/report.hpp"
 
 using namespace mocapi::dsp;
+using testframes::markerTable;
 using mocapi::dsp::plane_ref::Comp;
 using mocapi::dsp::plane_ref::floodFill;
 
@@ -197,20 +199,6 @@ Frame makeFrame(const Scene &s, PixelFormat fmt, int32_t pad, bool bottomUp)
 	f.view = ImageView::planar(fmt, base(f.b0, strideY, h), sy, base(f.b1, strideC, ch), sc,
 				   base(f.b2, strideC, ch), sc, w, h);
 	return f;
-}
-
-ClassTableQ markerTable()
-{
-	// Hue boxes around the marker hues (real-number HSV of kMarker: ~202, ~323,
-	// ~53 degrees); saturation floor keeps the grey wall out.
-	const ColourBoxDeg boxes[3] = {
-		{185, 220, 35, 100, 30, 100},
-		{305, 340, 35, 100, 30, 100},
-		{40, 65, 45, 100, 30, 100},
-	};
-	ClassTableQ t;
-	EXPECT_TRUE(makeClassTable(boxes, 3, YuvRange::kLimited, &t).ok());
-	return t;
 }
 
 // ---- slow reference chain ----

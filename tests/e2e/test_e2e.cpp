@@ -24,6 +24,7 @@
 #include "calib/calibrate.hpp"
 #include "score/score.hpp"
 #include "take.hpp"
+#include "support/files.hpp"
 #include "support/synth_take.hpp"
 #include "support/temp_dir.hpp"
 #include "support/report.hpp"
@@ -50,14 +51,6 @@ struct Case {
 	Floor floor;             // regression floor: what the pipeline gives today
 	Floor target;            // the bar
 };
-
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::stringstream ss;
-	ss << in.rdbuf();
-	return ss.str();
-}
 
 void PrintTo(const Case &c, std::ostream *os) { *os << c.name; }
 
@@ -93,10 +86,10 @@ TEST_P(EndToEnd, AccuracyAgainstTruth)
 	ASSERT_EQ(rc, 0) << err;
 
 	// Replay is the test: a second run gives a byte-identical CSV.
-	const std::string first = slurp((dir / "poses.csv").string());
+	const std::string first = mocapi::test::readFile((dir / "poses.csv").string());
 	ASSERT_EQ(fw::runReplay(ro, devnull, &err), 0) << err;
 	std::fclose(devnull);
-	EXPECT_EQ(first, slurp((dir / "poses.csv").string())) << "replay is not deterministic";
+	EXPECT_EQ(first, mocapi::test::readFile((dir / "poses.csv").string())) << "replay is not deterministic";
 
 	fw::CsvTable truth, poses;
 	ASSERT_TRUE(truth.load((dir / "truth.csv").string(), &err)) << err;

@@ -15,25 +15,12 @@
 #include "fake_v4l2.hpp"
 #include "hal/udev_info.hpp"
 #include "live/run_config.hpp"
+#include "support/files.hpp"
 
 namespace fs = std::filesystem;
 using namespace mocapi;
 
 namespace {
-
-std::string slurp(const fs::path &p)
-{
-	std::ifstream f(p, std::ios::binary);
-	std::stringstream s;
-	s << f.rdbuf();
-	return s.str();
-}
-
-void spit(const fs::path &p, const std::string &text)
-{
-	fs::create_directories(p.parent_path());
-	std::ofstream(p, std::ios::binary) << text;
-}
 
 // A configuration in the shape of run.conf.example: comments, a commented-out device line
 // in [camera.left], none in [camera.right], an inline comment.
@@ -96,10 +83,10 @@ protected:
 		const char *serial[2] = {"046d_HD_Pro_Webcam_C920_AAA111", "046d_HD_Pro_Webcam_C920_BBB222"};
 		for (int n = 0; n < 4; ++n) {
 			const std::string name = "video" + std::to_string(n);
-			spit(root / "dev" / name, "");
-			spit(root / "sys/class/video4linux" / name / "dev", "81:" + std::to_string(n) + "\n");
-			spit(root / "sys/class/video4linux" / name / "index", std::to_string(n % 2) + "\n");
-			spit(root / ("udev/data/c81:" + std::to_string(n)),
+			mocapi::test::writeFile(root / "dev" / name, "");
+			mocapi::test::writeFile(root / "sys/class/video4linux" / name / "dev", "81:" + std::to_string(n) + "\n");
+			mocapi::test::writeFile(root / "sys/class/video4linux" / name / "index", std::to_string(n % 2) + "\n");
+			mocapi::test::writeFile(root / ("udev/data/c81:" + std::to_string(n)),
 			     "I:123\nE:ID_PATH=" + std::string(port[n / 2]) + "\nE:ID_SERIAL=" +
 				 serial[n / 2] + "\nE:ID_SERIAL_SHORT=" +
 				 std::string(serial[n / 2]).substr(std::string(serial[n / 2]).rfind('_') + 1) +
@@ -107,7 +94,7 @@ protected:
 		}
 		fs::create_directories(root / "dev/v4l");
 		fs::create_directories(root / "rules.d");
-		spit(root / "etc/mocapi.conf", kConfig);
+		mocapi::test::writeFile(root / "etc/mocapi.conf", kConfig);
 		::chmod((root / "etc/mocapi.conf").c_str(), 0640);
 		fake.paths = {(root / "dev/video0").string(), (root / "dev/video2").string()};
 		fake.modes = {{V4L2_PIX_FMT_YUYV, 640, 480, {30}}};
@@ -160,8 +147,8 @@ TEST_F(Setup, NonInteractiveByPathWritesTheRuleAndEditsTheConfig)
 	opt.right = dev(0);
 	opt.yes = true;
 	ASSERT_EQ(run(), 0) << err << "\n" << output;
-	EXPECT_EQ(slurp(opt.rulesPath), kRulesByPath);
-	EXPECT_EQ(slurp(opt.configPath), kConfigAfter);
+	EXPECT_EQ(mocapi::test::readFile(opt.rulesPath), kRulesByPath);
+	EXPECT_EQ(mocapi::test::readFile(opt.configPath), kConfigAfter);
 	// The configuration keeps its mode (the service's user reads it through its group).
 	EXPECT_EQ(fs::status(opt.configPath).permissions() & fs::perms::mask,
 		  fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
@@ -202,7 +189,7 @@ TEST_F(Setup, BySerial)
 	opt.by = "serial";
 	opt.yes = true;
 	ASSERT_EQ(run(), 0) << err;
-	EXPECT_EQ(slurp(opt.rulesPath),
+	EXPECT_EQ(mocapi::test::readFile(opt.rulesPath),
 		  std::string("# mocapi cameras: written by `mocapi setup` (run it again to change them).\n"
 			      "# Each camera's capture node (ATTR{index} 0; a UVC camera's second node carries metadata)\n"
 			      "# gets a stable name under /dev/mocapi, matched by its USB port (ID_PATH) or serial (ID_SERIAL).\n") +
@@ -216,8 +203,8 @@ TEST_F(Setup, InteractiveFedByStdin)
 {
 	// A wrong answer first, then camera 2 (video2) left, 1 (video0) right, default port, yes.
 	ASSERT_EQ(run("7\n2\n1\n\ny\n"), 0) << err << "\n" << output;
-	EXPECT_EQ(slurp(opt.rulesPath), kRulesByPath);
-	EXPECT_EQ(slurp(opt.configPath), kConfigAfter);
+	EXPECT_EQ(mocapi::test::readFile(opt.rulesPath), kRulesByPath);
+	EXPECT_EQ(mocapi::test::readFile(opt.configPath), kConfigAfter);
 	EXPECT_NE(output.find("  1) " + dev(0)), std::string::npos) << output;
 	EXPECT_NE(output.find("  2) " + dev(2)), std::string::npos) << output;
 	// The fake kernel answers only on the capture nodes: the others are not offered.
@@ -233,7 +220,7 @@ TEST_F(Setup, AnsweringNoOrEndOfInputChangesNothing)
 	EXPECT_EQ(run("1\n"), 1);
 	EXPECT_NE(err.find("end of the input"), std::string::npos) << err;
 	EXPECT_FALSE(fs::exists(opt.rulesPath));
-	EXPECT_EQ(slurp(opt.configPath), kConfig);
+	EXPECT_EQ(mocapi::test::readFile(opt.configPath), kConfig);
 	EXPECT_TRUE(ran.empty());
 }
 
@@ -249,12 +236,12 @@ TEST_F(Setup, RefusesWhatCannotWork)
 	EXPECT_NE(err.find("is node index 1 of its device, not the capture node"), std::string::npos) << err;
 	opt.right = dev(2);
 	// Two cameras without serial numbers have one ID_SERIAL: only their ports tell them apart.
-	spit(root / "udev/data/c81:0", "E:ID_PATH=a\nE:ID_SERIAL=046d_C270\n");
-	spit(root / "udev/data/c81:2", "E:ID_PATH=b\nE:ID_SERIAL=046d_C270\n");
+	mocapi::test::writeFile(root / "udev/data/c81:0", "E:ID_PATH=a\nE:ID_SERIAL=046d_C270\n");
+	mocapi::test::writeFile(root / "udev/data/c81:2", "E:ID_PATH=b\nE:ID_SERIAL=046d_C270\n");
 	opt.by = "serial";
 	EXPECT_EQ(run(), 1);
 	EXPECT_NE(err.find("has no serial number"), std::string::npos) << err;
-	spit(root / "udev/data/c81:0", "E:ID_PATH=a*\n");
+	mocapi::test::writeFile(root / "udev/data/c81:0", "E:ID_PATH=a*\n");
 	opt.by = "path";
 	EXPECT_EQ(run(), 1);
 	EXPECT_NE(err.find("cannot be matched exactly"), std::string::npos) << err;
@@ -264,20 +251,20 @@ TEST_F(Setup, RefusesWhatCannotWork)
 	EXPECT_EQ(run(), 1);
 	EXPECT_NE(err.find("give both --left and --right"), std::string::npos) << err;
 	EXPECT_FALSE(fs::exists(opt.rulesPath));
-	EXPECT_EQ(slurp(opt.configPath), kConfig);
+	EXPECT_EQ(mocapi::test::readFile(opt.configPath), kConfig);
 	EXPECT_TRUE(ran.empty());
 }
 
 TEST_F(Setup, NeverReplacesARulesFileItDidNotWrite)
 {
-	spit(opt.rulesPath, "# the user's own rules\n");
+	mocapi::test::writeFile(opt.rulesPath, "# the user's own rules\n");
 	opt.left = dev(0);
 	opt.right = dev(2);
 	opt.yes = true;
 	EXPECT_EQ(run(), 1);
 	EXPECT_NE(err.find("was not written by mocapi setup"), std::string::npos) << err;
-	EXPECT_EQ(slurp(opt.rulesPath), "# the user's own rules\n");
-	EXPECT_EQ(slurp(opt.configPath), kConfig);
+	EXPECT_EQ(mocapi::test::readFile(opt.rulesPath), "# the user's own rules\n");
+	EXPECT_EQ(mocapi::test::readFile(opt.configPath), kConfig);
 	opt.configPath = (root / "etc/missing.conf").string();
 	fs::remove(opt.rulesPath);
 	EXPECT_EQ(run(), 1);
@@ -296,7 +283,7 @@ TEST_F(Setup, EnableStartsTheServiceOnlyWithACalibration)
 	EXPECT_EQ(ran, std::vector<std::string>{"systemctl enable mocapi.service"});
 	EXPECT_NE(output.find("udevadm not found"), std::string::npos) << output;
 	EXPECT_NE(output.find("not started: " + (root / "etc/calib.txt").string() + " is missing"), std::string::npos) << output;
-	spit(root / "etc/calib.txt", "calibration\n");
+	mocapi::test::writeFile(root / "etc/calib.txt", "calibration\n");
 	ran.clear();
 	ASSERT_EQ(run(), 0) << err;
 	EXPECT_EQ(ran, std::vector<std::string>{"systemctl enable --now mocapi.service"});
@@ -328,7 +315,7 @@ TEST(SetupIni, EditsKeepEveryOtherByte)
 TEST(SetupIni, TheRunExampleStaysValid)
 {
 	const std::string path = std::string(MOCAPI_SOURCE_DIR) + "/firmware/src/live/run.conf.example";
-	const std::string before = slurp(path);
+	const std::string before = mocapi::test::readFile(path);
 	std::string t = before, old;
 	for (const char *side : {"left", "right"}) {
 		fw::setIniValue(&t, std::string("camera.") + side, "device",
@@ -347,9 +334,9 @@ TEST(SetupUdev, IdentityFromTheByPathLinkWithoutADatabase)
 {
 	const fs::path root = fs::temp_directory_path() / ("mocapi_setup_link_" + std::to_string(::getpid()));
 	fs::remove_all(root);
-	spit(root / "dev/video4", "");
-	spit(root / "sys/class/video4linux/video4/dev", "81:4\n");
-	spit(root / "sys/class/video4linux/video4/index", "0\n");
+	mocapi::test::writeFile(root / "dev/video4", "");
+	mocapi::test::writeFile(root / "sys/class/video4linux/video4/dev", "81:4\n");
+	mocapi::test::writeFile(root / "sys/class/video4linux/video4/index", "0\n");
 	fs::create_directories(root / "dev/v4l/by-path");
 	fs::create_symlink("../../video4", root / "dev/v4l/by-path/platform-vivid-000-video-index0");
 	hal::DeviceIdentity id;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "calib/calib_file.hpp"
+#include "support/files.hpp"
 
 namespace mocapi::test {
 
@@ -103,22 +104,6 @@ std::string tinyConfig()
 	       "[marker.elbow]\nhue = 310..345\nsaturation = 30..100\nvalue = 30..100\n\n"
 	       "[marker.hand]\nhue = 40..70\nsaturation = 40..100\nvalue = 30..100\n\n"
 	       "[body]\nleft = +x\nrest = 0,-1,0\n";
-}
-
-std::string readFile(const std::string &path)
-{
-	std::ifstream f(path, std::ios::binary);
-	std::ostringstream s;
-	s << f.rdbuf();
-	return s.str();
-}
-
-void writeFile(const std::string &path, const std::string &data)
-{
-	std::ofstream f(path, std::ios::binary | std::ios::trunc);
-	f.write(data.data(), std::streamsize(data.size()));
-	if (!f)
-		throw std::runtime_error("cannot write " + path);
 }
 
 void writeTinyTake(const std::string &dir, const TinyTakeOptions &opt)

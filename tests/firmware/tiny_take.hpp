@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "support/files.hpp" // readFile, writeFile: the helpers of every tiny-take test
+
 namespace mocapi::test {
 
 struct TinyTakeOptions {
@@ -28,9 +30,6 @@ void tinyMarkerPixel(const TinyTakeOptions &opt, int view, int k, int m, double 
 // The mocapi.conf written into tiny takes.
 std::string tinyConfig();
 
-// Whole-file helpers.
-std::string readFile(const std::string &path);
-void writeFile(const std::string &path, const std::string &data);
 // "YUV4MPEG2 W.. H.. F30:1 Ip A1:1 C..\n"
 std::string y4mHeader(int w, int h, const char *chroma);
 

@@ -24,15 +24,8 @@ namespace {
 using namespace mocapi;
 using dsp::TrackStatus;
 
-using test::V3;
-using test::cross;
-using test::dot;
-using test::fromQ;
-using test::norm;
-using test::SimCam;
-using test::unit;
+using namespace mocapi::test;  // the real-number rig: V3, SimCam, toQ/fromQ (sim_rig.hpp)
 
-using test::kQ16;
 constexpr double kQ30 = 1073741824.0;
 
 constexpr int kW = 640, kH = 480;
@@ -499,7 +492,7 @@ TEST(Tracker, InitialIdentityFollowsLeftSign)
 			if (f.markers[m].status == TrackStatus::kMissing)
 				continue;
 			measured += f.markers[m].status == TrackStatus::kMeasured;
-			// A partly hidden ball re-centred from its bbox is good to a few mm, not a pixel.
+			// A partly hidden ball located by its rim (or as a fragment) is good to a few mm, not a pixel.
 			const double tol = h.tr.debug().partial[m] ? 8.0 : 3.0;
 			EXPECT_LT(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]), tol) << "sign " << sign << " marker " << m;
 		}
@@ -722,7 +715,7 @@ TEST(Tracker, SingleViewRecoveryAccuracy)
 			if (f.markers[m].status == TrackStatus::kSingleView) {
 				errs[dsp::colourOf(m) - 1].push_back(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]));
 			} else {
-				// Rare: a neighbouring marker re-centred from a partly hidden blob shifts the
+				// Rare: a neighbouring marker located by the rim of a partly hidden blob shifts the
 				// joint choice (the marker is then predicted, never wrong).
 				++notSingle;
 				mocapi::test::report("[single view] seed %u frame %d marker %d status %d\n", seed, i, m,
@@ -869,7 +862,7 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 		p = actor.at(i0 * 0.04);
 		f = h.step(p);
 		bool all = true;
-		for (int m = 0; m < 6; ++m)  // cleanly: no re-centred partial blob either
+		for (int m = 0; m < 6; ++m)  // cleanly: no marker from a partial blob either
 			all &= f.markers[m].status == TrackStatus::kMeasured && !h.tr.debug().partial[m];
 		if (all)
 			break;

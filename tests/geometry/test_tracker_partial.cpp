@@ -46,16 +46,8 @@ using dsp::TrackStatus;
 
 // ---- real-number model (test side only) ----
 
-using test::V3;
-using test::cross;
-using test::dot;
-using test::fromQ;
-using test::norm;
-using test::SimCam;
-using test::unit;
+using namespace mocapi::test;  // the real-number rig: V3, SimCam, toQ/fromQ (sim_rig.hpp)
 V3 lerp(V3 a, V3 b, double s) { return a + s * (b - a); }
-
-using test::kQ16;
 
 constexpr int kW = 640, kH = 480;
 constexpr double kRadius[3] = {20, 20, 35};  // shoulder, elbow, hand: the tracker defaults

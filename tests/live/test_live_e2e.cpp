@@ -25,6 +25,7 @@
 
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
+#include "support/files.hpp"
 #include "support/process.hpp"
 #include "support/pty.hpp"
 #include "support/synth_take.hpp"
@@ -36,19 +37,6 @@ namespace {
 namespace fs = std::filesystem;
 const std::string kMocapi = MOCAPI_BIN;
 constexpr int kFrames = 48;
-
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::stringstream ss;
-	ss << in.rdbuf();
-	return ss.str();
-}
-
-void spit(const std::string &path, const std::string &text)
-{
-	std::ofstream(path, std::ios::binary) << text;
-}
 
 using mocapi::test::spawnShell;
 using mocapi::test::waitExit;
@@ -234,9 +222,9 @@ protected:
 			      "/ref.csv' --capture '" + dir_ + "/ref.bin' >'" + dir_ +
 			      "/ref.out' 2>&1"),
 			  0)
-		    << slurp(dir_ + "/ref.out");
+		    << mocapi::test::readFile(dir_ + "/ref.out");
 		int rejected = 0;
-		ref_ = deframe(slurp(dir_ + "/ref.bin"), &rejected);
+		ref_ = deframe(mocapi::test::readFile(dir_ + "/ref.bin"), &rejected);
 		ASSERT_EQ(rejected, 0);
 		ASSERT_EQ(ref_.size(), size_t(kFrames));
 		// The background from the replay cameras' empty scenes.
@@ -244,13 +232,13 @@ protected:
 		ASSERT_EQ(run("'" + kMocapi + "' background --config '" + dir_ + "/bg.conf' >'" +
 			      dir_ + "/bg.out' 2>&1"),
 			  0)
-		    << slurp(dir_ + "/bg.out");
+		    << mocapi::test::readFile(dir_ + "/bg.out");
 	}
 	static void TearDownTestSuite() { fs::remove_all(dir_); }
 
 	static void writeConfig(const std::string &name, const std::string &extra)
 	{
-		spit(dir_ + "/" + name, "[run]\nbackground = bg\nstatus_interval_s = 0.5\n"
+		mocapi::test::writeFile(dir_ + "/" + name, "[run]\nbackground = bg\nstatus_interval_s = 0.5\n"
 					"[replay]\ntake = take\n" +
 					    extra.substr(extra.find('\n') + 1));
 		// `extra` starts with "[replay]\n" so its keys join that section.
@@ -285,28 +273,28 @@ TEST_F(LiveE2e, BackgroundCommandWritesTheEmptySceneFiles)
 {
 	// The replay cameras played the take's empty scene: the files hold the same frames.
 	for (const char *v : {"left", "right"}) {
-		const std::string got = slurp(dir_ + "/bg/" + std::string(v) + "_bg.y4m");
-		const std::string want = slurp(take_ + "/" + std::string(v) + "_bg.y4m");
+		const std::string got = mocapi::test::readFile(dir_ + "/bg/" + std::string(v) + "_bg.y4m");
+		const std::string want = mocapi::test::readFile(take_ + "/" + std::string(v) + "_bg.y4m");
 		ASSERT_FALSE(got.empty()) << v;
 		const size_t gh = got.find("FRAME"), wh = want.find("FRAME");
 		EXPECT_EQ(got.substr(gh), want.substr(wh)) << v << ": frames differ";
 	}
-	EXPECT_NE(slurp(dir_ + "/bg.out").find("background learned"), std::string::npos);
+	EXPECT_NE(mocapi::test::readFile(dir_ + "/bg.out").find("background learned"), std::string::npos);
 }
 
 TEST_F(LiveE2e, BackgroundIntoTheTakeItPlaysIsRefusedAndTheTakeStaysAsItWas)
 {
 	// The replay cameras play the take's empty scenes (take/*_bg.y4m) while learning; a
 	// background directory that is the take itself would replace them.
-	spit(dir_ + "/self.conf", "[run]\nbackground = take\n[replay]\ntake = take\npace = max\n");
-	const std::string before[2] = {slurp(take_ + "/left_bg.y4m"), slurp(take_ + "/right_bg.y4m")};
+	mocapi::test::writeFile(dir_ + "/self.conf", "[run]\nbackground = take\n[replay]\ntake = take\npace = max\n");
+	const std::string before[2] = {mocapi::test::readFile(take_ + "/left_bg.y4m"), mocapi::test::readFile(take_ + "/right_bg.y4m")};
 	EXPECT_NE(run("'" + kMocapi + "' background --config '" + dir_ + "/self.conf' >'" + dir_ +
 		      "/self.out' 2>&1"),
 		  0);
-	const std::string out = slurp(dir_ + "/self.out");
+	const std::string out = mocapi::test::readFile(dir_ + "/self.out");
 	EXPECT_NE(out.find("left_bg.y4m: is an input of this run"), std::string::npos) << out;
-	EXPECT_EQ(slurp(take_ + "/left_bg.y4m"), before[0]);
-	EXPECT_EQ(slurp(take_ + "/right_bg.y4m"), before[1]);
+	EXPECT_EQ(mocapi::test::readFile(take_ + "/left_bg.y4m"), before[0]);
+	EXPECT_EQ(mocapi::test::readFile(take_ + "/right_bg.y4m"), before[1]);
 	for (const auto &e : fs::directory_iterator(take_))
 		EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
 }
@@ -323,7 +311,7 @@ TEST_F(LiveE2e, LosslessRunOverUdpAndSerialEqualsReplay)
 	ASSERT_GT(pid, 0);
 	const int rc = waitExit(pid, 120);
 	ls.close();
-	const std::string log = slurp(dir_ + "/lossless.out");
+	const std::string log = mocapi::test::readFile(dir_ + "/lossless.out");
 	ASSERT_EQ(rc, 0) << log;
 	EXPECT_NE(log.find("stopped (the recorded sources ended)"), std::string::npos) << log;
 
@@ -369,7 +357,7 @@ TEST_F(LiveE2e, LosslessRunVmcAndBvhEqualReplay)
 		      dir_ + "/vmcref.csv' --vmc " + refVmc.spec() + " --bvh '" + dir_ +
 		      "/ref.bvh' >'" + dir_ + "/vmcref.out' 2>&1"),
 		  0)
-	    << slurp(dir_ + "/vmcref.out");
+	    << mocapi::test::readFile(dir_ + "/vmcref.out");
 	refVmc.close();
 
 	BundleListener liveVmc;
@@ -379,7 +367,7 @@ TEST_F(LiveE2e, LosslessRunVmcAndBvhEqualReplay)
 	const int rc =
 	    run("'" + kMocapi + "' run --config '" + dir_ + "/vmc.conf' 2>'" + dir_ + "/vmc.out'");
 	liveVmc.close();
-	const std::string log = slurp(dir_ + "/vmc.out");
+	const std::string log = mocapi::test::readFile(dir_ + "/vmc.out");
 	ASSERT_EQ(rc, 0) << log;
 	EXPECT_NE(log.find("bvh: " + dir_ + "/live.bvh (48 frames)"), std::string::npos) << log;
 
@@ -392,9 +380,9 @@ TEST_F(LiveE2e, LosslessRunVmcAndBvhEqualReplay)
 		EXPECT_EQ(withoutVmcTime(liveVmc.bundles[k]), want) << "bundle " << k;
 	}
 	// The BVH: the same file (its frame time comes from the timestamps' spacing).
-	const std::string refBvh = slurp(dir_ + "/ref.bvh");
+	const std::string refBvh = mocapi::test::readFile(dir_ + "/ref.bvh");
 	ASSERT_NE(refBvh.find("Frames: 48\n"), std::string::npos);
-	EXPECT_EQ(slurp(dir_ + "/live.bvh"), refBvh);
+	EXPECT_EQ(mocapi::test::readFile(dir_ + "/live.bvh"), refBvh);
 }
 
 TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
@@ -418,7 +406,7 @@ TEST_F(LiveE2e, RealtimeLoopingRunStopsCleanlyOnSigterm)
 	const double stopS =
 	    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 	ls.close();
-	const std::string log = slurp(dir_ + "/realtime.out");
+	const std::string log = mocapi::test::readFile(dir_ + "/realtime.out");
 	ASSERT_EQ(rc, 0) << log;
 	EXPECT_LT(stopS, 1.0) << "stopped promptly";
 	EXPECT_NE(log.find("stopped (SIGTERM)"), std::string::npos) << log;
@@ -462,16 +450,16 @@ TEST_F(LiveE2e, RecordedTakeReplaysLikeTheOriginal)
 	ASSERT_EQ(run("'" + kMocapi + "' record '" + rec + "' --config '" + dir_ +
 		      "/record.conf' >'" + dir_ + "/record.out' 2>&1"),
 		  0)
-	    << slurp(dir_ + "/record.out");
+	    << mocapi::test::readFile(dir_ + "/record.out");
 	for (const char *f : {"left.y4m", "right.y4m", "left.ts", "right.ts", "left_bg.y4m",
 			      "right_bg.y4m", "mocapi.conf", "calib.txt", "run.conf"})
 		EXPECT_TRUE(fs::exists(rec + "/" + f)) << f;
 	ASSERT_EQ(run("'" + kMocapi + "' replay '" + rec + "' --no-progress --csv '" + dir_ +
 		      "/rec.csv' >'" + dir_ + "/rec.out' 2>&1"),
 		  0)
-	    << slurp(dir_ + "/rec.out");
+	    << mocapi::test::readFile(dir_ + "/rec.out");
 	// Row for row the same poses; only t_us differs (CLOCK_MONOTONIC vs the take's times).
-	std::istringstream a(slurp(dir_ + "/rec.csv")), b(slurp(dir_ + "/ref.csv"));
+	std::istringstream a(mocapi::test::readFile(dir_ + "/rec.csv")), b(mocapi::test::readFile(dir_ + "/ref.csv"));
 	std::string la, lb;
 	int rows = 0;
 	while (std::getline(b, lb)) {
@@ -486,6 +474,6 @@ TEST_F(LiveE2e, RecordedTakeReplaysLikeTheOriginal)
 	EXPECT_FALSE(std::getline(a, la));
 	EXPECT_EQ(rows, kFrames + 1);
 	// The recording's frames are the take's, byte for byte.
-	const std::string got = slurp(rec + "/left.y4m"), want = slurp(take_ + "/left.y4m");
+	const std::string got = mocapi::test::readFile(rec + "/left.y4m"), want = mocapi::test::readFile(take_ + "/left.y4m");
 	EXPECT_EQ(got.substr(got.find("FRAME")), want.substr(want.find("FRAME")));
 }

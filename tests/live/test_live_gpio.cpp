@@ -36,6 +36,7 @@
 #include "hal/clock.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
+#include "support/files.hpp"
 #include "support/process.hpp"
 #include "tiny_take.hpp"
 
@@ -59,14 +60,6 @@ std::string env(const char *name)
 	return v ? v : "";
 }
 
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::stringstream ss;
-	ss << in.rdbuf();
-	return ss.str();
-}
-
 pid_t spawn(const std::string &cmd)
 {
 	const char *argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};
@@ -85,7 +78,7 @@ std::string simFile(int offset, const char *what)
 
 int ledValue()
 {
-	const std::string v = slurp(simFile(0, "value"));
+	const std::string v = mocapi::test::readFile(simFile(0, "value"));
 	return v.empty() ? -1 : v[0] - '0';
 }
 
@@ -200,7 +193,7 @@ TEST(LiveGpio, ButtonStartsAndStopsStreamingAndTheLedFollowsTheStates)
 		const uint64_t t0 = mocapi::hal::monotonicNs();
 		while (mocapi::hal::monotonicNs() - t0 < uint64_t(ms) * kMs) {
 			drain();
-			if (slurp(dir + "/run.out").find(text, from) != std::string::npos)
+			if (mocapi::test::readFile(dir + "/run.out").find(text, from) != std::string::npos)
 				return true;
 			std::this_thread::sleep_for(std::chrono::milliseconds(10));
 		}
@@ -221,12 +214,12 @@ TEST(LiveGpio, ButtonStartsAndStopsStreamingAndTheLedFollowsTheStates)
 		press(false);
 	};
 
-	ASSERT_TRUE(waitLog("; learning background\n", 60000)) << slurp(dir + "/run.out");
+	ASSERT_TRUE(waitLog("; learning background\n", 60000)) << mocapi::test::readFile(dir + "/run.out");
 	// The LED and the button opened (else a warning names the board file and the line).
-	EXPECT_EQ(slurp(dir + "/run.out").find("board.conf: status LED"), std::string::npos)
-	    << slurp(dir + "/run.out");
-	EXPECT_EQ(slurp(dir + "/run.out").find("board.conf: button"), std::string::npos)
-	    << slurp(dir + "/run.out");
+	EXPECT_EQ(mocapi::test::readFile(dir + "/run.out").find("board.conf: status LED"), std::string::npos)
+	    << mocapi::test::readFile(dir + "/run.out");
+	EXPECT_EQ(mocapi::test::readFile(dir + "/run.out").find("board.conf: button"), std::string::npos)
+	    << mocapi::test::readFile(dir + "/run.out");
 	// 1 Hz: 500 ms on, 500 ms off, sampled every 5 ms by a process sharing one vCPU with the
 	// daemon; the daemon sets the LED between pairs, so a change comes late by up to one pair's
 	// work, and a guest emulated on a loaded machine stalls now and then for a few hundred ms.
@@ -248,32 +241,32 @@ TEST(LiveGpio, ButtonStartsAndStopsStreamingAndTheLedFollowsTheStates)
 
 	// Learning the background at start-up: slow blink; then tracking: on, packets flow.
 	expectSlowBlink(traceLed(2500, drain), "learning at start-up");
-	ASSERT_TRUE(waitLog("background learned", 90000)) << slurp(dir + "/run.out");
+	ASSERT_TRUE(waitLog("background learned", 90000)) << mocapi::test::readFile(dir + "/run.out");
 	std::this_thread::sleep_for(std::chrono::milliseconds(400));
 	expectSteady(traceLed(600, drain), 1, "tracking");
 	const size_t streamed = count(1000);
 	std::printf("tracking: %zu packets in 1 s\n", streamed);
-	EXPECT_GT(streamed, 5u) << slurp(dir + "/run.out");
+	EXPECT_GT(streamed, 5u) << mocapi::test::readFile(dir + "/run.out");
 
 	// Short press: idle, packets stop, LED off.
-	size_t mark = slurp(dir + "/run.out").size();
+	size_t mark = mocapi::test::readFile(dir + "/run.out").size();
 	shortPress();
-	ASSERT_TRUE(waitLog("button: idle", 5000, mark)) << slurp(dir + "/run.out");
+	ASSERT_TRUE(waitLog("button: idle", 5000, mark)) << mocapi::test::readFile(dir + "/run.out");
 	(void)count(200); // packets of pairs already in the pipeline
 	EXPECT_EQ(count(800), 0u) << "packets stop";
 	expectSteady(traceLed(600, drain), 0, "idle");
 
 	// Short press again: tracking, packets begin, LED on.
-	mark = slurp(dir + "/run.out").size();
+	mark = mocapi::test::readFile(dir + "/run.out").size();
 	shortPress();
-	ASSERT_TRUE(waitLog("button: tracking", 5000, mark)) << slurp(dir + "/run.out");
+	ASSERT_TRUE(waitLog("button: tracking", 5000, mark)) << mocapi::test::readFile(dir + "/run.out");
 	std::this_thread::sleep_for(std::chrono::milliseconds(400));
 	expectSteady(traceLed(500, drain), 1, "tracking again");
 	EXPECT_GT(count(1000), 5u) << "packets begin";
 
 	// Long press (held 2 s): learning the background (slow blink), then tracking (on). The
 	// LED stays on until the hold reaches 1.5 s and the daemon has made fresh detectors.
-	const size_t logBefore = slurp(dir + "/run.out").size();
+	const size_t logBefore = mocapi::test::readFile(dir + "/run.out").size();
 	press(true);
 	const LedTrace held = traceLed(2000, drain);
 	press(false);
@@ -283,11 +276,11 @@ TEST(LiveGpio, ButtonStartsAndStopsStreamingAndTheLedFollowsTheStates)
 		EXPECT_GE(held.changesMs[0], 1450) << describe(held);
 	}
 	ASSERT_TRUE(waitLog("button: learning the background", 20000, logBefore))
-	    << slurp(dir + "/run.out");
+	    << mocapi::test::readFile(dir + "/run.out");
 	expectSlowBlink(traceLed(2500, drain), "learning after a long press");
 	ASSERT_TRUE(waitLog("background learned (100 pairs)\n", 90000, logBefore))
-	    << slurp(dir + "/run.out");
-	EXPECT_EQ(slurp(dir + "/run.out").substr(logBefore).find("button: idle"), std::string::npos)
+	    << mocapi::test::readFile(dir + "/run.out");
+	EXPECT_EQ(mocapi::test::readFile(dir + "/run.out").substr(logBefore).find("button: idle"), std::string::npos)
 	    << "the long press's release is no short press";
 	std::this_thread::sleep_for(std::chrono::milliseconds(400));
 	expectSteady(traceLed(500, drain), 1, "tracking after learning");
@@ -301,7 +294,7 @@ TEST(LiveGpio, ButtonStartsAndStopsStreamingAndTheLedFollowsTheStates)
 		EXPECT_EQ(::ioctl(fd, VIDIOC_S_CTRL, &c), 0) << std::strerror(errno);
 		::close(fd);
 	}
-	ASSERT_TRUE(waitLog("fault: ", 5000)) << slurp(dir + "/run.out");
+	ASSERT_TRUE(waitLog("fault: ", 5000)) << mocapi::test::readFile(dir + "/run.out");
 	const LedTrace fault = traceLed(1500, drain);
 	std::printf("fault: %s\n", describe(fault).c_str());
 	ASSERT_GE(fault.changesMs.size(), 8u) << describe(fault);
@@ -309,14 +302,14 @@ TEST(LiveGpio, ButtonStartsAndStopsStreamingAndTheLedFollowsTheStates)
 	EXPECT_LE(fault.medianHalfMs(), 250) << describe(fault);
 	// The V4L2 source reopens the camera by its stable name (vivid brings the node back on
 	// open): tracking again 1 s after frames flow, the LED on.
-	ASSERT_TRUE(waitLog("cameras back: tracking", 20000)) << slurp(dir + "/run.out");
+	ASSERT_TRUE(waitLog("cameras back: tracking", 20000)) << mocapi::test::readFile(dir + "/run.out");
 	std::this_thread::sleep_for(std::chrono::milliseconds(400));
 	expectSteady(traceLed(500, drain), 1, "tracking after the fault");
 	EXPECT_GT(count(500), 2u) << "packets again after the fault";
 
 	ASSERT_EQ(kill(pid, SIGTERM), 0);
 	const int rc = mocapi::test::waitExit(pid, 20);
-	const std::string log = slurp(dir + "/run.out");
+	const std::string log = mocapi::test::readFile(dir + "/run.out");
 	std::printf("%s", log.c_str());
 	EXPECT_EQ(rc, 0) << log;
 	EXPECT_NE(log.find("stopped (SIGTERM)"), std::string::npos);

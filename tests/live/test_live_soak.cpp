@@ -33,6 +33,7 @@
 
 #include "mocapi/packet.h"
 #include "take.hpp"
+#include "support/files.hpp"
 #include "support/synth_take.hpp"
 
 extern char **environ;
@@ -48,14 +49,6 @@ constexpr long kRssPeakSlackKb = 16384; // ASan's fake stacks and allocator cach
 #else
 constexpr long kRssPeakSlackKb = 4096;
 #endif
-
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::stringstream ss;
-	ss << in.rdbuf();
-	return ss.str();
-}
 
 #if defined(__SANITIZE_ADDRESS__)
 constexpr const char *kEnvPrefix = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=0\" ";
@@ -184,7 +177,7 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 	ASSERT_EQ(shell("'" + kMocapi + "' background --config '" + dir + "/bg.conf' >'" + dir +
 			"/bg.out' 2>&1"),
 		  0)
-	    << slurp(dir + "/bg.out");
+	    << mocapi::test::readFile(dir + "/bg.out");
 
 	Receiver rx;
 	ASSERT_TRUE(rx.open());
@@ -223,7 +216,7 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 	const double seconds =
 	    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 	rx.close();
-	const std::string log = slurp(dir + "/soak.out");
+	const std::string log = mocapi::test::readFile(dir + "/soak.out");
 	ASSERT_TRUE(exited) << "the daemon did not stop after " << pairs << " pairs\n" << log;
 	ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0)
 	    << "exit status " << st << " (a sanitizer or leak report fails it)\n"

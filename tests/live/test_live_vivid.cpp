@@ -48,6 +48,7 @@
 #include "hal/clock.hpp"
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
+#include "support/files.hpp"
 #include "support/process.hpp"
 #include "support/pty.hpp"
 #include "support/vivid.hpp"
@@ -68,14 +69,6 @@ using mocapi::test::kVividOsdTextMode;
 std::string node(int instance, int index)
 {
 	return mocapi::test::vividNode(instance, index);
-}
-
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::stringstream ss;
-	ss << in.rdbuf();
-	return ss.str();
 }
 
 pid_t spawn(const std::string &cmd, const std::vector<std::string> &env = {})
@@ -187,8 +180,8 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 			   dir + "/ref.bin' >'" + dir + "/ref.out' 2>&1"),
 		     120),
 	    0)
-	    << slurp(dir + "/ref.out");
-	const std::vector<mc_pose> ref = deframe(slurp(dir + "/ref.bin"));
+	    << mocapi::test::readFile(dir + "/ref.out");
+	const std::vector<mc_pose> ref = deframe(mocapi::test::readFile(dir + "/ref.bin"));
 	ASSERT_EQ(ref.size(), size_t(kFrames));
 	// The take's frames differ from each other (or matching could not tell them apart).
 	for (int k = 1; k < kFrames; ++k)
@@ -270,7 +263,7 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 		std::this_thread::sleep_for(std::chrono::milliseconds(5));
 	}
 	ASSERT_NE(std::find(notes.begin(), notes.end(), "READY=1"), notes.end())
-	    << slurp(dir + "/run.out");
+	    << mocapi::test::readFile(dir + "/run.out");
 	mocapi::test::VividOutput player[2];
 	const std::vector<std::vector<uint8_t>> frames[2] = {mocapi::test::yuyvFrames(take + "/left.y4m"),
 							     mocapi::test::yuyvFrames(take + "/right.y4m")};
@@ -336,7 +329,7 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	drain();
 	::close(notify);
 	pty.close();
-	const std::string log = slurp(dir + "/run.out");
+	const std::string log = mocapi::test::readFile(dir + "/run.out");
 	std::printf("%s", log.c_str());
 	ASSERT_EQ(rc, 0) << log;
 	EXPECT_NE(log.find("stopped (SIGTERM)"), std::string::npos);
@@ -361,8 +354,8 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 				 dir + "/rec.out' 2>&1"),
 			   120),
 		  0)
-	    << slurp(dir + "/rec.out");
-	const std::vector<std::string> replayed = deframeRaw(slurp(dir + "/rec.bin"));
+	    << mocapi::test::readFile(dir + "/rec.out");
+	const std::vector<std::string> replayed = deframeRaw(mocapi::test::readFile(dir + "/rec.bin"));
 	ASSERT_EQ(replayed.size(), gotRaw.size());
 	size_t identical = 0;
 	for (size_t k = 0; k < gotRaw.size(); ++k) {

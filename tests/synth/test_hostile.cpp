@@ -20,19 +20,12 @@
 #include "render.hpp"
 #include "take.hpp"
 #include "take/config.hpp"
+#include "support/files.hpp"
 
 using namespace mocapi::synth;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::ostringstream s;
-	s << in.rdbuf();
-	return s.str();
-}
 
 // Take directories of this run, removed when the test program ends.
 struct TempDirs {
@@ -84,7 +77,7 @@ struct Frame {
 
 Frame readFrame(const std::string &path, int k)
 {
-	const std::string s = slurp(path);
+	const std::string s = mocapi::test::readFile(path);
 	Frame f;
 	const size_t nl = s.find('\n');
 	std::istringstream hs(s.substr(0, nl));
@@ -354,7 +347,7 @@ TEST(SynthHostile, GenericBoxesAreTheSameForEveryTakeAndSizesAreTheRulers)
 			o.background = "coffee";
 		std::string err;
 		ASSERT_TRUE(writeTake(o, &err)) << err;
-		conf[k] = slurp(o.outDir + "/mocapi.conf");
+		conf[k] = mocapi::test::readFile(o.outDir + "/mocapi.conf");
 		mocapi::fw::TakeConfig tc;
 		ASSERT_TRUE(mocapi::fw::loadTakeConfig(o.outDir + "/mocapi.conf", &tc, &err)) << err;
 		for (int m = 0; m < 3; ++m) {
@@ -372,7 +365,7 @@ TEST(SynthHostile, GenericBoxesAreTheSameForEveryTakeAndSizesAreTheRulers)
 	o.frames = 2;
 	std::string err;
 	ASSERT_TRUE(writeTake(o, &err)) << err;
-	EXPECT_NE(slurp(o.outDir + "/mocapi.conf"), conf[0]);
+	EXPECT_NE(mocapi::test::readFile(o.outDir + "/mocapi.conf"), conf[0]);
 }
 
 TEST(SynthHostile, BackdropPatchesFallInsideTheMarkersBoxes)
@@ -473,12 +466,12 @@ TEST(SynthHostile, HostileTakesAreByteIdenticalRunAfterRun)
 	int files = 0;
 	for (const auto &e : fs::directory_iterator(dir[0])) {
 		const std::string name = e.path().filename().string();
-		EXPECT_EQ(slurp(e.path().string()), slurp(dir[1] + "/" + name)) << name;
+		EXPECT_EQ(mocapi::test::readFile(e.path().string()), mocapi::test::readFile(dir[1] + "/" + name)) << name;
 		++files;
 	}
 	EXPECT_EQ(files, 10);
-	EXPECT_NE(slurp(dir[0] + "/left.y4m"), slurp(dir[2] + "/left.y4m"));
-	EXPECT_EQ(slurp(dir[0] + "/truth.csv"), slurp(dir[2] + "/truth.csv"));
+	EXPECT_NE(mocapi::test::readFile(dir[0] + "/left.y4m"), mocapi::test::readFile(dir[2] + "/left.y4m"));
+	EXPECT_EQ(mocapi::test::readFile(dir[0] + "/truth.csv"), mocapi::test::readFile(dir[2] + "/truth.csv"));
 }
 
 TEST(SynthHostile, HostileSwitchSetsEveryOptionAndExplicitOnesWin)

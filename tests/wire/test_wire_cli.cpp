@@ -22,6 +22,7 @@
 #include "../firmware/tiny_take.hpp"
 #include "hal/clock.hpp"
 #include "mocapi/packet.h"
+#include "support/files.hpp"
 #include "support/process.hpp"
 #include "support/pty.hpp"
 #include "support/temp_dir.hpp"
@@ -181,14 +182,6 @@ protected:
 	void TearDown() override { removeTake(); }
 };
 
-std::string slurp(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::stringstream s;
-	s << in.rdbuf();
-	return s.str();
-}
-
 TEST_P(WireCli, ReplayUdpAgreesWithTheIndependentPythonDecoder)
 {
 	const std::string csv = dir_ + "/poses.csv", cap = dir_ + "/cap.bin";
@@ -196,7 +189,7 @@ TEST_P(WireCli, ReplayUdpAgreesWithTheIndependentPythonDecoder)
 		      take_ + "' --no-progress --rate max --csv '" + csv +
 		      "' --udp 127.0.0.1:{port} --capture '" + cap + "'"),
 		  0);
-	EXPECT_EQ(slurp(csv), slurp(dir_ + "/ref.csv")) << "the outputs changed the poses CSV";
+	EXPECT_EQ(mocapi::test::readFile(csv), mocapi::test::readFile(dir_ + "/ref.csv")) << "the outputs changed the poses CSV";
 	EXPECT_EQ(run(kPython + " --csv '" + csv + "' '" + cap + "'"), 0);
 }
 
@@ -210,32 +203,32 @@ TEST_P(WireCli, ReplayUdpDecodedByMocapiDecode)
 	ASSERT_GT(decoder, 0);
 	unsigned port = 0;
 	for (int i = 0; i < 1000 && !port; ++i) {
-		const std::string l = slurp(log);
+		const std::string l = mocapi::test::readFile(log);
 		const size_t at = l.find("listening on udp port ");
 		if (at != std::string::npos)
 			port = unsigned(std::strtoul(l.c_str() + at + 22, nullptr, 10));
 		else
 			std::this_thread::sleep_for(std::chrono::milliseconds(10));
 	}
-	ASSERT_NE(port, 0u) << slurp(log);
+	ASSERT_NE(port, 0u) << mocapi::test::readFile(log);
 	EXPECT_EQ(run(kMocapi + " replay '" + take_ + "' --no-progress --rate max --csv '" + csv +
 		      "' --udp 127.0.0.1:" + std::to_string(port) + " --capture '" + cap +
 		      "' >'" + dir_ + "/replay.out'"),
 		  0);
-	ASSERT_EQ(waitExit(decoder, 60), 0) << slurp(log);
-	const std::string summary = slurp(dir_ + "/replay.out");
+	ASSERT_EQ(waitExit(decoder, 60), 0) << mocapi::test::readFile(log);
+	const std::string summary = mocapi::test::readFile(dir_ + "/replay.out");
 	EXPECT_NE(summary.find("udp 127.0.0.1:" + std::to_string(port) + ": " + std::to_string(rows_) +
 			       " packets sent, dropped 0"),
 		  std::string::npos)
 	    << summary;
-	EXPECT_NE(slurp(log).find("decode: " + std::to_string(rows_) +
+	EXPECT_NE(mocapi::test::readFile(log).find("decode: " + std::to_string(rows_) +
 				  " packets, 0 CRC errors, 0 gaps (0 missing), 0 out of order"),
 		  std::string::npos)
-	    << slurp(log);
+	    << mocapi::test::readFile(log);
 	expectDecodeAgrees(dec, csv);
 	// The capture decodes to the same rows.
 	ASSERT_EQ(run(kMocapi + " decode '" + cap + "' >'" + dir_ + "/file.csv' 2>/dev/null"), 0);
-	EXPECT_EQ(slurp(dir_ + "/file.csv"), slurp(dec));
+	EXPECT_EQ(mocapi::test::readFile(dir_ + "/file.csv"), mocapi::test::readFile(dec));
 }
 
 TEST_P(WireCli, ReplaySerialThroughAPseudoTerminal)
@@ -268,7 +261,7 @@ TEST_P(WireCli, ReplaySerialThroughAPseudoTerminal)
 	}
 	const uint64_t wallNs = hal::monotonicNs() - t0;
 	pty.close();
-	ASSERT_EQ(status, 0) << slurp(dir_ + "/replay.out");
+	ASSERT_EQ(status, 0) << mocapi::test::readFile(dir_ + "/replay.out");
 	// Every packet through packet.h: one per frame, seq 0.., nothing rejected.
 	mc_deframer d;
 	mc_deframer_init(&d);
@@ -311,19 +304,19 @@ TEST_F(WireCliTiny, DecodeReadsASerialDevice)
 					 std::to_string(rows_) + " --timeout 20 --capture '" + dir_ +
 					 "/again.bin' >'" + dec + "' 2>'" + log + "'");
 	ASSERT_GT(decoder, 0);
-	for (int i = 0; i < 1000 && slurp(log).find("reading") == std::string::npos; ++i)
+	for (int i = 0; i < 1000 && mocapi::test::readFile(log).find("reading") == std::string::npos; ++i)
 		std::this_thread::sleep_for(std::chrono::milliseconds(10));
 	// Line noise first: a partial frame and garbage, then the capture.
 	const std::string junk = std::string("\x05\x4d\x43\x01", 4) + std::string(1, '\0') + "xyz";
-	const std::string bytes = junk + std::string(1, '\0') + slurp(cap);
+	const std::string bytes = junk + std::string(1, '\0') + mocapi::test::readFile(cap);
 	ASSERT_EQ(::write(pty.master, bytes.data(), bytes.size()), ssize_t(bytes.size()));
 	const int rc = waitExit(decoder, 60);
 	pty.close();
-	ASSERT_EQ(rc, 0) << slurp(log);
+	ASSERT_EQ(rc, 0) << mocapi::test::readFile(log);
 	expectDecodeAgrees(dec, csv);
-	EXPECT_NE(slurp(log).find(" 0 gaps (0 missing)"), std::string::npos) << slurp(log);
-	EXPECT_NE(slurp(log).find(" 2 malformed"), std::string::npos) << slurp(log);
-	EXPECT_EQ(slurp(dir_ + "/again.bin"), bytes);
+	EXPECT_NE(mocapi::test::readFile(log).find(" 0 gaps (0 missing)"), std::string::npos) << mocapi::test::readFile(log);
+	EXPECT_NE(mocapi::test::readFile(log).find(" 2 malformed"), std::string::npos) << mocapi::test::readFile(log);
+	EXPECT_EQ(mocapi::test::readFile(dir_ + "/again.bin"), bytes);
 }
 
 TEST_F(WireCliTiny, BadOutputsAreErrors)
@@ -331,13 +324,13 @@ TEST_F(WireCliTiny, BadOutputsAreErrors)
 	const std::string out = dir_ + "/err.txt";
 	const std::string rep = kMocapi + " replay '" + take_ + "' --no-progress --csv '" + dir_ + "/x.csv' ";
 	EXPECT_NE(run(rep + "--serial /nonexistent/tty 2>'" + out + "'"), 0);
-	EXPECT_NE(slurp(out).find("--serial: /nonexistent/tty"), std::string::npos) << slurp(out);
+	EXPECT_NE(mocapi::test::readFile(out).find("--serial: /nonexistent/tty"), std::string::npos) << mocapi::test::readFile(out);
 	EXPECT_NE(run(rep + "--serial /dev/null@fast 2>'" + out + "'"), 0);
 	EXPECT_NE(run(rep + "--udp 127.0.0.1 2>'" + out + "'"), 0);
-	EXPECT_NE(slurp(out).find("--udp:"), std::string::npos) << slurp(out);
+	EXPECT_NE(mocapi::test::readFile(out).find("--udp:"), std::string::npos) << mocapi::test::readFile(out);
 	EXPECT_NE(run(rep + "--udp 127.0.0.1:5000 --rate slow 2>'" + out + "'"), 0);
 	EXPECT_NE(run(kMocapi + " decode 2>'" + out + "'"), 0);
-	EXPECT_NE(slurp(out).find("exactly one of"), std::string::npos) << slurp(out);
+	EXPECT_NE(mocapi::test::readFile(out).find("exactly one of"), std::string::npos) << mocapi::test::readFile(out);
 	EXPECT_NE(run(kMocapi + " decode --udp 0 '" + dir_ + "/x.bin' 2>'" + out + "'"), 0);
 }
 
