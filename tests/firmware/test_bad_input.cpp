@@ -25,6 +25,7 @@
 #include "io/input_file.hpp"
 #include "io/output_guard.hpp"
 #include "tiny_take.hpp"
+#include "support/process.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -34,11 +35,7 @@ namespace fs = std::filesystem;
 
 const std::string kOldPoses = "old poses, must survive a failed run\n";
 
-struct RunResult {
-	int code = -1;
-	bool signalled = false;
-	std::string out, err;
-};
+using RunResult = test::CapturedRun;
 
 // Runs `mocapi ARGS` in cwd (the take is cwd/T), bounded by `timeout` so a hang fails
 // the test instead of stalling it.
@@ -49,16 +46,9 @@ RunResult runIn(const std::string &cwd, const std::string &args, const std::stri
 #else
 	const std::string prefix;
 #endif
-	const std::string cmd = "cd '" + cwd + "' && " + shellPrefix + "timeout 60 " + prefix + "'" +
-				MOCAPI_BIN + "' " + args + " >.out 2>.err";
-	const int st = std::system(cmd.c_str());
-	RunResult r;
-	r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-	r.out = test::readFile(cwd + "/.out");
-	r.err = test::readFile(cwd + "/.err");
-	fs::remove(cwd + "/.out");
-	fs::remove(cwd + "/.err");
-	return r;
+	return test::runCaptured("cd '" + cwd + "' && " + shellPrefix + "timeout 60 " + prefix + "'" + MOCAPI_BIN +
+				     "' " + args,
+				 cwd + "/", 120);
 }
 
 // Every regular file under dir (relative name -> bytes), and the kind of everything else.

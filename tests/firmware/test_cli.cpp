@@ -15,6 +15,7 @@
 #include "take/poses_csv.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
+#include "support/process.hpp"
 #include "support/temp_dir.hpp"
 
 namespace {
@@ -22,10 +23,7 @@ namespace {
 using namespace mocapi;
 namespace fs = std::filesystem;
 
-struct Result {
-	int code = -1;
-	std::string out, err;
-};
+using Result = test::CapturedRun;
 
 std::string tmpDir(const std::string &name)
 {
@@ -41,16 +39,7 @@ Result mocapi(const std::string &args)
 #else
 	const std::string prefix;
 #endif
-	const std::string cmd = prefix + "'" + MOCAPI_BIN + "' " + args + " >'" + base +
-				".out' 2>'" + base + ".err'";
-	Result r;
-	const int st = std::system(cmd.c_str());
-	r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-	r.out = test::readFile(base + ".out");
-	r.err = test::readFile(base + ".err");
-	fs::remove(base + ".out");
-	fs::remove(base + ".err");
-	return r;
+	return test::runCaptured(prefix + "'" + MOCAPI_BIN + "' " + args, base, 120);
 }
 
 std::vector<std::string> lines(const std::string &s)

@@ -1,10 +1,13 @@
 #include "support/process.hpp"
 
+#include "support/files.hpp"
+
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cstdio>
 #include <thread>
 
 extern char **environ;
@@ -47,6 +50,18 @@ int runShell(const std::string &cmd, int timeoutSeconds)
 {
 	const pid_t pid = spawnShell(cmd);
 	return pid < 0 ? -1 : waitExit(pid, timeoutSeconds);
+}
+
+CapturedRun runCaptured(const std::string &cmd, const std::string &outBase, int timeoutSeconds)
+{
+	const std::string out = outBase + ".out", err = outBase + ".err";
+	CapturedRun r;
+	r.code = runShell(cmd + " >'" + out + "' 2>'" + err + "'", timeoutSeconds);
+	r.out = readFile(out);
+	r.err = readFile(err);
+	std::remove(out.c_str());
+	std::remove(err.c_str());
+	return r;
 }
 
 } // namespace mocapi::test

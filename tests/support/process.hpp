@@ -20,4 +20,14 @@ namespace mocapi::test {
 // could not be started.
 [[nodiscard]] int runShell(const std::string &cmd, int timeoutSeconds);
 
+// How a command ended and what it printed (runCaptured).
+struct CapturedRun {
+	int code = -1;  // exit status; -1 as waitExit says
+	std::string out, err;
+};
+
+// runShell of `cmd >OUT 2>ERR` with OUT = outBase + ".out" and ERR = outBase + ".err"; both
+// files are read into the result and removed.
+[[nodiscard]] CapturedRun runCaptured(const std::string &cmd, const std::string &outBase, int timeoutSeconds);
+
 } // namespace mocapi::test
