@@ -15,6 +15,7 @@
 #include "take/poses_csv.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
+#include "support/process.hpp"
 #include "support/temp_dir.hpp"
 #include "support/mocapi_command.hpp"
 
@@ -23,10 +24,7 @@ namespace {
 using namespace mocapi;
 namespace fs = std::filesystem;
 
-struct Result {
-	int code = -1;
-	std::string out, err;
-};
+using Result = test::CapturedRun;
 
 std::string tmpDir(const std::string &name)
 {
@@ -37,16 +35,7 @@ Result mocapi(const std::string &args)
 {
 	static int n = 0;
 	const std::string base = tmpDir("run" + std::to_string(n++));
-	const std::string cmd = mocapi::test::mocapiCommand() + " " + args + " >'" + base +
-				".out' 2>'" + base + ".err'";
-	Result r;
-	const int st = std::system(cmd.c_str());
-	r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-	r.out = test::readFile(base + ".out");
-	r.err = test::readFile(base + ".err");
-	fs::remove(base + ".out");
-	fs::remove(base + ".err");
-	return r;
+	return test::runCaptured(mocapi::test::mocapiCommand() + " " + args, base, 120);
 }
 
 std::vector<std::string> lines(const std::string &s)

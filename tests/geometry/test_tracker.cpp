@@ -24,15 +24,8 @@ namespace {
 using namespace mocapi;
 using dsp::TrackStatus;
 
-using test::V3;
-using test::cross;
-using test::dot;
-using test::fromQ;
-using test::norm;
-using test::SimCam;
-using test::unit;
+using namespace mocapi::test;  // the real-number rig: V3, SimCam, toQ/fromQ (sim_rig.hpp)
 
-using test::kQ16;
 constexpr double kQ30 = 1073741824.0;
 
 constexpr int kW = 640, kH = 480;
@@ -348,13 +341,13 @@ struct Stats {
 	void print(const char *name) const
 	{
 		const char *names[4] = {"missing", "predicted", "single", "measured"};
-		std::printf("[%s] frames %d swaps %d plausible (all six within 20 mm) %.2f %%\n", name, frames, swaps,
+		mocapi::test::report("[%s] frames %d swaps %d plausible (all six within 20 mm) %.2f %%\n", name, frames, swaps,
 			    100.0 * plausible / frames);
 		for (int s = 1; s < 4; ++s)
-			std::printf("  %-9s n=%5d  mean %.2f mm  p50 %.2f  p99 %.2f  max %.2f\n", names[s],
+			mocapi::test::report("  %-9s n=%5d  mean %.2f mm  p50 %.2f  p99 %.2f  max %.2f\n", names[s],
 				    int(err[s].size()), mean(err[s]), pct(err[s], 0.5), pct(err[s], 0.99),
 				    pct(err[s], 1.0));
-		std::printf("  missing   n=%5d\n", counts[0]);
+		mocapi::test::report("  missing   n=%5d\n", counts[0]);
 	}
 };
 
@@ -499,7 +492,7 @@ TEST(Tracker, InitialIdentityFollowsLeftSign)
 			if (f.markers[m].status == TrackStatus::kMissing)
 				continue;
 			measured += f.markers[m].status == TrackStatus::kMeasured;
-			// A partly hidden ball re-centred from its bbox is good to a few mm, not a pixel.
+			// A partly hidden ball located by its rim (or as a fragment) is good to a few mm, not a pixel.
 			const double tol = h.tr.debug().partial[m] ? 8.0 : 3.0;
 			EXPECT_LT(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]), tol) << "sign " << sign << " marker " << m;
 		}
@@ -555,7 +548,7 @@ TEST(Tracker, AmbiguousEpipolarPairsResolvedByPrediction)
 		}
 		st.add(f, p);
 	}
-	std::printf("[epipolar] frames with all four hand pairings passing every gate: %d / 360\n",
+	mocapi::test::report("[epipolar] frames with all four hand pairings passing every gate: %d / 360\n",
 		    ambiguousFrames);
 	EXPECT_GT(ambiguousFrames, 300);  // the case really is ambiguous
 	EXPECT_EQ(st.swaps, 0);
@@ -722,10 +715,10 @@ TEST(Tracker, SingleViewRecoveryAccuracy)
 			if (f.markers[m].status == TrackStatus::kSingleView) {
 				errs[dsp::colourOf(m) - 1].push_back(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]));
 			} else {
-				// Rare: a neighbouring marker re-centred from a partly hidden blob shifts the
+				// Rare: a neighbouring marker located by the rim of a partly hidden blob shifts the
 				// joint choice (the marker is then predicted, never wrong).
 				++notSingle;
-				std::printf("[single view] seed %u frame %d marker %d status %d\n", seed, i, m,
+				mocapi::test::report("[single view] seed %u frame %d marker %d status %d\n", seed, i, m,
 					    int(f.markers[m].status));
 				EXPECT_NE(f.markers[m].status, TrackStatus::kMissing) << "seed " << seed << " frame " << i;
 				if (f.markers[m].status == TrackStatus::kMeasured) {
@@ -734,12 +727,12 @@ TEST(Tracker, SingleViewRecoveryAccuracy)
 			}
 		}
 	}
-	std::printf("[single view] %d hidden frames skipped (marker or parent not cleanly visible), %d not single view\n",
+	mocapi::test::report("[single view] %d hidden frames skipped (marker or parent not cleanly visible), %d not single view\n",
 		    skipped, notSingle);
 	EXPECT_LE(notSingle, 3);  // of ~520 judged
 	for (int k = 0; k < 2; ++k) {
 		EXPECT_GT(errs[k].size(), 150u);
-		std::printf("[single view %s] n=%zu mean %.2f mm p50 %.2f p95 %.2f max %.2f\n", k ? "hand" : "elbow",
+		mocapi::test::report("[single view %s] n=%zu mean %.2f mm p50 %.2f p95 %.2f max %.2f\n", k ? "hand" : "elbow",
 			    errs[k].size(), Stats::mean(errs[k]), Stats::pct(errs[k], 0.5), Stats::pct(errs[k], 0.95),
 			    Stats::pct(errs[k], 1.0));
 		EXPECT_LT(Stats::mean(errs[k]), 4.0);
@@ -813,7 +806,7 @@ TEST(Tracker, MergedBlobMakesThatViewUnusable)
 		EXPECT_TRUE(h.tr.debug().blobBits[1][1][0] & (dsp::kBlobLarge | dsp::kBlobElongated));  // not a disc
 		EXPECT_FALSE(h.tr.debug().blobBits[1][1][0] & dsp::kBlobUsed);
 	}
-	std::printf("[merged] worst single-view elbow error %.2f mm\n", worst);
+	mocapi::test::report("[merged] worst single-view elbow error %.2f mm\n", worst);
 }
 
 TEST(Tracker, BoneLengthsLearnedRobustly)
@@ -848,7 +841,7 @@ TEST(Tracker, BoneLengthsLearnedRobustly)
 	for (int b = 0; b < dsp::kNumBones; ++b) {
 		ASSERT_TRUE(h.tr.boneLearned(b));
 		const double len = h.tr.boneLengthMmQ16(b) / kQ16;
-		std::printf("[bones] bone %d learned %.2f mm truth %.2f mm\n", b, len, truth[b]);
+		mocapi::test::report("[bones] bone %d learned %.2f mm truth %.2f mm\n", b, len, truth[b]);
 		if (b == dsp::kBoneWidth)
 			continue;  // the shoulder width sways with the torso only through rounding
 		EXPECT_NEAR(len, truth[b], 1.5) << b;
@@ -869,7 +862,7 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 		p = actor.at(i0 * 0.04);
 		f = h.step(p);
 		bool all = true;
-		for (int m = 0; m < 6; ++m)  // cleanly: no re-centred partial blob either
+		for (int m = 0; m < 6; ++m)  // cleanly: no marker from a partial blob either
 			all &= f.markers[m].status == TrackStatus::kMeasured && !h.tr.debug().partial[m];
 		if (all)
 			break;
@@ -885,7 +878,7 @@ TEST(Tracker, JointStatusAndRotationFollowMarkers)
 		const dsp::QuatQ30 qw = dsp::quatMul(qu, f.joints[arm * 2 + 1].q);
 		const double au = std::acos(std::min(1.0, dot(rotRest(qu), up))) * 180 / M_PI;
 		const double af = std::acos(std::min(1.0, dot(rotRest(qw), fo))) * 180 / M_PI;
-		std::printf("[joints] arm %d upper %.3f deg fore %.3f deg\n", arm, au, af);
+		mocapi::test::report("[joints] arm %d upper %.3f deg fore %.3f deg\n", arm, au, af);
 		EXPECT_LT(au, 1.0);
 		EXPECT_LT(af, 1.0);
 		EXPECT_EQ(f.joints[arm * 2].status, TrackStatus::kMeasured);
@@ -944,7 +937,7 @@ TEST(Tracker, SegmentationAreaScaleIsLearned)
 	st.print("area scale 0.7");
 	for (int c = 0; c < 3; ++c) {
 		ASSERT_TRUE(h.tr.areaScaleLearned(c));
-		std::printf("[area scale] colour %d learned %.3f (truth ~0.70 times pixelisation)\n", c,
+		mocapi::test::report("[area scale] colour %d learned %.3f (truth ~0.70 times pixelisation)\n", c,
 			    h.tr.areaScaleQ16(c) / kQ16);
 		EXPECT_NEAR(h.tr.areaScaleQ16(c) / kQ16, 0.7, 0.06);
 	}
@@ -997,7 +990,7 @@ TEST(Tracker, ShoulderSeenOnceUsesTheShoulderWidth)
 		EXPECT_LT(e, 3.0) << i;
 	}
 	EXPECT_GE(judged, 15);
-	std::printf("[shoulder single view] %d frames, worst %.2f mm\n", judged, worst);
+	mocapi::test::report("[shoulder single view] %d frames, worst %.2f mm\n", judged, worst);
 }
 
 TEST(Tracker, LostShoulderIgnoresAGhostFarFromItsLastPosition)
@@ -1091,7 +1084,7 @@ TEST(Tracker, ResetForgetsEverything)
 
 TEST(Tracker, ObjectSizeIsAsDocumented)
 {
-	std::printf("[size] sizeof(Tracker) = %zu bytes, sizeof(CameraQ) = %zu\n", sizeof(dsp::Tracker),
+	mocapi::test::report("[size] sizeof(Tracker) = %zu bytes, sizeof(CameraQ) = %zu\n", sizeof(dsp::Tracker),
 		    sizeof(dsp::CameraQ));
 	EXPECT_LE(sizeof(dsp::Tracker), dsp::kTrackerMaxBytes);
 }

@@ -1,11 +1,14 @@
 # Build checks on the dsp library, as ctest tests labelled "checks":
-#   check_dsp_lib                       no heap / exceptions / RTTI / soft-float / FP
-#                                       instructions in libmocapi_dsp.a, seen with the
+#   check_dsp_lib, check_track_lib      no heap / exceptions / RTTI / soft-float / FP
+#                                       instructions in libmocapi_dsp.a and
+#                                       libmocapi_track.a, seen with the
 #                                       toolchain's nm and objdump (cross binutils in the
 #                                       aarch64/armhf builds)
 #   check_dsp_lib_catches_fp_and_heap   negative: a planted-violation library must fail
 #   check_dsp_includes                  dsp/ includes only the allowlist
 #   check_dsp_includes_catches_violations  negative: planted bad includes must fail
+#   check_format                        the .clang-format ratchet (host builds)
+#   check_format_catches_violations     negative: a planted misformatted file must fail
 #
 # tools/ is configured before the top level calls enable_testing(), so add_test()
 # here would be dropped; the tests are written to a ctest include file (generator
@@ -42,6 +45,9 @@ if(MOCAPI_CHECK_ARCH AND CMAKE_NM AND CMAKE_OBJDUMP)
   _check_test(check_dsp_lib 120
     ${MOCAPI_BASH} ${_checks}/check-dsp-lib.sh $<TARGET_FILE:mocapi_dsp>
     ${CMAKE_NM} ${CMAKE_OBJDUMP} ${MOCAPI_CHECK_ARCH})
+  _check_test(check_track_lib 120
+    ${MOCAPI_BASH} ${_checks}/check-dsp-lib.sh $<TARGET_FILE:mocapi_track>
+    ${CMAKE_NM} ${CMAKE_OBJDUMP} ${MOCAPI_CHECK_ARCH})
 
   # A tiny library full of violations, compiled like ordinary code (no
   # -mgeneral-regs-only). Never linked; built with everything else.
@@ -62,8 +68,25 @@ _check_test(check_dsp_includes_catches_violations 60
   ${MOCAPI_BASH} ${_checks}/expect-fail.sh "<vector>" "<unistd.h>" "hal/camera.hpp"
   -- ${MOCAPI_BASH} ${_checks}/check-dsp-includes.sh ${_checks}/fixtures/bad_dsp)
 
+# The .clang-format ratchet (check-format.sh): every C/C++ file of the tree but those on
+# format-pending.txt is as clang-format writes it; a planted misformatted file and a list
+# entry naming no file must fail. Host builds only (it reads sources, not target code).
+find_program(MOCAPI_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(NOT CMAKE_CROSSCOMPILING)
+  if(NOT MOCAPI_CLANG_FORMAT)
+    message(FATAL_ERROR "clang-format not found: install clang-format (bash tools/deps.sh)")
+  endif()
+  _check_test(check_format 60
+    ${MOCAPI_BASH} ${_checks}/check-format.sh ${MOCAPI_CLANG_FORMAT} ${PROJECT_SOURCE_DIR}
+    ${_checks}/format-pending.txt "^tools/checks/fixtures/")
+  _check_test(check_format_catches_violations 60
+    ${MOCAPI_BASH} ${_checks}/expect-fail.sh "bad\\.cpp" "names missing\\.cpp, which is not a file"
+    -- ${MOCAPI_BASH} ${_checks}/check-format.sh ${MOCAPI_CLANG_FORMAT} ${_checks}/fixtures/bad_format
+    ${_checks}/fixtures/bad_format/pending.txt)
+endif()
+
 # What the checks read, for the target test-programs (tests/CMakeLists.txt).
-set_property(GLOBAL APPEND PROPERTY MOCAPI_TEST_PROGRAMS "mocapi_dsp:checks"
+set_property(GLOBAL APPEND PROPERTY MOCAPI_TEST_PROGRAMS "mocapi_dsp:checks" "mocapi_track:checks"
   "mocapi_checks_bad_fixture:checks")
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/checks_tests.cmake CONTENT "${_tests}")
 set_property(DIRECTORY ${PROJECT_SOURCE_DIR} APPEND PROPERTY TEST_INCLUDE_FILES
