@@ -73,6 +73,36 @@ inline SampleRow sampleRow(const ImageView &s, int32_t r) {
 	return {p0, s.plane1 + int64_t{cr} * s.stride1, s.plane2 + int64_t{cr} * s.stride2, 1, 1};
 }
 
+// One ratio sample of a channel: frame value f over stored value s, into its gain bin
+// (q8 ratio - kGainMinQ8), or into bin kGainBins when the ratio is outside the gain range,
+// f <= 0 or s < kMinStored. The last three need no test of their own: f <= 0 gives a
+// quotient <= 0, and a dark stored value is replaced by the divisor kNoRatio, whose
+// quotient is below 8 in magnitude; both fall below kGainMinQ8.
+constexpr int32_t kMinStored = 32;  // darker stored values give coarse ratios
+constexpr int32_t kNoRatio = 1 << 15;
+[[gnu::always_inline]] inline void addRatio(int32_t *hist, int32_t f, int32_t s) {
+	const int32_t d = s < kMinStored ? kNoRatio : s;
+	const uint32_t q = static_cast<uint32_t>(f * 256 / d - kGainMinQ8);
+	++hist[q < uint32_t{kGainBins} ? q : uint32_t{kGainBins}];
+}
+
+// The gain samples of one row (columns kGainSampleStep / 2 + k kGainSampleStep, even, so
+// each starts its chroma pair) into the histograms; returns how many. The steps of the
+// row's layout are constants here, so the loads are plain pointer increments.
+template <int32_t kYStep, int32_t kCStep>
+int32_t sampleRatios(const SampleRow &fr, const uint8_t *by, const uint8_t *buv, int32_t width,
+		     int32_t (*hist)[kGainBins + 1]) {
+	int32_t n = 0;
+	for (int32_t c = kGainSampleStep / 2; c < width; c += kGainSampleStep, ++n) {
+		const Rgb16 s = rgbOf(by[c], buv[c], buv[c + 1]);
+		const Rgb16 f = rgbOf(fr.y[int64_t{c} * kYStep], fr.u[int64_t{c >> 1} * kCStep], fr.v[int64_t{c >> 1} * kCStep]);
+		addRatio(hist[0], f.r, s.r);
+		addRatio(hist[1], f.g, s.g);
+		addRatio(hist[2], f.b, s.b);
+	}
+	return n;
+}
+
 } // namespace
 
 Status BackgroundModel::init(const BackgroundConfig &config, int32_t width, int32_t height, uint8_t *mem,
@@ -229,31 +259,23 @@ bool BackgroundModel::besideDarker(const ImageView &frame, int32_t col, int32_t 
 bool BackgroundModel::compensate(const ImageView &frame) {
 	if (!ready_ || !config_.trackGain || frame.width != width_ || frame.height != height_)
 		return false;
-	int32_t hist[3][kGainBins] = {};
-	int32_t total[3] = {0, 0, 0};
-	constexpr int32_t kMinStored = 32;  // darker stored values give coarse ratios
+	// Bin kGainBins of each channel collects the samples outside the gain range.
+	int32_t hist[3][kGainBins + 1] = {};
+	int32_t samples = 0;
 	for (int32_t r = kGainSampleStep / 2; r < height_; r += kGainSampleStep) {
 		const SampleRow fr = sampleRow(frame, r);
 		const uint8_t *by = y_ + int64_t{r} * width_;
 		const uint8_t *buv = uv_ + int64_t{r} * chromaStride_;
-		for (int32_t c = kGainSampleStep / 2; c < width_; c += kGainSampleStep) {
-			// c is even (kGainSampleStep / 2 and the step are): its pair starts at c.
-			const int32_t k2 = c >> 1;
-			const Rgb16 s = rgbOf(by[c], buv[c], buv[c + 1]);
-			const Rgb16 f = rgbOf(fr.y[int64_t{c} * fr.yStep], fr.u[int64_t{k2} * fr.cStep],
-					      fr.v[int64_t{k2} * fr.cStep]);
-			const int32_t sv[3] = {s.r, s.g, s.b}, fv[3] = {f.r, f.g, f.b};
-			for (int k = 0; k < 3; ++k) {
-				if (sv[k] < kMinStored || fv[k] <= 0)
-					continue;
-				const int32_t q = (fv[k] << 8) / sv[k] - kGainMinQ8;
-				if (q >= 0 && q < kGainBins) {
-					++hist[k][q];
-					++total[k];
-				}
-			}
-		}
+		if (fr.yStep == 2)
+			samples += sampleRatios<2, 4>(fr, by, buv, width_, hist);
+		else if (fr.cStep == 2)
+			samples += sampleRatios<1, 2>(fr, by, buv, width_, hist);
+		else
+			samples += sampleRatios<1, 1>(fr, by, buv, width_, hist);
 	}
+	int32_t total[3];
+	for (int k = 0; k < 3; ++k)
+		total[k] = samples - hist[k][kGainBins];
 	int32_t g[3];
 	for (int k = 0; k < 3; ++k) {
 		g[k] = 256;

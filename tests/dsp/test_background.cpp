@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -409,6 +410,103 @@ TEST(Background, CompensateFollowsExposureAndWhiteBalance) {
 	ASSERT_TRUE(m.accumulate(pack(scene, PixelFormat::kI420, 0, rng).view).ok());
 	ASSERT_TRUE(m.finish().ok());
 	EXPECT_FALSE(m.compensate(fr.view));
+}
+
+// The gain estimate as the header defines it, one sample at a time (learnedAt, sampleYuv,
+// the R', G', B' of current()'s integers), with its hysteresis: the reference compensate()
+// must match exactly. gain[] carries the previous gains in and the new ones out.
+bool referenceCompensate(const BackgroundModel &m, const ImageView &frame, int32_t *gain) {
+	constexpr int32_t kBins = kGainMaxQ8 - kGainMinQ8;
+	int32_t hist[3][kBins] = {}, total[3] = {};
+	const auto rgb = [](int32_t y, int32_t u, int32_t v, int32_t *out) {
+		const int32_t c = y - 16, d = u - 128, e = v - 128;
+		out[0] = (298 * c + 409 * e + 128) >> 8;
+		out[1] = (298 * c - 100 * d - 208 * e + 128) >> 8;
+		out[2] = (298 * c + 516 * d + 128) >> 8;
+	};
+	for (int32_t r = kGainSampleStep / 2; r < m.height(); r += kGainSampleStep)
+		for (int32_t c = kGainSampleStep / 2; c < m.width(); c += kGainSampleStep) {
+			const BackgroundPixel b = m.learnedAt(c, r);
+			const Yuv8 p = sampleYuv(frame, c, r);
+			int32_t sv[3], fv[3];
+			rgb(b.y, b.u, b.v, sv);
+			rgb(p.y, p.u, p.v, fv);
+			for (int k = 0; k < 3; ++k) {
+				if (sv[k] < 32 || fv[k] <= 0)
+					continue;
+				const int32_t q = fv[k] * 256 / sv[k] - kGainMinQ8;
+				if (q >= 0 && q < kBins) {
+					++hist[k][q];
+					++total[k];
+				}
+			}
+		}
+	bool changed = false;
+	for (int k = 0; k < 3; ++k) {
+		int32_t g = 256;
+		for (int32_t q = 0, acc = 0; total[k] >= kGainMinSamples && q < kBins; ++q) {
+			acc += hist[k][q];
+			if (2 * acc >= total[k]) {
+				g = kGainMinQ8 + q;
+				break;
+			}
+		}
+		const int32_t d = g - gain[k];
+		if (d > 1 || d < -1 || (g == 256 && d != 0)) {
+			gain[k] = g;
+			changed = true;
+		}
+	}
+	return changed;
+}
+
+// compensate() against the reference on every layout, an odd width, padded and bottom-up
+// (negative stride) frames: a scene with dark pixels (stored R', G' or B' below 32, frame
+// values <= 0), saturated ones and colours, then frames with drifting gains, noise and an
+// object covering part of the grid, each compared after every frame (the hysteresis too).
+TEST(Background, CompensateMatchesTheReferenceGainEstimate) {
+	const int32_t w = 151, h = 77;  // 10 x 19 gain samples
+	for (const PixelFormat f : kFormats) {
+		for (const bool flip : {false, true}) {
+			std::mt19937 rng(uint32_t(31 + int(f) * 2 + (flip ? 1 : 0)));
+			const bool v420 = is420(f);
+			Logical scene = makeLogical(w, h, v420);
+			for (auto &x : scene.y)
+				x = uint8_t(rng() % 4 == 0 ? rng() % 40 : 16 + rng() % 220);
+			for (auto &x : scene.u)
+				x = uint8_t(100 + rng() % 56);
+			for (auto &x : scene.v)
+				x = uint8_t(rng() % 8 == 0 ? rng() % 256 : 100 + rng() % 56);
+			BackgroundConfig cfg;
+			Mem mem(backgroundBytes(w, h));
+			BackgroundModel m;
+			ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+			ASSERT_TRUE(m.accumulate(pack(scene, f, 0, rng).view).ok());
+			ASSERT_TRUE(m.finish().ok());
+			int32_t gain[3] = {256, 256, 256};
+			int changes = 0;
+			for (int i = 0; i < 14; ++i) {
+				const double e = 0.8 + 0.03 * i;  // 0.8 .. 1.19: through the 0.75 .. 1.25 window
+				Logical fr = gained(scene, e * (i % 3 == 0 ? 1.04 : 1.0), e, e * (i % 4 == 0 ? 0.97 : 1.0));
+				for (auto &x : fr.y)
+					x = uint8_t(std::clamp(int(x) + int(rng() % 5) - 2, 0, 255));
+				const int32_t ox = int32_t(rng() % uint32_t(w - 40));
+				for (int32_t r = 10; r < 50; ++r)
+					for (int32_t c = ox; c < ox + 40; ++c)
+						fr.y[size_t(r * w + c)] = uint8_t(rng() % 256);
+				if (i == 9)
+					fr = scene;  // back to the learned gains
+				const Frame packed = pack(fr, f, i % 2 == 0 ? 0 : 7, rng);
+				const Frame shown = flip ? flipRows(packed) : packed;
+				const bool want = referenceCompensate(m, shown.view, gain);
+				ASSERT_EQ(m.compensate(shown.view), want) << int(f) << " flip " << flip << " frame " << i;
+				changes += want ? 1 : 0;
+				for (int k = 0; k < 3; ++k)
+					ASSERT_EQ(m.gainQ8(k), gain[k]) << int(f) << " flip " << flip << " frame " << i << " channel " << k;
+			}
+			EXPECT_GE(changes, 5) << int(f);  // the gains did move
+		}
+	}
 }
 
 TEST(Background, AccumulateRejectsMismatchAndOverflow) {
