@@ -13,7 +13,10 @@
 // about three instructions a pair plus the block's vector work.
 // Reads: each block's structure load covers its pairs' chroma and the bytes between them
 // (packed: up to the next pair's lower chroma byte, so that loop stops one pair early);
-// nothing past u + step (n - 1) and v + step (n - 1). The tail pairs are scalar.
+// nothing past u + step (n - 1) and v + step (n - 1). The pairs after the last whole block
+// are one more block of the last sixteen pairs (packed: loaded from one byte earlier),
+// counting only the lanes not yet covered; with fewer than sixteen pairs (seventeen
+// packed) they are scalar.
 // Scaling and overflow: byte compares, shifts and table indices < 32; lane masks of 64 bits.
 #include <arm_neon.h>
 
@@ -60,9 +63,9 @@ inline uint8x16_t lookup32(const uint8x16x2_t &t, uint8x16_t idx) {
 #endif
 }
 
-// True when some pair of the block may be a candidate: outside the free box and in a
-// marked cell.
-[[gnu::always_inline]] inline bool mayHoldCandidate(const Prefilter &p, uint8x16_t u, uint8x16_t v) {
+// Four bits per lane (lane j at bits 4j..4j+3), set where the pair may be a candidate:
+// outside the free box and in a marked cell.
+[[gnu::always_inline]] inline uint64_t mayHoldCandidate(const Prefilter &p, uint8x16_t u, uint8x16_t v) {
 	const uint8x16_t inU = vcleq_u8(vsubq_u8(u, p.uLo), p.uSpan);
 	const uint8x16_t inV = vcleq_u8(vsubq_u8(v, p.vLo), p.vSpan);
 	const uint8x16_t isFree = vandq_u8(vandq_u8(inU, inV), p.freeOn);
@@ -70,16 +73,17 @@ inline uint8x16_t lookup32(const uint8x16x2_t &t, uint8x16_t idx) {
 	const uint8x16_t cell = lookup32(p.coarse, idx);
 	const uint8x16_t bit = vshlq_u8(vdupq_n_u8(1), vreinterpretq_s8_u8(vandq_u8(vshrq_n_u8(u, 4), vdupq_n_u8(7))));
 	const uint8x16_t need = vbicq_u8(vtstq_u8(cell, bit), isFree);
-	return vget_lane_u64(vreinterpret_u64_u8(vshrn_n_u16(vreinterpretq_u16_u8(need), 4)), 0) != 0;
+	return vget_lane_u64(vreinterpret_u64_u8(vshrn_n_u16(vreinterpretq_u16_u8(need), 4)), 0);
 }
 
-// The exact bitmap test of all sixteen pairs of a block, appending the candidates i0 + j.
+// The exact bitmap test of the sixteen pairs of a block, appending the candidates i0 + j
+// among the lanes keep has (four bits a lane, as mayHoldCandidate).
 // Bit u << 8 | v of the bitmap is bit v & 7 of its byte u << 5 | v >> 3 (little-endian
 // words): the byte indices are stored as 16-bit words by one interleaving store (low byte
 // v >> 3 | u << 5, high byte u >> 3), each byte is loaded into its lane (a load and a lane
 // insert per pair: NEON has no gather), and one vector bit test finds the candidates.
 [[gnu::always_inline]] inline int32_t appendBlock(uint8x16_t u, uint8x16_t v, int32_t i0, const ChromaClassMap &map, uint16_t *out,
-			   int32_t k) {
+			   int32_t k, uint64_t keep) {
 	uint32_t idx[8];  // two 16-bit indices each (little-endian: lane 2m low, 2m + 1 high)
 	vst2q_u8(reinterpret_cast<uint8_t *>(idx), (uint8x16x2_t{{vsliq_n_u8(vshrq_n_u8(v, 3), u, 5), vshrq_n_u8(u, 3)}}));
 	const uint8_t *bytes = reinterpret_cast<const uint8_t *>(map.candidate);
@@ -103,7 +107,7 @@ inline uint8x16_t lookup32(const uint8x16x2_t &t, uint8x16_t idx) {
 	const uint8x16_t bit = vshlq_u8(vdupq_n_u8(1), vreinterpretq_s8_u8(vandq_u8(v, vdupq_n_u8(7))));
 	const uint8x16_t hit = vtstq_u8(g, bit);
 	uint64_t lanes = vget_lane_u64(vreinterpret_u64_u8(vshrn_n_u16(vreinterpretq_u16_u8(hit), 4)), 0);
-	lanes &= 0x1111111111111111u;  // 4 bits per lane: keep one
+	lanes &= keep & 0x1111111111111111u;  // 4 bits per lane: keep one
 	while (lanes != 0) {
 		out[k++] = static_cast<uint16_t>(i0 + std::countr_zero(lanes) / 4);
 		lanes &= lanes - 1;
@@ -111,11 +115,15 @@ inline uint8x16_t lookup32(const uint8x16x2_t &t, uint8x16_t idx) {
 	return k;
 }
 
-// One block of sixteen pairs whose chroma is u[], v[].
+// One block of sixteen pairs whose chroma is u[], v[]; only the lanes keep has count.
 [[gnu::always_inline]] inline int32_t block(const Prefilter &p, uint8x16_t u, uint8x16_t v, int32_t i0, const ChromaClassMap &map,
-		     uint16_t *out, int32_t k) {
-	return mayHoldCandidate(p, u, v) ? appendBlock(u, v, i0, map, out, k) : k;
+		     uint16_t *out, int32_t k, uint64_t keep = ~uint64_t{0}) {
+	return (mayHoldCandidate(p, u, v) & keep) != 0 ? appendBlock(u, v, i0, map, out, k, keep) : k;
 }
+
+// The lanes of a last block of pairs n - 16 .. n - 1 that the blocks before it (up to
+// pair i, n - 16 <= i) did not cover.
+inline uint64_t tailLanes(int32_t i, int32_t n) { return ~uint64_t{0} << (4 * (i - (n - 16))); }
 
 } // namespace
 
@@ -133,6 +141,16 @@ int32_t candidatePairsNeon(const uint8_t *u, const uint8_t *v, int32_t step, int
 			const uint8x16x4_t q = vld4q_u8(b + int64_t{4} * i);
 			k = uFirst ? block(p, q.val[0], q.val[2], i, map, out, k) : block(p, q.val[2], q.val[0], i, map, out, k);
 		}
+		if (i < n && n >= 17) {
+			// The last sixteen pairs, loaded from one byte before pair n - 16's lower byte so
+			// that the 64 bytes end at pair n - 1's higher byte (chroma in lanes 1 and 3).
+			const int32_t j = n - 16;
+			const uint8x16x4_t q = vld4q_u8(b + int64_t{4} * j - 1);
+			const uint64_t keep = tailLanes(i, n);
+			k = uFirst ? block(p, q.val[1], q.val[3], j, map, out, k, keep)
+				   : block(p, q.val[3], q.val[1], j, map, out, k, keep);
+			i = n;
+		}
 	} else if (step == 2 && (v == u + 1 || u == v + 1)) {
 		// Semi-planar from the lower byte b: 32 bytes b + 2i .. b + 2i + 31 hold pairs
 		// i..i+15 and end at the higher byte of pair i + 15, inside the row while i + 16 <= n.
@@ -142,9 +160,22 @@ int32_t candidatePairsNeon(const uint8_t *u, const uint8_t *v, int32_t step, int
 			const uint8x16x2_t q = vld2q_u8(b + int64_t{2} * i);
 			k = uFirst ? block(p, q.val[0], q.val[1], i, map, out, k) : block(p, q.val[1], q.val[0], i, map, out, k);
 		}
+		if (i < n && n >= 16) {
+			const int32_t j = n - 16;  // the last sixteen pairs, overlapping the blocks done
+			const uint8x16x2_t q = vld2q_u8(b + int64_t{2} * j);
+			const uint64_t keep = tailLanes(i, n);
+			k = uFirst ? block(p, q.val[0], q.val[1], j, map, out, k, keep)
+				   : block(p, q.val[1], q.val[0], j, map, out, k, keep);
+			i = n;
+		}
 	} else if (step == 1) {
 		for (; i + 16 <= n; i += 16)
 			k = block(p, vld1q_u8(u + i), vld1q_u8(v + i), i, map, out, k);
+		if (i < n && n >= 16) {
+			const int32_t j = n - 16;
+			k = block(p, vld1q_u8(u + j), vld1q_u8(v + j), j, map, out, k, tailLanes(i, n));
+			i = n;
+		}
 	}
 	for (; i < n; ++i) {
 		out[k] = static_cast<uint16_t>(i);
