@@ -3,9 +3,11 @@
 // structure load (vld4 packed, vld2 semi-planar, two vld1 planar). A block is skipped when
 // every pair in it is either
 //   - in the map's free box (classify.hpp; two byte-range tests), or
-//   - in a coarse cell that holds no candidate: map.coarse is 16 rows (v >> 4) of 16 bits
-//     (u >> 4), 32 bytes, so byte 2 (v >> 4) + (u >> 7), bit (u >> 4) & 7 (little-endian) is
-//     one table lookup (TBL) and one bit test for sixteen pairs;
+//   - in a chroma cell that holds no candidate: on AArch64 the 8 x 8 cells of map.fine
+//     (128 bytes: byte (v >> 3) * 4 + (u >> 6), bit (u >> 3) & 7, two 64-byte table
+//     lookups, TBL then TBX), on 32-bit ARM the 16 x 16 cells of map.coarse (16 rows
+//     (v >> 4) of 16 bits (u >> 4), 32 bytes, so byte 2 (v >> 4) + (u >> 7), bit (u >> 4) & 7,
+//     little-endian: one VTBL lookup per half), and one bit test for sixteen pairs;
 // neither holds a candidate. Every other block gets the bitmap test for all its pairs: NEON
 // has no gather, so each pair's bitmap byte is loaded into a vector lane (appendBlock), and
 // one bit test covers the sixteen. Candidates are appended in ascending order, so the list
@@ -32,7 +34,11 @@ namespace {
 struct Prefilter {
 	uint8x16_t uLo, uSpan, vLo, vSpan;  // the free box: lo <= b <= lo + span
 	uint8x16_t freeOn;                   // 0xFF when the map has a free box, else 0 (none skips)
+#if defined(__aarch64__)
+	uint8x16x4_t fine0, fine1;           // map.fine, bytes 0..63 and 64..127
+#else
 	uint8x16x2_t coarse;                 // map.coarse as 32 bytes
+#endif
 };
 
 Prefilter makePrefilter(const ChromaClassMap &map) {
@@ -42,6 +48,10 @@ Prefilter makePrefilter(const ChromaClassMap &map) {
 	p.vLo = vdupq_n_u8(map.freeVLo);
 	p.vSpan = vdupq_n_u8(static_cast<uint8_t>(map.freeVHi - map.freeVLo));
 	p.freeOn = vdupq_n_u8(map.hasFreeBox ? 0xFF : 0);
+#if defined(__aarch64__)
+	p.fine0 = vld1q_u8_x4(map.fine);
+	p.fine1 = vld1q_u8_x4(map.fine + 64);
+#else
 	uint8_t bytes[32];
 	for (int r = 0; r < 16; ++r) {
 		bytes[2 * r] = static_cast<uint8_t>(map.coarse[r] & 0xFF);
@@ -49,19 +59,18 @@ Prefilter makePrefilter(const ChromaClassMap &map) {
 	}
 	p.coarse.val[0] = vld1q_u8(bytes);
 	p.coarse.val[1] = vld1q_u8(bytes + 16);
+#endif
 	return p;
 }
 
+#if !defined(__aarch64__)
 // 32-byte table lookup, indices < 32.
 inline uint8x16_t lookup32(const uint8x16x2_t &t, uint8x16_t idx) {
-#if defined(__aarch64__)
-	return vqtbl2q_u8(t, idx);
-#else
 	const uint8x8x4_t t4 = {{vget_low_u8(t.val[0]), vget_high_u8(t.val[0]), vget_low_u8(t.val[1]),
 				 vget_high_u8(t.val[1])}};
 	return vcombine_u8(vtbl4_u8(t4, vget_low_u8(idx)), vtbl4_u8(t4, vget_high_u8(idx)));
-#endif
 }
+#endif
 
 // Four bits per lane (lane j at bits 4j..4j+3), set where the pair may be a candidate:
 // outside the free box and in a marked cell.
@@ -69,9 +78,17 @@ inline uint8x16_t lookup32(const uint8x16x2_t &t, uint8x16_t idx) {
 	const uint8x16_t inU = vcleq_u8(vsubq_u8(u, p.uLo), p.uSpan);
 	const uint8x16_t inV = vcleq_u8(vsubq_u8(v, p.vLo), p.vSpan);
 	const uint8x16_t isFree = vandq_u8(vandq_u8(inU, inV), p.freeOn);
+#if defined(__aarch64__)
+	// The 8 x 8 cells: byte (v >> 3) * 4 + (u >> 6) of map.fine, by two 64-byte lookups (TBL
+	// gives 0 for an index past its table, TBX keeps the lane), bit (u >> 3) & 7.
+	const uint8x16_t idx = vsliq_n_u8(vshrq_n_u8(u, 6), vshrq_n_u8(v, 3), 2);
+	const uint8x16_t cell = vqtbx4q_u8(vqtbl4q_u8(p.fine0, idx), p.fine1, vsubq_u8(idx, vdupq_n_u8(64)));
+	const uint8x16_t bit = vshlq_u8(vdupq_n_u8(1), vreinterpretq_s8_u8(vandq_u8(vshrq_n_u8(u, 3), vdupq_n_u8(7))));
+#else
 	const uint8x16_t idx = vsriq_n_u8(vshrq_n_u8(v, 3), u, 7);  // bits 4..1 = v >> 4, bit 0 = u >> 7
 	const uint8x16_t cell = lookup32(p.coarse, idx);
 	const uint8x16_t bit = vshlq_u8(vdupq_n_u8(1), vreinterpretq_s8_u8(vandq_u8(vshrq_n_u8(u, 4), vdupq_n_u8(7))));
+#endif
 	const uint8x16_t need = vbicq_u8(vtstq_u8(cell, bit), isFree);
 	return vget_lane_u64(vreinterpret_u64_u8(vshrn_n_u16(vreinterpretq_u16_u8(need), 4)), 0);
 }

@@ -96,13 +96,21 @@ void classifyRowsFastT(const ImageView &src, const BackgroundModel *bg, const Cl
 	const int32_t lw = bg != nullptr ? bg->config().lumaWeightQ8 : 0;
 	const int32_t mlw = bg != nullptr ? bg->config().markerLumaWeightQ8 : 0;
 	uint16_t idx[kBlockPairs];
+	// The band's rows of every plane cleared first, as one run of words where the rows are
+	// contiguous (one call instead of one per row and class).
+	for (int32_t c = 0; c < count; ++c) {
+		const bool packed = planes[c].strideWords == nw;
+		for (int32_t r = row0; r < row1; r = packed ? row1 : r + 1) {
+			uint64_t *p = planes[c].row(r);
+			const int64_t words = packed ? int64_t{row1 - row0} * nw : nw;
+			for (int64_t i = 0; i < words; ++i)
+				p[i] = 0;
+		}
+	}
 	for (int32_t r = row0; r < row1; ++r) {
 		uint64_t *rows[kClassTableCapacity];
-		for (int32_t c = 0; c < count; ++c) {
+		for (int32_t c = 0; c < count; ++c)
 			rows[c] = planes[c].row(r);
-			for (int32_t i = 0; i < nw; ++i)
-				rows[c][i] = 0;
-		}
 		const ChromaRow cr = chromaRow<F>(src, r);
 		const uint8_t *yRow = rowPtr(src.plane0, src.stride0, r);
 		const uint8_t *bgY = bg != nullptr ? bg->meanYRow(r) : nullptr;
@@ -166,6 +174,8 @@ Status buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 		map->box[c] = t.box[c];
 	for (auto &w : map->coarse)
 		w = 0;
+	for (auto &b : map->fine)
+		b = 0;
 	for (auto &w : map->candidate)
 		w = 0;
 	const YuvMatrixQ16 &m = yuvMatrix(t.range);
@@ -208,6 +218,8 @@ Status buildChromaClassMap(const ClassTableQ &t, ChromaClassMap *map) {
 				if (v >= 128 && v < above[u])
 					above[u] = static_cast<int16_t>(v);
 				map->coarse[v >> 4] = static_cast<uint16_t>(map->coarse[v >> 4] | (1u << (u >> 4)));
+				uint8_t &fine = map->fine[(v >> 3) * 4 + (u >> 6)];
+				fine = static_cast<uint8_t>(fine | (1u << ((u >> 3) & 7)));
 			}
 		}
 		map->entry[k] = e;

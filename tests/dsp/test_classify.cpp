@@ -270,13 +270,16 @@ TEST(Classify, ChromaMapIsExactOverAllYuv) {
 		     {maps.full.get(), table(8, YuvRange::kFull)}};
 	for (const auto &cs : cases) {
 		const ChromaClassMap &m = *cs.map;
-		int64_t wrong = 0, candidates = 0, exact = 0, coarseWrong = 0;
+		int64_t wrong = 0, candidates = 0, exact = 0, coarseWrong = 0, fineWrong = 0;
+		uint8_t fine[128] = {};  // the 8 x 8 cells, from the candidate bits
 		for (uint32_t k = 0; k < 65536; ++k) {
 			const uint8_t u = uint8_t(k >> 8), v = uint8_t(k & 255);
 			const ChromaClass e = m.entry[k];
 			const bool cand = (m.candidate[k >> 6] >> (k & 63)) & 1u;
 			wrong += cand != (e.bits != 0);
 			coarseWrong += cand && !((m.coarse[v >> 4] >> (u >> 4)) & 1u);
+			if (cand)
+				fine[(v >> 3) * 4 + (u >> 6)] = uint8_t(fine[(v >> 3) * 4 + (u >> 6)] | (1u << ((u >> 3) & 7)));
 			candidates += cand;
 			exact += e.exact;
 			for (int y = 0; y < 256; ++y) {
@@ -289,6 +292,9 @@ TEST(Classify, ChromaMapIsExactOverAllYuv) {
 		}
 		EXPECT_EQ(wrong, 0);
 		EXPECT_EQ(coarseWrong, 0);
+		for (int i = 0; i < 128; ++i)
+			fineWrong += fine[i] != m.fine[i];
+		EXPECT_EQ(fineWrong, 0);
 		// The free box holds no candidate and contains grey (the 8-class table has a grey
 		// class, so no box).
 		EXPECT_EQ(m.hasFreeBox, m.count == 3);

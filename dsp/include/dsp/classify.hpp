@@ -126,7 +126,9 @@ void classifyRowsReference(const ImageView &src, const BackgroundModel *bg, cons
 //                 hue that wobbles across a box edge by the rounding of R, G, B); bits is
 //                 the OR of M over [yLo, yHi] and the kernel recomputes M(y) there.
 // candidate[] has bit k set iff entry[k].bits != 0 (8 KB, stays in L1); coarse[v >> 4]
-// has bit (u >> 4) set iff some candidate lies in that 16 x 16 chroma cell. The free
+// has bit (u >> 4) set iff some candidate lies in that 16 x 16 chroma cell, and
+// fine[(v >> 3) * 4 + (u >> 6)] has bit (u >> 3) & 7 set iff some candidate lies in that
+// 8 x 8 cell (128 bytes: the NEON kernel's table lookup on AArch64). The free
 // box [freeULo, freeUHi] x [freeVLo, freeVHi]: of the boxes that hold no candidate and
 // contain the largest candidate-free grey square [128 - r, 128 + r]^2, one of largest area
 // (hasFreeBox false when (128, 128) itself is a candidate); the vector kernels skip pairs inside it without a table look-up
@@ -154,6 +156,7 @@ struct ChromaClassMap {
 	uint8_t freeLo[kFreePatterns][32] = {};
 	uint8_t freeSpan[kFreePatterns][32] = {};
 	uint16_t coarse[16] = {};
+	uint8_t fine[128] = {};
 	uint64_t candidate[65536 / 64] = {};
 	ChromaClass entry[65536];
 };
