@@ -2,8 +2,11 @@
 // per-pixel reference they are tested against.
 //
 // Scaling and overflow: pure bit logic on uint64_t words; no arithmetic that
-// can overflow. Empty rows are tracked for heights up to 32767 (4 KB of row bits on the stack). Indices are int32 with row offsets widened to int64 (BitPlane::row).
+// can overflow. Empty rows are tracked for heights up to 32767 (4 KB of row bits on the stack;
+// taller planes get the word loop on every row). Indices are int32 with row offsets widened to int64 (BitPlane::row).
 #include "dsp/morphology.hpp"
+
+#include <bit>
 
 namespace mocapi::dsp {
 
@@ -31,38 +34,12 @@ void morph3x3(const BitPlane &src, const BitPlane &dst)
 	// Identity of the operation: what "outside the image" reads as.
 	const uint64_t outside = kErode ? ~uint64_t{0} : 0;
 
-	// Rows with no set pixel, found once: an output row whose erosion reads an empty row,
-	// or whose dilation reads only empty rows, is all zero without the word loop (marker
-	// masks are mostly empty rows). Bit y of rowSet: row y of src has a set pixel.
-	constexpr int32_t kMaxTracked = 32767;
-	uint64_t rowSet[(kMaxTracked + 63) / 64];
-	const bool tracked = h <= kMaxTracked;
-	for (int32_t y = 0; tracked && y < h; y++) {
-		const uint64_t *row = src.row(y);
-		uint64_t any = 0;
-		for (int32_t i = 0; i < n; i++)
-			any |= row[i];
-		const uint64_t bit = uint64_t{1} << (y & 63);
-		rowSet[y >> 6] = (y & 63) == 0 ? 0 : rowSet[y >> 6];
-		rowSet[y >> 6] |= any != 0 ? bit : 0;
-	}
-	auto isSet = [&](int32_t y) { return !tracked || ((rowSet[y >> 6] >> (y & 63)) & 1u) != 0; };
-
-	for (int32_t y = 0; y < h; y++) {
+	// One output row by the word loop.
+	auto doRow = [&](int32_t y) {
 		const uint64_t *up = y > 0 ? src.row(y - 1) : nullptr;
 		const uint64_t *mid = src.row(y);
 		const uint64_t *down = y + 1 < h ? src.row(y + 1) : nullptr;
 		uint64_t *out = dst.row(y);
-		const bool upSet = y > 0 && isSet(y - 1);
-		const bool downSet = y + 1 < h && isSet(y + 1);
-		const bool empty = kErode ? (!isSet(y) || (y > 0 && !upSet) || (y + 1 < h && !downSet))
-					  : (!isSet(y) && !upSet && !downSet);
-		if (empty) {
-			for (int32_t i = 0; i < n; i++)
-				out[i] = 0;
-			continue;
-		}
-
 		// Vertical combine of word i; pad bits of the last word read as outside.
 		auto vert = [&](int32_t i) -> uint64_t {
 			uint64_t v = mid[i];
@@ -95,6 +72,56 @@ void morph3x3(const BitPlane &src, const BitPlane &dst)
 			out[i] = r;
 			prev = cur;
 			cur = next;
+		}
+	};
+
+	constexpr int32_t kMaxTracked = 32767;
+	if (h > kMaxTracked) {
+		for (int32_t y = 0; y < h; y++)
+			doRow(y);
+		return;
+	}
+	// Rows with no set pixel, found once (bit y of rowSet: row y of src has a set pixel): an
+	// output row whose erosion reads an empty row, or whose dilation reads only empty rows,
+	// is all zero (marker masks are mostly empty rows). The output is cleared first (one run
+	// of words where its rows are contiguous), and only the rows that can have a set pixel
+	// get the word loop: erosion the rows set with both neighbours set (outside the image
+	// reads as set), dilation the rows next to or on a set row, three shifts and masks per
+	// 64 rows of rowSet.
+	const int32_t setWords = (h + 63) / 64;
+	uint64_t rowSet[(kMaxTracked + 63) / 64];
+	for (int32_t j = 0; j < setWords; j++)
+		rowSet[j] = 0;
+	for (int32_t y = 0; y < h; y++) {
+		const uint64_t *row = src.row(y);
+		uint64_t any = 0;
+		int32_t i = 0;
+		for (; i + 4 <= n; i += 4)
+			any |= row[i] | row[i + 1] | row[i + 2] | row[i + 3];
+		for (; i < n; i++)
+			any |= row[i];
+		rowSet[y >> 6] |= any != 0 ? uint64_t{1} << (y & 63) : 0;
+	}
+	const bool contiguous = dst.strideWords == n;
+	for (int32_t y = 0; y < h; y = contiguous ? h : y + 1) {
+		uint64_t *out = dst.row(y);
+		const int64_t words = contiguous ? int64_t{h} * n : n;
+		for (int64_t i = 0; i < words; i++)
+			out[i] = 0;
+	}
+	const uint64_t lastRows = lastWordMask(h);  // rows of the last rowSet word inside the image
+	for (int32_t j = 0; j < setWords; j++) {
+		const uint64_t inside = j + 1 < setWords ? ~uint64_t{0} : lastRows;
+		// Rows past the image read as outside.
+		const uint64_t s = rowSet[j] | (outside & ~inside);
+		const uint64_t before = j > 0 ? rowSet[j - 1] : outside;
+		const uint64_t after = j + 1 < setWords ? rowSet[j + 1] : outside;  // bit 0 is a row inside
+		const uint64_t above = (s << 1) | (before >> 63);  // bit y: row y - 1
+		const uint64_t below = (s >> 1) | (after << 63);   // bit y: row y + 1
+		uint64_t rows = (kErode ? (s & above & below) : (s | above | below)) & inside;
+		while (rows != 0) {
+			doRow(j * 64 + std::countr_zero(rows));
+			rows &= rows - 1;
 		}
 	}
 }

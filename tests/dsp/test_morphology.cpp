@@ -139,6 +139,54 @@ TEST(Morphology, ErodeDilateMatchReferenceAllSizes)
 	}
 }
 
+// The row-skipping paths: an output without padding (cleared as one run of words) holding
+// stale bits, sparse rows at the 64-row boundaries of the row bits and at both borders,
+// and a plane taller than the tracked height (every row gets the word loop).
+TEST(Morphology, SparseRowsContiguousOutputAndTallPlanes)
+{
+	std::mt19937 rng(77);
+	for (int32_t h : {63, 64, 65, 129, 200, 32800}) {
+		for (int32_t w : {3, 65, 130}) {
+			if (h == 32800 && w != 3)
+				continue;
+			SCOPED_TRACE(::testing::Message() << "w=" << w << " h=" << h);
+			Plane src(w, h, 0), fast(w, h, 0), ref(w, h, 0);
+			src.fillAll(false);
+			std::uniform_int_distribution<int32_t> dx(0, w - 1);
+			for (int32_t y : {0, 1, 62, 63, 64, 65, 127, 128, h - 2, h - 1}) {
+				if (y < 0 || y >= h)
+					continue;
+				const int32_t x = dx(rng);
+				src.p.set(x, y, true);
+				if (y + 1 < h)
+					src.p.set(x, y + 1, true);
+				if (x + 1 < w)
+					src.p.set(x + 1, y, true);
+			}
+			for (int pass = 0; pass < 2; pass++) {
+				fast.fillAll(true);  // stale output
+				if (pass == 0) {
+					erode3x3(src.p, fast.p);
+					erode3x3Reference(src.p, ref.p);
+				} else {
+					dilate3x3(src.p, fast.p);
+					dilate3x3Reference(src.p, ref.p);
+				}
+				ASSERT_TRUE(samePlane(fast, ref)) << (pass == 0 ? "erode" : "dilate");
+			}
+			// A solid band: erosion keeps its inside rows, including across 64-row words.
+			src.fillAll(false);
+			for (int32_t y = h / 3; y < h / 3 + 70 && y < h; y++)
+				for (int32_t x = 0; x < w; x++)
+					src.p.set(x, y, true);
+			fast.fillAll(true);
+			erode3x3(src.p, fast.p);
+			erode3x3Reference(src.p, ref.p);
+			ASSERT_TRUE(samePlane(fast, ref)) << "erode band";
+		}
+	}
+}
+
 TEST(Morphology, FullAndEmptyPlanesKeepBorders)
 {
 	for (int32_t w : kWidths) {
