@@ -16,6 +16,10 @@ mocapi=${2:-build/host/firmware/mocapi}
 frames=${3:-20}
 command -v valgrind >/dev/null || { echo "count-instructions: valgrind not installed" >&2; exit 1; }
 [ -x "$mocapi" ] || { echo "count-instructions: $mocapi not built" >&2; exit 1; }
+# glibc's memset clears blocks of 2 KB or more with `rep stosb`, which callgrind counts as one
+# instruction per byte stored; with the threshold out of reach memset stores 32 bytes per
+# vector instruction (as aarch64's does), so a large clear counts what it executes.
+export GLIBC_TUNABLES=${GLIBC_TUNABLES:-glibc.cpu.x86_rep_stosb_threshold=1073741824}
 tmp=$(mktemp -d /tmp/mocapi-count.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 
