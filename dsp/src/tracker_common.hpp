@@ -15,6 +15,9 @@ namespace mocapi::dsp::trk {
 inline constexpr int64_t kUsPerS = 1000000;
 // A fragment's or a merged blob's ball farther than this from its prediction is not this marker.
 inline constexpr int32_t kFragmentPredGateMmQ16 = 50 << 16;
+// A prediction's error at no age (the confidence of a predicted marker, and the prediction's
+// own uncertainty when it names a marker: tracks, stage 8).
+inline constexpr int32_t kPredBaseMmQ16 = 20 << 16;
 
 // Marker m = arm * 3 + colour; the bone ending at a colour-1 marker is the arm's upper bone,
 // at a colour-2 marker its forearm (TrackBone order).

@@ -14,7 +14,6 @@ constexpr int kRimWellCoveredOctants = 6;            // of 8: fewer leave the ce
 constexpr int32_t kBoneSigmaMmQ16 = 5 << 16;         // learned bone length against the true one
 constexpr int32_t kShoulderCentreErrMmQ16 = 5 << 16;   // peer shoulder's error, when on its width sphere
 constexpr int32_t kRayOnlyMmQ16 = 30 << 16;          // depth leaning on the prediction
-constexpr int32_t kPredBaseMmQ16 = 20 << 16;         // a prediction's error at no age
 constexpr int32_t kMinCosQ16 = kOneQ16 / 4;          // incidence on a sphere: cos clamped here
 constexpr int32_t kMinSinQ16 = kOneQ16 / 16;         // angle between lines of sight: sin clamped here
 constexpr int64_t kMaxPxQ16 = int64_t{1} << 24;      // pixel uncertainties clamped (256 px)
@@ -214,6 +213,41 @@ int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 	return least > 0 ? least : 0;
 }
 
+// How far a seen shoulder is beyond the reach of the farthest other marker placed this frame
+// (seen or predicted), mm q16: the bones on the way (learned length plus tolerance, else the
+// plausible maximum), plus the shoulder width for the other arm's markers, plus that marker's
+// own estimated error. A shoulder out of its own hand's reach is a
+// ghost pairing (two shoulders' rays crossing behind the actor) or a wrong depth: shoulders
+// are the weakest located markers (small, often one view or a crescent), so the shoulder
+// takes the miss, not the limb marker.
+int64_t shoulderReachMmQ16(const BallModel &ball, const PoseFrame &out, int s)
+{
+	const BodyModel &body = ball.body();
+	const TrackerConfig &cfg = ball.cfg();
+	const auto boneReach = [&](int bone, int32_t fallback) {
+		const SampleStat &st = body.bones[bone];
+		if (!st.learned)
+			return int64_t{fallback};
+		int64_t tol = int64_t{st.valueQ16} * cfg.boneTolRatioQ16 >> kQ16;
+		tol = tol > cfg.boneTolMinMmQ16 ? tol : cfg.boneTolMinMmQ16;
+		return st.valueQ16 + tol;
+	};
+	int64_t worst = 0;
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const int c = m % 3;
+		const MarkerEstimate &me = out.markers[m];
+		if (m == s || me.status == TrackStatus::kMissing)
+			continue;
+		const int arm = m / 3;
+		int64_t reach = int64_t{me.errMmQ16} + (arm == s / 3 ? 0 : boneReach(kBoneWidth, kTrackMaxWidthMmQ16));
+		for (int k = 1; k <= c; ++k)
+			reach += boneReach(boneOf(arm * 3 + k), kTrackMaxBoneMmQ16);
+		const int64_t miss = int64_t{dist3(out.markers[s].posMmQ16, out.markers[m].posMmQ16)} - reach;
+		worst = miss > worst ? miss : worst;
+	}
+	return worst;
+}
+
 } // namespace
 
 void estimateErrors(const BallModel &ball, const Observations &obs, const Assignment &asg, const Tracks &tracks,
@@ -246,8 +280,22 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 	int64_t bone[kNumMarkers] = {};
 	for (int m = 0; m < kNumMarkers; ++m)
 		bone[m] = seenThisFrame(out->markers[m]) ? boneTermMmQ16(ball, *out, m) : 0;
+	for (int s = 0; s < kNumMarkers; s += 3)
+		bone[s] += seenThisFrame(out->markers[s]) ? shoulderReachMmQ16(ball, *out, s) : 0;
+	// A marker whose identity is weak (tracks, stage 8) may hold its twin's ball: its error
+	// is then the distance to the twin, seen this frame or at its last firm position.
+	int64_t ident[kNumMarkers] = {};
 	for (int m = 0; m < kNumMarkers; ++m) {
-		const int64_t e = int64_t{out->markers[m].errMmQ16} + bone[m];
+		const int twin = (m + 3) % kNumMarkers;
+		if (!seenThisFrame(out->markers[m]) || !tracks.track[m].identityWeak)
+			continue;
+		if (seenThisFrame(out->markers[twin]))
+			ident[m] = dist3(out->markers[m].posMmQ16, out->markers[twin].posMmQ16);
+		else if (tracks.track[twin].anchored)
+			ident[m] = dist3(out->markers[m].posMmQ16, tracks.track[twin].anchorMmQ16);
+	}
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const int64_t e = int64_t{out->markers[m].errMmQ16} + bone[m] + ident[m];
 		out->markers[m].errMmQ16 = sat32(e < kMaxErrMmQ16 ? e : kMaxErrMmQ16);
 	}
 }

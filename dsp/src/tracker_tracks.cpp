@@ -2,6 +2,7 @@
 #include "tracker_tracks.hpp"
 
 #include "dsp/vec.hpp"
+#include "tracker_body.hpp"
 #include "tracker_common.hpp"
 
 namespace mocapi::dsp::trk {
@@ -31,6 +32,20 @@ void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions
 			tr.alive = false;
 			continue;
 		}
+		// A prediction as uncertain as the gate it names markers by (its error at no age plus
+		// speed times the time since the track's last own depth, as the confidence estimates
+		// it) names nothing: fast hands coast off within a few frames, and a drifted
+		// prediction would hold its marker off both balls while its twin, lost, takes the
+		// wrong one. The track is lost instead: the anchor's identity and reach rules apply.
+		if (tr.anchored && tUs > tr.anchorUs) {
+			const uint64_t since = tUs - tr.anchorUs;
+			const int64_t age = static_cast<int64_t>(since < uint64_t{1} << 32 ? since : uint64_t{1} << 32);
+			const int64_t err = kPredBaseMmQ16 + dist3(tr.velMmPerSQ16, Vec3i{}) * age / kUsPerS;
+			if (err > cfg.predGateMmQ16) {
+				tr.alive = false;
+				continue;
+			}
+		}
 		int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
 		const int64_t tau = cfg.dampUs > 0 ? cfg.dampUs : 1;
 		if (dt > tau)
@@ -43,6 +58,40 @@ void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions
 		}
 		pred->has[m] = true;
 	}
+}
+
+void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Assignment &asg, const Predictions &pred,
+		    Tracks *tracks)
+{
+	constexpr int32_t kApartMmQ16 = 100 << 16;  // a twin this far off holds another ball
+	bool weak[kNumMarkers] = {};
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const Track &tr = tracks->track[m];
+		const int c = m % 3;
+		const int twin = (m + 3) % kNumMarkers;
+		if (c == 0 || asg.best[m].status == TrackStatus::kMissing)
+			continue;  // shoulders never cross the midline: their side names them
+		weak[m] = pred.has[m] ? tr.identityWeak : !pred.has[twin] && tracks->track[twin].anchored;
+	}
+	for (int m = 0; m < kNumMarkers; ++m) {
+		if (!weak[m])
+			continue;
+		const int c = m % 3;
+		const int twin = (m + 3) % kNumMarkers;
+		const Cand &cd = asg.best[m];
+		const Cand &parent = asg.best[m - 1];
+		const int bone = boneOf(m);
+		if (parent.status == TrackStatus::kMeasured && !weak[m - 1] && body.bones[bone].learned) {
+			const int64_t dev = abs64(int64_t{dist3(cd.pMmQ16, parent.pMmQ16)} - body.bones[bone].valueQ16);
+			if (dev <= boneTol(body, cfg, bone))
+				weak[m] = false;
+		}
+		const Cand &tw = asg.best[twin];
+		if (c > 0 && tw.status == TrackStatus::kMeasured && !weak[twin] && dist3(tw.pMmQ16, cd.pMmQ16) > kApartMmQ16)
+			weak[m] = false;
+	}
+	for (int m = 0; m < kNumMarkers; ++m)
+		tracks->track[m].identityWeak = weak[m];
 }
 
 void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, Tracks *tracks, PoseFrame *out)

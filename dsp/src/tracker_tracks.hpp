@@ -15,6 +15,15 @@ namespace mocapi::dsp::trk {
 
 void resetTracks(const OneEuroParamsQ &params, Tracks *tracks);
 void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions *pred);
+// Whose ball a limb marker holds (Track::identityWeak), judged before updateTracks: a limb
+// marker taken up without a prediction while its twin (same colour, other arm) has been seen
+// before and has no prediction either was named by the anchor, midline or chain rules alone,
+// and after a fast crossing those pick the twin's ball as readily as its own; it stays weak
+// until the chain confirms it (its parent measured and not weak, the learned bone between them
+// within tolerance) or its twin is measured, not weak, elsewhere this frame. The confidence
+// (stage 10) counts a weak marker's error as if it held its twin's ball.
+void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Assignment &asg, const Predictions &pred,
+		    Tracks *tracks);
 void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, Tracks *tracks, PoseFrame *out);
 
 } // namespace mocapi::dsp::trk

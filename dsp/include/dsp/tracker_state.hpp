@@ -93,6 +93,7 @@ struct Track {
 	bool anchored = false;       // anchorMmQ16 is set (kept after the track is lost)
 	bool hasVel = false;
 	TrackStatus last = TrackStatus::kMissing;
+	bool identityWeak = false;   // named while its twin was lost too, not yet confirmed (tracks)
 };
 
 // Per-marker history and output filter (tracker_tracks).
