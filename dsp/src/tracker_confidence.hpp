@@ -34,7 +34,16 @@
 //  - then, once bone lengths are learned, a seen marker that misses the learned length (beyond
 //    the bone tolerance) to every seen neighbour (both ends of its bones, the other shoulder
 //    for a shoulder) adds the least of those misses: a ghost pairing or a wrong depth breaks
-//    the skeleton, and the marker agreeing with no neighbour is the likelier culprit.
+//    the skeleton, and the marker agreeing with no neighbour is the likelier culprit;
+//  - a seen shoulder farther from any other marker placed this frame (seen or predicted) than
+//    the actor's reach (the bones on the way, learned length plus tolerance or the plausible
+//    maximum, plus the shoulder width to the other arm, plus that marker's own estimate) adds
+//    the largest such miss: a ghost pairing of the two shoulders' rays crossing about 1 m
+//    behind the actor breaks every reach at once, and the shoulder is the weaker located;
+//  - a limb marker whose identity is weak (Track::identityWeak: taken up while its twin was
+//    lost too, not yet confirmed by its chain or its twin; tracker_tracks.hpp) adds its
+//    distance to the twin (seen this frame, else the twin's last firm position): the error
+//    it has if it holds the twin's ball.
 // Constants were set on rendered takes (hostile and clean; dsp/README.md states how often the
 // estimate covers the true error of markers reported ok = 1).
 //

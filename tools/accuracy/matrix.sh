@@ -12,7 +12,9 @@
 # Seeds: the 13 takes below are the *report* set (seeds 1-16): the README's figures come from
 # them, and no constant is tuned on them. --tune replays the *tune* set instead: four other
 # set-ups with seeds 201-204, 120 frames by default (seconds per replay), into
-# build/accuracy[-hostile]-tune; tune on these only. --frames overrides the frame count
+# build/accuracy[-hostile]-tune; tune on these only. --tune-more replays nine more tune set-ups
+# (seeds 205-213, 120 frames, the report set's motions and backdrops in other combinations;
+# prefix x-) into build/accuracy[-hostile]-tune-more. --frames overrides the frame count
 # (a take already rendered is reused whatever its length: use a fresh OUT_DIR).
 # Needs mocapi and mocapi-synth built (cmake --build --preset host). Takes are kept in
 # OUT_DIR and reused on a second run; delete it to render afresh.
@@ -25,6 +27,7 @@ while [ $# -gt 0 ]; do
 	case $1 in
 	--hostile) hostile=(--hostile) ;;
 	--tune) tune=-tune ;;
+	--tune-more) tune=-tune-more ;;
 	--frames) frames=$2; shift ;;
 	*) break ;;
 	esac
@@ -55,7 +58,21 @@ takes=(
 	"dance8     005_02  chelsea     8 2000  7 422     --exposure-drift 0.15 --bvh-start 150"
 	"dance8n    005_02  coffee      8 1700 15 420jpeg --exposure-drift 0.1 --bvh-start 300 --noise 4"
 )
-if [ -n "$tune" ]; then
+if [ "$tune" = -tune-more ]; then
+	# More tune set-ups: seeds used by no report take.
+	takes=(
+		"x-wash8    002_10  chelsea     8 1700 205 422     --exposure-drift 0.15 --bvh-start 120"
+		"x-spread24 spread  procedural 24 1800 206 422"
+		"x-reach24  reach   procedural 24 1900 207 422"
+		"x-wave8    wave    coffee      8 2000 208 420jpeg"
+		"x-wash24   002_10  coffee     24 1900 209 422     --exposure-drift 0.15 --bvh-start 180"
+		"x-punch24  002_05  chelsea    24 2000 210 420jpeg --exposure-drift 0.15 --bvh-start 160"
+		"x-dance24  005_02  coffee     24 1800 211 420jpeg --exposure-drift 0.15 --bvh-start 220"
+		"x-dance8n  005_02  coffee      8 1700 212 420jpeg --exposure-drift 0.1 --bvh-start 20 --noise 4"
+		"x-cross24  cross   coffee     24 1900 213 422"
+	)
+	frames=${frames:-120}
+elif [ -n "$tune" ]; then
 	# The tune set: seeds used by no report take.
 	takes=(
 		"t-punch8   002_05  coffee      8 1900 201 422     --exposure-drift 0.15 --bvh-start 40"
