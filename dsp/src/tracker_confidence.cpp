@@ -29,13 +29,13 @@ int popcount8(uint8_t b)
 	return n;
 }
 
-// Pixel uncertainty of view v's locator for blob b judged at p (see the header's model).
-int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, bool usedRim, int32_t rPxQ16,
+// Pixel uncertainty of the locator of blob ref judged at p (see the header's model).
+int64_t locatorPxQ16(const BallModel &ball, BlobRef ref, const Vec3Mm &p, bool usedRim, int32_t rPxQ16,
 		     int32_t reprojPxQ16)
 {
-	const Blob &bl = ball.blob({.view = v, .colour = c, .index = b});
+	const Blob &bl = ball.blob(ref);
 	int32_t ratio = 0;
-	const uint8_t bits = ball.judgeBlob({.view = v, .colour = c, .index = b}, p, &ratio);
+	const uint8_t bits = ball.judgeBlob(ref, p, &ratio);
 	int64_t u = kBasePxQ16 + int64_t{reprojPxQ16};
 	if (bl.rim.rQ16 > 0) {
 		if (usedRim)
@@ -54,26 +54,26 @@ int64_t locatorPxQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p,
 // capped at 1, plus kSizeSlack; a smaller one may be hidden
 // in part) puts the ball nearer its camera: the apparent radius scales as 1 / distance, so the
 // depth its size implies differs from p's by distance * (1 - slack * expected / seen radius).
-int64_t sizeDepthMmQ16(const BallModel &ball, int v, int c, int b, const Vec3i &p, int32_t rPxQ16)
+int64_t sizeDepthMmQ16(const BallModel &ball, BlobRef ref, const Vec3Mm &p, int32_t rPxQ16)
 {
-	const Blob &bl = ball.blob({.view = v, .colour = c, .index = b});
+	const Blob &bl = ball.blob(ref);
 	// Seen equal-area radius, q16: sqrt(area / pi) = sqrt(area * 2^32 * 20861 / 2^16) with
 	// 20861 = round(2^16 / pi); area < 2^20 keeps the product below 2^52.
 	const int64_t seen = isqrt64(static_cast<uint64_t>(bl.area) * 20861u << 16);
 	// The learned segmentation scale, but never above the silhouette itself: a ball cannot
 	// show more than pi r^2 beyond edge and blur slack, and a scale above 1 was learned from
 	// something that is not a ball (a backdrop patch the tracker followed).
-	const int32_t scale = ball.body().radiusScaleQ16[c] < kOneQ16 ? ball.body().radiusScaleQ16[c] : kOneQ16;
+	const int32_t scale = ball.body().radiusScaleQ16[ref.colour] < kOneQ16 ? ball.body().radiusScaleQ16[ref.colour] : kOneQ16;
 	const int64_t expected = (int64_t{rPxQ16} * scale) >> kQ16;
 	const int64_t tolerated = (expected * kSizeSlackQ16) >> kQ16;
 	if (seen <= tolerated || seen <= 0)
 		return 0;
-	const int64_t d = dist3(p, ball.views().ray[v][c][b].originMmQ16);
+	const int64_t d = dist3(p, ball.views().ray[ref.view][ref.colour][ref.index].originMmQ16);
 	return d - d * tolerated / seen;
 }
 
 // mm per pixel at p in view v (marker radius over its apparent radius), q16; 0 if not projectable.
-int64_t mmPerPxQ16(const BallModel &ball, int v, int c, const Vec3i &p, int32_t *rPxQ16)
+int64_t mmPerPxQ16(const BallModel &ball, int v, int c, const Vec3Mm &p, int32_t *rPxQ16)
 {
 	const int32_t r = ball.cfg().markerRadiusMmQ16[c];
 	*rPxQ16 = apparentRadiusPxQ16(ball.cam(v), p, r);
@@ -84,7 +84,7 @@ int64_t mmPerPxQ16(const BallModel &ball, int v, int c, const Vec3i &p, int32_t 
 }
 
 // sin of the angle at p between the lines of sight from the two origins, q16, clamped below.
-int32_t sinBetweenQ16(const Vec3i &p, const Vec3i &o0, const Vec3i &o1)
+int32_t sinBetweenQ16(const Vec3Mm &p, const Vec3Mm &o0, const Vec3Mm &o1)
 {
 	const int64_t ax = clampDiff(int64_t{p.x} - o0.x) >> kQ16, ay = clampDiff(int64_t{p.y} - o0.y) >> kQ16,
 		      az = clampDiff(int64_t{p.z} - o0.z) >> kQ16;
@@ -100,7 +100,7 @@ int32_t sinBetweenQ16(const Vec3i &p, const Vec3i &o0, const Vec3i &o1)
 	return s < kMinSinQ16 ? kMinSinQ16 : static_cast<int32_t>(s > kOneQ16 ? kOneQ16 : s);
 }
 
-int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &p)
+int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3Mm &p)
 {
 	const ViewBlobs &vb = ball.views();
 	int64_t lat[2] = {0, 0};
@@ -117,7 +117,7 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 	if (o.fragment) {
 		// The good view's ray holds the centre; the fragment's outline sets the depth.
 		const int g = (o.rimViews & 1) ? 0 : 1, f = 1 - g;
-		const int64_t lg = (locatorPxQ16(ball, g, c, o.blob[g], p, true, rPx[g], 0) * mpp[g]) >> kQ16;
+		const int64_t lg = (locatorPxQ16(ball, {.view = g, .colour = c, .index = o.blob[g]}, p, true, rPx[g], 0) * mpp[g]) >> kQ16;
 		const int64_t lf = (int64_t{kBasePxQ16 + kOutlinePxQ16} * mpp[f]) >> kQ16;
 		int64_t e = lg + ((lf * (stretchQ16 - kOneQ16)) >> kQ16);
 		e += int64_t{o.fragmentStretch} * kFragmentStepMmQ16 / 2 + radius / 4;
@@ -125,7 +125,7 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 	}
 	for (int v = 0; v < 2; ++v) {
 		const bool rim = (o.rimViews >> v) & 1;
-		lat[v] = (locatorPxQ16(ball, v, c, o.blob[v], p, rim, rPx[v], o.reprojPxQ16) * mpp[v]) >> kQ16;
+		lat[v] = (locatorPxQ16(ball, {.view = v, .colour = c, .index = o.blob[v]}, p, rim, rPx[v], o.reprojPxQ16) * mpp[v]) >> kQ16;
 	}
 	int64_t e = int64_t{o.gapMmQ16} + ((((lat[0] + lat[1]) / 2) * stretchQ16) >> kQ16);
 	if (o.splitArm >= 0) {
@@ -136,29 +136,28 @@ int64_t stereoErrMmQ16(const BallModel &ball, const Obs &o, int c, const Vec3i &
 		// A blob too large for this depth (whatever located it): a ghost pairing or a merge;
 		// the depth its size implies weighs in at half.
 		for (int v = 0; v < 2; ++v)
-			e += sizeDepthMmQ16(ball, v, c, o.blob[v], p, rPx[v]) / 2;
+			e += sizeDepthMmQ16(ball, {.view = v, .colour = c, .index = o.blob[v]}, p, rPx[v]) / 2;
 	}
 	return e;
 }
 
 int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &asg, int m, const PoseFrame &out)
 {
-	const int c = m % 3;
-	const int v = o.view;
-	const int b = o.blob[v];
+	const int c = colourOf(m);
+	const BlobRef ref{.view = o.view, .colour = c, .index = o.blob[o.view]};
 	const Cand &cd = asg.best[m];
 	int32_t rPx = 0;
-	const int64_t mpp = mmPerPxQ16(ball, v, c, cd.pMmQ16, &rPx);
+	const int64_t mpp = mmPerPxQ16(ball, ref.view, c, cd.pMmQ16, &rPx);
 	if (mpp == 0)
 		return kMaxErrMmQ16;
-	const RayQ &ray = ball.views().ray[v][c][b];
+	const RayQ &ray = ball.views().ray[ref.view][c][ref.index];
 	const int64_t lat =
-		(locatorPxQ16(ball, v, c, b, cd.pMmQ16, ball.views().useRim[v][c][b], rPx, 0) * mpp) >> kQ16;
+		(locatorPxQ16(ball, ref, cd.pMmQ16, ball.views().useRim[ref.view][c][ref.index], rPx, 0) * mpp) >> kQ16;
 	// The sphere: a colour-1/2 marker's around its parent (same arm), a shoulder's around the
 	// other shoulder. Its radial uncertainty, stretched along the ray by the incidence.
-	const int centreM = c > 0 ? m - 1 : (m + 3) % kNumMarkers;
+	const int centreM = c > 0 ? m - 1 : twinOf(m);
 	const int64_t centreErr = c > 0 ? int64_t{out.markers[centreM].errMmQ16} : kShoulderCentreErrMmQ16;
-	const Vec3i &centre = asg.best[centreM].pMmQ16;
+	const Vec3Mm &centre = asg.best[centreM].pMmQ16;
 	const int64_t nx = clampDiff(int64_t{cd.pMmQ16.x} - centre.x) >> kQ16;
 	const int64_t ny = clampDiff(int64_t{cd.pMmQ16.y} - centre.y) >> kQ16;
 	const int64_t nz = clampDiff(int64_t{cd.pMmQ16.z} - centre.z) >> kQ16;
@@ -171,7 +170,7 @@ int64_t singleErrMmQ16(const BallModel &ball, const Obs &o, const Assignment &as
 		cosQ16 = cosQ16 < kMinCosQ16 ? kMinCosQ16 : cosQ16;
 	}
 	int64_t e = lat + ((kBoneSigmaMmQ16 + centreErr) << kQ16) / cosQ16;
-	e += sizeDepthMmQ16(ball, v, c, b, cd.pMmQ16, rPx) / 2;
+	e += sizeDepthMmQ16(ball, ref, cd.pMmQ16, rPx) / 2;
 	if (cd.rayOnly)
 		e += kRayOnlyMmQ16;
 	return e;
@@ -198,7 +197,7 @@ int64_t boneMissMmQ16(const BallModel &ball, const PoseFrame &out, int a, int b,
 // miss joins its error. A marker agreeing with one neighbour keeps its estimate.
 int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 {
-	const int c = m % 3;
+	const int c = colourOf(m);
 	int64_t least = -1;
 	const auto take = [&](int64_t miss) {
 		if (miss >= 0 && (least < 0 || miss < least))
@@ -209,7 +208,7 @@ int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 	if (c < 2)
 		take(boneMissMmQ16(ball, out, m, m + 1, boneOf(m + 1)));
 	if (c == 0)
-		take(boneMissMmQ16(ball, out, m, (m + 3) % kNumMarkers, kBoneWidth));
+		take(boneMissMmQ16(ball, out, m, twinOf(m), kBoneWidth));
 	return least > 0 ? least : 0;
 }
 
@@ -234,14 +233,14 @@ int64_t shoulderReachMmQ16(const BallModel &ball, const PoseFrame &out, int s)
 	};
 	int64_t worst = 0;
 	for (int m = 0; m < kNumMarkers; ++m) {
-		const int c = m % 3;
+		const int c = colourOf(m);
 		const MarkerEstimate &me = out.markers[m];
 		if (m == s || me.status == TrackStatus::kMissing)
 			continue;
-		const int arm = m / 3;
-		int64_t reach = int64_t{me.errMmQ16} + (arm == s / 3 ? 0 : boneReach(kBoneWidth, kTrackMaxWidthMmQ16));
+		const int arm = armOf(m);
+		int64_t reach = int64_t{me.errMmQ16} + (arm == armOf(s) ? 0 : boneReach(kBoneWidth, kTrackMaxWidthMmQ16));
 		for (int k = 1; k <= c; ++k)
-			reach += boneReach(boneOf(arm * 3 + k), kTrackMaxBoneMmQ16);
+			reach += boneReach(boneOf(markerOf(arm, k)), kTrackMaxBoneMmQ16);
 		const int64_t miss = int64_t{dist3(out.markers[s].posMmQ16, out.markers[m].posMmQ16)} - reach;
 		worst = miss > worst ? miss : worst;
 	}
@@ -264,11 +263,11 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 		} else if (me.status == TrackStatus::kPredicted) {
 			const uint64_t since = tr.anchored && tUs > tr.anchorUs ? tUs - tr.anchorUs : 0;
 			const uint64_t age = since < uint64_t{1} << 32 ? since : uint64_t{1} << 32;
-			const int64_t speed = dist3(tr.velMmPerSQ16, Vec3i{});
+			const int64_t speed = dist3(tr.velMmPerSQ16, Vec3Mm{});
 			e = kPredBaseMmQ16 + speed * static_cast<int64_t>(age) / kUsPerS;
 		} else {
-			const Obs &o = obs.obs[m % 3][asg.obs[m]];
-			e = o.kind == kObsStereo ? stereoErrMmQ16(ball, o, m % 3, cd.pMmQ16)
+			const Obs &o = obs.obs[colourOf(m)][asg.obs[m]];
+			e = o.kind == kObsStereo ? stereoErrMmQ16(ball, o, colourOf(m), cd.pMmQ16)
 						 : singleErrMmQ16(ball, o, asg, m, *out);
 			// The reported position is the filtered one.
 			e += dist3(me.posMmQ16, cd.pMmQ16);
@@ -280,13 +279,15 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 	int64_t bone[kNumMarkers] = {};
 	for (int m = 0; m < kNumMarkers; ++m)
 		bone[m] = seenThisFrame(out->markers[m]) ? boneTermMmQ16(ball, *out, m) : 0;
-	for (int s = 0; s < kNumMarkers; s += 3)
+	for (int arm = 0; arm < 2; ++arm) {
+		const int s = markerOf(arm, 0);
 		bone[s] += seenThisFrame(out->markers[s]) ? shoulderReachMmQ16(ball, *out, s) : 0;
+	}
 	// A marker whose identity is weak (tracks, stage 8) may hold its twin's ball: its error
 	// is then the distance to the twin, seen this frame or at its last firm position.
 	int64_t ident[kNumMarkers] = {};
 	for (int m = 0; m < kNumMarkers; ++m) {
-		const int twin = (m + 3) % kNumMarkers;
+		const int twin = twinOf(m);
 		if (!seenThisFrame(out->markers[m]) || !tracks.track[m].identityWeak)
 			continue;
 		if (seenThisFrame(out->markers[twin]))

@@ -40,7 +40,7 @@ void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions
 		if (tr.anchored && tUs > tr.anchorUs) {
 			const uint64_t since = tUs - tr.anchorUs;
 			const int64_t age = static_cast<int64_t>(since < uint64_t{1} << 32 ? since : uint64_t{1} << 32);
-			const int64_t err = kPredBaseMmQ16 + dist3(tr.velMmPerSQ16, Vec3i{}) * age / kUsPerS;
+			const int64_t err = kPredBaseMmQ16 + dist3(tr.velMmPerSQ16, Vec3Mm{}) * age / kUsPerS;
 			if (err > cfg.predGateMmQ16) {
 				tr.alive = false;
 				continue;
@@ -67,8 +67,8 @@ void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Assig
 	bool weak[kNumMarkers] = {};
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const Track &tr = tracks->track[m];
-		const int c = m % 3;
-		const int twin = (m + 3) % kNumMarkers;
+		const int c = colourOf(m);
+		const int twin = twinOf(m);
 		if (c == 0 || asg.best[m].status == TrackStatus::kMissing)
 			continue;  // shoulders never cross the midline: their side names them
 		weak[m] = pred.has[m] ? tr.identityWeak : !pred.has[twin] && tracks->track[twin].anchored;
@@ -76,8 +76,8 @@ void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Assig
 	for (int m = 0; m < kNumMarkers; ++m) {
 		if (!weak[m])
 			continue;
-		const int c = m % 3;
-		const int twin = (m + 3) % kNumMarkers;
+		const int c = colourOf(m);
+		const int twin = twinOf(m);
 		const Cand &cd = asg.best[m];
 		const Cand &parent = asg.best[m - 1];
 		const int bone = boneOf(m);
@@ -105,7 +105,7 @@ void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, 
 				// Keep the velocity: a ray-only point has no depth information of its own.
 			} else if (tr.alive && tUs > tr.seenUs) {
 				const int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
-				const Vec3i vn = {
+				const Vec3Mm vn = {
 					sat32(clampDiff(int64_t{cd.pMmQ16.x} - tr.posMmQ16.x) * kUsPerS / dt),
 					sat32(clampDiff(int64_t{cd.pMmQ16.y} - tr.posMmQ16.y) * kUsPerS / dt),
 					sat32(clampDiff(int64_t{cd.pMmQ16.z} - tr.posMmQ16.z) * kUsPerS / dt)};
@@ -137,7 +137,7 @@ void updateTracks(const Assignment &asg, const Predictions &pred, uint64_t tUs, 
 			// the prediction: trusted as seen only while the track moves slowly (a seated
 			// actor's shoulders), where the predicted depth cannot have drifted. A fragment's
 			// depth is its outline's: it stays measured.
-			const bool slow = tr.hasVel && dist3(tr.velMmPerSQ16, Vec3i{}) <= kTrackSlowMmPerSQ16;
+			const bool slow = tr.hasVel && dist3(tr.velMmPerSQ16, Vec3Mm{}) <= kTrackSlowMmPerSQ16;
 			me.depthFromTrack = me.status != TrackStatus::kMeasured && cd.rayOnly && !slow;
 			me.reprojErrPxQ16 = cd.reprojPxQ16;
 		} else if (pred.has[m]) {

@@ -3,13 +3,14 @@
 // use these types). Tracker owns one of each as fixed members (no heap); each stage takes the
 // parts it reads as const references and the parts it writes as pointers (dsp/src/tracker_*.hpp).
 //
-// Sizes: ViewBlobs 2 * 6 * (8 + 2 * 24 + 2) bytes (LP64), Predictions 80, BodyModel
-// 8 * (4 kBoneSamplesMax + 12) + 32 + 2 (12 kHomeSamplesMax + 20), Tracks 6 (sizeof(Track) +
-// sizeof(OneEuro3)), Observations
-// 3 (kMaxObs sizeof(Obs) + kMaxHyps sizeof(Hyp) + 8), Assignment 6 sizeof(Cand) + 8.
+// Sizes in bytes (static_assert'ed in tracker.cpp; Tracker's sum is in tracker.hpp):
+// ViewBlobs 2 * 6 * (P + 2 * 24 + 2) with P the pointer size (696 on LP64, 648 on 32-bit ARM),
+// Predictions 80, BodyModel 8 * (4 kBoneSamplesMax + 12) + 32 + 2 (12 kHomeSamplesMax + 20) =
+// 2600, Tracks 6 (sizeof(Track) + sizeof(OneEuro3)) = 720, Observations 3 (kMaxObs sizeof(Obs)
+// + kMaxHyps sizeof(Hyp) + 8) = 4116, Assignment 6 sizeof(Cand) + 8 = 152.
 #include <cstdint>
 
-#include "dsp/detect.hpp"
+#include "dsp/blob.hpp"
 #include "dsp/fixed.hpp"
 #include "dsp/geometry.hpp"
 #include "dsp/one_euro.hpp"
@@ -49,7 +50,7 @@ struct ViewBlobs {
 
 // Each marker's constant-velocity prediction for this frame (tracker_tracks).
 struct Predictions {
-	Vec3i posMmQ16[kNumMarkers];
+	Vec3Mm posMmQ16[kNumMarkers];
 	bool has[kNumMarkers] = {};
 };
 
@@ -69,7 +70,7 @@ struct ShoulderHome {
 	int32_t samples[3][kHomeSamplesMax] = {};  // x, y, z, mm q15_16
 	int count = 0;
 	bool learned = false;
-	Vec3i posMmQ16;
+	Vec3Mm posMmQ16;
 };
 
 // What the tracker learns of the actor and the segmentation (tracker_body).
@@ -85,11 +86,11 @@ struct BodyModel {
 
 struct Track {
 	bool alive = false;          // seen within predictUs
-	Vec3i posMmQ16;              // last measured/single-view position (raw)
-	Vec3i velMmPerSQ16;          // mm/s q15_16
+	Vec3Mm posMmQ16;              // last measured/single-view position (raw)
+	Vec3Mm velMmPerSQ16;          // mm/s q15_16
 	uint64_t seenUs = 0;         // time of posMmQ16
 	uint64_t anchorUs = 0;       // last stereo or bone-sphere position (ray-only ones drift)
-	Vec3i anchorMmQ16;           // that position
+	Vec3Mm anchorMmQ16;           // that position
 	bool anchored = false;       // anchorMmQ16 is set (kept after the track is lost)
 	bool hasVel = false;
 	TrackStatus last = TrackStatus::kMissing;
@@ -107,7 +108,7 @@ struct Obs {
 	uint8_t kind = 0;      // kObsNone, kObsStereo, kObsSingle
 	uint8_t view = 0;      // single: the view it came from
 	int8_t blob[2] = {-1, -1};
-	Vec3i pMmQ16;          // stereo point
+	Vec3Mm pMmQ16;          // stereo point
 	int32_t gapMmQ16 = 0;
 	int32_t reprojPxQ16 = 0;
 	int32_t lbQ16 = 0;     // lower bound of its cost (penalty + gap)
@@ -135,7 +136,7 @@ struct Observations {
 
 // A marker's position under one explanation.
 struct Cand {
-	Vec3i pMmQ16;
+	Vec3Mm pMmQ16;
 	TrackStatus status = TrackStatus::kMissing;
 	int32_t reprojPxQ16 = 0;
 	bool rayOnly = false;  // single view whose depth leans on the prediction (no sphere, or grazing)
@@ -145,7 +146,7 @@ struct Cand {
 // The jointly cheapest explanation of the six markers (tracker_assign).
 struct Assignment {
 	Cand best[kNumMarkers];
-	uint8_t obs[kNumMarkers] = {};  // index into Observations::obs[m % 3]
+	uint8_t obs[kNumMarkers] = {};  // index into Observations::obs[colourOf(m)]
 };
 
 } // namespace trk
