@@ -486,9 +486,11 @@ TEST(Background, CompensateMatchesTheReferenceGainEstimate) {
 			for (auto &x : scene.v)
 				x = uint8_t(rng() % 8 == 0 ? rng() % 256 : 100 + rng() % 56);
 			BackgroundConfig cfg;
+			cfg.width = w;
+			cfg.height = h;
 			Mem mem(backgroundBytes(w, h));
 			BackgroundModel m;
-			ASSERT_TRUE(m.init(cfg, w, h, mem.data(), mem.size()).ok());
+			ASSERT_TRUE(m.init(cfg, mem.data(), mem.size()).ok());
 			ASSERT_TRUE(m.accumulate(pack(scene, f, 0, rng).view).ok());
 			ASSERT_TRUE(m.finish().ok());
 			int32_t gain[3] = {256, 256, 256};

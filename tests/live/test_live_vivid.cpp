@@ -465,11 +465,13 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	// output periods apart (plus one for the capture's own period), so the pairs straddling
 	// one change span no more than that. Pairs are taken by capture time, so most pairs
 	// show one frame.
-	for (int k = 0; k + 1 < kFrames; ++k)
-		if (straddleLastUs[size_t(k)] != 0)
+	for (int k = 0; k + 1 < kFrames; ++k) {
+		if (straddleLastUs[size_t(k)] != 0) {
 			EXPECT_LE(straddleLastUs[size_t(k)] - straddleFirstUs[size_t(k)],
 				  uint64_t(kOutputBuffers) * 16'683u)
 			    << "pairs straddling the change from take frame " << k << " to " << k + 1;
+		}
+	}
 	EXPECT_GT(sameFrame, mixed);
 	EXPECT_EQ(sameFound, sameFrame) << "the same markers found as replay of the take";
 	EXPECT_EQ(offMeasured, 0) << "markers measured in both views agree within 3 mm";
