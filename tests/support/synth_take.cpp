@@ -32,7 +32,10 @@ void line(std::string *s, const char *key, double v)
 	*s += buf;
 }
 
-void line(std::string *s, const char *key, const std::string &v) { *s += std::string(key) + "=" + v + "\n"; }
+void line(std::string *s, const char *key, const std::string &v)
+{
+	*s += std::string(key) + "=" + v + "\n";
+}
 
 void line(std::string *s, const char *key, const std::optional<double> &v)
 {
@@ -127,9 +130,11 @@ bool copyTree(const fs::path &from, const fs::path &to, std::string *err)
 	std::error_code ec;
 	fs::create_directories(to, ec);
 	if (!ec)
-		fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+		fs::copy(from, to,
+			 fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
 	if (ec && err)
-		*err = "take cache: copying " + from.string() + " to " + to.string() + ": " + ec.message();
+		*err = "take cache: copying " + from.string() + " to " + to.string() + ": " +
+		       ec.message();
 	return !ec;
 }
 
@@ -147,9 +152,11 @@ bool renderTake(const synth::SynthOptions &options, std::string *err)
 	std::error_code ec;
 	if (fs::exists(entry / "options.txt", ec)) {
 		std::ifstream in(entry / "options.txt", std::ios::binary);
-		const std::string stored((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+		const std::string stored((std::istreambuf_iterator<char>(in)),
+					 std::istreambuf_iterator<char>());
 		if (stored != desc) {
-			*err = "take cache: " + entry.string() + " holds other options (hash collision)";
+			*err = "take cache: " + entry.string() +
+			       " holds other options (hash collision)";
 			return false;
 		}
 		return copyTree(entry / "take", options.outDir, err);
@@ -157,7 +164,8 @@ bool renderTake(const synth::SynthOptions &options, std::string *err)
 	if (!synth::writeTake(options, err))
 		return false;
 	// Publish a copy; a failure to publish only costs the next test a render.
-	const fs::path tmp = fs::path(cache) / (std::string(name) + ".tmp" + std::to_string(::getpid()));
+	const fs::path tmp =
+	    fs::path(cache) / (std::string(name) + ".tmp" + std::to_string(::getpid()));
 	fs::remove_all(tmp, ec);
 	std::string ignored;
 	if (copyTree(options.outDir, tmp / "take", &ignored)) {
