@@ -21,7 +21,8 @@
 // ball merged with more (its component at least 1.5 x its pixels in the disc), or whole.
 // A component counts as the marker's when it holds the most class-plane pixels inside the
 // true disc (radius from the true cameras); a kept blob is that component when its box and
-// area are the same. --list prints one line per lost marker-frame.
+// area are the same. --list prints one line per lost marker-frame, and one per marker-frame
+// reported ok = 1 more than 50 mm off (GROSS).
 // Host-side diagnostic (double precision); not a contract, the output may change.
 #include <cmath>
 #include <cstdio>
@@ -216,13 +217,23 @@ bool diagnose(const std::string &dir, bool list, Counts *out, std::string *err)
 			++cnt.visible;
 			++cnt.visColour[c];
 			const dsp::MarkerEstimate &me = ctx.pose->markers[m];
+			const double X[3] = {truth.at(f, col[m][0]), truth.at(f, col[m][1]),
+					     truth.at(f, col[m][2])};
 			if (dsp::seenThisFrame(me)) {
 				++cnt.reported;
 				++cnt.repColour[c];
+				const double e = std::hypot(me.posMmQ16.x / 65536.0 - X[0],
+							    me.posMmQ16.y / 65536.0 - X[1],
+							    me.posMmQ16.z / 65536.0 - X[2]);
+				if (list && e > 50)
+					std::printf("%s f %zu %s GROSS err %.1f mm M_err %.1f "
+						    "status %d%s blobs %d %d\n",
+						    dir.c_str(), f, dsp::kMarkerNames[m], e,
+						    me.errMmQ16 / 65536.0, int(me.status),
+						    dbg.partial[m] ? " partial" : "",
+						    dbg.blob[0][m], dbg.blob[1][m]);
 				continue;
 			}
-			const double X[3] = {truth.at(f, col[m][0]), truth.at(f, col[m][1]),
-					     truth.at(f, col[m][2])};
 			for (int v = 0; v < 2; ++v) {
 				ViewLook &L = look[v];
 				double u = 0, w = 0, r = 0;
