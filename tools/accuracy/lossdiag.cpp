@@ -322,7 +322,9 @@ bool diagnose(const std::string &dir, bool list, Counts *out, std::string *err)
 						: kAssign;
 					break;
 				}
-				lv = 0;
+				// Both kept: the view with the smaller share of the ball in its
+				// plane.
+				lv = look[0].mask * look[1].px <= look[1].mask * look[0].px ? 0 : 1;
 			}
 			++cnt.stage[s];
 			const int c0 = condition(look[0]), c1 = condition(look[1]);
