@@ -22,7 +22,9 @@
 // A component counts as the marker's when it holds the most class-plane pixels inside the
 // true disc (radius from the true cameras); a kept blob is that component when its box and
 // area are the same. --list prints one line per lost marker-frame, and one per marker-frame
-// reported ok = 1 more than 50 mm off (GROSS).
+// reported ok = 1 more than 50 mm off (GROSS). The last line is what the paper's plain method
+// finds on the same class planes: the centroids of each view's two largest components,
+// triangulated with the true cameras, within 10 and 20 mm of the truth.
 // Host-side diagnostic (double precision); not a contract, the output may change.
 #include <cmath>
 #include <cstdio>
@@ -67,6 +69,7 @@ struct ViewLook {
 	int kept = -1;		    // the kept blob that is that component, or -1
 	Stage lost = kStages;	    // the first stage lost in this view, kStages: kept
 	double u = 0, v = 0, r = 0; // the true ball's centre and radius in the image, px
+	int bx0 = 0, by0 = 0, bx1 = -1, by1 = -1; // the component's box
 };
 
 struct Counts {
@@ -76,6 +79,9 @@ struct Counts {
 	long visColour[dsp::kNumColours] = {}, repColour[dsp::kNumColours] = {};
 	double maskShareSum[kStages] = {}; // the losing view's mask / visible pixels
 	long cond[kStages][3] = {};	   // by the blobs' condition (kCondName)
+	long plainFound = 0,
+	     plainFoundLost = 0; // the plain method within 20 mm: of all, of the lost
+	long plainFound10 = 0, plainFoundLost10 = 0; // within 10 mm
 };
 
 // What the class plane makes of the ball, in the worse view: part of it (a crescent, under 60 %
@@ -95,7 +101,53 @@ int condition(const ViewLook &L)
 // and box. Flood fill with an explicit stack (diagnostic, host).
 struct Component {
 	int area = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+	double sumX = 0, sumY = 0;
 };
+
+// The two largest components of the whole plane (8-connected; area, box, sums), the paper's
+// plain rule, for the plain-method line. Flood fill (diagnostic, host).
+void twoLargest(const dsp::BitPlane &plane, Component out[2])
+{
+	out[0] = out[1] = Component{};
+	const int w = plane.width, h = plane.height;
+	std::vector<uint8_t> seen(size_t(w) * size_t(h), 0);
+	std::vector<std::pair<int, int>> stack;
+	for (int y = 0; y < h; ++y)
+		for (int x = 0; x < w; ++x) {
+			if (seen[size_t(y) * size_t(w) + size_t(x)] || !plane.get(x, y))
+				continue;
+			Component c{0, x, y, x, y};
+			stack.assign(1, {x, y});
+			seen[size_t(y) * size_t(w) + size_t(x)] = 1;
+			while (!stack.empty()) {
+				const auto [px, py] = stack.back();
+				stack.pop_back();
+				++c.area;
+				c.sumX += px;
+				c.sumY += py;
+				c.x0 = std::min(c.x0, px);
+				c.x1 = std::max(c.x1, px);
+				c.y0 = std::min(c.y0, py);
+				c.y1 = std::max(c.y1, py);
+				for (int dy = -1; dy <= 1; ++dy)
+					for (int dx = -1; dx <= 1; ++dx) {
+						const int nx = px + dx, ny = py + dy;
+						if (nx < 0 || ny < 0 || nx >= w || ny >= h ||
+						    !plane.get(nx, ny) ||
+						    seen[size_t(ny) * size_t(w) + size_t(nx)])
+							continue;
+						seen[size_t(ny) * size_t(w) + size_t(nx)] = 1;
+						stack.push_back({nx, ny});
+					}
+			}
+			if (c.area > out[0].area) {
+				out[1] = out[0];
+				out[0] = c;
+			} else if (c.area > out[1].area) {
+				out[1] = c;
+			}
+		}
+}
 
 Component largestInDisc(const dsp::BitPlane &plane, double cu, double cv, double r)
 {
@@ -207,6 +259,8 @@ bool diagnose(const std::string &dir, bool list, Counts *out, std::string *err)
 		if (f >= truth.rows())
 			return true;
 		const dsp::TrackerDebug &dbg = ctx.pipeline->tracker().debug();
+		Component top[2][dsp::kNumColours][2];
+		bool haveTop[2][dsp::kNumColours] = {};
 		for (int m = 0; m < dsp::kNumMarkers; ++m) {
 			const int c = dsp::colourOf(m);
 			ViewLook look[2];
@@ -219,21 +273,6 @@ bool diagnose(const std::string &dir, bool list, Counts *out, std::string *err)
 			const dsp::MarkerEstimate &me = ctx.pose->markers[m];
 			const double X[3] = {truth.at(f, col[m][0]), truth.at(f, col[m][1]),
 					     truth.at(f, col[m][2])};
-			if (dsp::seenThisFrame(me)) {
-				++cnt.reported;
-				++cnt.repColour[c];
-				const double e = std::hypot(me.posMmQ16.x / 65536.0 - X[0],
-							    me.posMmQ16.y / 65536.0 - X[1],
-							    me.posMmQ16.z / 65536.0 - X[2]);
-				if (list && e > 50)
-					std::printf("%s f %zu %s GROSS err %.1f mm M_err %.1f "
-						    "status %d%s blobs %d %d\n",
-						    dir.c_str(), f, dsp::kMarkerNames[m], e,
-						    me.errMmQ16 / 65536.0, int(me.status),
-						    dbg.partial[m] ? " partial" : "",
-						    dbg.blob[0][m], dbg.blob[1][m]);
-				continue;
-			}
 			for (int v = 0; v < 2; ++v) {
 				ViewLook &L = look[v];
 				double u = 0, w = 0, r = 0;
@@ -275,6 +314,10 @@ bool diagnose(const std::string &dir, bool list, Counts *out, std::string *err)
 				}
 				const Component comp = largestInDisc(plane, u, w, r);
 				L.comp = comp.area;
+				L.bx0 = comp.x0;
+				L.by0 = comp.y0;
+				L.bx1 = comp.x1;
+				L.by1 = comp.y1;
 				if (comp.area < int(det.config().minBlobArea)) {
 					L.lost = kSpeck;
 					continue;
@@ -289,6 +332,55 @@ bool diagnose(const std::string &dir, bool list, Counts *out, std::string *err)
 				}
 				if (L.kept < 0)
 					L.lost = kUnkept;
+			}
+			// The plain method on the same planes: the centroids of the two largest
+			// components per view, triangulated (true cameras), within 20 mm.
+			Component pc[2];
+			bool plain = true;
+			for (int v = 0; v < 2 && plain; ++v) {
+				const ViewLook &L = look[v];
+				plain = L.comp > 0;
+				if (!plain)
+					break;
+				if (!haveTop[v][c]) {
+					twoLargest(ctx.pipeline->detector(v).plane(c), top[v][c]);
+					haveTop[v][c] = true;
+				}
+				plain = false;
+				for (const Component &t : top[v][c])
+					if (t.area == L.comp && t.x0 == L.bx0 && t.y0 == L.by0 &&
+					    t.x1 == L.bx1 && t.y1 == L.by1) {
+						pc[v] = t;
+						plain = true;
+					}
+			}
+			double P[3];
+			if (plain &&
+			    fw::triangulate(
+				tcal, fw::Pixel{pc[0].sumX / pc[0].area, pc[0].sumY / pc[0].area},
+				fw::Pixel{pc[1].sumX / pc[1].area, pc[1].sumY / pc[1].area}, P) &&
+			    std::hypot(P[0] - X[0], P[1] - X[1], P[2] - X[2]) <= 20) {
+				++cnt.plainFound;
+				cnt.plainFoundLost += !dsp::seenThisFrame(me);
+				if (std::hypot(P[0] - X[0], P[1] - X[1], P[2] - X[2]) <= 10) {
+					++cnt.plainFound10;
+					cnt.plainFoundLost10 += !dsp::seenThisFrame(me);
+				}
+			}
+			if (dsp::seenThisFrame(me)) {
+				++cnt.reported;
+				++cnt.repColour[c];
+				const double e = std::hypot(me.posMmQ16.x / 65536.0 - X[0],
+							    me.posMmQ16.y / 65536.0 - X[1],
+							    me.posMmQ16.z / 65536.0 - X[2]);
+				if (list && e > 50)
+					std::printf("%s f %zu %s GROSS err %.1f mm M_err %.1f "
+						    "status %d%s blobs %d %d\n",
+						    dir.c_str(), f, dsp::kMarkerNames[m], e,
+						    me.errMmQ16 / 65536.0, int(me.status),
+						    dbg.partial[m] ? " partial" : "",
+						    dbg.blob[0][m], dbg.blob[1][m]);
+				continue;
 			}
 			Stage s = kStages;
 			int lv = -1;
@@ -412,6 +504,10 @@ int main(int argc, char **argv)
 		}
 		all.emplace_back(d, c);
 		total.visible += c.visible;
+		total.plainFound += c.plainFound;
+		total.plainFoundLost += c.plainFoundLost;
+		total.plainFound10 += c.plainFound10;
+		total.plainFoundLost10 += c.plainFoundLost10;
 		total.reported += c.reported;
 		for (int s = 0; s < kStages; ++s) {
 			total.stage[s] += c.stage[s];
@@ -451,5 +547,12 @@ int main(int argc, char **argv)
 			std::printf(" %6.1f", lost ? 100.0 * total.cond[s][k] / lost : 0.0);
 		std::printf("\n");
 	}
+	std::printf("plain method (two largest components, centroids, true cameras): within 10 / "
+		    "20 mm %.1f / "
+		    "%.1f %% of the visible, %.1f / %.1f %% of the lost\n",
+		    total.visible ? 100.0 * total.plainFound10 / total.visible : 0.0,
+		    total.visible ? 100.0 * total.plainFound / total.visible : 0.0,
+		    lost ? 100.0 * total.plainFoundLost10 / lost : 0.0,
+		    lost ? 100.0 * total.plainFoundLost / lost : 0.0);
 	return 0;
 }
