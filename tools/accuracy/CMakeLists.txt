@@ -1,5 +1,5 @@
 # mocapi-lossdiag: where a synthesized take's visible markers are lost, stage by stage
-# (lossdiag.cpp; tools/synth/README.md, "Where the markers are lost"). Host only.
+# (lossdiag.cpp; tools/synth/README.md, "Where the visible markers are lost"). Host only.
 if(CMAKE_CROSSCOMPILING)
   return()
 endif()
