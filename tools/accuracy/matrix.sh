@@ -4,7 +4,7 @@
 # calibration points, replays it through the board's pipeline and prints one line of scores
 # per take (markers counted where >= 40 px show in both views; definitions in
 # firmware/src/score/score.hpp).
-#   tools/accuracy/matrix.sh [--hostile] [--tune] [--frames N] [BUILD_DIR [OUT_DIR]]
+#   tools/accuracy/matrix.sh [--hostile] [--tune|--tune-more|--tune-extra] [--frames N] [BUILD_DIR [OUT_DIR]]
 #   (defaults build/host, build/accuracy)
 # --hostile renders the same list with mocapi-synth --hostile (glossy, blurred, MJPEG-compressed
 # takes with backdrop regions in the markers' colours and generic HSV boxes; tools/synth/README.md)
@@ -14,7 +14,9 @@
 # set-ups with seeds 201-204, 120 frames by default (seconds per replay), into
 # build/accuracy[-hostile]-tune; tune on these only. --tune-more replays nine more tune set-ups
 # (seeds 205-213, 120 frames, the report set's motions and backdrops in other combinations;
-# prefix x-) into build/accuracy[-hostile]-tune-more. --frames overrides the frame count
+# prefix x-) into build/accuracy[-hostile]-tune-more. --tune-extra replays twelve further tune
+# set-ups (seeds 214-225, 120 frames, the same ingredients in new combinations; prefix y-) into
+# build/accuracy[-hostile]-tune-extra. --frames overrides the frame count
 # (a take already rendered is reused whatever its length: use a fresh OUT_DIR).
 # Needs mocapi and mocapi-synth built (cmake --build --preset host). Takes are kept in
 # OUT_DIR and reused on a second run; delete it to render afresh.
@@ -28,6 +30,7 @@ while [ $# -gt 0 ]; do
 	--hostile) hostile=(--hostile) ;;
 	--tune) tune=-tune ;;
 	--tune-more) tune=-tune-more ;;
+	--tune-extra) tune=-tune-extra ;;
 	--frames) frames=$2; shift ;;
 	*) break ;;
 	esac
@@ -58,7 +61,24 @@ takes=(
 	"dance8     005_02  chelsea     8 2000  7 422     --exposure-drift 0.15 --bvh-start 150"
 	"dance8n    005_02  coffee      8 1700 15 420jpeg --exposure-drift 0.1 --bvh-start 300 --noise 4"
 )
-if [ "$tune" = -tune-more ]; then
+if [ "$tune" = -tune-extra ]; then
+	# Further tune set-ups: seeds used by no report take.
+	takes=(
+		"y-spread8  spread  coffee      8 1900 214 420jpeg --exposure-drift 0.15"
+		"y-reach8   reach   chelsea     8 1700 215 422     --exposure-drift 0.1"
+		"y-wave24   wave    procedural 24 1800 216 422"
+		"y-cross8   cross   coffee      8 2000 217 420jpeg --exposure-drift 0.15"
+		"y-punch8c  002_05  chelsea     8 1700 218 422     --exposure-drift 0.3 --bvh-start 240"
+		"y-punch24p 002_05  procedural 24 1800 219 420jpeg --bvh-start 60"
+		"y-wash8c   002_10  coffee      8 2000 220 420jpeg --exposure-drift 0.15 --bvh-start 300 --noise 4"
+		"y-wash24p  002_10  procedural 24 1700 221 422     --bvh-start 90"
+		"y-dance24c 005_02  chelsea    24 2000 222 422     --exposure-drift 0.1 --bvh-start 260 --baseline 800"
+		"y-dance8p  005_02  procedural  8 1800 223 420jpeg --exposure-drift 0.15 --bvh-start 100"
+		"y-dance24n 005_02  coffee     24 1900 224 422     --exposure-drift 0.15 --bvh-start 40 --noise 4"
+		"y-cross24c cross   chelsea    24 2000 225 420jpeg --exposure-drift 0.15"
+	)
+	frames=${frames:-120}
+elif [ "$tune" = -tune-more ]; then
 	# More tune set-ups: seeds used by no report take.
 	takes=(
 		"x-wash8    002_10  chelsea     8 1700 205 422     --exposure-drift 0.15 --bvh-start 120"

@@ -78,10 +78,11 @@ FrameCallback traceWriter(std::FILE *out)
 							     q16(dbg.pairGapMmQ16[c][i][j], 1).c_str());
 		for (int m = 0; m < dsp::kNumMarkers; ++m) {
 			const dsp::MarkerEstimate &me = ctx.pose->markers[m];
-			std::fprintf(out, " marker %s %s %s %s %s blobs %d %d%s\n", dsp::kMarkerNames[m],
+			std::fprintf(out, " marker %s %s %s %s %s blobs %d %d err %s%s%s\n", dsp::kMarkerNames[m],
 				     statusName(me.status), q16(me.posMmQ16.x, 1).c_str(),
 				     q16(me.posMmQ16.y, 1).c_str(), q16(me.posMmQ16.z, 1).c_str(),
-				     dbg.blob[0][m], dbg.blob[1][m], dbg.partial[m] ? " partial" : "");
+				     dbg.blob[0][m], dbg.blob[1][m], q16(me.errMmQ16, 1).c_str(),
+				     me.depthFromTrack ? " depth-from-track" : "", dbg.partial[m] ? " partial" : "");
 		}
 		if (std::ferror(out)) {
 			*e = "trace: write error";
