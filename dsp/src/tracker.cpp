@@ -66,19 +66,19 @@ Status Tracker::update(const DetectResult &left, const DetectResult &right, uint
 	trk::learnBones(cfg_, obs_, best_, &body_, &debug_);
 	trk::updateIdentity(cfg_, body_, best_, pred_, &tracks_);
 	trk::updateTracks(best_, pred_, tUs, &tracks_, out);
-	trk::estimateErrors(ball, obs_, best_, tracks_, tUs, out);
+	trk::estimateErrors(ball, obs_, best_, pred_, tracks_, tUs, out);
 	trk::armJointsFromMarkers(cfg_, body_, out);
 	return left.status.ok() && right.status.ok() ? kStatusOk : Status::warning(kWarnViewIgnored);
 }
 
 // The sizes tracker.hpp and tracker_state.hpp state.
 static_assert(sizeof(Tracker) <= kTrackerMaxBytes, "Tracker grew beyond its documented size");
-static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8952, "Tracker changed size (tracker.hpp)");
+static_assert(sizeof(void *) != 8 || sizeof(Tracker) == 8976, "Tracker changed size (tracker.hpp)");
 #if defined(__arm__)
-static_assert(sizeof(Tracker) == 8904, "Tracker changed size on 32-bit ARM (tracker.hpp)");
+static_assert(sizeof(Tracker) == 8928, "Tracker changed size on 32-bit ARM (tracker.hpp)");
 #endif
 static_assert(sizeof(CameraQ) == 120 && sizeof(TrackerConfig) == 168 && sizeof(TrackerDebug) == 160 &&
-		      sizeof(trk::Tracks) == 720 && sizeof(trk::BodyModel) == 2600 && sizeof(trk::Predictions) == 80 &&
+		      sizeof(trk::Tracks) == 720 && sizeof(trk::BodyModel) == 2600 && sizeof(trk::Predictions) == 104 &&
 		      sizeof(trk::Observations) == 4116 && sizeof(trk::Assignment) == 152,
 	      "a part of the Tracker changed size (tracker.hpp)");
 static_assert(sizeof(trk::ViewBlobs) == 600 + 12 * sizeof(void *), "ViewBlobs changed size (tracker_state.hpp)");

@@ -249,8 +249,8 @@ int64_t shoulderReachMmQ16(const BallModel &ball, const PoseFrame &out, int s)
 
 } // namespace
 
-void estimateErrors(const BallModel &ball, const Observations &obs, const Assignment &asg, const Tracks &tracks,
-		    uint64_t tUs, PoseFrame *out)
+void estimateErrors(const BallModel &ball, const Observations &obs, const Assignment &asg, const Predictions &pred,
+		    const Tracks &tracks, uint64_t tUs, PoseFrame *out)
 {
 	// In marker order: a parent (same arm, one colour lower) is estimated before its child.
 	for (int m = 0; m < kNumMarkers; ++m) {
@@ -295,8 +295,17 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 		else if (tracks.track[twin].anchored)
 			ident[m] = dist3(out->markers[m].posMmQ16, tracks.track[twin].anchorMmQ16);
 	}
+	// A seen marker against its own prediction: the excess beyond both bounds (header).
+	int64_t track[kNumMarkers] = {};
 	for (int m = 0; m < kNumMarkers; ++m) {
-		const int64_t e = int64_t{out->markers[m].errMmQ16} + bone[m] + ident[m];
+		const MarkerEstimate &me = out->markers[m];
+		if (!pred.has[m] || (me.status != TrackStatus::kMeasured && me.status != TrackStatus::kSingleView))
+			continue;
+		const int64_t miss = int64_t{dist3(me.posMmQ16, pred.posMmQ16[m])} - pred.errMmQ16[m] - me.errMmQ16;
+		track[m] = miss > 0 ? miss : 0;
+	}
+	for (int m = 0; m < kNumMarkers; ++m) {
+		const int64_t e = int64_t{out->markers[m].errMmQ16} + bone[m] + ident[m] + track[m];
 		out->markers[m].errMmQ16 = sat32(e < kMaxErrMmQ16 ? e : kMaxErrMmQ16);
 	}
 }

@@ -2,7 +2,7 @@
 // Stage 10, confidence: each reported marker's estimated 3D error (MarkerEstimate::errMmQ16),
 // from what the stages knew when they located it.
 // In: the ball model (stage 2: cameras, blobs, rims, verdicts at a depth), the Observations
-// and the Assignment (stages 3-6), the Tracks after their update (stage 8) and the frame time.
+// and the Assignment (stages 3-6), this frame's Predictions (stage "tracks: predict"), the Tracks after their update (stage 8) and the frame time.
 // Out: errMmQ16 of every marker of the PoseFrame (the poses CSV's M_err; seenThisFrame in
 // pose.hpp withholds ok = 1 beyond kTrustedErrMmQ16). Owns nothing.
 //
@@ -44,6 +44,11 @@
 //    lost too, not yet confirmed by its chain or its twin; tracker_tracks.hpp) adds its
 //    distance to the twin (seen this frame, else the twin's last firm position): the error
 //    it has if it holds the twin's ball.
+//  - a seen marker that had a prediction this frame and lies farther from it than the
+//    prediction's own error (kPredBaseMm + speed x time since its last own depth) plus the
+//    marker's estimate adds the excess: the measurement and the track disagree beyond both
+//    bounds, and the measurement is the one that may hold another ball (the twin's glove, a
+//    sliver of the backdrop patch) or a wrong depth, where the track's position was firm.
 // Constants were set on rendered takes (hostile and clean; dsp/README.md states how often the
 // estimate covers the true error of markers reported ok = 1).
 //
@@ -57,7 +62,7 @@
 
 namespace mocapi::dsp::trk {
 
-void estimateErrors(const BallModel &ball, const Observations &obs, const Assignment &asg, const Tracks &tracks,
-		    uint64_t tUs, PoseFrame *out);
+void estimateErrors(const BallModel &ball, const Observations &obs, const Assignment &asg, const Predictions &pred,
+		    const Tracks &tracks, uint64_t tUs, PoseFrame *out);
 
 } // namespace mocapi::dsp::trk

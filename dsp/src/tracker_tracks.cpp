@@ -37,6 +37,7 @@ void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions
 		// it) names nothing: fast hands coast off within a few frames, and a drifted
 		// prediction would hold its marker off both balls while its twin, lost, takes the
 		// wrong one. The track is lost instead: the anchor's identity and reach rules apply.
+		pred->errMmQ16[m] = kPredBaseMmQ16;
 		if (tr.anchored && tUs > tr.anchorUs) {
 			const uint64_t since = tUs - tr.anchorUs;
 			const int64_t age = static_cast<int64_t>(since < uint64_t{1} << 32 ? since : uint64_t{1} << 32);
@@ -45,6 +46,7 @@ void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions
 				tr.alive = false;
 				continue;
 			}
+			pred->errMmQ16[m] = static_cast<int32_t>(err);
 		}
 		int64_t dt = static_cast<int64_t>(tUs - tr.seenUs);
 		const int64_t tau = cfg.dampUs > 0 ? cfg.dampUs : 1;

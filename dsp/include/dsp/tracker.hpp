@@ -41,11 +41,11 @@
 //                   + sizeof(trk::BodyModel)                   2600
 //                   + frame number, ready flag, padding           8
 //                   + sizeof(trk::ViewBlobs)                    696 (648: 4-byte blob pointers)
-//                   + sizeof(trk::Predictions)                   80
+//                   + sizeof(trk::Predictions)                  104
 //                   + sizeof(trk::Observations)                4116
 //                   + sizeof(trk::Assignment)                   152
 //                   + the frame time (after 4 bytes of padding)  12
-//                   = 8952 (armhf 8904)
+//                   = 8976 (armhf 8928)
 // (the parts' formulas: tracker_state.hpp; kMaxObs = 11 observations and kMaxHyps = 121
 // pairs of them per colour), static_assert'ed in tracker.cpp and below kTrackerMaxBytes.
 // The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).

@@ -5,7 +5,7 @@
 //
 // Sizes in bytes (static_assert'ed in tracker.cpp; Tracker's sum is in tracker.hpp):
 // ViewBlobs 2 * 6 * (P + 2 * 24 + 2) with P the pointer size (696 on LP64, 648 on 32-bit ARM),
-// Predictions 80, BodyModel 8 * (4 kBoneSamplesMax + 12) + 32 + 2 (12 kHomeSamplesMax + 20) =
+// Predictions 104, BodyModel 8 * (4 kBoneSamplesMax + 12) + 32 + 2 (12 kHomeSamplesMax + 20) =
 // 2600, Tracks 6 (sizeof(Track) + sizeof(OneEuro3)) = 720, Observations 3 (kMaxObs sizeof(Obs)
 // + kMaxHyps sizeof(Hyp) + 8) = 4116, Assignment 6 sizeof(Cand) + 8 = 152.
 #include <cstdint>
@@ -51,6 +51,9 @@ struct ViewBlobs {
 // Each marker's constant-velocity prediction for this frame (tracker_tracks).
 struct Predictions {
 	Vec3Mm posMmQ16[kNumMarkers];
+	// The prediction's own estimated error, mm q15_16: kPredBaseMm + speed x time since the
+	// track's last own depth (what a predicted marker reports as M_err).
+	int32_t errMmQ16[kNumMarkers] = {};
 	bool has[kNumMarkers] = {};
 };
 
