@@ -64,7 +64,7 @@ Status Tracker::update(const DetectResult &left, const DetectResult &right, uint
 	trk::reportAssignment(ball, obs_, best_, &debug_);
 	trk::learnArea(ball, obs_, best_, &body_);
 	trk::learnBones(cfg_, obs_, best_, &body_, &debug_);
-	trk::updateIdentity(cfg_, body_, best_, pred_, &tracks_);
+	trk::updateIdentity(cfg_, body_, obs_, best_, pred_, &tracks_);
 	trk::updateTracks(best_, pred_, tUs, &tracks_, out);
 	trk::estimateErrors(ball, obs_, best_, pred_, tracks_, tUs, out);
 	trk::armJointsFromMarkers(cfg_, body_, out);

@@ -62,8 +62,8 @@ void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions
 	}
 }
 
-void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Assignment &asg, const Predictions &pred,
-		    Tracks *tracks)
+void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Observations &obs, const Assignment &asg,
+		    const Predictions &pred, Tracks *tracks)
 {
 	constexpr int32_t kApartMmQ16 = 100 << 16;  // a twin this far off holds another ball
 	bool weak[kNumMarkers] = {};
@@ -71,19 +71,33 @@ void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Assig
 		const Track &tr = tracks->track[m];
 		const int c = colourOf(m);
 		const int twin = twinOf(m);
-		if (c == 0 || asg.best[m].status == TrackStatus::kMissing)
+		if (c == 0)
 			continue;  // shoulders never cross the midline: their side names them
-		weak[m] = pred.has[m] ? tr.identityWeak : !pred.has[twin] && tracks->track[twin].anchored;
+		if (asg.best[m].status == TrackStatus::kMissing) {
+			// Unexplained this frame but still predicted: the doubt stays with the track until
+			// something confirms it (a frame of prediction is no evidence either way).
+			weak[m] = pred.has[m] && tr.identityWeak;
+			continue;
+		}
+		// Taken up without a prediction: named by the anchor, chain or midline alone, unless
+		// the twin's own track holds it off (predicted and, for a hand, sure of its own ball:
+		// hands cross the midline and trade balls; elbows stay on their shoulder's side).
+		const Track &tw = tracks->track[twin];
+		const bool twinUnsure = !pred.has[twin] || (c == kNumColours - 1 && tw.identityWeak);
+		weak[m] = pred.has[m] ? tr.identityWeak : tw.anchored && twinUnsure;
 	}
 	for (int m = 0; m < kNumMarkers; ++m) {
-		if (!weak[m])
+		if (!weak[m] || asg.best[m].status == TrackStatus::kMissing)
 			continue;
 		const int c = colourOf(m);
 		const int twin = twinOf(m);
 		const Cand &cd = asg.best[m];
 		const Cand &parent = asg.best[m - 1];
 		const int bone = boneOf(m);
-		if (parent.status == TrackStatus::kMeasured && !weak[m - 1] && body.bones[bone].learned) {
+		// Only a stereo point confirms by the bone: a single view is placed on its parent's
+		// bone sphere, so it has the learned length whichever ball it holds.
+		const bool ownDepth = obs.obs[c][asg.obs[m]].kind == kObsStereo;
+		if (ownDepth && parent.status == TrackStatus::kMeasured && !weak[m - 1] && body.bones[bone].learned) {
 			const int64_t dev = abs64(int64_t{dist3(cd.pMmQ16, parent.pMmQ16)} - body.bones[bone].valueQ16);
 			if (dev <= boneTol(body, cfg, bone))
 				weak[m] = false;
