@@ -1164,6 +1164,65 @@ TEST(Tracker, HandsTakenUpWhileBothWereLostAreNotTrustedUntilTheirChainConfirms)
 	EXPECT_TRUE(dsp::seenThisFrame(g.markers[5]));
 }
 
+// A hand whose weak identity is not yet confirmed keeps the doubt through a frame in which it
+// is only predicted; a hand taken up while its twin holds its own ball weakly is weak too (the
+// twin's prediction cannot vouch for it). Single views cannot confirm a hand by its chain:
+// a single view sits on its elbow's forearm sphere whichever ball it holds.
+TEST(Tracker, WeakHandIdentitySurvivesAPredictedFrameAndSpreadsToATwinTakenUpAfter)
+{
+	Harness h(rawConfig());
+	Actor actor(161, 0.3, false);
+	Pose p = warmUp(h, actor, 60);
+	bool hidden[6] = {true, false, false, true, false, false};
+	for (int i = 0; i < 6; ++i)  // 240 ms > predictUs: both arms' limb tracks are lost
+		(void)h.step(p, hidden, hidden);
+	bool handsOnly[6] = {true, false, true, true, false, true};
+	(void)h.step(p, handsOnly, handsOnly);  // both hands taken up weak
+	bool leftHandOnly[6] = {true, false, true, true, false, false};
+	const dsp::PoseFrame f1 = h.step(p, leftHandOnly, leftHandOnly);  // the right hand predicted
+	EXPECT_EQ(f1.markers[5].status, TrackStatus::kPredicted);
+	EXPECT_FALSE(dsp::seenThisFrame(f1.markers[2]));
+	const dsp::PoseFrame f2 = h.step(p, handsOnly, handsOnly);
+	for (int m : {2, 5}) {
+		ASSERT_EQ(f2.markers[m].status, TrackStatus::kMeasured) << m;
+		EXPECT_GT(f2.markers[m].errMmQ16 / kQ16, norm(p.m[m] - p.m[(m + 3) % 6])) << m;
+		EXPECT_FALSE(dsp::seenThisFrame(f2.markers[m])) << m;
+	}
+	// The right hand out of sight until its track is lost, then back: its twin, predicted
+	// all along but weak, does not vouch for it.
+	for (int i = 0; i < 6; ++i)
+		(void)h.step(p, leftHandOnly, leftHandOnly);
+	const dsp::PoseFrame f3 = h.step(p, handsOnly, handsOnly);
+	ASSERT_EQ(f3.markers[5].status, TrackStatus::kMeasured);
+	EXPECT_FALSE(dsp::seenThisFrame(f3.markers[5]));
+}
+
+// A measurement farther from its marker's fresh prediction than both error bounds allow is
+// not trusted in that frame: the track was firm, so the measurement is the doubtful one (the
+// twin's glove, a sliver of the backdrop, a wrong depth). M_err adds the excess.
+TEST(Tracker, MeasurementFarFromAFirmPredictionIsNotTrusted)
+{
+	Harness h(rawConfig());
+	Actor actor(171, 0.05, false);  // nearly still: the prediction's own error stays near 20 mm
+	Pose p = warmUp(h, actor, 40);
+	const dsp::PoseFrame f0 = h.step(p);
+	ASSERT_TRUE(dsp::seenThisFrame(f0.markers[5]));
+	// The right forearm turned by 0.6 rad about the vertical through the elbow within one
+	// frame: the bone keeps its length, the hand jumps by about 0.6 x 262 mm.
+	Pose q = p;
+	const V3 el = p.m[4];
+	const V3 fore = p.m[5] - el;
+	const double a = 0.6;
+	q.m[5] = el + V3{fore.x * std::cos(a) + fore.z * std::sin(a), fore.y, -fore.x * std::sin(a) + fore.z * std::cos(a)};
+	const double jump = norm(q.m[5] - p.m[5]);
+	ASSERT_GT(jump, 120.0);
+	const dsp::PoseFrame f1 = h.step(q);
+	ASSERT_EQ(f1.markers[5].status, TrackStatus::kMeasured);
+	EXPECT_FALSE(dsp::seenThisFrame(f1.markers[5]));
+	EXPECT_GT(f1.markers[5].errMmQ16 / kQ16, jump / 2 - 20);
+	EXPECT_TRUE(dsp::seenThisFrame(f1.markers[2]));  // the other hand, where its track expects it
+}
+
 TEST(Tracker, ResetForgetsEverything)
 {
 	Harness h(rawConfig());
