@@ -3,6 +3,7 @@
 #include "dsp/background.hpp"
 
 #include "dsp/classify.hpp"
+#include "dsp/gain_samples.hpp"
 
 namespace mocapi::dsp {
 
@@ -32,20 +33,7 @@ inline void addTo(uint8_t s, uint16_t &sum, uint8_t &mn, uint8_t &mx) {
 	mx = s > mx ? s : mx;
 }
 
-// Gamma-encoded R', G', B' of a limited-range BT.601 YUV triple, not clamped (a linear
-// map, so that gains on R', G', B' map back to YUV exactly; BackgroundModel::current()
-// uses the same integers). Scaling: q8 coefficients, |298 * 239| + |516 * 127| < 2^18;
-// results within about -230..+500.
-struct Rgb16 {
-	int32_t r, g, b;
-};
-inline Rgb16 rgbOf(int32_t y, int32_t u, int32_t v) {
-	const int32_t c = y - 16, d = u - 128, e = v - 128;
-	return {(298 * c + 409 * e + 128) >> 8, (298 * c - 100 * d - 208 * e + 128) >> 8,
-		(298 * c + 516 * d + 128) >> 8};
-}
-
-constexpr int32_t kGainBins = kGainMaxQ8 - kGainMinQ8;
+constexpr int32_t kGainBins = gain::kDumpBin;
 
 // Row r of a view as sampleYuv (classify.hpp) reads it: pixel c's Y at y[c * yStep], its
 // chroma pair's U, V at u[(c >> 1) * cStep], v[(c >> 1) * cStep].
@@ -73,37 +61,40 @@ inline SampleRow sampleRow(const ImageView &s, int32_t r) {
 	return {p0, s.plane1 + int64_t{cr} * s.stride1, s.plane2 + int64_t{cr} * s.stride2, 1, 1};
 }
 
-// One ratio sample of a channel: frame value f over stored value s, into its gain bin
-// (q8 ratio - kGainMinQ8), or into bin kGainBins when the ratio is outside the gain range,
-// f <= 0 or s < kMinStored. The last three need no test of their own: f <= 0 gives a
-// quotient <= 0, and a dark stored value is replaced by the divisor kNoRatio, whose
-// quotient is below 8 in magnitude; both fall below kGainMinQ8.
-constexpr int32_t kMinStored = 32;  // darker stored values give coarse ratios
-constexpr int32_t kNoRatio = 1 << 15;
-[[gnu::always_inline]] inline void addRatio(int32_t *hist, int32_t f, int32_t s) {
-	const int32_t d = s < kMinStored ? kNoRatio : s;
-	const uint32_t q = static_cast<uint32_t>(f * 256 / d - kGainMinQ8);
-	++hist[q < uint32_t{kGainBins} ? q : uint32_t{kGainBins}];
-}
-
 // The gain samples of one row (columns kGainSampleStep / 2 + k kGainSampleStep, even, so
 // each starts its chroma pair) into the histograms; returns how many. The steps of the
 // row's layout are constants here, so the loads are plain pointer increments.
 template <int32_t kYStep, int32_t kCStep>
 int32_t sampleRatios(const SampleRow &fr, const uint8_t *by, const uint8_t *buv, int32_t width,
-		     int32_t (*hist)[kGainBins + 1]) {
+		     int32_t *hist) {
 	int32_t n = 0;
 	for (int32_t c = kGainSampleStep / 2; c < width; c += kGainSampleStep, ++n) {
-		const Rgb16 s = rgbOf(by[c], buv[c], buv[c + 1]);
-		const Rgb16 f = rgbOf(fr.y[int64_t{c} * kYStep], fr.u[int64_t{c >> 1} * kCStep], fr.v[int64_t{c >> 1} * kCStep]);
-		addRatio(hist[0], f.r, s.r);
-		addRatio(hist[1], f.g, s.g);
-		addRatio(hist[2], f.b, s.b);
+		const gain::Rgb s = gain::rgbOf(by[c], buv[c], buv[c + 1]);
+		const gain::Rgb f =
+			gain::rgbOf(fr.y[int64_t{c} * kYStep], fr.u[int64_t{c >> 1} * kCStep], fr.v[int64_t{c >> 1} * kCStep]);
+		gain::addRatio(hist, f.r, s.r);
+		gain::addRatio(hist + kGainBinCount, f.g, s.g);
+		gain::addRatio(hist + 2 * kGainBinCount, f.b, s.b);
 	}
 	return n;
 }
 
 } // namespace
+
+int32_t gainSamplesPackedPortable(const uint8_t *fy, const uint8_t *fu, const uint8_t *fv, const uint8_t *by,
+				  const uint8_t *buv, int32_t width, int32_t *hist) {
+	const SampleRow fr{fy, fu, fv, 2, 4};
+	return sampleRatios<2, 4>(fr, by, buv, width, hist);
+}
+
+GainRowFn gainSamplesKernel(SimdLevel level) {
+#if defined(MOCAPI_DSP_X86_SIMD)
+	if (level == SimdLevel::kAvx2)
+		return gainSamplesPackedAvx2;
+#endif
+	(void)level;
+	return gainSamplesPackedPortable;
+}
 
 Status BackgroundModel::init(const BackgroundConfig &config, uint8_t *mem, size_t bytes) {
 	*this = BackgroundModel{};
@@ -256,18 +247,19 @@ bool BackgroundModel::besideDarker(const ImageView &frame, int32_t col, int32_t 
 // Scaling and overflow: ratios (value << 8) / stored with |value| < 2^10 and stored >= 32
 // fit easily; the histogram counts at most 4800 samples per bin of 32-bit counters (a
 // 640x480 frame at kGainSampleStep 8; any size fits int32).
-bool BackgroundModel::compensate(const ImageView &frame) {
+bool BackgroundModel::compensate(const ImageView &frame, GainRowFn packedRow) {
 	if (!ready_ || !config_.trackGain || frame.width != width_ || frame.height != height_)
 		return false;
-	// Bin kGainBins of each channel collects the samples outside the gain range.
-	int32_t hist[3][kGainBins + 1] = {};
+	// kGainBinCount bins per channel, R', G', B' one after the other; bin kGainBins of each
+	// collects the samples outside the gain range.
+	int32_t hist[3 * kGainBinCount] = {};
 	int32_t samples = 0;
 	for (int32_t r = kGainSampleStep / 2; r < height_; r += kGainSampleStep) {
 		const SampleRow fr = sampleRow(frame, r);
 		const uint8_t *by = y_ + int64_t{r} * width_;
 		const uint8_t *buv = uv_ + int64_t{r} * chromaStride_;
 		if (fr.yStep == 2)
-			samples += sampleRatios<2, 4>(fr, by, buv, width_, hist);
+			samples += (packedRow ? packedRow : gainSamplesPackedPortable)(fr.y, fr.u, fr.v, by, buv, width_, hist);
 		else if (fr.cStep == 2)
 			samples += sampleRatios<1, 2>(fr, by, buv, width_, hist);
 		else
@@ -275,7 +267,7 @@ bool BackgroundModel::compensate(const ImageView &frame) {
 	}
 	int32_t total[3];
 	for (int k = 0; k < 3; ++k)
-		total[k] = samples - hist[k][kGainBins];
+		total[k] = samples - hist[k * kGainBinCount + kGainBins];
 	int32_t g[3];
 	for (int k = 0; k < 3; ++k) {
 		g[k] = 256;
@@ -283,7 +275,7 @@ bool BackgroundModel::compensate(const ImageView &frame) {
 			continue;
 		int32_t acc = 0;
 		for (int32_t q = 0; q < kGainBins; ++q) {
-			acc += hist[k][q];
+			acc += hist[k * kGainBinCount + q];
 			if (2 * acc >= total[k]) {
 				g[k] = kGainMinQ8 + q;
 				break;

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "dsp/classify.hpp"
+#include "dsp/gain_samples.hpp"
 
 namespace mocapi::dsp {
 
@@ -204,7 +205,7 @@ Status Detector::detect(const ImageView &frame, DetectResult *out)
 		return out->status;
 	}
 	if (background_.ready())
-		(void)background_.compensate(frame);
+		(void)background_.compensate(frame, gainSamplesKernel(config_.simd));
 	Status status = classifyStage(frame);
 	for (int32_t c = 0; c < numClasses_; c++) {
 		morphologyStage(c);

@@ -121,6 +121,11 @@ inline constexpr int32_t kGainMaxQ8 = 320;
 // A channel's gain needs this many samples in range (with a stored value >= 32), else 1.0.
 inline constexpr int32_t kGainMinSamples = 64;
 
+// A kernel that adds one packed 4:2:2 row's gain samples to the histograms of compensate()
+// and returns how many it took (gain_samples.hpp).
+using GainRowFn = int32_t (*)(const uint8_t *fy, const uint8_t *fu, const uint8_t *fv, const uint8_t *by,
+			      const uint8_t *buv, int32_t width, int32_t *hist);
+
 struct BackgroundPixel {
 	uint8_t y = 0;
 	uint8_t u = 0;
@@ -205,7 +210,8 @@ public:
 	// frame against the learned model and keeps them for current() (header comment).
 	// Returns whether the gains changed. Same size and format rules as accumulate();
 	// allocates nothing and touches only the sparse grid of pixels.
-	bool compensate(const ImageView &frame);
+	// packedRow samples rows of packed 4:2:2 (gain_samples.hpp; null: the portable kernel).
+	bool compensate(const ImageView &frame, GainRowFn packedRow = nullptr);
 	// The marker classes whose colour in the learned scene gets the marker test (header
 	// comment) from the next finish() on; null (the default) for none. The table must
 	// outlive the model's finish() calls.
