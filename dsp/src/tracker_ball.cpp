@@ -103,8 +103,10 @@ int BallModel::outlineScore(BlobRef ref, const Vec3Mm &p, int32_t tolQ16, int32_
 	const uint64_t outer2 = static_cast<uint64_t>(outer * outer);
 	const uint64_t inner2 = static_cast<uint64_t>(inner * inner);
 	const uint64_t deep2 = static_cast<uint64_t>(4 * rs * rs / 9);  // (2 rs / 3)^2
+	// outside only grows: once more than a tenth of the outline is outside, the answer is -1.
+	const int maxOutside = ol.count / 10;
 	int on = 0, outside = 0;
-	for (int i = 0; i < ol.count; ++i) {
+	for (int i = 0; i < ol.count && outside <= maxOutside; ++i) {
 		// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
 		const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
 		const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
