@@ -1,6 +1,7 @@
 // The exposure compensation's sample kernels (gain_samples.hpp): every kernel built and
-// supported here adds the same counts to the same bins as the portable one, row by row and
-// through BackgroundModel::compensate on padded and bottom-up frames.
+// supported here, and the one each SIMD level dispatches to, adds the same counts to the same
+// bins as the portable one, row by row and through BackgroundModel::compensate on padded and
+// bottom-up frames.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -19,11 +20,22 @@ struct Kernel {
 	GainRowFn fn;
 };
 
+// The kernel compensate() gets for each level this build has and this CPU runs (the
+// portable one where a level has no twin), and the AVX2 twin itself where it runs.
 std::vector<Kernel> vectorKernels()
 {
 	std::vector<Kernel> k;
-	if (simdLevelBuilt(SimdLevel::kAvx2) && __builtin_cpu_supports("avx2"))
+	k.push_back({"portable level", gainSamplesKernel(SimdLevel::kPortable)});
+#if defined(__x86_64__)
+	if (simdLevelBuilt(SimdLevel::kSse41) && __builtin_cpu_supports("sse4.1"))
+		k.push_back({"sse41 level", gainSamplesKernel(SimdLevel::kSse41)});
+	if (simdLevelBuilt(SimdLevel::kAvx2) && __builtin_cpu_supports("avx2")) {
+		k.push_back({"avx2 level", gainSamplesKernel(SimdLevel::kAvx2)});
 		k.push_back({"avx2", gainSamplesPackedAvx2});
+	}
+#endif
+	if (simdLevelBuilt(SimdLevel::kNeon))
+		k.push_back({"neon level", gainSamplesKernel(SimdLevel::kNeon)});
 	return k;
 }
 
