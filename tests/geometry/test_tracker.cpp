@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 #include <vector>
@@ -356,11 +357,15 @@ const bool kAll[6] = {true, true, true, true, true, true};
 struct Harness {
 	Rig rig;
 	Renderer ren;
+	std::vector<uint8_t> mem;
 	dsp::Tracker tr;
 	uint64_t tUs = 0;
-	explicit Harness(const dsp::TrackerConfig &cfg, bool parallel = false) : rig(makeRig(parallel))
+	explicit Harness(dsp::TrackerConfig cfg, bool parallel = false) : rig(makeRig(parallel))
 	{
-		EXPECT_TRUE(tr.init(cfg, rig.q[0], rig.q[1]).ok());
+		cfg.cameras[0] = rig.q[0];
+		cfg.cameras[1] = rig.q[1];
+		mem.resize(dsp::trackerBytes(cfg));
+		EXPECT_TRUE(tr.init(cfg, mem.data(), mem.size()).ok());
 	}
 	void observe(const Pose &p, const bool presL[6], const bool presR[6], dsp::DetectResult *l, dsp::DetectResult *r)
 	{
@@ -1179,11 +1184,39 @@ TEST(Tracker, ResetForgetsEverything)
 		EXPECT_LT(norm(fromQ(f.markers[m].posMmQ16) - p.m[m]), 3.0) << m;
 }
 
-TEST(Tracker, ObjectSizeIsAsDocumented)
+TEST(Tracker, MemoryIsAsDocumented)
 {
-	mocapi::test::report("[size] sizeof(Tracker) = %zu bytes, sizeof(CameraQ) = %zu\n", sizeof(dsp::Tracker),
-		    sizeof(dsp::CameraQ));
-	EXPECT_LE(sizeof(dsp::Tracker), dsp::kTrackerMaxBytes);
+	const Rig rig = makeRig(false);
+	dsp::TrackerConfig cfg;
+	cfg.cameras[0] = rig.q[0];
+	cfg.cameras[1] = rig.q[1];
+	const size_t bytes = dsp::trackerBytes(cfg);
+	mocapi::test::report("[size] trackerBytes = %zu, sizeof(Tracker) = %zu\n", bytes, sizeof(dsp::Tracker));
+	if (sizeof(void *) == 8) {
+		EXPECT_EQ(bytes, 8952u);  // tracker.hpp's sum on LP64
+	}
+	std::vector<uint8_t> mem(bytes + 1);
+	dsp::Tracker tr;
+	EXPECT_EQ(tr.init(cfg, mem.data(), bytes - 1).errors, dsp::kErrMemory);
+	EXPECT_EQ(tr.init(cfg, nullptr, bytes).errors, dsp::kErrMemory);
+	dsp::TrackerConfig noCamera = cfg;
+	noCamera.cameras[1].width = 0;
+	EXPECT_EQ(dsp::trackerBytes(noCamera), 0u);
+	EXPECT_EQ(tr.init(noCamera, mem.data(), mem.size()).errors, dsp::kErrConfig);
+	dsp::PoseFrame f;
+	EXPECT_EQ(tr.update({}, {}, 0, &f).errors, dsp::kErrInput);  // no successful init
+	// Any alignment of the caller's memory, and the same result wherever it sits.
+	Harness aligned(dsp::TrackerConfig{});
+	ASSERT_TRUE(tr.init(cfg, mem.data() + 1, bytes).ok());
+	const Actor actor(5);
+	for (int k = 0; k < 20; ++k) {
+		dsp::DetectResult l, r;
+		aligned.observe(actor.at(k * 0.04), kAll, kAll, &l, &r);
+		const dsp::PoseFrame a = aligned.stepDet(l, r);
+		dsp::PoseFrame b;
+		ASSERT_TRUE(tr.update(l, r, a.tUs, &b).clean());
+		EXPECT_EQ(std::memcmp(&a.markers, &b.markers, sizeof a.markers), 0) << k;
+	}
 }
 
 } // namespace

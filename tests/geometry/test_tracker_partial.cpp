@@ -281,6 +281,7 @@ struct Rig {
 	dsp::DetectConfig dcfg;
 	std::vector<uint8_t> mem[2];
 	dsp::Detector det[2];
+	std::vector<uint8_t> trackerMem;
 	dsp::Tracker tracker;
 	Planes wallPlanes, frame;
 	uint64_t tUs = 0;
@@ -328,7 +329,11 @@ struct Rig {
 				return;
 			}
 		}
-		ok = tracker.init(fw::makeTrackerConfig(take), q[0], q[1]).ok();
+		dsp::TrackerConfig tcfg = fw::makeTrackerConfig(take);
+		tcfg.cameras[0] = q[0];
+		tcfg.cameras[1] = q[1];
+		trackerMem.resize(dsp::trackerBytes(tcfg));
+		ok = tracker.init(tcfg, trackerMem.data(), trackerMem.size()).ok();
 	}
 
 	void discsOf(int view, const Pose &p, Disc out[6]) const

@@ -32,23 +32,24 @@
 //    bone-sphere incidence, prediction age, bone consistency); seen markers above
 //    kTrustedErrMmQ16 (pose.hpp) are not reported ok = 1.
 //
-// Memory: everything lives inside the Tracker object (fixed arrays, no heap), in bytes on
-// LP64 targets (x86-64, aarch64) and, where it differs, on 32-bit ARM (armhf):
-//   sizeof(Tracker) = 2 sizeof(CameraQ)                         240
-//                   + sizeof(TrackerConfig)                     168
-//                   + sizeof(TrackerDebug)                      160
-//                   + sizeof(trk::Tracks)  6 (64 + 56)          720
-//                   + sizeof(trk::BodyModel)                   2600
-//                   + frame number, ready flag, padding           8
-//                   + sizeof(trk::ViewBlobs)                    696 (648: 4-byte blob pointers)
-//                   + sizeof(trk::Predictions)                   80
-//                   + sizeof(trk::Observations)                4116
-//                   + sizeof(trk::Assignment)                   152
-//                   + the frame time (after 4 bytes of padding)  12
-//                   = 8952 (armhf 8904)
+// Memory: the caller owns it. trackerBytes(config) gives the size; init() carves the state
+// (fixed arrays, no heap) from it once and update() allocates nothing. In bytes on LP64
+// targets (x86-64, aarch64) and, where it differs, on 32-bit ARM (armhf):
+//   trackerBytes = 8                                          alignment slack
+//                + sizeof(TrackerConfig)  with the two cameras  408 (2 sizeof(CameraQ) = 240)
+//                + sizeof(TrackerDebug)                       160
+//                + sizeof(trk::Tracks)  6 (64 + 56)           720
+//                + sizeof(trk::BodyModel)                    2600
+//                + sizeof(trk::ViewBlobs)                     696 (648: 4-byte blob pointers)
+//                + sizeof(trk::Predictions)                    80
+//                + sizeof(trk::Observations)                 4116
+//                + sizeof(trk::Assignment)                    152
+//                + frame number and time                       12
+//                = 8952 (armhf 8904), no padding between the parts
 // (the parts' formulas: tracker_state.hpp; kMaxObs = 11 observations and kMaxHyps = 121
-// pairs of them per colour), static_assert'ed in tracker.cpp and below kTrackerMaxBytes.
-// The per-frame stack use is under 1 KiB (the fragment search keeps 151 scores).
+// pairs of them per colour), static_assert'ed in tracker.cpp. The Tracker object itself holds
+// a pointer into that memory. The per-frame stack use is under 1 KiB (the fragment search
+// keeps 151 scores).
 //
 // Scaling and overflow: positions are mm q15_16 (+-32768 mm); differences and squared
 // distances are taken in int64 with each component clamped to +-2^30 (16384 mm), so
@@ -146,6 +147,7 @@ struct TrackerConfig {
 	int32_t shoulderRoamMmQ16 = kTrackShoulderRoamMmQ16;  // the actor's reach around the shoulder homes; <= 0: no gate
 	int32_t ghostAreaRatioQ16 = kTrackGhostAreaRatioQ16;  // both views' blobs this much too large for the depth: a ghost
 	OneEuroParamsQ oneEuro = {};  // one_euro.hpp's gentle defaults (1.5 Hz, 0.1 Hz per mm/s, 3 Hz), on
+	CameraQ cameras[2] = {};      // left, right: the calibrated pair (geometry.hpp), image size >= 1 x 1
 };
 
 // Per-blob verdicts (bit flags), judged at the depth of the candidate that used the blob.
@@ -186,12 +188,46 @@ struct TrackerDebug {
 enum TrackBone : uint8_t { kBoneLUpper, kBoneLFore, kBoneRUpper, kBoneRFore, kBoneWidth };
 inline constexpr int kNumBones = 5;
 
+namespace trk {
+// Everything a Tracker keeps, carved from the caller's memory by init() (the sum above).
+struct TrackerState {
+	TrackerConfig cfg;
+	TrackerDebug debug;
+	Tracks tracks;
+	BodyModel body;
+	// Per-frame scratch, handed from stage to stage.
+	ViewBlobs views;
+	Predictions pred;
+	Observations obs;
+	Assignment best;
+	uint32_t frame;  // frames since reset
+	uint64_t nowUs;  // this frame's time
+};
+} // namespace trk
+
+// Bytes init() needs for this config: 8 + sizeof(trk::TrackerState), the same for every
+// valid config; 0 for an invalid one (a camera's image size below 1 x 1).
+[[nodiscard]] constexpr size_t trackerBytes(const TrackerConfig &config)
+{
+	for (const CameraQ &c : config.cameras)
+		if (c.width < 1 || c.height < 1)
+			return 0;
+	return 8 + sizeof(trk::TrackerState);
+}
+
+// Usage:
+//   TrackerConfig cfg;  cfg.cameras[0] = left;  cfg.cameras[1] = right;
+//   static uint8_t mem[...];  // >= trackerBytes(cfg)
+//   Tracker t;
+//   if (!t.init(cfg, mem, sizeof mem).ok()) ...;
 class Tracker {
 public:
-	// Takes the config (boneLearnFrames clamped to 1..kBoneSamplesMax) and the two cameras,
-	// and resets. Error kErrConfig (status.hpp) when a camera's image size is below 1 x 1: the
-	// tracker then stays unusable. May be called again to reconfigure.
-	[[nodiscard]] Status init(const TrackerConfig &config, const CameraQ &left, const CameraQ &right);
+	// Takes the config (boneLearnFrames clamped to 1..kBoneSamplesMax) with its two cameras,
+	// carves the state from mem (any alignment; it must outlive the tracker's use) and
+	// resets. Errors (status.hpp): kErrConfig when a camera's image size is below 1 x 1,
+	// kErrMemory when mem is null or bytes < trackerBytes(config); the tracker then stays
+	// unusable. May be called again to reconfigure.
+	[[nodiscard]] Status init(const TrackerConfig &config, uint8_t *mem, size_t bytes);
 	// Forget tracks, filters and learned bones (configuration and cameras stay).
 	void reset();
 	// One stereo frame; *out is always filled. A view whose DetectResult status has an error
@@ -200,34 +236,20 @@ public:
 	// succeed (*out: every marker missing).
 	[[nodiscard]] Status update(const DetectResult &left, const DetectResult &right, uint64_t tUs, PoseFrame *out);
 
-	[[nodiscard]] const TrackerDebug &debug() const { return debug_; }
-	[[nodiscard]] bool boneLearned(int bone) const { return body_.bones[bone].learned; }
-	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const { return body_.bones[bone].valueQ16; }
+	// What the last frame decided (all clear before init() succeeds).
+	[[nodiscard]] const TrackerDebug &debug() const;
+	[[nodiscard]] bool boneLearned(int bone) const;
+	[[nodiscard]] int32_t boneLengthMmQ16(int bone) const;
 	// Blob area / (pi r^2) of a colour, q16: learned, else the mean of the learned colours, else 1.0.
-	[[nodiscard]] bool areaScaleLearned(int colour) const { return body_.areaRatio[colour].learned; }
-	[[nodiscard]] int32_t areaScaleQ16(int colour) const { return body_.areaScaleQ16[colour]; }
+	[[nodiscard]] bool areaScaleLearned(int colour) const;
+	[[nodiscard]] int32_t areaScaleQ16(int colour) const;
 
 	// none + stereo pairings + single views + one split of a merged blob per arm
 	static constexpr int kMaxObs = trk::kMaxObs;    // 11
 	static constexpr int kMaxHyps = trk::kMaxHyps;  // 121
 
 private:
-	CameraQ cam_[2];
-	TrackerConfig cfg_;
-	TrackerDebug debug_ = {};
-	trk::Tracks tracks_;
-	trk::BodyModel body_;
-	uint32_t frame_ = 0;
-	bool ready_ = false;  // init() succeeded
-
-	// Per-frame scratch, handed from stage to stage.
-	trk::ViewBlobs views_;
-	trk::Predictions pred_;
-	trk::Observations obs_;
-	trk::Assignment best_;
-	uint64_t nowUs_ = 0;
+	trk::TrackerState *state_ = nullptr;  // in the caller's memory; null until init() succeeds
 };
-
-inline constexpr std::size_t kTrackerMaxBytes = 9216 + 2 * sizeof(CameraQ);
 
 } // namespace mocapi::dsp

@@ -1,7 +1,8 @@
 #pragma once
 // The state the tracker's stages hand each other (tracker.hpp is the interface; callers do not
-// use these types). Tracker owns one of each as fixed members (no heap); each stage takes the
-// parts it reads as const references and the parts it writes as pointers (dsp/src/tracker_*.hpp).
+// use these types). trk::TrackerState (tracker.hpp) holds one of each in the caller's memory
+// (no heap); each stage takes the parts it reads as const references and the parts it writes
+// as pointers (dsp/src/tracker_*.hpp).
 //
 // Sizes in bytes (static_assert'ed in tracker.cpp; Tracker's sum is in tracker.hpp):
 // ViewBlobs 2 * 6 * (P + 2 * 24 + 2) with P the pointer size (696 on LP64, 648 on 32-bit ARM),

@@ -12,7 +12,7 @@ namespace mocapi::fw {
 bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int width, int height,
 		    dsp::PixelFormat format, std::string *err)
 {
-	pair_.stop();  // its detectors are about to be re-made
+	pair_.stop(); // its detectors are about to be re-made
 	for (int v = 0; v < 2; ++v) {
 		const CalibCamera &c = calib.cam[v];
 		if (c.width != width || c.height != height) {
@@ -39,7 +39,7 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 		return false;
 	}
 	dc.chromaMap = chromaMap_.get();
-	dc.backgroundLearnInside = false;  // accumulators only while learning (addBackground)
+	dc.backgroundLearnInside = false; // accumulators only while learning (addBackground)
 	const size_t bytes = dsp::detectorBytes(dc);
 	if (bytes == 0) {
 		*err = "detector configuration rejected for " + std::to_string(width) + "x" +
@@ -54,8 +54,11 @@ bool Pipeline::init(const TakeConfig &config, const Calibration &calib, int widt
 			return false;
 		}
 	}
-	tracker_ = std::make_unique<dsp::Tracker>();
-	if (!tracker_->init(makeTrackerConfig(config), cam_[0], cam_[1]).ok()) {
+	dsp::TrackerConfig tc = makeTrackerConfig(config);
+	tc.cameras[0] = cam_[0];
+	tc.cameras[1] = cam_[1];
+	trackerMem_.assign(dsp::trackerBytes(tc), 0);
+	if (!tracker_.init(tc, trackerMem_.data(), trackerMem_.size()).ok()) {
 		*err = "tracker configuration rejected (camera image size)";
 		return false;
 	}
@@ -73,8 +76,10 @@ bool Pipeline::addBackground(int view, const dsp::ImageView &frame, std::string 
 		// A learning starts: its accumulators, released again by finishBackground().
 		const size_t bytes = dsp::backgroundLearnBytes(width_, height_);
 		learnMem_[view].assign((bytes + 7) / 8, 0);
-		if (!bg.attachLearning(reinterpret_cast<uint8_t *>(learnMem_[view].data()), bytes).ok()) {
-			*err = std::string(view ? "right" : "left") + " background: no learning memory";
+		if (!bg.attachLearning(reinterpret_cast<uint8_t *>(learnMem_[view].data()), bytes)
+			 .ok()) {
+			*err = std::string(view ? "right" : "left") +
+			       " background: no learning memory";
 			return false;
 		}
 	}
@@ -105,7 +110,7 @@ bool Pipeline::finishBackground(std::string *err)
 size_t Pipeline::stateBytes() const
 {
 	return mem_[0].size() + mem_[1].size() + (chromaMap_ ? sizeof(dsp::ChromaClassMap) : 0) +
-	       (tracker_ ? sizeof(dsp::Tracker) : 0);
+	       trackerMem_.size();
 }
 
 dsp::Status Pipeline::detect(int view, const dsp::ImageView &frame)
@@ -116,8 +121,9 @@ dsp::Status Pipeline::detect(int view, const dsp::ImageView &frame)
 dsp::Status Pipeline::process(const dsp::ImageView &left, const dsp::ImageView &right, uint64_t tUs,
 			      dsp::PoseFrame *out)
 {
-	dsp::Status status = pair_.running() ? pair_.run(left, right) : detect(0, left) | detect(1, right);
-	status |= tracker_->update(result_[0], result_[1], tUs, out);
+	dsp::Status status =
+	    pair_.running() ? pair_.run(left, right) : detect(0, left) | detect(1, right);
+	status |= tracker_.update(result_[0], result_[1], tUs, out);
 	out->frame = frame_++;
 	out->tUs = tUs;
 	return status;
@@ -140,7 +146,7 @@ bool Pipeline::useTwoThreads(bool on, std::string *err)
 
 void Pipeline::resetTracking()
 {
-	tracker_->reset();
+	tracker_.reset();
 	frame_ = 0;
 }
 

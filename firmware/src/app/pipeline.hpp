@@ -57,7 +57,7 @@ public:
 	void resetTracking();
 
 	[[nodiscard]] const dsp::DetectResult &detection(int view) const { return result_[view]; }
-	[[nodiscard]] const dsp::Tracker &tracker() const { return *tracker_; }
+	[[nodiscard]] const dsp::Tracker &tracker() const { return tracker_; }
 	[[nodiscard]] const dsp::CameraQ &camera(int view) const { return cam_[view]; }
 	[[nodiscard]] const dsp::Detector &detector(int view) const { return det_[view]; }
 	[[nodiscard]] int width() const { return width_; }
@@ -69,17 +69,18 @@ public:
 	[[nodiscard]] size_t stateBytes() const;
 
 private:
-	std::unique_ptr<dsp::ChromaClassMap> chromaMap_;  // shared by both detectors
+	std::unique_ptr<dsp::ChromaClassMap> chromaMap_; // shared by both detectors
 	dsp::Detector det_[2];
 	std::vector<uint8_t> mem_[2];
-	std::vector<uint64_t> learnMem_[2];  // background accumulators while learning, else empty
+	std::vector<uint64_t> learnMem_[2]; // background accumulators while learning, else empty
 	dsp::DetectResult result_[2];
 	dsp::CameraQ cam_[2];
-	std::unique_ptr<dsp::Tracker> tracker_;
+	dsp::Tracker tracker_;
+	std::vector<uint8_t> trackerMem_; // the tracker's state (dsp::trackerBytes)
 	int width_ = 0, height_ = 0;
 	dsp::PixelFormat format_ = dsp::PixelFormat::kI420;
 	uint32_t frame_ = 0;
-	DetectPair pair_;  // last: joined before the detectors it runs are destroyed
+	DetectPair pair_; // last: joined before the detectors it runs are destroyed
 };
 
 // What a per-frame observer sees (overlays, plots, observation collection): valid
@@ -120,7 +121,7 @@ struct RunStats {
 	int32_t reprojWorstQ16 = 0;
 	uint64_t elapsedNs = 0; // wall time of the loop (reading, processing, callbacks)
 	uint64_t processNs = 0; // time inside Pipeline::process only
-	dsp::Status status;  // | of every frame's Pipeline::process status
+	dsp::Status status;	// | of every frame's Pipeline::process status
 };
 // `pace`, when set, runs after a pair is read and before the pipeline (realtime replay
 // sleeps there until the pair's capture time, as a camera would deliver it).
