@@ -9,6 +9,8 @@
 #   check_dsp_includes_catches_violations  negative: planted bad includes must fail
 #   check_format                        the .clang-format ratchet (host builds)
 #   check_format_catches_violations     negative: a planted misformatted file must fail
+#   check_comment_commits               no comment names a commit (sources, CMake, scripts)
+#   check_comment_commits_catches_violations  negative: planted commit ids must fail
 #
 # tools/ is configured before the top level calls enable_testing(), so add_test()
 # here would be dropped; the tests are written to a ctest include file (generator
@@ -67,6 +69,14 @@ _check_test(check_dsp_includes 60
 _check_test(check_dsp_includes_catches_violations 60
   ${MOCAPI_BASH} ${_checks}/expect-fail.sh "<vector>" "<unistd.h>" "hal/camera.hpp"
   -- ${MOCAPI_BASH} ${_checks}/check-dsp-includes.sh ${_checks}/fixtures/bad_dsp)
+
+# No comment names a commit (check-comment-commits.sh): history goes in commit messages.
+_check_test(check_comment_commits 60
+  ${MOCAPI_BASH} ${_checks}/check-comment-commits.sh ${PROJECT_SOURCE_DIR} "^tools/checks/fixtures/")
+_check_test(check_comment_commits_catches_violations 60
+  ${MOCAPI_BASH} ${_checks}/expect-fail.sh "bad\\.cpp:4: b274e73" "bad\\.cpp:8: 4de9a94f"
+  "CMakeLists\\.txt:2: a2627e6" "run\\.sh:3: 84a5277f"
+  -- ${MOCAPI_BASH} ${_checks}/check-comment-commits.sh ${_checks}/fixtures/commit_comments)
 
 # The .clang-format ratchet (check-format.sh): every C/C++ file of the tree but those on
 # format-pending.txt is as clang-format writes it; a planted misformatted file and a list
