@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "dsp/label.hpp"
@@ -82,17 +83,12 @@ void checkAgainstFloodFill(Harness &h, const BitPlane &p)
 		return std::min<int64_t>(c.area, (t * t * 326) >> 23);
 	};
 	std::vector<Comp> sorted = ref;
-	std::stable_sort(sorted.begin(), sorted.end(), [&](const Comp &a, const Comp &b) {
-		if (ball(a) != ball(b))
-			return ball(a) > ball(b);
-		if (a.area != b.area)
-			return a.area > b.area;
-		if (a.y0 != b.y0)
-			return a.y0 < b.y0;
-		if (a.x0 != b.x0)
-			return a.x0 < b.x0;
-		return a.order < b.order;
-	});
+	// Descending keys negated, so one lexicographic tuple order states the whole ranking.
+	const auto rankKey = [&](const Comp &c) {
+		return std::make_tuple(-ball(c), -int64_t{c.area}, c.y0, c.x0, c.order);
+	};
+	std::stable_sort(sorted.begin(), sorted.end(),
+			 [&](const Comp &a, const Comp &b) { return rankKey(a) < rankKey(b); });
 	const size_t keep = std::min<size_t>(2, sorted.size());
 	ASSERT_EQ(out.count, keep);
 	for (size_t k = 0; k < keep; k++) {
@@ -114,7 +110,7 @@ LabelConfig cfgFor(int32_t w, int32_t h, uint32_t minArea = 1)
 	LabelConfig c;
 	c.width = w;
 	c.height = h;
-	c.maxLabels = std::max(16, w * h / 2 + 2);  // enough for any mask
+	c.maxLabels = std::max(16, w * h / 2 + 2); // enough for any mask
 	c.maxRuns = w * h + 1;
 	c.minArea = minArea;
 	return c;
@@ -130,8 +126,9 @@ TEST(Label, RandomMasksMatchFloodFill)
 		for (int32_t h : {1, 2, 3, 50}) {
 			for (uint32_t permille : {100u, 400u, 550u, 800u}) {
 				for (uint32_t minArea : {1u, 4u}) {
-					SCOPED_TRACE(::testing::Message() << w << "x" << h << " density=" << permille
-									  << " minArea=" << minArea);
+					SCOPED_TRACE(::testing::Message()
+						     << w << "x" << h << " density=" << permille
+						     << " minArea=" << minArea);
 					Harness hs(cfgFor(w, h, minArea));
 					Plane pl(w, h, int32_t(d(rng) % 3));
 					for (int32_t y = 0; y < h; y++)
@@ -202,10 +199,10 @@ TEST(Label, StrokesRankAfterBalls)
 	const int32_t w = 96, h = 40;
 	Harness hs(cfgFor(w, h));
 	Plane pl(w, h);
-	for (int32_t x = 2; x < 92; x++)  // 90 x 3 stroke: 270 px
+	for (int32_t x = 2; x < 92; x++) // 90 x 3 stroke: 270 px
 		for (int32_t y = 2; y < 5; y++)
 			pl.set(x, y);
-	for (int32_t y = 0; y < h; y++)  // discs of radius 7 (149 px) and 5
+	for (int32_t y = 0; y < h; y++) // discs of radius 7 (149 px) and 5
 		for (int32_t x = 0; x < w; x++) {
 			if ((x - 20) * (x - 20) + (y - 20) * (y - 20) <= 49)
 				pl.set(x, y);
@@ -271,11 +268,11 @@ TEST(Label, OnePixelLinesAndDiagonals)
 	{
 		Plane pl(w, h);
 		for (int32_t x = 0; x < w; x++)
-			pl.set(x, 5);  // horizontal across word boundaries
+			pl.set(x, 5); // horizontal across word boundaries
 		for (int32_t y = 10; y < h; y++)
-			pl.set(64, y);  // vertical on a word's first bit
+			pl.set(64, y); // vertical on a word's first bit
 		for (int32_t k = 0; k < 60; k++)
-			pl.set(k, 10 + k);  // diagonal, touches only corners
+			pl.set(k, 10 + k); // diagonal, touches only corners
 		checkAgainstFloodFill(hs, pl.p);
 		ClassBlobs out;
 		ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
@@ -353,10 +350,10 @@ TEST(Label, TwoLargestTieBreaks)
 			for (int32_t x = x0; x < x0 + s; x++)
 				pl.set(x, y);
 	};
-	square(60, 20, 4);  // area 16, lower row
-	square(10, 20, 4);  // area 16, same row, more left -> second
-	square(80, 2, 4);   // area 16, top row -> first
-	square(30, 30, 3);  // area 9
+	square(60, 20, 4); // area 16, lower row
+	square(10, 20, 4); // area 16, same row, more left -> second
+	square(80, 2, 4);  // area 16, top row -> first
+	square(30, 30, 3); // area 9
 	ClassBlobs out;
 	ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 	ASSERT_EQ(out.count, 2);
@@ -375,9 +372,9 @@ TEST(Label, MinAreaIgnoresSpecks)
 	Harness hs(cfgFor(50, 10, 5));
 	Plane pl(50, 10);
 	pl.set(1, 1);
-	pl.set(2, 2);  // area 2 speck
+	pl.set(2, 2); // area 2 speck
 	for (int32_t x = 10; x < 15; x++)
-		pl.set(x, 5);  // area 5, kept
+		pl.set(x, 5); // area 5, kept
 	ClassBlobs out;
 	ASSERT_EQ(hs.lab.label(pl.p, &out), kStatusOk);
 	EXPECT_EQ(out.components, 1u);

@@ -1,41 +1,44 @@
 #pragma once
-// Real-number side of the tracker tests: 3-vectors, fixed-point conversions and a pinhole
-// camera made from a centre and a look-at point, as the calibration model (fw::CalibCamera:
-// DLT of K [R | -R C], radial k1 about the image centre with scale 400 px). Test-only.
+// Real-number side of the tracker tests: 3-vectors (calib/vec3.hpp), fixed-point conversions
+// and a pinhole camera made from a centre and a look-at point, as the calibration model
+// (fw::CalibCamera: DLT of K [R | -R C], radial k1 about the image centre with scale 400 px).
+// Test-only.
 #include <cmath>
 #include <cstdint>
 
 #include "calib/calib_model.hpp"
+#include "calib/vec3.hpp"
 #include "dsp/fixed.hpp"
 
 namespace mocapi::test {
 
-struct V3 {
-	double x = 0, y = 0, z = 0;
-};
-inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-inline double norm(V3 a) { return std::sqrt(dot(a, a)); }
-inline V3 unit(V3 a) { return (1.0 / norm(a)) * a; }
+using fw::V3; // calib/vec3.hpp, shared with the synthesizer
+
+inline V3 unit(V3 a)
+{
+	return (1.0 / norm(a)) * a;
+}
 
 inline constexpr double kQ16 = 65536.0;
 inline dsp::Vec3Mm toQ(V3 a)
 {
-	return {int32_t(std::lround(a.x * kQ16)), int32_t(std::lround(a.y * kQ16)), int32_t(std::lround(a.z * kQ16))};
+	return {int32_t(std::lround(a.x * kQ16)), int32_t(std::lround(a.y * kQ16)),
+		int32_t(std::lround(a.z * kQ16))};
 }
-inline V3 fromQ(dsp::Vec3Mm a) { return {a.x / kQ16, a.y / kQ16, a.z / kQ16}; }
+inline V3 fromQ(dsp::Vec3Mm a)
+{
+	return {a.x / kQ16, a.y / kQ16, a.z / kQ16};
+}
 
 struct SimCam {
 	fw::CalibCamera cal;
-	V3 C, ax, ay, az;  // centre and camera axes (x right, y down, z forward)
+	V3 C, ax, ay, az; // centre and camera axes (x right, y down, z forward)
 	double f = 550;
 };
 
 // A width x height camera at C looking at target, focal f px, barrel k1 (scale 400 px).
-inline SimCam makeSimCam(const char *name, V3 C, V3 target, double f, double k1, int width, int height)
+inline SimCam makeSimCam(const char *name, V3 C, V3 target, double f, double k1, int width,
+			 int height)
 {
 	SimCam s;
 	s.C = C;
@@ -63,8 +66,9 @@ inline SimCam makeSimCam(const char *name, V3 C, V3 target, double f, double k1,
 	s.cal.name = name;
 	s.cal.width = width;
 	s.cal.height = height;
-	s.cal.dlt = {KP[0][0] / n, KP[0][1] / n, KP[0][2] / n, KP[0][3] / n, KP[1][0] / n, KP[1][1] / n,
-		     KP[1][2] / n, KP[1][3] / n, KP[2][0] / n, KP[2][1] / n, KP[2][2] / n};
+	s.cal.dlt = {KP[0][0] / n, KP[0][1] / n, KP[0][2] / n, KP[0][3] / n,
+		     KP[1][0] / n, KP[1][1] / n, KP[1][2] / n, KP[1][3] / n,
+		     KP[2][0] / n, KP[2][1] / n, KP[2][2] / n};
 	s.cal.cx = cx;
 	s.cal.cy = cy;
 	s.cal.scale = 400;

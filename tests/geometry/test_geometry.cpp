@@ -23,19 +23,55 @@ using test::lookAtRotation;
 using test::pinholeDlt;
 using V3 = std::array<double, 3>;
 
-V3 sub(V3 a, V3 b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-V3 add(V3 a, V3 b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-V3 mul(V3 a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double dot(V3 a, V3 b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-V3 cross(V3 a, V3 b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
-double norm(V3 a) { return std::sqrt(dot(a, a)); }
-V3 unit(V3 a) { return mul(a, 1 / norm(a)); }
+V3 sub(V3 a, V3 b)
+{
+	return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+V3 add(V3 a, V3 b)
+{
+	return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+V3 mul(V3 a, double s)
+{
+	return {a[0] * s, a[1] * s, a[2] * s};
+}
+double dot(V3 a, V3 b)
+{
+	return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+V3 cross(V3 a, V3 b)
+{
+	return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double norm(V3 a)
+{
+	return std::sqrt(dot(a, a));
+}
+V3 unit(V3 a)
+{
+	return mul(a, 1 / norm(a));
+}
 
-int32_t q16(double v) { return int32_t(std::llround(v * 65536.0)); }
-double fromQ16(int32_t v) { return v / 65536.0; }
-dsp::Vec3Mm toQ16(V3 p) { return {q16(p[0]), q16(p[1]), q16(p[2])}; }
-V3 fromQ16(const dsp::Vec3Mm &p) { return {fromQ16(p.x), fromQ16(p.y), fromQ16(p.z)}; }
-V3 fromQ30(const dsp::Vec3Dir &p) { return {p.x / 1073741824.0, p.y / 1073741824.0, p.z / 1073741824.0}; }
+int32_t q16(double v)
+{
+	return int32_t(std::llround(v * 65536.0));
+}
+double fromQ16(int32_t v)
+{
+	return v / 65536.0;
+}
+dsp::Vec3Mm toQ16(V3 p)
+{
+	return {q16(p[0]), q16(p[1]), q16(p[2])};
+}
+V3 fromQ16(const dsp::Vec3Mm &p)
+{
+	return {fromQ16(p.x), fromQ16(p.y), fromQ16(p.z)};
+}
+V3 fromQ30(const dsp::Vec3Dir &p)
+{
+	return {p.x / 1073741824.0, p.y / 1073741824.0, p.z / 1073741824.0};
+}
 
 // A pinhole camera at `pos` looking at `target`, as calib_model's DLT + lens.
 struct SimCam {
@@ -82,7 +118,7 @@ SimCam makeCam(std::mt19937_64 &rng, V3 pos, V3 target, bool hd)
 			corner = std::max(corner, std::hypot(u - c.cx, v - c.cy));
 	const double rc2 = (corner / c.scale) * (corner / c.scale);
 	const double shrink = 0.10 * uni(rng);
-	const double share = 0.3 * uni(rng);  // part of the shrink carried by k2
+	const double share = 0.3 * uni(rng); // part of the shrink carried by k2
 	c.k1 = -shrink * (1 - share) / rc2;
 	c.k2 = -shrink * share / (rc2 * rc2);
 	sc.pos = pos;
@@ -101,8 +137,10 @@ void makeRig(std::mt19937_64 &rng, SimCam *a, SimCam *b)
 		const double nb = norm(pb);
 		if (nb < 1000 || nb > 3000)
 			continue;
-		const V3 ta = {200 * (uni(rng) - 0.5), 200 * (uni(rng) - 0.5), 200 * (uni(rng) - 0.5)};
-		const V3 tb = {200 * (uni(rng) - 0.5), 200 * (uni(rng) - 0.5), 200 * (uni(rng) - 0.5)};
+		const V3 ta = {200 * (uni(rng) - 0.5), 200 * (uni(rng) - 0.5),
+			       200 * (uni(rng) - 0.5)};
+		const V3 tb = {200 * (uni(rng) - 0.5), 200 * (uni(rng) - 0.5),
+			       200 * (uni(rng) - 0.5)};
 		const bool hd = uni(rng) < 0.5;
 		*a = makeCam(rng, pa, ta, hd);
 		*b = makeCam(rng, pb, tb, uni(rng) < 0.5);
@@ -135,7 +173,8 @@ RefRay refRay(const fw::CalibCamera &c, fw::Pixel observed)
 		const V3 c0 = {M[0][0], M[1][0], M[2][0]}, c1 = {M[0][1], M[1][1], M[2][1]},
 			 c2 = {M[0][2], M[1][2], M[2][2]};
 		const double det = dot(c0, cross(c1, c2));
-		return V3{dot(b, cross(c1, c2)) / det, dot(c0, cross(b, c2)) / det, dot(c0, cross(c1, b)) / det};
+		return V3{dot(b, cross(c1, c2)) / det, dot(c0, cross(b, c2)) / det,
+			  dot(c0, cross(c1, b)) / det};
 	};
 	RefRay r;
 	r.o = mul(solve({L[3], L[7], 1.0}), -1);
@@ -149,15 +188,18 @@ V3 refTriangulate(const RefRay &a, const RefRay &b, double *gap)
 	for (const RefRay *r : {&a, &b})
 		for (int i = 0; i < 3; ++i) {
 			for (int j = 0; j < 3; ++j) {
-				const double m = (i == j ? 1.0 : 0.0) - r->d[size_t(i)] * r->d[size_t(j)];
+				const double m =
+				    (i == j ? 1.0 : 0.0) - r->d[size_t(i)] * r->d[size_t(j)];
 				A[i][j] += m;
 				rhs[i] += m * r->o[size_t(j)];
 			}
 		}
-	const V3 c0 = {A[0][0], A[1][0], A[2][0]}, c1 = {A[0][1], A[1][1], A[2][1]}, c2 = {A[0][2], A[1][2], A[2][2]};
+	const V3 c0 = {A[0][0], A[1][0], A[2][0]}, c1 = {A[0][1], A[1][1], A[2][1]},
+		 c2 = {A[0][2], A[1][2], A[2][2]};
 	const V3 bb = {rhs[0], rhs[1], rhs[2]};
 	const double det = dot(c0, cross(c1, c2));
-	const V3 x = {dot(bb, cross(c1, c2)) / det, dot(c0, cross(bb, c2)) / det, dot(c0, cross(c1, bb)) / det};
+	const V3 x = {dot(bb, cross(c1, c2)) / det, dot(c0, cross(bb, c2)) / det,
+		      dot(c0, cross(c1, bb)) / det};
 	const V3 n = unit(cross(a.d, b.d));
 	*gap = std::fabs(dot(sub(b.o, a.o), n));
 	return x;
@@ -183,7 +225,8 @@ bool unfolded(const fw::CalibCamera &c, const double X[3], fw::Pixel observed)
 }
 
 // A random point of the +-1.5 m volume seen inside both images.
-bool visiblePoint(std::mt19937_64 &rng, const SimCam &a, const SimCam &b, V3 *X, fw::Pixel *pa, fw::Pixel *pb)
+bool visiblePoint(std::mt19937_64 &rng, const SimCam &a, const SimCam &b, V3 *X, fw::Pixel *pa,
+		  fw::Pixel *pb)
 {
 	std::uniform_real_distribution<double> vol(-1500, 1500);
 	for (int tries = 0; tries < 2000; ++tries) {
@@ -191,14 +234,17 @@ bool visiblePoint(std::mt19937_64 &rng, const SimCam &a, const SimCam &b, V3 *X,
 		if (norm(sub(*X, a.pos)) < 200 || norm(sub(*X, b.pos)) < 200)
 			continue;
 		if (fw::project(a.calib, X->data(), pa) && fw::project(b.calib, X->data(), pb) &&
-		    inImage(a.calib, *pa) && inImage(b.calib, *pb) && unfolded(a.calib, X->data(), *pa) &&
-		    unfolded(b.calib, X->data(), *pb))
+		    inImage(a.calib, *pa) && inImage(b.calib, *pb) &&
+		    unfolded(a.calib, X->data(), *pa) && unfolded(b.calib, X->data(), *pb))
 			return true;
 	}
 	return false;
 }
 
-fw::Pixel quantised(fw::Pixel p) { return {fromQ16(q16(p.u)), fromQ16(q16(p.v))}; }
+fw::Pixel quantised(fw::Pixel p)
+{
+	return {fromQ16(q16(p.u)), fromQ16(q16(p.v))};
+}
 
 } // namespace
 
@@ -206,11 +252,11 @@ TEST(Geometry, DivShiftRoundIsExactAndRounds)
 {
 	int64_t r = 0;
 	ASSERT_TRUE(dsp::divShiftRound(1, 3, 30, &r));
-	EXPECT_EQ(r, 357913941);  // round(2^30 / 3)
+	EXPECT_EQ(r, 357913941); // round(2^30 / 3)
 	ASSERT_TRUE(dsp::divShiftRound(-1, 3, 30, &r));
 	EXPECT_EQ(r, -357913941);
 	ASSERT_TRUE(dsp::divShiftRound(3, 2, 0, &r));
-	EXPECT_EQ(r, 2);  // 1.5 rounds away from zero
+	EXPECT_EQ(r, 2); // 1.5 rounds away from zero
 	ASSERT_TRUE(dsp::divShiftRound(-3, 2, 0, &r));
 	EXPECT_EQ(r, -2);
 	EXPECT_FALSE(dsp::divShiftRound(1, 1, 62, &r));
@@ -226,31 +272,35 @@ TEST(Geometry, DivShiftRoundIsExactAndRounds)
 	}
 }
 
-// The bit-serial long division divShiftRound's chunked one must match bit for bit.
+// The reference divShiftRound's chunked division must match bit for bit: restoring division
+// one quotient bit at a time over the whole dividend |num| * 2^shift (up to 125 bits, held in
+// two words), then rounding half away from zero, then the range check.
 bool divShiftRoundSerial(int64_t num, int64_t den, int shift, int64_t *out)
 {
 	if (den == 0 || shift < 0 || shift > 62)
 		return false;
-	const bool neg = (num < 0) != (den < 0);
-	const uint64_t un = num < 0 ? uint64_t(0) - uint64_t(num) : uint64_t(num);
-	const uint64_t ud = den < 0 ? uint64_t(0) - uint64_t(den) : uint64_t(den);
-	uint64_t q = un / ud;
-	uint64_t r = un % ud;
-	if (q >= (uint64_t{1} << (62 - shift)))
-		return false;
-	for (int i = 0; i < shift; ++i) {
-		r <<= 1;
-		q <<= 1;
-		if (r >= ud) {
-			r -= ud;
-			q |= 1;
+	const auto magnitude = [](int64_t v) { return v < 0 ? ~uint64_t(v) + 1 : uint64_t(v); };
+	const uint64_t divisor = magnitude(den);
+	const uint64_t dividendHigh = shift == 0 ? 0 : magnitude(num) >> (64 - shift);
+	const uint64_t dividendLow = magnitude(num) << shift;
+	uint64_t quotient = 0, remainder = 0;
+	bool tooLarge = false; // a quotient bit at 2^62 or above
+	for (int bit = 127; bit >= 0; --bit) {
+		const uint64_t next =
+		    bit >= 64 ? (dividendHigh >> (bit - 64)) & 1 : (dividendLow >> bit) & 1;
+		remainder = (remainder << 1) | next; // remainder < divisor <= 2^63 before: fits
+		tooLarge = tooLarge || (quotient >> 61) != 0;
+		quotient <<= 1;
+		if (remainder >= divisor) {
+			remainder -= divisor;
+			quotient |= 1;
 		}
 	}
-	if (r >= ud - r)
-		++q;
-	if (q >= (uint64_t{1} << 62))
+	if (2 * remainder >= divisor) // remainder < 2^63: 2 * remainder fits
+		++quotient;
+	if (tooLarge || quotient >= (uint64_t{1} << 62))
 		return false;
-	*out = neg ? -int64_t(q) : int64_t(q);
+	*out = (num < 0) != (den < 0) ? -int64_t(quotient) : int64_t(quotient);
 	return true;
 }
 
@@ -264,8 +314,17 @@ TEST(Geometry, DivShiftRoundMatchesBitSerialDivision)
 		const uint64_t v = bits == 0 ? 0 : rng() >> (64 - bits);
 		return (rng() & 1) ? int64_t(0) - int64_t(v) : int64_t(v);
 	};
-	const int64_t edges[] = {1, -1, 2, 3, 7, (int64_t{1} << 31) - 1, int64_t{1} << 32, (int64_t{1} << 62) + 1,
-				 INT64_MAX, INT64_MIN + 1, -(int64_t{1} << 62)};
+	const int64_t edges[] = {1,
+				 -1,
+				 2,
+				 3,
+				 7,
+				 (int64_t{1} << 31) - 1,
+				 int64_t{1} << 32,
+				 (int64_t{1} << 62) + 1,
+				 INT64_MAX,
+				 INT64_MIN + 1,
+				 -(int64_t{1} << 62)};
 	int64_t a = 0, b = 0;
 	for (int i = 0; i < 400000; ++i) {
 		const int64_t n = i < 121 ? edges[i % 11] : anyMagnitude();
@@ -305,7 +364,8 @@ TEST(Geometry, IsqrtMatchesBitSerialRoot)
 		const uint64_t x = rng() >> (rng() % 64);
 		ASSERT_EQ(dsp::isqrt64(x), dsp::isqrt64Serial(x)) << x;
 	}
-	for (uint64_t v : {~uint64_t{0}, ~uint64_t{0} - 1, uint64_t{0xFFFFFFFE00000001}, uint64_t{0xFFFFFFFE00000000}})
+	for (uint64_t v : {~uint64_t{0}, ~uint64_t{0} - 1, uint64_t{0xFFFFFFFE00000001},
+			   uint64_t{0xFFFFFFFE00000000}})
 		EXPECT_EQ(dsp::isqrt64(v), dsp::isqrt64Serial(v)) << v;
 }
 
@@ -322,7 +382,7 @@ TEST(Geometry, MakeCameraQRejectsBadCameras)
 	EXPECT_FALSE(fw::makeCameraQ(c, &q, &err));
 	EXPECT_FALSE(err.empty());
 	c = a.calib;
-	c.k1 = -5.0 / ((c.width / c.scale) * (c.width / c.scale));  // folds inside the image
+	c.k1 = -5.0 / ((c.width / c.scale) * (c.width / c.scale)); // folds inside the image
 	EXPECT_FALSE(fw::makeCameraQ(c, &q, &err));
 	c = a.calib;
 	c.scale = 0;
@@ -350,18 +410,22 @@ TEST(Geometry, UndistortAndDistortMatchReference)
 		makeRig(rng, &a, &b);
 		const dsp::CameraQ q = toCamQ(a.calib);
 		for (int k = 0; k < 20; ++k) {
-			const fw::Pixel obs = quantised({uni(rng) * (a.calib.width - 1), uni(rng) * (a.calib.height - 1)});
+			const fw::Pixel obs = quantised(
+			    {uni(rng) * (a.calib.width - 1), uni(rng) * (a.calib.height - 1)});
 			int32_t u, v;
 			ASSERT_TRUE(dsp::undistortPixel(q, q16(obs.u), q16(obs.v), &u, &v));
 			const fw::Pixel ref = fw::undistort(a.calib, obs);
-			worstU = std::max(worstU, std::hypot(fromQ16(u) - ref.u, fromQ16(v) - ref.v));
+			worstU =
+			    std::max(worstU, std::hypot(fromQ16(u) - ref.u, fromQ16(v) - ref.v));
 			const fw::Pixel und = quantised(ref);
 			dsp::distortPixel(q, q16(und.u), q16(und.v), &u, &v);
 			const fw::Pixel refD = fw::distort(a.calib, und);
-			worstD = std::max(worstD, std::hypot(fromQ16(u) - refD.u, fromQ16(v) - refD.v));
+			worstD =
+			    std::max(worstD, std::hypot(fromQ16(u) - refD.u, fromQ16(v) - refD.v));
 		}
 	}
-	mocapi::test::report("worst undistort error %.3g px, distort error %.3g px\n", worstU, worstD);
+	mocapi::test::report("worst undistort error %.3g px, distort error %.3g px\n", worstU,
+			     worstD);
 	EXPECT_LT(worstU, 1e-3);
 	EXPECT_LT(worstD, 1e-3);
 }
@@ -381,7 +445,7 @@ TEST(Geometry, ProjectPointMatchesReference)
 			if (!visiblePoint(rng, a, b, &X, &pa, &pb))
 				continue;
 			const dsp::Vec3Mm Xq = toQ16(X);
-			const V3 Xr = fromQ16(Xq);  // the reference sees the same quantised point
+			const V3 Xr = fromQ16(Xq); // the reference sees the same quantised point
 			fw::Pixel ref;
 			ASSERT_TRUE(fw::project(a.calib, Xr.data(), &ref));
 			int32_t u, v;
@@ -450,13 +514,14 @@ TEST(Geometry, TriangulationMatchesRealNumberReference)
 			fw::Pixel pa, pb;
 			if (!visiblePoint(rng, a, b, &X, &pa, &pb))
 				continue;
-			// Both sides get the same observed (q16) pixels; add centroid-like noise so the
-			// rays do not meet exactly.
+			// Both sides get the same observed (q16) pixels; add centroid-like noise so
+			// the rays do not meet exactly.
 			std::normal_distribution<double> noise(0, 0.2);
 			pa = quantised({pa.u + noise(rng), pa.v + noise(rng)});
 			pb = quantised({pb.u + noise(rng), pb.v + noise(rng)});
 			double gapRef = 0;
-			const V3 ref = refTriangulate(refRay(a.calib, pa), refRay(b.calib, pb), &gapRef);
+			const V3 ref =
+			    refTriangulate(refRay(a.calib, pa), refRay(b.calib, pb), &gapRef);
 			const dsp::RayQ ra = dsp::pixelRay(qa, q16(pa.u), q16(pa.v));
 			const dsp::RayQ rb = dsp::pixelRay(qb, q16(pb.u), q16(pb.v));
 			const dsp::TriangulationQ t = dsp::triangulate(ra, rb);
@@ -468,9 +533,10 @@ TEST(Geometry, TriangulationMatchesRealNumberReference)
 			++count;
 		}
 	}
-	mocapi::test::report("triangulate: %d points over %d rigs, worst |fixed - reference| %.4g mm, "
-		    "worst gap error %.4g mm (reference vs truth with 0.2 px noise: %.1f mm)\n",
-		    count, rigs, worst, worstGap, worstTrue);
+	mocapi::test::report(
+	    "triangulate: %d points over %d rigs, worst |fixed - reference| %.4g mm, "
+	    "worst gap error %.4g mm (reference vs truth with 0.2 px noise: %.1f mm)\n",
+	    count, rigs, worst, worstGap, worstTrue);
 	EXPECT_GT(count, 12000);
 	EXPECT_LT(worst, 0.1);
 	EXPECT_LT(worstGap, 0.1);
@@ -491,8 +557,10 @@ TEST(Geometry, TriangulationRejectsParallelAndBehind)
 	EXPECT_FALSE(dsp::triangulate(a, b).valid);
 	// Converging rays meet at (500, 0, 2000), gap 0.
 	const V3 da = unit({500, 0, 2000}), db = unit({-500, 0, 2000});
-	a.dirQ30 = {int32_t(std::llround(da[0] * 1073741824.0)), 0, int32_t(std::llround(da[2] * 1073741824.0))};
-	b.dirQ30 = {int32_t(std::llround(db[0] * 1073741824.0)), 0, int32_t(std::llround(db[2] * 1073741824.0))};
+	a.dirQ30 = {int32_t(std::llround(da[0] * 1073741824.0)), 0,
+		    int32_t(std::llround(da[2] * 1073741824.0))};
+	b.dirQ30 = {int32_t(std::llround(db[0] * 1073741824.0)), 0,
+		    int32_t(std::llround(db[2] * 1073741824.0))};
 	dsp::TriangulationQ t = dsp::triangulate(a, b);
 	ASSERT_TRUE(t.valid);
 	EXPECT_LT(norm(sub(fromQ16(t.pointMmQ16), {500, 0, 2000})), 1e-3);
@@ -526,10 +594,12 @@ TEST(Geometry, RaySphereMatchesReference)
 		const V3 d = unit(sub(aim, o));
 		dsp::RayQ ray;
 		ray.originMmQ16 = toQ16(o);
-		ray.dirQ30 = {int32_t(std::llround(d[0] * 1073741824.0)), int32_t(std::llround(d[1] * 1073741824.0)),
+		ray.dirQ30 = {int32_t(std::llround(d[0] * 1073741824.0)),
+			      int32_t(std::llround(d[1] * 1073741824.0)),
 			      int32_t(std::llround(d[2] * 1073741824.0))};
 		// Reference on the same quantised inputs.
-		const V3 oq = fromQ16(ray.originMmQ16), dq = fromQ30(ray.dirQ30), cq = fromQ16(toQ16(c));
+		const V3 oq = fromQ16(ray.originMmQ16), dq = fromQ30(ray.dirQ30),
+			 cq = fromQ16(toQ16(c));
 		const double rq = fromQ16(q16(r));
 		const V3 w = sub(oq, cq);
 		const double b = dot(dq, w), disc = b * b - dot(w, w) + rq * rq;
@@ -552,7 +622,8 @@ TEST(Geometry, RaySphereMatchesReference)
 		hits2 += n == 2;
 		misses += n == 0;
 	}
-	mocapi::test::report("raySphere: %d two-point hits, %d misses, worst error %.3g mm\n", hits2, misses, worst);
+	mocapi::test::report("raySphere: %d two-point hits, %d misses, worst error %.3g mm\n",
+			     hits2, misses, worst);
 	EXPECT_GT(hits2, 1000);
 	EXPECT_GT(misses, 100);
 	EXPECT_LT(worst, 0.01);
@@ -602,7 +673,7 @@ TEST(Geometry, ApparentRadiusMatchesSilhouette)
 			fw::Pixel pa, pb;
 			if (!visiblePoint(rng, a, b, &X, &pa, &pb))
 				continue;
-			const double R = 10 + 20 * uni(rng);  // marker radius 10-30 mm
+			const double R = 10 + 20 * uni(rng); // marker radius 10-30 mm
 			if (norm(sub(X, a.pos)) < 10 * R)
 				continue;
 			const double ref = refApparentRadius(a.calib, a.pos, X, R);
@@ -614,8 +685,8 @@ TEST(Geometry, ApparentRadiusMatchesSilhouette)
 			++count;
 		}
 	}
-	mocapi::test::report("apparentRadius: %d spheres, worst error %.3g px, %.3g %% relative\n", count, worstAbs,
-		    100 * worstRel);
+	mocapi::test::report("apparentRadius: %d spheres, worst error %.3g px, %.3g %% relative\n",
+			     count, worstAbs, 100 * worstRel);
 	EXPECT_GT(count, 2000);
 	EXPECT_LT(worstRel, 0.002);
 	// Camera inside the sphere: no image radius.
@@ -636,7 +707,8 @@ TEST(Geometry, PixelOutsideLensDomainGivesInvalidRay)
 	EXPECT_FALSE(dsp::rayValid(bad));
 	int32_t u, v;
 	EXPECT_FALSE(dsp::undistortPixel(qa, q16(-20000), q16(-20000), &u, &v));
-	const dsp::RayQ good = dsp::pixelRay(qb, q16(b.calib.width / 2.0), q16(b.calib.height / 2.0));
+	const dsp::RayQ good =
+	    dsp::pixelRay(qb, q16(b.calib.width / 2.0), q16(b.calib.height / 2.0));
 	EXPECT_TRUE(dsp::rayValid(good));
 	EXPECT_FALSE(dsp::triangulate(bad, good).valid);
 	// Image corners are always inside the domain.

@@ -13,6 +13,7 @@
 #include "fake_v4l2.hpp"
 #include "hal/v4l2_source.hpp"
 #include "support/temp_dir.hpp"
+#include "want_format.hpp"
 
 #ifdef MOCAPI_HAVE_TURBOJPEG
 #include <turbojpeg.h>
@@ -94,12 +95,9 @@ void operator delete[](void *p, size_t) noexcept
 namespace mocapi {
 namespace {
 
-using hal::ControlStatus;
-using hal::Frame;
-using hal::FrameFormat;
-using hal::PixelFormat;
-using hal::SourceEvent;
+using namespace hal; // the subject under test
 using test::FakeV4l2;
+using test::wantFormat;
 using Step = FakeV4l2::Step;
 
 std::vector<uint8_t> yuyv(uint32_t w, uint32_t h, uint32_t seed, uint32_t stride = 0)
@@ -118,18 +116,6 @@ hal::V4l2Options options(FakeV4l2 *fake)
 	o.io = fake;
 	o.v4lDir = "/nonexistent/v4l";
 	return o;
-}
-
-FrameFormat want(int32_t w, int32_t h, int32_t fps, PixelFormat f = PixelFormat::kYuyv)
-{
-	FrameFormat x;
-	x.width = w;
-	x.height = h;
-	x.fpsNum = fps;
-	x.fpsDen = 1;
-	x.format = f;
-	x.wire = f;
-	return x;
 }
 
 struct Opened {
@@ -154,7 +140,7 @@ TEST(V4l2Source, NegotiatesYuyvAndReportsWhatTheDriverSet)
 	hal::V4l2Source src(options(&fake));
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 30), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 30), &got, &err)) << err;
 	EXPECT_EQ(got.width, 640);
 	EXPECT_EQ(got.height, 480);
 	EXPECT_EQ(got.format, PixelFormat::kYuyv);
@@ -174,7 +160,7 @@ TEST(V4l2Source, ReportsTheSlowerRateTheCameraCanDo)
 	hal::V4l2Source src(options(&fake));
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	EXPECT_EQ(got.width, 640);
 	EXPECT_EQ(got.fpsNum, 30) << "the fake lists 30 and 15 fps at 640x480";
 }
@@ -187,7 +173,8 @@ TEST(V4l2Source, PrefersTheWantedLayoutAndFallsBackToAnother)
 		hal::V4l2Source src(options(&fake));
 		FrameFormat got;
 		std::string err;
-		ASSERT_TRUE(src.open(want(640, 480, 30, PixelFormat::kNv12), &got, &err)) << err;
+		ASSERT_TRUE(src.open(wantFormat(640, 480, 30, PixelFormat::kNv12), &got, &err))
+		    << err;
 		EXPECT_EQ(got.format, PixelFormat::kNv12);
 		EXPECT_EQ(got.stride, 640);
 		EXPECT_EQ(got.wireBytes, 640u * 480 * 3 / 2);
@@ -196,7 +183,8 @@ TEST(V4l2Source, PrefersTheWantedLayoutAndFallsBackToAnother)
 		hal::V4l2Source src(options(&fake));
 		FrameFormat got;
 		std::string err;
-		ASSERT_TRUE(src.open(want(640, 480, 30, PixelFormat::kUyvy), &got, &err)) << err;
+		ASSERT_TRUE(src.open(wantFormat(640, 480, 30, PixelFormat::kUyvy), &got, &err))
+		    << err;
 		EXPECT_EQ(got.format, PixelFormat::kYuyv) << "UYVY is not listed: the first other";
 	}
 }
@@ -204,19 +192,20 @@ TEST(V4l2Source, PrefersTheWantedLayoutAndFallsBackToAnother)
 TEST(V4l2Source, ChoosesMjpegOnlyWhenItIsTheWayToTheRate)
 {
 	FakeV4l2 fake;
-	fake.modes = {{V4L2_PIX_FMT_YUYV, 640, 480, {30}}, {V4L2_PIX_FMT_MJPEG, 640, 480, {60, 30}}};
+	fake.modes = {{V4L2_PIX_FMT_YUYV, 640, 480, {30}},
+		      {V4L2_PIX_FMT_MJPEG, 640, 480, {60, 30}}};
 	{
 		hal::V4l2Source src(options(&fake));
 		FrameFormat got;
 		std::string err;
-		ASSERT_TRUE(src.open(want(640, 480, 30), &got, &err)) << err;
+		ASSERT_TRUE(src.open(wantFormat(640, 480, 30), &got, &err)) << err;
 		EXPECT_EQ(got.wire, PixelFormat::kYuyv);
 	}
 	FrameFormat got;
 	std::string err;
 	{
 		hal::V4l2Source src(options(&fake));
-		const bool ok = src.open(want(640, 480, 60), &got, &err);
+		const bool ok = src.open(wantFormat(640, 480, 60), &got, &err);
 #ifdef MOCAPI_HAVE_TURBOJPEG
 		ASSERT_TRUE(ok) << err;
 		EXPECT_EQ(got.wire, PixelFormat::kMjpeg);
@@ -231,7 +220,7 @@ TEST(V4l2Source, ChoosesMjpegOnlyWhenItIsTheWayToTheRate)
 	hal::V4l2Options noMjpeg = options(&fake);
 	noMjpeg.allowMjpeg = false;
 	hal::V4l2Source plain(noMjpeg);
-	ASSERT_TRUE(plain.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(plain.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	EXPECT_EQ(got.wire, PixelFormat::kYuyv);
 	EXPECT_EQ(got.fpsNum, 30);
 }
@@ -244,7 +233,7 @@ TEST(V4l2Source, RefusesWhatItCannotRead)
 		hal::V4l2Source src(options(&fake));
 		FrameFormat got;
 		std::string err;
-		EXPECT_FALSE(src.open(want(640, 480, 30), &got, &err));
+		EXPECT_FALSE(src.open(wantFormat(640, 480, 30), &got, &err));
 		EXPECT_NE(err.find("no streaming I/O"), std::string::npos) << err;
 		EXPECT_EQ(fake.openDescriptors(), 0);
 	}
@@ -254,7 +243,7 @@ TEST(V4l2Source, RefusesWhatItCannotRead)
 		hal::V4l2Source src(options(&fake));
 		FrameFormat got;
 		std::string err;
-		EXPECT_FALSE(src.open(want(640, 480, 30), &got, &err));
+		EXPECT_FALSE(src.open(wantFormat(640, 480, 30), &got, &err));
 		EXPECT_NE(err.find("not a video capture node"), std::string::npos) << err;
 	}
 	{
@@ -263,7 +252,7 @@ TEST(V4l2Source, RefusesWhatItCannotRead)
 		hal::V4l2Source src(options(&fake));
 		FrameFormat got;
 		std::string err;
-		EXPECT_FALSE(src.open(want(640, 480, 30), &got, &err));
+		EXPECT_FALSE(src.open(wantFormat(640, 480, 30), &got, &err));
 		EXPECT_NE(err.find("offers RGB3"), std::string::npos) << err;
 	}
 	{
@@ -273,7 +262,7 @@ TEST(V4l2Source, RefusesWhatItCannotRead)
 		hal::V4l2Source src(o);
 		FrameFormat got;
 		std::string err;
-		EXPECT_FALSE(src.open(want(640, 480, 30), &got, &err));
+		EXPECT_FALSE(src.open(wantFormat(640, 480, 30), &got, &err));
 		EXPECT_NE(err.find("/dev/video7"), std::string::npos) << err;
 	}
 }
@@ -320,7 +309,7 @@ TEST(V4l2Source, SetsEveryControlAutoModesFirstAndReadsThemBack)
 	hal::V4l2Source src(o);
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 30), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 30), &got, &err)) << err;
 	EXPECT_EQ(fake.controls[V4L2_CID_EXPOSURE_AUTO].value, V4L2_EXPOSURE_MANUAL);
 	EXPECT_EQ(fake.controls[V4L2_CID_EXPOSURE_AUTO_PRIORITY].value, 0);
 	EXPECT_EQ(fake.controls[V4L2_CID_EXPOSURE_ABSOLUTE].value, 100)
@@ -359,7 +348,7 @@ TEST(V4l2Source, ReportsReadOnlyAndStubbornControls)
 	hal::V4l2Source src(o);
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 30), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 30), &got, &err)) << err;
 	EXPECT_EQ(find(src, V4L2_CID_GAIN)->status, ControlStatus::kRefused);
 	EXPECT_EQ(find(src, V4L2_CID_GAIN)->got, 0);
 	EXPECT_EQ(find(src, V4L2_CID_AUTO_WHITE_BALANCE)->status, ControlStatus::kAdjusted);
@@ -377,7 +366,7 @@ TEST(V4l2Source, DeliversFramesWithDriverTimestampsAndCountsGaps)
 		s.sequence = i < 3 ? i : i + 2; // 0 1 2 5 6 7: two frames lost
 		fake.script.push_back(s);
 	}
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	for (int i = 0; i < 6; ++i) {
 		Frame f;
@@ -407,7 +396,7 @@ TEST(V4l2Source, FallsBackToDequeueTimeWithoutMonotonicTimestamps)
 	s.flags = V4L2_BUF_FLAG_TIMESTAMP_COPY;
 	s.timestampNs = 42'000'000'000; // a copied, meaningless time
 	fake.script.push_back(s);
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	fake.now = 7'000'000'000;
 	Frame f;
 	std::string err;
@@ -431,7 +420,7 @@ TEST(V4l2Source, DropsShortAndFlaggedBuffersAndCountsTimeGoingBackwards)
 	Step later = good;
 	later.timestampNs = 2'100'000'000;
 	fake.script = {good, shortBuf, flagged, back, same, later};
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	std::vector<uint32_t> seqs;
 	for (int i = 0; i < 4; ++i) {
@@ -453,7 +442,7 @@ TEST(V4l2Source, SurvivesAnEagainStormWithinTheTimeout)
 	Step storm{Step::kEagain};
 	storm.count = 100000;
 	fake.script = {storm, Step{Step::kFrame, yuyv(640, 480, 3)}};
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	Frame f;
 	const uint64_t t0 = fake.now;
@@ -480,7 +469,7 @@ TEST(V4l2Source, ReportsAnUnplugOnceAndReopensWithBackoffRestoringEverything)
 	unplug.absentNs = 2'000'000'000; // back after 2 s
 	fake.script = {Step{Step::kFrame, yuyv(640, 480, 1)}, Step{Step::kFrame, yuyv(640, 480, 2)},
 		       unplug, Step{Step::kFrame, yuyv(640, 480, 3)}};
-	Opened o = openAndStart(want(640, 480, 30), opt);
+	Opened o = openAndStart(wantFormat(640, 480, 30), opt);
 	std::string err;
 	Frame f;
 	ASSERT_EQ(o.src->next(100, &f, &err), SourceEvent::kFrame);
@@ -529,7 +518,7 @@ TEST(V4l2Source, BacksOffDoublingToFiveSeconds)
 {
 	FakeV4l2 fake;
 	fake.script = {Step{Step::kFrame, yuyv(640, 480, 1)}, Step{Step::kUnplug}};
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	Frame f;
 	ASSERT_EQ(o.src->next(100, &f, &err), SourceEvent::kFrame);
@@ -559,7 +548,7 @@ TEST(V4l2Source, AHeldFrameStaysReadableAcrossAnUnplug)
 	unplug.absentNs = 1;
 	fake.script = {Step{Step::kFrame, yuyv(640, 480, 9)}, unplug,
 		       Step{Step::kFrame, yuyv(640, 480, 10)}};
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	Frame held, f;
 	ASSERT_EQ(o.src->next(100, &held, &err), SourceEvent::kFrame);
@@ -584,7 +573,7 @@ TEST(V4l2Source, AFormatTheDriverChangedIsReportedAndRestored)
 {
 	FakeV4l2 fake;
 	fake.script = {Step{Step::kFrame, yuyv(640, 480, 1)}};
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	Frame f;
 	ASSERT_EQ(o.src->next(100, &f, &err), SourceEvent::kFrame);
@@ -612,7 +601,7 @@ TEST(V4l2Source, AFormatTheDriverWillNotGiveBackIsRetriedNotAccepted)
 	FakeV4l2 fake;
 	fake.modes.push_back({V4L2_PIX_FMT_YUYV, 1280, 720, {30}});
 	fake.script = {Step{Step::kFrame, yuyv(640, 480, 1)}};
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	Frame f;
 	ASSERT_EQ(o.src->next(100, &f, &err), SourceEvent::kFrame);
@@ -629,8 +618,9 @@ TEST(V4l2Source, AFormatTheDriverWillNotGiveBackIsRetriedNotAccepted)
 TEST(V4l2Source, StopAndStartAgain)
 {
 	FakeV4l2 fake;
-	fake.script = {Step{Step::kFrame, yuyv(640, 480, 1)}, Step{Step::kFrame, yuyv(640, 480, 2)}};
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	fake.script = {Step{Step::kFrame, yuyv(640, 480, 1)},
+		       Step{Step::kFrame, yuyv(640, 480, 2)}};
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	Frame f;
 	ASSERT_EQ(o.src->next(100, &f, &err), SourceEvent::kFrame);
@@ -656,8 +646,10 @@ TEST(V4l2Source, FindsAndKeepsTheStableName)
 	std::ofstream(dir / "video0").put('x');
 	std::ofstream(dir / "video1").put('x');
 	fs::create_symlink("../../video0", dir / "v4l/by-id/usb-Cam_1234-video-index0");
-	fs::create_symlink("../../video0", dir / "v4l/by-path/pci-0000:00:14.0-usb-0:2:1.0-video-index0");
-	fs::create_symlink("../../video1", dir / "v4l/by-path/pci-0000:00:14.0-usb-0:3:1.0-video-index0");
+	fs::create_symlink("../../video0",
+			   dir / "v4l/by-path/pci-0000:00:14.0-usb-0:2:1.0-video-index0");
+	fs::create_symlink("../../video1",
+			   dir / "v4l/by-path/pci-0000:00:14.0-usb-0:3:1.0-video-index0");
 	const std::vector<std::string> names =
 	    hal::stableNames((dir / "video0").string(), (dir / "v4l").string());
 	ASSERT_EQ(names.size(), 2u);
@@ -673,7 +665,7 @@ TEST(V4l2Source, FindsAndKeepsTheStableName)
 	std::string err;
 	{
 		hal::V4l2Source src(o);
-		ASSERT_TRUE(src.open(want(640, 480, 30), &got, &err)) << err;
+		ASSERT_TRUE(src.open(wantFormat(640, 480, 30), &got, &err)) << err;
 		EXPECT_EQ(src.stablePath(), names[0]);
 	}
 
@@ -684,7 +676,7 @@ TEST(V4l2Source, FindsAndKeepsTheStableName)
 	fake.paths = {(dir / "mocapi/cam-left").string()};
 	o.path = (dir / "mocapi/cam-left").string();
 	hal::V4l2Source named(o);
-	ASSERT_TRUE(named.open(want(640, 480, 30), &got, &err)) << err;
+	ASSERT_TRUE(named.open(wantFormat(640, 480, 30), &got, &err)) << err;
 	EXPECT_EQ(named.stablePath(), o.path);
 	fs::remove_all(dir);
 }
@@ -703,7 +695,7 @@ TEST(V4l2Source, AllocatesNothingPerFrame)
 	Step storm{Step::kEagain};
 	storm.count = 50;
 	fake.script.insert(fake.script.begin() + 20, storm);
-	Opened o = openAndStart(want(640, 480, 30), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 30), options(&fake));
 	std::string err;
 	err.reserve(256);
 	Frame f;
@@ -750,7 +742,8 @@ Jpeg makeJpeg(int w, int h, int subsamp, int seed, int quality = 90)
 	int strides[3] = {w, cw, cw};
 	unsigned char *out = nullptr;
 	unsigned long size = 0;
-	EXPECT_EQ(tjCompressFromYUVPlanes(t, planes, w, strides, h, subsamp, &out, &size, quality, 0), 0)
+	EXPECT_EQ(
+	    tjCompressFromYUVPlanes(t, planes, w, strides, h, subsamp, &out, &size, quality, 0), 0)
 	    << tjGetErrorStr2(t);
 	j.bytes.assign(out, out + size);
 	tjFree(out);
@@ -780,7 +773,7 @@ TEST(V4l2Mjpeg, Decodes422StraightToPlanar422)
 	FakeV4l2 fake = mjpegCamera();
 	const Jpeg j = makeJpeg(640, 480, TJSAMP_422, 1);
 	fake.frame(j.bytes);
-	Opened o = openAndStart(want(640, 480, 60), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 60), options(&fake));
 	ASSERT_EQ(o.got.format, PixelFormat::kI422);
 	std::string err;
 	Frame f;
@@ -801,7 +794,7 @@ TEST(V4l2Mjpeg, Converts420And422ChromaToTheReportedLayout)
 		FakeV4l2 fake = mjpegCamera();
 		const Jpeg j = makeJpeg(640, 480, TJSAMP_420, 2);
 		fake.frame(j.bytes);
-		Opened o = openAndStart(want(640, 480, 60), options(&fake));
+		Opened o = openAndStart(wantFormat(640, 480, 60), options(&fake));
 		std::string err;
 		Frame f;
 		ASSERT_EQ(o.src->next(100, &f, &err), SourceEvent::kFrame) << err;
@@ -816,7 +809,8 @@ TEST(V4l2Mjpeg, Converts420And422ChromaToTheReportedLayout)
 		FakeV4l2 fake = mjpegCamera();
 		const Jpeg j = makeJpeg(640, 480, TJSAMP_422, 3);
 		fake.frame(j.bytes);
-		Opened o = openAndStart(want(640, 480, 60, PixelFormat::kI420), options(&fake));
+		Opened o =
+		    openAndStart(wantFormat(640, 480, 60, PixelFormat::kI420), options(&fake));
 		ASSERT_EQ(o.got.format, PixelFormat::kI420);
 		ASSERT_EQ(o.got.wire, PixelFormat::kMjpeg);
 		std::string err;
@@ -827,8 +821,9 @@ TEST(V4l2Mjpeg, Converts420And422ChromaToTheReportedLayout)
 		const uint8_t *refV = ref.data() + 640 * 480 + 320 * 480;
 		for (int r = 0; r < 240; ++r)
 			for (int c = 0; c < 320; ++c)
-				ASSERT_EQ(f.plane[2][r * 320 + c],
-					  (refV[2 * r * 320 + c] + refV[(2 * r + 1) * 320 + c] + 1) / 2);
+				ASSERT_EQ(
+				    f.plane[2][r * 320 + c],
+				    (refV[2 * r * 320 + c] + refV[(2 * r + 1) * 320 + c] + 1) / 2);
 		o.src->release(f);
 	}
 }
@@ -837,7 +832,8 @@ TEST(V4l2Mjpeg, CorruptJpegIsCountedAndDroppedNeverACrash)
 {
 	FakeV4l2 fake = mjpegCamera();
 	const Jpeg good = makeJpeg(640, 480, TJSAMP_422, 4);
-	std::vector<uint8_t> truncated(good.bytes.begin(), good.bytes.begin() + good.bytes.size() / 2);
+	std::vector<uint8_t> truncated(good.bytes.begin(),
+				       good.bytes.begin() + good.bytes.size() / 2);
 	std::vector<uint8_t> garbage(good.bytes.size());
 	for (size_t i = 0; i < garbage.size(); ++i)
 		garbage[i] = uint8_t(i * 2654435761u >> 13);
@@ -855,7 +851,7 @@ TEST(V4l2Mjpeg, CorruptJpegIsCountedAndDroppedNeverACrash)
 	fake.frame(chroma444.bytes);
 	fake.frame({});
 	fake.frame(good.bytes);
-	Opened o = openAndStart(want(640, 480, 60), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 60), options(&fake));
 	std::string err;
 	Frame f;
 	ASSERT_EQ(o.src->next(100, &f, &err), SourceEvent::kFrame) << err;
@@ -885,13 +881,14 @@ TEST(V4l2Mjpeg, MutatedJpegsEitherDecodeOrAreCounted)
 			b.resize(next() % b.size());
 			break;
 		case 2: // a run of garbage
-			for (size_t k = next() % b.size(), e = std::min(b.size(), k + 64); k < e; ++k)
+			for (size_t k = next() % b.size(), e = std::min(b.size(), k + 64); k < e;
+			     ++k)
 				b[k] = uint8_t(next());
 			break;
 		}
 		fake.frame(b);
 	}
-	Opened o = openAndStart(want(640, 480, 60), options(&fake));
+	Opened o = openAndStart(wantFormat(640, 480, 60), options(&fake));
 	std::string err;
 	Frame f;
 	SourceEvent e;
@@ -903,7 +900,8 @@ TEST(V4l2Mjpeg, MutatedJpegsEitherDecodeOrAreCounted)
 	EXPECT_EQ(o.src->stats().frames + o.src->stats().corrupt, uint64_t(kCases));
 	EXPECT_GT(o.src->stats().corrupt, uint64_t(kCases) / 2);
 	std::printf("%d mutated JPEGs: %llu decoded, %llu dropped as corrupt\n", kCases,
-		    (unsigned long long)o.src->stats().frames, (unsigned long long)o.src->stats().corrupt);
+		    (unsigned long long)o.src->stats().frames,
+		    (unsigned long long)o.src->stats().corrupt);
 }
 
 TEST(V4l2Mjpeg, DecodingAllocatesNothingPerFrame)
@@ -913,8 +911,9 @@ TEST(V4l2Mjpeg, DecodingAllocatesNothingPerFrame)
 	const Jpeg b = makeJpeg(640, 480, TJSAMP_420, 6);
 	for (int i = 0; i < 20; ++i)
 		fake.frame(i % 3 == 2 ? std::vector<uint8_t>(a.bytes.begin(), a.bytes.end() - 500)
-				      : i % 2 ? a.bytes : b.bytes);
-	Opened o = openAndStart(want(640, 480, 60), options(&fake));
+			   : i % 2    ? a.bytes
+				      : b.bytes);
+	Opened o = openAndStart(wantFormat(640, 480, 60), options(&fake));
 	std::string err;
 	err.reserve(256);
 	Frame f;

@@ -2,14 +2,14 @@
 // two vivid instances, each with an HDMI capture node (input 0) and an HDMI output node
 // (output 0) that loops back to it.
 #include <algorithm>
-#include <cmath>
-#include <map>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <linux/videodev2.h>
+#include <map>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
@@ -20,15 +20,13 @@
 #include "support/vivid.hpp"
 #include "take/y4m.hpp"
 #include "tiny_take.hpp"
+#include "want_format.hpp"
 
 namespace mocapi {
 namespace {
 
-using hal::ControlStatus;
-using hal::Frame;
-using hal::FrameFormat;
-using hal::PixelFormat;
-using hal::SourceEvent;
+using namespace hal; // the subject under test
+using test::wantFormat;
 
 using test::kVividDisconnect;
 using test::kVividDvSignalMode;
@@ -48,20 +46,10 @@ protected:
 	{
 		if (!std::getenv("MOCAPI_VM"))
 			GTEST_FAIL() << "runs inside the test VM (tools/vm/run.sh --setup vivid)";
-		ASSERT_EQ(access(captureNode(0).c_str(), F_OK), 0) << "no vivid: " << captureNode(0);
+		ASSERT_EQ(access(captureNode(0).c_str(), F_OK), 0)
+		    << "no vivid: " << captureNode(0);
 	}
 };
-
-FrameFormat want(int32_t w, int32_t h, int32_t fps, PixelFormat f = PixelFormat::kYuyv)
-{
-	FrameFormat x;
-	x.width = w;
-	x.height = h;
-	x.fpsNum = fps;
-	x.fpsDen = 1;
-	x.format = x.wire = f;
-	return x;
-}
 
 hal::V4l2Options hdmi(int n)
 {
@@ -112,20 +100,24 @@ TEST_F(Vivid, CamerasListsBothCaptureNodesWithTheirStableNames)
 		// The VM names each node by path and by id (tools/vm/README.md); the by-path one
 		// must be among them.
 		ASSERT_GE(c.stableNames.size(), 1u);
-		EXPECT_NE(std::find(c.stableNames.begin(), c.stableNames.end(), captureNode(n)), c.stableNames.end())
+		EXPECT_NE(std::find(c.stableNames.begin(), c.stableNames.end(), captureNode(n)),
+			  c.stableNames.end())
 		    << "stable names of " << c.node << " lack " << captureNode(n);
 		ASSERT_GE(c.inputs.size(), 2u);
 		EXPECT_TRUE(c.inputs[0].dvTimings);
 		EXPECT_FALSE(c.inputs[1].dvTimings);
-		const bool yuyv = std::any_of(c.formats.begin(), c.formats.end(), [](const auto &f) {
-			return f.fourcc == V4L2_PIX_FMT_YUYV && !f.sizes.empty();
-		});
+		const bool yuyv =
+		    std::any_of(c.formats.begin(), c.formats.end(), [](const auto &f) {
+			    return f.fourcc == V4L2_PIX_FMT_YUYV && !f.sizes.empty();
+		    });
 		EXPECT_TRUE(yuyv);
 		for (const hal::CameraControlInfo &k : c.controls) {
-			if (k.id == V4L2_CID_GAIN || k.id == V4L2_CID_AUTOGAIN || k.id == V4L2_CID_BRIGHTNESS) {
+			if (k.id == V4L2_CID_GAIN || k.id == V4L2_CID_AUTOGAIN ||
+			    k.id == V4L2_CID_BRIGHTNESS) {
 				EXPECT_TRUE(k.present) << k.name;
 			}
-			if (k.id == V4L2_CID_EXPOSURE_ABSOLUTE || k.id == V4L2_CID_WHITE_BALANCE_TEMPERATURE) {
+			if (k.id == V4L2_CID_EXPOSURE_ABSOLUTE ||
+			    k.id == V4L2_CID_WHITE_BALANCE_TEMPERATURE) {
 				EXPECT_FALSE(k.present) << k.name;
 			}
 		}
@@ -137,7 +129,7 @@ TEST_F(Vivid, NegotiatesSizeLayoutAndRateOnTheHdmiInput)
 	hal::V4l2Source src(hdmi(0));
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	EXPECT_EQ(got.width, 640);
 	EXPECT_EQ(got.height, 480);
 	EXPECT_EQ(got.format, PixelFormat::kYuyv);
@@ -146,11 +138,12 @@ TEST_F(Vivid, NegotiatesSizeLayoutAndRateOnTheHdmiInput)
 	const double fps = double(got.fpsNum) / got.fpsDen;
 	EXPECT_NEAR(fps, 59.94, 0.01) << got.fpsNum << "/" << got.fpsDen << " (CEA 640x480p59.94)";
 	std::printf("vivid HDMI: %dx%d %s, stride %d, %u bytes, %d/%d fps\n", got.width, got.height,
-		    hal::pixelFormatName(got.format), got.stride, got.wireBytes, got.fpsNum, got.fpsDen);
+		    hal::pixelFormatName(got.format), got.stride, got.wireBytes, got.fpsNum,
+		    got.fpsDen);
 
 	// Another size and layout on the other instance (this one's buffers are taken).
 	hal::V4l2Source nv12(hdmi(1));
-	ASSERT_TRUE(nv12.open(want(1280, 720, 60, PixelFormat::kNv12), &got, &err)) << err;
+	ASSERT_TRUE(nv12.open(wantFormat(1280, 720, 60, PixelFormat::kNv12), &got, &err)) << err;
 	EXPECT_EQ(got.width, 1280);
 	EXPECT_EQ(got.height, 720);
 	EXPECT_EQ(got.format, PixelFormat::kNv12);
@@ -158,15 +151,16 @@ TEST_F(Vivid, NegotiatesSizeLayoutAndRateOnTheHdmiInput)
 	EXPECT_EQ(got.wireBytes, 1280u * 720 * 3 / 2);
 	EXPECT_NEAR(double(got.fpsNum) / got.fpsDen, 60.0, 0.01);
 	hal::V4l2Source busy(hdmi(1));
-	EXPECT_FALSE(busy.open(want(640, 480, 60), &got, &err)) << "another reader streams it";
+	EXPECT_FALSE(busy.open(wantFormat(640, 480, 60), &got, &err))
+	    << "another reader streams it";
 	std::printf("second reader: %s\n", err.c_str());
 
 	hal::V4l2Source mjpeg(hdmi(0));
-	EXPECT_FALSE(mjpeg.open(want(640, 480, 60, PixelFormat::kMjpeg), &got, &err));
+	EXPECT_FALSE(mjpeg.open(wantFormat(640, 480, 60, PixelFormat::kMjpeg), &got, &err));
 	EXPECT_NE(err.find("offers YUYV"), std::string::npos) << err;
 
 	hal::V4l2Source odd(hdmi(0));
-	EXPECT_FALSE(odd.open(want(641, 480, 60), &got, &err));
+	EXPECT_FALSE(odd.open(wantFormat(641, 480, 60), &got, &err));
 	EXPECT_NE(err.find("no progressive DV timings of 641x480"), std::string::npos) << err;
 }
 
@@ -178,14 +172,15 @@ TEST_F(Vivid, TheWebcamInputGivesTheRateItListsForTheSize)
 	std::string err;
 	{
 		hal::V4l2Source src(o);
-		ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+		ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 		EXPECT_EQ(got.width, 640);
 		EXPECT_EQ(got.height, 480);
-		EXPECT_LT(double(got.fpsNum) / got.fpsDen, 59.0) << "640x480 is slower on this input";
+		EXPECT_LT(double(got.fpsNum) / got.fpsDen, 59.0)
+		    << "640x480 is slower on this input";
 		std::printf("vivid webcam 640x480: %d/%d fps\n", got.fpsNum, got.fpsDen);
 	}
 	hal::V4l2Source fast(o);
-	ASSERT_TRUE(fast.open(want(320, 180, 60), &got, &err)) << err;
+	ASSERT_TRUE(fast.open(wantFormat(320, 180, 60), &got, &err)) << err;
 	EXPECT_EQ(got.width, 320);
 	EXPECT_EQ(got.height, 180);
 	EXPECT_NEAR(double(got.fpsNum) / got.fpsDen, 60.0, 0.01);
@@ -202,7 +197,7 @@ TEST_F(Vivid, SixtyFramesASecondWithMonotonicTimestamps)
 	hal::V4l2Source src(hdmi(0));
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	ASSERT_TRUE(src.start(&err)) << err;
 	constexpr int kFrames = 240;
 	std::vector<uint64_t> ts;
@@ -255,7 +250,8 @@ TEST_F(Vivid, SixtyFramesASecondWithMonotonicTimestamps)
 	EXPECT_EQ(src.stats().backwardsTime, 0u);
 	EXPECT_EQ(src.stats().corrupt, 0u);
 	// Every frame lost between two delivered ones is counted.
-	EXPECT_EQ(uint64_t(seq.back() - seq.front()) + stalled, uint64_t(kFrames - 1) + src.stats().sequenceGaps);
+	EXPECT_EQ(uint64_t(seq.back() - seq.front()) + stalled,
+		  uint64_t(kFrames - 1) + src.stats().sequenceGaps);
 	// Bounded below only loosely: the guest runs under TCG on a shared machine.
 	EXPECT_GT(dequeuedFps, 10.0);
 }
@@ -264,9 +260,9 @@ TEST_F(Vivid, ControlsAreSetByIdAndReadBack)
 {
 	hal::V4l2Options o = hdmi(0);
 	o.settings.gain = 77;
-	o.settings.exposure = 100;	   // vivid has none: reported missing
+	o.settings.exposure = 100;	 // vivid has none: reported missing
 	o.settings.whiteBalanceK = 5000; // likewise
-	o.settings.powerLineHz = 50;	   // likewise
+	o.settings.powerLineHz = 50;	 // likewise
 	addExtra(&o, V4L2_CID_BRIGHTNESS, 100);
 	addExtra(&o, V4L2_CID_CONTRAST, 200);
 	addExtra(&o, V4L2_CID_SATURATION, 50);
@@ -274,7 +270,7 @@ TEST_F(Vivid, ControlsAreSetByIdAndReadBack)
 	hal::V4l2Source src(o);
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	std::map<uint32_t, hal::ControlResult> byId;
 	for (const hal::ControlResult &c : src.controls()) {
 		byId[c.id] = c;
@@ -284,13 +280,14 @@ TEST_F(Vivid, ControlsAreSetByIdAndReadBack)
 	EXPECT_EQ(byId[V4L2_CID_AUTOGAIN].status, ControlStatus::kSet);
 	EXPECT_EQ(byId[V4L2_CID_GAIN].status, ControlStatus::kSet);
 	EXPECT_EQ(byId[V4L2_CID_GAIN].got, 77);
-	for (uint32_t id : {V4L2_CID_BRIGHTNESS, V4L2_CID_CONTRAST, V4L2_CID_SATURATION, V4L2_CID_HUE})
+	for (uint32_t id :
+	     {V4L2_CID_BRIGHTNESS, V4L2_CID_CONTRAST, V4L2_CID_SATURATION, V4L2_CID_HUE})
 		EXPECT_EQ(byId[id].status, ControlStatus::kSet) << id;
-	for (uint32_t id : {uint32_t(V4L2_CID_EXPOSURE_AUTO), uint32_t(V4L2_CID_EXPOSURE_ABSOLUTE),
-			    uint32_t(V4L2_CID_AUTO_WHITE_BALANCE),
-			    uint32_t(V4L2_CID_WHITE_BALANCE_TEMPERATURE),
-			    uint32_t(V4L2_CID_EXPOSURE_AUTO_PRIORITY), uint32_t(V4L2_CID_FOCUS_AUTO),
-			    uint32_t(V4L2_CID_POWER_LINE_FREQUENCY)})
+	for (uint32_t id :
+	     {uint32_t(V4L2_CID_EXPOSURE_AUTO), uint32_t(V4L2_CID_EXPOSURE_ABSOLUTE),
+	      uint32_t(V4L2_CID_AUTO_WHITE_BALANCE), uint32_t(V4L2_CID_WHITE_BALANCE_TEMPERATURE),
+	      uint32_t(V4L2_CID_EXPOSURE_AUTO_PRIORITY), uint32_t(V4L2_CID_FOCUS_AUTO),
+	      uint32_t(V4L2_CID_POWER_LINE_FREQUENCY)})
 		EXPECT_EQ(byId[id].status, ControlStatus::kMissing) << id;
 	// What the driver holds, seen through another descriptor.
 	EXPECT_EQ(getControl(captureNode(0), V4L2_CID_AUTOGAIN), 0);
@@ -309,8 +306,9 @@ TEST_F(Vivid, ARecordedTakeComesBackBitExactThroughTheLoopbackOnBothInstances)
 	const std::string dir = "/tmp/mocapi-vivid-take";
 	test::writeTinyTake(dir, t);
 	int w = 0, h = 0;
-	const std::vector<std::vector<uint8_t>> frames[2] = {test::yuyvFrames(dir + "/left.y4m", &w, &h),
-							     test::yuyvFrames(dir + "/right.y4m", &w, &h)};
+	const std::vector<std::vector<uint8_t>> frames[2] = {
+	    test::yuyvFrames(dir + "/left.y4m", &w, &h),
+	    test::yuyvFrames(dir + "/right.y4m", &w, &h)};
 	ASSERT_EQ(frames[0].size(), 20u);
 	ASSERT_EQ(w, 640);
 	ASSERT_NE(frames[0][0], frames[1][0]);
@@ -324,7 +322,7 @@ TEST_F(Vivid, ARecordedTakeComesBackBitExactThroughTheLoopbackOnBothInstances)
 		addExtra(&o, kVividOsdTextMode, 2);
 		src[n] = std::make_unique<hal::V4l2Source>(o);
 		FrameFormat got;
-		ASSERT_TRUE(src[n]->open(want(640, 480, 60), &got, &err)) << err;
+		ASSERT_TRUE(src[n]->open(wantFormat(640, 480, 60), &got, &err)) << err;
 		ASSERT_TRUE(out[n].open(n, 6, &err)) << err;
 		ASSERT_TRUE(src[n]->start(&err)) << err;
 	}
@@ -338,9 +336,10 @@ TEST_F(Vivid, ARecordedTakeComesBackBitExactThroughTheLoopbackOnBothInstances)
 		bool done = true;
 		for (int n = 0; n < 2; ++n) {
 			const int total = int(frames[n].size()) * kRepeat;
-			while (pushed[n] < total + 6 &&
-			       out[n].ready() &&
-			       out[n].push(frames[n][size_t(std::min(pushed[n], total - 1) / kRepeat)], &err))
+			while (
+			    pushed[n] < total + 6 && out[n].ready() &&
+			    out[n].push(frames[n][size_t(std::min(pushed[n], total - 1) / kRepeat)],
+					&err))
 				++pushed[n];
 			Frame f;
 			const SourceEvent e = src[n]->next(5, &f, &err);
@@ -349,36 +348,44 @@ TEST_F(Vivid, ARecordedTakeComesBackBitExactThroughTheLoopbackOnBothInstances)
 				int match = -1;
 				for (size_t k = 0; k < frames[n].size() && match < 0; ++k)
 					if (f.plane[0][1000] == frames[n][k][1000] &&
-					    std::memcmp(f.plane[0], frames[n][k].data(), frames[n][k].size()) == 0)
+					    std::memcmp(f.plane[0], frames[n][k].data(),
+							frames[n][k].size()) == 0)
 						match = int(k);
 				seen[n].push_back(match);
 				src[n]->release(f);
 			}
 			done = done && !seen[n].empty() &&
-			       std::count(seen[n].begin(), seen[n].end(), int(frames[n].size()) - 1) >= 2;
+			       std::count(seen[n].begin(), seen[n].end(),
+					  int(frames[n].size()) - 1) >= 2;
 		}
 		if (done)
 			break;
 	}
 	for (int n = 0; n < 2; ++n) {
-		const auto first = std::find_if(seen[n].begin(), seen[n].end(), [](int k) { return k >= 0; });
+		const auto first =
+		    std::find_if(seen[n].begin(), seen[n].end(), [](int k) { return k >= 0; });
 		ASSERT_NE(first, seen[n].end()) << "instance " << n << ": no frame came back";
 		const auto last = std::find(first, seen[n].end(), int(frames[n].size()) - 1);
-		ASSERT_NE(last, seen[n].end()) << "instance " << n << ": the last frame never came back";
+		ASSERT_NE(last, seen[n].end())
+		    << "instance " << n << ": the last frame never came back";
 		// From the first frame that came back to the last: every captured frame is one of
 		// the take's, bit for bit, in order, none missing.
 		std::vector<int> run(first, last + 1);
 		EXPECT_EQ(run.front(), 0) << "instance " << n;
 		int prev = run.front(), exact = 0;
 		for (int k : run) {
-			ASSERT_GE(k, prev) << "instance " << n << ": a captured frame matches no take frame or goes back";
-			ASSERT_LE(k, prev + 1) << "instance " << n << ": take frame " << prev + 1 << " never came back";
+			ASSERT_GE(k, prev)
+			    << "instance " << n
+			    << ": a captured frame matches no take frame or goes back";
+			ASSERT_LE(k, prev + 1) << "instance " << n << ": take frame " << prev + 1
+					       << " never came back";
 			prev = k;
 			++exact;
 		}
-		std::printf("instance %d: %d captured frames bit-exact, covering all %zu take frames; "
-			    "%llu sequence gaps\n",
-			    n, exact, frames[n].size(), (unsigned long long)src[n]->stats().sequenceGaps);
+		std::printf(
+		    "instance %d: %d captured frames bit-exact, covering all %zu take frames; "
+		    "%llu sequence gaps\n",
+		    n, exact, frames[n].size(), (unsigned long long)src[n]->stats().sequenceGaps);
 	}
 }
 
@@ -389,7 +396,7 @@ TEST_F(Vivid, DisconnectMidStreamIsReportedOnceAndRecovered)
 	hal::V4l2Source src(o);
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	ASSERT_TRUE(src.start(&err)) << err;
 	Frame f;
 	uint32_t lastSeq = 0;
@@ -440,7 +447,7 @@ TEST_F(Vivid, DroppedFramesAreCountedAsSequenceGaps)
 	hal::V4l2Source src(o);
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	ASSERT_TRUE(src.start(&err)) << err;
 	Frame f;
 	uint32_t first = 0, last = 0;
@@ -469,7 +476,7 @@ TEST_F(Vivid, ASignalChangeIsReportedAndTheFormatRestoredWhenItReturns)
 	hal::V4l2Source src(hdmi(0));
 	FrameFormat got;
 	std::string err;
-	ASSERT_TRUE(src.open(want(640, 480, 60), &got, &err)) << err;
+	ASSERT_TRUE(src.open(wantFormat(640, 480, 60), &got, &err)) << err;
 	ASSERT_TRUE(src.start(&err)) << err;
 	Frame f;
 	for (int i = 0; i < 10; ++i) {

@@ -2,26 +2,22 @@
 // Small double-precision vector and quaternion helpers for the synthesizer.
 #include <cmath>
 
+#include "calib/vec3.hpp"
+
 namespace mocapi::synth {
 
-struct V3 {
-	double x = 0, y = 0, z = 0;
-};
+// The vector itself and its arithmetic are the camera model's (calib/vec3.hpp).
+using fw::V3;
 
-inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline V3 operator-(V3 a) { return {-a.x, -a.y, -a.z}; }
-inline V3 operator*(V3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-inline V3 operator*(double s, V3 a) { return a * s; }
-inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-inline double norm(V3 a) { return std::sqrt(dot(a, a)); }
 inline V3 normalize(V3 a)
 {
 	const double n = norm(a);
 	return n > 0 ? a * (1.0 / n) : V3{};
 }
-inline V3 lerp(V3 a, V3 b, double t) { return a + (b - a) * t; }
+inline V3 lerp(V3 a, V3 b, double t)
+{
+	return a + (b - a) * t;
+}
 
 // Row-major 3x3.
 struct M3 {
@@ -38,7 +34,8 @@ inline M3 operator*(const M3 &a, const M3 &b)
 	M3 r;
 	for (int i = 0; i < 3; ++i)
 		for (int j = 0; j < 3; ++j)
-			r.m[i][j] = a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j] + a.m[i][2] * b.m[2][j];
+			r.m[i][j] =
+			    a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j] + a.m[i][2] * b.m[2][j];
 	return r;
 }
 inline M3 transpose(const M3 &a)
@@ -67,11 +64,16 @@ inline M3 axisRotation(int axis, double deg)
 struct Quat {
 	double w = 1, x = 0, y = 0, z = 0;
 };
-inline Quat conj(Quat q) { return {q.w, -q.x, -q.y, -q.z}; }
+inline Quat conj(Quat q)
+{
+	return {q.w, -q.x, -q.y, -q.z};
+}
 inline Quat operator*(Quat a, Quat b)
 {
-	return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-		a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+	return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+		a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+		a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+		a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 inline V3 rotate(Quat q, V3 v)
 {
