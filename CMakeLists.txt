@@ -27,6 +27,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake)
 include(MocapiBoard)      # reads boards/${MOCAPI_BOARD}/board.conf: CPU flags, devices, roles
 include(MocapiWarnings)
 include(MocapiThirdParty) # mocapi::cli11, mocapi::eigen (header-only, cross-safe)
+include(MocapiSubdirs)    # mocapi_add_each_subdirectory (tests/, tools/)
 
 add_subdirectory(dsp)
 add_subdirectory(hal)

@@ -116,12 +116,7 @@ function(mocapi_add_vm_test name)
     SKIP_RETURN_CODE 77 TIMEOUT ${_ctest_timeout})
 endfunction()
 
-file(GLOB MOCAPI_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir IN LISTS MOCAPI_TEST_DIRS)
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+mocapi_add_each_subdirectory()
 
 # test-programs: what the selected tests need (see mocapi_test_programs above).
 set(MOCAPI_TEST_PROGRAMS_LABELS "" CACHE STRING

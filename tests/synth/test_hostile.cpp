@@ -18,11 +18,13 @@
 #include "hostile.hpp"
 #include "hostile_cli.hpp"
 #include "render.hpp"
+#include "small_take.hpp"
 #include "take.hpp"
 #include "take/config.hpp"
 #include "support/files.hpp"
 
 using namespace mocapi::synth;
+using mocapi::test::smallTake;
 namespace fs = std::filesystem;
 
 namespace {
@@ -43,19 +45,6 @@ std::string tmpDir(const std::string &name)
 	fs::remove_all(d);
 	gTempDirs.dirs.push_back(d);
 	return d;
-}
-
-SynthOptions tinyTake(const std::string &dir)
-{
-	SynthOptions o;
-	o.outDir = dir;
-	o.width = 320;
-	o.height = 240;
-	o.focal = 275;
-	o.frames = 6;
-	o.bgFrames = 2;
-	o.quiet = true;
-	return o;
 }
 
 bool inBox(const HsvBox &b, double h, double s, double v)
@@ -252,7 +241,7 @@ TEST(SynthHostile, MotionBlurWidensAMovingBallAlongItsMotion)
 	std::vector<std::vector<double>> truth;
 	std::string calibPath;
 	for (int b = 0; b < 2; ++b) {
-		SynthOptions o = tinyTake(tmpDir(b ? "blur1" : "blur0"));
+		SynthOptions o = smallTake(tmpDir(b ? "blur1" : "blur0"), 6, 2);
 		o.noise = 0;
 		o.exposureDrift = 0;
 		o.frames = 24;
@@ -335,7 +324,7 @@ TEST(SynthHostile, GenericBoxesAreTheSameForEveryTakeAndSizesAreTheRulers)
 {
 	std::string conf[2];
 	for (int k = 0; k < 2; ++k) {
-		SynthOptions o = tinyTake(tmpDir(k ? "gen1" : "gen0"));
+		SynthOptions o = smallTake(tmpDir(k ? "gen1" : "gen0"), 6, 2);
 		o.frames = 2;
 		o.hostile.genericBoxes = true;
 		o.hostile.markerMm = 48;
@@ -361,7 +350,7 @@ TEST(SynthHostile, GenericBoxesAreTheSameForEveryTakeAndSizesAreTheRulers)
 	}
 	EXPECT_EQ(conf[0], conf[1]);
 	// The clean default still measures its boxes from the rendered pixels.
-	SynthOptions o = tinyTake(tmpDir("gen2"));
+	SynthOptions o = smallTake(tmpDir("gen2"), 6, 2);
 	o.frames = 2;
 	std::string err;
 	ASSERT_TRUE(writeTake(o, &err)) << err;
@@ -372,7 +361,7 @@ TEST(SynthHostile, BackdropPatchesFallInsideTheMarkersBoxes)
 {
 	int inside[2][3] = {};
 	for (int p = 0; p < 2; ++p) {
-		SynthOptions o = tinyTake(tmpDir(p ? "patch1" : "patch0"));
+		SynthOptions o = smallTake(tmpDir(p ? "patch1" : "patch0"), 6, 2);
 		o.frames = 2;
 		o.background = "chelsea";
 		o.hostile.backdropPatches = p == 1;
@@ -400,7 +389,7 @@ TEST(SynthHostile, SleeveFoldsAndGloveShapeChangeWhatShows)
 	// Same poses, same cameras: folds hide part of the balls; the glove's outline changes.
 	long px[3][6] = {};
 	for (int v = 0; v < 3; ++v) {
-		SynthOptions o = tinyTake(tmpDir("fold" + std::to_string(v)));
+		SynthOptions o = smallTake(tmpDir("fold" + std::to_string(v)), 6, 2);
 		o.frames = 4;
 		o.motion = "reach";
 		o.hostile.sleeveFolds = v == 1;
@@ -453,7 +442,7 @@ TEST(SynthHostile, HostileTakesAreByteIdenticalRunAfterRun)
 {
 	std::string dir[3];
 	for (int k = 0; k < 3; ++k) {
-		SynthOptions o = tinyTake(dir[k] = tmpDir("det" + std::to_string(k)));
+		SynthOptions o = smallTake(dir[k] = tmpDir("det" + std::to_string(k)), 6, 2);
 		o.frames = 4;
 		o.background = "coffee";
 		o.hostile = hostilePreset();

@@ -14,34 +14,16 @@
 #include "calib/calib_model.hpp"
 #include "camera.hpp"
 #include "render.hpp"
+#include "small_take.hpp"
 #include "take.hpp"
+#include "support/files.hpp"
 #include "support/report.hpp"
 
 using namespace mocapi::synth;
+using mocapi::test::smallTake;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string readAll(const std::string &path)
-{
-	std::ifstream in(path, std::ios::binary);
-	std::ostringstream s;
-	s << in.rdbuf();
-	return s.str();
-}
-
-SynthOptions smallTake(const std::string &dir)
-{
-	SynthOptions o;
-	o.outDir = dir;
-	o.width = 320;
-	o.height = 240;
-	o.focal = 275;  // same field of view as 640x480 at 550 px
-	o.frames = 8;
-	o.bgFrames = 3;
-	o.quiet = true;
-	return o;
-}
 
 std::string tmp(const std::string &name)
 {
@@ -92,7 +74,7 @@ struct Y4m {
 Y4m readY4m(const std::string &path)
 {
 	Y4m y;
-	const std::string s = readAll(path);
+	const std::string s = mocapi::test::readFile(path);
 	const size_t nl = s.find('\n');
 	if (nl == std::string::npos)
 		return y;
@@ -199,14 +181,14 @@ TEST(SynthTake, SameSeedIsByteIdenticalOtherSeedIsNot)
 	int files = 0;
 	for (const auto &e : fs::directory_iterator(a)) {
 		const std::string name = e.path().filename().string();
-		EXPECT_EQ(readAll(e.path().string()), readAll(b + "/" + name)) << name;
+		EXPECT_EQ(mocapi::test::readFile(e.path().string()), mocapi::test::readFile(b + "/" + name)) << name;
 		++files;
 	}
 	EXPECT_EQ(files, 10);  // 2 y4m, 2 bg y4m, 2 ts, calib_points, conf, truth, truth_calib
-	EXPECT_NE(readAll(a + "/left.y4m"), readAll(c + "/left.y4m"));
-	EXPECT_NE(readAll(a + "/calib_points.csv"), readAll(c + "/calib_points.csv"));
+	EXPECT_NE(mocapi::test::readFile(a + "/left.y4m"), mocapi::test::readFile(c + "/left.y4m"));
+	EXPECT_NE(mocapi::test::readFile(a + "/calib_points.csv"), mocapi::test::readFile(c + "/calib_points.csv"));
 	// Truth does not depend on the noise seed.
-	EXPECT_EQ(readAll(a + "/truth.csv"), readAll(c + "/truth.csv"));
+	EXPECT_EQ(mocapi::test::readFile(a + "/truth.csv"), mocapi::test::readFile(c + "/truth.csv"));
 }
 
 TEST(SynthTake, Y4mHeadersFramesAndTimestamps)
