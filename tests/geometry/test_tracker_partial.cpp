@@ -465,14 +465,20 @@ const char *statusName(TrackStatus s)
 constexpr int kWarmup = 24;
 constexpr double kCleanMm = 6.0;  // unoccluded balls of ~7 px radius in I420
 
+// The actor at frame f with the hands where baseHands puts them.
+Pose basePose(int f)
+{
+	const double t = f * kFrameUs * 1e-6;
+	V3 l, r;
+	baseHands(t, &l, &r);
+	return actor(t, l, r);
+}
+
 void warmUp(Rig &rig, int frames = kWarmup)
 {
 	double worst = 0;
 	for (int f = 0; f < frames; ++f) {
-		const double t = f * kFrameUs * 1e-6;
-		V3 l, r;
-		baseHands(t, &l, &r);
-		const Pose p = actor(t, l, r);
+		const Pose p = basePose(f);
 		const Step s = rig.step(p);
 		ASSERT_GT(minGapPx(s), 3.0) << "warm-up frame " << f << ": markers overlap in a view";
 		if (f >= 4)
@@ -486,14 +492,20 @@ void warmUp(Rig &rig, int frames = kWarmup)
 	ASSERT_TRUE(rig.tracker.debug().bonesLearned);
 }
 
-// (a) Rims: a ball half hidden by a bar in one view is located by its rim centre.
-TEST(TrackerPartial, HalfHiddenBallLocatedByRim)
-{
+// Every test starts from the warmed-up rig: all six markers measured, bones learned.
+class TrackerPartial : public ::testing::Test {
+protected:
+	void SetUp() override
+	{
+		ASSERT_TRUE(rig.ok);
+		warmUp(rig);
+	}
 	Rig rig;
-	ASSERT_TRUE(rig.ok);
-	warmUp(rig);
-	if (HasFatalFailure())
-		return;
+};
+
+// (a) Rims: a ball half hidden by a bar in one view is located by its rim centre.
+TEST_F(TrackerPartial, HalfHiddenBallLocatedByRim)
+{
 	struct Phase {
 		int marker, view;
 		double phi;  // bar direction
@@ -506,10 +518,7 @@ TEST(TrackerPartial, HalfHiddenBallLocatedByRim)
 		double sumTr = 0, sumCen = 0, maxTr = 0, minCen = 1e9;
 		int n = 0;
 		for (int k = 0; k < 10; ++k, ++f) {
-			const double t = f * kFrameUs * 1e-6;
-			V3 l, r;
-			baseHands(t, &l, &r);
-			const Pose p = actor(t, l, r);
+			const Pose p = basePose(f);
 			Disc d[6];
 			rig.discsOf(ph.view, p, d);
 			Occlusion occ;
@@ -553,13 +562,8 @@ TEST(TrackerPartial, HalfHiddenBallLocatedByRim)
 }
 
 // (b) Fragments: an elbow hidden down to a sliver in one view, whole in the other.
-TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
+TEST_F(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 {
-	Rig rig;
-	ASSERT_TRUE(rig.ok);
-	warmUp(rig);
-	if (HasFatalFailure())
-		return;
 	constexpr int m = 1;  // l_elbow
 	constexpr int view = 0;
 	// Frames 0-11: slivers of 25-35 % (their own rims still fit: path (1) locates them);
@@ -570,10 +574,7 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 	for (int k = 0; k < 24; ++k) {
 		const bool fragPhase = k >= 12;
 		const int f = kWarmup + k;
-		const double t = f * kFrameUs * 1e-6;
-		V3 l, r;
-		baseHands(t, &l, &r);
-		const Pose p = actor(t, l, r);
+		const Pose p = basePose(f);
 		Disc d[6];
 		rig.discsOf(view, p, d);
 		// A forearm across the ball, leaving the segment on its upper outer side.
@@ -627,13 +628,8 @@ TEST(TrackerPartial, ElbowSliverPlacedAlongTheOtherRay)
 // the prediction (the joined hands put it 4.3 px off when they change course); and a lost
 // glove comes back while the blob stays merged, because one remaining prediction splits a blob
 // far too large for one ball.
-TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
+TEST_F(TrackerPartial, TouchingHandsSplitAndKeptApart)
 {
-	Rig rig;
-	ASSERT_TRUE(rig.ok);
-	warmUp(rig);
-	if (HasFatalFailure())
-		return;
 	auto touching = [](double t, V3 *l, V3 *r) {
 		const double w = 2 * M_PI * 0.5;
 		const V3 mid = {40 * std::sin(w * t), 190 + 20 * std::sin(0.6 * w * t), 270 + 15 * std::cos(w * t)};
@@ -745,22 +741,14 @@ TEST(TrackerPartial, TouchingHandsSplitAndKeptApart)
 }
 
 // (d) No ghost: a sliver with no good view of the same ball elsewhere.
-TEST(TrackerPartial, SliverWithoutGoodViewMakesNoGhost)
+TEST_F(TrackerPartial, SliverWithoutGoodViewMakesNoGhost)
 {
-	Rig rig;
-	ASSERT_TRUE(rig.ok);
-	warmUp(rig);
-	if (HasFatalFailure())
-		return;
 	constexpr int m = 1;  // l_elbow
 	const double edge30 = segmentEdge(0.30);
 	int measured = 0;
 	for (int k = 0; k < 16; ++k) {
 		const int f = kWarmup + k;
-		const double t = f * kFrameUs * 1e-6;
-		V3 l, r;
-		baseHands(t, &l, &r);
-		const Pose p = actor(t, l, r);
+		const Pose p = basePose(f);
 		Occlusion occ;
 		for (int v = 0; v < 2; ++v) {
 			Disc d[6];
@@ -793,23 +781,15 @@ TEST(TrackerPartial, SliverWithoutGoodViewMakesNoGhost)
 // behind it (a blob too large for the ball, whose rim and centroid no longer agree on the
 // ball's centre). Whatever locates it, the marker must not be reported ok = 1 far from the
 // truth, and every reported marker's M_err must cover its error.
-TEST(TrackerPartial, PatchMergedWithWholeBallIsNotReportedAtIt)
+TEST_F(TrackerPartial, PatchMergedWithWholeBallIsNotReportedAtIt)
 {
-	Rig rig;
-	ASSERT_TRUE(rig.ok);
-	warmUp(rig);
-	if (HasFatalFailure())
-		return;
 	constexpr int m = 4;  // r_elbow
 	constexpr int view = 1;
 	double cleanErr = 0;
 	int doubted = 0;
 	for (int k = 0; k < 16; ++k) {
 		const int f = kWarmup + k;
-		const double t = f * kFrameUs * 1e-6;
-		V3 l, r;
-		baseHands(t, &l, &r);
-		const Pose p = actor(t, l, r);
+		const Pose p = basePose(f);
 		Disc d[6];
 		rig.discsOf(view, p, d);
 		Occlusion occ;
