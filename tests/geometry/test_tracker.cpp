@@ -3,20 +3,13 @@
 // contract. Against the synthetic actor of tracker_sim.hpp.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <cstring>
-#include <vector>
 
-#include "dsp/tracker.hpp"
-#include "support/report.hpp"
-#include "tracker_sim.hpp"
+#include "tracker_sim.hpp" // with the tracker, the rig (sim_rig.hpp) and report()
 
+// In the harness's namespace: its names, the rig's (mocapi::test) and dsp:: unqualified.
+namespace mocapi::test::tracker_sim {
 namespace {
-
-using namespace mocapi;
-using namespace mocapi::test; // the real-number rig: V3, SimCam, toQ/fromQ (sim_rig.hpp)
-using namespace mocapi::test::tracker_sim;
-using dsp::TrackStatus;
 
 TEST(Tracker, LongRandomSequenceKeepsPairingAndIdentity)
 {
@@ -240,3 +233,4 @@ TEST(Tracker, MemoryIsAsDocumented)
 }
 
 } // namespace
+} // namespace mocapi::test::tracker_sim

@@ -3,19 +3,11 @@
 // tracker_sim.hpp.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <vector>
+#include "tracker_sim.hpp" // with the tracker, the rig (sim_rig.hpp) and report()
 
-#include "dsp/tracker.hpp"
-#include "support/report.hpp"
-#include "tracker_sim.hpp"
-
+// In the harness's namespace: its names, the rig's (mocapi::test) and dsp:: unqualified.
+namespace mocapi::test::tracker_sim {
 namespace {
-
-using namespace mocapi;
-using namespace mocapi::test; // the real-number rig: V3, SimCam, toQ/fromQ (sim_rig.hpp)
-using namespace mocapi::test::tracker_sim;
-using dsp::TrackStatus;
 
 TEST(Tracker, BoneLengthsLearnedRobustly)
 {
@@ -190,3 +182,4 @@ TEST(Tracker, ShoulderSeenOnceUsesTheShoulderWidth)
 }
 
 } // namespace
+} // namespace mocapi::test::tracker_sim

@@ -2,19 +2,11 @@
 // prediction then missing, merged blobs. Against the synthetic actor of tracker_sim.hpp.
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <vector>
+#include "tracker_sim.hpp" // with the tracker, the rig (sim_rig.hpp) and report()
 
-#include "dsp/tracker.hpp"
-#include "support/report.hpp"
-#include "tracker_sim.hpp"
-
+// In the harness's namespace: its names, the rig's (mocapi::test) and dsp:: unqualified.
+namespace mocapi::test::tracker_sim {
 namespace {
-
-using namespace mocapi;
-using namespace mocapi::test; // the real-number rig: V3, SimCam, toQ/fromQ (sim_rig.hpp)
-using namespace mocapi::test::tracker_sim;
-using dsp::TrackStatus;
 
 // A ball partly hidden in one view: 40 % of its area left, its centroid off by its radius. The
 // Detector fits a circle to every blob's outline (rim.hpp), and the visible arc of a partly
@@ -257,3 +249,4 @@ TEST(Tracker, MergedBlobMakesThatViewUnusable)
 }
 
 } // namespace
+} // namespace mocapi::test::tracker_sim
