@@ -339,7 +339,7 @@ TEST(AllocGuard, DetectMakesNoAllocationOver300Frames)
 TEST(AllocGuard, PipelineProcessMakesNoAllocationOver80Frames)
 {
 	// A tiny take on disk; opening it (config, calibration, background) may allocate.
-	const std::string dir = "/tmp/mocapi-alloc-guard-" + std::to_string(::getpid());
+	const std::string dir = mocapi::test::tempPath("alloc_guard").string();
 	mocapi::test::TinyTakeOptions opt;
 	opt.width = 320;
 	opt.height = 240;
@@ -518,7 +518,7 @@ public:
 
 TEST(AllocGuard, LivePathMakesNoAllocationPerFramePair)
 {
-	const std::string dir = "/tmp/mocapi-alloc-live-" + std::to_string(::getpid());
+	const std::string dir = mocapi::test::tempPath("alloc_live").string();
 	mocapi::test::TinyTakeOptions opt;
 	opt.frames = 140;
 	opt.timestamps = true;

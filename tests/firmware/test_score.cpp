@@ -10,6 +10,7 @@
 
 #include "dsp/pose.hpp"
 #include "score/score.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -67,7 +68,7 @@ void writeFiles(const std::string &truth, const std::string &poses, double errMm
 
 TEST(Score, CountsReportedMarkersBeyondTheGrossLimit)
 {
-	const std::string dir = testing::TempDir() + "mocapi_score_" + std::to_string(::getpid());
+	const std::string dir = mocapi::test::tempPath("score").string();
 	std::filesystem::create_directories(dir);
 	writeFiles(dir + "/truth.csv", dir + "/poses.csv");
 	fw::CsvTable truth, poses;
@@ -78,22 +79,23 @@ TEST(Score, CountsReportedMarkersBeyondTheGrossLimit)
 	fw::ScoreReport r;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
 	EXPECT_EQ(r.reportedMarkers, 17u);
-	EXPECT_EQ(r.grossErrors, 1u);  // 60 mm counts; exactly 50 mm and an ok = 0 marker do not
+	EXPECT_EQ(r.grossErrors, 1u); // 60 mm counts; exactly 50 mm and an ok = 0 marker do not
 	EXPECT_DOUBLE_EQ(r.maxMm, 60.0);
 	const std::string text = fw::formatScore(r, opt);
 	EXPECT_NE(text.find("  ok=1 beyond 50 mm  1 marker-frames\n"), std::string::npos) << text;
-	EXPECT_NE(text.find("  identity      0 swapped marker-frames\n"), std::string::npos) << text;
+	EXPECT_NE(text.find("  identity      0 swapped marker-frames\n"), std::string::npos)
+	    << text;
 	opt.grossErrMm = 40;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
 	EXPECT_EQ(r.grossErrors, 2u);
-	EXPECT_EQ(r.errEstimated, 0u);  // no M_err columns: no cover line
+	EXPECT_EQ(r.errEstimated, 0u); // no M_err columns: no cover line
 	EXPECT_EQ(fw::formatScore(r, opt).find("M_err"), std::string::npos);
 	std::filesystem::remove_all(dir);
 }
 
 TEST(Score, MeasuresHowOftenMErrCoversTheError)
 {
-	const std::string dir = testing::TempDir() + "mocapi_score_err_" + std::to_string(::getpid());
+	const std::string dir = mocapi::test::tempPath("score_err").string();
 	std::filesystem::create_directories(dir);
 	writeFiles(dir + "/truth.csv", dir + "/poses.csv", 55);
 	fw::CsvTable truth, poses;
@@ -103,11 +105,14 @@ TEST(Score, MeasuresHowOftenMErrCoversTheError)
 	fw::ScoreOptions opt;
 	fw::ScoreReport r;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
-	// 17 reported: the 60 mm one exceeds its 55 mm M_err, the 50 mm one and the exact ones do not.
+	// 17 reported: the 60 mm one exceeds its 55 mm M_err, the 50 mm one and the exact ones do
+	// not.
 	EXPECT_EQ(r.errEstimated, 17u);
 	EXPECT_EQ(r.errCovered, 16u);
 	const std::string text = fw::formatScore(r, opt);
-	EXPECT_NE(text.find("  M_err covers  16 of 17 reported markers (94.1 %)\n"), std::string::npos) << text;
+	EXPECT_NE(text.find("  M_err covers  16 of 17 reported markers (94.1 %)\n"),
+		  std::string::npos)
+	    << text;
 	std::filesystem::remove_all(dir);
 }
 
@@ -115,7 +120,7 @@ TEST(Score, MeasuresHowOftenMErrCoversTheError)
 // (upper arm not counted, its J_ok 0) does not fail it; its own J_ok 0 does.
 TEST(Score, JudgesAForearmByItsOwnJoint)
 {
-	const std::string dir = testing::TempDir() + "mocapi_score_fore_" + std::to_string(::getpid());
+	const std::string dir = mocapi::test::tempPath("score_fore").string();
 	std::filesystem::create_directories(dir);
 	{
 		std::ofstream t(dir + "/truth.csv"), p(dir + "/poses.csv");
@@ -123,12 +128,14 @@ TEST(Score, JudgesAForearmByItsOwnJoint)
 		p << "frame,t_us";
 		for (int m = 0; m < dsp::kNumMarkers; ++m) {
 			const std::string n = dsp::kMarkerNames[m];
-			t << "," << n << "_x," << n << "_y," << n << "_z," << n << "_lpx," << n << "_rpx";
+			t << "," << n << "_x," << n << "_y," << n << "_z," << n << "_lpx," << n
+			  << "_rpx";
 			p << "," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
 		}
 		for (int j = 0; j < dsp::kNumJoints; ++j) {
 			const std::string n = dsp::kJointNames[j];
-			p << "," << n << "_w," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
+			p << "," << n << "_w," << n << "_x," << n << "_y," << n << "_z," << n
+			  << "_ok";
 		}
 		t << "\n";
 		p << "\n";
@@ -138,10 +145,12 @@ TEST(Score, JudgesAForearmByItsOwnJoint)
 			t << f << "," << f * 16667;
 			p << f << "," << f * 16667;
 			for (int m = 0; m < dsp::kNumMarkers; ++m) {
-				const double x = m < 3 ? 200 : -200, y = 160 - 280.0 * dsp::colourOf(m);
-				const int px = dsp::colourOf(m) == 0 ? 0 : 200;  // shoulders hidden
+				const double x = m < 3 ? 200 : -200,
+					     y = 160 - 280.0 * dsp::colourOf(m);
+				const int px = dsp::colourOf(m) == 0 ? 0 : 200; // shoulders hidden
 				t << "," << x << "," << y << ",0," << px << "," << px;
-				p << "," << x << "," << y << ",0," << (dsp::colourOf(m) == 0 ? 0 : 1);
+				p << "," << x << "," << y << ",0,"
+				  << (dsp::colourOf(m) == 0 ? 0 : 1);
 			}
 			for (int j = 0; j < dsp::kNumJoints; ++j)
 				p << ",1,0,0,0," << (j % 2 == 0 || (f == 1 && j == 1) ? 0 : 1);

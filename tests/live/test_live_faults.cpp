@@ -51,9 +51,10 @@
 #include "live/replay_source.hpp"
 #include "live/supervisor.hpp"
 #include "mocapi/packet.h"
+#include "support/mocapi_command.hpp"
+#include "support/temp_dir.hpp"
 #include "tiny_take.hpp"
 #include "wire/outputs.hpp"
-#include "support/mocapi_command.hpp"
 
 extern char **environ;
 
@@ -152,8 +153,7 @@ class LiveFaults : public ::testing::Test {
 protected:
 	void SetUp() override
 	{
-		dir_ = (fs::temp_directory_path() / ("mocapi_live_faults_" + std::to_string(::getpid())))
-			   .string();
+		dir_ = mocapi::test::tempPath("live_faults").string();
 		test::TinyTakeOptions o;
 		o.frames = 12;
 		test::writeTinyTake(dir_, o);
@@ -206,7 +206,8 @@ protected:
 			t.ev[v] = src_[v]->next(0, &f[v], &err);
 			// Arrival on the host: 4 ms (left) and 5 ms (right) after the true capture.
 			f[v].arrivalNs = cam_[v]->trueNs + (4u + uint64_t(v)) * 1'000'000u;
-			if (t.ev[v] != hal::SourceEvent::kFrame && t.ev[v] != hal::SourceEvent::kTimeout)
+			if (t.ev[v] != hal::SourceEvent::kFrame &&
+			    t.ev[v] != hal::SourceEvent::kTimeout)
 				lastError_ = err;
 		}
 		int order[2] = {0, 1};
@@ -395,7 +396,8 @@ TEST_F(LiveFaults, TimestampsJumpBackAndStayBackAreAFaultThenPairAgainByArrival)
 		sup.cameraFrame(0, now);
 		sup.cameraFrame(1, now);
 		const uint64_t t0 = core_.pairer().lastTimeNs(0), t1 = core_.pairer().lastTimeNs(1);
-		sup.pairs(pairs().pairs, t0 > t1 ? t0 - t1 : t1 - t0, core_.pairer().maxSkewNs(), now);
+		sup.pairs(pairs().pairs, t0 > t1 ? t0 - t1 : t1 - t0, core_.pairer().maxSkewNs(),
+			  now);
 		state = sup.update(state, now);
 		if (state == fw::LiveState::kFault && faultAt == 0)
 			faultAt = now;
@@ -566,8 +568,7 @@ TEST(LiveFaultsDisk, FullDiskWhileRecordingLeavesNoTakeAndSaysWhy)
 	// Cross builds: the ARM mocapi runs through the same emulator as this test (qemu-user);
 	// the file-size limit then holds for the emulator's writes on mocapi's behalf.
 	const std::string mocapi = mocapi::test::mocapiCommand();
-	const std::string dir =
-	    (fs::temp_directory_path() / ("mocapi_live_full_" + std::to_string(::getpid()))).string();
+	const std::string dir = mocapi::test::tempPath("live_full").string();
 	test::TinyTakeOptions o;
 	o.frames = 12;
 	test::writeTinyTake(dir + "/take", o);
@@ -579,9 +580,9 @@ TEST(LiveFaultsDisk, FullDiskWhileRecordingLeavesNoTakeAndSaysWhy)
 		  0)
 	    << test::readFile(dir + "/bg.out");
 	// One frame of 320x240 4:2:2 is 153600 bytes: a 200 KiB file limit fails the second.
-	const int rc = shell("trap '' XFSZ; ulimit -f 200; exec " + mocapi + " record '" + dir +
-			     "/rec' --config '" + dir + "/rec.conf' --frames 10 >'" + dir +
-			     "/rec.out' 2>&1");
+	const int rc =
+	    shell("trap '' XFSZ; ulimit -f 200; exec " + mocapi + " record '" + dir +
+		  "/rec' --config '" + dir + "/rec.conf' --frames 10 >'" + dir + "/rec.out' 2>&1");
 	const std::string log = test::readFile(dir + "/rec.out");
 	EXPECT_EQ(rc, 1) << log;
 	EXPECT_NE(log.find("rec/left.y4m"), std::string::npos) << "names the file: " << log;

@@ -32,10 +32,11 @@
 #include <vector>
 
 #include "mocapi/packet.h"
-#include "take.hpp"
 #include "support/files.hpp"
-#include "support/synth_take.hpp"
 #include "support/mocapi_command.hpp"
+#include "support/synth_take.hpp"
+#include "support/temp_dir.hpp"
+#include "take.hpp"
 
 extern char **environ;
 
@@ -52,7 +53,8 @@ constexpr long kRssPeakSlackKb = 4096;
 #endif
 
 #if defined(__SANITIZE_ADDRESS__)
-constexpr const char *kEnvPrefix = "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=0\" ";
+constexpr const char *kEnvPrefix =
+    "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=0\" ";
 #else
 constexpr const char *kEnvPrefix = "";
 #endif
@@ -167,14 +169,15 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 			"(its translation cache grows with the code run), not mocapi's; the host's "
 			"plain and ASan builds run this soak";
 #endif
-	const std::string dir =
-	    (fs::temp_directory_path() / ("mocapi_live_soak_" + std::to_string(::getpid()))).string();
+	const std::string dir = mocapi::test::tempPath("live_soak").string();
 	fs::remove_all(dir);
 	fs::create_directories(dir);
 	std::string err;
-	ASSERT_TRUE(mocapi::test::writeCalibratedTake(mocapi::test::smallReachTake(dir + "/take", kTakeFrames), &err))
+	ASSERT_TRUE(mocapi::test::writeCalibratedTake(
+	    mocapi::test::smallReachTake(dir + "/take", kTakeFrames), &err))
 	    << err;
-	std::ofstream(dir + "/bg.conf") << "[run]\nbackground = bg\n[replay]\ntake = take\npace = max\n";
+	std::ofstream(dir + "/bg.conf")
+	    << "[run]\nbackground = bg\n[replay]\ntake = take\npace = max\n";
 	ASSERT_EQ(shell(kMocapi + " background --config '" + dir + "/bg.conf' >'" + dir +
 			"/bg.out' 2>&1"),
 		  0)
@@ -188,9 +191,9 @@ TEST(LiveSoak, LoopedTakeGapFreePacketsFlatMemoryNoLeak)
 	    << rx.port() << "\nserial = off\n";
 	const uint64_t pairs = soakPairs();
 	const auto t0 = std::chrono::steady_clock::now();
-	const pid_t pid = spawnShell(std::string(kEnvPrefix) + "exec " + kMocapi + " run --config '" + dir +
-				     "/soak.conf' --frames " + std::to_string(pairs) + " 2>'" + dir +
-				     "/soak.out'");
+	const pid_t pid = spawnShell(std::string(kEnvPrefix) + "exec " + kMocapi +
+				     " run --config '" + dir + "/soak.conf' --frames " +
+				     std::to_string(pairs) + " 2>'" + dir + "/soak.out'");
 	ASSERT_GT(pid, 0);
 
 	// RSS against packets received, every 20 ms, until the daemon exits.

@@ -13,6 +13,7 @@
 #include "hal/clock.hpp"
 #include "live/core.hpp"
 #include "live/replay_source.hpp"
+#include "support/temp_dir.hpp"
 #include "tiny_take.hpp"
 
 using namespace mocapi;
@@ -23,7 +24,7 @@ class ReplayTake : public ::testing::Test {
 protected:
 	void SetUp() override
 	{
-		dir_ = "/tmp/mocapi-replay-source-" + std::to_string(::getpid());
+		dir_ = mocapi::test::tempPath("replay_source").string();
 		test::TinyTakeOptions o;
 		o.frames = 5;
 		o.timestamps = true;

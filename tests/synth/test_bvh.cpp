@@ -9,6 +9,7 @@
 #include "motion.hpp"
 #include "scene.hpp"
 #include "take.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace mocapi::synth;
 
@@ -87,7 +88,7 @@ TEST(SynthBvh, RejectsBrokenFiles)
 	BvhClip clip;
 	std::string err;
 	EXPECT_FALSE(loadBvh("/nonexistent.bvh", &clip, &err));
-	const std::string path = testing::TempDir() + "broken_" + std::to_string(::getpid()) + ".bvh";
+	const std::string path = mocapi::test::tempPath("synth_bvh").string() + "_broken.bvh";
 	FILE *f = std::fopen(path.c_str(), "w");
 	ASSERT_NE(f, nullptr);
 	std::fputs("HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n}\n"

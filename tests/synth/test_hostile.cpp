@@ -22,6 +22,7 @@
 #include "take.hpp"
 #include "take/config.hpp"
 #include "support/files.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace mocapi::synth;
 using mocapi::test::smallTake;
@@ -41,7 +42,7 @@ struct TempDirs {
 
 std::string tmpDir(const std::string &name)
 {
-	const std::string d = testing::TempDir() + "mocapi_hostile_" + std::to_string(::getpid()) + "_" + name;
+	const std::string d = mocapi::test::tempPath("hostile_" + name).string();
 	fs::remove_all(d);
 	gTempDirs.dirs.push_back(d);
 	return d;

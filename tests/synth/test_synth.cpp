@@ -18,6 +18,7 @@
 #include "take.hpp"
 #include "support/files.hpp"
 #include "support/report.hpp"
+#include "support/temp_dir.hpp"
 
 using namespace mocapi::synth;
 using mocapi::test::smallTake;
@@ -27,7 +28,7 @@ namespace {
 
 std::string tmp(const std::string &name)
 {
-	const std::string d = testing::TempDir() + "mocapi_synth_" + std::to_string(::getpid()) + "_" + name;
+	const std::string d = mocapi::test::tempPath("synth_" + name).string();
 	fs::remove_all(d);
 	return d;
 }
