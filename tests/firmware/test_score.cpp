@@ -16,19 +16,16 @@ namespace {
 
 using namespace mocapi;
 
-// Three frames, every marker visible; the poses put l_hand 60 mm off (ok = 1) in frame 1,
-// r_elbow 80 mm off but ok = 0 in frame 2, l_shoulder exactly 50 mm off (ok = 1) in frame 0.
-// With errMm > 0 the poses carry M_err columns, errMm for every marker.
-void writeFiles(const std::string &truth, const std::string &poses, double errMm = 0)
+// The truth and poses CSVs' header rows; the poses with M_err columns when errColumns.
+void writeHeaders(std::ostream &t, std::ostream &p, bool errColumns)
 {
-	std::ofstream t(truth), p(poses);
 	t << "frame,t_us";
 	p << "frame,t_us";
 	for (int m = 0; m < dsp::kNumMarkers; ++m) {
 		const std::string n = dsp::kMarkerNames[m];
 		t << "," << n << "_x," << n << "_y," << n << "_z," << n << "_lpx," << n << "_rpx";
 		p << "," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
-		if (errMm > 0)
+		if (errColumns)
 			p << "," << n << "_err";
 	}
 	for (int j = 0; j < dsp::kNumJoints; ++j) {
@@ -37,6 +34,23 @@ void writeFiles(const std::string &truth, const std::string &poses, double errMm
 	}
 	t << "\n";
 	p << "\n";
+}
+
+// DIR/truth.csv and DIR/poses.csv, loaded.
+void loadBoth(const std::string &dir, fw::CsvTable *truth, fw::CsvTable *poses)
+{
+	std::string err;
+	ASSERT_TRUE(truth->load(dir + "/truth.csv", &err)) << err;
+	ASSERT_TRUE(poses->load(dir + "/poses.csv", &err)) << err;
+}
+
+// Three frames, every marker visible; the poses put l_hand 60 mm off (ok = 1) in frame 1,
+// r_elbow 80 mm off but ok = 0 in frame 2, l_shoulder exactly 50 mm off (ok = 1) in frame 0.
+// With errMm > 0 the poses carry M_err columns, errMm for every marker.
+void writeFiles(const std::string &truth, const std::string &poses, double errMm = 0)
+{
+	std::ofstream t(truth), p(poses);
+	writeHeaders(t, p, errMm > 0);
 	for (int f = 0; f < 3; ++f) {
 		t << f << "," << f * 16667;
 		p << f << "," << f * 16667;
@@ -72,9 +86,8 @@ TEST(Score, CountsReportedMarkersBeyondTheGrossLimit)
 	std::filesystem::create_directories(dir);
 	writeFiles(dir + "/truth.csv", dir + "/poses.csv");
 	fw::CsvTable truth, poses;
+	ASSERT_NO_FATAL_FAILURE(loadBoth(dir, &truth, &poses));
 	std::string err;
-	ASSERT_TRUE(truth.load(dir + "/truth.csv", &err)) << err;
-	ASSERT_TRUE(poses.load(dir + "/poses.csv", &err)) << err;
 	fw::ScoreOptions opt;
 	fw::ScoreReport r;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
@@ -99,9 +112,8 @@ TEST(Score, MeasuresHowOftenMErrCoversTheError)
 	std::filesystem::create_directories(dir);
 	writeFiles(dir + "/truth.csv", dir + "/poses.csv", 55);
 	fw::CsvTable truth, poses;
+	ASSERT_NO_FATAL_FAILURE(loadBoth(dir, &truth, &poses));
 	std::string err;
-	ASSERT_TRUE(truth.load(dir + "/truth.csv", &err)) << err;
-	ASSERT_TRUE(poses.load(dir + "/poses.csv", &err)) << err;
 	fw::ScoreOptions opt;
 	fw::ScoreReport r;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
@@ -124,21 +136,7 @@ TEST(Score, JudgesAForearmByItsOwnJoint)
 	std::filesystem::create_directories(dir);
 	{
 		std::ofstream t(dir + "/truth.csv"), p(dir + "/poses.csv");
-		t << "frame,t_us";
-		p << "frame,t_us";
-		for (int m = 0; m < dsp::kNumMarkers; ++m) {
-			const std::string n = dsp::kMarkerNames[m];
-			t << "," << n << "_x," << n << "_y," << n << "_z," << n << "_lpx," << n
-			  << "_rpx";
-			p << "," << n << "_x," << n << "_y," << n << "_z," << n << "_ok";
-		}
-		for (int j = 0; j < dsp::kNumJoints; ++j) {
-			const std::string n = dsp::kJointNames[j];
-			p << "," << n << "_w," << n << "_x," << n << "_y," << n << "_z," << n
-			  << "_ok";
-		}
-		t << "\n";
-		p << "\n";
+		writeHeaders(t, p, false);
 		// Frame 0: forearms reported (J_ok 1, identity = straight down, as the truth);
 		// frame 1: the left forearm not reported.
 		for (int f = 0; f < 2; ++f) {
@@ -159,9 +157,8 @@ TEST(Score, JudgesAForearmByItsOwnJoint)
 		}
 	}
 	fw::CsvTable truth, poses;
+	ASSERT_NO_FATAL_FAILURE(loadBoth(dir, &truth, &poses));
 	std::string err;
-	ASSERT_TRUE(truth.load(dir + "/truth.csv", &err)) << err;
-	ASSERT_TRUE(poses.load(dir + "/poses.csv", &err)) << err;
 	fw::ScoreOptions opt;
 	fw::ScoreReport r;
 	ASSERT_TRUE(fw::scoreTake(truth, poses, opt, &r, &err)) << err;
