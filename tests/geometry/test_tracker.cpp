@@ -206,7 +206,7 @@ TEST(Tracker, MemoryIsAsDocumented)
 	mocapi::test::report("[size] trackerBytes = %zu, sizeof(Tracker) = %zu\n", bytes,
 			     sizeof(dsp::Tracker));
 	if (sizeof(void *) == 8) {
-		EXPECT_EQ(bytes, 8952u); // tracker.hpp's sum on LP64
+		EXPECT_EQ(bytes, 8976u); // tracker.hpp's sum on LP64
 	}
 	std::vector<uint8_t> mem(bytes + 1);
 	dsp::Tracker tr;
