@@ -9,6 +9,7 @@
 #include "calib/calib_model.hpp"
 #include "calib/vec3.hpp"
 #include "dsp/fixed.hpp"
+#include "support/look_at.hpp"
 
 namespace mocapi::test {
 
@@ -47,28 +48,16 @@ inline SimCam makeSimCam(const char *name, V3 C, V3 target, double f, double k1,
 	s.ax = unit(cross(s.az, V3{0, 1, 0}));
 	s.ay = cross(s.az, s.ax);
 	const double cx = (width - 1) / 2.0, cy = (height - 1) / 2.0;
-	// P = K [R | -R C]
-	const V3 rows[3] = {s.ax, s.ay, s.az};
-	double P[3][4];
-	for (int r = 0; r < 3; ++r) {
-		P[r][0] = rows[r].x;
-		P[r][1] = rows[r].y;
-		P[r][2] = rows[r].z;
-		P[r][3] = -dot(rows[r], C);
-	}
-	double KP[3][4];
-	for (int c = 0; c < 4; ++c) {
-		KP[0][c] = f * P[0][c] + cx * P[2][c];
-		KP[1][c] = f * P[1][c] + cy * P[2][c];
-		KP[2][c] = P[2][c];
-	}
-	const double n = KP[2][3];
+	const double R[3][3] = {
+	    {s.ax.x, s.ax.y, s.ax.z}, {s.ay.x, s.ay.y, s.ay.z}, {s.az.x, s.az.y, s.az.z}};
+	const double eye[3] = {C.x, C.y, C.z};
+	double dlt[11];
+	pinholeDlt(f, cx, cy, R, eye, dlt);
 	s.cal.name = name;
 	s.cal.width = width;
 	s.cal.height = height;
-	s.cal.dlt = {KP[0][0] / n, KP[0][1] / n, KP[0][2] / n, KP[0][3] / n,
-		     KP[1][0] / n, KP[1][1] / n, KP[1][2] / n, KP[1][3] / n,
-		     KP[2][0] / n, KP[2][1] / n, KP[2][2] / n};
+	for (int i = 0; i < 11; ++i)
+		s.cal.dlt[size_t(i)] = dlt[i];
 	s.cal.cx = cx;
 	s.cal.cy = cy;
 	s.cal.scale = 400;

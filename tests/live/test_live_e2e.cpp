@@ -9,12 +9,12 @@
 
 #include <signal.h>
 #include <sys/socket.h>
-#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -26,6 +26,7 @@
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
 #include "support/files.hpp"
+#include "support/notify_socket.hpp"
 #include "support/process.hpp"
 #include "support/pty.hpp"
 #include "support/synth_take.hpp"
@@ -79,14 +80,8 @@ public:
 		ASSERT_TRUE(pty_.open(true));
 		notifyName_ = "@mocapi-live-e2e-" + std::to_string(::getpid()) + "-" +
 			      std::to_string(++serial_);
-		notify_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-		sockaddr_un a{};
-		a.sun_family = AF_UNIX;
-		std::memcpy(a.sun_path, notifyName_.data(), notifyName_.size());
-		a.sun_path[0] = '\0';
-		ASSERT_EQ(::bind(notify_, reinterpret_cast<sockaddr *>(&a),
-				 socklen_t(offsetof(sockaddr_un, sun_path) + notifyName_.size())),
-			  0);
+		notify_ = mocapi::test::bindNotifySocket(notifyName_);
+		ASSERT_GE(notify_, 0) << std::strerror(errno);
 		thread_ = std::thread([this] { loop(); });
 	}
 	void close()

@@ -29,12 +29,12 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
-#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -49,6 +49,7 @@
 #include "hal/udp.hpp"
 #include "mocapi/packet.h"
 #include "support/files.hpp"
+#include "support/notify_socket.hpp"
 #include "support/process.hpp"
 #include "support/pty.hpp"
 #include "support/vivid.hpp"
@@ -197,14 +198,8 @@ TEST(LiveVivid, RunCapturesATakePlayedThroughVividAndAgreesWithReplay)
 	mocapi::test::Pty pty;
 	ASSERT_TRUE(pty.open(true));
 	const std::string notifyName = "@mocapi-live-vivid-" + std::to_string(::getpid());
-	const int notify = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-	sockaddr_un a{};
-	a.sun_family = AF_UNIX;
-	std::memcpy(a.sun_path, notifyName.data(), notifyName.size());
-	a.sun_path[0] = '\0';
-	ASSERT_EQ(::bind(notify, reinterpret_cast<sockaddr *>(&a),
-			 socklen_t(offsetof(sockaddr_un, sun_path) + notifyName.size())),
-		  0);
+	const int notify = mocapi::test::bindNotifySocket(notifyName);
+	ASSERT_GE(notify, 0) << std::strerror(errno);
 
 	// Both vivid instances' HDMI inputs at 640x480p60, looping their outputs back; the
 	// instances run free, so a pair may be up to a frame period apart.

@@ -1,8 +1,8 @@
 # mocapi_test_support: helpers the test programs share (#include "support/NAME.hpp"):
 # child processes with a deadline, temporary paths, whole-file reads and writes, the BT.601 colour reference and the
-# look-at pinhole camera, result tables behind MOCAPI_TEST_REPORT, pseudo-terminal pairs. Host-side test code only: it may use the OS and real numbers.
+# look-at pinhole camera, result tables behind MOCAPI_TEST_REPORT, pseudo-terminal pairs, the notification socket mocapi writes to. Host-side test code only: it may use the OS and real numbers.
 add_library(mocapi_test_support STATIC process.cpp temp_dir.cpp files.cpp colour.cpp look_at.cpp report.cpp
-  pty.cpp thread_allocs.cpp)
+  pty.cpp thread_allocs.cpp notify_socket.cpp)
 target_include_directories(mocapi_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(mocapi_test_support PUBLIC util PRIVATE mocapi_warnings)
 
