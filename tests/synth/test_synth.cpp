@@ -522,36 +522,6 @@ TEST(SynthTake, ConfRangesAreDisjointAndHoldTheMarkerColours)
 	}
 }
 
-namespace {
-
-// Convex hull area of pixels (monotone chain), for the image share a calibration object covers.
-double hullArea(std::vector<mocapi::fw::Pixel> p)
-{
-	std::sort(p.begin(), p.end(), [](const auto &a, const auto &b) { return a.u < b.u || (a.u == b.u && a.v < b.v); });
-	auto cr = [](const auto &o, const auto &a, const auto &b) {
-		return (a.u - o.u) * (b.v - o.v) - (a.v - o.v) * (b.u - o.u);
-	};
-	std::vector<mocapi::fw::Pixel> h(2 * p.size());
-	size_t k = 0;
-	for (size_t i = 0; i < p.size(); ++i) {
-		while (k >= 2 && cr(h[k - 2], h[k - 1], p[i]) <= 0)
-			--k;
-		h[k++] = p[i];
-	}
-	for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
-		while (k >= t && cr(h[k - 2], h[k - 1], p[i]) <= 0)
-			--k;
-		h[k++] = p[i];
-	}
-	h.resize(k - 1);
-	double a = 0;
-	for (size_t i = 0; i < h.size(); ++i)
-		a += h[i].u * h[(i + 1) % h.size()].v - h[(i + 1) % h.size()].u * h[i].v;
-	return std::fabs(a) / 2;
-}
-
-} // namespace
-
 TEST(SynthTake, CompactCalibrationObjectsAndDifferingLenses)
 {
 	for (const char *object : {"box8", "box24"}) {
@@ -605,7 +575,7 @@ TEST(SynthTake, CompactCalibrationObjectsAndDifferingLenses)
 		EXPECT_DOUBLE_EQ(hi[1] - lo[1], 700);
 		EXPECT_DOUBLE_EQ(hi[2] - lo[2], 400);
 		for (int c = 0; c < 2; ++c) {
-			const double share = hullArea(px[c]) / (640.0 * 480.0);
+			const double share = mocapi::fw::hullArea(px[c]) / (640.0 * 480.0);
 			mocapi::test::report("[ numbers  ] %s at 2 m, camera %d: hull %.1f %% of the image\n", object, c, 100 * share);
 			EXPECT_GT(share, 0.10);
 			EXPECT_LT(share, 0.25);

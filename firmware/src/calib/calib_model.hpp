@@ -12,6 +12,7 @@
 //  - Pixel centres are at integer coordinates.
 #include <array>
 #include <string>
+#include <vector>
 
 namespace mocapi::fw {
 
@@ -33,6 +34,10 @@ struct Calibration {
 struct Pixel {
 	double u = 0, v = 0;
 };
+
+// Area (px^2) of the convex hull of the pixels: how much of an image a set of calibration
+// points covers. 0 for fewer than three.
+double hullArea(std::vector<Pixel> points);
 
 // World point (mm) -> undistorted pixel. Returns false when the point is on or behind
 // the camera's principal plane (denominator <= 0 with the DLT's sign convention

@@ -40,40 +40,6 @@ std::string fmt(const char *f, double v)
 	return buf;
 }
 
-double cross(const Pixel &o, const Pixel &a, const Pixel &b)
-{
-	return (a.u - o.u) * (b.v - o.v) - (a.v - o.v) * (b.u - o.u);
-}
-
-// Area of the convex hull (Andrew's monotone chain).
-double hullArea(std::vector<Pixel> p)
-{
-	if (p.size() < 3)
-		return 0;
-	std::sort(p.begin(), p.end(), [](const Pixel &a, const Pixel &b) {
-		return a.u < b.u || (a.u == b.u && a.v < b.v);
-	});
-	std::vector<Pixel> h(2 * p.size());
-	size_t k = 0;
-	for (size_t i = 0; i < p.size(); ++i) {
-		while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0)
-			--k;
-		h[k++] = p[i];
-	}
-	for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {
-		while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0)
-			--k;
-		h[k++] = p[i];
-	}
-	h.resize(k - 1);
-	double a = 0;
-	for (size_t i = 0; i < h.size(); ++i) {
-		const Pixel &q = h[i], &r = h[(i + 1) % h.size()];
-		a += q.u * r.v - r.u * q.v;
-	}
-	return std::fabs(a) / 2;
-}
-
 Eigen::VectorXd pack(const CalibCamera &c, int terms)
 {
 	Eigen::VectorXd x(11 + terms);
