@@ -97,49 +97,59 @@ int condition(const ViewLook &L)
 	return 0;
 }
 
-// The component of `plane` (8-connected) holding the most set pixels of the disc; its area
-// and box. Flood fill with an explicit stack (diagnostic, host).
 struct Component {
 	int area = 0, x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 	double sumX = 0, sumY = 0;
 };
 
-// The two largest components of the whole plane (8-connected; area, box, sums), the paper's
-// plain rule, for the plain-method line. Flood fill (diagnostic, host).
+// The 8-connected component of `plane` holding (x, y), labelled `id` in `label` (w x h, 0 where
+// not yet labelled): its area, box and sums. Flood fill with an explicit stack (diagnostic,
+// host).
+Component fillComponent(const dsp::BitPlane &plane, int x, int y, int id, std::vector<int> &label,
+			std::vector<std::pair<int, int>> &stack)
+{
+	const int w = plane.width, h = plane.height;
+	Component c{0, x, y, x, y};
+	label[size_t(y) * size_t(w) + size_t(x)] = id;
+	stack.assign(1, {x, y});
+	while (!stack.empty()) {
+		const auto [px, py] = stack.back();
+		stack.pop_back();
+		++c.area;
+		c.sumX += px;
+		c.sumY += py;
+		c.x0 = std::min(c.x0, px);
+		c.x1 = std::max(c.x1, px);
+		c.y0 = std::min(c.y0, py);
+		c.y1 = std::max(c.y1, py);
+		for (int dy = -1; dy <= 1; ++dy)
+			for (int dx = -1; dx <= 1; ++dx) {
+				const int nx = px + dx, ny = py + dy;
+				if (nx < 0 || ny < 0 || nx >= w || ny >= h || !plane.get(nx, ny))
+					continue;
+				int &l = label[size_t(ny) * size_t(w) + size_t(nx)];
+				if (l == 0) {
+					l = id;
+					stack.push_back({nx, ny});
+				}
+			}
+	}
+	return c;
+}
+
+// The two largest components of the whole plane (area, box, sums), the paper's plain rule,
+// for the plain-method line.
 void twoLargest(const dsp::BitPlane &plane, Component out[2])
 {
 	out[0] = out[1] = Component{};
 	const int w = plane.width, h = plane.height;
-	std::vector<uint8_t> seen(size_t(w) * size_t(h), 0);
+	std::vector<int> label(size_t(w) * size_t(h), 0);
 	std::vector<std::pair<int, int>> stack;
 	for (int y = 0; y < h; ++y)
 		for (int x = 0; x < w; ++x) {
-			if (seen[size_t(y) * size_t(w) + size_t(x)] || !plane.get(x, y))
+			if (label[size_t(y) * size_t(w) + size_t(x)] != 0 || !plane.get(x, y))
 				continue;
-			Component c{0, x, y, x, y};
-			stack.assign(1, {x, y});
-			seen[size_t(y) * size_t(w) + size_t(x)] = 1;
-			while (!stack.empty()) {
-				const auto [px, py] = stack.back();
-				stack.pop_back();
-				++c.area;
-				c.sumX += px;
-				c.sumY += py;
-				c.x0 = std::min(c.x0, px);
-				c.x1 = std::max(c.x1, px);
-				c.y0 = std::min(c.y0, py);
-				c.y1 = std::max(c.y1, py);
-				for (int dy = -1; dy <= 1; ++dy)
-					for (int dx = -1; dx <= 1; ++dx) {
-						const int nx = px + dx, ny = py + dy;
-						if (nx < 0 || ny < 0 || nx >= w || ny >= h ||
-						    !plane.get(nx, ny) ||
-						    seen[size_t(ny) * size_t(w) + size_t(nx)])
-							continue;
-						seen[size_t(ny) * size_t(w) + size_t(nx)] = 1;
-						stack.push_back({nx, ny});
-					}
-			}
+			const Component c = fillComponent(plane, x, y, 1, label, stack);
 			if (c.area > out[0].area) {
 				out[1] = out[0];
 				out[0] = c;
@@ -149,10 +159,11 @@ void twoLargest(const dsp::BitPlane &plane, Component out[2])
 		}
 }
 
+// The component of `plane` holding the most set pixels of the disc (centre cu, cv, radius r).
 Component largestInDisc(const dsp::BitPlane &plane, double cu, double cv, double r)
 {
 	const int w = plane.width, h = plane.height;
-	std::vector<int> label(size_t(w) * size_t(h), 0); // only touched pixels matter
+	std::vector<int> label(size_t(w) * size_t(h), 0); // component id + 1, 0 where not filled
 	std::vector<Component> comps;
 	std::vector<int> hits;
 	int best = -1;
@@ -165,36 +176,10 @@ Component largestInDisc(const dsp::BitPlane &plane, double cu, double cv, double
 		for (int x = x0; x <= x1; ++x) {
 			if ((x - cu) * (x - cu) + (y - cv) * (y - cv) > r * r || !plane.get(x, y))
 				continue;
-			int &l = label[size_t(y) * size_t(w) + size_t(x)];
-			if (l == 0) {
-				comps.push_back(Component{0, x, y, x, y});
+			if (label[size_t(y) * size_t(w) + size_t(x)] == 0) {
+				comps.push_back(fillComponent(plane, x, y, int(comps.size()) + 1,
+							      label, stack));
 				hits.push_back(0);
-				const int id = int(comps.size());
-				Component &c = comps.back();
-				stack.assign(1, {x, y});
-				l = id;
-				while (!stack.empty()) {
-					const auto [px, py] = stack.back();
-					stack.pop_back();
-					++c.area;
-					c.x0 = std::min(c.x0, px);
-					c.x1 = std::max(c.x1, px);
-					c.y0 = std::min(c.y0, py);
-					c.y1 = std::max(c.y1, py);
-					for (int dy = -1; dy <= 1; ++dy)
-						for (int dx = -1; dx <= 1; ++dx) {
-							const int nx = px + dx, ny = py + dy;
-							if (nx < 0 || ny < 0 || nx >= w ||
-							    ny >= h || !plane.get(nx, ny))
-								continue;
-							int &nl = label[size_t(ny) * size_t(w) +
-									size_t(nx)];
-							if (nl == 0) {
-								nl = id;
-								stack.push_back({nx, ny});
-							}
-						}
-				}
 			}
 			const int id = label[size_t(y) * size_t(w) + size_t(x)];
 			if (++hits[size_t(id - 1)] > (best < 0 ? 0 : hits[size_t(best)]))
