@@ -31,13 +31,25 @@
 # Rendered takes are shared between the stages through build/take-cache (MOCAPI_TAKE_CACHE,
 # tests/support/synth_take.hpp): the host tests render them natively, the asan and ARM stages
 # copy them instead of running the synthesizer under ASan or qemu-user. Emptied at the start.
+# Temporary files go to build/tmp (TMPDIR), emptied at the start: each test program removes
+# its own folder there when it passes (tests/support/temp_dir.hpp), and a stage that leaves
+# anything behind fails, naming it. Each stage's header shows the free disk space; the run
+# needs about 8 GB (builds, sysroots, rendered takes) and refuses to start below 4 GB.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
+free_gb() { df -Pk . | awk 'NR == 2 { printf "%.1f", $4 / 1048576 }'; }
+if awk -v f="$(free_gb)" 'BEGIN { exit !(f < 4) }'; then
+	echo "tools/test.sh: only $(free_gb) GB free on $(df -P . | awk 'NR == 2 { print $6 }'); the run needs about 8 GB" >&2
+	exit 1
+fi
 bash tools/deps.sh "$([ "${MOCAPI_NO_CROSS:-0}" = 1 ] && echo dev || echo cross)"
 export MOCAPI_TAKE_CACHE=$PWD/build/take-cache
 rm -rf "$MOCAPI_TAKE_CACHE"
 mkdir -p "$MOCAPI_TAKE_CACHE"
+export TMPDIR=$PWD/build/tmp
+rm -rf "$TMPDIR"
+mkdir -p "$TMPDIR"
 
 timings=()
 stage_start=$SECONDS
@@ -47,8 +59,15 @@ stage() { # stage "title": closes the previous stage's timer, prints a header
 	fi
 	stage_name=$1
 	stage_start=$SECONDS
-	[ -n "$1" ] && echo && echo "== $1"
+	[ -n "$1" ] && echo && echo "== $1 ($(free_gb) GB free)"
 	return 0
+}
+leftovers() { # after a test stage: nothing may stay in TMPDIR
+	if [ -n "$(ls -A "$TMPDIR")" ]; then
+		echo "== the tests left files in $TMPDIR:"
+		find "$TMPDIR" -maxdepth 2 | head -20
+		return 1
+	fi
 }
 summary() {
 	stage ""
@@ -70,6 +89,7 @@ else
 fi
 stage "host tests"
 ctest --preset host -j "$jobs" "${vm_filter[@]}"
+leftovers
 
 if [ "${MOCAPI_NO_SANITIZE:-0}" != 1 ]; then
 	stage "asan build (preset asan: ASan + UBSan, -O1 -g1, target test-programs)"
@@ -77,6 +97,7 @@ if [ "${MOCAPI_NO_SANITIZE:-0}" != 1 ]; then
 	cmake --build --preset asan -j "$jobs" --target test-programs
 	stage "asan tests (all but labels vm, packaging, viewer)"
 	ctest --preset asan -j "$jobs"
+	leftovers
 	stage "fuzz build (preset fuzz: clang-14, libFuzzer + ASan + UBSan)"
 	bash tools/fuzz/run.sh --build
 	stage "fuzz runs (tools/fuzz/run.sh: ${MOCAPI_FUZZ_SECONDS:-30} s a target, ${MOCAPI_FUZZ_JOBS:-$jobs} at a time)"
@@ -113,6 +134,7 @@ if [ "${MOCAPI_NO_VM:-0}" != 1 ]; then
 fi
 stage "arm64 tests under qemu-aarch64, label vm in the arm64 VM (all except label slow)"
 ctest --preset rpi4 -j "$jobs" "${vm_filter[@]}"
+leftovers
 
 stage "armhf cross build (preset rpi3-armhf, arm-linux-gnueabihf)"
 labels=${MOCAPI_ARMHF_LABELS:-^(dsp|checks|board|packaging)$}
@@ -126,7 +148,9 @@ fi
 if [ "$labels" = all ]; then
 	stage "armhf tests under qemu-arm (all except label slow)"
 	ctest --preset rpi3-armhf -j "$jobs"
+	leftovers
 else
 	stage "armhf tests under qemu-arm (labels $labels)"
 	ctest --preset rpi3-armhf -j "$jobs" -L "$labels"
+	leftovers
 fi

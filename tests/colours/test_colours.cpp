@@ -26,6 +26,7 @@
 #include "take.hpp"
 #include "take/config.hpp"
 #include "support/files.hpp"
+#include "support/temp_dir.hpp"
 #include "support/synth_take.hpp"
 #include "support/mocapi_command.hpp"
 #include "support/report.hpp"
@@ -43,10 +44,7 @@ struct CmdResult {
 CmdResult mocapi(const std::string &args)
 {
 	static int n = 0;
-	const std::string base =
-	    (fs::temp_directory_path() / ("mocapi-colours-run-" + std::to_string(::getpid()) + "-" +
-					  std::to_string(n++)))
-		.string();
+	const std::string base = mocapi::test::tempPath("colours-run-" + std::to_string(n++)).string();
 	const std::string cmd =
 	    mocapi::test::mocapiCommand() + " " + args + " >'" + base + ".out' 2>'" + base + ".err'";
 	CmdResult r;
@@ -95,7 +93,7 @@ class Colours : public ::testing::Test {
 protected:
 	static void SetUpTestSuite()
 	{
-		base_ = (fs::temp_directory_path() / ("mocapi-colours-" + std::to_string(::getpid()))).string();
+		base_ = mocapi::test::tempPath("colours").string();
 		fs::remove_all(base_);
 		synth::SynthOptions so;
 		so.outDir = base_ + "/take";
@@ -234,9 +232,8 @@ class ColoursClean : public ::testing::Test {
 protected:
 	void SetUp() override
 	{
-		base_ = (fs::temp_directory_path() /
-			 ("mocapi-colours-clean-" + std::to_string(::getpid()) + "-" +
-			  ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+		base_ = mocapi::test::tempPath(std::string("colours-clean-") +
+					       ::testing::UnitTest::GetInstance()->current_test_info()->name())
 			    .string();
 		fs::remove_all(base_);
 		synth::SynthOptions so;

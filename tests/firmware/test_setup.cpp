@@ -16,6 +16,7 @@
 #include "hal/udev_info.hpp"
 #include "live/run_config.hpp"
 #include "support/files.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using namespace mocapi;
@@ -73,9 +74,8 @@ class Setup : public ::testing::Test {
 protected:
 	void SetUp() override
 	{
-		root = fs::temp_directory_path() /
-		       ("mocapi_setup_" + std::to_string(::getpid()) + "_" +
-			::testing::UnitTest::GetInstance()->current_test_info()->name());
+		root = mocapi::test::tempPath(std::string("setup_") +
+					      ::testing::UnitTest::GetInstance()->current_test_info()->name());
 		fs::remove_all(root);
 		// Camera A on USB port 1: video0 (capture) and video1 (metadata); camera B on port 2:
 		// video2, video3.
@@ -332,7 +332,7 @@ TEST(SetupIni, TheRunExampleStaysValid)
 
 TEST(SetupUdev, IdentityFromTheByPathLinkWithoutADatabase)
 {
-	const fs::path root = fs::temp_directory_path() / ("mocapi_setup_link_" + std::to_string(::getpid()));
+	const fs::path root = mocapi::test::tempPath("setup_link");
 	fs::remove_all(root);
 	mocapi::test::writeFile(root / "dev/video4", "");
 	mocapi::test::writeFile(root / "sys/class/video4linux/video4/dev", "81:4\n");

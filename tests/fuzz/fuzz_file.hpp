@@ -4,11 +4,13 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 namespace mocapi::fuzz {
 
-// One scratch file per process (and suffix), removed when the process exits.
+// One scratch file per process (and suffix) in TMPDIR (else /tmp), removed when the process
+// exits.
 struct ScratchFile {
 	std::string path;
 	~ScratchFile() { std::remove(path.c_str()); }
@@ -16,7 +18,9 @@ struct ScratchFile {
 
 inline const std::string &scratchPath(const char *suffix)
 {
-	static const ScratchFile f{"/tmp/mocapi_fuzz_" + std::to_string(::getpid()) + suffix};
+	const char *dir = std::getenv("TMPDIR");
+	static const ScratchFile f{std::string(dir && *dir ? dir : "/tmp") + "/mocapi_fuzz_" +
+				   std::to_string(::getpid()) + suffix};
 	return f.path;
 }
 

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "hal/notify.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -80,7 +81,7 @@ TEST(Notify, AbstractSocketFromTheEnvironmentGetsReadyStatusWatchdogStopping)
 
 TEST(Notify, PathSocketAndNoSocketAtAll)
 {
-	const std::string path = "/tmp/mocapi-notify-" + std::to_string(::getpid()) + ".sock";
+	const std::string path = mocapi::test::tempPath("notify.sock").string();
 	::unlink(path.c_str());
 	const int fd = bindNotifySocket(path);
 	ASSERT_GE(fd, 0);

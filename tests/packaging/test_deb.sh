@@ -59,8 +59,10 @@ deb2=$(bash "$src/tools/packaging/make-deb.sh" "$build" "$out/b")
 cmp -s "$deb" "$deb2" || fail "two packages of the same build differ"
 
 if command -v lintian >/dev/null; then
-	lintian --pedantic --fail-on error,warning,pedantic "$deb" 2>&1 | grep -v '^running with root' || true
-	lintian --pedantic --fail-on error,warning,pedantic "$deb" >/dev/null 2>&1 || fail "lintian"
+	# lintian leaves scratch files of its own in TMPDIR: give it a folder inside ours.
+	mkdir -p "$out/lintian-tmp"
+	TMPDIR=$out/lintian-tmp lintian --pedantic --fail-on error,warning,pedantic "$deb" 2>&1 | grep -v '^running with root' || true
+	TMPDIR=$out/lintian-tmp lintian --pedantic --fail-on error,warning,pedantic "$deb" >/dev/null 2>&1 || fail "lintian"
 	echo "lintian: clean (--pedantic)"
 else
 	fail "lintian is not installed (tools/deps.sh dev)"

@@ -8,10 +8,10 @@ target_link_libraries(mocapi_test_support PUBLIC util PRIVATE mocapi_warnings)
 
 # main() for the programs of mocapi_add_test: exit code 77 when every selected test skipped.
 add_library(mocapi_gtest_main STATIC gtest_main.cpp)
-target_link_libraries(mocapi_gtest_main PUBLIC GTest::gtest PRIVATE mocapi_warnings)
+target_link_libraries(mocapi_gtest_main PUBLIC GTest::gtest PRIVATE mocapi_test_support mocapi_warnings)
 # ... and its exit codes on planted outcomes, a set-up failure among them.
 add_executable(gtest_main_probe gtest_main_probe.cpp)
-target_link_libraries(gtest_main_probe PRIVATE mocapi_gtest_main mocapi_warnings)
+target_link_libraries(gtest_main_probe PRIVATE mocapi_gtest_main mocapi_test_support mocapi_warnings)
 mocapi_test_programs(TARGETS gtest_main_probe LABELS checks)
 add_test(NAME support_gtest_main_exit_codes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_gtest_main.sh
   ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:gtest_main_probe>)

@@ -81,8 +81,10 @@ TEST(Support, WaitExitKillsAChildPastItsDeadline)
 TEST(Support, TempPathsAreNamedPerProcessAndFreshDirsStartEmpty)
 {
 	const fs::path p = tempPath("support");
-	EXPECT_EQ(p.parent_path(), fs::temp_directory_path());
-	EXPECT_EQ(p.filename().string(), "mocapi_support_" + std::to_string(::getpid()));
+	EXPECT_EQ(p.parent_path(), tempRoot());
+	EXPECT_EQ(tempRoot().parent_path(), fs::temp_directory_path());
+	EXPECT_EQ(tempRoot().filename().string(), "mocapi_" + std::to_string(::getpid()));
+	EXPECT_EQ(p.filename().string(), "support");
 	fs::create_directories(p);
 	std::ofstream(p / "old") << "x";
 	const fs::path d = freshTempDir("support");

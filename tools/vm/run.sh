@@ -97,7 +97,8 @@ else
 fi
 {
 	while IFS= read -r name; do
-		case "$name" in PWD | OLDPWD | SHLVL | _ | BASH_* | *[!A-Za-z0-9_]*) continue ;; esac
+		# TMPDIR names a host folder; the guest keeps its own /tmp.
+		case "$name" in PWD | OLDPWD | SHLVL | _ | TMPDIR | BASH_* | *[!A-Za-z0-9_]*) continue ;; esac
 		echo "export $name=$(sq "${!name}")"
 	done < <(compgen -e)
 	echo 'set -a; . /run/mocapi-vm/guest.env; set +a'
