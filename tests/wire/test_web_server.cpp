@@ -134,15 +134,20 @@ TEST_F(WebServerTest, EveryClientGetsEveryMessageInOrderUpToTheLimit)
 	mg_connection *cc = connectClient(server_.port(), &c); // over maxClients
 	EXPECT_EQ(cc, nullptr);
 	EXPECT_EQ(server_.stats().clientsRefused, 1u);
-	for (int i = 0; i < 200; ++i) {
+	// Bursts of half a queue, each sent once both clients have everything before it: a client
+	// that keeps up loses nothing, however late a loaded machine runs the writer threads.
+	const size_t kBurst = hal::WebServer::kQueueDepth / 2;
+	for (size_t i = 0; i < 200; ++i) {
 		const std::string m = "packet " + std::to_string(i);
 		ASSERT_TRUE(server_.broadcast(reinterpret_cast<const uint8_t *>(m.data()), m.size()));
-		std::this_thread::sleep_for(std::chrono::microseconds(500)); // a fast but feasible rate
+		if ((i + 1) % kBurst == 0 || i + 1 == 200) {
+			ASSERT_TRUE(waitUntil([&] {
+				std::lock_guard<std::mutex> ga(a.m), gb(b.m);
+				return a.binary.size() == i + 1 && b.binary.size() == i + 1;
+			})) << "after message " << i;
+		}
 	}
-	ASSERT_TRUE(waitUntil([&] {
-		std::lock_guard<std::mutex> ga(a.m), gb(b.m);
-		return a.binary.size() == 200 && b.binary.size() == 200;
-	}));
+	EXPECT_EQ(server_.stats().messagesDropped, 0u);
 	for (int i = 0; i < 200; ++i) {
 		EXPECT_EQ(a.binary[i], "packet " + std::to_string(i));
 		EXPECT_EQ(b.binary[i], "packet " + std::to_string(i));
