@@ -11,8 +11,10 @@
 //   candidatePairsAvx2      free box (classify.hpp: a box around grey that holds no
 //                           candidate) are skipped without a look-up, the rest get the
 //                           bitmap test (candidates_sse41.cpp, _avx2.cpp); the AVX2 twin
-//                           reads packed 4:2:2 through the bitmap itself, eight pairs per
-//                           gather, whatever the backdrop
+//                           reads packed 4:2:2 eight pairs a step through the 8 x 8 chroma
+//                           cells (four vpermd over the 128-byte cell map, no gather),
+//                           whatever the backdrop, and gives the bitmap test only to pairs
+//                           in a cell that holds a candidate
 //   candidatePairsNeon      blocks of sixteen pairs: skipped when each pair is in the free
 //                           box or in a coarse cell without candidates (a table lookup),
 //                           else one bitmap byte per pair loaded into a vector lane and one
