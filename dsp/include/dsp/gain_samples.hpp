@@ -3,9 +3,10 @@
 // the ratio of each of the frame's R', G', B' to the learned model's, binned by q8 ratio.
 // A row of packed 4:2:2 (YUYV, UYVY) has kernels:
 //   gainSamplesPackedPortable  one sample at a time, three integer divisions (background.cpp)
-//   gainSamplesPackedAvx2      eight samples a step: gathers of the frame's and the model's
-//                              bytes, R', G', B' in 32-bit lanes, the divisions as exact
-//                              reciprocal products, then the 24 histogram increments
+//   gainSamplesPackedAvx2      eight samples a step: loads and shuffles of the frame's and the
+//                              model's bytes (no gathers), R', G', B' in 32-bit lanes, the
+//                              divisions as exact reciprocal products, then the 24 histogram
+//                              increments
 //                              (background_avx2.cpp)
 // Both add the same counts to the same bins for the same input (tests/dsp/test_background.cpp)
 // and read only bytes of the row from its first byte to the last one the portable kernel reads.
