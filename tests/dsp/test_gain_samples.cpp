@@ -4,7 +4,11 @@
 // bottom-up frames.
 #include <gtest/gtest.h>
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <cstdint>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -104,6 +108,63 @@ TEST(GainSamples, KernelsMatchPortableRowByRow)
 						ASSERT_EQ(got[b], want[b])
 						    << k.name << " width " << w << " bin " << b;
 				}
+}
+
+// Rows that end at an unreadable page (frame row, model luma row and model chroma row each
+// in its own guarded page, last byte just before the guard): every kernel reads only within
+// the rows and adds the portable kernel's counts.
+TEST(GainSamples, KernelsReadNothingPastTheRow)
+{
+	const size_t page = size_t(sysconf(_SC_PAGESIZE));
+	struct Guarded {
+		uint8_t *base = nullptr;
+		size_t page = 0;
+		explicit Guarded(size_t pg) : page(pg)
+		{
+			void *m = mmap(nullptr, 2 * pg, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+			if (m == MAP_FAILED)
+				return;
+			base = static_cast<uint8_t *>(m);
+			if (mprotect(base + pg, pg, PROT_NONE) != 0) {
+				munmap(base, 2 * pg);
+				base = nullptr;
+			}
+		}
+		~Guarded()
+		{
+			if (base)
+				munmap(base, 2 * page);
+		}
+		uint8_t *end() const { return base + page; } // first unreadable byte
+	};
+	const Guarded gf(page), gy(page), gc(page);
+	ASSERT_NE(gf.base, nullptr);
+	ASSERT_NE(gy.base, nullptr);
+	ASSERT_NE(gc.base, nullptr);
+	std::mt19937 rng(17);
+	int rows = 0;
+	for (const Kernel &k : vectorKernels())
+		for (int32_t w = 1; w <= 1280; w += w < 140 ? 1 : 37)
+			for (bool uyvy : {false, true}) {
+				const Rows r = makeRows(w, uyvy, rng);
+				if (r.frame.size() > page)
+					continue;
+				uint8_t *f = gf.end() - r.frame.size();
+				uint8_t *by = gy.end() - r.by.size();
+				uint8_t *buv = gc.end() - r.buv.size();
+				std::memcpy(f, r.frame.data(), r.frame.size());
+				std::memcpy(by, r.by.data(), r.by.size());
+				std::memcpy(buv, r.buv.data(), r.buv.size());
+				const uint8_t *fy = uyvy ? f + 1 : f, *fu = uyvy ? f : f + 1, *fv = uyvy ? f + 2 : f + 3;
+				int32_t want[3 * kGainBinCount] = {}, got[3 * kGainBinCount] = {};
+				const int32_t nWant = gainSamplesPackedPortable(fy, fu, fv, by, buv, w, want);
+				const int32_t nGot = k.fn(fy, fu, fv, by, buv, w, got);
+				ASSERT_EQ(nGot, nWant) << k.name << " width " << w;
+				for (int32_t b = 0; b < 3 * kGainBinCount; ++b)
+					ASSERT_EQ(got[b], want[b]) << k.name << " width " << w << " bin " << b;
+				++rows;
+			}
+	EXPECT_GT(rows, 0);
 }
 
 // Every (frame, model) value pair the division sees, through a row whose samples walk them:
