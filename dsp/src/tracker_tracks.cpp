@@ -85,6 +85,12 @@ void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Obser
 		const Track &tw = tracks->track[twin];
 		const bool twinUnsure = !pred.has[twin] || (c == kNumColours - 1 && tw.identityWeak);
 		weak[m] = pred.has[m] ? tr.identityWeak : tw.anchored && twinUnsure;
+		// Hands crossing: a ball within the twin's own prediction error of the twin's
+		// prediction is explained by either track, and the hand that took it may hold its
+		// twin's.
+		if (c == kNumColours - 1 && pred.has[twin] &&
+		    int64_t{dist3(asg.best[m].pMmQ16, pred.posMmQ16[twin])} <= pred.errMmQ16[twin])
+			weak[m] = true;
 	}
 	for (int m = 0; m < kNumMarkers; ++m) {
 		if (!weak[m] || asg.best[m].status == TrackStatus::kMissing)
