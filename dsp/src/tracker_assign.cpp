@@ -395,6 +395,15 @@ void assign(const BallModel &ball, const Predictions &pred, const Observations &
 	    const Tracks &tracks, uint64_t nowUs, Assignment *out, TrackerDebug *debug)
 {
 	Assigner(ball, pred, obs, body, tracks, nowUs, out, debug).search();
+	// Taken up without a prediction: does the track's last firm position (kept after it was
+	// lost) vouch for where the marker is now?
+	constexpr int32_t kAnchorNearMmQ16 = 50 << 16;
+	for (int m = 0; m < kNumMarkers; ++m) {
+		Cand &cd = out->best[m];
+		const Track &tr = tracks.track[m];
+		cd.awayFromAnchor = cd.status != TrackStatus::kMissing && !pred.has[m] &&
+				    !(tr.anchored && dist3(cd.pMmQ16, tr.anchorMmQ16) <= kAnchorNearMmQ16);
+	}
 }
 
 // Which blobs the chosen assignment used, with their verdicts at the chosen depths.

@@ -212,6 +212,18 @@ int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 	return least > 0 ? least : 0;
 }
 
+// Whether a learned bone from m to a seen neighbour (both ends of its bones, the other
+// shoulder for a shoulder) holds its length within tolerance.
+bool boneChecked(const BallModel &ball, const PoseFrame &out, int m)
+{
+	const int c = colourOf(m);
+	if (c > 0 && boneMissMmQ16(ball, out, m, m - 1, boneOf(m)) == 0)
+		return true;
+	if (c < 2 && boneMissMmQ16(ball, out, m, m + 1, boneOf(m + 1)) == 0)
+		return true;
+	return c == 0 && boneMissMmQ16(ball, out, m, twinOf(m), kBoneWidth) == 0;
+}
+
 // How far a seen shoulder is beyond the reach of the farthest other marker placed this frame
 // (seen or predicted), mm q16: the bones on the way (learned length plus tolerance, else the
 // plausible maximum), plus the shoulder width for the other arm's markers, plus that marker's
@@ -295,12 +307,20 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 		else if (tracks.track[twin].anchored)
 			ident[m] = dist3(out->markers[m].posMmQ16, tracks.track[twin].anchorMmQ16);
 	}
-	// A seen marker against its own prediction: the excess beyond both bounds (header).
+	// A seen marker against its own prediction: the excess beyond both bounds (header); a
+	// partial stereo point with no prediction and no learned bone in tolerance to a seen
+	// neighbour has nothing that checks its depth: the ball's diameter.
 	int64_t track[kNumMarkers] = {};
 	for (int m = 0; m < kNumMarkers; ++m) {
 		const MarkerEstimate &me = out->markers[m];
-		if (!pred.has[m] || (me.status != TrackStatus::kMeasured && me.status != TrackStatus::kSingleView))
+		if (me.status != TrackStatus::kMeasured && me.status != TrackStatus::kSingleView)
 			continue;
+		if (!pred.has[m]) {
+			const Obs &o = obs.obs[colourOf(m)][asg.obs[m]];
+			if (o.kind == kObsStereo && o.partial && asg.best[m].awayFromAnchor && !boneChecked(ball, *out, m))
+				track[m] = int64_t{ball.cfg().markerRadiusMmQ16[colourOf(m)]} * 2;
+			continue;
+		}
 		const int64_t miss = int64_t{dist3(me.posMmQ16, pred.posMmQ16[m])} - pred.errMmQ16[m] - me.errMmQ16;
 		track[m] = miss > 0 ? miss : 0;
 	}

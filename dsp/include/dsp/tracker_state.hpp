@@ -145,6 +145,7 @@ struct Cand {
 	int32_t reprojPxQ16 = 0;
 	bool rayOnly = false;  // single view whose depth leans on the prediction (no sphere, or grazing)
 	bool depthPredicted = false;  // no sphere at all: the depth is the prediction's (reported kPredicted)
+	bool awayFromAnchor = false;  // no prediction, and not within kAnchorNearMm of the track's last anchor
 };
 
 // The jointly cheapest explanation of the six markers (tracker_assign).
