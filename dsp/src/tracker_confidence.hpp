@@ -48,7 +48,12 @@
 //    prediction's own error (kPredBaseMm + speed x time since its last own depth) plus the
 //    marker's estimate adds the excess: the measurement and the track disagree beyond both
 //    bounds, and the measurement is the one that may hold another ball (the twin's glove, a
-//    sliver of the backdrop patch) or a wrong depth, where the track's position was firm.
+//    sliver of the backdrop patch) or a wrong depth, where the track's position was firm;
+//  - a partial stereo point (rims of partial blobs, a fragment) taken up without a prediction,
+//    farther than 50 mm from its track's last anchor (Cand::awayFromAnchor) and holding no
+//    learned bone to a seen neighbour within tolerance, adds the ball's diameter: nothing
+//    checks its depth (a rim on the wrong arc, a sliver paired with the wrong blob before
+//    anything is learned).
 // Constants were set on rendered takes (hostile and clean; dsp/README.md states how often the
 // estimate covers the true error of markers reported ok = 1).
 //

@@ -22,7 +22,9 @@ void predict(const TrackerConfig &cfg, uint64_t tUs, Tracks *tracks, Predictions
 // and after a fast crossing those pick the twin's ball as readily as its own; it stays weak
 // until the chain confirms it (a stereo point of its own, its parent measured and not weak, the
 // learned bone between them within tolerance: a single view sits on its parent's bone sphere
-// and would confirm any ball) or its twin is measured, not weak, elsewhere this frame. The confidence
+// and would confirm any ball) or its twin is measured, not weak, elsewhere this frame. A hand
+// that takes a ball lying within its twin's prediction error of the twin's prediction is weak
+// too (hands crossing: either track explains that ball). The confidence
 // (stage 10) counts a weak marker's error as if it held its twin's ball.
 void updateIdentity(const TrackerConfig &cfg, const BodyModel &body, const Observations &obs, const Assignment &asg,
 		    const Predictions &pred, Tracks *tracks);
