@@ -246,5 +246,53 @@ TEST(Tracker, MeasurementFarFromAFirmPredictionIsNotTrusted)
 	    dsp::seenThisFrame(f1.markers[2])); // the other hand, where its track expects it
 }
 
+// Hands crossing: a ball that lies within the twin's prediction error of the twin's
+// prediction is explained by either track, so the hand that takes it is weak even though it
+// had a prediction of its own. Both hands close in at 1.5 m/s with the elbows out of sight
+// (no chain to confirm either), then both are hidden for a frame (each prediction's error
+// 20 mm + 1.5 m/s x 80 ms = 140 mm) and one glove shows between the two predictions: the
+// hand that takes it is not reported ok = 1.
+TEST(Tracker, HandTakingABallInsideItsTwinsPredictionIsWeak)
+{
+	Harness h(rawConfig());
+	Actor actor(181, 0.05, false);
+	Pose p = warmUp(h, actor, 60);
+	const double y = (p.m[2].y + p.m[5].y) / 2, z = (p.m[2].z + p.m[5].z) / 2;
+	const auto at = [&](double xl, double xr) {
+		Pose q = p;
+		q.m[2] = V3{xl, y, z};
+		q.m[5] = V3{xr, y, z};
+		return q;
+	};
+	const bool noElbows[6] = {true, false, true, true, false, true};
+	for (int i = 0; i < 8; ++i) // hands held apart until their tracks are still
+		(void)h.step(at(400, -400), noElbows, noElbows);
+	const double step = 1500.0 * 0.04; // mm per 40 ms frame
+	double xl = 400, xr = -400;
+	for (int i = 0; i < 5; ++i) {
+		xl -= step;
+		xr += step;
+		const dsp::PoseFrame f = h.step(at(xl, xr), noElbows, noElbows);
+		ASSERT_TRUE(dsp::seenThisFrame(f.markers[2])) << i;
+		ASSERT_TRUE(dsp::seenThisFrame(f.markers[5])) << i;
+	}
+	const bool shouldersOnly[6] = {true, false, false, true, false, false};
+	(void)h.step(at(xl - step, xr + step), shouldersOnly, shouldersOnly);
+	// Both predictions near the middle, each with an error over 100 mm; one glove at -20 mm.
+	const double x = -20;
+	const bool rightHandOnly[6] = {true, false, false, true, false, true};
+	const dsp::PoseFrame f = h.step(at(xl, x), rightHandOnly, rightHandOnly);
+	// Whichever hand takes the glove, nothing tells it from its twin: not ok = 1.
+	int taken = 0;
+	for (int m : {2, 5}) {
+		if (f.markers[m].status != TrackStatus::kMeasured)
+			continue;
+		++taken;
+		EXPECT_NEAR(fromQ(f.markers[m].posMmQ16).x, x, 15.0) << m;
+		EXPECT_FALSE(dsp::seenThisFrame(f.markers[m])) << m;
+	}
+	EXPECT_EQ(taken, 1);
+}
+
 } // namespace
 } // namespace mocapi::test::tracker_sim
