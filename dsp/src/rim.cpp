@@ -97,9 +97,7 @@ int64_t distQ12(const RimPoint &p, int32_t ox, int32_t oy, const Fit &f)
 	return isqrt64(static_cast<uint64_t>(dx * dx + dy * dy));
 }
 
-} // namespace
-
-int rimOctantOf(int64_t dx, int64_t dy)
+int octantOf(int64_t dx, int64_t dy)
 {
 	int o = 0;
 	if (dy < 0 || (dy == 0 && dx < 0)) {  // rotate by pi
@@ -115,6 +113,8 @@ int rimOctantOf(int64_t dx, int64_t dy)
 	}
 	return o + (dy > dx ? 1 : 0);
 }
+
+} // namespace
 
 // Scaling and overflow: see rim.hpp; the scan itself only indexes words inside the box.
 int rimOutline(const BitPlane &plane, const RimBox &box, RimPoint *out, int maxPoints)
@@ -220,7 +220,7 @@ void fitRim(const RimPoint *pts, int n, RimCircle *out)
 		++cnt;
 		const int64_t dx = (int64_t{pts[i].xHalf - ox} << kCentreFrac) - f.cx;
 		const int64_t dy = (int64_t{pts[i].yHalf - oy} << kCentreFrac) - f.cy;
-		oct = static_cast<uint8_t>(oct | (1u << rimOctantOf(dx, dy)));
+		oct = static_cast<uint8_t>(oct | (1u << octantOf(dx, dy)));
 	}
 	// q12 half pixels -> px q16: times 2^16 / (2 * 2^12) = 8.
 	out->cxQ16 = static_cast<int32_t>(((int64_t{ox} << kCentreFrac) + f.cx) * 8);

@@ -14,24 +14,6 @@ constexpr int64_t kBboxShortQ16 = 104858;  // round(1.6 * 2^16): 0.8 of the diam
 constexpr int64_t kBboxShortEarlyQ16 = 78643;  // round(1.2 * 2^16): before the area scale is learned
 constexpr int kSplitIterations = 4;                 // fixed-radius centre steps
 constexpr int64_t kSplitBandQ16 = 2 << 16;          // px: outline this near a circle is its rim
-constexpr int kStrokeMaxOctants = 2;                // a stroke leaves the circle within 90 deg
-constexpr int kStrokeMinArcOctants = 3;             // the arc on the circle, the stroke's octants left out, spans at least 3 octants
-
-// Length of the shortest run of adjacent octants (circularly) that holds every set bit of m.
-int octantSpan(uint8_t m)
-{
-	if (!m)
-		return 0;
-	// The longest circular run of empty octants leaves the rest as the span.
-	int longestGap = 0;
-	for (int s = 0; s < 8; ++s) {
-		int g = 0;
-		while (g < 8 && !((m >> ((s + g) & 7)) & 1))
-			++g;
-		longestGap = g > longestGap ? g : longestGap;
-	}
-	return 8 - longestGap;
-}
 
 } // namespace
 
@@ -97,15 +79,8 @@ bool BallModel::rimFits(BlobRef ref, const Vec3Mm &p) const
 // expected circle (within 1 px inside), -8 per point outside it or well inside it with the
 // empty scene beyond (a true rim point); -1 when more than a tenth of the outline is such a
 // violation (the blob is not part of such a ball) or p does not project.
-// With stroke, outline outside the circle is also allowed when it is one stroke attached to the
-// ball (a sleeve's edge cut by the colour test along with a crescent of the ball): at most a
-// third of the outline, all of it within kStrokeMaxOctants adjacent octants around the circle's
-// centre, while the points on the circle outside the stroke's octants span at least
-// kStrokeMinArcOctants octants (an outer arc, not a stray blob or the stroke crossing the
-// circle) and the points deep inside with the empty scene beyond stay under a tenth; the
-// stroke's points then cost nothing and only that arc scores.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55.
-int BallModel::outlineScore(BlobRef ref, const Vec3Mm &p, int32_t tolQ16, int32_t scaleQ16, bool stroke) const
+int BallModel::outlineScore(BlobRef ref, const Vec3Mm &p, int32_t tolQ16, int32_t scaleQ16) const
 {
 	const int f = ref.view, c = ref.colour, bf = ref.index;
 	const Blob &bl = *views_.blob[f][c][bf];
@@ -128,47 +103,24 @@ int BallModel::outlineScore(BlobRef ref, const Vec3Mm &p, int32_t tolQ16, int32_
 	const uint64_t outer2 = static_cast<uint64_t>(outer * outer);
 	const uint64_t inner2 = static_cast<uint64_t>(inner * inner);
 	const uint64_t deep2 = static_cast<uint64_t>(4 * rs * rs / 9);  // (2 rs / 3)^2
-	// outside only grows: once more than a tenth (with stroke, a third) of the outline is outside,
-	// the answer is -1.
-	const int maxOutside = stroke ? ol.count / 3 : ol.count / 10;
-	int on = 0, beyond = 0, deep = 0;
-	uint8_t beyondOct = 0;
-	for (int i = 0; i < ol.count && beyond + deep <= maxOutside; ++i) {
+	// outside only grows: once more than a tenth of the outline is outside, the answer is -1.
+	const int maxOutside = ol.count / 10;
+	int on = 0, outside = 0;
+	for (int i = 0; i < ol.count && outside <= maxOutside; ++i) {
 		// Half pixels relative to 2 (x0, y0) -> px q16: (2 x0 + xh) * 2^15.
 		const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
 		const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
 		const uint64_t d2 = static_cast<uint64_t>(px * px + py * py);
-		if (d2 > outer2) {
-			++beyond;
-			beyondOct = static_cast<uint8_t>(beyondOct | (1u << rimOctantOf(px, py)));
-		} else if (d2 >= inner2) {
+		if (d2 > outer2)
+			++outside;
+		else if (d2 >= inner2)
 			++on;
-		} else if ((ol.flags[i] & kRimBeyondIsBackground) && d2 < deep2) {
-			++deep;  // the empty scene lies past this edge: rim, not deep inside the circle
-		}
+		else if ((ol.flags[i] & kRimBeyondIsBackground) && d2 < deep2)
+			++outside;  // the empty scene lies past this edge: rim, not deep inside the circle
 	}
-	const int outside = beyond + deep;
-	if (outside * 10 <= ol.count)
-		return 4 * on - 8 * outside;
-	if (!stroke || deep * 10 > ol.count || outside > maxOutside || octantSpan(beyondOct) > kStrokeMaxOctants)
+	if (outside * 10 > ol.count)
 		return -1;
-	// Points on the circle in the stroke's octants may be the stroke crossing it: only the arc
-	// elsewhere counts, and it must still span kStrokeMinArcOctants octants.
-	int arc = 0;
-	uint8_t arcOct = 0;
-	for (int i = 0; i < ol.count; ++i) {
-		const int64_t px = (int64_t{2 * bl.x0 + ol.xHalf[i]} << (kQ16 - 1)) - u;
-		const int64_t py = (int64_t{2 * bl.y0 + ol.yHalf[i]} << (kQ16 - 1)) - v;
-		const uint64_t d2 = static_cast<uint64_t>(px * px + py * py);
-		const uint8_t bit = static_cast<uint8_t>(1u << rimOctantOf(px, py));
-		if (d2 <= outer2 && d2 >= inner2 && !(beyondOct & bit)) {
-			++arc;
-			arcOct = static_cast<uint8_t>(arcOct | bit);
-		}
-	}
-	if (rimOctantCount(arcOct) < kStrokeMinArcOctants)
-		return -1;
-	return 4 * arc - 8 * deep;
+	return 4 * on - 8 * outside;
 }
 
 // The least outlineScore that counts as agreement: a third of the outline on the circle.

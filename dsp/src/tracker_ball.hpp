@@ -32,8 +32,7 @@ public:
 	// The blob's fitted rim has the radius a ball at p would show (within rimRadiusTol).
 	[[nodiscard]] bool rimFits(BlobRef r, const Vec3Mm &p) const;
 	// How well a ball at p explains the blob's outline (see the definition); -1: not at all.
-	// With stroke, outline outside the circle may also be one stroke leaving it (see the definition).
-	[[nodiscard]] int outlineScore(BlobRef r, const Vec3Mm &p, int32_t tolQ16, int32_t scaleQ16, bool stroke = false) const;
+	[[nodiscard]] int outlineScore(BlobRef r, const Vec3Mm &p, int32_t tolQ16, int32_t scaleQ16) const;
 	// The least outlineScore that counts as agreement.
 	[[nodiscard]] int outlineAgreement(BlobRef r) const;
 	// Centre of a circle of radius rs (px q16) through the blob's outline points near it.

@@ -17,41 +17,13 @@ constexpr int kFragmentMaxStretchPred = 15;         // steps (30 mm) with a pred
 constexpr int kFragmentKeepBand = 12;               // score (three outline points) a kept point may trail the best
 constexpr int kFragmentMaxStretch = 10;             // steps (20 mm) of equally good depths trusted without a prediction
 
-// The outline score of the fragment for a ball at each of the search's depths along the good
-// view's ray (-1 outside the volume or where nothing projects) into score; returns the best.
-int scoreDepths(const BallModel &ball, BlobRef good, BlobRef frag, const RayQ &ray, int64_t t0, int32_t goodRimQ16,
-		bool stroke, int *score)
-{
-	const TrackerConfig &cfg = ball.cfg();
-	const int c = good.colour;
-	int bestScore = -1;
-	for (int k = -kFragmentSteps; k <= kFragmentSteps; ++k) {
-		int &sc = score[k + kFragmentSteps];
-		sc = -1;
-		const Vec3Mm p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
-		if (!inVolume(cfg, p))
-			continue;
-		// The good view's rim measures the ball: its radius over the model's at this depth
-		// corrects the model (lens, marker size) for the fragment's view.
-		const int32_t rg = apparentRadiusPxQ16(ball.cam(good.view), p, cfg.markerRadiusMmQ16[c]);
-		if (rg <= 0)
-			continue;
-		const int32_t scale = sat32((int64_t{goodRimQ16} << kQ16) / rg);
-		sc = ball.outlineScore(frag, p, kFragmentOutTolQ16, scale, stroke);
-		bestScore = sc > bestScore ? sc : bestScore;
-	}
-	return bestScore;
-}
-
 } // namespace
 
 // A fragment: a ball so hidden that its blob's rim no longer shows the ball's size (a forearm
 // pointing at the camera leaves a sliver of the elbow ball). The other view's ray through a
 // fitting rim holds the ball's centre; slide along it and keep the depth at which the circle
 // the ball would make in the fragment's view runs along most of the fragment's outline with none of the
-// outline outside it (occluder edges lie inside: they cost nothing); where no depth does, the
-// search is run again allowing one stroke attached to the fragment (BallModel::outlineScore),
-// so fragments the strict test accepts are placed as by it alone. With keep (a point both
+// outline outside it (occluder edges lie inside: they cost nothing). With keep (a point both
 // views' rims gave) that explains the fragment nearly as well as the best depth, false: the
 // caller keeps its point.
 // Scaling: pixel positions q15_16 (< 2^27), squared differences < 2^55; t in mm q15_16.
@@ -69,14 +41,21 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef go
 		return false;  // a speck of a few pixels has no shape to place a ball by
 	const int64_t t0 = rayParam(ray, start);
 	int score[2 * kFragmentSteps + 1];
-	// First with the outline held strictly inside the circle; where no depth explains the
-	// fragment so, again allowing one stroke attached to it (a sleeve's edge cut with a
-	// crescent of the ball; BallModel::outlineScore).
-	bool stroke = false;
-	int bestScore = scoreDepths(ball, good, frag, ray, t0, goodRimQ16, false, score);
-	if (bestScore < 0 || bestScore < ball.outlineAgreement(frag)) {
-		stroke = true;
-		bestScore = scoreDepths(ball, good, frag, ray, t0, goodRimQ16, true, score);
+	int bestScore = -1;
+	for (int k = -kFragmentSteps; k <= kFragmentSteps; ++k) {
+		int &sc = score[k + kFragmentSteps];
+		sc = -1;
+		const Vec3Mm p = pointAt(ray, t0 + int64_t{k} * kFragmentStepMmQ16);
+		if (!inVolume(cfg, p))
+			continue;
+		// The good view's rim measures the ball: its radius over the model's at this depth
+		// corrects the model (lens, marker size) for the fragment's view.
+		const int32_t rg = apparentRadiusPxQ16(ball.cam(good.view), p, cfg.markerRadiusMmQ16[c]);
+		if (rg <= 0)
+			continue;
+		const int32_t scale = sat32((int64_t{goodRimQ16} << kQ16) / rg);
+		sc = ball.outlineScore(frag, p, kFragmentOutTolQ16, scale);
+		bestScore = sc > bestScore ? sc : bestScore;
 	}
 	if (bestScore < 0 || bestScore < ball.outlineAgreement(frag))
 		return false;
@@ -87,7 +66,7 @@ bool fragmentAlongRay(const BallModel &ball, const Predictions &pred, BlobRef go
 		const int32_t rg = apparentRadiusPxQ16(ball.cam(good.view), q, cfg.markerRadiusMmQ16[c]);
 		if (inVolume(cfg, q) && rg > 0 &&
 		    ball.outlineScore(frag, q, kFragmentOutTolQ16,
-				      sat32((int64_t{goodRimQ16} << kQ16) / rg), stroke) >= bestScore - kFragmentKeepBand)
+				      sat32((int64_t{goodRimQ16} << kQ16) / rg)) >= bestScore - kFragmentKeepBand)
 			return false;
 	}
 	// A small fragment fits the circle over a stretch of depths (hugging its near or its far

@@ -18,9 +18,7 @@
 // sliver (no usable rim of its own: the fragment path) within 10 mm, mean < 5; (c) the two
 // gloves touching (one blob in both views) while they move stay measured, unswapped, within
 // 10 mm; (d) slivers without a good other view give
-// no kMeasured or single-view ghost farther than 30 mm; (e) a whole ball merged with a backdrop
-// patch is not reported ok = 1 far off; (f) a 40 % crescent with a stroke of its colour attached
-// is measured within 15 mm along the other view's ray. Figures are printed per frame.
+// no kMeasured or single-view ghost farther than 30 mm. Figures are printed per frame.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -822,59 +820,6 @@ TEST_F(TrackerPartial, PatchMergedWithWholeBallIsNotReportedAtIt)
 	}
 	// The merged blob's centroid and rim disagree: the estimate says so.
 	EXPECT_GT(doubted, 0) << "M_err never rose above twice its clean value";
-}
-
-// (f) A crescent with a stroke: an elbow hidden by a forearm down to a segment in one view, with
-// a thin stroke of the marker's colour leaving the segment's outer arc (what a sleeve's edge
-// over a marker-coloured backdrop leaves in the colour mask). The stroke pulls the segment's own
-// rim off and lies outside every circle along the other view's ray; the fragment search allows
-// it as one stroke beside an outer arc of 3 octants or more. On a 40 % segment the elbow stays
-// measured within 15 mm, M_err covering the error (the pipeline without the stroke rule
-// measured it 28-40 mm off, M_err 23-34 mm).
-TEST_F(TrackerPartial, CrescentWithAttachedStrokePlacedAlongTheOtherRay)
-{
-	constexpr int m = 1;  // l_elbow
-	constexpr int view = 0;
-	const double phi = M_PI / 2 + 0.4;
-	const double nu = -std::sin(phi), nv = std::cos(phi);  // towards the uncovered segment
-	int measured = 0;
-	double worst = 0;
-	for (int k = 0; k < 12; ++k) {
-		const int f = kWarmup + k;
-		const Pose p = basePose(f);
-		Disc d[6];
-		rig.discsOf(view, p, d);
-		Occlusion occ;
-		occ.bars[view].push_back(barOver(d[m], phi, d[m].r * segmentEdge(0.40), 4 * d[m].r));
-		// The stroke: 1.2 px dots every 0.8 px from inside the arc out to 1.8 radii, at 29 deg
-		// from the segment's axis (drawn behind the ball).
-		const double su = nu * std::cos(0.5) - nv * std::sin(0.5), sv = nu * std::sin(0.5) + nv * std::cos(0.5);
-		for (double t = 0.8 * d[m].r; t <= 1.8 * d[m].r; t += 0.8)
-			occ.patches[view].push_back(Disc{d[m].u + su * t, d[m].v + sv * t, 1.2, d[m].depth + 100, dsp::colourOf(m)});
-		const Step s = rig.step(p, occ);
-		const int b = blobOf(s, view, m);
-		ASSERT_GE(b, 0) << "the crescent is detected, frame " << f;
-		const dsp::Blob &bl = s.det[view].cls[dsp::colourOf(m)].blob[b];
-		const dsp::MarkerEstimate &me = s.pf.markers[m];
-		const double e = me.status == TrackStatus::kMissing ? 0.0 : err(s, p, m);
-		const double mErr = me.errMmQ16 / double(kQ16);
-		mocapi::test::report("[f] frame %d: crescent with stroke, blob %u px in a %dx%d box, %s, ok %d, "
-			    "error %.2f mm, M_err %.2f mm\n",
-			    f, bl.area, bl.x1 - bl.x0 + 1, bl.y1 - bl.y0 + 1, statusName(me.status),
-			    int(dsp::seenThisFrame(me)), e, mErr);
-		EXPECT_EQ(me.status, TrackStatus::kMeasured) << "frame " << f;
-		EXPECT_LT(e, 15.0) << "frame " << f;
-		EXPECT_LE(e, mErr) << "M_err covers the error, frame " << f;
-		measured += me.status == TrackStatus::kMeasured;
-		worst = std::max(worst, e);
-		for (int o = 0; o < 6; ++o)
-			if (o != m) {
-				EXPECT_EQ(s.pf.markers[o].status, TrackStatus::kMeasured) << "frame " << f << " marker " << o;
-				EXPECT_LT(err(s, p, o), kCleanMm) << "frame " << f << " marker " << o;
-			}
-	}
-	mocapi::test::report("[f] l_elbow 40 %% crescent with a stroke in view 0: measured in %d of 12 frames, worst %.2f mm\n",
-		    measured, worst);
 }
 
 } // namespace

@@ -96,9 +96,6 @@ struct RimOutlineKept {
 };
 void keepOutline(const RimPoint *pts, int n, const RimBox &box, RimOutlineKept *out);
 
-// Octant (0..7, as RimCircle::octants) of the offset (dx, dy) from a circle's centre.
-[[nodiscard]] int rimOctantOf(int64_t dx, int64_t dy);
-
 // Number of set bits of RimCircle::octants.
 [[nodiscard]] constexpr int rimOctantCount(uint8_t octants)
 {
