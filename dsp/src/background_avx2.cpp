@@ -47,10 +47,10 @@ inline RgbLanes rgbLanes(__m256i y, __m256i u, __m256i v)
 // gain::addRatio's bin for eight (f, s), plus base (the channel's first bin): the quotient
 // f * 256 / s (f > 0, s >= kMinStored: truncation is floor) as a reciprocal product in 64-bit
 // lanes, even and odd lanes apart, the eight reciprocals read as scalars (an AVX2 gather is
-// microcoded on AMD's cores and was the slower way here); lanes with f <= 0, s < kMinStored or the ratio outside
-// the gain range get the dump bin.
-// Scaling and overflow: 0 < f <= 534 -> n < 2^18; m <= 2^23 + 1; n m < 2^42; the quotient
-// < 2^14, so its odd lanes shifted left by 4 (= right by 28, into the high half) fit.
+// microcoded on AMD's cores and was the slower way here); lanes with f <= 0, s < kMinStored or the
+// ratio outside the gain range get the dump bin. Scaling and overflow: 0 < f <= 534 -> n < 2^18; m
+// <= 2^23 + 1; n m < 2^42; the quotient < 2^14, so its odd lanes shifted left by 4 (= right by 28,
+// into the high half) fit.
 inline __m256i binLanes(__m256i f, __m256i s, int32_t base)
 {
 	const __m256i valid =
@@ -61,8 +61,9 @@ inline __m256i binLanes(__m256i f, __m256i s, int32_t base)
 			     _mm256_set1_epi32(kMaxDivisor));
 	alignas(32) int32_t si[8];
 	_mm256_store_si256(reinterpret_cast<__m256i *>(si), sc);
-	const __m256i m = _mm256_setr_epi32(kRecip.v[si[0]], kRecip.v[si[1]], kRecip.v[si[2]], kRecip.v[si[3]],
-					    kRecip.v[si[4]], kRecip.v[si[5]], kRecip.v[si[6]], kRecip.v[si[7]]);
+	const __m256i m =
+	    _mm256_setr_epi32(kRecip.v[si[0]], kRecip.v[si[1]], kRecip.v[si[2]], kRecip.v[si[3]],
+			      kRecip.v[si[4]], kRecip.v[si[5]], kRecip.v[si[6]], kRecip.v[si[7]]);
 	const __m256i n = _mm256_slli_epi32(f, 8);
 	const __m256i even = _mm256_srli_epi64(_mm256_mul_epu32(n, m), kRecipBits);
 	const __m256i odd = _mm256_slli_epi64(
@@ -107,7 +108,8 @@ int32_t gainSamplesPackedAvx2(const uint8_t *fy, const uint8_t *fu, const uint8_
 	alignas(32) int32_t bins[24];
 	for (; j + 9 <= total; j += 8) {
 		// Frame: lanes of 128 bits hold samples (lo, hi) at dword 2; unpacking the high
-		// halves of two such pairs and keeping dwords 0 and 2 of each gives the order above.
+		// halves of two such pairs and keeping dwords 0 and 2 of each gives the order
+		// above.
 		const uint8_t *fj = f0 + 2 * kGainSampleStep * int64_t{j};
 		auto pair = [fj](int32_t lo, int32_t hi) {
 			return _mm256_loadu2_m128i(reinterpret_cast<const __m128i *>(fj + 16 * hi),
@@ -121,8 +123,10 @@ int32_t gainSamplesPackedAvx2(const uint8_t *fy, const uint8_t *fu, const uint8_
 		auto model = [j](const uint8_t *m) {
 			const uint8_t *mj = m + kGainSampleStep * int64_t{j};
 			return _mm256_castps_si256(_mm256_shuffle_ps(
-			    _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i *>(mj))),
-			    _mm256_castsi256_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i *>(mj + 32))),
+			    _mm256_castsi256_ps(
+				_mm256_loadu_si256(reinterpret_cast<const __m256i *>(mj))),
+			    _mm256_castsi256_ps(
+				_mm256_loadu_si256(reinterpret_cast<const __m256i *>(mj + 32))),
 			    0xDD));
 		};
 		const __m256i yw = model(by), cw = model(buv);

@@ -121,7 +121,8 @@ TEST(GainSamples, KernelsReadNothingPastTheRow)
 		size_t page = 0;
 		explicit Guarded(size_t pg) : page(pg)
 		{
-			void *m = mmap(nullptr, 2 * pg, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+			void *m = mmap(nullptr, 2 * pg, PROT_READ | PROT_WRITE,
+				       MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
 			if (m == MAP_FAILED)
 				return;
 			base = static_cast<uint8_t *>(m);
@@ -155,13 +156,16 @@ TEST(GainSamples, KernelsReadNothingPastTheRow)
 				std::memcpy(f, r.frame.data(), r.frame.size());
 				std::memcpy(by, r.by.data(), r.by.size());
 				std::memcpy(buv, r.buv.data(), r.buv.size());
-				const uint8_t *fy = uyvy ? f + 1 : f, *fu = uyvy ? f : f + 1, *fv = uyvy ? f + 2 : f + 3;
+				const uint8_t *fy = uyvy ? f + 1 : f, *fu = uyvy ? f : f + 1,
+					      *fv = uyvy ? f + 2 : f + 3;
 				int32_t want[3 * kGainBinCount] = {}, got[3 * kGainBinCount] = {};
-				const int32_t nWant = gainSamplesPackedPortable(fy, fu, fv, by, buv, w, want);
+				const int32_t nWant =
+				    gainSamplesPackedPortable(fy, fu, fv, by, buv, w, want);
 				const int32_t nGot = k.fn(fy, fu, fv, by, buv, w, got);
 				ASSERT_EQ(nGot, nWant) << k.name << " width " << w;
 				for (int32_t b = 0; b < 3 * kGainBinCount; ++b)
-					ASSERT_EQ(got[b], want[b]) << k.name << " width " << w << " bin " << b;
+					ASSERT_EQ(got[b], want[b])
+					    << k.name << " width " << w << " bin " << b;
 				++rows;
 			}
 	EXPECT_GT(rows, 0);
