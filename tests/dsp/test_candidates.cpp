@@ -3,12 +3,11 @@
 // odd counts, unaligned starts, random, mostly grey and near-marker chroma, rows that end
 // at an unreadable page; the list itself is the brute-force one.
 #include "dsp/candidates.hpp"
+#include "support/guard_page.hpp"
 #include "support/report.hpp"
 
 #include <gtest/gtest.h>
 
-#include <sys/mman.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <memory>
@@ -149,32 +148,13 @@ TEST(Candidates, TwinsMatchPortableOnEveryLayout) {
 TEST(Candidates, TwinsReadNothingPastTheRow) {
 	const ChromaClassMap &map = markerMap();
 	const std::vector<int> cells = markedCells(map);
-	const size_t page = size_t(sysconf(_SC_PAGESIZE));
 	// Two guarded regions (the planar layout's u and v planes end at one each).
-	struct Guarded {
-		uint8_t *base = nullptr;
-		size_t page = 0;
-		explicit Guarded(size_t pg) : page(pg) {
-			void *m = mmap(nullptr, 2 * pg, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-			if (m == MAP_FAILED)
-				return;
-			base = static_cast<uint8_t *>(m);
-			if (mprotect(base + pg, pg, PROT_NONE) != 0) {
-				munmap(base, 2 * pg);
-				base = nullptr;
-			}
-		}
-		~Guarded() {
-			if (base)
-				munmap(base, 2 * page);
-		}
-		uint8_t *end() const { return base + page; }  // first unreadable byte
-	};
-	const Guarded g0(page), g1(page);
-	ASSERT_NE(g0.base, nullptr);
-	ASSERT_NE(g1.base, nullptr);
+	const mocapi::test::GuardedPage g0, g1;
+	const size_t page = g0.page();
+	ASSERT_NE(g0.base(), nullptr);
+	ASSERT_NE(g1.base(), nullptr);
 	std::mt19937 rng(3);
-	for (uint8_t *b : {g0.base, g1.base})
+	for (uint8_t *b : {g0.base(), g1.base()})
 		for (size_t i = 0; i < page; ++i)
 			b[i] = uint8_t(rng());
 	int64_t runs = 0;

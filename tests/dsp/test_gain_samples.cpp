@@ -4,9 +4,6 @@
 // bottom-up frames.
 #include <gtest/gtest.h>
 
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -14,6 +11,7 @@
 
 #include "dsp/background.hpp"
 #include "dsp/gain_samples.hpp"
+#include "support/guard_page.hpp"
 
 namespace {
 
@@ -115,33 +113,11 @@ TEST(GainSamples, KernelsMatchPortableRowByRow)
 // the rows and adds the portable kernel's counts.
 TEST(GainSamples, KernelsReadNothingPastTheRow)
 {
-	const size_t page = size_t(sysconf(_SC_PAGESIZE));
-	struct Guarded {
-		uint8_t *base = nullptr;
-		size_t page = 0;
-		explicit Guarded(size_t pg) : page(pg)
-		{
-			void *m = mmap(nullptr, 2 * pg, PROT_READ | PROT_WRITE,
-				       MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-			if (m == MAP_FAILED)
-				return;
-			base = static_cast<uint8_t *>(m);
-			if (mprotect(base + pg, pg, PROT_NONE) != 0) {
-				munmap(base, 2 * pg);
-				base = nullptr;
-			}
-		}
-		~Guarded()
-		{
-			if (base)
-				munmap(base, 2 * page);
-		}
-		uint8_t *end() const { return base + page; } // first unreadable byte
-	};
-	const Guarded gf(page), gy(page), gc(page);
-	ASSERT_NE(gf.base, nullptr);
-	ASSERT_NE(gy.base, nullptr);
-	ASSERT_NE(gc.base, nullptr);
+	const mocapi::test::GuardedPage gf, gy, gc;
+	const size_t page = gf.page();
+	ASSERT_NE(gf.base(), nullptr);
+	ASSERT_NE(gy.base(), nullptr);
+	ASSERT_NE(gc.base(), nullptr);
 	std::mt19937 rng(17);
 	int rows = 0;
 	for (const Kernel &k : vectorKernels())
