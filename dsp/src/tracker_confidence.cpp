@@ -192,10 +192,12 @@ int64_t boneMissMmQ16(const BallModel &ball, const PoseFrame &out, int a, int b,
 	return miss > 0 ? miss : 0;
 }
 
-// A seen marker that misses the learned bone to every seen neighbour (both ends of its bones,
-// the other shoulder for a shoulder) is the likelier culprit of the inconsistency: the least
-// miss joins its error. A marker agreeing with one neighbour keeps its estimate.
-int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
+// The least miss of m's learned bones to its seen neighbours (both ends of its bones, the
+// other shoulder for a shoulder), mm q16; -1 when no such bone is learned. A seen marker that
+// misses every one is the likelier culprit of the inconsistency: that least miss joins its
+// error. A marker agreeing with one neighbour (least miss 0) keeps its estimate, and its
+// depth is checked by that bone.
+int64_t leastBoneMissMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 {
 	const int c = colourOf(m);
 	int64_t least = -1;
@@ -209,19 +211,7 @@ int64_t boneTermMmQ16(const BallModel &ball, const PoseFrame &out, int m)
 		take(boneMissMmQ16(ball, out, m, m + 1, boneOf(m + 1)));
 	if (c == 0)
 		take(boneMissMmQ16(ball, out, m, twinOf(m), kBoneWidth));
-	return least > 0 ? least : 0;
-}
-
-// Whether a learned bone from m to a seen neighbour (both ends of its bones, the other
-// shoulder for a shoulder) holds its length within tolerance.
-bool boneChecked(const BallModel &ball, const PoseFrame &out, int m)
-{
-	const int c = colourOf(m);
-	if (c > 0 && boneMissMmQ16(ball, out, m, m - 1, boneOf(m)) == 0)
-		return true;
-	if (c < 2 && boneMissMmQ16(ball, out, m, m + 1, boneOf(m + 1)) == 0)
-		return true;
-	return c == 0 && boneMissMmQ16(ball, out, m, twinOf(m), kBoneWidth) == 0;
+	return least;
 }
 
 // How far a seen shoulder is beyond the reach of the farthest other marker placed this frame
@@ -288,9 +278,11 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 	}
 	// Bone consistency, judged on the estimates above (all markers first, then the terms, so
 	// the order of the markers does not matter).
-	int64_t bone[kNumMarkers] = {};
-	for (int m = 0; m < kNumMarkers; ++m)
-		bone[m] = seenThisFrame(out->markers[m]) ? boneTermMmQ16(ball, *out, m) : 0;
+	int64_t leastMiss[kNumMarkers], bone[kNumMarkers] = {};
+	for (int m = 0; m < kNumMarkers; ++m) {
+		leastMiss[m] = leastBoneMissMmQ16(ball, *out, m);
+		bone[m] = seenThisFrame(out->markers[m]) && leastMiss[m] > 0 ? leastMiss[m] : 0;
+	}
 	for (int arm = 0; arm < 2; ++arm) {
 		const int s = markerOf(arm, 0);
 		bone[s] += seenThisFrame(out->markers[s]) ? shoulderReachMmQ16(ball, *out, s) : 0;
@@ -317,7 +309,7 @@ void estimateErrors(const BallModel &ball, const Observations &obs, const Assign
 			continue;
 		if (!pred.has[m]) {
 			const Obs &o = obs.obs[colourOf(m)][asg.obs[m]];
-			if (o.kind == kObsStereo && o.partial && asg.best[m].awayFromAnchor && !boneChecked(ball, *out, m))
+			if (o.kind == kObsStereo && o.partial && asg.best[m].awayFromAnchor && leastMiss[m] != 0)
 				track[m] = int64_t{ball.cfg().markerRadiusMmQ16[colourOf(m)]} * 2;
 			continue;
 		}
